@@ -1,0 +1,4 @@
+# nn depends on the standard library only (Eigen allowed for GEMM) and knows nothing of shaders.
+file(GLOB SHADETRACE_NN_SOURCES CONFIGURE_DEPENDS *.cpp)
+add_library(shadetrace_nn STATIC ${SHADETRACE_NN_SOURCES})
+target_link_libraries(shadetrace_nn PUBLIC shadetrace_options Threads::Threads)

@@ -1,0 +1,20 @@
+# One GoogleTest binary per folder under test; each *_test.cpp in it is a suite.
+# Tests run from the repository root so they can read shaders/ and tests/data/.
+function(shadetrace_test_folder folder)
+  file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${folder}/*_test.cpp)
+  if(NOT sources)
+    return()
+  endif()
+  set(target ${folder}_tests)
+  add_executable(${target} ${sources})
+  target_link_libraries(${target} PRIVATE ${ARGN} GTest::gtest GTest::gtest_main)
+  target_compile_definitions(${target} PRIVATE SHADETRACE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    SHADETRACE_BINARY_DIR="${PROJECT_BINARY_DIR}")
+  gtest_discover_tests(${target} WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
+    DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+endfunction()
+
+shadetrace_test_folder(compiler shadetrace_compiler)
+shadetrace_test_folder(runtime shadetrace_runtime)
+shadetrace_test_folder(nn shadetrace_nn)
+shadetrace_test_folder(apps shadetrace_apps)
