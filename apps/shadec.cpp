@@ -1,0 +1,31 @@
+// shadec: compile a shader, explain its trace, render it.
+#include <cstdio>
+#include <cstring>
+#include <string_view>
+
+#include "apps/lib/shadec_commands.h"
+
+namespace {
+
+constexpr const char* kUsage =
+    "usage: shadec <command> [options]\n"
+    "commands:\n"
+    "  check FILE...          compile and print diagnostics; exit 0 when clean\n"
+    "  info FILE              graph statistics, loops, trace lengths (--graph, --dot, --manifest)\n"
+    "  render FILE -o OUT.exr render colour, aux features and the trace to a multi-channel EXR\n"
+    "run 'shadec <command> --help' for the options of a command\n";
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc < 2 || !std::strcmp(argv[1], "--help") || !std::strcmp(argv[1], "-h")) {
+    std::fputs(kUsage, argc < 2 ? stderr : stdout);
+    return argc < 2 ? 2 : 0;
+  }
+  std::string_view cmd = argv[1];
+  if (cmd == "check") return st::shadec_check(argc - 1, argv + 1);
+  if (cmd == "info") return st::shadec_info(argc - 1, argv + 1);
+  if (cmd == "render") return st::shadec_render(argc - 1, argv + 1);
+  std::fprintf(stderr, "shadec: unknown command '%s'\n%s", argv[1], kUsage);
+  return 2;
+}

@@ -1,0 +1,28 @@
+// Pinhole camera of the reference implementation (REFERENCE_IMPL.md §2.3), plus a plain
+// field-of-view mode for user shaders.
+#pragma once
+
+#include <glm/glm.hpp>
+
+namespace st {
+
+enum class FovMode {
+  Regular,         // d = (x - W/2, y + 1, W/2): 90 degrees horizontal, rows not centred (bricks)
+  Small,           // d = (x - W/2, y - H/2, 1.73 W/2): about 60 degrees horizontal
+  SmallSeparable,  // Small, then r = R (d.z, d.y, d.x) (mandelbulb)
+  Degrees,         // d = (x - W/2, y - H/2, (W/2) / tan(fov/2))
+};
+
+struct Camera {
+  glm::vec3 position{0.0f};
+  glm::vec3 angles{0.0f};  // (a1, a2, a3): R = Rz(a3) Ry(a2) Rx(a1)
+  FovMode fov_mode = FovMode::Small;
+  float fov_degrees = 60.0f;  // Degrees mode only
+
+  glm::mat3 rotation() const;
+  // World-space normalised ray direction through image coordinates (x, y) of a W x H
+  // image (x: column, y: row, both in pixels, no half-pixel offset).
+  glm::vec3 ray_direction(float x, float y, int width, int height) const;
+};
+
+}  // namespace st

@@ -1,0 +1,51 @@
+// The trace-emitting executor: runs a compiled Program for many samples at once.
+//
+// Contract (fixed; the renderer and apps build on it):
+// - Samples are a flat index range [0, count). The caller lays them out (the renderer
+//   uses row-major pixels of a window, so every plane below is an image plane).
+// - inputs[s] points at the values of Program::inputs[s]: `count` 32-bit values (float,
+//   or int/uint/bool bit patterns per InputSlot::type), or exactly one value when the slot
+//   is a Uniform (broadcast). A slot the program never reads may be null.
+// - output_planes has one entry per output component, outputs in Program::outputs order,
+//   components in order (fragColor.r, .g, .b, .a, then normal.x, ...); each is `count`
+//   floats or null (not wanted).
+// - trace_planes has one entry per Program::trace channel (or is empty: no trace); each
+//   is `count` floats or null. Bool values are written as 0/1, i32/u32 converted to float.
+// - Results are bit-identical for any thread count and chunk size.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <memory>
+#include <span>
+#include <vector>
+
+#include "compiler/ir.h"
+#include "runtime/texture_sampler.h"
+
+namespace st {
+
+struct ExecutorOptions {
+  int threads = 0;          // 0: all cores (TBB default arena)
+  size_t chunk = 256;       // samples per work item (SoA lane count)
+};
+
+class Executor {
+ public:
+  Executor(const Program& program, ExecutorOptions options = {});
+  ~Executor();
+  Executor(const Executor&) = delete;
+  Executor& operator=(const Executor&) = delete;
+
+  void run(size_t count, std::span<const void* const> inputs, std::span<float* const> output_planes,
+           std::span<float* const> trace_planes, const TextureSampler* textures = nullptr) const;
+
+  // Number of output component planes (sum of Program::outputs[i].components.size()).
+  size_t output_plane_count() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace st
