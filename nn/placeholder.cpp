@@ -1,0 +1,1 @@
+// Removed once nn/ has sources.
