@@ -18,3 +18,8 @@ shadetrace_test_folder(compiler shadetrace_compiler)
 shadetrace_test_folder(runtime shadetrace_runtime)
 shadetrace_test_folder(nn shadetrace_nn)
 shadetrace_test_folder(apps shadetrace_apps)
+
+# Helper programs the tests drive (e.g. the Mesa reference renderer).
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/tools/CMakeLists.txt)
+  add_subdirectory(tools)
+endif()
