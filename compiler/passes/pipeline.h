@@ -1,0 +1,45 @@
+// The trace-selection pipeline: turns Program::trace (every candidate value, as the front
+// end lowered it) into the final list of trace channels (paper §3.2, Appendices A and G).
+//
+// The passes run in one fixed, readable order (pipeline.cpp); each one is a free function
+// in its own file under compiler/passes/ that reports how many channels it removed. Any
+// pass can be switched off by name; the subsampling strategy and the emulation of branches
+// and loops are options.
+#pragma once
+
+#include <ostream>
+#include <string>
+#include <vector>
+
+#include "compiler/ir.h"
+
+namespace st {
+
+struct TracePipelineOptions {
+  std::vector<std::string> disabled_passes;  // by pass name (see trace_pass_names())
+  std::string strategy = "uniform";          // uniform|loop:K|first|last|first_last|mean_var|cluster|ranked:FILE|full
+  int target = 200;                          // target trace length
+  bool emulate_branches = false;             // Appendix G: zero values of branches not taken / finished loops
+  std::string dump_after;                    // pass name, prints graph text after it
+  bool time_passes = false;
+};
+
+struct PassReport {
+  std::string pass;
+  size_t trace_length_after;
+  size_t removed;
+  double millis;
+  std::string note;
+};
+
+// Runs every enabled pass in order on `program` (graph nodes may be appended: mean/variance
+// summaries, emulation selects). Writes dumps and timings to `log` when asked for.
+// Throws std::invalid_argument on an unknown pass name or strategy, std::runtime_error on
+// an unreadable importance file.
+std::vector<PassReport> run_trace_passes(Program& program, const TracePipelineOptions& options = {},
+                                         std::ostream* log = nullptr);
+
+// The pass names, in pipeline order (the names --dump-after and disabled_passes accept).
+const std::vector<std::string>& trace_pass_names();
+
+}  // namespace st
