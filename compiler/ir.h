@@ -172,6 +172,9 @@ struct LoopInfo {
   std::vector<NodeId> active;      // active[i]: bool, pixel still in the loop at iteration i
                                    // (kNoNode = always); break/return masks folded in
   std::vector<CarriedValue> carried;
+  // The class the loop-class pass gave the loop (Auto = not classified yet); the trace
+  // manifest reads it. Additive field owned by the trace passes.
+  LoopClassOverride trace_class = LoopClassOverride::Auto;
 };
 
 // One inlined call of a black-box function (built-in helper or `#pragma shadetrace blackbox`).
@@ -191,6 +194,8 @@ struct Program {
   std::vector<NodeId> trace;       // trace nodes in trace order (set by the trace passes;
                                    // lowering fills it with every candidate)
   std::vector<int> textures_used;  // iChannel indices sampled
+  size_t builder_merged = 0;       // GraphBuilder::merged_count() at the end of lowering
+                                   // (the duplicates pass reports it)
 
   const Output* find_output(std::string_view name) const;
   int find_input(std::string_view name, int component) const;  // -1 if absent

@@ -21,6 +21,13 @@ std::vector<TraceChannel> trace_manifest(const Program& program) {
     c.op = std::string(op_name(n.op));
     c.loop = n.loop.loop;
     c.iteration = n.loop.iteration;
+    if (c.loop >= 0 && static_cast<size_t>(c.loop) < program.loops.size()) {
+      switch (program.loops[static_cast<size_t>(c.loop)].trace_class) {
+        case LoopClassOverride::Iterative: c.loop_class = "iterative"; break;
+        case LoopClassOverride::Plain: c.loop_class = "plain"; break;
+        case LoopClassOverride::Auto: break;  // not classified (loop-class pass not run)
+      }
+    }
     out.push_back(std::move(c));
   }
   return out;
