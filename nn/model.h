@@ -1,0 +1,80 @@
+// SPDX-License-Identifier: MIT
+// The paper's Figure-3 denoising network as the reference implementation builds it
+// (REFERENCE_IMPL.md §5.1):
+//   1      1x1 conv N -> K, no bias, no activation ("feature reduction")
+//   2-4    1x1 conv -> 48, bias, leaky ReLU 0.2
+//   5-9    3x3 conv -> 48, dilation 1, 2, 4, 8, 1, bias, leaky ReLU
+//   10-12  1x1 conv -> 48, bias, leaky ReLU
+//   13     1x1 conv -> 3, bias, no activation
+// Input (B, N, H, W) -> output (B, 3, H-32, W-32) with valid padding (receptive radius 16, the
+// reference's tile mode: render a 16-pixel margin), or (B, 3, H, W) with same (zero) padding.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "nn/conv2d.h"
+#include "nn/layer.h"
+
+namespace st {
+
+enum class InitScheme {
+  Identity,  // reference: layer 1 passes colour through, 2-12 identity, 13 Xavier
+  Xavier,    // every layer Xavier uniform
+};
+
+struct DenoiseNetConfig {
+  int input_channels = 200;  // N
+  int first_width = 48;      // K (48 for traces; width_for_baseline() for RGBx)
+  int width = 48;            // all other hidden layers
+  int output_channels = 3;
+  Padding padding = Padding::Valid;
+  InitScheme init = InitScheme::Identity;
+  uint64_t seed = 0;
+  /// Input channels the identity init passes to outputs 0..2 of layer 1 (the 1-spp colour).
+  std::vector<int> colour_inputs = {0, 1, 2};
+};
+
+class DenoiseNet final : public Module {
+ public:
+  static constexpr int kReceptiveRadius = 16;  // 1 + 2 + 4 + 8 + 1
+
+  /// Throws std::invalid_argument on a bad config (non-positive sizes, colour index >= N).
+  explicit DenoiseNet(const DenoiseNetConfig& config);
+
+  /// Training forward: keeps activations for backward(). x: (B, N, H, W).
+  Tensor forward(const Tensor& x);
+  /// Inference: no activations kept, tiled so memory stays small on full images.
+  Tensor infer(const Tensor& x);
+  /// After forward(): adds dL/dparams for dL/dy = grad_out (shape of forward's output).
+  /// Returns dL/dx (B, N, H, W) when want_input_grad (Taylor feature importance), else empty.
+  Tensor backward(const Tensor& grad_out, bool want_input_grad = false);
+
+  std::vector<Parameter*> parameters() override { return net_.parameters(); }
+  /// "DenoiseNet(N=200,K=48,width=48,out=3,padding=valid)" — stored in checkpoints.
+  std::string describe() const override;
+  const DenoiseNetConfig& config() const { return config_; }
+  /// Output spatial size for an input of h x w.
+  int output_size(int input_size) const;
+  /// Multiply-adds of one forward on (B, N, H, W).
+  double forward_macs(int b, int h, int w) const;
+  /// The 13 layers, for tests and benchmarks.
+  Sequential& layers() { return net_; }
+
+  /// Closed-form parameter count of the architecture.
+  static size_t parameter_count_for(const DenoiseNetConfig& config);
+
+ private:
+  DenoiseNetConfig config_;
+  Sequential net_;
+};
+
+/// Reads describe()'s text back (for apps that build the net from a checkpoint);
+/// throws std::runtime_error when the text is not a DenoiseNet description.
+DenoiseNetConfig parse_denoise_net_description(const std::string& text);
+
+/// RGBx baseline width (REFERENCE_IMPL §5.4): round(48 (N_full + 49) / (M + 49)).
+int width_for_baseline(int n_full, int m);
+
+}  // namespace st
