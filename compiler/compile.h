@@ -1,0 +1,53 @@
+// The compiler's front door: GLSL-subset source in, scalar SSA Program (or diagnostics) out.
+//
+// Limits (each ends in one clear error, never a crash): CompileOptions::node_budget graph
+// nodes; kMaxNestingDepth nested blocks/expressions/parentheses; kMaxLoopIterations unrolled
+// iterations of one loop and kMaxTotalIterations over the whole program; kMaxInlineDepth
+// nested function calls; kMaxMacroExpansion tokens produced by the preprocessor.
+#pragma once
+
+#include <cstddef>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <utility>
+#include <vector>
+
+#include "compiler/ir.h"
+
+namespace st {
+
+inline constexpr int kMaxNestingDepth = 200;
+inline constexpr int kMaxLoopIterations = 65536;
+inline constexpr long kMaxTotalIterations = 1L << 20;
+inline constexpr int kMaxInlineDepth = 64;
+inline constexpr size_t kMaxMacroExpansion = 4'000'000;
+
+struct Diagnostic {
+  enum class Severity { Error, Warning, Note } severity = Severity::Error;
+  std::string file;
+  int line = 0, col = 0;
+  std::string message;
+  std::string source_line;
+};
+
+struct CompileOptions {
+  size_t node_budget = 4'000'000;  // graph nodes before "program too large" error
+  int max_errors = 20;
+  std::vector<std::pair<std::string, std::string>> defines;  // -D NAME=VALUE
+};
+
+struct CompileResult {
+  std::optional<Program> program;  // set iff no errors
+  std::vector<Diagnostic> diagnostics;
+  bool ok() const;
+  // "file:line:col: error: msg\n  <source line>\n  ^\n" for each diagnostic.
+  std::string format_diagnostics() const;
+};
+
+CompileResult compile_source(std::string_view source, std::string_view file_name,
+                             const CompileOptions& options = {});
+// A missing or unreadable file gives one diagnostic naming it.
+CompileResult compile_file(const std::string& path, const CompileOptions& options = {});
+
+}  // namespace st
