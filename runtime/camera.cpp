@@ -16,6 +16,10 @@ glm::mat3 Camera::rotation() const {
 }
 
 glm::vec3 Camera::ray_direction(float x, float y, int width, int height) const {
+  return ray_direction(x, y, width, height, rotation());
+}
+
+glm::vec3 Camera::ray_direction(float x, float y, int width, int height, const glm::mat3& r) const {
   const float hw = 0.5f * static_cast<float>(width), hh = 0.5f * static_cast<float>(height);
   glm::vec3 d;
   switch (fov_mode) {
@@ -28,7 +32,7 @@ glm::vec3 Camera::ray_direction(float x, float y, int width, int height) const {
   }
   d = glm::normalize(d);
   if (fov_mode == FovMode::SmallSeparable) d = {d.z, d.y, d.x};
-  return rotation() * d;
+  return r * d;
 }
 
 }  // namespace st

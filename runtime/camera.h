@@ -23,6 +23,8 @@ struct Camera {
   // World-space normalised ray direction through image coordinates (x, y) of a W x H
   // image (x: column, y: row, both in pixels, no half-pixel offset).
   glm::vec3 ray_direction(float x, float y, int width, int height) const;
+  // The same with rotation() computed once by the caller (renderers call this per sample).
+  glm::vec3 ray_direction(float x, float y, int width, int height, const glm::mat3& rotation) const;
 };
 
 }  // namespace st

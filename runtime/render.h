@@ -3,10 +3,11 @@
 //
 // Pixel conventions (one place, so every consumer agrees):
 // - Frame planes are row-major with row 0 at the TOP of the image (EXR/PNG order).
-// - A sample of window pixel (column x, row y) in image coordinates draws n1, n2 ~ N(0,1)
-//   from the counter-based RNG keyed by (seed, frame, pixel index, sample index), where
-//   pixel index = y * image_width + x computed in 64 bits (margins included: negative and
-//   out-of-image pixels have their own keys, so a sample does not depend on the window).
+// - Sample k of window pixel (column x, row y) in image coordinates draws n1, n2 ~ N(0,1)
+//   from the counter-based RNG (runtime/rng.h) keyed by (seed, frame, pixel_index(x, y), k)
+//   (margins included: negative and out-of-image pixels have their own keys, so a sample
+//   does not depend on the window). A 1-spp render uses k = 0; an S-spp reference uses
+//   k = 0..S-1, so use a different seed for an input and its reference.
 // - Camera rays use the reference implementation's convention (REFERENCE_IMPL §2.2/2.3):
 //   image coordinates (x + sigma*n1, y + sigma*n2), no half-pixel offset.
 // - fragCoord follows GLSL/Mesa (gl_FragCoord at pixel centres, y up):
@@ -18,6 +19,7 @@
 
 #include <array>
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -59,6 +61,11 @@ struct RenderRequest {
   bool trace = true;            // write trace planes (spp must be 1 with trace)
   bool jitter_channels = true;  // add the two standard-normal jitter values as 2 planes
   int threads = 0;
+  // Additions to the agreed interface (results never depend on them):
+  int rows_per_pass = 0;  // rows of the window per executor call (0: automatic); bounds the
+                          // memory of per-pixel inputs and gives progress its granularity
+  size_t chunk = 0;       // executor samples per work item (0: the executor's default)
+  std::function<void(double)> progress;  // called with the fraction done (0..1], may be empty
 };
 
 struct Frame {

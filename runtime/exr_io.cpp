@@ -1,0 +1,206 @@
+#include "runtime/exr_io.h"
+
+#include <algorithm>
+#include <filesystem>
+#include <stdexcept>
+#include <thread>
+
+#include <OpenEXR/ImfChannelList.h>
+#include <OpenEXR/ImfFrameBuffer.h>
+#include <OpenEXR/ImfHeader.h>
+#include <OpenEXR/ImfInputFile.h>
+#include <OpenEXR/ImfOutputFile.h>
+#include <OpenEXR/ImfStringAttribute.h>
+#include <unistd.h>
+
+namespace st {
+
+namespace {
+
+constexpr const char* kManifestAttribute = "shadetrace.manifest";
+constexpr const char* kAuxAttribute = "shadetrace.aux";
+
+struct NamedPlane {
+  std::string name;
+  const float* data;
+};
+
+std::vector<NamedPlane> frame_planes(const Frame& f) {
+  const size_t n = size_t(f.width) * f.height;
+  std::vector<NamedPlane> planes;
+  const char* rgb[] = {"R", "G", "B"};
+  for (size_t c = 0; c < 3; ++c) planes.push_back({rgb[c], f.color.data() + c * n});
+  for (size_t i = 0; i < f.aux_names.size(); ++i) planes.push_back({"aux." + f.aux_names[i], f.aux.data() + i * n});
+  const size_t trace_count = n ? f.trace.size() / n : 0;
+  for (size_t i = 0; i < trace_count; ++i) planes.push_back({trace_channel_name(i, trace_count), f.trace.data() + i * n});
+  if (!f.jitter.empty()) {
+    planes.push_back({"jitter.n1", f.jitter.data()});
+    planes.push_back({"jitter.n2", f.jitter.data() + n});
+  }
+  return planes;
+}
+
+void check_frame_shape(const std::string& path, const Frame& f, size_t manifest_size) {
+  const size_t n = size_t(f.width) * f.height;
+  auto bad = [&](const std::string& what) { throw std::runtime_error(path + ": cannot write EXR: " + what); };
+  if (f.width <= 0 || f.height <= 0) bad("empty frame");
+  if (f.color.size() != 3 * n) bad("colour must be 3 planes");
+  if (f.aux.size() != f.aux_names.size() * n) bad("aux planes do not match aux names");
+  if (f.trace.size() % n) bad("trace is not a whole number of planes");
+  if (manifest_size && manifest_size != f.trace.size() / n) bad("manifest size differs from the trace plane count");
+  if (!f.jitter.empty() && f.jitter.size() != 2 * n) bad("jitter must be 2 planes");
+}
+
+}  // namespace
+
+std::string trace_channel_name(size_t index, size_t count) {
+  size_t digits = 1;
+  for (size_t v = count > 0 ? count - 1 : 0; v >= 10; v /= 10) ++digits;
+  const size_t width = std::max<size_t>(4, digits);
+  std::string number = std::to_string(index);
+  if (number.size() < width) number.insert(0, width - number.size(), '0');
+  return "trace." + number;
+}
+
+void write_exr(const std::string& path, const Frame& frame, const std::vector<TraceChannel>& manifest, bool half,
+               const std::map<std::string, std::string>& attributes) {
+  check_frame_shape(path, frame, manifest.size());
+  const std::filesystem::path target(path);
+  // Appending piecewise (not a + chain) also avoids a GCC 12 -Wrestrict false positive.
+  std::string tmp_name = ".";
+  tmp_name += target.filename().string();
+  tmp_name += ".tmp";
+  tmp_name += std::to_string(getpid());
+  const std::filesystem::path tmp = target.parent_path() / tmp_name;
+  try {
+    Imf::Header header(frame.width, frame.height);
+    header.compression() = Imf::ZIP_COMPRESSION;
+    if (!manifest.empty()) header.insert(kManifestAttribute, Imf::StringAttribute(format_manifest(manifest)));
+    std::string aux_list;
+    for (const std::string& a : frame.aux_names) aux_list += a + "\n";
+    header.insert(kAuxAttribute, Imf::StringAttribute(aux_list));
+    for (const auto& [key, value] : attributes) header.insert(key, Imf::StringAttribute(value));
+    Imf::FrameBuffer buffer;
+    const size_t row_bytes = sizeof(float) * size_t(frame.width);
+    for (const NamedPlane& p : frame_planes(frame)) {
+      header.channels().insert(p.name, Imf::Channel(half ? Imf::HALF : Imf::FLOAT));
+      // OpenEXR converts the float slices to half while writing; no copy of the planes.
+      buffer.insert(p.name, Imf::Slice(Imf::FLOAT, reinterpret_cast<char*>(const_cast<float*>(p.data)),
+                                       sizeof(float), row_bytes));
+    }
+    const int threads = int(std::max(1u, std::thread::hardware_concurrency()));
+    Imf::OutputFile file(tmp.c_str(), header, threads);
+    file.setFrameBuffer(buffer);
+    file.writePixels(frame.height);
+  } catch (const std::exception& e) {
+    std::error_code ec;
+    std::filesystem::remove(tmp, ec);
+    throw std::runtime_error(path + ": cannot write EXR: " + e.what());
+  }
+  std::error_code ec;
+  std::filesystem::rename(tmp, target, ec);
+  if (ec) {
+    std::filesystem::remove(tmp, ec);
+    throw std::runtime_error(path + ": cannot write EXR: " + ec.message());
+  }
+}
+
+Frame read_exr(const std::string& path, std::vector<TraceChannel>* manifest_out,
+               std::map<std::string, std::string>* attributes_out) {
+  auto bad = [&](const std::string& what) -> std::runtime_error {
+    return std::runtime_error(path + ": invalid shadetrace EXR: " + what);
+  };
+  if (!std::filesystem::exists(path)) throw std::runtime_error(path + ": cannot read EXR: no such file");
+  try {
+    const int threads = int(std::max(1u, std::thread::hardware_concurrency()));
+    Imf::InputFile file(path.c_str(), threads);
+    const Imf::Header& header = file.header();
+    const Imath::Box2i dw = header.dataWindow();
+    Frame f;
+    f.width = dw.max.x - dw.min.x + 1;
+    f.height = dw.max.y - dw.min.y + 1;
+    const size_t n = size_t(f.width) * f.height;
+
+    std::vector<std::string> names;
+    for (auto it = header.channels().begin(); it != header.channels().end(); ++it) names.emplace_back(it.name());
+    auto has = [&](const std::string& c) { return std::find(names.begin(), names.end(), c) != names.end(); };
+    for (const char* c : {"R", "G", "B"})
+      if (!has(c)) throw bad(std::string("channel ") + c + " missing");
+
+    // Aux planes in the order recorded by the writer; channels not listed go last, sorted.
+    std::vector<std::string> aux;
+    if (const auto* a = header.findTypedAttribute<Imf::StringAttribute>(kAuxAttribute)) {
+      size_t start = 0;
+      const std::string& s = a->value();
+      while (start < s.size()) {
+        size_t end = s.find('\n', start);
+        if (end == std::string::npos) end = s.size();
+        if (end > start) {
+          aux.push_back(s.substr(start, end - start));
+          if (!has("aux." + aux.back())) throw bad("aux channel aux." + aux.back() + " listed but missing");
+        }
+        start = end + 1;
+      }
+    }
+    size_t trace_count = 0;
+    bool n1 = false, n2 = false;
+    for (const std::string& c : names) {
+      if (c.rfind("aux.", 0) == 0 && std::find(aux.begin(), aux.end(), c.substr(4)) == aux.end()) aux.push_back(c.substr(4));
+      if (c.rfind("trace.", 0) == 0) ++trace_count;
+      n1 |= c == "jitter.n1";
+      n2 |= c == "jitter.n2";
+    }
+    for (size_t i = 0; i < trace_count; ++i)
+      if (!has(trace_channel_name(i, trace_count))) throw bad("trace channels are not numbered 0.." + std::to_string(trace_count - 1));
+    if (n1 != n2) throw bad("only one of jitter.n1, jitter.n2 present");
+
+    std::vector<TraceChannel> manifest;
+    if (const auto* m = header.findTypedAttribute<Imf::StringAttribute>(kManifestAttribute)) {
+      manifest = parse_manifest(m->value());
+      if (manifest.size() != trace_count)
+        throw bad("manifest has " + std::to_string(manifest.size()) + " entries for " + std::to_string(trace_count) +
+                  " trace channels");
+    }
+
+    f.aux_names = aux;
+    f.color.resize(3 * n);
+    f.aux.resize(aux.size() * n);
+    f.trace.resize(trace_count * n);
+    if (n1) f.jitter.resize(2 * n);
+    Imf::FrameBuffer buffer;
+    const size_t row_bytes = sizeof(float) * size_t(f.width);
+    // Slices are addressed from the data window origin, which need not be (0, 0).
+    auto insert = [&](const std::string& name, float* plane) {
+      char* base = reinterpret_cast<char*>(plane) - (ptrdiff_t(dw.min.y) * ptrdiff_t(row_bytes)) -
+                   ptrdiff_t(dw.min.x) * ptrdiff_t(sizeof(float));
+      buffer.insert(name, Imf::Slice(Imf::FLOAT, base, sizeof(float), row_bytes));
+    };
+    const char* rgb[] = {"R", "G", "B"};
+    for (size_t c = 0; c < 3; ++c) insert(rgb[c], f.color.data() + c * n);
+    for (size_t i = 0; i < aux.size(); ++i) insert("aux." + aux[i], f.aux.data() + i * n);
+    for (size_t i = 0; i < trace_count; ++i) insert(trace_channel_name(i, trace_count), f.trace.data() + i * n);
+    if (n1) {
+      insert("jitter.n1", f.jitter.data());
+      insert("jitter.n2", f.jitter.data() + n);
+    }
+    file.setFrameBuffer(buffer);
+    file.readPixels(dw.min.y, dw.max.y);
+
+    if (manifest_out) *manifest_out = std::move(manifest);
+    if (attributes_out) {
+      attributes_out->clear();
+      for (auto it = header.begin(); it != header.end(); ++it)
+        if (const auto* s = dynamic_cast<const Imf::StringAttribute*>(&it.attribute()))
+          (*attributes_out)[it.name()] = s->value();
+    }
+    return f;
+  } catch (const std::runtime_error& e) {
+    const std::string what = e.what();
+    if (what.rfind(path + ":", 0) == 0) throw;
+    throw std::runtime_error(path + ": cannot read EXR: " + what);
+  } catch (const std::exception& e) {
+    throw std::runtime_error(path + ": cannot read EXR: " + e.what());
+  }
+}
+
+}  // namespace st

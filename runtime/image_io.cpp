@@ -1,0 +1,64 @@
+#include "runtime/image_io.h"
+
+#include <cmath>
+#include <cstdint>
+#include <filesystem>
+#include <stdexcept>
+
+#include <OpenImageIO/imageio.h>
+#include <unistd.h>
+
+namespace st {
+
+float linear_to_srgb(float x) {
+  if (!(x > 0.0f)) return 0.0f;  // also NaN
+  if (x >= 1.0f) return 1.0f;
+  return x <= 0.0031308f ? 12.92f * x : 1.055f * std::pow(x, 1.0f / 2.4f) - 0.055f;
+}
+
+void write_png_srgb(const std::string& path, const float* rgb, int width, int height) {
+  const size_t n = size_t(width) * height;
+  std::vector<uint8_t> pixels(n * 3);
+  for (size_t i = 0; i < n; ++i)
+    for (size_t c = 0; c < 3; ++c)
+      pixels[i * 3 + c] = uint8_t(std::lround(255.0f * linear_to_srgb(rgb[c * n + i])));
+  // Keep the real extension on the temporary name: OIIO picks the format from it.
+  const std::filesystem::path target(path);
+  const std::filesystem::path tmp =
+      target.parent_path() / (".tmp" + std::to_string(getpid()) + "." + target.filename().string());
+  auto out = OIIO::ImageOutput::create(tmp.string());
+  if (!out) throw std::runtime_error(path + ": cannot write PNG: " + OIIO::geterror());
+  OIIO::ImageSpec spec(width, height, 3, OIIO::TypeDesc::UINT8);
+  spec.attribute("oiio:ColorSpace", "sRGB");
+  if (!out->open(tmp.string(), spec) || !out->write_image(OIIO::TypeDesc::UINT8, pixels.data()) || !out->close()) {
+    const std::string err = out->geterror();
+    std::error_code ec;
+    std::filesystem::remove(tmp, ec);
+    throw std::runtime_error(path + ": cannot write PNG: " + err);
+  }
+  std::error_code ec;
+  std::filesystem::rename(tmp, target, ec);
+  if (ec) {
+    std::filesystem::remove(tmp, ec);
+    throw std::runtime_error(path + ": cannot write PNG: " + ec.message());
+  }
+}
+
+Image read_image(const std::string& path) {
+  auto in = OIIO::ImageInput::open(path);
+  if (!in) throw std::runtime_error("cannot read image '" + path + "': " + OIIO::geterror());
+  const OIIO::ImageSpec& spec = in->spec();
+  Image img;
+  img.width = spec.width, img.height = spec.height, img.channels = spec.nchannels;
+  img.channel_names = spec.channelnames;
+  const size_t n = size_t(img.width) * img.height;
+  std::vector<float> interleaved(n * size_t(img.channels));
+  if (!in->read_image(0, 0, 0, img.channels, OIIO::TypeDesc::FLOAT, interleaved.data()))
+    throw std::runtime_error("cannot read image '" + path + "': " + in->geterror());
+  img.planes.resize(interleaved.size());
+  for (size_t i = 0; i < n; ++i)
+    for (size_t c = 0; c < size_t(img.channels); ++c) img.planes[c * n + i] = interleaved[i * img.channels + c];
+  return img;
+}
+
+}  // namespace st

@@ -1,0 +1,27 @@
+// Plain image files through OpenImageIO: an sRGB 8-bit PNG preview of linear colour, and
+// a generic reader for any format OIIO knows.
+#pragma once
+
+#include <string>
+#include <vector>
+
+namespace st {
+
+// The sRGB transfer function (IEC 61966-2-1) of a linear value clamped to [0, 1].
+float linear_to_srgb(float linear);
+
+// Writes 3 channel-major planes (R, G, B, width*height floats each, row 0 at the top) as an
+// 8-bit sRGB PNG (NaN as 0). Atomic: written to a temporary name, then renamed. Throws
+// std::runtime_error naming the path on failure.
+void write_png_srgb(const std::string& path, const float* rgb_planes, int width, int height);
+
+// An image as channel-major float planes, row 0 at the top, values as OIIO normalises them.
+struct Image {
+  int width = 0, height = 0, channels = 0;
+  std::vector<std::string> channel_names;
+  std::vector<float> planes;  // channels planes of width*height
+  const float* plane(int c) const { return planes.data() + size_t(c) * width * height; }
+};
+Image read_image(const std::string& path);  // throws std::runtime_error naming the path
+
+}  // namespace st

@@ -1,0 +1,316 @@
+#include "runtime/render.h"
+
+#include <algorithm>
+#include <bit>
+#include <cmath>
+#include <map>
+#include <mutex>
+#include <stdexcept>
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
+
+#include "runtime/executor.h"
+#include "runtime/geometry.h"
+#include "runtime/rng.h"
+#include "runtime/texture.h"
+
+namespace st {
+
+namespace {
+
+// The per-pixel values the renderer can supply, one plane each.
+enum Field : int {
+  kFragX, kFragY,
+  kOriginX, kOriginY, kOriginZ,
+  kDirX, kDirY, kDirZ,
+  kHitMask,
+  kPosX, kPosY, kPosZ,
+  kNormalX, kNormalY, kNormalZ,
+  kU, kV,
+  kDistance,
+  kLightX, kLightY, kLightZ,
+  kFieldCount
+};
+
+struct PerPixelInput {
+  const char* name;
+  int first_field;
+  int components;
+};
+// DESIGN.md, "Contracts between the layers".
+constexpr PerPixelInput kPerPixelInputs[] = {
+    {"rayOrigin", kOriginX, 3},  {"rayDir", kDirX, 3},        {"hitMask", kHitMask, 1},
+    {"hitPosition", kPosX, 3},   {"hitNormal", kNormalX, 3},  {"hitUV", kU, 2},
+    {"hitDistance", kDistance, 1}, {"lightDir", kLightX, 3},
+};
+
+bool is_hit_field(int f) { return f >= kHitMask && f <= kDistance; }
+
+uint32_t encode(double v, Type t) {
+  switch (t) {
+    case Type::F32: return std::bit_cast<uint32_t>(float(v));
+    case Type::I32: return uint32_t(int32_t(v));
+    case Type::U32: return uint32_t(v);
+    case Type::Bool: return v != 0 ? 1u : 0u;
+  }
+  return 0;
+}
+
+constexpr const char* kComponentNames = "xyzw";
+
+}  // namespace
+
+struct Renderer::Impl {
+  Program program;
+  SceneSettings scene;
+  SceneGeometry geometry;
+  ImageTextureSampler textures;
+  std::vector<int> slot_field;  // per input slot: a Field, or -1 for a uniform
+  std::vector<int> used_fields;
+  bool needs_hits = false;
+  // Per executor output plane: 0..2 colour, 3 + i aux plane i, -1 not wanted (alpha).
+  std::vector<int> plane_role;
+  std::vector<std::string> aux_names;
+
+  mutable std::mutex executors_mutex;
+  mutable std::map<std::pair<int, size_t>, std::unique_ptr<Executor>> executors;
+
+  Impl(const Program& p, const SceneSettings& s) : program(p), scene(s), geometry(s.geometry), textures(s.textures) {}
+
+  const Executor& executor(int threads, size_t chunk) const {
+    std::lock_guard lock(executors_mutex);
+    auto& e = executors[{threads, chunk}];
+    if (!e) {
+      ExecutorOptions options;
+      options.threads = threads;
+      if (chunk > 0) options.chunk = chunk;
+      e = std::make_unique<Executor>(program, options);
+    }
+    return *e;
+  }
+
+  double uniform_value(const InputSlot& slot, const RenderRequest& r) const {
+    const std::string& n = slot.name;
+    const int c = slot.component;
+    if (n == "iResolution") return c == 0 ? r.image_width : c == 1 ? r.image_height : 1.0;
+    if (n == "iTime") return r.time;
+    if (n == "iTimeDelta") return 1.0 / 60.0;
+    if (n == "iFrameRate") return 60.0;
+    if (n == "iFrame") return r.frame;
+    if (n == "iMouse") return 0.0;
+    if (n.rfind("iChannelResolution[", 0) == 0) {
+      const int ch = n.size() > 19 ? n[19] - '0' : -1;
+      const Texture& t = textures.texture(ch);
+      return c == 0 ? t.width() : c == 1 ? t.height() : 1.0;
+    }
+    throw std::logic_error("unknown uniform " + n);  // excluded by the constructor
+  }
+
+  static bool known_uniform(const std::string& n) {
+    if (n == "iResolution" || n == "iTime" || n == "iTimeDelta" || n == "iFrameRate" || n == "iFrame" ||
+        n == "iMouse")
+      return true;
+    return n.size() == 21 && n.rfind("iChannelResolution[", 0) == 0 && n[19] >= '0' && n[19] <= '3' && n[20] == ']';
+  }
+};
+
+Renderer::Renderer(const Program& program, const SceneSettings& scene)
+    : impl_(std::make_unique<Impl>(program, scene)) {
+  Impl& m = *impl_;
+  bool field_used[kFieldCount] = {};
+  for (const InputSlot& slot : m.program.inputs) {
+    int field = -1;
+    switch (slot.kind) {
+      case InputKind::Uniform:
+        if (!Impl::known_uniform(slot.name))
+          throw std::runtime_error("shader reads uniform '" + slot.name + "', which the renderer does not provide");
+        break;
+      case InputKind::FragCoord:
+        if (slot.component > 1) throw std::runtime_error("fragCoord has only components x and y");
+        field = slot.component == 0 ? kFragX : kFragY;
+        break;
+      case InputKind::PerPixel: {
+        const PerPixelInput* known = nullptr;
+        for (const PerPixelInput& p : kPerPixelInputs)
+          if (slot.name == p.name) known = &p;
+        if (!known || slot.component < 0 || slot.component >= known->components)
+          throw std::runtime_error("shader declares per-pixel input '" + slot.name +
+                                   "', which the renderer does not provide (known: rayOrigin rayDir hitMask "
+                                   "hitPosition hitNormal hitUV hitDistance lightDir)");
+        field = known->first_field + slot.component;
+        break;
+      }
+    }
+    if (field >= 0 && slot.type != Type::F32)
+      throw std::runtime_error("per-pixel input '" + slot.name + "' must be float-typed");
+    m.slot_field.push_back(field);
+    if (field >= 0) field_used[field] = true;
+  }
+  for (int f = 0; f < kFieldCount; ++f)
+    if (field_used[f]) {
+      m.used_fields.push_back(f);
+      m.needs_hits |= is_hit_field(f);
+    }
+  for (int ch : m.program.textures_used)
+    if (ch < 0 || ch > 3 || !m.textures.bound(ch))
+      throw std::runtime_error("shader samples iChannel" + std::to_string(ch) + " but no texture is bound to it");
+
+  if (m.program.outputs.empty() || m.program.outputs[0].components.size() < 3)
+    throw std::runtime_error("program has no fragColor output");
+  for (size_t o = 0; o < m.program.outputs.size(); ++o) {
+    const Output& out = m.program.outputs[o];
+    for (size_t c = 0; c < out.components.size(); ++c) {
+      if (o == 0) {
+        m.plane_role.push_back(c < 3 ? int(c) : -1);
+        continue;
+      }
+      m.plane_role.push_back(3 + int(m.aux_names.size()));
+      m.aux_names.push_back(out.components.size() == 1 ? out.name
+                                                       : out.name + "." + kComponentNames[std::min<size_t>(c, 3)]);
+    }
+  }
+}
+
+Renderer::~Renderer() = default;
+
+size_t Renderer::estimated_frame_bytes(const RenderRequest& r) const {
+  const size_t n = size_t(std::max(0, r.width)) * size_t(std::max(0, r.height));
+  size_t planes = 3 + impl_->aux_names.size();
+  if (r.trace) planes += impl_->program.trace.size();
+  if (r.jitter_channels && r.spp == 1) planes += 2;
+  if (r.spp > 1) planes += 3 * (3 + impl_->aux_names.size());  // double accumulators + scratch
+  return n * planes * sizeof(float);
+}
+
+Frame Renderer::render(const RenderRequest& r) const {
+  const Impl& m = *impl_;
+  if (r.width <= 0 || r.height <= 0 || r.image_width <= 0 || r.image_height <= 0)
+    throw std::invalid_argument("render: image and window sizes must be positive");
+  if (r.spp < 1) throw std::invalid_argument("render: spp must be at least 1");
+  if (r.trace && r.spp > 1) throw std::invalid_argument("render: a trace needs spp = 1");
+  if (!(r.sigma >= 0) || !std::isfinite(r.sigma)) throw std::invalid_argument("render: sigma must be finite and >= 0");
+
+  const int w = r.width, h = r.height;
+  const size_t n = size_t(w) * h;
+  const size_t aux_count = m.aux_names.size();
+  const size_t trace_count = r.trace ? m.program.trace.size() : 0;
+  const bool single = r.spp == 1;
+  Frame f;
+  f.width = w;
+  f.height = h;
+  f.color.assign(3 * n, 0.0f);
+  f.aux_names = m.aux_names;
+  f.aux.assign(aux_count * n, 0.0f);
+  f.trace.assign(trace_count * n, 0.0f);
+  if (r.jitter_channels && single) f.jitter.assign(2 * n, 0.0f);
+
+  // Enough samples per executor call to keep every thread busy, few enough to keep the
+  // per-pixel input planes small.
+  const int rows = r.rows_per_pass > 0 ? r.rows_per_pass : std::max(1, int(65536 / size_t(w)));
+  const size_t max_pass = size_t(std::min(rows, h)) * w;
+  const size_t result_planes = 3 + aux_count;
+
+  std::vector<uint32_t> uniforms(m.program.inputs.size());
+  for (size_t s = 0; s < m.program.inputs.size(); ++s)
+    if (m.slot_field[s] < 0) uniforms[s] = encode(m.uniform_value(m.program.inputs[s], r), m.program.inputs[s].type);
+  std::vector<float> fields(size_t(kFieldCount) * max_pass);
+  auto field_plane = [&](int field) { return fields.data() + size_t(field) * max_pass; };
+  std::vector<const void*> inputs(m.program.inputs.size());
+  for (size_t s = 0; s < inputs.size(); ++s)
+    inputs[s] = m.slot_field[s] < 0 ? static_cast<const void*>(&uniforms[s]) : field_plane(m.slot_field[s]);
+
+  std::vector<float> scratch(single ? 0 : result_planes * max_pass);
+  std::vector<double> sums(single ? 0 : result_planes * max_pass);
+  std::vector<float*> outputs(m.plane_role.size());
+  std::vector<float*> traces(trace_count);
+
+  const glm::mat3 rotation = r.camera.rotation();
+  const glm::vec3 light = glm::normalize(m.scene.light_dir);
+  bool field_used[kFieldCount] = {};
+  for (int fld : m.used_fields) field_used[fld] = true;
+  const bool need_rays = m.needs_hits || field_used[kDirX] || field_used[kDirY] || field_used[kDirZ];
+
+  // Fills the input planes for rows [row0, row0 + count_rows) of the window, sample k.
+  auto fill_inputs = [&](int row0, int count_rows, uint32_t k, float* jitter_n1, float* jitter_n2) {
+    tbb::parallel_for(tbb::blocked_range<int>(0, count_rows), [&](const tbb::blocked_range<int>& range) {
+      for (int ry = range.begin(); ry != range.end(); ++ry) {
+        const int y = r.y0 + row0 + ry;
+        for (int rx = 0; rx < w; ++rx) {
+          const int x = r.x0 + rx;
+          const size_t i = size_t(ry) * w + rx;
+          const NormalPair j = sample_jitter(r.seed, r.frame, pixel_index(x, y), k);
+          if (jitter_n1) jitter_n1[i] = j.n1, jitter_n2[i] = j.n2;
+          const float sx = float(x) + r.sigma * j.n1, sy = float(y) + r.sigma * j.n2;
+          // GLSL convention: pixel centres at +0.5, y up (see render.h).
+          if (field_used[kFragX]) field_plane(kFragX)[i] = (float(x) + 0.5f) + r.sigma * j.n1;
+          if (field_used[kFragY]) field_plane(kFragY)[i] = (float(r.image_height - y) - 0.5f) - r.sigma * j.n2;
+          glm::vec3 dir(0.0f);
+          if (need_rays) dir = r.camera.ray_direction(sx, sy, r.image_width, r.image_height, rotation);
+          for (int c = 0; c < 3; ++c) {
+            if (field_used[kOriginX + c]) field_plane(kOriginX + c)[i] = r.camera.position[c];
+            if (field_used[kDirX + c]) field_plane(kDirX + c)[i] = dir[c];
+            if (field_used[kLightX + c]) field_plane(kLightX + c)[i] = light[c];
+          }
+          if (!m.needs_hits) continue;
+          const RayHit hit = m.geometry.intersect(r.camera.position, dir);
+          const float values[kFieldCount] = {0, 0, 0, 0, 0, 0, 0, 0, hit.hit ? 1.0f : 0.0f,
+                                             hit.position.x, hit.position.y, hit.position.z,
+                                             hit.normal.x, hit.normal.y, hit.normal.z,
+                                             hit.uv.x, hit.uv.y, hit.distance};
+          for (int fld = kHitMask; fld <= kDistance; ++fld)
+            if (field_used[fld]) field_plane(fld)[i] = values[fld];
+        }
+      }
+    });
+  };
+
+  auto work = [&] {
+    const Executor& executor = m.executor(r.threads, r.chunk);
+    const size_t total_passes = size_t((h + rows - 1) / rows) * size_t(r.spp);
+    size_t passes_done = 0;
+    for (int row0 = 0; row0 < h; row0 += rows) {
+      const int count_rows = std::min(rows, h - row0);
+      const size_t count = size_t(count_rows) * w, offset = size_t(row0) * w;
+      // Result plane p of this pass: straight into the frame (1 spp) or into scratch.
+      auto result_plane = [&](int role) -> float* {
+        if (!single) return scratch.data() + size_t(role) * max_pass;
+        return role < 3 ? f.color.data() + size_t(role) * n + offset : f.aux.data() + size_t(role - 3) * n + offset;
+      };
+      for (size_t p = 0; p < outputs.size(); ++p) outputs[p] = m.plane_role[p] < 0 ? nullptr : result_plane(m.plane_role[p]);
+      for (size_t t = 0; t < trace_count; ++t) traces[t] = f.trace.data() + t * n + offset;
+      if (!single) std::fill(sums.begin(), sums.end(), 0.0);
+      for (int k = 0; k < r.spp; ++k) {
+        float* n1 = f.jitter.empty() ? nullptr : f.jitter.data() + offset;
+        float* n2 = f.jitter.empty() ? nullptr : f.jitter.data() + n + offset;
+        fill_inputs(row0, count_rows, uint32_t(k), n1, n2);
+        executor.run(count, inputs, outputs, traces, &m.textures);
+        if (!single) {
+          // Streaming mean: memory is independent of spp. Per-pixel order is fixed (k
+          // ascending), so sums are the same for any thread count.
+          tbb::parallel_for(tbb::blocked_range<size_t>(0, count, 4096), [&](const tbb::blocked_range<size_t>& rg) {
+            for (size_t p = 0; p < result_planes; ++p)
+              for (size_t i = rg.begin(); i != rg.end(); ++i) sums[p * max_pass + i] += scratch[p * max_pass + i];
+          });
+        }
+        if (r.progress) r.progress(double(++passes_done) / double(total_passes));
+      }
+      if (!single) {
+        for (size_t p = 0; p < result_planes; ++p) {
+          float* dst = p < 3 ? f.color.data() + p * n + offset : f.aux.data() + (p - 3) * n + offset;
+          for (size_t i = 0; i < count; ++i) dst[i] = float(sums[p * max_pass + i] / r.spp);
+        }
+      }
+    }
+  };
+  if (r.threads > 0) {
+    tbb::task_arena arena(r.threads);
+    arena.execute(work);
+  } else {
+    work();
+  }
+  return f;
+}
+
+}  // namespace st

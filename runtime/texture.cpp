@@ -1,0 +1,116 @@
+#include "runtime/texture.h"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+#include <OpenImageIO/imageio.h>
+
+namespace st {
+
+namespace {
+
+// Halves a level with a 2x2 box filter (odd sizes: the last row/column is reused).
+TextureLevel downsample(const TextureLevel& src) {
+  TextureLevel dst;
+  dst.width = std::max(1, src.width / 2);
+  dst.height = std::max(1, src.height / 2);
+  dst.rgba.resize(size_t(dst.width) * dst.height * 4);
+  for (int y = 0; y < dst.height; ++y)
+    for (int x = 0; x < dst.width; ++x)
+      for (int c = 0; c < 4; ++c) {
+        float sum = 0;
+        for (int dy = 0; dy < 2; ++dy)
+          for (int dx = 0; dx < 2; ++dx) {
+            const int sx = std::min(2 * x + dx, src.width - 1), sy = std::min(2 * y + dy, src.height - 1);
+            sum += src.rgba[(size_t(sy) * src.width + sx) * 4 + c];
+          }
+        dst.rgba[(size_t(y) * dst.width + x) * 4 + c] = 0.25f * sum;
+      }
+  return dst;
+}
+
+// Wraps texel coordinate i (any integer-valued double) into [0, size).
+inline int wrap(double i, int size) { return int(i - size * std::floor(i / size)); }
+
+}  // namespace
+
+Texture::Texture(int width, int height, std::vector<float> rgba) {
+  if (width <= 0 || height <= 0 || rgba.size() != size_t(width) * height * 4)
+    throw std::invalid_argument("Texture: rgba must hold width*height*4 values");
+  levels_.push_back({width, height, std::move(rgba)});
+  while (levels_.back().width > 1 || levels_.back().height > 1) levels_.push_back(downsample(levels_.back()));
+}
+
+Texture Texture::load(const std::string& path) {
+  auto in = OIIO::ImageInput::open(path);
+  if (!in) throw std::runtime_error("cannot read texture '" + path + "': " + OIIO::geterror());
+  const OIIO::ImageSpec& spec = in->spec();
+  const int w = spec.width, h = spec.height, nc = spec.nchannels;
+  if (w <= 0 || h <= 0 || nc <= 0) throw std::runtime_error("texture '" + path + "' has no pixels");
+  std::vector<float> pixels(size_t(w) * h * nc);
+  if (!in->read_image(0, 0, 0, nc, OIIO::TypeDesc::FLOAT, pixels.data()))
+    throw std::runtime_error("cannot read texture '" + path + "': " + in->geterror());
+  in->close();
+  std::vector<float> rgba(size_t(w) * h * 4);
+  for (int y = 0; y < h; ++y) {
+    const float* src_row = pixels.data() + size_t(h - 1 - y) * w * nc;  // flip: row 0 = bottom
+    for (int x = 0; x < w; ++x) {
+      const float* p = src_row + size_t(x) * nc;
+      float* q = rgba.data() + (size_t(y) * w + x) * 4;
+      const bool grey = nc <= 2;
+      q[0] = p[0];
+      q[1] = grey ? p[0] : p[1];
+      q[2] = grey ? p[0] : p[2];
+      q[3] = nc == 2 ? p[1] : nc >= 4 ? p[3] : 1.0f;
+    }
+  }
+  return Texture(w, h, std::move(rgba));
+}
+
+float Texture::sample_level(const TextureLevel& l, int component, float u, float v) const {
+  const double x = double(u) * l.width - 0.5, y = double(v) * l.height - 0.5;
+  const double xf = std::floor(x), yf = std::floor(y);
+  const float fx = float(x - xf), fy = float(y - yf);
+  const int x0 = wrap(xf, l.width), x1 = wrap(xf + 1, l.width);
+  const int y0 = wrap(yf, l.height), y1 = wrap(yf + 1, l.height);
+  auto at = [&](int xi, int yi) { return l.rgba[(size_t(yi) * l.width + xi) * 4 + size_t(component)]; };
+  const float top = at(x0, y0) + fx * (at(x1, y0) - at(x0, y0));
+  const float bottom = at(x0, y1) + fx * (at(x1, y1) - at(x0, y1));
+  return top + fy * (bottom - top);
+}
+
+float Texture::sample(int component, float u, float v, float lod) const {
+  if (levels_.empty() || component < 0 || component > 3 || !std::isfinite(u) || !std::isfinite(v)) return 0.0f;
+  const float max_level = float(levels_.size() - 1);
+  const float l = std::isnan(lod) ? 0.0f : std::clamp(lod, 0.0f, max_level);
+  const int l0 = int(l);
+  const float f = l - float(l0);
+  const float a = sample_level(levels_[size_t(l0)], component, u, v);
+  if (f == 0.0f) return a;
+  const float b = sample_level(levels_[size_t(l0) + 1], component, u, v);
+  return a + f * (b - a);
+}
+
+ImageTextureSampler::ImageTextureSampler(const std::array<std::string, 4>& paths) {
+  for (size_t i = 0; i < paths.size(); ++i) {
+    if (paths[i].empty()) continue;
+    try {
+      textures_[i] = Texture::load(paths[i]);
+    } catch (const std::exception& e) {
+      throw std::runtime_error("iChannel" + std::to_string(i) + ": " + e.what());
+    }
+  }
+}
+
+void ImageTextureSampler::sample(int channel, int component, const float* u, const float* v, const float* lod,
+                                 size_t n, float* out) const {
+  if (channel < 0 || channel > 3 || !bound(channel)) {
+    std::fill(out, out + n, 0.0f);
+    return;
+  }
+  const Texture& t = textures_[size_t(channel)];
+  for (size_t k = 0; k < n; ++k) out[k] = t.sample(component, u[k], v[k], lod ? lod[k] : 0.0f);
+}
+
+}  // namespace st
