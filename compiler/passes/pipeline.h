@@ -22,6 +22,10 @@ struct TracePipelineOptions {
   bool emulate_branches = false;             // Appendix G: zero values of branches not taken / finished loops
   std::string dump_after;                    // pass name, prints graph text after it
   bool time_passes = false;
+  // Trace order before subsampling: "program" (node order, ours: a loop's iterations stay
+  // together and channels follow the source, which is what a person reads in the manifest)
+  // or "depth_first" (the paper's: top-down from the outputs, REFERENCE_IMPL §1.5).
+  std::string trace_order = "program";
 };
 
 struct PassReport {

@@ -1,0 +1,176 @@
+#include "compiler/passes/loop_classes.h"
+
+#include <unordered_set>
+
+namespace st {
+namespace {
+
+// Strips break/continue/if masks: select(c, v, prev) and select(c, prev, v) become v.
+NodeId strip_masks(const Graph& g, NodeId v, NodeId prev, bool* stripped = nullptr) {
+  for (int depth = 0; depth < 16; ++depth) {
+    const Node& n = g[v];
+    if (n.op != Op::Select) break;
+    if (n.arg(1) == prev) v = n.arg(2);
+    else if (n.arg(2) == prev) v = n.arg(1);
+    else break;
+    if (stripped) *stripped = true;
+  }
+  return v;
+}
+
+NodeId value_before(const CarriedValue& x, size_t i) { return i == 0 ? x.before : x.after[i - 1]; }
+
+bool all_constant(const Graph& g, const CarriedValue& x) {
+  if (x.before != kNoNode && g[x.before].op != Op::Const) return false;
+  for (NodeId a : x.after)
+    if (g[a].op != Op::Const) return false;
+  return true;
+}
+
+bool is_additive(const Graph& g, const CarriedValue& x) {
+  if (x.before == kNoNode || x.after.empty()) return false;
+  bool updated = false;
+  for (size_t i = 0; i < x.after.size(); ++i) {
+    const NodeId prev = value_before(x, i);
+    const NodeId cur = strip_masks(g, x.after[i], prev);
+    if (cur == prev) continue;  // not updated in this iteration
+    const Node& n = g[cur];
+    if (n.op == Op::Add && (n.arg(0) == prev || n.arg(1) == prev)) updated = true;
+    else if (n.op == Op::Sub && n.arg(0) == prev) updated = true;
+    else if (n.op == Op::Const && g[prev].op == Op::Const) continue;  // folded constant step
+    else return false;
+  }
+  return updated;
+}
+
+class DependenceChecker {
+ public:
+  DependenceChecker(const Program& p, int loop, const std::vector<LoopVariableKind>& kinds)
+      : p_(p), loop_(loop), kinds_(kinds) {}
+
+  bool is_dependent(const CarriedValue& y) {
+    const Graph& g = p_.graph;
+    if (y.before == kNoNode || y.after.empty()) return false;
+    const std::vector<CarriedValue>& carried = p_.loops[static_cast<size_t>(loop_)].carried;
+    for (size_t i = 0; i < y.after.size(); ++i) {
+      const NodeId prev = value_before(y, i);
+      const NodeId f = strip_masks(g, y.after[i], prev);
+      if (f == prev) continue;
+      allowed_.clear();
+      forbidden_.clear();
+      for (size_t v = 0; v < carried.size(); ++v) {
+        const CarriedValue& x = carried[v];
+        if (x.after.size() <= i || x.before == kNoNode) continue;
+        auto& set = kinds_[v] == LoopVariableKind::Additive ? allowed_ : forbidden_;
+        set.insert(x.after[i]);
+        set.insert(value_before(x, i));
+      }
+      forbidden_.insert(prev);
+      visited_.clear();
+      if (!reads_only_allowed(f)) return false;
+    }
+    return true;
+  }
+
+ private:
+  // Depth-first over f's operands with an explicit stack (bodies can be deep).
+  bool reads_only_allowed(NodeId root) {
+    const Graph& g = p_.graph;
+    std::vector<NodeId> stack{root};
+    while (!stack.empty()) {
+      const NodeId m = stack.back();
+      stack.pop_back();
+      if (!visited_.insert(m).second) continue;
+      if (++work_ > kWorkLimit) return false;  // give up: classify as plain
+      const Node& n = g[m];
+      if (n.op == Op::Const) continue;
+      if (allowed_.count(m)) continue;
+      if (forbidden_.count(m)) return false;
+      if (!node_in_loop(p_, m, loop_)) continue;  // C: computed outside the loop
+      for (int k = 0; k < n.num_args; ++k) stack.push_back(n.arg(k));
+    }
+    return true;
+  }
+
+  static constexpr size_t kWorkLimit = 4'000'000;
+  const Program& p_;
+  int loop_;
+  const std::vector<LoopVariableKind>& kinds_;
+  std::unordered_set<NodeId> allowed_, forbidden_, visited_;
+  size_t work_ = 0;
+};
+
+}  // namespace
+
+std::string_view loop_variable_kind_name(LoopVariableKind k) {
+  switch (k) {
+    case LoopVariableKind::Constant: return "constant";
+    case LoopVariableKind::Additive: return "additive";
+    case LoopVariableKind::Dependent: return "dependent";
+    case LoopVariableKind::Other: return "other";
+  }
+  return "?";
+}
+
+LoopClassification classify_loop(const Program& program, int loop) {
+  const Graph& g = program.graph;
+  const LoopInfo& info = program.loops[static_cast<size_t>(loop)];
+  LoopClassification result;
+  result.variables.assign(info.carried.size(), LoopVariableKind::Other);
+  for (size_t v = 0; v < info.carried.size(); ++v) {
+    const CarriedValue& x = info.carried[v];
+    if (all_constant(g, x)) result.variables[v] = LoopVariableKind::Constant;
+    else if (is_additive(g, x)) result.variables[v] = LoopVariableKind::Additive;
+  }
+  DependenceChecker checker(program, loop, result.variables);
+  for (size_t v = 0; v < info.carried.size(); ++v)
+    if (result.variables[v] == LoopVariableKind::Other && checker.is_dependent(info.carried[v]))
+      result.variables[v] = LoopVariableKind::Dependent;
+
+  bool any_output = false, all_improving = true;
+  for (size_t v = 0; v < info.carried.size(); ++v) {
+    if (!info.carried[v].used_after_loop || result.variables[v] == LoopVariableKind::Constant) continue;
+    any_output = true;
+    all_improving = all_improving && (result.variables[v] == LoopVariableKind::Additive ||
+                                      result.variables[v] == LoopVariableKind::Dependent);
+  }
+  result.loop_class = any_output && all_improving ? LoopClassOverride::Iterative : LoopClassOverride::Plain;
+  if (info.override_class != LoopClassOverride::Auto) {
+    result.overridden = result.loop_class != info.override_class;
+    result.loop_class = info.override_class;
+  }
+  return result;
+}
+
+PassOutcome classify_loops(Program& program) {
+  size_t iterative = 0, overridden = 0;
+  std::vector<int> iterative_loops;
+  for (size_t l = 0; l < program.loops.size(); ++l) {
+    const LoopClassification c = classify_loop(program, static_cast<int>(l));
+    program.loops[l].trace_class = c.loop_class;
+    if (c.loop_class == LoopClassOverride::Iterative) {
+      ++iterative;
+      iterative_loops.push_back(static_cast<int>(l));
+    }
+    overridden += c.overridden;
+  }
+  PassOutcome out;
+  if (!iterative_loops.empty()) {
+    out.removed = filter_trace(program, [&](NodeId id) {
+      // Walk the node's loop nest: inside any iterative loop, only its last iteration stays.
+      LoopContext c = program.graph[id].loop;
+      while (c.loop >= 0 && static_cast<size_t>(c.loop) < program.loops.size()) {
+        const LoopInfo& info = program.loops[static_cast<size_t>(c.loop)];
+        if (info.trace_class == LoopClassOverride::Iterative && c.iteration != info.iterations - 1) return false;
+        c = LoopContext{info.parent, info.parent_iteration};
+      }
+      return true;
+    });
+  }
+  out.note = std::to_string(program.loops.size()) + " loops: " + std::to_string(iterative) + " iterative, " +
+             std::to_string(program.loops.size() - iterative) + " plain (" + std::to_string(overridden) +
+             " changed by pragma)";
+  return out;
+}
+
+}  // namespace st

@@ -1,0 +1,41 @@
+// Pass "loop_classes": classifies every unrolled loop (paper Appendix A) and keeps only the
+// final iteration of iterative-improvement loops in the trace (§3.2: each iteration of a
+// ray march refines the previous one, so the last is the most informative).
+//
+// For a loop-carried variable X with values X_0 (before the loop) .. X_n:
+//   additive   X_n = X_{n-1} + Z for every iteration (Z arbitrary), also in the equivalent
+//              forms Z + X_{n-1}, X_{n-1} - Z, and under masks select(c, update, X_{n-1})
+//              or select(c, X_{n-1}, update) from break/continue/if; an iteration that
+//              leaves X unchanged is allowed.
+//   dependent  Y_n = select(cond, Y_{n-1}, f(X_n, X_{n-1}, C)) (either select order, any
+//              nesting of masks, or no select at all), where f reads only additive
+//              variables at n or n-1 and values C computed outside the loop.
+// A loop is iterative when it has at least one output variable (CarriedValue::
+// used_after_loop, not a compile-time constant) and all of them are additive or dependent;
+// otherwise it is plain. LoopInfo::override_class (the loop_class pragma) wins.
+// The result is stored in LoopInfo::trace_class, which the trace manifest reports.
+#pragma once
+
+#include <vector>
+
+#include "compiler/passes/trace_util.h"
+
+namespace st {
+
+enum class LoopVariableKind { Constant, Additive, Dependent, Other };
+std::string_view loop_variable_kind_name(LoopVariableKind k);
+
+struct LoopClassification {
+  LoopClassOverride loop_class = LoopClassOverride::Plain;  // Iterative or Plain
+  bool overridden = false;
+  std::vector<LoopVariableKind> variables;  // per LoopInfo::carried entry
+};
+
+// Classifies one loop without changing the program.
+LoopClassification classify_loop(const Program& program, int loop);
+
+// Classifies all loops (sets LoopInfo::trace_class) and drops non-final iterations of
+// iterative loops from the trace.
+PassOutcome classify_loops(Program& program);
+
+}  // namespace st

@@ -1,0 +1,115 @@
+#include "compiler/passes/pipeline.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <functional>
+#include <stdexcept>
+
+#include "compiler/passes/drop_affine_neighbours.h"
+#include "compiler/passes/drop_blackbox_internals.h"
+#include "compiler/passes/drop_constants.h"
+#include "compiler/passes/drop_duplicates.h"
+#include "compiler/passes/emulate_branches.h"
+#include "compiler/passes/loop_classes.h"
+#include "compiler/passes/subsample.h"
+#include "compiler/passes/trace_order.h"
+#include "compiler/passes/trace_text.h"
+
+namespace st {
+namespace {
+
+struct TracePass {
+  std::string name;
+  std::function<PassOutcome(Program&, const TracePipelineOptions&)> run;
+};
+
+// The pipeline, in order. Black boxes go before affine neighbours because an affine node
+// whose operand is hidden in a black box must stay (it is then the only witness); loop
+// classes go before subsampling so that strategies see iterative loops already reduced;
+// emulation goes last so that only the final channels are wrapped.
+const std::vector<TracePass>& trace_passes() {
+  static const std::vector<TracePass> passes = {
+      {"constants", [](Program& p, const TracePipelineOptions&) { return drop_constants(p); }},
+      {"duplicates", [](Program& p, const TracePipelineOptions&) { return drop_duplicates(p); }},
+      {"blackbox", [](Program& p, const TracePipelineOptions&) { return drop_blackbox_internals(p); }},
+      {"affine", [](Program& p, const TracePipelineOptions&) { return drop_affine_neighbours(p); }},
+      {"loop_classes", [](Program& p, const TracePipelineOptions&) { return classify_loops(p); }},
+      {"order", [](Program& p, const TracePipelineOptions& o) { return order_trace(p, o.trace_order); }},
+      {"subsample",
+       [](Program& p, const TracePipelineOptions& o) {
+         PassOutcome r = subsample_trace(p, parse_subsample_strategy(o.strategy), o.target);
+         r.note = o.strategy + " to " + std::to_string(o.target) + (r.note.empty() ? "" : ": " + r.note);
+         return r;
+       }},
+      {"emulate",
+       [](Program& p, const TracePipelineOptions& o) {
+         if (!o.emulate_branches) return PassOutcome{0, "off (emulate_branches not set)"};
+         return emulate_branches(p);
+       }},
+  };
+  return passes;
+}
+
+void check_names(const TracePipelineOptions& options) {
+  const std::vector<std::string>& names = trace_pass_names();
+  auto known = [&](const std::string& n) { return std::find(names.begin(), names.end(), n) != names.end(); };
+  std::string list;
+  for (const std::string& n : names) list += (list.empty() ? "" : ", ") + n;
+  for (const std::string& n : options.disabled_passes)
+    if (!known(n)) throw std::invalid_argument("unknown trace pass '" + n + "' (passes: " + list + ")");
+  if (!options.dump_after.empty() && !known(options.dump_after))
+    throw std::invalid_argument("unknown trace pass '" + options.dump_after + "' for --dump-after (passes: " + list + ")");
+  parse_subsample_strategy(options.strategy);  // fail before any work is done
+  if (options.target < 1) throw std::invalid_argument("trace target length must be at least 1");
+}
+
+}  // namespace
+
+const std::vector<std::string>& trace_pass_names() {
+  static const std::vector<std::string> names = [] {
+    std::vector<std::string> n;
+    for (const TracePass& p : trace_passes()) n.push_back(p.name);
+    return n;
+  }();
+  return names;
+}
+
+std::vector<PassReport> run_trace_passes(Program& program, const TracePipelineOptions& options, std::ostream* log) {
+  check_names(options);
+  std::vector<PassReport> reports;
+  for (const TracePass& pass : trace_passes()) {
+    const bool disabled =
+        std::find(options.disabled_passes.begin(), options.disabled_passes.end(), pass.name) != options.disabled_passes.end();
+    PassReport report{pass.name, program.trace.size(), 0, 0.0, "disabled"};
+    if (!disabled) {
+      const auto start = std::chrono::steady_clock::now();
+      const PassOutcome outcome = pass.run(program, options);
+      report.millis = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+      report.trace_length_after = program.trace.size();
+      report.removed = outcome.removed;
+      report.note = outcome.note;
+    }
+    reports.push_back(report);
+    if (log && pass.name == options.dump_after)
+      *log << "# trace after pass '" << pass.name << "' (" << program.trace.size() << " channels)\n"
+           << trace_to_text(program);
+  }
+  if (log && options.time_passes) {
+    *log << "# trace pass timings\n";
+    double total = 0;
+    for (const PassReport& r : reports) {
+      char line[160];
+      std::snprintf(line, sizeof line, "%-14s %10.3f ms  %8zu channels after  %8zu removed\n", r.pass.c_str(), r.millis,
+                    r.trace_length_after, r.removed);
+      *log << line;
+      total += r.millis;
+    }
+    char line[64];
+    std::snprintf(line, sizeof line, "%-14s %10.3f ms\n", "total", total);
+    *log << line;
+  }
+  return reports;
+}
+
+}  // namespace st

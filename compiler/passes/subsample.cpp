@@ -1,0 +1,236 @@
+#include "compiler/passes/subsample.h"
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <limits>
+#include <numeric>
+#include <sstream>
+#include <stdexcept>
+
+#include "compiler/passes/cluster_channels.h"
+#include "compiler/passes/loop_summaries.h"
+
+namespace st {
+namespace {
+
+using Kind = SubsampleStrategy::Kind;
+
+// True if `id` survives a per-iteration rule in every plain loop around it.
+template <typename KeepIteration>
+bool keep_by_iteration(const Program& program, NodeId id, KeepIteration keep_iteration) {
+  LoopContext c = program.graph[id].loop;
+  while (c.loop >= 0 && static_cast<size_t>(c.loop) < program.loops.size()) {
+    const LoopInfo& info = program.loops[static_cast<size_t>(c.loop)];
+    if (info.trace_class != LoopClassOverride::Iterative && !keep_iteration(c.iteration, info.iterations)) return false;
+    c = LoopContext{info.parent, info.parent_iteration};
+  }
+  return true;
+}
+
+size_t count_loop_stride(const Program& program, int k) {
+  size_t n = 0;
+  for (NodeId id : program.trace)
+    n += keep_by_iteration(program, id, [k](int it, int) { return it % k == 0; });
+  return n;
+}
+
+int automatic_loop_stride(const Program& program, size_t target) {
+  int max_iterations = 1;
+  for (const LoopInfo& l : program.loops) max_iterations = std::max(max_iterations, l.iterations);
+  int best_k = 1;
+  size_t best_diff = std::numeric_limits<size_t>::max();
+  for (int k = 1; k <= max_iterations; ++k) {
+    const size_t n = count_loop_stride(program, k);
+    const size_t diff = n > target ? n - target : target - n;
+    if (diff < best_diff) best_diff = diff, best_k = k;
+    if (n <= target) break;  // larger strides only get shorter
+  }
+  return best_k;
+}
+
+size_t keep_positions(Program& program, const std::vector<size_t>& positions) {
+  std::vector<NodeId> kept;
+  kept.reserve(positions.size());
+  for (size_t p : positions) kept.push_back(program.trace[p]);
+  const size_t removed = program.trace.size() - kept.size();
+  program.trace = std::move(kept);
+  return removed;
+}
+
+size_t uniform_to_target(Program& program, size_t target) {
+  return keep_positions(program, uniform_positions(program.trace.size(), target));
+}
+
+std::vector<size_t> ranked_positions(const std::vector<double>& scores, size_t target, bool highest) {
+  std::vector<size_t> order(scores.size());
+  std::iota(order.begin(), order.end(), size_t{0});
+  std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) {
+    return highest ? scores[a] > scores[b] : scores[a] < scores[b];
+  });
+  // Unlisted channels (-inf) are never chosen, not even by the Opponent.
+  std::vector<size_t> chosen;
+  for (size_t p : order) {
+    if (chosen.size() >= target) break;
+    if (std::isinf(scores[p]) && scores[p] < 0) continue;
+    chosen.push_back(p);
+  }
+  std::sort(chosen.begin(), chosen.end());
+  return chosen;
+}
+
+}  // namespace
+
+SubsampleStrategy parse_subsample_strategy(const std::string& text) {
+  SubsampleStrategy s;
+  auto after_colon = [&](size_t prefix) { return text.substr(prefix); };
+  if (text == "full") s.kind = Kind::Full;
+  else if (text == "uniform") s.kind = Kind::Uniform;
+  else if (text == "loop") s.kind = Kind::Loop;
+  else if (text.rfind("loop:", 0) == 0) {
+    s.kind = Kind::Loop;
+    const std::string k = after_colon(5);
+    size_t used = 0;
+    try {
+      s.k = std::stoi(k, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (used != k.size() || k.empty() || s.k < 1)
+      throw std::invalid_argument("strategy 'loop:" + k + "': K must be a positive integer");
+  } else if (text == "first") s.kind = Kind::First;
+  else if (text == "last") s.kind = Kind::Last;
+  else if (text == "first_last") s.kind = Kind::FirstLast;
+  else if (text == "mean_var") s.kind = Kind::MeanVar;
+  else if (text == "cluster") s.kind = Kind::Cluster;
+  else if (text.rfind("ranked:", 0) == 0 || text.rfind("ranked_low:", 0) == 0) {
+    const bool low = text.rfind("ranked_low:", 0) == 0;
+    s.kind = low ? Kind::RankedLow : Kind::Ranked;
+    s.file = after_colon(low ? 11 : 7);
+    if (s.file.empty()) throw std::invalid_argument("strategy '" + text + "': missing importance file name");
+  } else {
+    throw std::invalid_argument("unknown trace strategy '" + text +
+                                "' (expected uniform, loop[:K], first, last, first_last, mean_var, cluster, "
+                                "ranked:FILE, ranked_low:FILE or full)");
+  }
+  return s;
+}
+
+std::vector<size_t> uniform_positions(size_t length, size_t target) {
+  std::vector<size_t> positions;
+  if (target == 0) return positions;
+  if (length <= target) {
+    positions.resize(length);
+    std::iota(positions.begin(), positions.end(), size_t{0});
+    return positions;
+  }
+  // The two integer strides around length/target; ties go to the longer trace.
+  auto kept = [&](size_t n) { return (length + n - 1) / n; };
+  auto diff = [&](size_t n) { return kept(n) > target ? kept(n) - target : target - kept(n); };
+  const size_t lo = std::max<size_t>(1, length / target), hi = lo + 1;
+  const size_t n = diff(lo) <= diff(hi) ? lo : hi;
+  if (static_cast<double>(diff(n)) <= 0.05 * static_cast<double>(target)) {
+    for (size_t p = 0; p < length; p += n) positions.push_back(p);
+    return positions;
+  }
+  const double stride = static_cast<double>(length) / static_cast<double>(target);
+  for (size_t i = 0; i < target; ++i) positions.push_back(static_cast<size_t>(std::floor(static_cast<double>(i) * stride)));
+  return positions;
+}
+
+std::vector<double> read_importance_file(const std::string& path, size_t channels) {
+  std::ifstream in(path);
+  if (!in) throw std::runtime_error(path + ": cannot read importance file");
+  std::vector<double> scores(channels, -std::numeric_limits<double>::infinity());
+  std::vector<bool> seen(channels, false);
+  std::string line;
+  size_t line_no = 0, next_index = 0;
+  while (std::getline(in, line)) {
+    ++line_no;
+    if (const size_t hash = line.find('#'); hash != std::string::npos) line.resize(hash);
+    std::istringstream fields(line);
+    std::vector<std::string> tok;
+    for (std::string t; fields >> t;) tok.push_back(t);
+    if (tok.empty()) continue;
+    auto fail = [&](const std::string& why) {
+      throw std::runtime_error(path + ":" + std::to_string(line_no) + ": " + why);
+    };
+    if (tok.size() > 2) fail("expected 'index score' or 'score'");
+    size_t index = next_index;
+    double score = 0;
+    try {
+      size_t used = 0;
+      if (tok.size() == 2) {
+        const long long i = std::stoll(tok[0], &used);
+        if (used != tok[0].size() || i < 0) fail("bad channel index '" + tok[0] + "'");
+        index = static_cast<size_t>(i);
+      }
+      score = std::stod(tok.back(), &used);
+      if (used != tok.back().size()) fail("bad score '" + tok.back() + "'");
+    } catch (const std::logic_error&) {
+      fail("bad number");
+    }
+    if (index >= channels)
+      fail("channel index " + std::to_string(index) + " out of range (the trace has " + std::to_string(channels) +
+           " channels)");
+    if (seen[index]) fail("channel " + std::to_string(index) + " listed twice");
+    if (std::isnan(score)) fail("score is NaN");
+    seen[index] = true;
+    scores[index] = score;
+    next_index = index + 1;
+  }
+  return scores;
+}
+
+PassOutcome subsample_trace(Program& program, const SubsampleStrategy& strategy, int target_length) {
+  const size_t target = static_cast<size_t>(std::max(0, target_length));
+  const size_t before = program.trace.size();
+  PassOutcome out;
+  switch (strategy.kind) {
+    case Kind::Full:
+      break;
+    case Kind::Uniform:
+      uniform_to_target(program, target);
+      break;
+    case Kind::Loop: {
+      const int k = strategy.k > 0 ? strategy.k : automatic_loop_stride(program, target);
+      filter_trace(program, [&](NodeId id) {
+        return keep_by_iteration(program, id, [k](int it, int) { return it % k == 0; });
+      });
+      out.note = "every " + std::to_string(k) + "-th iteration";
+      uniform_to_target(program, target);
+      break;
+    }
+    case Kind::First:
+    case Kind::Last:
+    case Kind::FirstLast: {
+      const Kind kind = strategy.kind;
+      filter_trace(program, [&](NodeId id) {
+        return keep_by_iteration(program, id, [kind](int it, int n) {
+          const bool first = it == 0, last = it == n - 1;
+          return kind == Kind::First ? first : kind == Kind::Last ? last : first || last;
+        });
+      });
+      uniform_to_target(program, target);
+      break;
+    }
+    case Kind::MeanVar:
+      out.note = summarise_loops(program).note;
+      uniform_to_target(program, target);
+      break;
+    case Kind::Cluster:
+      if (program.trace.size() > target) keep_positions(program, cluster_representatives(program, target));
+      break;
+    case Kind::Ranked:
+    case Kind::RankedLow: {
+      const std::vector<double> scores = read_importance_file(strategy.file, program.trace.size());
+      keep_positions(program, ranked_positions(scores, target, strategy.kind == Kind::Ranked));
+      break;
+    }
+  }
+  // mean_var may add channels; report the net change.
+  out.removed = before > program.trace.size() ? before - program.trace.size() : 0;
+  return out;
+}
+
+}  // namespace st

@@ -1,0 +1,51 @@
+// Pass "subsample": brings the trace to a target length (paper §3.2, §6.2).
+//
+// Strategies (TracePipelineOptions::strategy):
+//   full         keep everything
+//   uniform      every n-th channel in trace order, n chosen so the length is closest to the
+//                target; when no integer n lands within 5% of the target, evenly spaced
+//                positions with a fractional stride (exactly `target` channels)
+//   loop:K       in every plain loop keep every K-th iteration (0, K, 2K, ...); `loop`
+//                alone picks the K giving the length closest to the target
+//   first, last, first_last
+//                in every plain loop keep only the first / last / both iterations
+//   mean_var     replace every plain loop's channels by the mean and variance of each of
+//                its loop-carried variables over the iterations (new graph nodes)
+//   cluster      greedy k-centre clustering of the channels by correlation over sample
+//                pixels (cluster_channels.h); one representative per cluster
+//   ranked:FILE  the `target` channels with the highest importance scores in FILE (Oracle);
+//   ranked_low:FILE  the lowest (Opponent)
+// Loops classified iterative already hold one iteration and are left alone. Loop-based
+// strategies finish with `uniform` when still longer than the target.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "compiler/passes/trace_util.h"
+
+namespace st {
+
+struct SubsampleStrategy {
+  enum class Kind { Full, Uniform, Loop, First, Last, FirstLast, MeanVar, Cluster, Ranked, RankedLow };
+  Kind kind = Kind::Uniform;
+  int k = 0;          // Loop: the stride in iterations, 0 = automatic
+  std::string file;   // Ranked, RankedLow: importance file
+};
+
+// Throws std::invalid_argument naming the strategy and the accepted forms.
+SubsampleStrategy parse_subsample_strategy(const std::string& text);
+
+// Positions (into a list of `length`) that uniform subsampling keeps for `target`.
+std::vector<size_t> uniform_positions(size_t length, size_t target);
+
+// Importance scores per channel of the current trace, read from a text file: one
+// "index score" pair or one bare score (for the next index) per line, '#' comments.
+// Channels the file does not list score -infinity. Throws std::runtime_error naming the
+// file and line on a malformed or out-of-range entry.
+std::vector<double> read_importance_file(const std::string& path, size_t channels);
+
+// Throws std::runtime_error when an importance file cannot be read.
+PassOutcome subsample_trace(Program& program, const SubsampleStrategy& strategy, int target);
+
+}  // namespace st
