@@ -1,4 +1,5 @@
 # nn depends on the standard library only (Eigen allowed for GEMM) and knows nothing of shaders.
+find_package(Eigen3 REQUIRED NO_MODULE)
 file(GLOB SHADETRACE_NN_SOURCES CONFIGURE_DEPENDS *.cpp)
 add_library(shadetrace_nn STATIC ${SHADETRACE_NN_SOURCES})
-target_link_libraries(shadetrace_nn PUBLIC shadetrace_options Threads::Threads)
+target_link_libraries(shadetrace_nn PUBLIC shadetrace_options Threads::Threads PRIVATE Eigen3::Eigen)

@@ -18,8 +18,8 @@ class BatchNorm2d final : public Layer {
   /// Uses the batch statistics of the last training forward.
   Tensor backward(const Tensor& x, const Tensor& y, const Tensor& grad_y, bool need_grad_x) override;
   std::vector<Parameter*> parameters() override { return {&gamma_, &beta_}; }
-  /// Running mean and variance, (1, C, 1, 1) each. Saved in checkpoints as parameters would be
-  /// but never updated by an optimiser.
+  std::vector<std::pair<std::string, Tensor*>> buffers() override;
+  /// Running mean and variance, (1, C, 1, 1) each (checkpoint buffers, not trained).
   Tensor& running_mean() { return running_mean_; }
   Tensor& running_var() { return running_var_; }
 
@@ -28,6 +28,7 @@ class BatchNorm2d final : public Layer {
   float epsilon_, momentum_;
   Parameter gamma_, beta_;
   Tensor running_mean_, running_var_;
+  std::string name_;
   std::vector<double> batch_mean_, batch_inv_std_;
 };
 

@@ -7,6 +7,7 @@
 #pragma once
 
 #include <memory>
+#include <utility>
 #include <string>
 #include <vector>
 
@@ -36,6 +37,8 @@ class Layer {
   /// dL/dx (an empty Tensor when need_grad_x is false).
   virtual Tensor backward(const Tensor& x, const Tensor& y, const Tensor& grad_y, bool need_grad_x) = 0;
   virtual std::vector<Parameter*> parameters() { return {}; }
+  /// Non-trained state that checkpoints must keep (batch-norm running statistics).
+  virtual std::vector<std::pair<std::string, Tensor*>> buffers() { return {}; }
 };
 
 /// Something with named parameters and an architecture description: what Adam optimises and
@@ -46,6 +49,7 @@ class Module {
   virtual ~Module() = default;
   virtual std::string describe() const = 0;
   virtual std::vector<Parameter*> parameters() = 0;
+  virtual std::vector<std::pair<std::string, Tensor*>> buffers() { return {}; }
   void zero_grad();
   /// Total number of trainable scalars.
   size_t parameter_count();
@@ -60,9 +64,11 @@ class Sequential {
   /// Needs a preceding forward(x, true). Returns dL/dx when need_grad_x, else an empty Tensor.
   Tensor backward(const Tensor& grad_y, bool need_grad_x);
   std::vector<Parameter*> parameters();
+  std::vector<std::pair<std::string, Tensor*>> buffers();
   std::string describe() const;
   size_t size() const { return layers_.size(); }
   Layer& layer(size_t i) { return *layers_[i]; }
+  const Layer& layer(size_t i) const { return *layers_[i]; }
   void output_shape(int& n, int& c, int& h, int& w) const;
   /// Drops cached activations (memory) without running backward.
   void clear_cache() { activations_.clear(); }

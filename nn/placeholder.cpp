@@ -1,1 +1,0 @@
-// Removed once nn/ has sources.
