@@ -6,7 +6,8 @@
 // (default) or softpipe; LP_NUM_THREADS sets llvmpipe's thread count.
 //
 // Output (--out): W*H*4 little-endian float32, RGBA interleaved, rows from y = 0 (the
-// bottom row, fragCoord.y = 0.5, as in Shadertoy) upwards. --png writes an 8-bit preview
+// bottom row, fragCoord.y = 0.5, as in Shadertoy) upwards. Exit status: 0 success, 1 error
+// (compile errors print the GL info log as file:line:col), 3 no GL context from Mesa. --png writes an 8-bit preview
 // (top row first, values clamped to [0, 1], no further transfer curve: Shadertoy colours
 // are display values).
 #define GL_GLEXT_PROTOTYPES 1
@@ -45,9 +46,13 @@ struct Options {
   bool verbose = false;
 };
 
-[[noreturn]] void fail(const std::string& message) {
+// Exit status 3 means "Mesa cannot give us a context here" (callers may skip), 1 any other
+// failure (unreadable shader, compile error, unwritable output).
+constexpr int kExitNoContext = 3;
+
+[[noreturn]] void fail(const std::string& message, int status = 1) {
   std::fprintf(stderr, "mesa_render: error: %s\n", message.c_str());
-  std::exit(1);
+  std::exit(status);
 }
 
 std::string read_text(const std::string& path) {
@@ -207,11 +212,12 @@ int main(int argc, char** argv) {
                          OSMESA_CONTEXT_MAJOR_VERSION, 3, OSMESA_CONTEXT_MINOR_VERSION, 3, 0};
   OSMesaContext context = OSMesaCreateContextAttribs(attribs, nullptr);
   if (!context) fail("OSMesa cannot create a GL 3.3 core context (GALLIUM_DRIVER=" +
-                     std::string(getenv("GALLIUM_DRIVER") ? getenv("GALLIUM_DRIVER") : "") + ")");
+                     std::string(getenv("GALLIUM_DRIVER") ? getenv("GALLIUM_DRIVER") : "") + ")",
+                     kExitNoContext);
   // OSMesa needs a bound colour buffer; the real target is the float FBO below.
   std::vector<unsigned char> window_buffer(4 * 4 * 4);
   if (!OSMesaMakeCurrent(context, window_buffer.data(), GL_UNSIGNED_BYTE, 4, 4))
-    fail("OSMesaMakeCurrent failed");
+    fail("OSMesaMakeCurrent failed", kExitNoContext);
 
   if (o.verbose)
     std::fprintf(stderr, "mesa_render: %s, %s\n", reinterpret_cast<const char*>(glGetString(GL_RENDERER)),
