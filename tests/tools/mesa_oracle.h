@@ -116,13 +116,16 @@ inline bool channel_agrees(float a, float b, float tolerance) {
   return std::fabs(a - b) <= tolerance;
 }
 
-// Share of the `pixels` RGBA pixels of `a` that agree with `b` in every channel.
-inline double share_within(const float* a, const float* b, size_t pixels, float tolerance) {
+// Share of the `pixels` RGBA-interleaved pixels of `a` that agree with `b` in every one of
+// the first `channels` channels (4: RGBA, 3: RGB only).
+inline double share_within(const float* a, const float* b, size_t pixels, float tolerance,
+                           int channels = 4) {
   if (pixels == 0) return 0.0;
   size_t agreeing = 0;
   for (size_t p = 0; p < pixels; ++p) {
     bool all = true;
-    for (int c = 0; c < 4; ++c) all = all && channel_agrees(a[p * 4 + c], b[p * 4 + c], tolerance);
+    for (int c = 0; c < channels; ++c)
+      all = all && channel_agrees(a[p * 4 + c], b[p * 4 + c], tolerance);
     agreeing += all;
   }
   return double(agreeing) / double(pixels);
