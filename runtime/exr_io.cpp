@@ -11,6 +11,7 @@
 #include <OpenEXR/ImfInputFile.h>
 #include <OpenEXR/ImfOutputFile.h>
 #include <OpenEXR/ImfStringAttribute.h>
+#include <Imath/half.h>
 #include <unistd.h>
 
 namespace st {
@@ -19,6 +20,7 @@ namespace {
 
 constexpr const char* kManifestAttribute = "shadetrace.manifest";
 constexpr const char* kAuxAttribute = "shadetrace.aux";
+using half_t = Imath::half;
 
 struct NamedPlane {
   std::string name;
@@ -80,18 +82,39 @@ void write_exr(const std::string& path, const Frame& frame, const std::vector<Tr
     for (const std::string& a : frame.aux_names) aux_list += a + "\n";
     header.insert(kAuxAttribute, Imf::StringAttribute(aux_list));
     for (const auto& [key, value] : attributes) header.insert(key, Imf::StringAttribute(value));
-    Imf::FrameBuffer buffer;
-    const size_t row_bytes = sizeof(float) * size_t(frame.width);
-    for (const NamedPlane& p : frame_planes(frame)) {
-      header.channels().insert(p.name, Imf::Channel(half ? Imf::HALF : Imf::FLOAT));
-      // OpenEXR converts the float slices to half while writing; no copy of the planes.
-      buffer.insert(p.name, Imf::Slice(Imf::FLOAT, reinterpret_cast<char*>(const_cast<float*>(p.data)),
-                                       sizeof(float), row_bytes));
-    }
+    const std::vector<NamedPlane> planes = frame_planes(frame);
+    for (const NamedPlane& p : planes) header.channels().insert(p.name, Imf::Channel(half ? Imf::HALF : Imf::FLOAT));
     const int threads = int(std::max(1u, std::thread::hardware_concurrency()));
     Imf::OutputFile file(tmp.c_str(), header, threads);
-    file.setFrameBuffer(buffer);
-    file.writePixels(frame.height);
+    const size_t w = size_t(frame.width);
+    if (!half) {
+      // Float slices point straight at the frame's planes: no copy.
+      Imf::FrameBuffer buffer;
+      for (const NamedPlane& p : planes)
+        buffer.insert(p.name, Imf::Slice(Imf::FLOAT, reinterpret_cast<char*>(const_cast<float*>(p.data)),
+                                         sizeof(float), sizeof(float) * w));
+      file.setFrameBuffer(buffer);
+      file.writePixels(frame.height);
+    } else {
+      // OpenEXR does not convert float to half on output, so convert a band of rows at a
+      // time (memory stays a small fraction of the frame's).
+      const int band = 32;
+      std::vector<half_t> converted(planes.size() * w * band);
+      for (int y0 = 0; y0 < frame.height; y0 += band) {
+        const int rows = std::min(band, frame.height - y0);
+        Imf::FrameBuffer buffer;
+        for (size_t c = 0; c < planes.size(); ++c) {
+          half_t* dst = converted.data() + c * w * band;
+          const float* src = planes[c].data + size_t(y0) * w;
+          for (size_t i = 0; i < size_t(rows) * w; ++i) dst[i] = half_t(src[i]);
+          // Slices are addressed by absolute row: shift the base back by y0 rows.
+          char* base = reinterpret_cast<char*>(dst) - ptrdiff_t(y0) * ptrdiff_t(w * sizeof(half_t));
+          buffer.insert(planes[c].name, Imf::Slice(Imf::HALF, base, sizeof(half_t), sizeof(half_t) * w));
+        }
+        file.setFrameBuffer(buffer);
+        file.writePixels(rows);
+      }
+    }
   } catch (const std::exception& e) {
     std::error_code ec;
     std::filesystem::remove(tmp, ec);

@@ -1,0 +1,89 @@
+// Texture sampling: exact texels at centres, bilinear blends, repeat wrap, the v = 0 = bottom
+// row convention of files, mip levels for textureLod, and clear errors for missing files.
+#include "runtime/texture.h"
+
+#include <filesystem>
+
+#include <OpenImageIO/imageio.h>
+#include <gtest/gtest.h>
+
+namespace st {
+namespace {
+
+// 2x2 texture, row 0 at the bottom: r channel holds 1, 2 (bottom) / 3, 4 (top).
+Texture four_texels() {
+  std::vector<float> rgba;
+  for (float v : {1.0f, 2.0f, 3.0f, 4.0f}) rgba.insert(rgba.end(), {v, 10 * v, 0, 1});
+  return Texture(2, 2, rgba);
+}
+
+TEST(Texture, TexelCentresAreExact) {
+  const Texture t = four_texels();
+  EXPECT_EQ(t.sample(0, 0.25f, 0.25f, 0), 1.0f);
+  EXPECT_EQ(t.sample(0, 0.75f, 0.25f, 0), 2.0f);
+  EXPECT_EQ(t.sample(0, 0.25f, 0.75f, 0), 3.0f);
+  EXPECT_EQ(t.sample(1, 0.75f, 0.75f, 0), 40.0f);
+}
+
+TEST(Texture, BilinearAndRepeatWrap) {
+  const Texture t = four_texels();
+  EXPECT_FLOAT_EQ(t.sample(0, 0.5f, 0.25f, 0), 1.5f);
+  EXPECT_FLOAT_EQ(t.sample(0, 0.5f, 0.5f, 0), 2.5f);
+  // At u = 0 the texel left of texel 0 is texel 1 (repeat): (1 + 2) / 2.
+  EXPECT_FLOAT_EQ(t.sample(0, 0.0f, 0.25f, 0), 1.5f);
+  EXPECT_EQ(t.sample(0, 1.25f, -0.75f, 0), t.sample(0, 0.25f, 0.25f, 0));
+  EXPECT_EQ(t.sample(0, -7.75f, 3.75f, 0), t.sample(0, 0.25f, 0.75f, 0));
+  EXPECT_EQ(t.sample(0, NAN, 0.5f, 0), 0.0f);
+}
+
+TEST(Texture, MipLevelsForTextureLod) {
+  const Texture t = four_texels();
+  ASSERT_EQ(t.level_count(), 2);
+  EXPECT_FLOAT_EQ(t.sample(0, 0.3f, 0.9f, 1), 2.5f);    // 1x1 level: the mean
+  EXPECT_FLOAT_EQ(t.sample(0, 0.3f, 0.9f, 7), 2.5f);    // clamped to the last level
+  EXPECT_FLOAT_EQ(t.sample(0, 0.25f, 0.25f, 0.5f), 0.5f * (1.0f + 2.5f));
+  EXPECT_EQ(t.sample(0, 0.25f, 0.25f, -3), 1.0f);       // clamped to level 0
+}
+
+TEST(Texture, FileRowsAreFlippedSoVZeroIsTheBottom) {
+  const std::string path = (std::filesystem::temp_directory_path() / "shadetrace_texture_test.png").string();
+  // 1x2 image: top row red, bottom row blue (file order: top first).
+  const unsigned char pixels[] = {255, 0, 0, 0, 0, 255};
+  {
+    auto out = OIIO::ImageOutput::create(path);
+    ASSERT_TRUE(out);
+    OIIO::ImageSpec spec(1, 2, 3, OIIO::TypeDesc::UINT8);
+    ASSERT_TRUE(out->open(path, spec));
+    ASSERT_TRUE(out->write_image(OIIO::TypeDesc::UINT8, pixels));
+    out->close();
+  }
+  ImageTextureSampler sampler({path, "", "", ""});
+  std::filesystem::remove(path);
+  ASSERT_TRUE(sampler.bound(0));
+  EXPECT_FALSE(sampler.bound(1));
+  const float u[] = {0.5f, 0.5f}, v[] = {0.25f, 0.75f}, lod[] = {0, 0};
+  float red[2], blue[2], alpha[2], unbound[2];
+  sampler.sample(0, 0, u, v, lod, 2, red);
+  sampler.sample(0, 2, u, v, lod, 2, blue);
+  sampler.sample(0, 3, u, v, lod, 2, alpha);
+  sampler.sample(1, 0, u, v, lod, 2, unbound);
+  EXPECT_EQ(red[0], 0.0f);
+  EXPECT_EQ(blue[0], 1.0f);  // v = 0.25: bottom row of the file
+  EXPECT_EQ(red[1], 1.0f);
+  EXPECT_EQ(alpha[0], 1.0f);
+  EXPECT_EQ(unbound[0], 0.0f);
+}
+
+TEST(Texture, MissingFileIsAClearError) {
+  try {
+    ImageTextureSampler sampler({"", "/no/such/texture.png", "", ""});
+    FAIL() << "expected an error";
+  } catch (const std::runtime_error& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("iChannel1"), std::string::npos) << what;
+    EXPECT_NE(what.find("/no/such/texture.png"), std::string::npos) << what;
+  }
+}
+
+}  // namespace
+}  // namespace st
