@@ -1,0 +1,93 @@
+#include "apps/lib/features.h"
+
+#include <algorithm>
+#include <cstring>
+#include <stdexcept>
+
+namespace st {
+
+FeatureSet parse_feature_set(const std::string& name) {
+  if (name == "trace") return FeatureSet::Trace;
+  if (name == "rgbx") return FeatureSet::Rgbx;
+  if (name == "rgb") return FeatureSet::Rgb;
+  throw std::invalid_argument("unknown feature set '" + name + "' (expected trace, rgbx or rgb)");
+}
+
+const char* feature_set_name(FeatureSet set) {
+  switch (set) {
+    case FeatureSet::Trace: return "trace";
+    case FeatureSet::Rgbx: return "rgbx";
+    case FeatureSet::Rgb: return "rgb";
+  }
+  return "?";
+}
+
+FeatureLayout make_feature_layout(const Program& program, FeatureSet set,
+                                  const std::vector<std::string>& frame_aux_names,
+                                  const std::vector<std::string>& selected_aux) {
+  FeatureLayout layout;
+  layout.set = set;
+  static const char* kColourNames[3] = {"R", "G", "B"};
+  auto add = [&](FeatureSource::Kind kind, int index, std::string name) {
+    layout.channels.push_back({kind, index});
+    layout.names.push_back(std::move(name));
+  };
+  if (set == FeatureSet::Trace) {
+    for (size_t i = 0; i < program.trace.size(); ++i) add(FeatureSource::Kind::Trace, int(i), "trace." + std::to_string(i));
+    add(FeatureSource::Kind::Jitter, 0, "jitter.n1");
+    add(FeatureSource::Kind::Jitter, 1, "jitter.n2");
+    layout.colour_inputs.assign(3, -1);
+    if (!program.outputs.empty())
+      for (int c = 0; c < 3 && c < int(program.outputs[0].components.size()); ++c) {
+        const auto it = std::find(program.trace.begin(), program.trace.end(), program.outputs[0].components[c]);
+        if (it != program.trace.end()) layout.colour_inputs[c] = int(it - program.trace.begin());
+      }
+    for (int c = 0; c < 3; ++c)
+      if (layout.colour_inputs[c] < 0) {
+        layout.colour_inputs[c] = layout.size();
+        add(FeatureSource::Kind::Colour, c, kColourNames[c]);
+      }
+    return layout;
+  }
+  for (int c = 0; c < 3; ++c) {
+    layout.colour_inputs.push_back(c);
+    add(FeatureSource::Kind::Colour, c, kColourNames[c]);
+  }
+  if (set == FeatureSet::Rgb) return layout;
+  for (const std::string& wanted : selected_aux) {
+    const bool present = std::any_of(frame_aux_names.begin(), frame_aux_names.end(), [&](const std::string& n) {
+      return n.substr(0, n.find('.')) == wanted;
+    });
+    if (!present) throw std::runtime_error("RGBx feature '" + wanted + "' is not an output of the shader");
+  }
+  for (size_t i = 0; i < frame_aux_names.size(); ++i) {
+    const std::string base = frame_aux_names[i].substr(0, frame_aux_names[i].find('.'));
+    if (selected_aux.empty() || std::find(selected_aux.begin(), selected_aux.end(), base) != selected_aux.end())
+      add(FeatureSource::Kind::Aux, int(i), "aux." + frame_aux_names[i]);
+  }
+  return layout;
+}
+
+void gather_features(const Frame& frame, const FeatureLayout& layout, Tensor& input, int batch_index) {
+  if (input.c() != layout.size() || input.h() != frame.height || input.w() != frame.width ||
+      batch_index < 0 || batch_index >= input.n())
+    throw std::invalid_argument("gather_features: input tensor " + input.shape_string() + " does not fit a " +
+                                std::to_string(layout.size()) + "-channel " + std::to_string(frame.width) + "x" +
+                                std::to_string(frame.height) + " frame");
+  const size_t plane = size_t(frame.width) * frame.height;
+  for (int c = 0; c < layout.size(); ++c) {
+    const FeatureSource& s = layout.channels[c];
+    const std::vector<float>* source = nullptr;
+    switch (s.kind) {
+      case FeatureSource::Kind::Trace: source = &frame.trace; break;
+      case FeatureSource::Kind::Jitter: source = &frame.jitter; break;
+      case FeatureSource::Kind::Colour: source = &frame.color; break;
+      case FeatureSource::Kind::Aux: source = &frame.aux; break;
+    }
+    if (source->size() < (size_t(s.index) + 1) * plane)
+      throw std::invalid_argument("gather_features: the frame lacks " + layout.names[c]);
+    std::memcpy(input.plane(batch_index, c), source->data() + size_t(s.index) * plane, plane * sizeof(float));
+  }
+}
+
+}  // namespace st

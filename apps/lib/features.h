@@ -1,0 +1,49 @@
+// The network inputs of each feature set (paper §5, REFERENCE_IMPL.md §1.10):
+//   trace: every trace plane of the (subsampled) Program::trace, then the two jitter values
+//          (n1, n2) of the pixel, then any output colour component not already in the trace;
+//   rgbx:  colour (R, G, B) plus the shader's hand-picked auxiliary outputs;
+//   rgb:   colour only.
+// A layout is a pure function of the program and the aux names; it tells which Frame planes
+// become which input channel, and which input channels are the 1-spp colour (the feature-
+// reduction layer's identity initialisation passes those through).
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "compiler/ir.h"
+#include "nn/tensor.h"
+#include "runtime/render.h"
+
+namespace st {
+
+enum class FeatureSet { Trace, Rgbx, Rgb };
+// "trace" | "rgbx" | "rgb"; throws std::invalid_argument naming the accepted values.
+FeatureSet parse_feature_set(const std::string& name);
+const char* feature_set_name(FeatureSet set);
+
+struct FeatureSource {
+  enum class Kind { Trace, Jitter, Colour, Aux } kind;
+  int index;  // plane index within that Frame vector
+};
+
+struct FeatureLayout {
+  FeatureSet set = FeatureSet::Trace;
+  std::vector<FeatureSource> channels;  // input channel i comes from channels[i]
+  std::vector<std::string> names;       // "trace.17", "jitter.n1", "R", "aux.depth", ...
+  std::vector<int> colour_inputs;       // input channels holding R, G, B
+  int size() const { return int(channels.size()); }
+};
+
+// `selected_aux`: the settings' RGBx list ("normal", "depth", ...); an aux plane is used when
+// its name before the first '.' is listed (an empty list takes every aux output). Throws
+// std::runtime_error when a listed aux output is not among `frame_aux_names`.
+FeatureLayout make_feature_layout(const Program& program, FeatureSet set,
+                                  const std::vector<std::string>& frame_aux_names,
+                                  const std::vector<std::string>& selected_aux);
+
+// Copies frame planes into image `batch_index` of `input` (shape (B, layout.size(), H, W),
+// H x W = the frame's window). NaN and infinities are kept (whitening maps them).
+void gather_features(const Frame& frame, const FeatureLayout& layout, Tensor& input, int batch_index);
+
+}  // namespace st
