@@ -1,0 +1,314 @@
+#include "apps/lib/texture_gen.h"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <stdexcept>
+
+namespace st {
+
+namespace {
+
+// SplitMix64 finaliser: a well-mixed 64-bit hash, so texels depend only on (seed, key).
+uint64_t mix64(uint64_t x) {
+  x += 0x9e3779b97f4a7c15ull;
+  x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ull;
+  x = (x ^ (x >> 27)) * 0x94d049bb133111ebull;
+  return x ^ (x >> 31);
+}
+
+double hash01(uint64_t seed, int64_t a, int64_t b = 0, int64_t c = 0) {
+  uint64_t h = mix64(seed ^ mix64(uint64_t(a) ^ mix64(uint64_t(b) ^ mix64(uint64_t(c)))));
+  return double(h >> 11) * (1.0 / 9007199254740992.0);
+}
+
+int64_t wrap(int64_t i, int64_t n) { return ((i % n) + n) % n; }
+
+double smooth(double t) { return t * t * (3 - 2 * t); }
+
+// Value noise over a lattice of `period` cells per unit square, repeating exactly (so a
+// texture made of it tiles). x, y in [0, 1).
+double tileable_noise(uint64_t seed, int period, double x, double y) {
+  const double fx = x * period, fy = y * period;
+  const int64_t ix = int64_t(std::floor(fx)), iy = int64_t(std::floor(fy));
+  const double tx = smooth(fx - double(ix)), ty = smooth(fy - double(iy));
+  auto v = [&](int64_t i, int64_t j) { return hash01(seed, wrap(i, period), wrap(j, period)); };
+  const double a = v(ix, iy), b = v(ix + 1, iy), c = v(ix, iy + 1), d = v(ix + 1, iy + 1);
+  return (a + (b - a) * tx) + ((c + (d - c) * tx) - (a + (b - a) * tx)) * ty;
+}
+
+// Sum of octaves with doubling lattice periods, normalised to [0, 1].
+double tileable_fbm(uint64_t seed, int base_period, int octaves, double x, double y) {
+  double sum = 0, weight = 0, amplitude = 1;
+  for (int o = 0; o < octaves; ++o) {
+    sum += amplitude * tileable_noise(seed + uint64_t(o) * 7919, base_period << o, x, y);
+    weight += amplitude;
+    amplitude *= 0.5;
+  }
+  return sum / weight;
+}
+
+uint8_t to_byte(double v) { return uint8_t(std::lround(std::clamp(v, 0.0, 1.0) * 255.0)); }
+
+TextureImage blank(int width, int height, int channels) {
+  if (width <= 0 || height <= 0) throw std::invalid_argument("texture size must be positive");
+  TextureImage image;
+  image.width = width;
+  image.height = height;
+  image.channels = channels;
+  image.texels.assign(size_t(width) * height * channels, 0);
+  return image;
+}
+
+// Height of the brick wall at world (u, v) inside one 60 x 60 tile, before bumps: 1 on a
+// brick's face, a bevel towards its edges, 0 in the mortar. The layout is bricks.glsl's.
+double brick_height(double u, double v) {
+  const double x = u - 0.28, y = v - 0.28;
+  auto fmod_pos = [](double a, double m) { return a - m * std::floor(a / m); };
+  const double x_abs = fmod_pos(x, 15), y_abs = fmod_pos(y, 5);
+  const bool even = fmod_pos(y, 10) < 5;
+  const double x_sel = even ? x_abs : fmod_pos(x_abs + 7.5, 15);
+  if (y_abs > 4.5 || x_sel > 14.5) return 0.0;  // mortar (bricks.glsl: 0.5 wide, far sides)
+  const double edge = std::min({y_abs, 4.5 - y_abs, x_sel, 14.5 - x_sel});
+  return 0.35 + 0.65 * smooth(std::clamp(edge / 0.45, 0.0, 1.0));
+}
+
+}  // namespace
+
+const std::vector<int>& perlin_permutation() {
+  static const std::vector<int> perm = {
+      151, 160, 137, 91,  90,  15,  131, 13,  201, 95,  96,  53,  194, 233, 7,   225, 140, 36,  103, 30,
+      69,  142, 8,   99,  37,  240, 21,  10,  23,  190, 6,   148, 247, 120, 234, 75,  0,   26,  197, 62,
+      94,  252, 219, 203, 117, 35,  11,  32,  57,  177, 33,  88,  237, 149, 56,  87,  174, 20,  125, 136,
+      171, 168, 68,  175, 74,  165, 71,  134, 139, 48,  27,  166, 77,  146, 158, 231, 83,  111, 229, 122,
+      60,  211, 133, 230, 220, 105, 92,  41,  55,  46,  245, 40,  244, 102, 143, 54,  65,  25,  63,  161,
+      1,   216, 80,  73,  209, 76,  132, 187, 208, 89,  18,  169, 200, 196, 135, 130, 116, 188, 159, 86,
+      164, 100, 109, 198, 173, 186, 3,   64,  52,  217, 226, 250, 124, 123, 5,   202, 38,  147, 118, 126,
+      255, 82,  85,  212, 207, 206, 59,  227, 47,  16,  58,  17,  182, 189, 28,  42,  223, 183, 170, 213,
+      119, 248, 152, 2,   44,  154, 163, 70,  221, 153, 101, 155, 167, 43,  172, 9,   129, 22,  39,  253,
+      19,  98,  108, 110, 79,  113, 224, 232, 178, 185, 112, 104, 218, 246, 97,  228, 251, 34,  242, 193,
+      238, 210, 144, 12,  191, 179, 162, 241, 81,  51,  145, 235, 249, 14,  239, 107, 49,  192, 214, 31,
+      181, 199, 106, 157, 184, 84,  204, 176, 115, 121, 50,  45,  127, 4,   150, 254, 138, 236, 205, 93,
+      222, 114, 67,  29,  24,  72,  243, 141, 128, 195, 78,  66,  215, 61,  156, 180};
+  return perm;
+}
+
+TextureImage generate_permutation_table() {
+  TextureImage image = blank(256, 1, 1);
+  for (int i = 0; i < 256; ++i) image.at(i, 0, 0) = uint8_t(perlin_permutation()[size_t(i)]);
+  return image;
+}
+
+TextureImage generate_brick_normal_map(int size) {
+  TextureImage image = blank(size, size, 3);
+  const double texel = 60.0 / size;  // world units per texel
+  // Height field with rocky bumps (period 60 -> tiles), then normals by central differences.
+  std::vector<double> h(size_t(size) * size);
+  for (int j = 0; j < size; ++j)
+    for (int i = 0; i < size; ++i) {
+      const double u = (i + 0.5) * texel, v = (j + 0.5) * texel;
+      const double bumps = tileable_fbm(17, 16, 4, u / 60.0, v / 60.0);
+      const double base = brick_height(u, v);
+      h[size_t(j) * size + i] = base + (base > 0 ? 0.35 : 0.12) * (bumps - 0.5);
+    }
+  auto H = [&](int i, int j) { return h[size_t(wrap(j, size)) * size + size_t(wrap(i, size))]; };
+  const double strength = 0.6;  // world-unit height of a brick face above the mortar
+  for (int j = 0; j < size; ++j)
+    for (int i = 0; i < size; ++i) {
+      const double dx = (H(i + 1, j) - H(i - 1, j)) / (2 * texel) * strength;
+      const double dy = (H(i, j + 1) - H(i, j - 1)) / (2 * texel) * strength;
+      const double len = std::sqrt(dx * dx + dy * dy + 1);
+      const double n[3] = {-dx / len, -dy / len, 1 / len};
+      for (int c = 0; c < 3; ++c) image.at(i, j, c) = to_byte(0.5 * (n[c] + 1));
+    }
+  return image;
+}
+
+TextureImage generate_grey_noise(int size, uint64_t seed) {
+  TextureImage image = blank(size, size, 1);
+  for (int j = 0; j < size; ++j)
+    for (int i = 0; i < size; ++i) image.at(i, j, 0) = uint8_t(hash01(seed, i, j) * 256.0);
+  return image;
+}
+
+TextureImage generate_venice_material(int size, uint64_t seed) {
+  TextureImage image = blank(size, size, 3);
+  for (int j = 0; j < size; ++j)
+    for (int i = 0; i < size; ++i) {
+      const double x = (i + 0.5) / size, y = (j + 0.5) / size;
+      const double broad = tileable_fbm(seed, 4, 3, x, y);       // stains and patches
+      const double grain = tileable_fbm(seed + 1, 64, 2, x, y);  // stone grain
+      const double tint = tileable_noise(seed + 2, 8, x, y);     // warm vs grey plaster
+      const double value = 0.35 + 0.45 * broad + 0.2 * (grain - 0.5);
+      const double warm[3] = {0.95, 0.78, 0.6}, grey[3] = {0.8, 0.8, 0.78};
+      for (int c = 0; c < 3; ++c) image.at(i, j, c) = to_byte(value * (warm[c] * tint + grey[c] * (1 - tint)));
+    }
+  return image;
+}
+
+TextureImage generate_venice_light(int size, int block, uint64_t seed) {
+  TextureImage image = blank(size, size, 3);
+  for (int j = 0; j < size; ++j)
+    for (int i = 0; i < size; ++i) {
+      const int bx = i / block, by = j / block;
+      const double warmth = hash01(seed, bx, by, 0), brightness = hash01(seed, bx, by, 1);
+      const double level = 0.25 + 0.75 * brightness;  // the shader multiplies by 4 and clamps
+      const double rgb[3] = {1.0, 0.55 + 0.35 * warmth, 0.2 + 0.5 * warmth * warmth};
+      const double flicker = 0.9 + 0.1 * hash01(seed + 1, i, j);
+      for (int c = 0; c < 3; ++c) image.at(i, j, c) = to_byte(level * rgb[c] * flicker);
+    }
+  return image;
+}
+
+TextureImage generate_tiles(int size, int tiles_per_side, uint64_t seed) {
+  TextureImage image = blank(size, size, 3);
+  const double palette[4][3] = {{0.75, 0.3, 0.2}, {0.85, 0.8, 0.65}, {0.25, 0.35, 0.6}, {0.3, 0.55, 0.3}};
+  for (int j = 0; j < size; ++j)
+    for (int i = 0; i < size; ++i) {
+      const double x = (i + 0.5) / size * tiles_per_side, y = (j + 0.5) / size * tiles_per_side;
+      const int tx = int(x), ty = int(y);
+      const double fx = x - tx, fy = y - ty;
+      const bool grout = fx < 0.06 || fy < 0.06;
+      const int pick = int(hash01(seed, tx, ty) * 4.0) & 3;
+      const double speckle = 0.85 + 0.15 * tileable_fbm(seed + 3, 32, 2, (i + 0.5) / size, (j + 0.5) / size);
+      for (int c = 0; c < 3; ++c) image.at(i, j, c) = to_byte(grout ? 0.15 : palette[pick][c] * speckle);
+    }
+  return image;
+}
+
+TextureImage generate_clouds(int size, uint64_t seed) {
+  TextureImage image = blank(size, size, 3);
+  for (int j = 0; j < size; ++j)
+    for (int i = 0; i < size; ++i) {
+      const double x = (i + 0.5) / size, y = (j + 0.5) / size;
+      const double cover = std::clamp((tileable_fbm(seed, 4, 5, x, y) - 0.45) * 3.0, 0.0, 1.0);
+      const double blue[3] = {0.3, 0.5, 0.9}, white[3] = {0.97, 0.97, 1.0};
+      for (int c = 0; c < 3; ++c) image.at(i, j, c) = to_byte(blue[c] + (white[c] - blue[c]) * cover);
+    }
+  return image;
+}
+
+namespace {
+
+uint32_t crc32(const uint8_t* data, size_t n, uint32_t crc = 0) {
+  static const std::array<uint32_t, 256> table = [] {
+    std::array<uint32_t, 256> t{};
+    for (uint32_t i = 0; i < 256; ++i) {
+      uint32_t c = i;
+      for (int k = 0; k < 8; ++k) c = (c & 1) ? 0xedb88320u ^ (c >> 1) : c >> 1;
+      t[i] = c;
+    }
+    return t;
+  }();
+  crc = ~crc;
+  for (size_t i = 0; i < n; ++i) crc = table[(crc ^ data[i]) & 0xff] ^ (crc >> 8);
+  return ~crc;
+}
+
+void put32(std::vector<uint8_t>& out, uint32_t v) {
+  for (int s = 24; s >= 0; s -= 8) out.push_back(uint8_t(v >> s));
+}
+
+void put_chunk(std::vector<uint8_t>& out, const char* type, const std::vector<uint8_t>& data) {
+  put32(out, uint32_t(data.size()));
+  const size_t start = out.size();
+  out.insert(out.end(), type, type + 4);
+  out.insert(out.end(), data.begin(), data.end());
+  put32(out, crc32(out.data() + start, out.size() - start));
+}
+
+}  // namespace
+
+std::vector<uint8_t> encode_png(const TextureImage& image) {
+  if (image.channels != 1 && image.channels != 3)
+    throw std::invalid_argument("encode_png: 1 or 3 channels expected");
+  // Scanlines with filter type 0, in zlib "stored" blocks: no compression, so the bytes
+  // depend on nothing but the texels.
+  const size_t row_bytes = size_t(image.width) * image.channels;
+  std::vector<uint8_t> raw;
+  raw.reserve((row_bytes + 1) * image.height);
+  for (int y = 0; y < image.height; ++y) {
+    raw.push_back(0);
+    const uint8_t* row = image.texels.data() + y * row_bytes;
+    raw.insert(raw.end(), row, row + row_bytes);
+  }
+  std::vector<uint8_t> z = {0x78, 0x01};
+  // raw is never empty (height >= 1), so the loop emits at least one (final) block.
+  for (size_t pos = 0;; pos += 65535) {
+    const size_t len = std::min<size_t>(65535, raw.size() - pos);
+    const bool last = pos + len >= raw.size();
+    z.push_back(last ? 1 : 0);
+    z.push_back(uint8_t(len));
+    z.push_back(uint8_t(len >> 8));
+    z.push_back(uint8_t(~len));
+    z.push_back(uint8_t(~len >> 8));
+    z.insert(z.end(), raw.begin() + long(pos), raw.begin() + long(pos + len));
+    if (last) break;
+  }
+  uint32_t a = 1, b = 0;
+  for (uint8_t byte : raw) {
+    a = (a + byte) % 65521;
+    b = (b + a) % 65521;
+  }
+  put32(z, (b << 16) | a);
+
+  std::vector<uint8_t> png = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
+  std::vector<uint8_t> ihdr;
+  put32(ihdr, uint32_t(image.width));
+  put32(ihdr, uint32_t(image.height));
+  ihdr.push_back(8);                             // bit depth
+  ihdr.push_back(image.channels == 1 ? 0 : 2);   // colour type: grey or RGB
+  ihdr.push_back(0);                             // deflate
+  ihdr.push_back(0);                             // adaptive filtering
+  ihdr.push_back(0);                             // no interlace
+  put_chunk(png, "IHDR", ihdr);
+  put_chunk(png, "IDAT", z);
+  put_chunk(png, "IEND", {});
+  return png;
+}
+
+void write_png(const std::string& path, const TextureImage& image) {
+  const std::vector<uint8_t> bytes = encode_png(image);
+  const std::string tmp = path + ".tmp";
+  {
+    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+    if (!out) throw std::runtime_error("cannot write '" + path + "'");
+    out.write(reinterpret_cast<const char*>(bytes.data()), std::streamsize(bytes.size()));
+    if (!out) {
+      out.close();
+      std::remove(tmp.c_str());
+      throw std::runtime_error("cannot write '" + path + "'");
+    }
+  }
+  std::error_code ec;
+  std::filesystem::rename(tmp, path, ec);
+  if (ec) {
+    std::remove(tmp.c_str());
+    throw std::runtime_error("cannot write '" + path + "': " + ec.message());
+  }
+}
+
+const std::vector<TextureRecipe>& suite_texture_recipes() {
+  static const std::vector<TextureRecipe> recipes = {
+      {"brick_normal.png", "bricks: brick-wall normal map, 60 world units per tile, RGB = (n+1)/2",
+       [] { return generate_brick_normal_map(256); }},
+      {"perm256.png", "bricks: Perlin's permutation table, 256x1 grey, texel i = perm[i]",
+       [] { return generate_permutation_table(); }},
+      {"venice_noise.png", "venice channel 0: per-texel white grey noise",
+       [] { return generate_grey_noise(256, 101); }},
+      {"venice_material.png", "venice channels 1-3: mottled stone/plaster colour, tileable",
+       [] { return generate_venice_material(256, 202); }},
+      {"venice_light.png", "venice channels 4-6: blocks of warm window/lamp colours",
+       [] { return generate_venice_light(128, 4, 303); }},
+      {"tiles.png", "texture_maps hit branch: coloured floor tiles with grout",
+       [] { return generate_tiles(128, 4, 404); }},
+      {"clouds.png", "texture_maps miss branch: tileable white clouds on blue",
+       [] { return generate_clouds(128, 505); }},
+  };
+  return recipes;
+}
+
+}  // namespace st

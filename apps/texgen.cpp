@@ -1,0 +1,37 @@
+// texgen: writes the shader suite's generated textures (apps/lib/texture_gen.h).
+//   texgen [--out DIR] [--list]      default DIR: shaders/textures
+#include <cstdio>
+#include <exception>
+#include <filesystem>
+#include <string>
+
+#include <CLI/CLI.hpp>
+
+#include "apps/lib/texture_gen.h"
+
+int main(int argc, char** argv) {
+  CLI::App app{"texgen: write the shader suite's deterministic textures"};
+  std::string out_dir = "shaders/textures";
+  bool list = false;
+  app.add_option("--out", out_dir, "output folder");
+  app.add_flag("--list", list, "print the textures and what they are, write nothing");
+  CLI11_PARSE(app, argc, argv);
+  try {
+    for (const st::TextureRecipe& recipe : st::suite_texture_recipes()) {
+      if (list) {
+        std::printf("%-20s %s\n", recipe.file.c_str(), recipe.description.c_str());
+        continue;
+      }
+      std::filesystem::create_directories(out_dir);
+      const std::string path = out_dir + "/" + recipe.file;
+      const st::TextureImage image = recipe.generate();
+      st::write_png(path, image);
+      std::printf("wrote %s (%dx%d, %d channel%s)\n", path.c_str(), image.width, image.height, image.channels,
+                  image.channels == 1 ? "" : "s");
+    }
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "texgen: error: %s\n", e.what());
+    return 1;
+  }
+  return 0;
+}
