@@ -1,0 +1,510 @@
+#include "runtime/vmath.h"
+
+#include <cstdint>
+#include <cstring>
+
+#if defined(__AVX512F__)
+#include <immintrin.h>
+#endif
+
+// GCC vector extensions are the one thin SIMD layer: 8 lanes, evaluated in double.
+// Passing them by value between always-inlined helpers is fine; silence the ABI note
+// GCC prints when the build is not AVX-512.
+#pragma GCC diagnostic ignored "-Wpsabi"
+
+namespace st::vm {
+namespace {
+
+typedef double V8d __attribute__((vector_size(64)));
+typedef int64_t V8l __attribute__((vector_size(64)));
+typedef float V8f __attribute__((vector_size(32)));
+typedef int32_t V8i __attribute__((vector_size(32)));
+
+#define ST_INLINE static inline __attribute__((always_inline))
+
+ST_INLINE V8d splat(double v) { return V8d{} + v; }
+ST_INLINE V8d vsel(V8l m, V8d a, V8d b) { return m ? a : b; }
+ST_INLINE V8d vfma(V8d a, V8d b, V8d c) {
+#if defined(__AVX512F__)
+  return (V8d)_mm512_fmadd_pd((__m512d)a, (__m512d)b, (__m512d)c);
+#else
+  V8d r;
+  for (int i = 0; i < 8; ++i) r[i] = std::fma(a[i], b[i], c[i]);
+  return r;
+#endif
+}
+ST_INLINE V8d vsqrt(V8d x) {
+#if defined(__AVX512F__)
+  return (V8d)_mm512_maskz_sqrt_pd(0xff, (__m512d)x);  // maskz: no "undefined" source operand
+#else
+  V8d r;
+  for (int i = 0; i < 8; ++i) r[i] = std::sqrt(x[i]);
+  return r;
+#endif
+}
+ST_INLINE V8d vabs(V8d x) { return (V8d)((V8l)x & 0x7fffffffffffffffLL); }
+ST_INLINE V8d vcopysign(V8d mag, V8d sign) {
+  return (V8d)(((V8l)mag & 0x7fffffffffffffffLL) | ((V8l)sign & (int64_t)0x8000000000000000ULL));
+}
+ST_INLINE V8d vmin(V8d a, double b) { return vsel(a > b, splat(b), a); }  // NaN stays NaN
+// Round to nearest integer for |x| < 2^51 (exact under round-to-nearest).
+ST_INLINE V8d vrint(V8d x) { return (x + 0x1.8p52) - 0x1.8p52; }
+ST_INLINE V8d pow2i(V8d k) {  // 2^k for integral k in the normal double range
+  V8l ki = __builtin_convertvector(k, V8l);
+  return (V8d)((ki + 1023) << 52);
+}
+
+// Horner evaluation of sum c[i] * u^i.
+template <size_t N>
+ST_INLINE V8d horner(V8d u, const double (&c)[N]) {
+  V8d p = splat(c[N - 1]);
+  for (size_t i = N - 1; i-- > 0;) p = vfma(p, u, splat(c[i]));
+  return p;
+}
+
+// Series coefficients are exact rationals rounded once to double.
+constexpr double inv_factorial(int n) {
+  double f = 1;
+  for (int i = 2; i <= n; ++i) f *= i;
+  return 1.0 / f;
+}
+template <size_t N, class F>
+constexpr auto make_table(F f) {
+  struct T { double c[N]; } t{};
+  for (size_t i = 0; i < N; ++i) t.c[i] = f(static_cast<int>(i));
+  return t;
+}
+// sin r = r (1 + sum_k (-1)^k r^2k / (2k+1)!), k <= 8: truncation < 1e-17 for |r| <= pi/4.
+constexpr auto kSin = make_table<9>([](int k) { return (k % 2 ? -1.0 : 1.0) * inv_factorial(2 * k + 1); });
+// cos r = sum_k (-1)^k r^2k / (2k)!, k <= 9.
+constexpr auto kCos = make_table<10>([](int k) { return (k % 2 ? -1.0 : 1.0) * inv_factorial(2 * k); });
+// e^r = sum r^n / n!, n <= 14: truncation < 1e-17 for |r| <= ln2/2.
+constexpr auto kExp = make_table<15>([](int n) { return inv_factorial(n); });
+// atanh s = s sum s^2k / (2k+1), k <= 14: truncation < 1e-18 for |s| <= 0.25.
+constexpr auto kAtanh = make_table<15>([](int k) { return 1.0 / (2 * k + 1); });
+// atan t = t sum (-1)^k t^2k / (2k+1), k <= 14: truncation < 1e-18 for |t| <= tan(pi/12).
+constexpr auto kAtan = make_table<15>([](int k) { return (k % 2 ? -1.0 : 1.0) / (2 * k + 1); });
+// sinh a = a sum a^2k / (2k+1)!, k <= 8, used for |a| < 0.5.
+constexpr auto kSinh = make_table<9>([](int k) { return inv_factorial(2 * k + 1); });
+
+constexpr double kPi = 3.141592653589793238;
+constexpr double kPi2 = 1.570796326794896619;
+constexpr double kPi6 = 0.523598775598298873;
+constexpr double kTanPi12 = 0.267949192431122706;
+constexpr double kSqrt3 = 1.732050807568877294;
+constexpr double kSqrt2 = 1.414213562373095049;
+constexpr double kTwoOverPi = 0.636619772367581343;
+constexpr double kLog2e = 1.442695040888963407;
+constexpr double kLn2 = 0.693147180559945309;
+// pi/2 = kPio2a + kPio2b + kPio2c; a and b have 33 significant bits so that k * a and
+// k * b are exact for k < 2^20.
+constexpr double kPio2a = 0x1.921fb54400000p+0;
+constexpr double kPio2b = 0x1.0b4611a600000p-34;
+constexpr double kPio2c = 0x1.3198a2e037073p-69;
+// ln 2 = kLn2hi + kLn2lo; kLn2hi has 40 bits so k * kLn2hi is exact for |k| < 2^13.
+constexpr double kLn2hi = 0x1.62e42fefa2000p-1;
+constexpr double kLn2lo = 0x1.9ef35793c7673p-41;
+
+// --- double-precision cores ---------------------------------------------------------
+
+struct SinCos {
+  V8d s, c;    // sin and cos of the reduced argument
+  V8l q;       // quadrant
+};
+ST_INLINE SinCos sincos_reduced(V8d x) {  // |x| < 2^20
+  V8d k = vrint(x * kTwoOverPi);
+  V8d r = vfma(-k, splat(kPio2a), x);
+  r = vfma(-k, splat(kPio2b), r);
+  r = vfma(-k, splat(kPio2c), r);
+  V8d r2 = r * r;
+  SinCos out;
+  out.s = r * horner(r2, kSin.c);
+  out.c = horner(r2, kCos.c);
+  out.q = __builtin_convertvector(k, V8l) & 3;
+  return out;
+}
+
+// e^z for |z| <= 300 (caller clamps); NaN propagates.
+ST_INLINE V8d exp_core(V8d z) {
+  V8d k = vrint(z * kLog2e);
+  V8d r = vfma(-k, splat(kLn2hi), z);
+  r = vfma(-k, splat(kLn2lo), r);
+  V8d p = horner(r, kExp.c);
+  return p * pow2i(vsel(k == k, k, splat(0.0)));
+}
+
+ST_INLINE V8d atanh_series(V8d s) { return s * horner(s * s, kAtanh.c); }
+
+// Natural log of a positive finite normal double, split as e * ln2 + log(m).
+struct LogParts {
+  V8d e, log_m;
+};
+ST_INLINE LogParts log_parts(V8d y) {
+  V8l bits = (V8l)y;
+  V8l e = ((bits >> 52) & 0x7ff) - 1023;
+  V8d m = (V8d)((bits & 0x000fffffffffffffLL) | 0x3ff0000000000000LL);  // [1, 2)
+  V8l big = m > kSqrt2;
+  m = vsel(big, m * 0.5, m);
+  e = e - big;  // big is -1 where true
+  V8d s = (m - 1.0) / (m + 1.0);
+  return {__builtin_convertvector(e, V8d), 2.0 * atanh_series(s)};
+}
+ST_INLINE V8d log_core(V8d y) {
+  LogParts p = log_parts(y);
+  return vfma(p.e, splat(kLn2hi), vfma(p.e, splat(kLn2lo), p.log_m));
+}
+// log(1 + u) for 0 <= u <= 0.66.
+ST_INLINE V8d log1p_small(V8d u) { return 2.0 * atanh_series(u / (2.0 + u)); }
+
+// atan of a >= 0 (or NaN); a = +inf gives pi/2.
+ST_INLINE V8d atan_core(V8d a) {
+  V8l inv = a > 1.0;
+  V8d t = vsel(inv, 1.0 / a, a);
+  V8l shift = t > kTanPi12;
+  t = vsel(shift, (t * kSqrt3 - 1.0) / (t + kSqrt3), t);
+  V8d r = t * horner(t * t, kAtan.c);
+  r = vsel(shift, r + kPi6, r);
+  return vsel(inv, kPi2 - r, r);
+}
+
+ST_INLINE V8d sinh_small(V8d a) { return a * horner(a * a, kSinh.c); }
+
+// --- drivers ------------------------------------------------------------------------
+
+ST_INLINE V8d widen(V8f x) { return __builtin_convertvector(x, V8d); }
+ST_INLINE V8f narrow(V8d x) { return __builtin_convertvector(x, V8f); }
+ST_INLINE bool any(V8i m) {
+  uint64_t w[4];
+  std::memcpy(w, &m, sizeof w);
+  return (w[0] | w[1] | w[2] | w[3]) != 0;
+}
+
+// out[i] = fast(x) lane-wise; lanes where `special` is set are recomputed with `libm`.
+template <class Fast, class Special, class Libm>
+ST_INLINE void map1(const float* x, float* out, size_t n, Fast fast, Special special, Libm libm) {
+  auto block = [&](const float* src, float* dst) {
+    V8f xf;
+    std::memcpy(&xf, src, sizeof xf);
+    V8f r = fast(xf);
+    V8i sp = special(xf);
+    if (any(sp)) [[unlikely]] {
+      for (int k = 0; k < 8; ++k)
+        if (sp[k]) r[k] = libm(xf[k]);
+    }
+    std::memcpy(dst, &r, sizeof r);
+  };
+  size_t i = 0;
+  for (; i + 8 <= n; i += 8) block(x + i, out + i);
+  if (i < n) {
+    float in[8] = {}, res[8];
+    std::memcpy(in, x + i, (n - i) * sizeof(float));
+    block(in, res);
+    std::memcpy(out + i, res, (n - i) * sizeof(float));
+  }
+}
+
+template <class Fast, class Special, class Libm>
+ST_INLINE void map2(const float* a, const float* b, float* out, size_t n, Fast fast, Special special,
+                    Libm libm) {
+  auto block = [&](const float* sa, const float* sb, float* dst) {
+    V8f af, bf;
+    std::memcpy(&af, sa, sizeof af);
+    std::memcpy(&bf, sb, sizeof bf);
+    V8f r = fast(af, bf);
+    V8i sp = special(af, bf);
+    if (any(sp)) [[unlikely]] {
+      for (int k = 0; k < 8; ++k)
+        if (sp[k]) r[k] = libm(af[k], bf[k]);
+    }
+    std::memcpy(dst, &r, sizeof r);
+  };
+  size_t i = 0;
+  for (; i + 8 <= n; i += 8) block(a + i, b + i, out + i);
+  if (i < n) {
+    float ia[8] = {}, ib[8] = {}, res[8];
+    std::memcpy(ia, a + i, (n - i) * sizeof(float));
+    std::memcpy(ib, b + i, (n - i) * sizeof(float));
+    block(ia, ib, res);
+    std::memcpy(out + i, res, (n - i) * sizeof(float));
+  }
+}
+
+ST_INLINE V8f fabs8(V8f x) { return (V8f)((V8i)x & 0x7fffffff); }
+ST_INLINE V8i not_below(V8f x, float limit) { return !(fabs8(x) < limit); }  // also NaN
+ST_INLINE V8i is_nan(V8f x) { return x != x; }
+constexpr float kTrigLimit = 1048576.0f;  // 2^20
+constexpr float kInf = __builtin_inff();
+
+}  // namespace
+
+void sin(const float* x, float* out, size_t n) {
+  map1(
+      x, out, n,
+      [](V8f xf) {
+        V8d xd = widen(xf);
+        SinCos sc = sincos_reduced(xd);
+        V8d v = vsel((sc.q & 1) != 0, sc.c, sc.s);
+        v = vsel((sc.q & 2) != 0, -v, v);
+        return narrow(vsel(xd == 0.0, xd, v));
+      },
+      [](V8f xf) { return not_below(xf, kTrigLimit); }, [](float v) { return std::sin(v); });
+}
+
+void cos(const float* x, float* out, size_t n) {
+  map1(
+      x, out, n,
+      [](V8f xf) {
+        SinCos sc = sincos_reduced(widen(xf));
+        V8d v = vsel((sc.q & 1) != 0, -sc.s, sc.c);
+        return narrow(vsel((sc.q & 2) != 0, -v, v));
+      },
+      [](V8f xf) { return not_below(xf, kTrigLimit); }, [](float v) { return std::cos(v); });
+}
+
+void tan(const float* x, float* out, size_t n) {
+  map1(
+      x, out, n,
+      [](V8f xf) {
+        V8d xd = widen(xf);
+        SinCos sc = sincos_reduced(xd);
+        V8d v = vsel((sc.q & 1) != 0, -sc.c / sc.s, sc.s / sc.c);
+        return narrow(vsel(xd == 0.0, xd, v));
+      },
+      [](V8f xf) { return not_below(xf, kTrigLimit); }, [](float v) { return std::tan(v); });
+}
+
+void exp(const float* x, float* out, size_t n) {
+  map1(
+      x, out, n,
+      [](V8f xf) {
+        V8d z = widen(xf);
+        z = vsel(z > 300.0, splat(300.0), vsel(z < -300.0, splat(-300.0), z));
+        return narrow(exp_core(z));
+      },
+      [](V8f xf) { return not_below(xf, kInf); }, [](float v) { return std::exp(v); });
+}
+
+void exp2(const float* x, float* out, size_t n) {
+  map1(
+      x, out, n,
+      [](V8f xf) {
+        V8d z = widen(xf);
+        z = vsel(z > 400.0, splat(400.0), vsel(z < -400.0, splat(-400.0), z));
+        return narrow(exp_core(z * kLn2));
+      },
+      [](V8f xf) { return not_below(xf, kInf); }, [](float v) { return std::exp2(v); });
+}
+
+void log(const float* x, float* out, size_t n) {
+  map1(
+      x, out, n, [](V8f xf) { return narrow(log_core(widen(xf))); },
+      [](V8f xf) { return !((xf > 0.0f) & (xf < kInf)); }, [](float v) { return std::log(v); });
+}
+
+void log2(const float* x, float* out, size_t n) {
+  map1(
+      x, out, n,
+      [](V8f xf) {
+        LogParts p = log_parts(widen(xf));
+        return narrow(vfma(p.log_m, splat(kLog2e), p.e));
+      },
+      [](V8f xf) { return !((xf > 0.0f) & (xf < kInf)); }, [](float v) { return std::log2(v); });
+}
+
+void pow(const float* x, const float* y, float* out, size_t n) {
+  map2(
+      x, y, out, n,
+      [](V8f xf, V8f yf) {
+        V8d z = widen(yf) * log_core(widen(xf));
+        z = vsel(z > 300.0, splat(300.0), vsel(z < -300.0, splat(-300.0), z));
+        return narrow(exp_core(z));
+      },
+      [](V8f xf, V8f yf) { return (!((xf > 0.0f) & (xf < kInf))) | not_below(yf, kInf); },
+      [](float a, float b) { return std::pow(a, b); });
+}
+
+void atan(const float* x, float* out, size_t n) {
+  map1(
+      x, out, n,
+      [](V8f xf) {
+        V8d xd = widen(xf);
+        return narrow(vcopysign(atan_core(vabs(xd)), xd));
+      },
+      [](V8f xf) { return is_nan(xf); }, [](float v) { return std::atan(v); });
+}
+
+void atan2(const float* y, const float* x, float* out, size_t n) {
+  map2(
+      y, x, out, n,
+      [](V8f yf, V8f xf) {
+        V8d yd = widen(yf), xd = widen(xf);
+        V8d ay = vabs(yd), ax = vabs(xd);
+        V8l swap = ay > ax;
+        V8d r = atan_core(vsel(swap, ax / ay, ay / ax));
+        r = vsel(swap, kPi2 - r, r);
+        r = vsel((V8l)xd < 0, kPi - r, r);  // sign bit of x (also -0)
+        return narrow(vcopysign(r, yd));
+      },
+      [](V8f yf, V8f xf) { return not_below(yf, kInf) | not_below(xf, kInf) | ((yf == 0.0f) & (xf == 0.0f)); },
+      [](float a, float b) { return std::atan2(a, b); });
+}
+
+void asin(const float* x, float* out, size_t n) {
+  map1(
+      x, out, n,
+      [](V8f xf) {
+        V8d xd = widen(xf), a = vabs(xd);
+        V8d q = a / vsqrt((1.0 - a) * (1.0 + a));
+        return narrow(vcopysign(atan_core(q), xd));
+      },
+      [](V8f xf) { return not_below(xf, 1.0f); }, [](float v) { return std::asin(v); });
+}
+
+void acos(const float* x, float* out, size_t n) {
+  map1(
+      x, out, n,
+      [](V8f xf) {
+        V8d xd = widen(xf);
+        return narrow(2.0 * atan_core(vsqrt((1.0 - xd) / (1.0 + xd))));
+      },
+      [](V8f xf) { return not_below(xf, 1.0f); }, [](float v) { return std::acos(v); });
+}
+
+void sinh(const float* x, float* out, size_t n) {
+  map1(
+      x, out, n,
+      [](V8f xf) {
+        V8d xd = widen(xf), a = vmin(vabs(xd), 100.0);
+        V8d e = exp_core(a);
+        V8d v = vsel(a < 0.5, sinh_small(a), 0.5 * (e - 1.0 / e));
+        return narrow(vcopysign(v, xd));
+      },
+      [](V8f xf) { return is_nan(xf); }, [](float v) { return std::sinh(v); });
+}
+
+void cosh(const float* x, float* out, size_t n) {
+  map1(
+      x, out, n,
+      [](V8f xf) {
+        V8d e = exp_core(vmin(vabs(widen(xf)), 100.0));
+        return narrow(0.5 * (e + 1.0 / e));
+      },
+      [](V8f xf) { return is_nan(xf); }, [](float v) { return std::cosh(v); });
+}
+
+void tanh(const float* x, float* out, size_t n) {
+  map1(
+      x, out, n,
+      [](V8f xf) {
+        V8d xd = widen(xf), a = vmin(vabs(xd), 20.0);
+        V8d e = exp_core(a), ei = 1.0 / e;
+        V8d s = vsel(a < 0.5, sinh_small(a), 0.5 * (e - ei));
+        return narrow(vcopysign(s / (0.5 * (e + ei)), xd));
+      },
+      [](V8f xf) { return is_nan(xf); }, [](float v) { return std::tanh(v); });
+}
+
+void asinh(const float* x, float* out, size_t n) {
+  map1(
+      x, out, n,
+      [](V8f xf) {
+        V8d xd = widen(xf), a = vabs(xd);
+        V8d root = vsqrt(a * a + 1.0);
+        V8d small = log1p_small(a + a * a / (1.0 + root));
+        V8d big = log_core(a + root);
+        return narrow(vcopysign(vsel(a < 0.5, small, big), xd));
+      },
+      [](V8f xf) { return not_below(xf, kInf); }, [](float v) { return std::asinh(v); });
+}
+
+void acosh(const float* x, float* out, size_t n) {
+  map1(
+      x, out, n,
+      [](V8f xf) {
+        V8d xd = widen(xf), t = xd - 1.0;
+        V8d small = log1p_small(t + vsqrt(t * (2.0 + t)));
+        V8d big = log_core(xd + vsqrt(xd * xd - 1.0));
+        return narrow(vsel(t < 0.1, small, big));
+      },
+      [](V8f xf) { return !((xf >= 1.0f) & (xf < kInf)); }, [](float v) { return std::acosh(v); });
+}
+
+void atanh(const float* x, float* out, size_t n) {
+  map1(
+      x, out, n,
+      [](V8f xf) {
+        V8d xd = widen(xf), a = vabs(xd);
+        V8d big = 0.5 * log_core((1.0 + a) / (1.0 - a));
+        return narrow(vcopysign(vsel(a < 0.25, atanh_series(a), big), xd));
+      },
+      [](V8f xf) { return not_below(xf, 1.0f); }, [](float v) { return std::atanh(v); });
+}
+
+void sqrt(const float* x, float* out, size_t n) {
+  size_t i = 0;
+#if defined(__AVX512F__)
+  for (; i + 16 <= n; i += 16) _mm512_storeu_ps(out + i, _mm512_maskz_sqrt_ps(0xffff, _mm512_loadu_ps(x + i)));
+#endif
+  for (; i < n; ++i) out[i] = std::sqrt(x[i]);
+}
+
+void inversesqrt(const float* x, float* out, size_t n) {
+  size_t i = 0;
+#if defined(__AVX512F__)
+  const __m512 one = _mm512_set1_ps(1.0f);
+  for (; i + 16 <= n; i += 16)
+    _mm512_storeu_ps(out + i, _mm512_div_ps(one, _mm512_maskz_sqrt_ps(0xffff, _mm512_loadu_ps(x + i))));
+#endif
+  for (; i < n; ++i) out[i] = 1.0f / std::sqrt(x[i]);
+}
+
+UnaryKernel unary_kernel(Op op) {
+  switch (op) {
+    case Op::Sin: return &sin;
+    case Op::Cos: return &cos;
+    case Op::Tan: return &tan;
+    case Op::Asin: return &asin;
+    case Op::Acos: return &acos;
+    case Op::Atan: return &atan;
+    case Op::Sinh: return &sinh;
+    case Op::Cosh: return &cosh;
+    case Op::Tanh: return &tanh;
+    case Op::Asinh: return &asinh;
+    case Op::Acosh: return &acosh;
+    case Op::Atanh: return &atanh;
+    case Op::Exp: return &exp;
+    case Op::Exp2: return &exp2;
+    case Op::Log: return &log;
+    case Op::Log2: return &log2;
+    case Op::Sqrt: return &sqrt;
+    case Op::InverseSqrt: return &inversesqrt;
+    default: return nullptr;
+  }
+}
+
+BinaryKernel binary_kernel(Op op) {
+  switch (op) {
+    case Op::Pow: return &pow;
+    case Op::Atan2: return &atan2;
+    default: return nullptr;
+  }
+}
+
+int ulp_bound_vs_libm(Op op) {
+  switch (op) {
+    case Op::Sqrt:
+    case Op::InverseSqrt: return 0;
+    // glibc's float versions of these are up to 2 ulp off the exact value; ours are
+    // correctly rounded in practice, so the two may differ by 2 ulp.
+    case Op::Cosh:
+    case Op::Sinh:
+    case Op::Tanh:
+    case Op::Asinh:
+    case Op::Acosh:
+    case Op::Atanh:
+    case Op::Tan: return 2;
+    default: return unary_kernel(op) || binary_kernel(op) ? 1 : 0;
+  }
+}
+
+}  // namespace st::vm

@@ -1,0 +1,188 @@
+// Dense sweeps of every vectorised math kernel against the C library: the documented
+// bounds of runtime/vmath.h are asserted here.
+#include "runtime/vmath.h"
+
+#include <gtest/gtest.h>
+
+#include <bit>
+#include <cmath>
+#include <cstdint>
+#include <functional>
+#include <limits>
+#include <vector>
+
+namespace st {
+namespace {
+
+constexpr float kInf = std::numeric_limits<float>::infinity();
+constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
+
+// Distance in representable floats; NaN vs NaN is 0, NaN vs number is "infinite", and
+// zeros of different sign count as 1 apart so that signed zeros are checked too.
+int64_t ulp_distance(float a, float b) {
+  if (std::isnan(a) || std::isnan(b)) return std::isnan(a) && std::isnan(b) ? 0 : INT64_MAX;
+  if (a == 0 && b == 0) return std::signbit(a) == std::signbit(b) ? 0 : 1;
+  auto ordered = [](float v) {
+    int64_t i = std::bit_cast<int32_t>(v);
+    return i < 0 ? int64_t(INT32_MIN) - i : i;
+  };
+  int64_t d = ordered(a) - ordered(b);
+  return d < 0 ? -d : d;
+}
+
+// Every 4099th bit pattern (both signs: all binades, denormals, ±Inf, NaNs) plus a
+// dense uniform sweep of [lo, hi] and the usual special values.
+constexpr size_t kBitPatterns = 0x100000000ull / 4099 + 1;
+constexpr int kDense = 400000;
+std::vector<float> sweep(float lo, float hi, int dense = kDense) {
+  std::vector<float> v;
+  for (uint64_t b = 0; b <= 0xffffffffull; b += 4099) v.push_back(std::bit_cast<float>(uint32_t(b)));
+  for (int i = 0; i <= dense; ++i) v.push_back(lo + (hi - lo) * float(i) / float(dense));
+  for (float s : {0.0f, -0.0f, 1.0f, -1.0f, 0.5f, -0.5f, 2.0f, kInf, -kInf, kNaN, -kNaN, 1e-45f, -1e-45f,
+                  1e-38f, 1e30f, -1e30f, 1048575.9f, 1048576.0f, 88.7f, 88.8f, -87.3f, -103.9f, -104.0f,
+                  3.1415927f, 1.5707964f, 0.9999999f, 1.0000001f, -0.9999999f, 127.99f, 128.0f, -149.0f,
+                  -150.0f, 3.4028235e38f, -3.4028235e38f})
+    v.push_back(s);
+  return v;
+}
+
+struct Stats {
+  int64_t max_vs_libm = 0, max_vs_double = 0;
+  size_t n = 0, exact_vs_double = 0;  // counted over the dense uniform part of the sweep
+  float worst_x = 0;
+};
+
+void check_unary(Op op, vm::UnaryKernel kernel, float (*libm)(float), double (*libm_double)(double),
+                 const std::vector<float>& xs) {
+  std::vector<float> out(xs.size());
+  kernel(xs.data(), out.data(), xs.size());
+  Stats s;
+  for (size_t i = 0; i < xs.size(); ++i) {
+    float ref = libm(xs[i]);
+    float refd = static_cast<float>(libm_double(static_cast<double>(xs[i])));
+    int64_t d = ulp_distance(out[i], ref);
+    if (d > s.max_vs_libm) s.max_vs_libm = d, s.worst_x = xs[i];
+    int64_t dd = ulp_distance(out[i], refd);
+    s.max_vs_double = std::max(s.max_vs_double, dd);
+    if (i >= kBitPatterns && i < kBitPatterns + kDense) {
+      s.exact_vs_double += dd == 0;
+      ++s.n;
+    }
+  }
+  EXPECT_LE(s.max_vs_libm, vm::ulp_bound_vs_libm(op))
+      << op_name(op) << " worst at x=" << s.worst_x << " (" << std::hexfloat << s.worst_x << ")";
+  EXPECT_LE(s.max_vs_double, 1) << op_name(op) << " vs the correctly rounded double result";
+  // The "correctly rounded in practice" claim, in the main domain: nearly every lane.
+  EXPECT_GE(double(s.exact_vs_double), 0.999 * double(s.n)) << op_name(op);
+  // In place gives the same bits.
+  std::vector<float> inplace = xs;
+  kernel(inplace.data(), inplace.data(), inplace.size());
+  for (size_t i = 0; i < xs.size(); ++i) ASSERT_EQ(ulp_distance(inplace[i], out[i]), 0) << op_name(op);
+}
+
+#define ST_UNARY_CASE(OP, FN, LO, HI)                                                              \
+  TEST(VmathTest, OP) {                                                                            \
+    check_unary(Op::OP, vm::unary_kernel(Op::OP), [](float x) { return std::FN(x); },              \
+                [](double x) { return std::FN(x); }, sweep(LO, HI));                               \
+  }
+
+ST_UNARY_CASE(Sin, sin, -100.0f, 100.0f)
+ST_UNARY_CASE(Cos, cos, -100.0f, 100.0f)
+ST_UNARY_CASE(Tan, tan, -10.0f, 10.0f)
+ST_UNARY_CASE(Asin, asin, -1.0f, 1.0f)
+ST_UNARY_CASE(Acos, acos, -1.0f, 1.0f)
+ST_UNARY_CASE(Atan, atan, -20.0f, 20.0f)
+ST_UNARY_CASE(Sinh, sinh, -10.0f, 10.0f)
+ST_UNARY_CASE(Cosh, cosh, -10.0f, 10.0f)
+ST_UNARY_CASE(Tanh, tanh, -5.0f, 5.0f)
+ST_UNARY_CASE(Asinh, asinh, -10.0f, 10.0f)
+ST_UNARY_CASE(Acosh, acosh, 1.0f, 10.0f)
+ST_UNARY_CASE(Atanh, atanh, -1.0f, 1.0f)
+ST_UNARY_CASE(Exp, exp, -90.0f, 90.0f)
+ST_UNARY_CASE(Exp2, exp2, -130.0f, 130.0f)
+ST_UNARY_CASE(Log, log, 0.0f, 4.0f)
+ST_UNARY_CASE(Log2, log2, 0.0f, 4.0f)
+
+TEST(VmathTest, SqrtAndInverseSqrtAreExact) {
+  std::vector<float> xs = sweep(0.0f, 100.0f);
+  std::vector<float> a(xs.size()), b(xs.size());
+  vm::sqrt(xs.data(), a.data(), xs.size());
+  vm::inversesqrt(xs.data(), b.data(), xs.size());
+  for (size_t i = 0; i < xs.size(); ++i) {
+    ASSERT_EQ(ulp_distance(a[i], std::sqrt(xs[i])), 0) << xs[i];
+    ASSERT_EQ(ulp_distance(b[i], 1.0f / std::sqrt(xs[i])), 0) << xs[i];
+  }
+}
+
+TEST(VmathTest, HugeAndSpecialArgumentsFollowTheCLibrary) {
+  std::vector<float> xs = {1e30f, -1e30f, 3e38f, 1048576.0f, kInf, -kInf, kNaN};
+  std::vector<float> out(xs.size());
+  vm::sin(xs.data(), out.data(), xs.size());
+  for (size_t i = 0; i < xs.size(); ++i) EXPECT_EQ(ulp_distance(out[i], std::sin(xs[i])), 0) << xs[i];
+  EXPECT_TRUE(std::isnan(out[4]));
+  float neg[2] = {-1.0f, 0.0f}, lg[2];
+  vm::log(neg, lg, 2);
+  EXPECT_TRUE(std::isnan(lg[0]));
+  EXPECT_EQ(lg[1], -kInf);
+}
+
+void check_binary(Op op, float (*libm)(float, float), double (*libm_double)(double, double),
+                  const std::vector<float>& as, const std::vector<float>& bs) {
+  std::vector<float> a, b;
+  for (float x : as)
+    for (float y : bs) a.push_back(x), b.push_back(y);
+  std::vector<float> out(a.size());
+  vm::binary_kernel(op)(a.data(), b.data(), out.data(), a.size());
+  int64_t worst = 0, worst_d = 0;
+  size_t exact = 0;
+  float wa = 0, wb = 0;
+  for (size_t i = 0; i < a.size(); ++i) {
+    int64_t d = ulp_distance(out[i], libm(a[i], b[i]));
+    if (d > worst) worst = d, wa = a[i], wb = b[i];
+    int64_t dd = ulp_distance(out[i], static_cast<float>(libm_double(a[i], b[i])));
+    worst_d = std::max(worst_d, dd);
+    exact += dd == 0;
+  }
+  EXPECT_LE(worst, vm::ulp_bound_vs_libm(op)) << op_name(op) << "(" << wa << ", " << wb << ")";
+  EXPECT_LE(worst_d, 1) << op_name(op);
+  EXPECT_GE(double(exact), 0.999 * double(a.size())) << op_name(op);
+}
+
+std::vector<float> grid(float lo, float hi, int n, bool specials) {
+  std::vector<float> v;
+  for (int i = 0; i <= n; ++i) v.push_back(lo + (hi - lo) * float(i) / float(n));
+  if (specials)
+    for (float s : {0.0f, -0.0f, 1.0f, -1.0f, 2.0f, -2.0f, 0.5f, 3.0f, -3.0f, kInf, -kInf, kNaN, 1e-40f, 1e30f,
+                    -1e30f, 1e-30f})
+      v.push_back(s);
+  return v;
+}
+
+TEST(VmathTest, Pow) {
+  check_binary(Op::Pow, [](float x, float y) { return std::pow(x, y); },
+               [](double x, double y) { return std::pow(x, y); }, grid(-4.0f, 40.0f, 1500, true),
+               grid(-30.0f, 30.0f, 600, true));
+}
+
+TEST(VmathTest, Atan2) {
+  check_binary(Op::Atan2, [](float y, float x) { return std::atan2(y, x); },
+               [](double y, double x) { return std::atan2(y, x); }, grid(-50.0f, 50.0f, 1000, true),
+               grid(-50.0f, 50.0f, 1000, true));
+}
+
+TEST(VmathTest, ExactRoundingFunctionsMatchTheCLibraryBitForBit) {
+  std::vector<float> xs = sweep(-10.0f, 10.0f);
+  for (float v : {0.5f, -0.5f, 1.5f, -1.5f, 2.5f, -2.5f, 0.49999997f, -0.49999997f, 8388607.5f, -8388607.5f,
+                  8388608.0f, 16777215.0f})
+    xs.push_back(v);
+  for (float x : xs) {
+    ASSERT_EQ(std::bit_cast<uint32_t>(vm::floor_exact(x)), std::bit_cast<uint32_t>(std::floor(x))) << x;
+    ASSERT_EQ(std::bit_cast<uint32_t>(vm::ceil_exact(x)), std::bit_cast<uint32_t>(std::ceil(x))) << x;
+    ASSERT_EQ(std::bit_cast<uint32_t>(vm::trunc_exact(x)), std::bit_cast<uint32_t>(std::trunc(x))) << x;
+    ASSERT_EQ(std::bit_cast<uint32_t>(vm::round_exact(x)), std::bit_cast<uint32_t>(std::round(x))) << x;
+    ASSERT_EQ(std::bit_cast<uint32_t>(vm::fract_exact(x)), std::bit_cast<uint32_t>(x - std::floor(x))) << x;
+  }
+}
+
+}  // namespace
+}  // namespace st
