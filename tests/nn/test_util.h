@@ -1,0 +1,96 @@
+// SPDX-License-Identifier: MIT
+// Shared helpers of the nn tests: seeded random tensors and a central-difference gradient check
+// (ggml's test-backend-ops style), with loss accumulation in double.
+#pragma once
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <functional>
+#include <string>
+
+#include "nn/init.h"
+#include "nn/layer.h"
+#include "nn/tensor.h"
+
+namespace st::test {
+
+inline Tensor random_tensor(int n, int c, int h, int w, uint64_t seed, float lo = -1, float hi = 1) {
+  Tensor t(n, c, h, w);
+  InitRng rng(seed);
+  for (size_t i = 0; i < t.size(); ++i) t.data()[i] = lo + (hi - lo) * rng.uniform();
+  return t;
+}
+
+inline Tensor random_like(const Tensor& x, uint64_t seed) { return random_tensor(x.n(), x.c(), x.h(), x.w(), seed); }
+
+inline double dot(const Tensor& a, const Tensor& b) {
+  double s = 0;
+  for (size_t i = 0; i < a.size(); ++i) s += double(a.data()[i]) * b.data()[i];
+  return s;
+}
+
+inline void randomize(Tensor& t, uint64_t seed, float scale) {
+  InitRng rng(seed);
+  for (size_t i = 0; i < t.size(); ++i) t.data()[i] = scale * (2 * rng.uniform() - 1);
+}
+
+struct GradCheckOptions {
+  double eps = 1e-2;
+  double rtol = 2e-2;
+  double atol = 2e-4;
+  size_t max_checks = 150;
+  // Points where the loss has a kink within eps (leaky ReLU) are skipped: detected by the two
+  // one-sided differences disagreeing by more than half the tolerance (away from kinks a
+  // piecewise-linear loss has equal one-sided slopes). At most this fraction may be skipped.
+  double max_skip_fraction = 0.2;
+  bool detect_kinks = true;  // off for smooth functions, whose one-sided slopes differ by f''*eps
+};
+
+/// Compares analytic[i] with (loss(v_i + e) - loss(v_i - e)) / 2e for a deterministic sample of
+/// the `count` values (all of them when count <= max_checks).
+inline void expect_gradient(const std::string& what, float* values, const float* analytic, size_t count,
+                            const std::function<double()>& loss, const GradCheckOptions& o = {}) {
+  const size_t step = count <= o.max_checks ? 1 : (count + o.max_checks - 1) / o.max_checks;
+  size_t checked = 0, skipped = 0, failures = 0;
+  const double base = loss();
+  for (size_t i = (count > o.max_checks ? (count % step) / 2 : 0); i < count; i += step) {
+    const float original = values[i];
+    const float up = float(original + o.eps), down = float(original - o.eps);
+    values[i] = up;
+    const double f_up = loss();
+    values[i] = down;
+    const double f_down = loss();
+    values[i] = original;
+    const double numeric = (f_up - f_down) / (double(up) - double(down));
+    const double right = (f_up - base) / (double(up) - original), left = (base - f_down) / (double(original) - down);
+    ++checked;
+    const double scale = std::max(std::fabs(right), std::fabs(left));
+    if (o.detect_kinks && std::fabs(right - left) > 0.5 * o.rtol * scale + o.atol) {
+      ++skipped;  // kink inside [v - e, v + e]
+      continue;
+    }
+    const double a = analytic[i];
+    const double tol = o.atol + o.rtol * std::max(std::fabs(a), std::fabs(numeric));
+    if (std::fabs(a - numeric) > tol && ++failures <= 5)
+      ADD_FAILURE() << what << "[" << i << "]: analytic " << a << " vs numeric " << numeric;
+  }
+  EXPECT_EQ(failures, 0u) << what << ": " << failures << " of " << checked << " gradients wrong";
+  EXPECT_LE(double(skipped), o.max_skip_fraction * double(checked) + 2)
+      << what << ": too many kinks skipped (" << skipped << " of " << checked << ")";
+}
+
+/// Gradient check of one layer for its input and every parameter, loss = <forward(x), r>.
+inline void check_layer_gradients(Layer& layer, Tensor x, uint64_t seed, const GradCheckOptions& o = {}) {
+  Tensor y = layer.forward(x, true);
+  const Tensor r = random_like(y, seed);
+  for (Parameter* p : layer.parameters()) p->grad.zero();
+  Tensor gx = layer.backward(x, y, r, true);
+  ASSERT_TRUE(gx.same_shape(x));
+  auto loss = [&] { return dot(layer.forward(x, true), r); };
+  expect_gradient(layer.describe() + " input", x.data(), gx.data(), x.size(), loss, o);
+  for (Parameter* p : layer.parameters())
+    expect_gradient(layer.describe() + " " + p->name, p->value.data(), p->grad.data(), p->value.size(), loss, o);
+}
+
+}  // namespace st::test
