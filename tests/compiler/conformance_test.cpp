@@ -242,6 +242,20 @@ TEST_F(MesaRender, CompileErrorNamesFileAndLine) {
   EXPECT_NE(r.log.find("error"), std::string::npos) << r.log;
 }
 
+// Renderer-provided per-pixel inputs have no Mesa equivalent: a clear refusal, not a
+// render with zeros.
+TEST_F(MesaRender, RefusesPerPixelInputs) {
+  std::string shader = write_shader("inputs.glsl",
+                                    "/* out float fake; in a comment */\n"
+                                    "in vec3 rayDir;\n"
+                                    "void mainImage(out vec4 c, in vec2 f) { c = vec4(rayDir, 1.0); }\n");
+  MesaSampling s;
+  s.columns = s.rows = 1;
+  MesaResult r = tools::run_mesa_render(mesa_render_binary(), shader, "llvmpipe", s);
+  EXPECT_EQ(r.status, MesaResult::Status::Failed);
+  EXPECT_NE(r.log.find("line 2: global 'in' variables"), std::string::npos) << r.log;
+}
+
 TEST(MesaOracle, ShareCountsPixelsAgreeingInEveryChannel) {
   const float nan = std::nanf("");
   std::vector<float> a = {0, 0, 0, 1, /**/ 0.5f, 0.5f, 0.5f, 1, /**/ nan, 0, 0, 1, /**/ 1, 1, 1, 1};
