@@ -242,10 +242,12 @@ Frame Renderer::render(const RenderRequest& r) const {
           const size_t i = size_t(ry) * w + rx;
           const NormalPair j = sample_jitter(r.seed, r.frame, pixel_index(x, y), k);
           if (jitter_n1) jitter_n1[i] = j.n1, jitter_n2[i] = j.n2;
-          const float sx = float(x) + r.sigma * j.n1, sy = float(y) + r.sigma * j.n2;
+          // Explicit fma: the values are then the same whatever the compiler contracts.
+          const float sx = std::fma(r.sigma, j.n1, float(x)), sy = std::fma(r.sigma, j.n2, float(y));
           // GLSL convention: pixel centres at +0.5, y up (see render.h).
-          if (field_used[kFragX]) field_plane(kFragX)[i] = (float(x) + 0.5f) + r.sigma * j.n1;
-          if (field_used[kFragY]) field_plane(kFragY)[i] = (float(r.image_height - y) - 0.5f) - r.sigma * j.n2;
+          if (field_used[kFragX]) field_plane(kFragX)[i] = std::fma(r.sigma, j.n1, float(x) + 0.5f);
+          if (field_used[kFragY])
+            field_plane(kFragY)[i] = std::fma(-r.sigma, j.n2, float(r.image_height - y) - 0.5f);
           glm::vec3 dir(0.0f);
           if (need_rays) dir = r.camera.ray_direction(sx, sy, r.image_width, r.image_height, rotation);
           for (int c = 0; c < 3; ++c) {

@@ -13,6 +13,8 @@
 // - fragCoord follows GLSL/Mesa (gl_FragCoord at pixel centres, y up):
 //   fragCoord = (x + 0.5 + sigma*n1, image_height - y - 0.5 - sigma*n2). With sigma = 0 it is
 //   exactly what Mesa's gl_FragCoord is for that pixel when the image is read top-down.
+//   Each "a + sigma*n" above is computed as one std::fma(sigma, n, a) in float, with
+//   a = float(x) + 0.5f and float(image_height - y) - 0.5f (and -sigma for the y component).
 // - Uniforms: iResolution = (image_width, image_height, 1), iTime = time, iFrame = frame,
 //   iTimeDelta = 1/60, iMouse = 0, iChannelResolution[i] = size of the bound texture.
 #pragma once
