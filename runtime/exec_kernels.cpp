@@ -1,0 +1,362 @@
+#include "runtime/exec_kernels.h"
+
+#include <cmath>
+#include <cstring>
+#include <limits>
+#include <type_traits>
+
+#include "runtime/vmath.h"
+
+namespace st::exec {
+namespace {
+
+// --- loop shapes ----------------------------------------------------------------------
+// Each shape handles vector and broadcast operands separately so that every loop body
+// is plain lane-parallel code the compiler vectorises.
+
+template <class R, class A, class F>
+void unary(const KernelArgs& k) {
+  const A* x = static_cast<const A*>(k.arg[0]);
+  R* d = static_cast<R*>(k.dst);
+  const size_t n = k.n;
+  if (k.scalar[0]) {
+    const R v = F::apply(x[0]);
+    for (size_t i = 0; i < n; ++i) d[i] = v;
+  } else {
+    for (size_t i = 0; i < n; ++i) d[i] = F::apply(x[i]);
+  }
+}
+
+template <class R, class A, class F>
+void binary(const KernelArgs& k) {
+  const A* a = static_cast<const A*>(k.arg[0]);
+  const A* b = static_cast<const A*>(k.arg[1]);
+  R* d = static_cast<R*>(k.dst);
+  const size_t n = k.n;
+  if (k.scalar[0] && k.scalar[1]) {
+    const R v = F::apply(a[0], b[0]);
+    for (size_t i = 0; i < n; ++i) d[i] = v;
+  } else if (k.scalar[0]) {
+    const A av = a[0];
+    for (size_t i = 0; i < n; ++i) d[i] = F::apply(av, b[i]);
+  } else if (k.scalar[1]) {
+    const A bv = b[0];
+    for (size_t i = 0; i < n; ++i) d[i] = F::apply(a[i], bv);
+  } else {
+    for (size_t i = 0; i < n; ++i) d[i] = F::apply(a[i], b[i]);
+  }
+}
+
+// Bits-level select; the condition is a bool lane (non-zero = true).
+void select_bits(const KernelArgs& k) {
+  const uint32_t* c = static_cast<const uint32_t*>(k.arg[0]);
+  const uint32_t* a = static_cast<const uint32_t*>(k.arg[1]);
+  const uint32_t* b = static_cast<const uint32_t*>(k.arg[2]);
+  uint32_t* d = static_cast<uint32_t*>(k.dst);
+  const size_t n = k.n;
+  if (k.scalar[0]) {
+    const bool take_a = c[0] != 0;
+    const uint32_t* src = take_a ? a : b;
+    if (take_a ? k.scalar[1] : k.scalar[2]) {
+      for (size_t i = 0; i < n; ++i) d[i] = src[0];
+    } else {
+      std::memcpy(d, src, n * sizeof(uint32_t));
+    }
+    return;
+  }
+  if (k.scalar[1] && k.scalar[2]) {
+    const uint32_t av = a[0], bv = b[0];
+    for (size_t i = 0; i < n; ++i) d[i] = c[i] != 0 ? av : bv;
+  } else if (k.scalar[1]) {
+    const uint32_t av = a[0];
+    for (size_t i = 0; i < n; ++i) d[i] = c[i] != 0 ? av : b[i];
+  } else if (k.scalar[2]) {
+    const uint32_t bv = b[0];
+    for (size_t i = 0; i < n; ++i) d[i] = c[i] != 0 ? a[i] : bv;
+  } else {
+    for (size_t i = 0; i < n; ++i) d[i] = c[i] != 0 ? a[i] : b[i];
+  }
+}
+
+void copy_bits(const KernelArgs& k) {
+  uint32_t* d = static_cast<uint32_t*>(k.dst);
+  const uint32_t* x = static_cast<const uint32_t*>(k.arg[0]);
+  if (k.scalar[0]) {
+    for (size_t i = 0; i < k.n; ++i) d[i] = x[0];
+  } else {
+    std::memcpy(d, x, k.n * sizeof(uint32_t));
+  }
+}
+
+// Operand i as n lanes: the lanes themselves, or the scalar broadcast into scratch.
+const float* lanes(const KernelArgs& k, int i) {
+  const float* p = static_cast<const float*>(k.arg[i]);
+  if (!k.scalar[i]) return p;
+  float* s = k.scratch + static_cast<size_t>(i) * k.n;
+  for (size_t j = 0; j < k.n; ++j) s[j] = p[0];
+  return s;
+}
+
+template <vm::UnaryKernel Fn>
+void vm_unary(const KernelArgs& k) {
+  Fn(lanes(k, 0), static_cast<float*>(k.dst), k.n);
+}
+template <vm::BinaryKernel Fn>
+void vm_binary(const KernelArgs& k) {
+  Fn(lanes(k, 0), lanes(k, 1), static_cast<float*>(k.dst), k.n);
+}
+
+void texture(const KernelArgs& k) {
+  float* d = static_cast<float*>(k.dst);
+  if (!k.textures) {
+    std::memset(d, 0, k.n * sizeof(float));
+    return;
+  }
+  k.textures->sample(static_cast<int>(k.imm / 4), static_cast<int>(k.imm % 4), lanes(k, 0), lanes(k, 1),
+                     lanes(k, 2), k.n, d);
+}
+
+// --- lane functions (scalar semantics of scalar_ops.cpp) --------------------------------
+
+// clang-format off
+#define ST_F1(NAME, EXPR) struct NAME { template <class T> static auto apply(T x) { return EXPR; } };
+#define ST_F2(NAME, EXPR) struct NAME { template <class T> static auto apply(T x, T y) { return EXPR; } };
+// clang-format on
+
+ST_F2(FAdd, x + y)
+ST_F2(FSub, x - y)
+ST_F2(FMul, x * y)
+ST_F2(FDiv, x / y)
+// GLSL mod written as in scalar_ops.cpp so that the compiler treats both alike (it
+// may contract y * floor(x / y) into the subtraction; see the report on fp-contract).
+struct FMod {
+  static float apply(float x, float y) {
+    float q = x / y;
+    float fl = vm::floor_exact(q);
+    float prod = y * fl;
+    return x - prod;
+  }
+};
+ST_F2(Min, y < x ? y : x)
+ST_F2(Max, x < y ? y : x)
+ST_F1(FNeg, -x)
+ST_F1(FAbs, std::fabs(x))
+ST_F1(FSign, x > 0.0f ? 1.0f : (x < 0.0f ? -1.0f : x))
+ST_F1(Floor, vm::floor_exact(x))
+ST_F1(Ceil, vm::ceil_exact(x))
+ST_F1(Trunc, vm::trunc_exact(x))
+ST_F1(Round, vm::round_exact(x))
+ST_F1(RoundEven, std::nearbyint(x))
+ST_F1(Fract, vm::fract_exact(x))
+ST_F1(IsNan, uint32_t(x != x))
+ST_F1(IsInf, uint32_t(std::fabs(x) == std::numeric_limits<float>::infinity()))
+
+ST_F2(Lt, uint32_t(x < y))
+ST_F2(Le, uint32_t(x <= y))
+ST_F2(Gt, uint32_t(x > y))
+ST_F2(Ge, uint32_t(x >= y))
+ST_F2(Eq, uint32_t(x == y))
+ST_F2(Ne, uint32_t(x != y))
+
+// Integers: wrap-around arithmetic in uint32 (no signed-overflow UB).
+template <class T>
+constexpr T wrap(uint32_t v) {
+  return static_cast<T>(v);
+}
+ST_F2(IAdd, wrap<T>(uint32_t(x) + uint32_t(y)))
+ST_F2(ISub, wrap<T>(uint32_t(x) - uint32_t(y)))
+ST_F2(IMul, wrap<T>(uint32_t(x) * uint32_t(y)))
+ST_F1(INeg, wrap<T>(0u - uint32_t(x)))
+ST_F1(IBitNot, wrap<T>(~uint32_t(x)))
+ST_F2(IAnd, wrap<T>(uint32_t(x) & uint32_t(y)))
+ST_F2(IOr, wrap<T>(uint32_t(x) | uint32_t(y)))
+ST_F2(IXor, wrap<T>(uint32_t(x) ^ uint32_t(y)))
+ST_F2(IShl, wrap<T>(uint32_t(x) << (uint32_t(y) & 31u)))
+ST_F2(IShr, T(x >> (uint32_t(y) & 31u)))  // arithmetic on int32, logical on uint32
+struct IDiv {
+  template <class T>
+  static T apply(T x, T y) {
+    if (y == 0) return T(0);
+    if constexpr (std::is_signed_v<T>) {
+      if (x == std::numeric_limits<T>::min() && y == -1) return x;
+    }
+    return T(x / y);
+  }
+};
+struct IMod {
+  template <class T>
+  static T apply(T x, T y) {
+    if (y == 0) return T(0);
+    if constexpr (std::is_signed_v<T>) {
+      if (y == -1) return T(0);
+    }
+    return T(x % y);
+  }
+};
+struct IAbs {
+  template <class T>
+  static T apply(T x) {
+    if constexpr (std::is_signed_v<T>) return x < 0 ? wrap<T>(0u - uint32_t(x)) : x;
+    return x;
+  }
+};
+ST_F1(ISign, T(x > 0 ? T(1) : (x < 0 ? T(-1) : T(0))))
+
+// Bools (uint32 lanes, any non-zero is true; results are 0/1).
+ST_F2(BAnd, uint32_t((x != 0) & (y != 0)))
+ST_F2(BOr, uint32_t((x != 0) | (y != 0)))
+ST_F2(BXor, uint32_t((x != 0) != (y != 0)))
+ST_F2(BEq, uint32_t((x != 0) == (y != 0)))
+ST_F2(BNe, uint32_t((x != 0) != (y != 0)))
+ST_F1(BNot, uint32_t(x == 0))
+
+// Conversions, as scalar_ops.cpp's convert().
+struct F2I {
+  static int32_t apply(float v) { return (v > -2147483904.0f && v < 2147483648.0f) ? int32_t(v) : 0; }
+};
+struct F2U {
+  static uint32_t apply(float v) { return (v > -1.0f && v < 4294967296.0f) ? uint32_t(v) : 0u; }
+};
+ST_F1(ToFloat, float(x))
+ST_F1(BoolToFloat, x != 0 ? 1.0f : 0.0f)
+ST_F1(BoolToInt, uint32_t(x != 0))
+ST_F1(FloatToBool, uint32_t(x != 0.0f))
+ST_F1(IntToBool, uint32_t(x != 0))
+
+template <class T>
+Kernel integer_kernel(Op op) {
+  switch (op) {
+    case Op::Add: return &binary<T, T, IAdd>;
+    case Op::Sub: return &binary<T, T, ISub>;
+    case Op::Mul: return &binary<T, T, IMul>;
+    case Op::Div: return &binary<T, T, IDiv>;
+    case Op::Mod: return &binary<T, T, IMod>;
+    case Op::Min: return &binary<T, T, Min>;
+    case Op::Max: return &binary<T, T, Max>;
+    case Op::Neg: return &unary<T, T, INeg>;
+    case Op::Abs: return &unary<T, T, IAbs>;
+    case Op::Sign: return &unary<T, T, ISign>;
+    case Op::BitAnd: return &binary<T, T, IAnd>;
+    case Op::BitOr: return &binary<T, T, IOr>;
+    case Op::BitXor: return &binary<T, T, IXor>;
+    case Op::BitNot: return &unary<T, T, IBitNot>;
+    case Op::Shl: return &binary<T, T, IShl>;
+    case Op::Shr: return &binary<T, T, IShr>;
+    default: return nullptr;
+  }
+}
+
+template <class T>
+Kernel compare_kernel(Op op) {
+  switch (op) {
+    case Op::Lt: return &binary<uint32_t, T, Lt>;
+    case Op::Le: return &binary<uint32_t, T, Le>;
+    case Op::Gt: return &binary<uint32_t, T, Gt>;
+    case Op::Ge: return &binary<uint32_t, T, Ge>;
+    case Op::Eq: return &binary<uint32_t, T, Eq>;
+    case Op::Ne: return &binary<uint32_t, T, Ne>;
+    default: return nullptr;
+  }
+}
+
+Kernel float_kernel(Op op) {
+  switch (op) {
+    case Op::Add: return &binary<float, float, FAdd>;
+    case Op::Sub: return &binary<float, float, FSub>;
+    case Op::Mul: return &binary<float, float, FMul>;
+    case Op::Div: return &binary<float, float, FDiv>;
+    case Op::Mod: return &binary<float, float, FMod>;
+    case Op::Min: return &binary<float, float, Min>;
+    case Op::Max: return &binary<float, float, Max>;
+    case Op::Neg: return &unary<float, float, FNeg>;
+    case Op::Abs: return &unary<float, float, FAbs>;
+    case Op::Sign: return &unary<float, float, FSign>;
+    case Op::Floor: return &unary<float, float, Floor>;
+    case Op::Ceil: return &unary<float, float, Ceil>;
+    case Op::Trunc: return &unary<float, float, Trunc>;
+    case Op::Round: return &unary<float, float, Round>;
+    case Op::RoundEven: return &unary<float, float, RoundEven>;
+    case Op::Fract: return &unary<float, float, Fract>;
+    case Op::Sqrt: return &vm_unary<vm::sqrt>;
+    case Op::InverseSqrt: return &vm_unary<vm::inversesqrt>;
+    case Op::Exp: return &vm_unary<vm::exp>;
+    case Op::Exp2: return &vm_unary<vm::exp2>;
+    case Op::Log: return &vm_unary<vm::log>;
+    case Op::Log2: return &vm_unary<vm::log2>;
+    case Op::Pow: return &vm_binary<vm::pow>;
+    case Op::Sin: return &vm_unary<vm::sin>;
+    case Op::Cos: return &vm_unary<vm::cos>;
+    case Op::Tan: return &vm_unary<vm::tan>;
+    case Op::Asin: return &vm_unary<vm::asin>;
+    case Op::Acos: return &vm_unary<vm::acos>;
+    case Op::Atan: return &vm_unary<vm::atan>;
+    case Op::Atan2: return &vm_binary<vm::atan2>;
+    case Op::Sinh: return &vm_unary<vm::sinh>;
+    case Op::Cosh: return &vm_unary<vm::cosh>;
+    case Op::Tanh: return &vm_unary<vm::tanh>;
+    case Op::Asinh: return &vm_unary<vm::asinh>;
+    case Op::Acosh: return &vm_unary<vm::acosh>;
+    case Op::Atanh: return &vm_unary<vm::atanh>;
+    case Op::IsNan: return &unary<uint32_t, float, IsNan>;
+    case Op::IsInf: return &unary<uint32_t, float, IsInf>;
+    default: return compare_kernel<float>(op);
+  }
+}
+
+Kernel convert_kernel(Type to, Type from) {
+  if (to == from) return &copy_bits;
+  switch (to) {
+    case Type::F32:
+      if (from == Type::I32) return &unary<float, int32_t, ToFloat>;
+      if (from == Type::U32) return &unary<float, uint32_t, ToFloat>;
+      return &unary<float, uint32_t, BoolToFloat>;
+    case Type::I32:
+      if (from == Type::F32) return &unary<int32_t, float, F2I>;
+      if (from == Type::U32) return &copy_bits;
+      return &unary<uint32_t, uint32_t, BoolToInt>;
+    case Type::U32:
+      if (from == Type::F32) return &unary<uint32_t, float, F2U>;
+      if (from == Type::I32) return &copy_bits;
+      return &unary<uint32_t, uint32_t, BoolToInt>;
+    case Type::Bool:
+      if (from == Type::F32) return &unary<uint32_t, float, FloatToBool>;
+      return &unary<uint32_t, uint32_t, IntToBool>;
+  }
+  return nullptr;
+}
+
+}  // namespace
+
+Kernel select_kernel(Op op, Type type, Type arg_type) {
+  switch (op) {
+    case Op::Const:
+    case Op::Input: return nullptr;
+    case Op::Select: return &select_bits;
+    case Op::Bitcast: return &copy_bits;
+    case Op::Convert: return convert_kernel(type, arg_type);
+    case Op::Texture: return &texture;
+    case Op::And: return &binary<uint32_t, uint32_t, BAnd>;
+    case Op::Or: return &binary<uint32_t, uint32_t, BOr>;
+    case Op::Xor: return &binary<uint32_t, uint32_t, BXor>;
+    case Op::Not: return &unary<uint32_t, uint32_t, BNot>;
+    default: break;
+  }
+  switch (arg_type) {
+    case Type::F32: return float_kernel(op);
+    case Type::I32: {
+      Kernel k = compare_kernel<int32_t>(op);
+      return k ? k : integer_kernel<int32_t>(op);
+    }
+    case Type::U32: {
+      Kernel k = compare_kernel<uint32_t>(op);
+      return k ? k : integer_kernel<uint32_t>(op);
+    }
+    case Type::Bool:
+      if (op == Op::Eq) return &binary<uint32_t, uint32_t, BEq>;
+      if (op == Op::Ne) return &binary<uint32_t, uint32_t, BNe>;
+      return nullptr;
+  }
+  return nullptr;
+}
+
+}  // namespace st::exec

@@ -1,0 +1,34 @@
+// Lane kernels of the executor: one function per (op, result type, operand type), each a
+// tight loop over the lanes of a chunk. Semantics are those of eval_op
+// (compiler/scalar_ops.h), bit for bit, except the transcendental functions, which are
+// runtime/vmath.h's (documented ulp bounds).
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+
+#include "compiler/ir.h"
+#include "runtime/texture_sampler.h"
+
+namespace st::exec {
+
+// Operands of one kernel call. Each operand is either `n` lanes or, when scalar[i] is
+// set, one value broadcast to every lane. Every value is 32 bits: float, int32, uint32
+// or bool as 0/1 (kernels reading bools treat any non-zero as true).
+struct KernelArgs {
+  const void* arg[3] = {nullptr, nullptr, nullptr};
+  bool scalar[3] = {false, false, false};
+  void* dst = nullptr;       // n lanes; never aliases an operand
+  size_t n = 0;
+  uint32_t imm = 0;
+  const TextureSampler* textures = nullptr;
+  float* scratch = nullptr;  // room for 3 * n floats, for broadcasting scalar operands
+};
+
+using Kernel = void (*)(const KernelArgs&);
+
+// The kernel computing `op` with result `type` from operands of `arg_type` (as
+// operand_type() gives it); null for Const and Input, which are not instructions.
+Kernel select_kernel(Op op, Type type, Type arg_type);
+
+}  // namespace st::exec

@@ -1,0 +1,231 @@
+#include "runtime/exec_plan.h"
+
+#include <stdexcept>
+#include <string>
+
+#include "compiler/scalar_ops.h"
+
+namespace st::exec {
+namespace {
+
+constexpr int32_t kUnused = -1;
+
+// Does lane-wise `a` imply `b`? True for b itself and for And chains containing b. Used
+// to know that when b is false on every lane, a is too.
+bool implies(const Graph& g, NodeId a, NodeId b, int depth = 8) {
+  if (a == b) return true;
+  if (depth == 0 || a == kNoNode) return false;
+  const Node& n = g[a];
+  if (n.op != Op::And) return false;
+  return implies(g, n.arg(0), b, depth - 1) || implies(g, n.arg(1), b, depth - 1);
+}
+
+}  // namespace
+
+Plan build_plan(const Program& program) {
+  const Graph& g = program.graph;
+  const size_t n = g.size();
+  Plan plan;
+
+  // Which nodes feed an output or the trace.
+  std::vector<uint8_t> needed(n, 0), observed(n, 0);
+  auto check_id = [&](NodeId id, const char* what) {
+    if (id >= n) throw std::invalid_argument(std::string("Executor: ") + what + " names node " +
+                                             std::to_string(id) + " outside the graph");
+  };
+  for (const Output& o : program.outputs)
+    for (NodeId c : o.components) {
+      check_id(c, "an output");
+      needed[c] = observed[c] = 1;
+    }
+  for (NodeId t : program.trace) {
+    check_id(t, "the trace");
+    needed[t] = observed[t] = 1;
+  }
+  for (size_t i = n; i-- > 0;) {
+    if (!needed[i]) continue;
+    const Node& nd = g[static_cast<NodeId>(i)];
+    for (int a = 0; a < nd.num_args; ++a) {
+      if (nd.arg(a) >= i) throw std::invalid_argument("Executor: node " + std::to_string(i) +
+                                                      " uses a later node (graph not in program order)");
+      needed[nd.arg(a)] = 1;
+    }
+  }
+
+  // Locations: scalars (constants, uniforms and ops over them), per-lane inputs, slots.
+  std::vector<Location> loc(n);
+  std::vector<int32_t> instr_of(n, kUnused);
+  std::vector<NodeId> instr_nodes;
+  for (NodeId id = 0; id < n; ++id) {
+    if (!needed[id]) continue;
+    const Node& nd = g[id];
+    bool scalar = false;
+    ScalarStep step;
+    if (nd.op == Op::Const) {
+      scalar = true;
+      step.kind = ScalarStep::Constant;
+      step.value = nd.imm;
+    } else if (nd.op == Op::Input) {
+      if (nd.imm >= program.inputs.size()) {  // the interpreter reads such an input as 0
+        scalar = true;
+        step.kind = ScalarStep::Constant;
+      } else if (program.inputs[nd.imm].kind == InputKind::Uniform) {
+        scalar = true;
+        step.kind = ScalarStep::Uniform;
+        step.value = nd.imm;
+        plan.uniforms_read.push_back(nd.imm);
+      } else {
+        loc[id] = {Location::Input, nd.imm};
+        plan.inputs_read.push_back(nd.imm);
+        continue;
+      }
+    } else if (nd.op != Op::Texture && nd.num_args > 0) {
+      scalar = true;
+      for (int a = 0; a < nd.num_args; ++a) scalar &= loc[nd.arg(a)].kind == Location::Scalar;
+      if (scalar) {
+        step.kind = ScalarStep::Compute;
+        step.op = nd.op;
+        step.type = nd.type;
+        step.arg_type = operand_type(g, nd);
+        step.num_args = nd.num_args;
+        for (int a = 0; a < nd.num_args; ++a) step.args[a] = loc[nd.arg(a)].index;
+      }
+    }
+    if (scalar) {
+      loc[id] = {Location::Scalar, static_cast<uint32_t>(plan.scalar_steps.size())};
+      plan.scalar_steps.push_back(step);
+      continue;
+    }
+    if (!exec::select_kernel(nd.op, nd.type, operand_type(g, nd)))
+      throw std::invalid_argument("Executor: node " + std::to_string(id) + " has op " +
+                                  std::string(op_name(nd.op)) + " on " +
+                                  std::string(type_name(operand_type(g, nd))) + ", which has no kernel");
+    loc[id] = {Location::Slot, 0};
+    instr_of[id] = static_cast<int32_t>(instr_nodes.size());
+    instr_nodes.push_back(id);
+  }
+  plan.num_scalars = plan.scalar_steps.size();
+  const size_t m = instr_nodes.size();
+
+  // Users of each instruction (instruction users only; scalars have no lane users).
+  std::vector<uint32_t> user_start(m + 1, 0);
+  for (NodeId id : instr_nodes)
+    for (int a = 0; a < g[id].num_args; ++a)
+      if (instr_of[g[id].arg(a)] != kUnused) ++user_start[static_cast<size_t>(instr_of[g[id].arg(a)]) + 1];
+  for (size_t i = 0; i < m; ++i) user_start[i + 1] += user_start[i];
+  std::vector<NodeId> users(user_start[m]);
+  {
+    std::vector<uint32_t> fill(user_start.begin(), user_start.end() - 1);
+    for (NodeId id : instr_nodes)
+      for (int a = 0; a < g[id].num_args; ++a) {
+        int32_t j = instr_of[g[id].arg(a)];
+        if (j != kUnused) users[fill[static_cast<size_t>(j)]++] = id;
+      }
+  }
+
+  // Guards usable for skipping: an earlier bool instruction that is computed anyway.
+  std::vector<NodeId> guard(n, kNoNode);
+  std::vector<uint8_t> is_guard(n, 0);
+  for (NodeId id : instr_nodes) {
+    NodeId gd = g[id].guard;
+    if (gd == kNoNode || gd >= id || instr_of[gd] == kUnused || g[gd].type != Type::Bool) continue;
+    guard[id] = gd;
+    is_guard[gd] = 1;
+  }
+
+  // A node may be skipped where its guard is false on every lane of a chunk if nothing
+  // that still runs can see its value: it is not traced or an output, not a guard, and
+  // each user is either skipped with it (its guard implies ours) or masks it out
+  // (select(guard, x, .) or guard && x).
+  std::vector<uint8_t> skippable(n, 0);
+  for (size_t j = m; j-- > 0;) {
+    const NodeId x = instr_nodes[j];
+    const NodeId gx = guard[x];
+    if (gx == kNoNode || observed[x] || is_guard[x]) continue;
+    bool ok = true;
+    for (uint32_t u = user_start[j]; u < user_start[j + 1] && ok; ++u) {
+      const NodeId user = users[u];
+      const Node& un = g[user];
+      if (skippable[user] && implies(g, guard[user], gx)) continue;
+      if (un.op == Op::Select && un.arg(0) == gx && un.arg(1) == x && un.arg(2) != x) continue;
+      if (un.op == Op::And && ((un.arg(0) == gx && un.arg(1) == x) || (un.arg(1) == gx && un.arg(0) == x)))
+        continue;
+      ok = false;
+    }
+    skippable[x] = ok;
+  }
+
+  // Flags for the guards that skipping consults.
+  std::vector<int32_t> flag_of(n, kUnused);
+  for (NodeId id : instr_nodes)
+    if (skippable[id] && flag_of[guard[id]] == kUnused) flag_of[guard[id]] = static_cast<int32_t>(plan.num_flags++);
+
+  // Liveness: the last instruction reading each value.
+  std::vector<int32_t> last_use(m, kUnused);
+  for (size_t j = 0; j < m; ++j)
+    for (uint32_t u = user_start[j]; u < user_start[j + 1]; ++u)
+      last_use[j] = std::max(last_use[j], instr_of[users[u]]);
+
+  // Instructions with slots: a result takes a free slot; operands give theirs back after
+  // their last reader (the result never shares a slot with its own operands).
+  plan.instructions.resize(m);
+  std::vector<uint32_t> free_slots;
+  auto take = [&]() -> uint32_t {
+    if (!free_slots.empty()) {
+      uint32_t s = free_slots.back();
+      free_slots.pop_back();
+      return s;
+    }
+    return static_cast<uint32_t>(plan.num_slots++);
+  };
+  for (size_t j = 0; j < m; ++j) {
+    const NodeId id = instr_nodes[j];
+    const Node& nd = g[id];
+    Instruction& in = plan.instructions[j];
+    in.kernel = exec::select_kernel(nd.op, nd.type, operand_type(g, nd));
+    in.imm = nd.imm;
+    in.num_args = nd.num_args;
+    in.node = id;
+    in.dst = take();
+    loc[id].index = in.dst;
+    for (int a = 0; a < nd.num_args; ++a) {
+      const NodeId arg = nd.arg(a);
+      in.args[a] = loc[arg];
+      bool repeated = false;
+      for (int b = 0; b < a; ++b) repeated |= nd.arg(b) == arg;
+      if (!repeated && instr_of[arg] != kUnused && last_use[static_cast<size_t>(instr_of[arg])] == static_cast<int32_t>(j))
+        free_slots.push_back(loc[arg].index);
+    }
+    if (last_use[j] == kUnused) free_slots.push_back(in.dst);
+    if (skippable[id]) {
+      in.skip_flag = flag_of[guard[id]];
+      ++plan.skippable;
+    }
+    in.sets_flag = flag_of[id];
+  }
+  for (size_t j = m; j-- > 0;) {
+    Instruction& in = plan.instructions[j];
+    in.skip_to = static_cast<uint32_t>(j + 1);
+    if (in.skip_flag >= 0 && j + 1 < m && plan.instructions[j + 1].skip_flag == in.skip_flag)
+      in.skip_to = plan.instructions[j + 1].skip_to;
+  }
+
+  // Planes: grouped per instruction, or written directly from scalars and inputs.
+  std::vector<std::vector<PlaneWrite>> per_instr(m);
+  auto add_write = [&](NodeId id, PlaneWrite w) {
+    w.type = g[id].type;
+    if (instr_of[id] != kUnused) per_instr[static_cast<size_t>(instr_of[id])].push_back(w);
+    else plan.direct_writes.push_back({loc[id], w});
+  };
+  for (const Output& o : program.outputs)
+    for (NodeId c : o.components) add_write(c, {static_cast<uint32_t>(plan.output_planes++), true, Type::F32});
+  for (NodeId t : program.trace) add_write(t, {static_cast<uint32_t>(plan.trace_planes++), false, Type::F32});
+  for (size_t j = 0; j < m; ++j) {
+    plan.instructions[j].first_write = static_cast<uint32_t>(plan.writes.size());
+    plan.instructions[j].num_writes = static_cast<uint32_t>(per_instr[j].size());
+    plan.writes.insert(plan.writes.end(), per_instr[j].begin(), per_instr[j].end());
+  }
+  return plan;
+}
+
+}  // namespace st::exec

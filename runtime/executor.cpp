@@ -1,0 +1,211 @@
+#include "runtime/executor.h"
+
+#include <tbb/blocked_range.h>
+#include <tbb/enumerable_thread_specific.h>
+#include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
+
+#include <algorithm>
+#include <cstring>
+#include <new>
+#include <stdexcept>
+#include <string>
+#include <string_view>
+
+#include "compiler/scalar_ops.h"
+#include "runtime/exec_plan.h"
+
+namespace st {
+namespace {
+
+// Lane buffers are 64-byte aligned and a multiple of 16 lanes apart.
+struct AlignedLanes {
+  uint32_t* data = nullptr;
+  explicit AlignedLanes(size_t count)
+      : data(static_cast<uint32_t*>(::operator new[](std::max<size_t>(count, 1) * sizeof(uint32_t),
+                                                    std::align_val_t(64)))) {}
+  ~AlignedLanes() { ::operator delete[](data, std::align_val_t(64)); }
+  AlignedLanes(const AlignedLanes&) = delete;
+  AlignedLanes& operator=(const AlignedLanes&) = delete;
+};
+
+struct Workspace {
+  AlignedLanes slots;
+  AlignedLanes scratch;
+  std::vector<uint8_t> flags;
+  Workspace(size_t num_slots, size_t stride, size_t num_flags)
+      : slots(num_slots * stride), scratch(3 * stride), flags(num_flags, 0) {}
+};
+
+// Planes are float: bools become 0/1, integers are converted to the nearest float.
+void write_plane(Type type, const uint32_t* src, float* dst, size_t n) {
+  switch (type) {
+    case Type::F32: std::memcpy(dst, src, n * sizeof(float)); break;
+    case Type::I32:
+      for (size_t i = 0; i < n; ++i) dst[i] = static_cast<float>(static_cast<int32_t>(src[i]));
+      break;
+    case Type::U32:
+      for (size_t i = 0; i < n; ++i) dst[i] = static_cast<float>(src[i]);
+      break;
+    case Type::Bool:
+      for (size_t i = 0; i < n; ++i) dst[i] = src[i] != 0 ? 1.0f : 0.0f;
+      break;
+  }
+}
+
+void fill_plane(Type type, uint32_t bits, float* dst, size_t n) {
+  const uint32_t one[1] = {bits};
+  float v;
+  write_plane(type, one, &v, 1);
+  std::fill(dst, dst + n, v);
+}
+
+// Message building without `"literal" + std::string` (GCC 12 warns falsely on it).
+std::string concat(std::initializer_list<std::string_view> parts) {
+  std::string s;
+  for (std::string_view p : parts) s.append(p);
+  return s;
+}
+
+bool any_true(const uint32_t* lanes, size_t n) {
+  uint32_t any = 0;
+  for (size_t i = 0; i < n; ++i) any |= lanes[i];
+  return any != 0;
+}
+
+}  // namespace
+
+struct Executor::Impl {
+  exec::Plan plan;
+  std::vector<InputSlot> inputs;
+  ExecutorOptions options;
+  size_t chunk = 256, stride = 256;
+  std::unique_ptr<tbb::task_arena> arena;
+
+  std::string input_name(uint32_t slot) const {
+    if (slot >= inputs.size()) return concat({"#", std::to_string(slot)});
+    return concat({inputs[slot].name, ".", std::to_string(inputs[slot].component)});
+  }
+};
+
+Executor::Executor(const Program& program, ExecutorOptions options) : impl_(std::make_unique<Impl>()) {
+  Impl& im = *impl_;
+  im.plan = exec::build_plan(program);
+  im.inputs = program.inputs;
+  im.options = options;
+  im.chunk = std::max<size_t>(1, options.chunk);
+  im.stride = (im.chunk + 15) / 16 * 16;
+  if (options.threads > 0) im.arena = std::make_unique<tbb::task_arena>(options.threads);
+  else im.arena = std::make_unique<tbb::task_arena>();
+}
+
+Executor::~Executor() = default;
+
+size_t Executor::output_plane_count() const { return impl_->plan.output_planes; }
+
+void Executor::run(size_t count, std::span<const void* const> inputs, std::span<float* const> output_planes,
+                   std::span<float* const> trace_planes, const TextureSampler* textures) const {
+  const Impl& im = *impl_;
+  const exec::Plan& plan = im.plan;
+  if (output_planes.size() > plan.output_planes)
+    throw std::invalid_argument(concat({"Executor::run: ", std::to_string(output_planes.size()),
+                                        " output planes given, the program has ",
+                                        std::to_string(plan.output_planes)}));
+  if (trace_planes.size() > plan.trace_planes)
+    throw std::invalid_argument(concat({"Executor::run: ", std::to_string(trace_planes.size()),
+                                        " trace planes given, the program has ",
+                                        std::to_string(plan.trace_planes)}));
+  auto check_input = [&](uint32_t slot) {
+    if (slot >= inputs.size() || inputs[slot] == nullptr)
+      throw std::invalid_argument(concat({"Executor::run: input ", im.input_name(slot), " is read but not given"}));
+  };
+  for (uint32_t s : plan.inputs_read) check_input(s);
+  for (uint32_t s : plan.uniforms_read) check_input(s);
+  if (count == 0) return;
+
+  // Scalars once per run: constants, uniforms, and every op over them (C library math).
+  std::vector<uint32_t> scalars(plan.num_scalars);
+  for (size_t i = 0; i < plan.scalar_steps.size(); ++i) {
+    const exec::ScalarStep& step = plan.scalar_steps[i];
+    switch (step.kind) {
+      case exec::ScalarStep::Constant: scalars[i] = step.value; break;
+      case exec::ScalarStep::Uniform: scalars[i] = *static_cast<const uint32_t*>(inputs[step.value]); break;
+      case exec::ScalarStep::Compute: {
+        Value a{step.num_args > 0 ? scalars[step.args[0]] : 0u}, b{step.num_args > 1 ? scalars[step.args[1]] : 0u},
+            c{step.num_args > 2 ? scalars[step.args[2]] : 0u};
+        scalars[i] = eval_op(step.op, step.type, step.arg_type, a, b, c).bits;
+        break;
+      }
+    }
+  }
+
+  auto plane_of = [&](const exec::PlaneWrite& w) -> float* {
+    if (w.output) return w.plane < output_planes.size() ? output_planes[w.plane] : nullptr;
+    return w.plane < trace_planes.size() ? trace_planes[w.plane] : nullptr;
+  };
+
+  const size_t chunk = im.chunk, stride = im.stride;
+  const size_t num_chunks = (count + chunk - 1) / chunk;
+  tbb::enumerable_thread_specific<Workspace> workspaces(plan.num_slots, stride, plan.num_flags);
+
+  auto run_chunk = [&](Workspace& ws, size_t start, size_t n) {
+    for (const exec::DirectWrite& dw : plan.direct_writes) {
+      float* dst = plane_of(dw.to);
+      if (!dst) continue;
+      if (dw.from.kind == exec::Location::Scalar) fill_plane(dw.to.type, scalars[dw.from.index], dst + start, n);
+      else write_plane(dw.to.type, static_cast<const uint32_t*>(inputs[dw.from.index]) + start, dst + start, n);
+    }
+    uint32_t* base = ws.slots.data;
+    exec::KernelArgs k;
+    k.n = n;
+    k.textures = textures;
+    k.scratch = reinterpret_cast<float*>(ws.scratch.data);
+    const size_t m = plan.instructions.size();
+    for (size_t pos = 0; pos < m;) {
+      const exec::Instruction& in = plan.instructions[pos];
+      if (in.skip_flag >= 0 && !ws.flags[static_cast<size_t>(in.skip_flag)]) {
+        pos = in.skip_to;
+        continue;
+      }
+      for (int a = 0; a < in.num_args; ++a) {
+        const exec::Location& l = in.args[a];
+        switch (l.kind) {
+          case exec::Location::Slot:
+            k.arg[a] = base + l.index * stride;
+            k.scalar[a] = false;
+            break;
+          case exec::Location::Scalar:
+            k.arg[a] = &scalars[l.index];
+            k.scalar[a] = true;
+            break;
+          case exec::Location::Input:
+            k.arg[a] = static_cast<const uint32_t*>(inputs[l.index]) + start;
+            k.scalar[a] = false;
+            break;
+        }
+      }
+      uint32_t* dst = base + in.dst * stride;
+      k.dst = dst;
+      k.imm = in.imm;
+      in.kernel(k);
+      if (in.sets_flag >= 0) ws.flags[static_cast<size_t>(in.sets_flag)] = any_true(dst, n);
+      for (uint32_t w = 0; w < in.num_writes; ++w) {
+        const exec::PlaneWrite& pw = plan.writes[in.first_write + w];
+        if (float* plane = plane_of(pw)) write_plane(pw.type, dst, plane + start, n);
+      }
+      ++pos;
+    }
+  };
+
+  im.arena->execute([&] {
+    tbb::parallel_for(tbb::blocked_range<size_t>(0, num_chunks, 1), [&](const tbb::blocked_range<size_t>& r) {
+      Workspace& ws = workspaces.local();
+      for (size_t c = r.begin(); c != r.end(); ++c) {
+        const size_t start = c * chunk;
+        run_chunk(ws, start, std::min(chunk, count - start));
+      }
+    });
+  });
+}
+
+}  // namespace st
