@@ -26,15 +26,19 @@ void Adam::step() {
   ++step_;
   const double b1 = options_.beta1, b2 = options_.beta2;
   const double rate_t = rate * std::sqrt(1.0 - std::pow(b2, double(step_))) / (1.0 - std::pow(b1, double(step_)));
-  const float fb1 = float(b1), fb2 = float(b2), frate = float(rate_t), eps = float(options_.epsilon);
+  const double eps = options_.epsilon;
+  // Arithmetic in double (state stored as float): a few hundred thousand scalars, negligible
+  // cost, and the update then matches the formula to float rounding.
   parallel_for(params_.size(), [&](size_t i) {
     Parameter& p = *params_[i];
     float *w = p.value.data(), *m = m_[i].data(), *v = v_[i].data();
     const float* g = p.grad.data();
     for (size_t j = 0; j < p.value.size(); ++j) {
-      m[j] = fb1 * m[j] + (1.0f - fb1) * g[j];
-      v[j] = fb2 * v[j] + (1.0f - fb2) * g[j] * g[j];
-      w[j] -= frate * m[j] / (std::sqrt(v[j]) + eps);
+      const double mj = b1 * m[j] + (1.0 - b1) * g[j];
+      const double vj = b2 * v[j] + (1.0 - b2) * double(g[j]) * g[j];
+      m[j] = float(mj);
+      v[j] = float(vj);
+      w[j] = float(w[j] - rate_t * mj / (std::sqrt(vj) + eps));
     }
   });
 }

@@ -6,6 +6,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <functional>
 #include <string>
 
@@ -67,6 +69,7 @@ inline void expect_gradient(const std::string& what, float* values, const float*
     ++checked;
     const double scale = std::max(std::fabs(right), std::fabs(left));
     if (o.detect_kinks && std::fabs(right - left) > 0.5 * o.rtol * scale + o.atol) {
+      if (std::getenv("GRADCHECK_DEBUG")) std::printf("skip %s[%zu]: right %g left %g analytic %g\n", what.c_str(), i, right, left, double(analytic[i]));
       ++skipped;  // kink inside [v - e, v + e]
       continue;
     }
@@ -76,7 +79,7 @@ inline void expect_gradient(const std::string& what, float* values, const float*
       ADD_FAILURE() << what << "[" << i << "]: analytic " << a << " vs numeric " << numeric;
   }
   EXPECT_EQ(failures, 0u) << what << ": " << failures << " of " << checked << " gradients wrong";
-  EXPECT_LE(double(skipped), o.max_skip_fraction * double(checked) + 2)
+  EXPECT_LE(double(skipped), o.max_skip_fraction * double(checked) + (o.max_skip_fraction > 0 ? 2 : 0))
       << what << ": too many kinks skipped (" << skipped << " of " << checked << ")";
 }
 

@@ -1,0 +1,195 @@
+// SPDX-License-Identifier: MIT
+#include "nn/model.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cstring>
+
+#include "nn/adam.h"
+#include "nn/loss.h"
+#include "nn/parallel.h"
+#include "test_util.h"
+
+namespace st {
+namespace {
+
+DenoiseNetConfig tiny(Padding padding, InitScheme init = InitScheme::Xavier) {
+  DenoiseNetConfig c;
+  c.input_channels = 5;
+  c.first_width = 4;
+  c.width = 3;
+  c.padding = padding;
+  c.init = init;
+  c.seed = 3;
+  return c;
+}
+
+TEST(DenoiseNet, ParameterCountEqualsClosedForm) {
+  for (int n : {200, 23, 7}) {
+    DenoiseNetConfig c;
+    c.input_channels = n;
+    DenoiseNet net(c);
+    // N*K + (K*48 + 48) + 2*(48*48 + 48) + 5*(9*48*48 + 48) + 3*(48*48 + 48) + (48*3 + 3)
+    const size_t closed = size_t(n) * 48 + (48 * 48 + 48) + 2 * (48 * 48 + 48) + 5 * (9 * 48 * 48 + 48) +
+                          3 * (48 * 48 + 48) + (48 * 3 + 3);
+    EXPECT_EQ(net.parameter_count(), closed);
+    EXPECT_EQ(DenoiseNet::parameter_count_for(c), closed);
+  }
+  DenoiseNetConfig rgbx;
+  rgbx.input_channels = 4;
+  rgbx.first_width = 389;
+  DenoiseNet net(rgbx);
+  EXPECT_EQ(net.parameter_count(), DenoiseNet::parameter_count_for(rgbx));
+  EXPECT_EQ(net.layers().size(), 13u);
+}
+
+TEST(DenoiseNet, BaselineWidthRuleReproducesTheReferenceWidths) {
+  // K = round(48 (N + 49) / (M + 49)); Venice N = 706 with M = 7 gives the reference's 647?
+  // The reference's hard-coded widths follow from its trace lengths; check the rule itself.
+  EXPECT_EQ(width_for_baseline(200, 4), int(std::lround(48.0 * 249 / 53)));
+  EXPECT_EQ(width_for_baseline(200, 4), 226);  // Mandelbrot simplified, M = 4
+  EXPECT_EQ(width_for_baseline(11, 11), 48);   // full trace as long as the RGBx set: same width
+  EXPECT_THROW(width_for_baseline(0, 4), std::invalid_argument);
+}
+
+TEST(DenoiseNet, ValidPaddingConsumesTheSixteenPixelMargin) {
+  DenoiseNet net(tiny(Padding::Valid));
+  Tensor y = net.infer(test::random_tensor(2, 5, 40, 35, 1));
+  EXPECT_EQ(y.n(), 2);
+  EXPECT_EQ(y.c(), 3);
+  EXPECT_EQ(y.h(), 8);
+  EXPECT_EQ(y.w(), 3);
+  EXPECT_EQ(net.output_size(352), 320);
+  DenoiseNet same(tiny(Padding::Same));
+  Tensor z = same.infer(test::random_tensor(1, 5, 10, 7, 1));
+  EXPECT_EQ(z.h(), 10);
+  EXPECT_EQ(z.w(), 7);
+  EXPECT_THROW(net.infer(Tensor(1, 5, 30, 40)), std::invalid_argument);
+}
+
+TEST(DenoiseNet, IdentityInitPassesTheColourThroughLayersTwoToTwelve) {
+  // With identity init, layers 1-12 carry the colour to channels 0..2 (through leaky ReLU), so a
+  // non-negative colour reaches layer 13's input unchanged.
+  DenoiseNetConfig c = tiny(Padding::Valid, InitScheme::Identity);
+  c.width = 48;
+  c.first_width = 48;
+  c.colour_inputs = {2, 3, 4};
+  DenoiseNet net(c);
+  Tensor x = test::random_tensor(1, 5, 34, 35, 2, 0, 1);
+  Sequential& layers = net.layers();
+  Tensor h = x;
+  for (size_t i = 0; i + 1 < layers.size(); ++i) h = layers.layer(i).forward(h, false);
+  for (int ch = 0; ch < 3; ++ch)
+    for (int r = 0; r < 2; ++r)
+      for (int q = 0; q < 3; ++q) EXPECT_FLOAT_EQ(h.at(0, ch, r, q), x.at(0, 2 + ch, r + 16, q + 16));
+  for (int r = 0; r < 2; ++r) EXPECT_EQ(h.at(0, 5, r, 0), 0.0f);
+  c.colour_inputs = {0, 1, 7};
+  EXPECT_THROW(DenoiseNet{c}, std::invalid_argument);
+}
+
+// near_identity: the reference init plus small noise, with positive inputs, so pre-activations
+// stay well away from the leaky-ReLU kink (>= 0.2 here) and every finite difference is exact.
+// The negative branch is covered by the per-layer checks: a random deep net has so many kinks
+// within any usable step that central differences of the whole model are meaningless.
+void check_model_gradients(Padding padding, int h, int w, bool near_identity) {
+  DenoiseNet net(tiny(padding, near_identity ? InitScheme::Identity : InitScheme::Xavier));
+  uint64_t seed = 5;
+  for (Parameter* p : net.parameters()) {
+    if (near_identity) {
+      Tensor noise = test::random_like(p->value, seed++);
+      for (size_t i = 0; i < p->value.size(); ++i) p->value.data()[i] += 0.01f * noise.data()[i];
+    } else if (p->name.find("bias") != std::string::npos) {
+      test::randomize(p->value, seed++, 0.2f);
+    }
+  }
+  Tensor x = near_identity ? test::random_tensor(1, 5, h, w, 6, 0.3f, 1.0f) : test::random_tensor(1, 5, h, w, 6);
+  Tensor y = net.forward(x);
+  const Tensor r = test::random_like(y, 7);
+  net.zero_grad();
+  Tensor gx = net.backward(r, true);
+  ASSERT_TRUE(gx.same_shape(x));
+  auto loss = [&] { return test::dot(net.infer(x), r); };
+  // The loss is piecewise linear in every value; away from kinks a large step is exact and
+  // keeps float rounding of the forward (~1e-6 of the loss) negligible.
+  test::GradCheckOptions o;
+  o.eps = near_identity ? 1e-2 : 1e-3;
+  o.atol = 1e-3;
+  o.max_checks = 40;
+  if (near_identity) o.max_skip_fraction = 0;
+  test::expect_gradient("input", x.data(), gx.data(), x.size(), loss, o);
+  for (Parameter* p : net.parameters())
+    test::expect_gradient(p->name, p->value.data(), p->grad.data(), p->value.size(), loss, o);
+}
+
+TEST(DenoiseNet, EndToEndGradientsMatchFiniteDifferencesValid) { check_model_gradients(Padding::Valid, 35, 37, true); }
+TEST(DenoiseNet, EndToEndGradientsMatchFiniteDifferencesSame) { check_model_gradients(Padding::Same, 9, 11, true); }
+
+TEST(DenoiseNet, OverfitsOneExample) {
+  DenoiseNetConfig c;
+  c.input_channels = 8;
+  c.first_width = 16;
+  c.width = 16;
+  c.padding = Padding::Same;
+  DenoiseNet net(c);
+  Tensor x = test::random_tensor(1, 8, 32, 32, 8, 0, 1);
+  Tensor target(1, 3, 32, 32);
+  for (int ch = 0; ch < 3; ++ch)
+    for (int i = 0; i < 32 * 32; ++i)  // a non-linear function of channels the init ignores
+      target.plane(0, ch)[i] =
+          std::max(0.0f, x.plane(0, ch)[i] + 0.5f * x.plane(0, 3 + ch)[i] - 0.6f) + 0.2f * x.plane(0, 7)[i];
+  AdamOptions o;
+  o.learning_rate = 2e-3;
+  Adam adam(net.parameters(), o);
+  double first = 0, last = 0;
+  for (int step = 0; step < 400; ++step) {
+    LossResult loss = l2_loss(net.forward(x), target);
+    if (step == 0) first = loss.value;
+    last = loss.value;
+    adam.zero_grad();
+    net.backward(loss.grad);
+    adam.step();
+  }
+  // Measured: 0.30 -> 2.5e-4 after 400 steps (6e-5 after 600).
+  EXPECT_LT(last, 5e-4);
+  EXPECT_LT(last, first / 500);
+}
+
+TEST(DenoiseNet, OneAndTwoThreadsGiveIdenticalResults) {
+  DenoiseNetConfig c;
+  c.input_channels = 10;
+  c.init = InitScheme::Xavier;
+  c.padding = Padding::Valid;
+  Tensor x = test::random_tensor(2, 10, 80, 70, 9);
+  auto run = [&](int threads, Tensor& y, std::vector<float>& grads) {
+    set_nn_threads(threads);
+    DenoiseNet net(c);
+    y = net.forward(x);
+    net.zero_grad();
+    net.backward(test::random_like(y, 10));
+    for (Parameter* p : net.parameters()) grads.insert(grads.end(), p->grad.data(), p->grad.data() + p->grad.size());
+  };
+  Tensor y1, y2;
+  std::vector<float> g1, g2;
+  run(1, y1, g1);
+  run(2, y2, g2);
+  set_nn_threads(0);
+  ASSERT_TRUE(y1.same_shape(y2));
+  EXPECT_EQ(0, std::memcmp(y1.data(), y2.data(), y1.size() * 4));
+  ASSERT_EQ(g1.size(), g2.size());
+  EXPECT_EQ(0, std::memcmp(g1.data(), g2.data(), g1.size() * 4));
+}
+
+TEST(DenoiseNet, DescriptionRoundTrips) {
+  DenoiseNetConfig c = tiny(Padding::Same);
+  DenoiseNet net(c);
+  DenoiseNetConfig back = parse_denoise_net_description(net.describe());
+  EXPECT_EQ(back.input_channels, 5);
+  EXPECT_EQ(back.first_width, 4);
+  EXPECT_EQ(back.width, 3);
+  EXPECT_EQ(back.padding, Padding::Same);
+  EXPECT_THROW(parse_denoise_net_description("PatchGan(...)"), std::runtime_error);
+}
+
+}  // namespace
+}  // namespace st
