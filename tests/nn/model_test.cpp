@@ -90,8 +90,8 @@ TEST(DenoiseNet, IdentityInitPassesTheColourThroughLayersTwoToTwelve) {
 
 // near_identity: the reference init plus small noise, with positive inputs, so pre-activations
 // stay well away from the leaky-ReLU kink (>= 0.2 here) and every finite difference is exact.
-// The negative branch is covered by the per-layer checks: a random deep net has so many kinks
-// within any usable step that central differences of the whole model are meaningless.
+// The Xavier case exercises the negative branch end to end; kinks there are checked against the
+// one-sided slopes (test_util.h).
 void check_model_gradients(Padding padding, int h, int w, bool near_identity) {
   DenoiseNet net(tiny(padding, near_identity ? InitScheme::Identity : InitScheme::Xavier));
   uint64_t seed = 5;
@@ -124,6 +124,7 @@ void check_model_gradients(Padding padding, int h, int w, bool near_identity) {
 
 TEST(DenoiseNet, EndToEndGradientsMatchFiniteDifferencesValid) { check_model_gradients(Padding::Valid, 35, 37, true); }
 TEST(DenoiseNet, EndToEndGradientsMatchFiniteDifferencesSame) { check_model_gradients(Padding::Same, 9, 11, true); }
+TEST(DenoiseNet, EndToEndGradientsMatchFiniteDifferencesXavier) { check_model_gradients(Padding::Same, 7, 8, false); }
 
 TEST(DenoiseNet, OverfitsOneExample) {
   DenoiseNetConfig c;

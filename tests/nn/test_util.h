@@ -42,9 +42,10 @@ struct GradCheckOptions {
   double rtol = 2e-2;
   double atol = 2e-4;
   size_t max_checks = 150;
-  // Points where the loss has a kink within eps (leaky ReLU) are skipped: detected by the two
-  // one-sided differences disagreeing by more than half the tolerance (away from kinks a
-  // piecewise-linear loss has equal one-sided slopes). At most this fraction may be skipped.
+  // Kinks within eps (leaky ReLU) are detected by the two one-sided differences disagreeing by
+  // more than half the tolerance (away from kinks a piecewise-linear loss has equal one-sided
+  // slopes). There the analytic value must equal one of the one-sided slopes; points where it
+  // equals neither (several kinks in the step) are skipped, at most this fraction of them.
   double max_skip_fraction = 0.2;
   bool detect_kinks = true;  // off for smooth functions, whose one-sided slopes differ by f''*eps
 };
@@ -68,14 +69,19 @@ inline void expect_gradient(const std::string& what, float* values, const float*
     const double right = (f_up - base) / (double(up) - original), left = (base - f_down) / (double(original) - down);
     ++checked;
     const double scale = std::max(std::fabs(right), std::fabs(left));
+    const double a = analytic[i];
+    const auto close = [&](double n) {
+      return std::fabs(a - n) <= o.atol + o.rtol * std::max(std::fabs(a), std::fabs(n));
+    };
     if (o.detect_kinks && std::fabs(right - left) > 0.5 * o.rtol * scale + o.atol) {
-      if (std::getenv("GRADCHECK_DEBUG")) std::printf("skip %s[%zu]: right %g left %g analytic %g\n", what.c_str(), i, right, left, double(analytic[i]));
-      ++skipped;  // kink inside [v - e, v + e]
+      // At a single kink the analytic derivative is the slope of the side the point lies on.
+      if (close(right) || close(left)) continue;
+      if (std::getenv("GRADCHECK_DEBUG"))
+        std::printf("skip %s[%zu]: right %g left %g analytic %g\n", what.c_str(), i, right, left, a);
+      ++skipped;  // several kinks inside [v - e, v + e]
       continue;
     }
-    const double a = analytic[i];
-    const double tol = o.atol + o.rtol * std::max(std::fabs(a), std::fabs(numeric));
-    if (std::fabs(a - numeric) > tol && ++failures <= 5)
+    if (!close(numeric) && ++failures <= 5)
       ADD_FAILURE() << what << "[" << i << "]: analytic " << a << " vs numeric " << numeric;
   }
   EXPECT_EQ(failures, 0u) << what << ": " << failures << " of " << checked << " gradients wrong";
