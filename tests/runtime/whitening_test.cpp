@@ -1,0 +1,268 @@
+// Trace whitening (Appendix B): extreme and special values, discrete and constant channels,
+// the reference variants, streaming with bounded memory, the statistics file.
+#include "runtime/whitening.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <limits>
+#include <random>
+#include <sstream>
+
+namespace st {
+namespace {
+
+constexpr float kInf = std::numeric_limits<float>::infinity();
+const float kNaN = std::numeric_limits<float>::quiet_NaN();
+
+WhiteningStats stats_of(const std::vector<float>& v, const WhiteningOptions& o = {}) {
+  return compute_whitening({v.data()}, v.size(), o);
+}
+
+// 0, 1, ..., 100 (101 distinct values) plus specials.
+std::vector<float> ramp_with(std::initializer_list<float> extra) {
+  std::vector<float> v;
+  for (int i = 0; i <= 100; ++i) v.push_back(static_cast<float>(i));
+  v.insert(v.end(), extra);
+  return v;
+}
+
+TEST(WhiteningTest, PercentileRangeWithGammaMapsToUnitInterval) {
+  const WhiteningStats s = stats_of(ramp_with({}));
+  const ChannelWhitening& w = s.channels[0];
+  // P0 = sorted[floor(0.05*100)] = 5, P1 = sorted[95] = 95, range 5-2*90 .. 95+2*90.
+  EXPECT_FALSE(w.discrete);
+  EXPECT_FLOAT_EQ(w.lo, -175.0f);
+  EXPECT_FLOAT_EQ(w.hi, 275.0f);
+  EXPECT_FLOAT_EQ(s.apply(0, -175.0f), -1.0f);
+  EXPECT_FLOAT_EQ(s.apply(0, 275.0f), 1.0f);
+  EXPECT_NEAR(s.apply(0, 50.0f), 0.0f, 1e-6f);
+  EXPECT_FLOAT_EQ(s.apply(0, 1000.0f), 2.0f);   // clamped at apply time
+  EXPECT_FLOAT_EQ(s.apply(0, -1000.0f), -2.0f);
+}
+
+TEST(WhiteningTest, NanInfAndHugeValuesDoNotDisturbTheRange) {
+  const WhiteningStats clean = stats_of(ramp_with({}));
+  const WhiteningStats dirty = stats_of(ramp_with({kNaN, kNaN, kInf, -kInf}));
+  // Specials are ignored for the statistics: same range as without them.
+  EXPECT_EQ(dirty.channels[0].lo, clean.channels[0].lo);
+  EXPECT_EQ(dirty.channels[0].hi, clean.channels[0].hi);
+  EXPECT_EQ(dirty.apply(0, kNaN), -1.0f);   // NaN -> the low end
+  EXPECT_EQ(dirty.apply(0, kInf), 2.0f);    // ±Inf -> the ends
+  EXPECT_EQ(dirty.apply(0, -kInf), -2.0f);
+  EXPECT_EQ(dirty.apply(0, 1e30f), 2.0f);
+  EXPECT_EQ(dirty.apply(0, -1e30f), -2.0f);
+  // A few 1e30 outliers (under 5%) leave the percentiles where the data is.
+  const WhiteningStats outliers = stats_of(ramp_with({1e30f, 1e30f, -1e30f}));
+  EXPECT_LT(outliers.channels[0].hi, 300.0f);
+  EXPECT_GT(outliers.channels[0].lo, -200.0f);
+  EXPECT_NEAR(outliers.apply(0, 50.0f), 0.0f, 0.02f);
+}
+
+TEST(WhiteningTest, ReferenceVariantsClipToObservedAndMapNanToZero) {
+  WhiteningOptions o;
+  o.clip_to_observed = true;
+  o.nan_to_zero = true;
+  const WhiteningStats s = stats_of(ramp_with({kNaN}), o);
+  EXPECT_FLOAT_EQ(s.channels[0].lo, 0.0f);
+  EXPECT_FLOAT_EQ(s.channels[0].hi, 100.0f);
+  EXPECT_FLOAT_EQ(s.apply(0, 0.0f), -1.0f);
+  EXPECT_FLOAT_EQ(s.apply(0, 100.0f), 1.0f);
+  EXPECT_EQ(s.apply(0, kNaN), 0.0f);
+  // p and gamma are parameters.
+  WhiteningOptions q;
+  q.percentile = 10;
+  q.gamma = 0;
+  const WhiteningStats t = stats_of(ramp_with({}), q);
+  EXPECT_FLOAT_EQ(t.channels[0].lo, 10.0f);
+  EXPECT_FLOAT_EQ(t.channels[0].hi, 90.0f);
+}
+
+TEST(WhiteningTest, DiscreteChannelsAreNotClamped) {
+  // 10 distinct values, one of them rare and far away: kept in range, no clamping.
+  std::vector<float> v;
+  for (int i = 0; i < 1000; ++i) v.push_back(static_cast<float>(i % 9));
+  v.push_back(1000.0f);
+  v.push_back(kNaN);
+  const WhiteningStats s = stats_of(v);
+  EXPECT_TRUE(s.channels[0].discrete);
+  EXPECT_FLOAT_EQ(s.apply(0, 0.0f), -1.0f);
+  EXPECT_FLOAT_EQ(s.apply(0, 1000.0f), 1.0f);
+  // An 11th distinct value switches to percentile clamping.
+  v.push_back(500.0f);
+  EXPECT_FALSE(stats_of(v).channels[0].discrete);
+  // The limit is a parameter.
+  WhiteningOptions o;
+  o.discrete_limit = 3;
+  std::vector<float> four{0, 1, 2, 3};
+  EXPECT_FALSE(stats_of(four, o).channels[0].discrete);
+  // Booleans are discrete: 0 -> -1, 1 -> 1.
+  const WhiteningStats b = stats_of({0, 1, 1, 0, 1});
+  EXPECT_FLOAT_EQ(b.apply(0, 0.0f), -1.0f);
+  EXPECT_FLOAT_EQ(b.apply(0, 1.0f), 1.0f);
+}
+
+TEST(WhiteningTest, ConstantAndEmptyChannelsMapToZero) {
+  const WhiteningStats s = stats_of({3.5f, 3.5f, 3.5f, kInf});
+  EXPECT_EQ(s.apply(0, 3.5f), 0.0f);
+  EXPECT_FLOAT_EQ(s.apply(0, 4.0f), 0.5f);  // unit scale around the value
+  EXPECT_TRUE(std::isfinite(s.apply(0, kNaN)));
+  const WhiteningStats none = stats_of({kNaN, kInf, -kInf});
+  for (float x : {0.0f, kNaN, kInf, -kInf, 1e30f}) EXPECT_TRUE(std::isfinite(none.apply(0, x))) << x;
+  // Mostly constant with thin tails (19 other values, within the 5% on each side):
+  // P0 == P1, treated as constant at P0.
+  std::vector<float> v(200, 7.0f);
+  for (int i = 0; i < 9; ++i) v[static_cast<size_t>(i)] = static_cast<float>(-1 - i);
+  for (int i = 0; i < 10; ++i) v[static_cast<size_t>(100 + i)] = static_cast<float>(100 + i);
+  const WhiteningStats c = stats_of(v);
+  EXPECT_FALSE(c.channels[0].discrete);
+  EXPECT_EQ(c.apply(0, 7.0f), 0.0f);
+}
+
+TEST(WhiteningTest, PlanesAgreeWithTheScalarDefinitionAndStayFinite) {
+  std::mt19937 rng(3);
+  std::normal_distribution<float> n(0.0f, 10.0f);
+  const size_t count = 70000, channels = 5;
+  std::vector<std::vector<float>> data(channels, std::vector<float>(count));
+  for (auto& ch : data)
+    for (float& v : ch) v = n(rng);
+  data[1][17] = kNaN, data[2][40000] = kInf, data[3][5] = -1e30f, data[4].assign(count, 2.0f);
+  std::vector<const float*> in;
+  for (auto& ch : data) in.push_back(ch.data());
+  const WhiteningStats s = compute_whitening(in, count);
+  std::vector<std::vector<float>> out = data;
+  std::vector<float*> planes;
+  for (auto& ch : out) planes.push_back(ch.data());
+  whiten_planes(s, planes, count);
+  for (size_t c = 0; c < channels; ++c)
+    for (size_t i = 0; i < count; ++i) {
+      ASSERT_EQ(out[c][i], s.apply(c, data[c][i])) << c << " " << i;
+      ASSERT_TRUE(out[c][i] >= -2.0f && out[c][i] <= 2.0f);
+    }
+  std::vector<float*> too_few(planes.begin(), planes.begin() + 2);
+  EXPECT_THROW(whiten_planes(s, too_few, count), std::invalid_argument);
+}
+
+TEST(WhiteningTest, StreamingIsExactOnSmallDataAndCloseOnLarge) {
+  // Small: three tiles, fewer values than the reservoir: identical to one pass.
+  std::vector<float> all;
+  for (int i = 0; i < 3000; ++i) all.push_back(std::sin(0.37f * i) * 20 + (i % 97 == 0 ? 1e6f : 0.0f));
+  WhiteningAccumulator acc(1);
+  for (int t = 0; t < 3; ++t) acc.add({all.data() + t * 1000}, 1000);
+  const WhiteningStats streamed = acc.finish(), direct = stats_of(all);
+  EXPECT_EQ(acc.values_per_channel(), 3000u);
+  EXPECT_EQ(streamed.channels[0].lo, direct.channels[0].lo);
+  EXPECT_EQ(streamed.channels[0].hi, direct.channels[0].hi);
+
+  // Large: 400k uniform values through a 4096-value reservoir: percentiles within 1%.
+  WhiteningOptions o;
+  o.reservoir_size = 4096;
+  o.gamma = 0;
+  WhiteningAccumulator big(2, o);
+  std::mt19937 rng(9);
+  std::uniform_real_distribution<float> u(0.0f, 1.0f);
+  std::vector<float> a(10000), b(10000);
+  for (int t = 0; t < 40; ++t) {
+    for (size_t i = 0; i < a.size(); ++i) a[i] = u(rng), b[i] = t < 20 ? 0.0f : 1.0f;  // b: drifts over tiles
+    big.add({a.data(), b.data()}, a.size());
+  }
+  const WhiteningStats s = big.finish();
+  EXPECT_NEAR(s.channels[0].lo, 0.05f, 0.01f);
+  EXPECT_NEAR(s.channels[0].hi, 0.95f, 0.01f);
+  EXPECT_TRUE(s.channels[1].discrete);  // min/max and distinct values are exact over all tiles
+  EXPECT_EQ(s.channels[1].lo, 0.0f);
+  EXPECT_EQ(s.channels[1].hi, 1.0f);
+}
+
+std::string temp_path(const std::string& name) { return std::string(SHADETRACE_BINARY_DIR) + "/" + name; }
+
+TEST(WhiteningTest, StatsFileRoundTripsExactly) {
+  WhiteningOptions o;
+  o.nan_to_zero = true;
+  o.percentile = 2.5;
+  std::vector<float> a = ramp_with({kNaN}), b{0, 1, 0, 1}, c{0.1f, 0.2f, 0.3f, 1e-30f};
+  b.resize(a.size(), 1), c.resize(a.size(), 0.7f);
+  WhiteningStats s = compute_whitening({a.data(), b.data(), c.data()}, a.size(), o);
+  s.tag = "mandelbrot trace 1234abcd";
+  const std::string path = temp_path("whitening_roundtrip.txt");
+  s.save(path);
+  const WhiteningStats r = WhiteningStats::load(path);
+  EXPECT_EQ(r.tag, s.tag);
+  ASSERT_EQ(r.size(), 3u);
+  EXPECT_EQ(r.options.percentile, 2.5);
+  EXPECT_TRUE(r.options.nan_to_zero);
+  for (size_t ch = 0; ch < 3; ++ch) {
+    EXPECT_EQ(r.channels[ch].lo, s.channels[ch].lo);
+    EXPECT_EQ(r.channels[ch].hi, s.channels[ch].hi);
+    EXPECT_EQ(r.channels[ch].scale, s.channels[ch].scale);
+    EXPECT_EQ(r.channels[ch].bias, s.channels[ch].bias);
+    EXPECT_EQ(r.channels[ch].nan_value, s.channels[ch].nan_value);
+    EXPECT_EQ(r.channels[ch].discrete, s.channels[ch].discrete);
+    for (float x : {-3.0f, 0.5f, 77.0f, kNaN, kInf}) EXPECT_EQ(r.apply(ch, x), s.apply(ch, x));
+  }
+  EXPECT_NO_THROW(r.require_compatible(3, "mandelbrot trace 1234abcd", path));
+  std::remove(path.c_str());
+  EXPECT_FALSE(std::ifstream(path + ".tmp").good());  // no temporary left behind
+}
+
+std::string load_error(const std::string& path) {
+  try {
+    WhiteningStats::load(path);
+  } catch (const std::runtime_error& e) {
+    return e.what();
+  }
+  return "no error";
+}
+
+TEST(WhiteningTest, CorruptOrMismatchedFilesAreRejectedNamingTheFile) {
+  const std::vector<float> v = ramp_with({});
+  WhiteningStats s = stats_of(v);
+  s.tag = "shader A";
+  const std::string path = temp_path("whitening_corrupt.txt");
+  s.save(path);
+  std::string text;
+  {
+    std::ifstream in(path);
+    std::stringstream b;
+    b << in.rdbuf();
+    text = b.str();
+  }
+  auto write = [&](const std::string& t) { std::ofstream(path, std::ios::trunc) << t; };
+
+  std::string flipped = text;
+  flipped[flipped.find("0x")] = '1';  // one changed digit
+  write(flipped);
+  EXPECT_EQ(load_error(path), path + ": corrupt whitening statistics (checksum mismatch)");
+
+  write(text.substr(0, text.size() / 2));  // truncated
+  EXPECT_EQ(load_error(path), path + ": corrupt whitening statistics (no checksum)");
+
+  write("hello\n");
+  EXPECT_EQ(load_error(path), path + ": corrupt whitening statistics (not a whitening statistics file)");
+
+  std::string v2 = text;
+  v2.replace(0, std::string("shadetrace-whitening 1").size(), "shadetrace-whitening 2");
+  write(v2);
+  EXPECT_EQ(load_error(path), path + ": whitening statistics version 2, expected 1");
+
+  std::remove(path.c_str());
+  EXPECT_EQ(load_error(path), path + ": cannot read whitening statistics");
+
+  try {
+    s.require_compatible(200, "", path);
+    ADD_FAILURE();
+  } catch (const std::runtime_error& e) {
+    EXPECT_EQ(std::string(e.what()), path + ": whitening statistics are for 1 channels, the input has 200");
+  }
+  try {
+    s.require_compatible(1, "shader B", path);
+    ADD_FAILURE();
+  } catch (const std::runtime_error& e) {
+    EXPECT_EQ(std::string(e.what()), path + ": whitening statistics are for 'shader A', not 'shader B'");
+  }
+}
+
+}  // namespace
+}  // namespace st
