@@ -3,7 +3,12 @@
 #include <fstream>
 #include <sstream>
 
+#include "compiler/dce.h"
 #include "compiler/diagnostics.h"
+#include "compiler/lexer.h"
+#include "compiler/lowering.h"
+#include "compiler/parser.h"
+#include "compiler/preprocessor.h"
 
 namespace st {
 
@@ -20,7 +25,7 @@ std::string CompileResult::format_diagnostics() const {
                       : d.severity == Diagnostic::Severity::Warning ? "warning"
                                                                     : "note";
     out += d.file;
-    if (d.line > 0) out += ":" + std::to_string(d.line) + ":" + std::to_string(d.col);
+    if (d.line > 0) out += std::string(":") + std::to_string(d.line) + std::string(":") + std::to_string(d.col);
     out += ": ";
     out += sev;
     out += ": " + d.message + "\n";
@@ -39,8 +44,33 @@ CompileResult compile_source(std::string_view source, std::string_view file_name
                              const CompileOptions& options) {
   CompileResult result;
   DiagnosticSink sink(std::string(file_name), source, options.max_errors);
+  Program program;
+  program.graph.files.emplace_back(file_name);
   try {
-    sink.error({0, 1, 1}, "the compiler front end is still being built");
+    std::vector<Token> tokens = lex(source, 0, sink);
+    tokens = preprocess(tokens, options.defines, sink);
+    TranslationUnit tu = parse(tokens, sink);
+    // Lowering a tree with syntax errors would mostly report their consequences.
+    if (sink.error_count() == 0) {
+      Lowerer lowerer(tu, sink, options, program);
+      lowerer.lower_shader();
+      // Functions never called are still checked, so their errors are reported.
+      std::vector<bool> used = lowerer.functions_used();
+      for (size_t f = 0; f < tu.functions.size(); ++f) {
+        if (used[f] || !tu.functions[f].body || tu.functions[f].name == "mainImage") continue;
+        Program scratch;
+        scratch.graph.files.emplace_back(file_name);
+        Lowerer checker(tu, sink, options, scratch);
+        checker.check_function(tu.functions[f]);
+        const std::vector<bool>& inner = checker.functions_used();
+        for (size_t k = 0; k < inner.size(); ++k)
+          if (inner[k]) used[k] = true;
+      }
+    }
+    if (sink.error_count() == 0) {
+      eliminate_dead_nodes(program);
+      result.program = std::move(program);
+    }
   } catch (const CompileAbort&) {
   }
   result.diagnostics = sink.take();

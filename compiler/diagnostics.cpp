@@ -39,7 +39,7 @@ void DiagnosticSink::error(SourceLoc loc, std::string message) {
     Diagnostic d;
     d.severity = Diagnostic::Severity::Note;
     d.file = file_;
-    d.message = "too many errors (" + std::to_string(errors_) + "), stopping";
+    d.message = std::string("too many errors (") + std::to_string(errors_) + "), stopping";
     diags_.push_back(std::move(d));
     throw CompileAbort{};
   }

@@ -15,6 +15,10 @@
 #include "compiler/passes/subsample.h"
 #include "compiler/passes/trace_order.h"
 #include "compiler/passes/trace_text.h"
+#if __has_include("compiler/graph_text.h")
+#include "compiler/graph_text.h"
+#define SHADETRACE_HAVE_GRAPH_TEXT 1
+#endif
 
 namespace st {
 namespace {
@@ -91,9 +95,13 @@ std::vector<PassReport> run_trace_passes(Program& program, const TracePipelineOp
       report.note = outcome.note;
     }
     reports.push_back(report);
-    if (log && pass.name == options.dump_after)
+    if (log && pass.name == options.dump_after) {
+#ifdef SHADETRACE_HAVE_GRAPH_TEXT
+      *log << "# program after pass '" << pass.name << "'\n" << graph_to_text(program);
+#endif
       *log << "# trace after pass '" << pass.name << "' (" << program.trace.size() << " channels)\n"
            << trace_to_text(program);
+    }
   }
   if (log && options.time_passes) {
     *log << "# trace pass timings\n";

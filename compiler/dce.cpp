@@ -1,0 +1,104 @@
+#include "compiler/dce.h"
+
+#include <algorithm>
+
+namespace st {
+
+void eliminate_dead_nodes(Program& p) {
+  Graph& g = p.graph;
+  const size_t n = g.size();
+  std::vector<char> alive(n, 0);
+  std::vector<NodeId> stack;
+  auto mark = [&](NodeId id) {
+    if (id != kNoNode && id < n && !alive[id]) {
+      alive[id] = 1;
+      stack.push_back(id);
+    }
+  };
+  auto flood = [&]() {
+    while (!stack.empty()) {
+      NodeId id = stack.back();
+      stack.pop_back();
+      const Node& node = g[id];
+      for (int i = 0; i < node.num_args; ++i) mark(node.arg(i));
+      mark(node.guard);
+    }
+  };
+  for (const Output& o : p.outputs)
+    for (NodeId c : o.components) mark(c);
+  flood();
+  // A loop with any live node keeps its active masks (and so does every enclosing loop).
+  std::vector<char> loop_live(p.loops.size(), 0);
+  bool changed = true;
+  while (changed) {
+    changed = false;
+    for (NodeId id = 0; id < n; ++id) {
+      if (!alive[id]) continue;
+      for (int l = g[id].loop.loop; l >= 0 && !loop_live[size_t(l)]; l = p.loops[size_t(l)].parent) {
+        loop_live[size_t(l)] = 1;
+        changed = true;
+      }
+    }
+    for (size_t l = 0; l < p.loops.size(); ++l)
+      if (loop_live[l])
+        for (NodeId a : p.loops[l].active) mark(a);
+    flood();
+  }
+
+  std::vector<NodeId> remap(n, kNoNode);
+  std::vector<Node> nodes;
+  nodes.reserve(n);
+  for (NodeId id = 0; id < n; ++id) {
+    if (!alive[id]) continue;
+    remap[id] = NodeId(nodes.size());
+    Node node = g[id];
+    for (int i = 0; i < node.num_args; ++i) node.args[size_t(i)] = remap[node.arg(i)];
+    if (node.guard != kNoNode) node.guard = remap[node.guard];
+    nodes.push_back(node);
+  }
+  auto re = [&](NodeId id) { return id == kNoNode || id >= n ? kNoNode : remap[id]; };
+
+  for (Output& o : p.outputs)
+    for (NodeId& c : o.components) c = re(c);
+  for (LoopInfo& l : p.loops) {
+    for (NodeId& a : l.active) a = re(a);
+    for (CarriedValue& cv : l.carried) {
+      // The value after the last iteration is only read after the loop ends.
+      cv.used_after_loop = !cv.after.empty() && cv.after.back() < n && alive[cv.after.back()];
+      cv.before = re(cv.before);
+      for (NodeId& a : cv.after) a = re(a);
+    }
+  }
+  for (BlackBoxCall& b : p.blackbox_calls)
+    for (NodeId& r : b.returns) r = re(r);
+
+  // Inputs: keep the slots still read, in their original order.
+  std::vector<int> input_remap(p.inputs.size(), -1);
+  std::vector<char> input_used(p.inputs.size(), 0);
+  for (const Node& node : nodes)
+    if (node.op == Op::Input && node.imm < p.inputs.size()) input_used[node.imm] = 1;
+  std::vector<InputSlot> inputs;
+  for (size_t i = 0; i < p.inputs.size(); ++i)
+    if (input_used[i]) {
+      input_remap[i] = int(inputs.size());
+      inputs.push_back(p.inputs[i]);
+    }
+  for (Node& node : nodes)
+    if (node.op == Op::Input) node.imm = uint32_t(input_remap[node.imm]);
+  p.inputs = std::move(inputs);
+
+  g.nodes = std::move(nodes);
+  p.trace.clear();
+  p.textures_used.clear();
+  for (NodeId id = 0; id < g.size(); ++id) {
+    if (g[id].op != Op::Const) p.trace.push_back(id);
+    if (g[id].op == Op::Texture) {
+      int ch = int(g[id].imm / 4);
+      if (std::find(p.textures_used.begin(), p.textures_used.end(), ch) == p.textures_used.end())
+        p.textures_used.push_back(ch);
+    }
+  }
+  std::sort(p.textures_used.begin(), p.textures_used.end());
+}
+
+}  // namespace st
