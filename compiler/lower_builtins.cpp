@@ -76,7 +76,7 @@ NodeId Lowerer::determinant_nodes(const std::vector<NodeId>& m, int n) {
 
 RValue Lowerer::texture_call(const std::string& name, std::vector<RValue>& args, SourceLoc loc) {
   bool lod = name == "textureLod";
-  if (args.size() != (lod ? 3u : 2u) || args[0].type.base != Base::Sampler || !args[0].type.is_scalar() ||
+  if (args.size() != (lod ? 3u : 2u) || args[0].type.base != Base::Sampler || args[0].type.is_array() ||
       !(args[1].type == TypeDesc::vec(Base::Float, 2)) ||
       (lod && !(args[2].type == TypeDesc::scalar(Base::Float)))) {
     if (!lod && args.size() == 3)
