@@ -1,0 +1,162 @@
+// infer: runs a trained denoiser on a full image and, given a reference, scores it against
+// the 1-spp input and equal-time supersampling (apps/lib/evaluation.h).
+//   infer --model runs/m --shader shaders/mandelbrot.glsl --test-set similar --index 0 -o out.exr
+//         [--png out.png] [--ref ref.exr | --ref-cache DIR] [--metrics-json m.json]
+//         [--baseline rgbx.exr --side-by-side cmp.png]
+#include <CLI/CLI.hpp>
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <nlohmann/json.hpp>
+
+#include "apps/lib/atomic_file.h"
+#include "apps/lib/dataset.h"
+#include "apps/lib/evaluation.h"
+#include "apps/lib/reference_cache.h"
+#include "runtime/exr_io.h"
+#include "runtime/image_io.h"
+
+namespace {
+
+st::Frame colour_frame(const std::vector<float>& colour, int w, int h) {
+  st::Frame f;
+  f.width = w;
+  f.height = h;
+  f.color = colour;
+  return f;
+}
+
+// Horizontal strip of equally sized planar RGB images.
+std::vector<float> side_by_side(const std::vector<const std::vector<float>*>& images, int w, int h) {
+  const int n = int(images.size()), W = w * n;
+  std::vector<float> out(size_t(3) * W * h);
+  for (int k = 0; k < n; ++k)
+    for (int c = 0; c < 3; ++c)
+      for (int y = 0; y < h; ++y)
+        for (int x = 0; x < w; ++x)
+          out[size_t(c) * W * h + size_t(y) * W + k * w + x] = (*images[k])[size_t(c) * w * h + size_t(y) * w + x];
+  return out;
+}
+
+void print_errors(const char* name, const st::ImageErrors& e, const std::string& extra = "") {
+  std::printf("  %-22s PSNR %6.2f dB  SSIM %.4f  FLIP %.4f%s\n", name, e.psnr, e.ssim, e.flip, extra.c_str());
+}
+
+nlohmann::json errors_json(const st::ImageErrors& e) { return {{"psnr", e.psnr}, {"ssim", e.ssim}, {"flip", e.flip}}; }
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"Denoise a 1-sample render with a trained model and score it."};
+  std::string model, shader, test_set, out, png, ref, ref_cache, metrics_json, baseline, side_png;
+  long camera_seed = -1;
+  int index = 0, threads = 0;
+  bool no_supersampling = false;
+  app.add_option("--model", model, "model directory written by train")->required();
+  app.add_option("--shader", shader, "the shader (must be the one the model was trained on)");
+  auto* seed_opt = app.add_option("--camera-seed", camera_seed, "a camera from the test-similar distribution");
+  auto* set_opt = app.add_option("--test-set", test_set, "a test image")->check(CLI::IsMember({"similar", "closer", "farther"}));
+  seed_opt->excludes(set_opt);
+  app.add_option("--index", index, "image of the test set")->check(CLI::NonNegativeNumber);
+  app.add_option("-o,--output", out, "denoised image (EXR)")->required();
+  app.add_option("--png", png, "also write an 8-bit sRGB PNG");
+  app.add_option("--ref", ref, "reference EXR to score against")->check(CLI::ExistingFile);
+  app.add_option("--ref-cache", ref_cache, "render the reference (model's sample count) into / reuse it from this cache");
+  app.add_option("--metrics-json", metrics_json, "write the figures as JSON");
+  app.add_option("--baseline", baseline, "another model's output EXR (e.g. RGBx) for --side-by-side")->check(CLI::ExistingFile);
+  app.add_option("--side-by-side", side_png, "PNG: 1 spp | baseline | ours | reference");
+  app.add_flag("--no-supersampling", no_supersampling, "skip the equal-time supersampling baseline");
+  app.add_option("--threads", threads, "worker threads (0 = all cores)")->check(CLI::NonNegativeNumber);
+  CLI11_PARSE(app, argc, argv);
+  if (camera_seed < 0 && test_set.empty()) {
+    std::cerr << "infer: error: give --camera-seed N or --test-set similar|closer|farther\n";
+    return 1;
+  }
+  try {
+    const st::LoadedDenoiser denoiser(model, shader, threads);
+    const st::DenoiseScene& scene = denoiser.scene();
+    const int W = scene.image_width, H = scene.image_height;
+    st::CameraSample view;
+    uint64_t view_id = 0;
+    if (camera_seed >= 0) {
+      view = scene.views("test_similar", 1, uint64_t(camera_seed))[0];
+      view_id = uint64_t(camera_seed);
+    } else {
+      const auto views = st::test_views(scene, denoiser.config(), test_set);
+      if (index >= int(views.size()))
+        throw std::runtime_error("--index " + std::to_string(index) + ": the " + test_set + " test set has " +
+                                 std::to_string(views.size()) + " images");
+      view = views[size_t(index)];
+      view_id = uint64_t(index) + (test_set == "similar" ? 0 : test_set == "closer" ? 1000 : 2000);
+    }
+    const auto result = denoiser.denoise(view, st::derive_seed(denoiser.config().seed, "test-input", view_id));
+    st::write_exr(out, colour_frame(result.output, W, H), {}, false);
+    if (!png.empty()) st::write_png_srgb(png, result.output.data(), W, H);
+    std::printf("%s: %s model, %dx%d\n", out.c_str(), st::feature_set_name(denoiser.config().features), W, H);
+    std::printf("  time: shader with trace %.3f s, whitening %.3f s, network %.3f s (total %.3f s)\n",
+                result.render_seconds, result.whiten_seconds, result.network_seconds, result.total_seconds());
+    nlohmann::json report{{"model", model},
+                          {"features", st::feature_set_name(denoiser.config().features)},
+                          {"render_seconds", result.render_seconds},
+                          {"whiten_seconds", result.whiten_seconds},
+                          {"network_seconds", result.network_seconds}};
+
+    std::vector<float> reference;
+    if (!ref.empty()) {
+      const st::Frame f = st::read_exr(ref);
+      if (f.width != W || f.height != H)
+        throw std::runtime_error(ref + ": reference is " + std::to_string(f.width) + "x" + std::to_string(f.height) +
+                                 ", expected " + std::to_string(W) + "x" + std::to_string(H));
+      reference = f.color;
+      for (float& v : reference) v = std::isnan(v) ? 0.0f : std::clamp(v, 0.0f, 1.0f);
+    } else if (!ref_cache.empty()) {
+      st::ReferenceKey key;
+      key.scene_hash = scene.scene_hash;
+      key.camera = view.camera;
+      key.time = view.time;
+      key.image_width = key.width = W;
+      key.image_height = key.height = H;
+      key.spp = denoiser.config().reference_spp > 0 ? denoiser.config().reference_spp : scene.reference_spp;
+      key.sigma = scene.reference_sigma;
+      key.seed = st::derive_seed(denoiser.config().seed, "test-reference", view_id);
+      st::ReferenceCache cache(ref_cache);
+      bool rendered = false;
+      reference = cache.get(key, *scene.renderer, threads, &rendered);
+      std::printf("  reference: %d spp (%s)\n", key.spp, rendered ? "rendered" : "cached");
+    }
+    if (!reference.empty()) {
+      const st::ImageErrors ours = st::image_errors(reference, result.output, W, H);
+      const st::ImageErrors input = st::image_errors(reference, result.input_colour, W, H);
+      print_errors("ours", ours);
+      print_errors("1 spp input", input);
+      report["ours"] = errors_json(ours);
+      report["input"] = errors_json(input);
+      if (!no_supersampling) {
+        const auto ss = st::equal_time_supersampling(scene, view, result.total_seconds(),
+                                                     st::derive_seed(denoiser.config().seed, "supersampling", view_id),
+                                                     threads);
+        const st::ImageErrors sse = st::image_errors(reference, ss.colour, W, H);
+        char extra[96];
+        std::snprintf(extra, sizeof extra, "  (%d spp in %.3f s)", ss.spp, ss.seconds);
+        print_errors("equal-time supersampl.", sse, extra);
+        report["supersampling"] = errors_json(sse);
+        report["supersampling"]["spp"] = ss.spp;
+        report["supersampling"]["seconds"] = ss.seconds;
+      }
+    }
+    if (!side_png.empty()) {
+      if (baseline.empty() || reference.empty())
+        throw std::runtime_error("--side-by-side needs --baseline and a reference (--ref or --ref-cache)");
+      const st::Frame b = st::read_exr(baseline);
+      if (b.width != W || b.height != H) throw std::runtime_error(baseline + ": not a " + std::to_string(W) + "x" + std::to_string(H) + " image");
+      const auto strip = side_by_side({&result.input_colour, &b.color, &result.output, &reference}, W, H);
+      st::write_png_srgb(side_png, strip.data(), 4 * W, H);
+      std::printf("  side by side (1 spp | baseline | ours | reference): %s\n", side_png.c_str());
+    }
+    if (!metrics_json.empty()) st::write_file_atomic(metrics_json, report.dump(1) + "\n");
+  } catch (const std::exception& e) {
+    std::cerr << "infer: error: " << e.what() << "\n";
+    return 1;
+  }
+  return 0;
+}

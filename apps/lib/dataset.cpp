@@ -1,0 +1,187 @@
+#include "apps/lib/dataset.h"
+
+#include <nlohmann/json.hpp>
+#include <ostream>
+#include <stdexcept>
+
+#include "apps/lib/hashing.h"
+#include "apps/lib/saliency.h"
+#include "apps/lib/tile_selection.h"
+
+namespace st {
+
+uint64_t derive_seed(uint64_t seed, const std::string& purpose, uint64_t a, uint64_t b, uint64_t c) {
+  return Fnv1a()
+      .add(std::to_string(seed) + "/" + purpose + "/" + std::to_string(a) + "/" + std::to_string(b) + "/" +
+           std::to_string(c))
+      .value();
+}
+
+namespace {
+
+RenderRequest base_request(const DenoiseScene& scene, const CameraSample& view, int threads) {
+  RenderRequest r;
+  r.image_width = scene.image_width;
+  r.image_height = scene.image_height;
+  r.camera = view.camera;
+  r.time = view.time;
+  r.threads = threads;
+  return r;
+}
+
+std::vector<TileSpec> select_split(const DenoiseScene& scene, const DenoiseConfig& config, const std::string& split,
+                                   int images, int budget, int threads, std::ostream* log) {
+  const std::vector<CameraSample> views = scene.views(split, images, config.seed);
+  const int T = config.tile_size;
+  const int columns = scene.image_width / T, rows = scene.image_height / T;
+  if (columns < 1 || rows < 1)
+    throw std::invalid_argument("tile size " + std::to_string(T) + " exceeds the " + std::to_string(scene.image_width) +
+                                "x" + std::to_string(scene.image_height) + " image");
+  std::vector<TileSpec> candidates;
+  std::vector<TileScores> scores;
+  for (size_t i = 0; i < views.size(); ++i) {
+    RenderRequest r = base_request(scene, views[i], threads);
+    r.sigma = scene.reference_sigma;  // the reference scores 1-spp renders at sigma 0.5
+    r.seed = derive_seed(config.seed, "candidate/" + split, i);
+    r.trace = false;
+    r.jitter_channels = false;
+    const Frame frame = scene.renderer->render(r);
+    const RgbView image{frame.color, frame.width, frame.height};
+    const SaliencyMap saliency = spectral_residual_saliency(image);
+    for (int ty = 0; ty < rows; ++ty)
+      for (int tx = 0; tx < columns; ++tx) {
+        candidates.push_back({views[i], tx * T, ty * T});
+        scores.push_back(score_tile(image, saliency, tx * T, ty * T, T));
+      }
+    if (log) *log << "\r  " << split << " candidates: image " << (i + 1) << "/" << views.size() << std::flush;
+  }
+  if (log) *log << "\n";
+  const std::vector<size_t> picked =
+      select_tiles(scores, {budget, 0.05, derive_seed(config.seed, "select/" + split)});
+  std::vector<TileSpec> tiles;
+  for (size_t i : picked) tiles.push_back(candidates[i]);
+  if (tiles.empty()) throw std::runtime_error("no " + split + " tile has any detail: the shader renders nothing");
+  return tiles;
+}
+
+nlohmann::json view_json(const TileSpec& t) {
+  const Camera& c = t.view.camera;
+  return {{"position", {c.position.x, c.position.y, c.position.z}},
+          {"angles", {c.angles.x, c.angles.y, c.angles.z}},
+          {"fov_mode", int(c.fov_mode)},
+          {"fov_degrees", c.fov_degrees},
+          {"time", t.view.time},
+          {"x0", t.x0},
+          {"y0", t.y0}};
+}
+
+TileSpec view_from_json(const nlohmann::json& j) {
+  TileSpec t;
+  Camera& c = t.view.camera;
+  c.position = {j.at("position")[0].get<float>(), j.at("position")[1].get<float>(), j.at("position")[2].get<float>()};
+  c.angles = {j.at("angles")[0].get<float>(), j.at("angles")[1].get<float>(), j.at("angles")[2].get<float>()};
+  c.fov_mode = FovMode(j.at("fov_mode").get<int>());
+  c.fov_degrees = j.at("fov_degrees");
+  t.view.time = j.at("time");
+  t.x0 = j.at("x0");
+  t.y0 = j.at("y0");
+  return t;
+}
+
+}  // namespace
+
+TileSet select_dataset_tiles(const DenoiseScene& scene, const DenoiseConfig& config, int threads, std::ostream* log) {
+  TileSet set;
+  set.train = select_split(scene, config, "train", config.train_images, config.train_tiles, threads, log);
+  set.validation =
+      select_split(scene, config, "validation", config.validation_images, config.validation_tiles, threads, log);
+  return set;
+}
+
+nlohmann::json tiles_to_json(const TileSet& tiles) {
+  nlohmann::json j{{"train", nlohmann::json::array()}, {"validation", nlohmann::json::array()}};
+  for (const TileSpec& t : tiles.train) j["train"].push_back(view_json(t));
+  for (const TileSpec& t : tiles.validation) j["validation"].push_back(view_json(t));
+  return j;
+}
+
+TileSet tiles_from_json(const nlohmann::json& j) {
+  TileSet set;
+  for (const auto& t : j.at("train")) set.train.push_back(view_from_json(t));
+  for (const auto& t : j.at("validation")) set.validation.push_back(view_from_json(t));
+  return set;
+}
+
+DenoiseDataset::DenoiseDataset(const DenoiseScene& scene, const DenoiseConfig& config, TileSet tiles,
+                               std::string cache_dir, int threads)
+    : scene_(scene),
+      config_(config),
+      tiles_(std::move(tiles)),
+      cache_(std::move(cache_dir)),
+      threads_(threads),
+      spp_(config.reference_spp > 0 ? config.reference_spp : scene.reference_spp) {}
+
+ReferenceKey DenoiseDataset::key(const TileSpec& tile, bool validation, size_t index) const {
+  ReferenceKey k;
+  k.scene_hash = scene_.scene_hash;
+  k.camera = tile.view.camera;
+  k.time = tile.view.time;
+  k.image_width = scene_.image_width;
+  k.image_height = scene_.image_height;
+  k.x0 = tile.x0;
+  k.y0 = tile.y0;
+  k.width = k.height = config_.tile_size;
+  k.spp = spp_;
+  k.sigma = scene_.reference_sigma;
+  k.seed = derive_seed(config_.seed, validation ? "reference/validation" : "reference/train", index);
+  return k;
+}
+
+void DenoiseDataset::prepare_references(std::ostream* log) {
+  for (int pass = 0; pass < 2; ++pass) {
+    const bool validation = pass == 1;
+    const auto& list = validation ? tiles_.validation : tiles_.train;
+    auto& refs = validation ? validation_refs_ : train_refs_;
+    refs.clear();
+    size_t rendered_count = 0;
+    for (size_t i = 0; i < list.size(); ++i) {
+      bool rendered = false;
+      refs.push_back(cache_.get(key(list[i], validation, i), *scene_.renderer, threads_, &rendered));
+      rendered_count += rendered;
+      if (log)
+        *log << "\r  " << (validation ? "validation" : "train") << " references: " << (i + 1) << "/" << list.size()
+             << " (" << rendered_count << " rendered at " << spp_ << " spp, the rest cached)" << std::flush;
+    }
+    if (log) *log << "\n";
+  }
+}
+
+const std::vector<float>& DenoiseDataset::reference(bool validation, size_t index) const {
+  return (validation ? validation_refs_ : train_refs_).at(index);
+}
+
+Frame DenoiseDataset::render_input(const TileSpec& tile, uint64_t seed, bool with_trace) const {
+  RenderRequest r = base_request(scene_, tile.view, threads_);
+  r.x0 = tile.x0 - config_.margin;
+  r.y0 = tile.y0 - config_.margin;
+  r.width = r.height = config_.tile_size + 2 * config_.margin;
+  r.sigma = scene_.input_sigma;
+  r.seed = seed;
+  r.trace = with_trace;
+  r.jitter_channels = with_trace;
+  return scene_.renderer->render(r);
+}
+
+Frame DenoiseDataset::render_statistics_frame(const TileSpec& tile, uint64_t seed) const {
+  RenderRequest r = base_request(scene_, tile.view, threads_);
+  r.x0 = tile.x0;
+  r.y0 = tile.y0;
+  r.width = r.height = config_.tile_size;
+  r.sigma = scene_.reference_sigma;
+  r.seed = seed;
+  r.trace = true;
+  r.jitter_channels = true;
+  return scene_.renderer->render(r);
+}
+
+}  // namespace st

@@ -1,0 +1,83 @@
+#include "apps/lib/denoise_config.h"
+
+#include <nlohmann/json.hpp>
+#include <stdexcept>
+
+namespace st {
+
+DenoiseConfig preset_config(const std::string& preset) {
+  DenoiseConfig c;
+  c.preset = preset;
+  if (preset == "quick") return c;
+  if (preset == "paper") {
+    c.train_images = 800;
+    c.validation_images = 80;
+    c.train_tiles = 1200;
+    c.validation_tiles = 120;
+    c.tile_size = 320;
+    c.reference_spp = 0;  // the settings' value, 1000 for every shader of the suite
+    c.epochs = 400;
+    c.batch = 6;
+    c.learning_rate = 1e-4;
+    c.test_similar = 20;
+    c.test_closer = 5;
+    c.test_farther = 5;
+    return c;
+  }
+  throw std::invalid_argument("unknown preset '" + preset + "' (expected quick or paper)");
+}
+
+std::string DenoiseConfig::dataset_key() const {
+  return "shader=" + shader + " images=" + std::to_string(train_images) + "/" + std::to_string(validation_images) +
+         " tiles=" + std::to_string(train_tiles) + "/" + std::to_string(validation_tiles) + " size=" +
+         std::to_string(tile_size) + " spp=" + std::to_string(reference_spp) + " seed=" + std::to_string(seed) +
+         " target=" + std::to_string(trace_target);
+}
+
+nlohmann::json to_json(const DenoiseConfig& c) {
+  return {{"shader", c.shader},
+          {"preset", c.preset},
+          {"features", feature_set_name(c.features)},
+          {"train_images", c.train_images},
+          {"validation_images", c.validation_images},
+          {"train_tiles", c.train_tiles},
+          {"validation_tiles", c.validation_tiles},
+          {"tile_size", c.tile_size},
+          {"margin", c.margin},
+          {"reference_spp", c.reference_spp},
+          {"epochs", c.epochs},
+          {"batch", c.batch},
+          {"learning_rate", c.learning_rate},
+          {"seed", c.seed},
+          {"loss", c.loss},
+          {"trace_target", c.trace_target},
+          {"test_similar", c.test_similar},
+          {"test_closer", c.test_closer},
+          {"test_farther", c.test_farther}};
+}
+
+DenoiseConfig denoise_config_from_json(const nlohmann::json& j) {
+  DenoiseConfig c;
+  c.shader = j.at("shader");
+  c.preset = j.at("preset");
+  c.features = parse_feature_set(j.at("features"));
+  c.train_images = j.at("train_images");
+  c.validation_images = j.at("validation_images");
+  c.train_tiles = j.at("train_tiles");
+  c.validation_tiles = j.at("validation_tiles");
+  c.tile_size = j.at("tile_size");
+  c.margin = j.at("margin");
+  c.reference_spp = j.at("reference_spp");
+  c.epochs = j.at("epochs");
+  c.batch = j.at("batch");
+  c.learning_rate = j.at("learning_rate");
+  c.seed = j.at("seed");
+  c.loss = j.at("loss");
+  c.trace_target = j.at("trace_target");
+  c.test_similar = j.at("test_similar");
+  c.test_closer = j.at("test_closer");
+  c.test_farther = j.at("test_farther");
+  return c;
+}
+
+}  // namespace st

@@ -1,0 +1,60 @@
+#include "apps/lib/denoise_model.h"
+
+#include <vector>
+
+#include "apps/lib/hashing.h"
+
+namespace st {
+
+ModelShape model_shape(const DenoiseScene& scene, const DenoiseConfig& config) {
+  ModelShape shape;
+  shape.layout = make_feature_layout(scene.program, config.features, scene.aux_names, scene.rgbx_aux);
+  shape.net.input_channels = shape.layout.size();
+  shape.net.colour_inputs = shape.layout.colour_inputs;
+  shape.net.padding = Padding::Valid;
+  shape.net.seed = config.seed;
+  if (config.features == FeatureSet::Trace) {
+    shape.net.first_width = 48;
+  } else {
+    // Ours at the full trace length: every trace channel plus the two jitter channels.
+    const int n_full = int(scene.full_trace_length) + 2;
+    shape.net.first_width = width_for_baseline(n_full, shape.layout.size());
+  }
+  return shape;
+}
+
+std::string whitening_tag(const DenoiseScene& scene, const FeatureLayout& layout) {
+  Fnv1a names;
+  for (const std::string& n : layout.names) names.add(n).add(",");
+  return "scene " + scene.scene_hash + " features " + feature_set_name(layout.set) + " channels " +
+         std::to_string(layout.size()) + " names " + names.hex();
+}
+
+WhiteningOptions denoise_whitening_options() {
+  WhiteningOptions o;
+  o.clip_to_observed = true;
+  o.nan_to_zero = true;
+  return o;
+}
+
+void fix_colour_channels(WhiteningStats& stats, const FeatureLayout& layout) {
+  for (int c : layout.colour_inputs) {
+    ChannelWhitening& w = stats.channels.at(size_t(c));
+    w.lo = 0;
+    w.hi = 1;
+    w.scale = 2;
+    w.bias = -1;
+    w.nan_value = 0;
+    w.discrete = false;
+  }
+}
+
+void fill_whitened(const Frame& frame, const FeatureLayout& layout, const WhiteningStats& stats, Tensor& input,
+                   int b) {
+  gather_features(frame, layout, input, b);
+  std::vector<float*> planes(size_t(layout.size()));
+  for (int c = 0; c < layout.size(); ++c) planes[size_t(c)] = input.plane(b, c);
+  whiten_planes(stats, planes, input.plane_size());
+}
+
+}  // namespace st

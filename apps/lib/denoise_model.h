@@ -1,0 +1,42 @@
+// What a model directory holds besides checkpoints, and the steps that train and infer share:
+// the feature layout, the network's shape (the RGBx/RGB first-layer width matched to the
+// trace model's weight count at the full trace length), and whitened input tensors.
+//
+// A model directory: config.json (the DenoiseConfig and derived shape), tiles.json,
+// whitening.txt, last.ckpt, best.ckpt, log.csv, loss.png (and references/ by default).
+#pragma once
+
+#include <memory>
+#include <string>
+
+#include "apps/lib/denoise_config.h"
+#include "apps/lib/features.h"
+#include "apps/lib/shader_setup.h"
+#include "nn/model.h"
+#include "nn/tensor.h"
+#include "runtime/whitening.h"
+
+namespace st {
+
+struct ModelShape {
+  FeatureLayout layout;
+  DenoiseNetConfig net;
+};
+
+// Layout and network configuration of `config` on `scene`.
+ModelShape model_shape(const DenoiseScene& scene, const DenoiseConfig& config);
+
+// The whitening tag: shader scene hash, feature set and channel names, so statistics from
+// another shader or trace cannot be used by mistake.
+std::string whitening_tag(const DenoiseScene& scene, const FeatureLayout& layout);
+
+// The reference implementation's variant (REFERENCE_IMPL.md §4.1): NaN -> 0, range within
+// the observed extremes; colour channels fixed to z = 2c - 1.
+WhiteningOptions denoise_whitening_options();
+void fix_colour_channels(WhiteningStats& stats, const FeatureLayout& layout);
+
+// Fills image `b` of `input` from `frame` and whitens it in place.
+void fill_whitened(const Frame& frame, const FeatureLayout& layout, const WhiteningStats& stats, Tensor& input,
+                   int b);
+
+}  // namespace st

@@ -1,0 +1,145 @@
+#include "apps/lib/evaluation.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <stdexcept>
+
+#include "apps/lib/atomic_file.h"
+#include "apps/lib/dataset.h"
+#include "apps/lib/flip.h"
+#include "apps/lib/metrics.h"
+#include "nn/checkpoint.h"
+#include "nn/parallel.h"
+
+namespace st {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double seconds_since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+
+RenderRequest full_image_request(const DenoiseScene& scene, const CameraSample& view, int threads) {
+  RenderRequest r;
+  r.image_width = scene.image_width;
+  r.image_height = scene.image_height;
+  r.width = scene.image_width;
+  r.height = scene.image_height;
+  r.camera = view.camera;
+  r.time = view.time;
+  r.threads = threads;
+  return r;
+}
+
+}  // namespace
+
+ImageErrors image_errors(const std::vector<float>& reference, const std::vector<float>& test, int width, int height) {
+  const std::vector<float> r8 = quantize_8bit(reference), t8 = quantize_8bit(test);
+  const RgbView r{r8, width, height}, t{t8, width, height};
+  return {psnr(r, t), ssim(r, t), flip_ldr(r, t).mean};
+}
+
+LoadedDenoiser::LoadedDenoiser(const std::string& model_dir, const std::string& shader_override, int threads)
+    : threads_(threads) {
+  const std::string config_path = model_dir + "/config.json";
+  if (!std::filesystem::exists(config_path))
+    throw std::runtime_error(model_dir + ": not a model directory (no config.json; run train first)");
+  nlohmann::json stored;
+  try {
+    stored = nlohmann::json::parse(read_file(config_path));
+    config_ = denoise_config_from_json(stored.at("config"));
+  } catch (const nlohmann::json::exception& e) {
+    throw std::runtime_error(config_path + ": not a valid run configuration (" + e.what() + ")");
+  }
+  const std::string shader = shader_override.empty() ? config_.shader : shader_override;
+  scene_ = load_denoise_scene(shader, config_.trace_target);
+  if (scene_.scene_hash != stored.at("scene_hash").get<std::string>())
+    throw std::runtime_error(shader + ": this shader (or its settings or textures) differs from the one the model in " +
+                             model_dir + " was trained on (" + config_.shader + ")");
+  shape_ = model_shape(scene_, config_);
+  const std::string whitening_path = model_dir + "/whitening.txt";
+  stats_ = WhiteningStats::load(whitening_path);
+  stats_.require_compatible(size_t(shape_.layout.size()), whitening_tag(scene_, shape_.layout), whitening_path);
+  net_ = std::make_unique<DenoiseNet>(shape_.net);
+  const std::string best = model_dir + "/best.ckpt", last = model_dir + "/last.ckpt";
+  const std::string checkpoint = std::filesystem::exists(best) ? best : last;
+  if (!std::filesystem::exists(checkpoint))
+    throw std::runtime_error(model_dir + ": no checkpoint yet (best.ckpt / last.ckpt)");
+  load_checkpoint(checkpoint, *net_);
+  if (threads > 0) set_nn_threads(threads);
+}
+
+LoadedDenoiser::Result LoadedDenoiser::denoise(const CameraSample& view, uint64_t seed) const {
+  Result result;
+  const int W = scene_.image_width, H = scene_.image_height, m = config_.margin;
+  RenderRequest r = full_image_request(scene_, view, threads_);
+  r.x0 = -m;
+  r.y0 = -m;
+  r.width = W + 2 * m;
+  r.height = H + 2 * m;
+  r.sigma = scene_.input_sigma;
+  r.seed = seed;
+  r.trace = config_.features == FeatureSet::Trace;
+  r.jitter_channels = r.trace;
+  auto t0 = Clock::now();
+  const Frame frame = scene_.renderer->render(r);
+  result.render_seconds = seconds_since(t0);
+
+  t0 = Clock::now();
+  Tensor input(1, shape_.layout.size(), r.height, r.width);
+  fill_whitened(frame, shape_.layout, stats_, input, 0);
+  result.whiten_seconds = seconds_since(t0);
+
+  t0 = Clock::now();
+  const Tensor out = net_->infer(input);
+  result.network_seconds = seconds_since(t0);
+
+  result.output.resize(size_t(3) * W * H);
+  result.input_colour.resize(result.output.size());
+  for (int c = 0; c < 3; ++c)
+    for (int y = 0; y < H; ++y)
+      for (int x = 0; x < W; ++x) {
+        const size_t i = size_t(c) * W * H + size_t(y) * W + x;
+        const float v = out.at(0, c, y, x);
+        result.output[i] = std::isnan(v) ? 0.0f : std::clamp(v, 0.0f, 1.0f);
+        result.input_colour[i] = frame.color[size_t(c) * r.width * r.height + size_t(y + m) * r.width + x + m];
+      }
+  return result;
+}
+
+std::vector<CameraSample> test_views(const DenoiseScene& scene, const DenoiseConfig& config, const std::string& group) {
+  const int count = group == "similar" ? config.test_similar
+                    : group == "closer" ? config.test_closer
+                    : group == "farther" ? config.test_farther
+                                         : -1;
+  if (count < 0) throw std::invalid_argument("unknown test set '" + group + "' (expected similar, closer or farther)");
+  return scene.views("test_" + group, count, config.seed);
+}
+
+SupersamplingResult equal_time_supersampling(const DenoiseScene& scene, const CameraSample& view, double budget_seconds,
+                                             uint64_t seed, int threads) {
+  SupersamplingResult s;
+  RenderRequest r = full_image_request(scene, view, threads);
+  r.sigma = scene.reference_sigma;
+  r.trace = false;
+  r.jitter_channels = false;
+  r.seed = seed;
+  auto t0 = Clock::now();
+  Frame one = scene.renderer->render(r);
+  s.one_sample_seconds = seconds_since(t0);
+  s.spp = std::max(1, int(std::floor(budget_seconds / std::max(s.one_sample_seconds, 1e-9))));
+  if (s.spp == 1) {
+    s.seconds = s.one_sample_seconds;
+    s.colour = std::move(one.color);
+  } else {
+    r.spp = s.spp;
+    t0 = Clock::now();
+    s.colour = scene.renderer->render(r).color;
+    s.seconds = seconds_since(t0);
+  }
+  for (float& v : s.colour) v = std::isnan(v) ? 0.0f : std::clamp(v, 0.0f, 1.0f);
+  return s;
+}
+
+}  // namespace st

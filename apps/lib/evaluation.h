@@ -1,0 +1,65 @@
+// Inference of a trained denoiser on a full image and its evaluation (paper §5.1, Table 3):
+// the 1-spp trace render with the 16-pixel margin, whitening, the network (valid
+// convolutions), the timing of each, and with a reference the errors of ours, of the 1-spp
+// input and of equal-time supersampling (as many samples per pixel as fit in the time ours
+// took, averaged, sigma = the reference sigma).
+#pragma once
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "apps/lib/denoise_config.h"
+#include "apps/lib/denoise_model.h"
+#include "apps/lib/shader_setup.h"
+#include "nn/model.h"
+#include "runtime/whitening.h"
+
+namespace st {
+
+struct ImageErrors {
+  double psnr = 0, ssim = 0, flip = 0;
+};
+// On 8-bit quantised images, as the paper evaluates its PNGs; SSIM with data_range 1.
+ImageErrors image_errors(const std::vector<float>& reference, const std::vector<float>& test, int width, int height);
+
+class LoadedDenoiser {
+ public:
+  // Reads DIR/config.json, builds the scene (shader_override, if not empty, must have the
+  // scene hash the model was trained on), the network from best.ckpt (last.ckpt when no
+  // best) and the whitening statistics. Throws std::runtime_error naming what is wrong.
+  LoadedDenoiser(const std::string& model_dir, const std::string& shader_override, int threads);
+
+  const DenoiseConfig& config() const { return config_; }
+  const DenoiseScene& scene() const { return scene_; }
+
+  struct Result {
+    std::vector<float> input_colour, output;  // 3 planes each, full image, output clipped to [0, 1]
+    double render_seconds = 0, whiten_seconds = 0, network_seconds = 0;
+    double total_seconds() const { return render_seconds + whiten_seconds + network_seconds; }
+  };
+  Result denoise(const CameraSample& view, uint64_t seed) const;
+
+ private:
+  DenoiseConfig config_;
+  DenoiseScene scene_;
+  ModelShape shape_;
+  WhiteningStats stats_;
+  std::unique_ptr<DenoiseNet> net_;
+  int threads_;
+};
+
+// The test views of `group` (similar | closer | farther) with the config's counts.
+std::vector<CameraSample> test_views(const DenoiseScene& scene, const DenoiseConfig& config, const std::string& group);
+
+struct SupersamplingResult {
+  int spp = 1;
+  double seconds = 0, one_sample_seconds = 0;
+  std::vector<float> colour;
+};
+// Equal-time supersampling: times a colour-only 1-spp render, then renders
+// max(1, floor(budget / that)) samples per pixel.
+SupersamplingResult equal_time_supersampling(const DenoiseScene& scene, const CameraSample& view, double budget_seconds,
+                                             uint64_t seed, int threads);
+
+}  // namespace st

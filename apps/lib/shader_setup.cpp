@@ -1,0 +1,62 @@
+#include "apps/lib/shader_setup.h"
+
+#include <stdexcept>
+
+#include "apps/lib/hashing.h"
+#include "apps/lib/shader_settings.h"
+#include "compiler/compile.h"
+#include "compiler/passes/pipeline.h"
+
+namespace st {
+
+std::vector<CameraSample> DenoiseScene::views(const std::string& split, int count, uint64_t seed) const {
+  return sample_cameras(cameras, split, count, seed);
+}
+
+DenoiseScene load_denoise_scene(const std::string& shader_path, int trace_target) {
+  DenoiseScene s;
+  s.shader_path = shader_path;
+  s.settings_path = settings_path_for_shader(shader_path);
+  const ShaderSettings settings = load_shader_settings(s.settings_path);
+  CompileResult compiled = compile_file(shader_path);
+  if (!compiled.ok()) throw std::runtime_error(compiled.format_diagnostics());
+
+  Program full = *compiled.program;
+  TracePipelineOptions full_options;
+  full_options.strategy = "full";
+  run_trace_passes(full, full_options);
+  s.full_trace_length = full.trace.size();
+
+  s.program = std::move(*compiled.program);
+  TracePipelineOptions options;
+  options.target = trace_target;
+  run_trace_passes(s.program, options);
+
+  s.scene = settings.scene;
+  s.cameras = settings.camera;
+  s.image_width = settings.image_width;
+  s.image_height = settings.image_height;
+  s.reference_spp = settings.reference_spp;
+  s.reference_sigma = settings.reference_sigma;
+  s.input_sigma = settings.input_sigma;
+  s.rgbx_aux = settings.aux;
+  s.renderer = std::make_unique<Renderer>(s.program, s.scene);
+
+  Fnv1a hash;
+  hash.add_file(shader_path).add("|").add_file(s.settings_path);
+  for (const std::string& texture : s.scene.textures)
+    if (!texture.empty()) hash.add("|").add_file(texture);
+  s.scene_hash = hash.hex();
+
+  // The aux plane names as the renderer produces them, from a one-pixel render.
+  RenderRequest probe;
+  probe.image_width = s.image_width;
+  probe.image_height = s.image_height;
+  probe.width = probe.height = 1;
+  probe.trace = false;
+  probe.jitter_channels = false;
+  s.aux_names = s.renderer->render(probe).aux_names;
+  return s;
+}
+
+}  // namespace st

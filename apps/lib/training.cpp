@@ -1,0 +1,294 @@
+#include "apps/lib/training.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <iomanip>
+#include <limits>
+#include <nlohmann/json.hpp>
+#include <ostream>
+#include <random>
+#include <sstream>
+
+#include "apps/lib/atomic_file.h"
+#include "apps/lib/dataset.h"
+#include "apps/lib/denoise_model.h"
+#include "apps/lib/plot.h"
+#include "nn/adam.h"
+#include "nn/checkpoint.h"
+#include "nn/loss.h"
+#include "nn/parallel.h"
+
+namespace st {
+namespace {
+
+namespace fs = std::filesystem;
+using Clock = std::chrono::steady_clock;
+
+double seconds_since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+
+std::string duration_text(double s) {
+  char buf[32];
+  if (s >= 3600)
+    std::snprintf(buf, sizeof buf, "%dh%02dm", int(s / 3600), int(std::fmod(s, 3600) / 60));
+  else
+    std::snprintf(buf, sizeof buf, "%dm%02ds", int(s / 60), int(std::fmod(s, 60)));
+  return buf;
+}
+
+struct EpochRecord {
+  int epoch;
+  double train_loss, validation_loss, seconds;
+};
+
+std::string history_csv(const std::vector<EpochRecord>& history) {
+  std::ostringstream s;
+  s << "epoch,train_loss,validation_loss,seconds\n" << std::setprecision(9);
+  for (const EpochRecord& r : history)
+    s << r.epoch << "," << r.train_loss << "," << r.validation_loss << "," << r.seconds << "\n";
+  return s.str();
+}
+
+std::vector<EpochRecord> parse_history(const std::string& csv) {
+  std::vector<EpochRecord> out;
+  std::istringstream in(csv);
+  std::string line;
+  std::getline(in, line);  // header
+  while (std::getline(in, line)) {
+    if (line.empty()) continue;
+    EpochRecord r{};
+    if (std::sscanf(line.c_str(), "%d,%lf,%lf,%lf", &r.epoch, &r.train_loss, &r.validation_loss, &r.seconds) != 4)
+      throw std::runtime_error("corrupt loss history in the checkpoint");
+    out.push_back(r);
+  }
+  return out;
+}
+
+// The stored config must equal the requested one, except for the epoch count (a finished
+// run may be extended).
+void check_same_run(const nlohmann::json& stored, const nlohmann::json& requested, const std::string& path) {
+  for (const auto& [key, value] : requested.items()) {
+    if (key == "epochs") continue;
+    if (!stored.contains(key) || stored[key] != value)
+      throw std::runtime_error(path + ": the directory holds a run made with other arguments (" + key + " was " +
+                               (stored.contains(key) ? stored[key].dump() : "absent") + ", now " + value.dump() +
+                               "); use another --out or the same arguments");
+  }
+}
+
+class PortableRng {  // fully specified engine; no std distributions (they differ by library)
+ public:
+  explicit PortableRng(uint64_t seed) : engine_(seed) {}
+  size_t below(size_t n) { return size_t(engine_() % n); }
+
+ private:
+  std::mt19937_64 engine_;
+};
+
+std::vector<size_t> epoch_order(size_t n, uint64_t seed, int epoch) {
+  std::vector<size_t> order(n);
+  for (size_t i = 0; i < n; ++i) order[i] = i;
+  PortableRng rng(derive_seed(seed, "order", uint64_t(epoch)));
+  for (size_t i = n; i > 1; --i) std::swap(order[i - 1], order[rng.below(i)]);
+  return order;
+}
+
+void copy_reference(const std::vector<float>& ref, Tensor& target, int b) {
+  std::copy(ref.begin(), ref.end(), target.plane(b, 0));
+}
+
+WhiteningStats compute_statistics(const DenoiseDataset& data, const FeatureLayout& layout, const DenoiseConfig& config,
+                                  std::ostream* log) {
+  WhiteningAccumulator acc(size_t(layout.size()), denoise_whitening_options());
+  const auto& tiles = data.tiles().train;
+  const int T = config.tile_size;
+  Tensor buffer(1, layout.size(), T, T);
+  for (size_t i = 0; i < tiles.size(); ++i) {
+    const Frame frame = data.render_statistics_frame(tiles[i], derive_seed(config.seed, "statistics", i));
+    gather_features(frame, layout, buffer, 0);
+    std::vector<const float*> planes;
+    for (int c = 0; c < layout.size(); ++c) planes.push_back(buffer.plane(0, c));
+    acc.add(planes, buffer.plane_size());
+    if (log) *log << "\r  whitening statistics: tile " << (i + 1) << "/" << tiles.size() << std::flush;
+  }
+  if (log) *log << "\n";
+  WhiteningStats stats = acc.finish();
+  fix_colour_channels(stats, layout);
+  return stats;
+}
+
+}  // namespace
+
+void train_denoiser(const DenoiseConfig& config, const std::string& out_dir, const TrainRunOptions& options) {
+  std::ostream* log = options.log;
+  const auto run_start = Clock::now();
+  if (options.threads > 0) set_nn_threads(options.threads);
+  fs::create_directories(out_dir);
+  const std::string config_path = out_dir + "/config.json";
+  const nlohmann::json requested = to_json(config);
+  if (fs::exists(config_path)) {
+    nlohmann::json stored;
+    try {
+      stored = nlohmann::json::parse(read_file(config_path));
+    } catch (const nlohmann::json::exception& e) {
+      throw std::runtime_error(config_path + ": not a valid run configuration (" + e.what() + ")");
+    }
+    check_same_run(stored.at("config"), requested, config_path);
+  }
+
+  if (log) *log << "loading " << config.shader << "\n";
+  const DenoiseScene scene = load_denoise_scene(config.shader, config.trace_target);
+  const ModelShape shape = model_shape(scene, config);
+  if (log)
+    *log << "  trace " << scene.program.trace.size() << " channels (full " << scene.full_trace_length
+         << "); features " << feature_set_name(config.features) << ": N = " << shape.layout.size()
+         << ", K = " << shape.net.first_width << "\n";
+  write_file_atomic(config_path, nlohmann::json{{"config", requested},
+                                                {"scene_hash", scene.scene_hash},
+                                                {"input_channels", shape.net.input_channels},
+                                                {"first_width", shape.net.first_width},
+                                                {"channel_names", shape.layout.names}}
+                                     .dump(1) + "\n");
+
+  // Tiles: selected once, then read back.
+  const std::string tiles_path = out_dir + "/tiles.json";
+  TileSet tiles;
+  if (fs::exists(tiles_path)) {
+    tiles = tiles_from_json(nlohmann::json::parse(read_file(tiles_path)));
+  } else {
+    if (log) *log << "selecting tiles\n";
+    tiles = select_dataset_tiles(scene, config, options.threads, log);
+    write_file_atomic(tiles_path, tiles_to_json(tiles).dump(1) + "\n");
+  }
+  DenoiseDataset data(scene, config, tiles, options.cache_dir.empty() ? out_dir + "/references" : options.cache_dir,
+                      options.threads);
+  data.prepare_references(log);
+
+  const std::string whitening_path = out_dir + "/whitening.txt";
+  const std::string tag = whitening_tag(scene, shape.layout);
+  WhiteningStats stats;
+  if (fs::exists(whitening_path)) {
+    stats = WhiteningStats::load(whitening_path);
+    stats.require_compatible(size_t(shape.layout.size()), tag, whitening_path);
+  } else {
+    stats = compute_statistics(data, shape.layout, config, log);
+    stats.tag = tag;
+    stats.save(whitening_path);
+  }
+
+  DenoiseNet net(shape.net);
+  AdamOptions adam_options;
+  adam_options.learning_rate = config.learning_rate;
+  Adam adam(net.parameters(), adam_options);
+  std::unique_ptr<PerceptualLoss> perceptual;
+  if (config.loss == "l2+ssim")
+    perceptual = make_perceptual_loss("ssim");
+  else if (config.loss != "l2")
+    throw std::runtime_error("unknown loss '" + config.loss + "' (expected l2 or l2+ssim)");
+
+  const std::string last_path = out_dir + "/last.ckpt", best_path = out_dir + "/best.ckpt";
+  int start_epoch = 0;
+  double best_validation = std::numeric_limits<double>::infinity();
+  std::vector<EpochRecord> history;
+  if (fs::exists(last_path)) {
+    const CheckpointMetadata meta = load_checkpoint(last_path, net, &adam);
+    start_epoch = std::stoi(meta.at("epoch"));
+    best_validation = std::stod(meta.at("best_validation"));
+    history = parse_history(meta.at("history"));
+    if (log) *log << "resuming from " << last_path << " after epoch " << start_epoch << "\n";
+  }
+
+  const int T = config.tile_size, window = T + 2 * config.margin;
+  const size_t n_train = tiles.train.size();
+  const int batch = std::max(1, std::min(config.batch, int(n_train)));
+  const int steps_per_epoch = int(n_train / size_t(batch));
+  const bool with_trace = config.features == FeatureSet::Trace;
+  long steps_this_process = 0;
+  double measured_step_seconds = 0;
+  long measured_steps = 0;
+  auto last_progress = Clock::now() - std::chrono::seconds(10);
+
+  for (int epoch = start_epoch; epoch < config.epochs; ++epoch) {
+    const auto epoch_start = Clock::now();
+    const std::vector<size_t> order = epoch_order(n_train, config.seed, epoch);
+    double loss_sum = 0, render_seconds = 0, net_seconds = 0;
+    for (int step = 0; step < steps_per_epoch; ++step) {
+      const auto step_start = Clock::now();
+      Tensor input(batch, shape.layout.size(), window, window), target(batch, 3, T, T);
+      for (int b = 0; b < batch; ++b) {
+        const size_t tile = order[size_t(step) * batch + b];
+        const Frame frame =
+            data.render_input(tiles.train[tile], derive_seed(config.seed, "input", epoch, step, b), with_trace);
+        fill_whitened(frame, shape.layout, stats, input, b);
+        copy_reference(data.reference(false, tile), target, b);
+      }
+      const auto net_start = Clock::now();
+      render_seconds += std::chrono::duration<double>(net_start - step_start).count();
+      const Tensor prediction = net.forward(input);
+      const LossResult loss = basic_loss(prediction, target, perceptual.get());
+      net.backward(loss.grad);
+      adam.step();
+      adam.zero_grad();
+      net_seconds += seconds_since(net_start);
+      loss_sum += loss.value;
+      ++steps_this_process;
+      measured_step_seconds += seconds_since(step_start);
+      ++measured_steps;
+      const bool last_step = step + 1 == steps_per_epoch;
+      if (log && (last_step || seconds_since(last_progress) >= 2.0)) {
+        last_progress = Clock::now();
+        const double per_step = measured_step_seconds / double(measured_steps);
+        const double remaining = per_step * (double(config.epochs - epoch) * steps_per_epoch - step - 1);
+        *log << "epoch " << (epoch + 1) << "/" << config.epochs << " step " << (step + 1) << "/" << steps_per_epoch
+             << " (" << adam.step_count() << " total) loss " << std::setprecision(5) << loss.value << " | "
+             << std::setprecision(3) << batch / per_step << " tiles/s (render " << int(100 * render_seconds / (render_seconds + net_seconds))
+             << "%) | ETA " << duration_text(remaining) << "\n";
+      }
+      if (options.stop_after_steps >= 0 && steps_this_process >= options.stop_after_steps) {
+        if (log) *log << "stopping abruptly after " << steps_this_process << " steps (test hook)" << std::endl;
+        std::_Exit(kStoppedExitCode);  // like a kill: no cleanup, nothing flushed to DIR
+      }
+    }
+
+    // Validation: fixed inputs per tile, so epochs are comparable.
+    double validation_sum = 0;
+    for (size_t i = 0; i < tiles.validation.size(); ++i) {
+      Tensor input(1, shape.layout.size(), window, window), target(1, 3, T, T);
+      const Frame frame = data.render_input(tiles.validation[i], derive_seed(config.seed, "validation", i), with_trace);
+      fill_whitened(frame, shape.layout, stats, input, 0);
+      copy_reference(data.reference(true, i), target, 0);
+      validation_sum += basic_loss(net.infer(input), target, perceptual.get()).value;
+    }
+    const double validation_loss = validation_sum / double(std::max<size_t>(1, tiles.validation.size()));
+    const double train_loss = loss_sum / std::max(1, steps_per_epoch);
+    history.push_back({epoch + 1, train_loss, validation_loss, seconds_since(epoch_start)});
+    const bool improved = validation_loss < best_validation;
+    if (improved) best_validation = validation_loss;
+
+    CheckpointMetadata meta{{"epoch", std::to_string(epoch + 1)},
+                            {"best_validation", std::to_string(best_validation)},
+                            {"history", history_csv(history)},
+                            {"features", feature_set_name(config.features)},
+                            {"scene_hash", scene.scene_hash},
+                            {"validation_loss", std::to_string(validation_loss)}};
+    if (improved) save_checkpoint(best_path, net, nullptr, meta);
+    save_checkpoint(last_path, net, &adam, meta);
+    write_file_atomic(out_dir + "/log.csv", history_csv(history));
+    LossCurves curves;
+    for (const EpochRecord& r : history) {
+      curves.train.push_back(r.train_loss);
+      curves.validation.push_back(r.validation_loss);
+    }
+    save_loss_plot(out_dir + "/loss.png", curves);
+    if (log)
+      *log << "epoch " << (epoch + 1) << " done: train " << std::setprecision(5) << train_loss << ", validation "
+           << validation_loss << (improved ? " (best)" : "") << ", " << duration_text(history.back().seconds) << "\n";
+  }
+  if (log) *log << "training finished in " << duration_text(seconds_since(run_start)) << "; best validation loss "
+                << best_validation << "\n";
+}
+
+}  // namespace st

@@ -1,0 +1,32 @@
+// The training run of `train --task denoise` (paper §4, REFERENCE_IMPL.md §5.2): on-the-fly
+// 1-spp inputs, Adam, an L2 (+ 0.04 SSIM) loss, a validation pass per epoch, the best and
+// last checkpoints, a CSV log and a loss plot.
+//
+// Restartable: started again with the same arguments on the same directory it resumes from
+// last.ckpt (which holds the epoch count, Adam state and the whole loss history); the epoch
+// a kill interrupts is redone, and because every random choice is keyed by (seed, epoch,
+// step), the resumed run computes exactly what an uninterrupted one would. Every file in
+// the directory is written atomically, so none is ever half-written.
+#pragma once
+
+#include <iosfwd>
+#include <string>
+
+#include "apps/lib/denoise_config.h"
+
+namespace st {
+
+struct TrainRunOptions {
+  int threads = 0;
+  std::string cache_dir;      // references; "" = <out>/references
+  long stop_after_steps = -1; // test hook: exit(kStoppedExitCode) abruptly after this many steps
+  std::ostream* log = nullptr;
+};
+
+inline constexpr int kStoppedExitCode = 99;
+
+// Throws std::runtime_error on user errors (a directory holding a different run, a broken
+// shader or settings file).
+void train_denoiser(const DenoiseConfig& config, const std::string& out_dir, const TrainRunOptions& options);
+
+}  // namespace st

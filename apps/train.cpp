@@ -1,0 +1,60 @@
+// train: fits the denoising network of one shader (apps/lib/training.h).
+//   train --shader shaders/mandelbrot.glsl --task denoise --features trace --preset quick --out runs/m
+#include <CLI/CLI.hpp>
+#include <iostream>
+
+#include "apps/lib/denoise_config.h"
+#include "apps/lib/training.h"
+
+int main(int argc, char** argv) {
+  CLI::App app{"Train a denoiser that learns from shader program traces."};
+  std::string shader, task = "denoise", features = "trace", preset = "quick", out, loss, cache;
+  int epochs = 0, tiles = 0, tile_size = 0, batch = 0, threads = 0, spp = 0;
+  double lr = 0;
+  long seed = -1, stop_after_steps = -1;
+  app.add_option("--shader", shader, "the shader, shaders/X.glsl (settings: shaders/X.json)")->required()->check(CLI::ExistingFile);
+  app.add_option("--task", task, "what to learn")->check(CLI::IsMember({"denoise"}));
+  app.add_option("--features", features, "network input")->check(CLI::IsMember({"trace", "rgbx", "rgb"}));
+  app.add_option("--preset", preset, "protocol: paper or a small quick one")->check(CLI::IsMember({"quick", "paper"}));
+  app.add_option("--out", out, "model directory (created; rerun with the same arguments to resume)")->required();
+  app.add_option("--epochs", epochs, "override the preset's epoch count")->check(CLI::PositiveNumber);
+  app.add_option("--tiles", tiles, "override the number of training tiles")->check(CLI::PositiveNumber);
+  app.add_option("--tile-size", tile_size, "override the tile size in pixels")->check(CLI::PositiveNumber);
+  app.add_option("--batch", batch, "override the batch size")->check(CLI::PositiveNumber);
+  app.add_option("--lr", lr, "override the Adam learning rate")->check(CLI::PositiveNumber);
+  app.add_option("--spp", spp, "override the reference sample count")->check(CLI::PositiveNumber);
+  app.add_option("--seed", seed, "run seed (cameras, tiles, jitter)")->check(CLI::NonNegativeNumber);
+  app.add_option("--threads", threads, "worker threads (0 = all cores)")->check(CLI::NonNegativeNumber);
+  app.add_option("--loss", loss, "training loss")->check(CLI::IsMember({"l2", "l2+ssim"}));
+  app.add_option("--cache", cache, "reference cache directory (default OUT/references)");
+  app.add_option("--stop-after-steps", stop_after_steps, "test hook: exit abruptly after this many steps")
+      ->group("");
+  CLI11_PARSE(app, argc, argv);
+
+  try {
+    st::DenoiseConfig config = st::preset_config(preset);
+    config.shader = shader;
+    config.features = st::parse_feature_set(features);
+    if (epochs) config.epochs = epochs;
+    if (tiles) {
+      config.train_tiles = tiles;
+      config.validation_tiles = std::max(1, tiles / 8);
+    }
+    if (tile_size) config.tile_size = tile_size;
+    if (batch) config.batch = batch;
+    if (lr > 0) config.learning_rate = lr;
+    if (spp) config.reference_spp = spp;
+    if (seed >= 0) config.seed = uint64_t(seed);
+    if (!loss.empty()) config.loss = loss;
+    st::TrainRunOptions options;
+    options.threads = threads;
+    options.cache_dir = cache;
+    options.stop_after_steps = stop_after_steps;
+    options.log = &std::cerr;
+    st::train_denoiser(config, out, options);
+  } catch (const std::exception& e) {
+    std::cerr << "train: error: " << e.what() << "\n";
+    return 1;
+  }
+  return 0;
+}
