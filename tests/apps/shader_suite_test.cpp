@@ -1,0 +1,282 @@
+// The shader suite: settings files parse and point at real files, every shader and
+// simplified variant compiles with the RGBx aux outputs its settings promise (channel
+// counts of REFERENCE_IMPL.md §3), its loops carry the reference's trace classes, the
+// texture generator is deterministic and reproduces the committed textures, and bad
+// settings give clear errors naming the file and the key.
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <set>
+#include <sstream>
+#include <string>
+
+#include <gtest/gtest.h>
+
+#include "apps/lib/shader_settings.h"
+#include "apps/lib/texture_gen.h"
+#include "compiler/compile.h"
+#include "runtime/image_io.h"
+
+namespace st {
+namespace {
+
+const std::string kShaders = std::string(SHADETRACE_SOURCE_DIR) + "/shaders/";
+const std::vector<std::string> kSuite = {"mandelbrot", "bricks", "trippy_heart", "mandelbulb", "gear", "oceanic", "venice",
+                                         "texture_maps"};
+
+std::string read_file(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+// Compiles a suite shader; skips (saying why) while the compiler front end is not built.
+std::optional<Program> compile_or_skip(const std::string& path, std::string* skip_reason) {
+  CompileResult r = compile_file(path);
+  if (!r.ok()) {
+    const std::string text = r.format_diagnostics();
+    if (text.find("front end is still being built") != std::string::npos) {
+      *skip_reason = "compiler front end not built yet";
+      return std::nullopt;
+    }
+    ADD_FAILURE() << path << " does not compile:\n" << text;
+    return std::nullopt;
+  }
+  return std::move(r.program);
+}
+
+class ShaderSuiteTest : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(ShaderSuiteTest, SettingsPointAtExistingFiles) {
+  const ShaderSettings s = load_shader_settings(kShaders + GetParam() + ".json");
+  EXPECT_EQ(s.name, GetParam());
+  EXPECT_TRUE(std::filesystem::exists(s.shader_path)) << s.shader_path;
+  if (!s.simplified_path.empty()) {
+    EXPECT_TRUE(std::filesystem::exists(s.simplified_path)) << s.simplified_path;
+  }
+  for (const std::string& t : s.scene.textures) {
+    if (!t.empty()) {
+      EXPECT_TRUE(std::filesystem::exists(t)) << t;
+    }
+  }
+  EXPECT_FALSE(s.aux.empty());
+  EXPECT_EQ(s.reference_spp, 1000);
+  EXPECT_FLOAT_EQ(s.reference_sigma, 0.5f);
+  EXPECT_FLOAT_EQ(s.input_sigma, 0.3f);
+  EXPECT_EQ(settings_path_for_shader(s.shader_path), kShaders + GetParam() + ".json");
+  if (!s.simplified_path.empty()) {
+    EXPECT_EQ(settings_path_for_shader(s.simplified_path), kShaders + GetParam() + ".json");
+  }
+}
+
+// Shader and simplified variant: outputs = fragColor + the aux list, with RGB + aux
+// components = the RGBx width; the per-pixel inputs match the geometry.
+TEST_P(ShaderSuiteTest, CompilesWithTheRgbxOutputs) {
+  const ShaderSettings s = load_shader_settings(kShaders + GetParam() + ".json");
+  std::vector<std::string> files = {s.shader_path};
+  if (!s.simplified_path.empty()) files.push_back(s.simplified_path);
+  for (const std::string& file : files) {
+    SCOPED_TRACE(file);
+    std::string skip;
+    const std::optional<Program> p = compile_or_skip(file, &skip);
+    if (!skip.empty()) GTEST_SKIP() << skip;
+    ASSERT_TRUE(p.has_value());
+    ASSERT_EQ(p->outputs.size(), 1 + s.aux.size());
+    EXPECT_EQ(p->outputs[0].components.size(), 4u);
+    int channels = 3;
+    for (const std::string& name : s.aux) {
+      const Output* out = p->find_output(name);
+      ASSERT_NE(out, nullptr) << "aux output " << name;
+      channels += int(out->components.size());
+    }
+    EXPECT_EQ(channels, s.rgbx_channels);
+    std::set<std::string> per_pixel;
+    for (const InputSlot& in : p->inputs)
+      if (in.kind == InputKind::PerPixel) per_pixel.insert(in.name);
+    if (s.scene.geometry.kind == GeometryKind::Plane) {
+      EXPECT_TRUE(per_pixel.count("hitPosition") && per_pixel.count("hitMask"));
+      EXPECT_FALSE(per_pixel.count("rayOrigin"));
+    } else {
+      EXPECT_TRUE(per_pixel.count("rayOrigin") && per_pixel.count("rayDir"));
+      EXPECT_FALSE(per_pixel.count("hitMask"));
+    }
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Suite, ShaderSuiteTest, ::testing::ValuesIn(kSuite));
+
+// The reference's loop flags (§1.8): which unrolled loops of which length are iterative.
+struct LoopExpectation {
+  const char* file;
+  int iterations;
+  LoopClassOverride override_class;
+  int min_count;  // loops of that length and class, at least
+};
+
+TEST(ShaderSuiteLoopsTest, LoopsCarryTheReferenceTraceClasses) {
+  const LoopExpectation expectations[] = {
+      {"mandelbrot.glsl", 20, LoopClassOverride::Plain, 1},
+      {"mandelbrot_simplified.glsl", 10, LoopClassOverride::Plain, 1},
+      {"trippy_heart.glsl", 100, LoopClassOverride::Plain, 1},
+      {"trippy_heart_simplified.glsl", 50, LoopClassOverride::Plain, 1},
+      {"mandelbulb.glsl", 48, LoopClassOverride::Iterative, 1},
+      {"mandelbulb_simplified.glsl", 48, LoopClassOverride::Iterative, 1},
+      {"gear.glsl", 128, LoopClassOverride::Iterative, 1},
+      {"gear.glsl", 16, LoopClassOverride::Iterative, 2},  // soft shadow, called twice
+      {"gear.glsl", 5, LoopClassOverride::Iterative, 1},   // ambient occlusion
+      {"oceanic.glsl", 20, LoopClassOverride::Iterative, 1},
+      {"oceanic.glsl", 7, LoopClassOverride::Iterative, 1},
+      {"oceanic.glsl", 10, LoopClassOverride::Iterative, 1},
+      {"venice.glsl", 140, LoopClassOverride::Iterative, 1},
+      {"venice.glsl", 50, LoopClassOverride::Iterative, 1},
+      {"venice_simplified.glsl", 100, LoopClassOverride::Iterative, 1},
+      {"venice_simplified.glsl", 20, LoopClassOverride::Iterative, 1},
+  };
+  for (const LoopExpectation& e : expectations) {
+    SCOPED_TRACE(std::string(e.file) + " loop of " + std::to_string(e.iterations));
+    std::string skip;
+    const std::optional<Program> p = compile_or_skip(kShaders + e.file, &skip);
+    if (!skip.empty()) GTEST_SKIP() << skip;
+    ASSERT_TRUE(p.has_value());
+    int count = 0;
+    for (const LoopInfo& loop : p->loops) count += loop.iterations == e.iterations && loop.override_class == e.override_class;
+    EXPECT_GE(count, e.min_count);
+  }
+}
+
+TEST(ShaderSuiteLoopsTest, SimplifiedVariantsAreSmaller) {
+  for (const char* name : {"mandelbrot", "bricks", "trippy_heart", "mandelbulb", "venice"}) {
+    SCOPED_TRACE(name);
+    std::string skip;
+    const auto full = compile_or_skip(kShaders + name + ".glsl", &skip);
+    const auto simple = compile_or_skip(kShaders + name + "_simplified.glsl", &skip);
+    if (!skip.empty()) GTEST_SKIP() << skip;
+    ASSERT_TRUE(full && simple);
+    EXPECT_LT(simple->graph.size(), full->graph.size());
+  }
+}
+
+// Independent of our compiler: Khronos' validator accepts every suite shader as GLSL ES.
+TEST(ShaderSuiteGlslangTest, GlslangValidatorAcceptsEveryShader) {
+  if (std::system("command -v glslangValidator >/dev/null 2>&1") != 0) GTEST_SKIP() << "glslangValidator not installed";
+  const std::string cmd = "bash " + kShaders + "check_glslang.sh > /dev/null 2>&1";
+  EXPECT_EQ(std::system(cmd.c_str()), 0) << "run shaders/check_glslang.sh for details";
+}
+
+TEST(TextureGenTest, SameBytesTwiceAndEqualToTheCommittedFiles) {
+  for (const TextureRecipe& recipe : suite_texture_recipes()) {
+    SCOPED_TRACE(recipe.file);
+    const std::vector<uint8_t> a = encode_png(recipe.generate());
+    const std::vector<uint8_t> b = encode_png(recipe.generate());
+    EXPECT_EQ(a, b);
+    const std::string committed = read_file(kShaders + "textures/" + recipe.file);
+    EXPECT_EQ(committed, std::string(a.begin(), a.end())) << "regenerate with: build/apps/texgen";
+    EXPECT_LT(a.size(), 200u * 1000u) << "textures are committed, keep them small";
+  }
+}
+
+TEST(TextureGenTest, PngRoundTripsThroughOpenImageIO) {
+  const TextureImage image = generate_venice_light(16, 4, 9);
+  const std::string path = ::testing::TempDir() + "texgen_roundtrip.png";
+  write_png(path, image);
+  const Image back = read_image(path);
+  ASSERT_EQ(back.width, 16);
+  ASSERT_EQ(back.height, 16);
+  ASSERT_EQ(back.channels, 3);
+  for (int y = 0; y < 16; ++y)
+    for (int x = 0; x < 16; ++x)
+      for (int c = 0; c < 3; ++c)
+        ASSERT_NEAR(back.plane(c)[y * 16 + x], image.texels[(size_t(y) * 16 + x) * 3 + c] / 255.0f, 1e-6f);
+  std::remove(path.c_str());
+}
+
+TEST(TextureGenTest, PermutationAndNormalMapAreWellFormed) {
+  std::vector<int> seen(256, 0);
+  for (int v : perlin_permutation()) ++seen[size_t(v)];
+  EXPECT_EQ(perlin_permutation().size(), 256u);
+  for (int i = 0; i < 256; ++i) EXPECT_EQ(seen[size_t(i)], 1) << i;
+
+  const TextureImage n = generate_brick_normal_map(64);
+  int flat = 0;
+  for (size_t i = 0; i < n.texels.size(); i += 3) {
+    const float x = 2 * n.texels[i] / 255.0f - 1, y = 2 * n.texels[i + 1] / 255.0f - 1, z = 2 * n.texels[i + 2] / 255.0f - 1;
+    ASSERT_NEAR(x * x + y * y + z * z, 1.0f, 0.03f) << "unit normals";
+    ASSERT_GT(z, 0.0f) << "facing up";
+    flat += z > 0.99f;
+  }
+  EXPECT_GT(flat, 0) << "brick faces are mostly flat";
+  EXPECT_LT(flat, int(n.texels.size() / 3)) << "bevels and mortar tilt the normal";
+}
+
+// ---- settings errors ----
+
+std::string settings_error(const std::string& text) {
+  try {
+    parse_shader_settings(text, "shaders/bad.json");
+  } catch (const std::runtime_error& e) {
+    return e.what();
+  }
+  return "(no error)";
+}
+
+std::string valid_settings() { return read_file(kShaders + "gear.json"); }
+
+std::string replace(std::string s, const std::string& from, const std::string& to) {
+  const size_t pos = s.find(from);
+  EXPECT_NE(pos, std::string::npos) << from;
+  if (pos != std::string::npos) s.replace(pos, from.size(), to);
+  return s;
+}
+
+TEST(ShaderSettingsTest, ErrorsNameTheFileAndTheKey) {
+  EXPECT_EQ(settings_error(valid_settings()), "(no error)");
+  EXPECT_EQ(settings_error("{ \"shader\": ").rfind("shaders/bad.json: invalid JSON: parse error at line 1, column 13", 0), 0u)
+      << settings_error("{ \"shader\": ");
+  EXPECT_EQ(settings_error("[]"), "shaders/bad.json: the top level: expected an object");
+  EXPECT_EQ(settings_error(replace(valid_settings(), "\"shader\"", "\"shadr\"")), "shaders/bad.json: shadr: unknown key");
+  EXPECT_EQ(settings_error(replace(valid_settings(), "\"max\": 1", "\"max\": \"1\"")),
+            "shaders/bad.json: time.max: expected a number");
+  EXPECT_EQ(settings_error(replace(valid_settings(), "\"test_farther\"", "\"test_far\"")),
+            "shaders/bad.json: camera.test_far: unknown key");
+  EXPECT_EQ(settings_error(replace(valid_settings(), "\"mode\": \"gear\"", "\"mode\": \"orbit\"")),
+            "shaders/bad.json: camera.mode: unknown camera mode 'orbit' (expected plane_random, trippy_topdown, "
+            "mandelbulb_box, gear, oceanic or venice_canal)");
+  EXPECT_EQ(settings_error(replace(valid_settings(), "\"x\": [-1.5, -1]", "\"x\": [-1, -1.5]")),
+            "shaders/bad.json: camera.test_closer.x: expected min <= max");
+  EXPECT_EQ(settings_error(replace(valid_settings(), "\"x\": [-1.5, -1]", "\"x\": -1")),
+            "shaders/bad.json: camera.test_closer.x: expected [min, max] numbers");
+  EXPECT_EQ(settings_error(replace(valid_settings(), "\"type\": \"none\"", "\"type\": \"torus\"")),
+            "shaders/bad.json: geometry.type: unknown geometry 'torus' (expected none, plane, sphere or mesh)");
+  EXPECT_EQ(settings_error(replace(valid_settings(), "\"rgbx_channels\": 9,", "")),
+            "shaders/bad.json: rgbx_channels: expected an integer >= 3 (RGB + aux components)");
+  // A split missing altogether.
+  std::string no_split = valid_settings();
+  const size_t a = no_split.find("\"validation\"");
+  no_split.erase(a, no_split.find('\n', a) - a + 1);
+  EXPECT_EQ(settings_error(no_split), "shaders/bad.json: camera.validation: missing");
+  EXPECT_EQ([] {
+    try {
+      load_shader_settings("shaders/does_not_exist.json");
+    } catch (const std::runtime_error& e) {
+      return std::string(e.what());
+    }
+    return std::string("(no error)");
+  }(),
+            "shaders/does_not_exist.json: cannot open shader settings");
+}
+
+TEST(ShaderSettingsTest, PathsResolveRelativeToTheSettingsFile) {
+  const ShaderSettings s = parse_shader_settings(read_file(kShaders + "venice.json"), "/x/y/venice.json");
+  EXPECT_EQ(s.shader_path, "/x/y/venice.glsl");
+  EXPECT_EQ(s.simplified_path, "/x/y/venice_simplified.glsl");
+  EXPECT_EQ(s.scene.textures[0], "/x/y/textures/venice_noise.png");
+  EXPECT_EQ(s.scene.textures[3], "");
+  EXPECT_EQ(s.scene.geometry.kind, GeometryKind::None);
+  EXPECT_EQ(s.camera.mode, CameraMode::VeniceCanal);
+  EXPECT_FLOAT_EQ(s.camera.time.max, 1000.0f);
+}
+
+}  // namespace
+}  // namespace st
