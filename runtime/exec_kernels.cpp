@@ -1,5 +1,6 @@
 #include "runtime/exec_kernels.h"
 
+#include <bit>
 #include <cmath>
 #include <cstring>
 #include <limits>
@@ -87,6 +88,13 @@ void copy_bits(const KernelArgs& k) {
     std::memcpy(d, x, k.n * sizeof(uint32_t));
   }
 }
+
+// floatBitsToInt & co. The NaN an op returns when NaNs meet depends on operand order,
+// which the compiler may swap, so NaN payloads are not reproducible; every NaN becomes
+// the one quiet NaN here, where they would otherwise become visible integers.
+struct FloatBits {
+  static uint32_t apply(float x) { return x != x ? 0x7fc00000u : std::bit_cast<uint32_t>(x); }
+};
 
 // Operand i as n lanes: the lanes themselves, or the scalar broadcast into scratch.
 const float* lanes(const KernelArgs& k, int i) {
@@ -332,7 +340,7 @@ Kernel select_kernel(Op op, Type type, Type arg_type) {
     case Op::Const:
     case Op::Input: return nullptr;
     case Op::Select: return &select_bits;
-    case Op::Bitcast: return &copy_bits;
+    case Op::Bitcast: return arg_type == Type::F32 && type != Type::F32 ? &unary<uint32_t, float, FloatBits> : &copy_bits;
     case Op::Convert: return convert_kernel(type, arg_type);
     case Op::Texture: return &texture;
     case Op::And: return &binary<uint32_t, uint32_t, BAnd>;

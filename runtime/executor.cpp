@@ -2,11 +2,13 @@
 
 #include <tbb/blocked_range.h>
 #include <tbb/enumerable_thread_specific.h>
+#include <tbb/info.h>
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
 
 #include <algorithm>
 #include <cstring>
+#include <limits>
 #include <new>
 #include <stdexcept>
 #include <string>
@@ -37,10 +39,19 @@ struct Workspace {
       : slots(num_slots * stride), scratch(3 * stride), flags(num_flags, 0) {}
 };
 
-// Planes are float: bools become 0/1, integers are converted to the nearest float.
+// Planes are float: bools become 0/1, integers are converted to the nearest float, and
+// every NaN is written as the one quiet NaN. (Which NaN an IEEE op returns when several
+// meet depends on operand order, which the compiler may swap for commutative ops; so NaN
+// payloads are unspecified inside, and canonical in every plane, keeping planes
+// bit-identical across chunk sizes and builds.)
 void write_plane(Type type, const uint32_t* src, float* dst, size_t n) {
   switch (type) {
-    case Type::F32: std::memcpy(dst, src, n * sizeof(float)); break;
+    case Type::F32: {
+      const float* f = reinterpret_cast<const float*>(src);
+      const float nan = std::numeric_limits<float>::quiet_NaN();
+      for (size_t i = 0; i < n; ++i) dst[i] = f[i] != f[i] ? nan : f[i];
+      break;
+    }
     case Type::I32:
       for (size_t i = 0; i < n; ++i) dst[i] = static_cast<float>(static_cast<int32_t>(src[i]));
       break;
@@ -95,7 +106,9 @@ Executor::Executor(const Program& program, ExecutorOptions options) : impl_(std:
   im.options = options;
   im.chunk = std::max<size_t>(1, options.chunk);
   im.stride = (im.chunk + 15) / 16 * 16;
-  if (options.threads > 0) im.arena = std::make_unique<tbb::task_arena>(options.threads);
+  // More threads than cores only makes TBB print a warning and ignore the surplus.
+  if (options.threads > 0)
+    im.arena = std::make_unique<tbb::task_arena>(std::min(options.threads, tbb::info::default_concurrency()));
   else im.arena = std::make_unique<tbb::task_arena>();
 }
 

@@ -1,0 +1,545 @@
+// The executor against the scalar reference interpreter on random graphs (every op and
+// type, NaN/Inf/denormal inputs), thread-count and chunk-size independence, and
+// guard-based skipping (identical results, and work really skipped).
+#include "runtime/executor.h"
+
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <bit>
+#include <cmath>
+#include <cstring>
+#include <limits>
+#include <map>
+#include <random>
+#include <vector>
+
+#include "compiler/interpreter.h"
+#include "compiler/scalar_ops.h"
+#include "runtime/vmath.h"
+
+namespace st {
+namespace {
+
+constexpr float kInf = std::numeric_limits<float>::infinity();
+constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
+
+int64_t ulp_distance(float a, float b) {
+  if (std::isnan(a) || std::isnan(b)) return std::isnan(a) && std::isnan(b) ? 0 : INT64_MAX;
+  if (a == 0 && b == 0) return std::signbit(a) == std::signbit(b) ? 0 : 1;
+  auto ordered = [](float v) {
+    int64_t i = std::bit_cast<int32_t>(v);
+    return i < 0 ? int64_t(INT32_MIN) - i : i;
+  };
+  int64_t d = ordered(a) - ordered(b);
+  return d < 0 ? -d : d;
+}
+
+// A deterministic texture: a function of (channel, component, u, v, lod) that counts
+// the lanes it is asked for.
+class FormulaSampler : public TextureSampler {
+ public:
+  static float at(int channel, int component, float u, float v, float lod) {
+    return float(channel) + 0.25f * float(component) + u * 0.5f - v * 0.125f + lod;
+  }
+  void sample(int channel, int component, const float* u, const float* v, const float* lod, size_t n,
+              float* out) const override {
+    lanes_ += n;
+    for (size_t i = 0; i < n; ++i) out[i] = at(channel, component, u[i], v[i], lod[i]);
+  }
+  size_t lanes() const { return lanes_; }
+
+ private:
+  mutable std::atomic<size_t> lanes_{0};
+};
+
+const Op kFloatBinary[] = {Op::Add, Op::Sub, Op::Mul, Op::Div, Op::Mod, Op::Min, Op::Max, Op::Pow, Op::Atan2};
+const Op kFloatUnary[] = {Op::Neg,  Op::Abs,  Op::Sign, Op::Floor, Op::Ceil, Op::Trunc, Op::Round,
+                          Op::RoundEven, Op::Fract, Op::Sqrt, Op::InverseSqrt, Op::Exp, Op::Exp2, Op::Log,
+                          Op::Log2, Op::Sin, Op::Cos, Op::Tan, Op::Asin, Op::Acos, Op::Atan, Op::Sinh,
+                          Op::Cosh, Op::Tanh, Op::Asinh, Op::Acosh, Op::Atanh};
+const Op kIntBinary[] = {Op::Add, Op::Sub, Op::Mul, Op::Div, Op::Mod, Op::Min, Op::Max,
+                         Op::BitAnd, Op::BitOr, Op::BitXor, Op::Shl, Op::Shr};
+const Op kIntUnary[] = {Op::Neg, Op::Abs, Op::Sign, Op::BitNot};
+const Op kCompare[] = {Op::Lt, Op::Le, Op::Gt, Op::Ge, Op::Eq, Op::Ne};
+
+bool is_approximate(Op op) { return vm::ulp_bound_vs_libm(op) > 0; }
+
+struct Case {
+  Program program;
+  std::vector<std::vector<uint32_t>> input_values;  // per slot: count lanes, 1 for uniforms
+  size_t count = 0;
+};
+
+class RandomGraph {
+ public:
+  RandomGraph(uint64_t seed, bool exact_only, bool guards) : rng_(seed), exact_only_(exact_only), guards_(guards) {}
+
+  Case build(size_t count, int steps, double trace_fraction) {
+    Case c;
+    c.count = count;
+    Program& p = c.program;
+    GraphBuilder b(p.graph);
+    builder_ = &b;
+    graph_ = &p.graph;
+    const struct { const char* name; InputKind kind; Type type; } slots[] = {
+        {"x", InputKind::PerPixel, Type::F32},     {"y", InputKind::PerPixel, Type::F32},
+        {"fragCoord", InputKind::FragCoord, Type::F32}, {"i", InputKind::PerPixel, Type::I32},
+        {"u", InputKind::PerPixel, Type::U32},     {"hitMask", InputKind::PerPixel, Type::Bool},
+        {"iTime", InputKind::Uniform, Type::F32},  {"iFrame", InputKind::Uniform, Type::I32},
+        {"uSeed", InputKind::Uniform, Type::U32}};
+    for (uint32_t s = 0; s < std::size(slots); ++s) {
+      p.inputs.push_back({slots[s].name, 0, slots[s].kind, slots[s].type});
+      c.input_values.push_back(make_values(slots[s].type, slots[s].kind == InputKind::Uniform ? 1 : count, s));
+      add(b.input(s, slots[s].type));
+    }
+    for (float v : {0.0f, -0.0f, 1.0f, -1.5f, 0.5f, 2.0f, 3.0f, 100.0f, 1e-40f, 1e30f, kInf, -kInf, kNaN, 10.0f,
+                    300.0f, 700.0f})
+      add(b.constant_f32(v));
+    for (int32_t v : {0, 1, -1, 3, 7, 31, INT32_MIN, INT32_MAX}) add(b.constant_i32(v));
+    for (uint32_t v : {0u, 1u, 5u, 0xffffffffu, 0x80000000u}) add(b.constant_u32(v));
+    add(b.constant_bool(true));
+    add(b.constant_bool(false));
+
+    for (int k = 0; k < steps; ++k) {
+      if (guards_ && k % 12 == 0) {
+        b.guard = (pick_int(3) == 0 || pool_[3].empty()) ? kNoNode : pick(Type::Bool);
+        guarded_.clear();
+      }
+      NodeId id = random_node();
+      if (b.guard != kNoNode && id != kNoNode && p.graph[id].guard == b.guard) guarded_.push_back(id);
+    }
+    b.guard = kNoNode;
+
+    // Trace: a fraction of the non-constant nodes, plus bit-exact float views of the
+    // integer ones so the test can read their values back.
+    const size_t original = p.graph.size();
+    std::bernoulli_distribution take(trace_fraction);
+    for (NodeId id = 0; id < original; ++id) {
+      const Node& n = p.graph[id];
+      if (n.op == Op::Const || !take(rng_)) continue;
+      p.trace.push_back(id);
+      if (n.type == Type::I32 || n.type == Type::U32) {
+        // Exact views of the 32 bits as two 16-bit halves, converted to float.
+        b.fold_constants = false;
+        NodeId bits = n.type == Type::U32 ? id : b.make(Op::Bitcast, Type::U32, {id});
+        NodeId lo = b.make(Op::BitAnd, Type::U32, {bits, b.constant_u32(0xffffu)});
+        NodeId hi = b.make(Op::Shr, Type::U32, {bits, b.constant_u32(16u)});
+        p.trace.push_back(b.make(Op::Convert, Type::F32, {lo}));
+        p.trace.push_back(b.make(Op::Convert, Type::F32, {hi}));
+        int_views_[id] = {p.trace.size() - 2, p.trace.size() - 1};
+      }
+    }
+    Output color{"fragColor", {}, {}};
+    for (int k = 0; k < 4; ++k) color.components.push_back(pick(Type::F32));
+    p.outputs.push_back(color);
+    p.outputs.push_back({"aux", {pick(Type::I32), pick(Type::Bool)}, {}});
+    return c;
+  }
+
+ private:
+  int pick_int(int n) { return std::uniform_int_distribution<int>(0, n - 1)(rng_); }
+  static int type_index(Type t) { return static_cast<int>(t); }
+  void add(NodeId id) {
+    if (id != kNoNode) pool_[type_index(graph_->nodes.at(id).type)].push_back(id);
+  }
+  // Mostly recent values, so that chains grow deep.
+  NodeId pick(Type t) {
+    const std::vector<NodeId>& v = pool_[type_index(t)];
+    if (!guarded_.empty() && pick_int(3) == 0) {
+      for (int tries = 0; tries < 4; ++tries) {
+        NodeId g = guarded_[static_cast<size_t>(pick_int(static_cast<int>(guarded_.size())))];
+        if (graph_->nodes.at(g).type == t) return g;
+      }
+    }
+    if (pick_int(3) != 0) {
+      size_t window = std::min<size_t>(v.size(), 12);
+      return v[v.size() - 1 - static_cast<size_t>(pick_int(static_cast<int>(window)))];
+    }
+    return v[static_cast<size_t>(pick_int(static_cast<int>(v.size())))];
+  }
+  Type int_type() { return pick_int(2) ? Type::I32 : Type::U32; }
+
+  NodeId random_node() {
+    GraphBuilder& b = *builder_;
+    NodeId id = kNoNode;
+    switch (pick_int(exact_only_ ? 10 : 12)) {
+      case 0:
+      case 1: {
+        Op op = kFloatBinary[pick_int(exact_only_ ? 7 : 9)];
+        id = b.make(op, Type::F32, {pick(Type::F32), pick(Type::F32)});
+        break;
+      }
+      case 2: {
+        Op op = kFloatUnary[pick_int(exact_only_ ? 11 : static_cast<int>(std::size(kFloatUnary)))];
+        id = b.make(op, Type::F32, {pick(Type::F32)});
+        break;
+      }
+      case 3: {
+        Type t = int_type();
+        id = pick_int(4) ? b.make(kIntBinary[pick_int(12)], t, {pick(t), pick(t)})
+                         : b.make(kIntUnary[pick_int(4)], t, {pick(t)});
+        break;
+      }
+      case 4: {
+        Type t = std::array<Type, 4>{Type::F32, Type::I32, Type::U32, Type::Bool}[static_cast<size_t>(pick_int(4))];
+        Op op = t == Type::Bool ? (pick_int(2) ? Op::Eq : Op::Ne) : kCompare[pick_int(6)];
+        id = b.make(op, Type::Bool, {pick(t), pick(t)});
+        break;
+      }
+      case 5: {
+        const Op ops[] = {Op::And, Op::Or, Op::Xor, Op::Not};
+        Op op = ops[pick_int(4)];
+        if (op == Op::Not) id = b.make(op, Type::Bool, {pick(Type::Bool)});
+        else if (guards_ && b.guard != kNoNode && pick_int(2) && op == Op::And)
+          id = b.make(op, Type::Bool, {b.guard, pick(Type::Bool)});
+        else id = b.make(op, Type::Bool, {pick(Type::Bool), pick(Type::Bool)});
+        break;
+      }
+      case 6: {
+        Type t = std::array<Type, 4>{Type::F32, Type::I32, Type::U32, Type::Bool}[static_cast<size_t>(pick_int(4))];
+        NodeId cond = (guards_ && b.guard != kNoNode && pick_int(2)) ? b.guard : pick(Type::Bool);
+        id = b.make(Op::Select, t, {cond, pick(t), pick(t)});
+        break;
+      }
+      case 7: {
+        const Type types[] = {Type::F32, Type::I32, Type::U32, Type::Bool};
+        Type from = types[pick_int(4)], to = types[pick_int(4)];
+        if (from == to) to = from == Type::F32 ? Type::I32 : Type::F32;
+        id = b.make(Op::Convert, to, {pick(from)});
+        break;
+      }
+      case 8: {
+        const Type types[] = {Type::F32, Type::I32, Type::U32};
+        Type from = types[pick_int(3)], to = types[pick_int(3)];
+        NodeId arg = pick(from);
+        // The executor gives every NaN one bit pattern; the interpreter's payloads depend
+        // on its compiler, so keep NaNs away from float-to-int bitcasts here.
+        if (from == Type::F32 && to != Type::F32)
+          arg = b.make(Op::Select, Type::F32, {b.make(Op::IsNan, Type::Bool, {arg}), b.constant_f32(1.0f), arg});
+        id = b.make(Op::Bitcast, to, {arg});
+        break;
+      }
+      case 9:
+        id = b.make(pick_int(2) ? Op::IsNan : Op::IsInf, Type::Bool, {pick(Type::F32)});
+        break;
+      case 10:
+        id = b.make(Op::Texture, Type::F32, {pick(Type::F32), pick(Type::F32), pick(Type::F32)},
+                    static_cast<uint32_t>(pick_int(16)));
+        break;
+      default: {
+        Op op = kFloatUnary[11 + pick_int(static_cast<int>(std::size(kFloatUnary)) - 11)];
+        id = b.make(op, Type::F32, {pick(Type::F32)});
+        break;
+      }
+    }
+    add(id);
+    return id;
+  }
+
+  std::vector<uint32_t> make_values(Type t, size_t n, uint32_t slot) {
+    std::vector<uint32_t> v(n);
+    std::uniform_real_distribution<float> small(-4.0f, 4.0f), wide(-200.0f, 200.0f), unit(0.0f, 1.0f);
+    const float specials[] = {0.0f, -0.0f, kInf, -kInf, kNaN, 1e-40f, -1e-42f, 1e30f, -3e38f, 1.0f, -1.0f, 0.5f};
+    for (size_t i = 0; i < n; ++i) {
+      switch (t) {
+        case Type::F32: {
+          float f;
+          if (slot == 2) f = float(i % 97) + 0.5f;  // fragCoord-like, coherent
+          else {
+            switch (pick_int(6)) {
+              case 0: f = specials[pick_int(12)]; break;
+              case 1: f = wide(rng_); break;
+              case 2: f = unit(rng_); break;
+              default: f = small(rng_); break;
+            }
+          }
+          v[i] = std::bit_cast<uint32_t>(f);
+          break;
+        }
+        case Type::I32:
+        case Type::U32: {
+          const uint32_t edge[] = {0u, 1u, 0xffffffffu, 0x80000000u, 0x7fffffffu, 31u, 32u};
+          v[i] = pick_int(4) == 0 ? edge[pick_int(7)]
+                                  : (pick_int(2) ? static_cast<uint32_t>(pick_int(21) - 10) : uint32_t(rng_()));
+          break;
+        }
+        case Type::Bool: v[i] = ((i / 64) % 3 == 0) ? 1u : 0u; break;  // coherent masks
+      }
+    }
+    return v;
+  }
+
+  std::mt19937_64 rng_;
+  bool exact_only_, guards_;
+  GraphBuilder* builder_ = nullptr;
+  Graph* graph_ = nullptr;
+  std::vector<NodeId> pool_[4];
+  std::vector<NodeId> guarded_;
+
+ public:
+  // For each traced integer node: trace indices of its low and high 16 bits as floats.
+  std::map<NodeId, std::pair<size_t, size_t>> int_views_;
+};
+
+struct Result {
+  std::vector<std::vector<float>> outputs, trace;
+};
+
+Result run(const Case& c, ExecutorOptions options, const TextureSampler* sampler) {
+  Executor ex(c.program, options);
+  Result r;
+  r.outputs.assign(ex.output_plane_count(), std::vector<float>(c.count, -7.0f));
+  r.trace.assign(c.program.trace.size(), std::vector<float>(c.count, -7.0f));
+  std::vector<const void*> in;
+  for (const auto& v : c.input_values) in.push_back(v.data());
+  std::vector<float*> out, tr;
+  for (auto& v : r.outputs) out.push_back(v.data());
+  for (auto& v : r.trace) tr.push_back(v.data());
+  ex.run(c.count, in, out, tr, sampler);
+  return r;
+}
+
+bool same_bits(const Result& a, const Result& b) {
+  auto eq = [](const std::vector<std::vector<float>>& x, const std::vector<std::vector<float>>& y) {
+    if (x.size() != y.size()) return false;
+    for (size_t i = 0; i < x.size(); ++i)
+      if (x[i].size() != y[i].size() || std::memcmp(x[i].data(), y[i].data(), x[i].size() * sizeof(float)))
+        return false;
+    return true;
+  };
+  return eq(a.outputs, b.outputs) && eq(a.trace, b.trace);
+}
+
+std::vector<Value> interpret_lane(const Case& c, size_t lane) {
+  std::vector<Value> in;
+  for (size_t s = 0; s < c.input_values.size(); ++s)
+    in.push_back(Value{c.input_values[s].size() == 1 ? c.input_values[s][0] : c.input_values[s][lane]});
+  return interpret(c.program.graph, in, [](int ch, int comp, float u, float v, float lod) {
+    return FormulaSampler::at(ch, comp, u, v, lod);
+  });
+}
+
+float as_plane_value(Type t, Value v) {
+  switch (t) {
+    case Type::F32: return std::isnan(v.as_f()) ? kNaN : v.as_f();  // planes hold one NaN
+    case Type::I32: return float(v.as_i());
+    case Type::U32: return float(v.as_u());
+    case Type::Bool: return v.as_b() ? 1.0f : 0.0f;
+  }
+  return 0;
+}
+
+// Every traced and output value equals the interpreter's, bit for bit (graphs of exact ops).
+void expect_matches_interpreter(const Case& c, const Result& r) {
+  const Program& p = c.program;
+  size_t mismatches = 0;
+  for (size_t lane = 0; lane < c.count; ++lane) {
+    std::vector<Value> ref = interpret_lane(c, lane);
+    for (size_t t = 0; t < p.trace.size(); ++t) {
+      NodeId id = p.trace[t];
+      float want = as_plane_value(p.graph[id].type, ref[id]);
+      if (std::bit_cast<uint32_t>(want) != std::bit_cast<uint32_t>(r.trace[t][lane]) && mismatches++ < 5)
+        ADD_FAILURE() << "trace " << t << " node " << id << " (" << op_name(p.graph[id].op) << ") lane " << lane
+                      << ": executor " << r.trace[t][lane] << " interpreter " << want << " arg0 node "
+                      << p.graph[id].arg(0) << " " << op_name(p.graph[p.graph[id].arg(0)].op) << " "
+                      << type_name(p.graph[p.graph[id].arg(0)].type) << " = " << ref[p.graph[id].arg(0)].bits;
+    }
+    size_t plane = 0;
+    for (const Output& o : p.outputs)
+      for (NodeId id : o.components) {
+        float want = as_plane_value(p.graph[id].type, ref[id]);
+        if (std::bit_cast<uint32_t>(want) != std::bit_cast<uint32_t>(r.outputs[plane][lane]) && mismatches++ < 5)
+          ADD_FAILURE() << "output plane " << plane << " lane " << lane;
+        ++plane;
+      }
+  }
+  EXPECT_EQ(mismatches, 0u);
+}
+
+TEST(ExecutorTest, ExactOpsMatchTheInterpreterBitForBit) {
+  for (uint64_t seed = 1; seed <= 6; ++seed) {
+    RandomGraph g(seed, /*exact_only=*/true, /*guards=*/false);
+    Case c = g.build(700, 400, 1.0);
+    FormulaSampler sampler;
+    Result r = run(c, {}, &sampler);
+    expect_matches_interpreter(c, r);
+  }
+}
+
+// With every node traced, each value can be checked against eval_op applied to the
+// executor's own operand values: exact ops bit for bit, approximated ones within their
+// documented bound (errors are not compounded along chains).
+TEST(ExecutorTest, EveryOpAgreesWithEvalOpWithinItsBound) {
+  for (uint64_t seed = 11; seed <= 16; ++seed) {
+    RandomGraph g(seed, /*exact_only=*/false, /*guards=*/false);
+    Case c = g.build(600, 500, 1.0);
+    FormulaSampler sampler;
+    Result r = run(c, {}, &sampler);
+    const Program& p = c.program;
+    const Graph& gr = p.graph;
+    // Bits of every traced node per lane: floats and bools from their planes, integers
+    // from their two 16-bit views.
+    std::vector<int64_t> plane_of(gr.size(), -1);
+    for (size_t t = 0; t < p.trace.size(); ++t)
+      if (plane_of[p.trace[t]] < 0) plane_of[p.trace[t]] = static_cast<int64_t>(t);
+    auto bits = [&](NodeId id, size_t lane, uint32_t* out) {
+      const Node& n = gr[id];
+      if (n.op == Op::Const) return *out = n.imm, true;
+      if (n.type == Type::I32 || n.type == Type::U32) {
+        auto it = g.int_views_.find(id);
+        if (it == g.int_views_.end()) return false;
+        *out = uint32_t(r.trace[it->second.first][lane]) | (uint32_t(r.trace[it->second.second][lane]) << 16);
+        return true;
+      }
+      if (plane_of[id] < 0) return false;
+      float f = r.trace[static_cast<size_t>(plane_of[id])][lane];
+      *out = n.type == Type::Bool ? (f != 0.0f ? 1u : 0u) : std::bit_cast<uint32_t>(f);
+      return true;
+    };
+    size_t checked = 0, failures = 0;
+    for (NodeId id = 0; id < gr.size(); ++id) {
+      const Node& n = gr[id];
+      if (n.op == Op::Const || n.op == Op::Input || plane_of[id] < 0) continue;
+      for (size_t lane = 0; lane < c.count; ++lane) {
+        uint32_t got, a[3] = {0, 0, 0};
+        bool ok = bits(id, lane, &got);
+        for (int k = 0; k < n.num_args && ok; ++k) ok = bits(n.arg(k), lane, &a[k]);
+        if (!ok) continue;
+        Value want = n.op == Op::Texture
+                         ? Value::f(FormulaSampler::at(int(n.imm / 4), int(n.imm % 4), Value{a[0]}.as_f(),
+                                                       Value{a[1]}.as_f(), Value{a[2]}.as_f()))
+                         : eval_op(n.op, n.type, operand_type(gr, n), Value{a[0]}, Value{a[1]}, Value{a[2]});
+        ++checked;
+        // NaN payloads are unspecified (see executor.cpp): any NaN matches any NaN.
+        const bool both_nan = n.type == Type::F32 && std::isnan(want.as_f()) && std::isnan(Value{got}.as_f());
+        bool good = is_approximate(n.op)
+                        ? ulp_distance(want.as_f(), Value{got}.as_f()) <= vm::ulp_bound_vs_libm(n.op)
+                        : (want.bits == got || both_nan);
+        if (!good && failures++ < 5)
+          ADD_FAILURE() << op_name(n.op) << " on " << type_name(operand_type(gr, n)) << " lane " << lane << " args "
+                        << std::hexfloat << Value{a[0]}.as_f() << ", " << Value{a[1]}.as_f() << ": got "
+                        << Value{got}.as_f() << " (" << got << ") want " << want.as_f() << " (" << want.bits << ")";
+      }
+    }
+    EXPECT_EQ(failures, 0u) << "seed " << seed;
+    EXPECT_GT(checked, 100000u);
+  }
+}
+
+TEST(ExecutorTest, ResultsAreIdenticalForAnyThreadCountAndChunkSize) {
+  RandomGraph g(21, /*exact_only=*/false, /*guards=*/true);
+  Case c = g.build(1500, 400, 0.7);
+  FormulaSampler sampler;
+  Result base = run(c, {1, 256}, &sampler);
+  for (int threads : {1, 2, 3})
+    for (size_t chunk : {1, 7, 64, 100, 256, 2048}) {
+      EXPECT_TRUE(same_bits(base, run(c, {threads, chunk}, &sampler))) << threads << " threads, chunk " << chunk;
+    }
+}
+
+Program without_guards(Program p) {
+  for (Node& n : p.graph.nodes) n.guard = kNoNode;
+  return p;
+}
+
+// Random guards, random trace subsets: whatever the guards say, skipping must never
+// change a traced or output value.
+TEST(ExecutorTest, GuardSkippingNeverChangesResults) {
+  for (uint64_t seed = 31; seed <= 38; ++seed) {
+    RandomGraph g(seed, /*exact_only=*/true, /*guards=*/true);
+    Case c = g.build(900, 400, 0.3);
+    FormulaSampler sampler;
+    Result skipped = run(c, {2, 64}, &sampler);
+    Case plain = c;
+    plain.program = without_guards(c.program);
+    EXPECT_TRUE(same_bits(skipped, run(plain, {2, 64}, &sampler))) << "seed " << seed;
+    expect_matches_interpreter(c, skipped);
+  }
+}
+
+// An unrolled loop as the front end writes it: iteration k runs under active[k], its
+// results merge through select(active[k], new, old). Pixels leave after a coherent,
+// per-pixel number of iterations, so whole chunks finish early and their remaining
+// iterations (texture lookups included) are skipped.
+Case unrolled_loop(size_t count, int iterations) {
+  Case c;
+  c.count = count;
+  Program& p = c.program;
+  GraphBuilder b(p.graph);
+  p.inputs.push_back({"x", 0, InputKind::PerPixel, Type::F32});
+  p.inputs.push_back({"n", 0, InputKind::PerPixel, Type::F32});
+  std::vector<uint32_t> xs(count), ns(count);
+  for (size_t i = 0; i < count; ++i) {
+    xs[i] = std::bit_cast<uint32_t>(float(i) * 0.01f);
+    ns[i] = std::bit_cast<uint32_t>(float((i / 128) % 9));  // iterations this pixel runs
+  }
+  c.input_values = {xs, ns};
+  NodeId x = b.input(0, Type::F32), n = b.input(1, Type::F32);
+  NodeId t = b.constant_f32(1.0f);
+  NodeId active = b.make(Op::Lt, Type::Bool, {b.constant_f32(0.0f), n});
+  for (int k = 0; k < iterations; ++k) {
+    b.guard = active;
+    b.loop = {0, k};
+    NodeId s = b.make(Op::Texture, Type::F32, {x, t, b.constant_f32(0.0f)}, 1);
+    NodeId t_new = b.make(Op::Add, Type::F32, {b.make(Op::Mul, Type::F32, {t, b.constant_f32(0.5f)}), s});
+    NodeId more = b.make(Op::Lt, Type::Bool, {b.constant_f32(float(k + 1)), n});
+    b.guard = kNoNode;
+    t = b.make(Op::Select, Type::F32, {active, t_new, t});
+    active = b.make(Op::And, Type::Bool, {active, more});
+  }
+  p.outputs.push_back({"fragColor", {t, t, x, n}, {}});
+  p.trace = {t};
+  return c;
+}
+
+TEST(ExecutorTest, FinishedLoopIterationsAreSkipped) {
+  const size_t count = 128 * 9 * 3;
+  const int iterations = 12;
+  Case c = unrolled_loop(count, iterations);
+  FormulaSampler with_skip, without_skip;
+  Result skipped = run(c, {2, 128}, &with_skip);
+  Case plain = c;
+  plain.program = without_guards(c.program);
+  Result full = run(plain, {2, 128}, &without_skip);
+  EXPECT_TRUE(same_bits(skipped, full));
+  expect_matches_interpreter(c, skipped);
+  // Chunks of 128 lanes share n, so iteration k samples exactly the chunks with n > k.
+  size_t expected = 0;
+  for (size_t chunk = 0; chunk < count / 128; ++chunk)
+    expected += 128 * std::min<size_t>(chunk % 9, iterations);
+  EXPECT_EQ(with_skip.lanes(), expected);
+  EXPECT_EQ(without_skip.lanes(), count * iterations);
+}
+
+TEST(ExecutorTest, UniformsBroadcastAndNullPlanesAreNotWritten) {
+  Program p;
+  GraphBuilder b(p.graph);
+  p.inputs.push_back({"iTime", 0, InputKind::Uniform, Type::F32});
+  p.inputs.push_back({"x", 0, InputKind::PerPixel, Type::F32});
+  NodeId time = b.input(0, Type::F32), x = b.input(1, Type::F32);
+  NodeId sin_t = b.make(Op::Sin, Type::F32, {time});  // uniform: C library, once per run
+  NodeId y = b.make(Op::Add, Type::F32, {x, sin_t});
+  p.outputs.push_back({"fragColor", {y, sin_t, x, b.constant_f32(0.25f)}, {}});
+  p.trace = {sin_t, y, x};
+  Executor ex(p, {1, 3});
+  const float t = 0.7f;
+  std::vector<float> xs = {1, 2, 3, 4, 5};
+  const void* in[] = {&t, xs.data()};
+  std::vector<float> o0(5, -1), o1(5, -1), o3(5, -1), t0(5, -1), t2(5, -1);
+  float* outs[] = {o0.data(), o1.data(), nullptr, o3.data()};
+  float* traces[] = {t0.data(), nullptr, t2.data()};
+  ex.run(5, in, outs, traces);
+  for (size_t i = 0; i < 5; ++i) {
+    EXPECT_EQ(o0[i], xs[i] + std::sin(t));
+    EXPECT_EQ(o1[i], std::sin(t));
+    EXPECT_EQ(o3[i], 0.25f);
+    EXPECT_EQ(t0[i], std::sin(t));
+    EXPECT_EQ(t2[i], xs[i]);
+  }
+  const void* missing[] = {&t, nullptr};
+  EXPECT_THROW(ex.run(5, missing, outs, traces), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace st
