@@ -1,13 +1,356 @@
-// Placeholder until the owning issue lands: says so instead of pretending to work.
+// shadec render: compile a shader, render colour + aux + trace to a multi-channel EXR.
+//
+// Every user error ends in one line "shadec render: error: ..." (or the compiler's
+// diagnostics), exit status 1, and no output file: the EXR and PNG are written to a
+// temporary name and renamed, and nothing is written before the render succeeded.
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
 #include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <map>
+#include <optional>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include <CLI/CLI.hpp>
 
 #include "apps/lib/shadec_commands.h"
+#include "apps/lib/shader_settings.h"
+#include "compiler/compile.h"
+#include "compiler/passes/pipeline.h"
+#include "compiler/trace_manifest.h"
+#include "runtime/camera_sampler.h"
+#include "runtime/exr_io.h"
+#include "runtime/image_io.h"
+#include "runtime/render.h"
 
 namespace st {
 
-int shadec_render(int, char**) {
-  std::fprintf(stderr, "shadec render: not implemented yet\n");
-  return 2;
+namespace {
+
+namespace fs = std::filesystem;
+
+// The largest image side we accept: far beyond any real use, small enough that sizes
+// multiply without overflow.
+constexpr int kMaxImageSide = 1 << 16;
+
+struct UserError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+struct Options {
+  std::string shader, output, png, geometry, settings, trace = "uniform", split = "train";
+  std::string camera_pos, camera_angles, fov;
+  std::vector<std::string> textures;  // "N=FILE" or "iChannelN=FILE"
+  int width = 0, height = 0, spp = 1, frame = 0, threads = 0, margin = 0, trace_target = 200;
+  uint64_t seed = 0;
+  int64_t camera_seed = -1;
+  float time = NAN, sigma = NAN;
+  bool no_trace = false, half = false, emulate_branches = false, no_settings = false;
+};
+
+glm::vec3 parse_vec3(const std::string& text, const char* what) {
+  glm::vec3 v;
+  char c1 = 0, c2 = 0;
+  std::istringstream is(text);
+  if (!(is >> v.x >> c1 >> v.y >> c2 >> v.z) || c1 != ',' || c2 != ',' || !is.eof() || !std::isfinite(v.x) ||
+      !std::isfinite(v.y) || !std::isfinite(v.z))
+    throw UserError(std::string(what) + " '" + text + "': expected three numbers X,Y,Z");
+  return v;
+}
+
+GeometrySettings parse_geometry(const std::string& text, const fs::path& base) {
+  GeometrySettings g;
+  if (text == "none") g.kind = GeometryKind::None;
+  else if (text == "plane") g.kind = GeometryKind::Plane;
+  else if (text == "sphere") g.kind = GeometryKind::Sphere;
+  else if (text.rfind("mesh:", 0) == 0 && text.size() > 5) {
+    g.kind = GeometryKind::Mesh;
+    g.mesh_path = text.substr(5);
+    if (!fs::exists(g.mesh_path) && fs::exists(base / g.mesh_path)) g.mesh_path = (base / g.mesh_path).string();
+  } else {
+    throw UserError("unknown geometry '" + text + "' (expected none, plane, sphere or mesh:FILE.obj)");
+  }
+  return g;
+}
+
+FovMode parse_fov(const std::string& text, float& degrees) {
+  if (text == "small") return FovMode::Small;
+  if (text == "regular") return FovMode::Regular;
+  if (text == "small_separable") return FovMode::SmallSeparable;
+  char* end = nullptr;
+  degrees = std::strtof(text.c_str(), &end);
+  if (end && *end == 0 && degrees > 0 && degrees < 180) return FovMode::Degrees;
+  throw UserError("unknown field of view '" + text + "' (expected small, regular, small_separable or degrees)");
+}
+
+// "uniform", "uniform:300", "loop:4", "loop:4:300", "ranked:FILE", "ranked:FILE:300".
+void parse_trace_option(const std::string& text, TracePipelineOptions& options) {
+  std::string strategy = text;
+  const bool has_parameter = text.rfind("loop:", 0) == 0 || text.rfind("ranked:", 0) == 0;
+  const size_t colon = text.rfind(':');
+  const size_t first_colon = text.find(':');
+  if (colon != std::string::npos && (!has_parameter || colon != first_colon)) {
+    const std::string target = text.substr(colon + 1);
+    char* end = nullptr;
+    const long t = std::strtol(target.c_str(), &end, 10);
+    if (!target.empty() && end && *end == 0 && t > 0 && t < (1L << 24)) {
+      options.target = int(t);
+      strategy = text.substr(0, colon);
+    } else if (!has_parameter) {
+      throw UserError("--trace '" + text + "': expected STRATEGY or STRATEGY:TARGET with a positive TARGET");
+    }
+  }
+  options.strategy = strategy;
+}
+
+size_t physical_memory_bytes() {
+  const long pages = sysconf(_SC_PHYS_PAGES), page = sysconf(_SC_PAGE_SIZE);
+  return pages > 0 && page > 0 ? size_t(pages) * size_t(page) : 0;
+}
+
+// Fails early (before a long render) when the output cannot be created.
+void check_writable(const std::string& path, const char* what) {
+  const fs::path p(path);
+  const fs::path dir = p.parent_path().empty() ? fs::path(".") : p.parent_path();
+  if (fs::is_directory(p)) throw UserError(std::string(what) + " '" + path + "' is a directory");
+  if (!fs::is_directory(dir)) throw UserError(std::string(what) + " '" + path + "': no such directory");
+  if (access(dir.c_str(), W_OK) != 0) throw UserError(std::string(what) + " '" + path + "': directory not writable");
+  if (fs::exists(p) && access(p.c_str(), W_OK) != 0) throw UserError(std::string(what) + " '" + path + "': not writable");
+}
+
+std::string gib(double bytes) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.1f GiB", bytes / double(1ull << 30));
+  return buf;
+}
+
+// A progress bar on stderr, shown only on a terminal and only once a render has taken
+// more than a second (short renders stay silent).
+class ProgressBar {
+ public:
+  ProgressBar() : enabled_(isatty(STDERR_FILENO)), start_(std::chrono::steady_clock::now()) {}
+  void update(double fraction) {
+    if (!enabled_) return;
+    const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+    if (elapsed < 1.0) return;
+    const int width = 40, filled = int(fraction * width + 0.5);
+    std::fprintf(stderr, "\rrender [%s%s] %3d%%  %.1fs", std::string(size_t(filled), '#').c_str(),
+                 std::string(size_t(width - filled), ' ').c_str(), int(fraction * 100 + 0.5), elapsed);
+    std::fflush(stderr);
+    shown_ = true;
+  }
+  ~ProgressBar() {
+    if (shown_) std::fputc('\n', stderr);
+  }
+
+ private:
+  bool enabled_, shown_ = false;
+  std::chrono::steady_clock::time_point start_;
+};
+
+int run(const Options& o, const std::vector<std::string>& given) {
+  auto was_given = [&](const std::string& flag) { return std::find(given.begin(), given.end(), flag) != given.end(); };
+  if (!fs::is_regular_file(o.shader)) throw UserError("cannot open shader '" + o.shader + "'");
+
+  // Per-shader settings beside the shader (or named), unless --no-settings.
+  std::optional<ShaderSettings> settings;
+  const std::string settings_path = !o.settings.empty() ? o.settings : settings_path_for_shader(o.shader);
+  if (!o.no_settings && (!o.settings.empty() || fs::exists(settings_path))) {
+    try {
+      settings = load_shader_settings(settings_path);
+    } catch (const std::exception& e) {
+      throw UserError(e.what());
+    }
+  }
+
+  RenderRequest request;
+  request.image_width = o.width > 0 ? o.width : settings ? settings->image_width : 960;
+  request.image_height = o.height > 0 ? o.height : settings ? settings->image_height : 640;
+  if ((was_given("--width") && o.width <= 0) || (was_given("--height") && o.height <= 0) ||
+      request.image_width <= 0 || request.image_height <= 0)
+    throw UserError("image size must be positive");
+  if (request.image_width > kMaxImageSide || request.image_height > kMaxImageSide)
+    throw UserError("image size " + std::to_string(request.image_width) + "x" + std::to_string(request.image_height) +
+                    " is absurd (at most " + std::to_string(kMaxImageSide) + " per side)");
+  if (o.margin < 0 || o.margin > kMaxImageSide) throw UserError("--margin must be between 0 and 65536");
+  request.x0 = request.y0 = -o.margin;
+  request.width = request.image_width + 2 * o.margin;
+  request.height = request.image_height + 2 * o.margin;
+  if (o.spp < 1 || o.spp > 1'000'000) throw UserError("--spp must be between 1 and 1000000");
+  request.spp = o.spp;
+  request.trace = !o.no_trace && o.spp == 1;
+  if (!o.no_trace && o.spp > 1 && was_given("--trace"))
+    throw UserError("--trace needs --spp 1 (a multi-sample reference has no trace)");
+  request.sigma = std::isfinite(o.sigma) ? o.sigma : settings ? (o.spp > 1 ? settings->reference_sigma : settings->input_sigma) : 0.3f;
+  if (!(request.sigma >= 0) || request.sigma > 100) throw UserError("--sigma must be between 0 and 100 pixels");
+  request.seed = o.seed;
+  request.frame = o.frame;
+  request.threads = o.threads;
+  if (o.threads < 0) throw UserError("--threads must be >= 0");
+
+  // Camera: a draw of the shader's distribution, or explicit, or the default pinhole.
+  if (o.camera_seed >= 0) {
+    if (!settings) throw UserError("--camera-seed needs the shader's settings file (" + settings_path + ")");
+    if (!o.camera_pos.empty() || !o.camera_angles.empty())
+      throw UserError("--camera-seed and --camera-pos/--camera-angles are exclusive");
+    std::vector<CameraSample> draw;
+    try {
+      draw = sample_cameras(settings->camera, o.split, 1, uint64_t(o.camera_seed));
+    } catch (const std::exception& e) {
+      throw UserError(std::string("camera sampling: ") + e.what());
+    }
+    request.camera = draw.at(0).camera;
+    request.time = draw[0].time;
+  } else if (settings) {
+    request.camera.fov_mode = settings->camera.fov;
+  }
+  if (!o.camera_pos.empty()) request.camera.position = parse_vec3(o.camera_pos, "--camera-pos");
+  if (!o.camera_angles.empty()) request.camera.angles = parse_vec3(o.camera_angles, "--camera-angles");
+  if (!o.fov.empty()) request.camera.fov_mode = parse_fov(o.fov, request.camera.fov_degrees);
+  if (std::isfinite(o.time)) request.time = o.time;
+
+  SceneSettings scene = settings ? settings->scene : SceneSettings{};
+  if (!o.geometry.empty()) scene.geometry = parse_geometry(o.geometry, fs::path(o.shader).parent_path());
+  for (const std::string& t : o.textures) {
+    const size_t eq = t.find('=');
+    std::string channel = eq == std::string::npos ? "" : t.substr(0, eq);
+    if (channel.rfind("iChannel", 0) == 0) channel = channel.substr(8);
+    if (channel.size() != 1 || channel[0] < '0' || channel[0] > '3' || eq + 1 >= t.size())
+      throw UserError("--texture '" + t + "': expected iChannelN=FILE with N in 0..3");
+    scene.textures[size_t(channel[0] - '0')] = t.substr(eq + 1);
+  }
+
+  check_writable(o.output, "output");
+  if (!o.png.empty()) check_writable(o.png, "preview");
+
+  CompileResult compiled = compile_file(o.shader);
+  if (!compiled.ok()) {
+    std::fputs(compiled.format_diagnostics().c_str(), stderr);
+    return 1;
+  }
+  Program& program = *compiled.program;
+  if (request.trace) {
+    TracePipelineOptions trace_options;
+    trace_options.target = o.trace_target;
+    parse_trace_option(o.trace, trace_options);
+    trace_options.emulate_branches = o.emulate_branches;
+    try {
+      run_trace_passes(program, trace_options);
+    } catch (const std::exception& e) {
+      throw UserError(std::string("--trace: ") + e.what());
+    }
+  }
+
+  std::unique_ptr<Renderer> renderer;
+  try {
+    renderer = std::make_unique<Renderer>(program, scene);
+  } catch (const std::exception& e) {
+    throw UserError(e.what());
+  }
+  // Refuse before allocating: the frame plus a margin for inputs and the executor.
+  const size_t needed = renderer->estimated_frame_bytes(request);
+  const size_t physical = physical_memory_bytes();
+  if (physical && needed > physical / 10 * 8)
+    throw UserError("this render needs about " + gib(double(needed)) + " (" + std::to_string(program.trace.size()) +
+                    " trace planes of " + std::to_string(request.width) + "x" + std::to_string(request.height) +
+                    ") but the machine has " + gib(double(physical)) +
+                    "; use --no-trace, a smaller --trace target or a smaller image");
+
+  ProgressBar bar;
+  request.progress = [&bar](double f) { bar.update(f); };
+  Frame frame = renderer->render(request);
+  request.progress = nullptr;
+
+  const std::vector<TraceChannel> manifest = request.trace ? trace_manifest(program) : std::vector<TraceChannel>{};
+  const glm::vec3 p = request.camera.position, a = request.camera.angles;
+  char camera[160];
+  std::snprintf(camera, sizeof camera, "position %.9g,%.9g,%.9g angles %.9g,%.9g,%.9g", p.x, p.y, p.z, a.x, a.y, a.z);
+  std::map<std::string, std::string> attributes = {
+      {"shadetrace.shader", o.shader},
+      {"shadetrace.seed", std::to_string(request.seed)},
+      {"shadetrace.frame", std::to_string(request.frame)},
+      {"shadetrace.spp", std::to_string(request.spp)},
+      {"shadetrace.sigma", std::to_string(request.sigma)},
+      {"shadetrace.time", std::to_string(request.time)},
+      {"shadetrace.camera", camera},
+      {"shadetrace.window", std::to_string(request.x0) + "," + std::to_string(request.y0) + " " +
+                                std::to_string(request.width) + "x" + std::to_string(request.height) + " of " +
+                                std::to_string(request.image_width) + "x" + std::to_string(request.image_height)},
+  };
+  try {
+    write_exr(o.output, frame, manifest, o.half, attributes);
+    if (!o.png.empty()) write_png_srgb(o.png, frame.color.data(), frame.width, frame.height);
+  } catch (const std::exception& e) {
+    std::error_code ec;
+    if (!o.png.empty()) fs::remove(o.output, ec);  // all or nothing
+    throw UserError(e.what());
+  }
+  return 0;
+}
+
+}  // namespace
+
+int shadec_render(int argc, char** argv) {
+  CLI::App app{"Render a shader to a multi-channel EXR: R G B, aux.<name>, trace.<index>, jitter.n1/n2, "
+               "with the trace manifest in the header.",
+               "shadec render"};
+  Options o;
+  app.add_option("shader", o.shader, "shader source (.glsl)")->required();
+  app.add_option("-o,--output", o.output, "output EXR")->required();
+  app.add_option("--width", o.width, "image width (default: settings, else 960)");
+  app.add_option("--height", o.height, "image height (default: settings, else 640)");
+  app.add_option("--margin", o.margin, "also evaluate M pixels outside each border");
+  app.add_option("--spp", o.spp, "samples per pixel (> 1: streaming mean, no trace)");
+  app.add_option("--seed", o.seed, "jitter seed");
+  app.add_option("--frame", o.frame, "iFrame, also part of the jitter key");
+  app.add_option("--time", o.time, "iTime (default: the --camera-seed draw's, else 0)");
+  app.add_option("--sigma", o.sigma, "jitter std dev in pixels (default: settings, else 0.3)");
+  app.add_option("--camera-seed", o.camera_seed, "draw the camera and time from the settings' distribution");
+  app.add_option("--split", o.split, "distribution split for --camera-seed (train, validation, test_*)");
+  app.add_option("--camera-pos", o.camera_pos, "camera position X,Y,Z");
+  app.add_option("--camera-angles", o.camera_angles, "Euler angles A1,A2,A3 (radians)");
+  app.add_option("--fov", o.fov, "small | regular | small_separable | DEGREES");
+  app.add_option("--texture", o.textures, "bind an image: iChannelN=FILE (repeatable; overrides settings)");
+  app.add_option("--geometry", o.geometry, "none | plane | sphere | mesh:FILE.obj (default: settings, else none)");
+  app.add_option("--settings", o.settings, "settings JSON (default: the shader's .json beside it, if any)");
+  app.add_flag("--no-settings", o.no_settings, "ignore the settings file beside the shader");
+  app.add_option("--trace", o.trace, "trace strategy STRATEGY[:TARGET] (uniform, loop:K, first, last, "
+                                      "first_last, mean_var, cluster, ranked:FILE, full)");
+  app.add_option("--trace-target", o.trace_target, "target trace length (default 200)");
+  app.add_flag("--no-trace", o.no_trace, "write colour and aux only");
+  app.add_flag("--emulate-branches", o.emulate_branches, "zero the trace values of branches not taken");
+  app.add_flag("--half", o.half, "16-bit float channels");
+  app.add_option("--png", o.png, "also write an sRGB PNG preview of the colour");
+  app.add_option("--threads", o.threads, "worker threads (0: all cores)");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? 0 : 2;
+  }
+  std::vector<std::string> given;
+  for (const CLI::Option* opt : app.get_options())
+    if (opt->count() > 0) given.push_back(opt->get_name());
+  try {
+    return run(o, given);
+  } catch (const UserError& e) {
+    // Messages that already say "file:line: error: ..." are printed as they are.
+    const std::string what = e.what();
+    if (what.find(": error: ") != std::string::npos) std::fprintf(stderr, "%s\n", what.c_str());
+    else std::fprintf(stderr, "shadec render: error: %s\n", what.c_str());
+  } catch (const std::bad_alloc&) {
+    std::fprintf(stderr, "shadec render: error: out of memory\n");
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "shadec render: error: %s\n", e.what());
+  }
+  return 1;
 }
 
 }  // namespace st

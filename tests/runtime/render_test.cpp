@@ -83,12 +83,12 @@ float as_float(const Program& p, NodeId id, const std::vector<Value>& vals) {
 }
 
 // The inputs render.h promises for sample k of image pixel (x, y).
-std::vector<Value> documented_inputs(const Program& p, const SceneSettings& scene, const RenderRequest& r, int x,
-                                     int y, uint32_t k, const ImageTextureSampler* textures = nullptr) {
+std::vector<Value> documented_inputs(const Program& p, const SceneSettings& scene, const SceneGeometry& geometry,
+                                     const RenderRequest& r, int x, int y, uint32_t k,
+                                     const ImageTextureSampler* textures = nullptr) {
   const NormalPair j = sample_jitter(r.seed, r.frame, pixel_index(x, y), k);
   const float sx = std::fma(r.sigma, j.n1, float(x)), sy = std::fma(r.sigma, j.n2, float(y));
   const glm::vec3 dir = r.camera.ray_direction(sx, sy, r.image_width, r.image_height);
-  const SceneGeometry geometry(scene.geometry);
   const RayHit hit = geometry.intersect(r.camera.position, dir);
   const glm::vec3 light = glm::normalize(scene.light_dir);
   std::vector<Value> in;
@@ -127,11 +127,13 @@ void expect_matches_interpreter(const Program& p, const SceneSettings& scene, co
     textures->sample(ch, comp, &u, &v, &lod, 1, &o);
     return o;
   };
+  const SceneGeometry geometry(scene.geometry);
   for (int wy = 0; wy < f.height; ++wy)
     for (int wx = 0; wx < f.width; ++wx) {
       const size_t i = size_t(wy) * f.width + wx;
       const int x = r.x0 + wx, y = r.y0 + wy;
-      const auto vals = interpret(p.graph, documented_inputs(p, scene, r, x, y, 0, textures), textures ? lookup : TextureLookup{});
+      const auto vals =
+          interpret(p.graph, documented_inputs(p, scene, geometry, r, x, y, 0, textures), textures ? lookup : TextureLookup{});
       const std::string at = "pixel (" + std::to_string(x) + ", " + std::to_string(y) + ")";
       for (size_t c = 0; c < 3; ++c) expect_bitwise(f.color[c * n + i], as_float(p, p.outputs[0].components[c], vals), at + " colour");
       size_t a = 0;
@@ -299,11 +301,12 @@ TEST(Render, MultiSampleIsTheStreamingMeanOfIndependentSamples) {
   EXPECT_TRUE(f.trace.empty());
   EXPECT_TRUE(f.jitter.empty());
   const size_t n = size_t(r.width) * r.height;
+  const SceneGeometry none(GeometrySettings{});
   for (int wy = 0; wy < r.height; wy += 4)
     for (int wx = 0; wx < r.width; wx += 3) {
       double sum[3] = {0, 0, 0}, depth = 0;
       for (int k = 0; k < r.spp; ++k) {
-        const auto vals = interpret(p.graph, documented_inputs(p, SceneSettings{}, r, r.x0 + wx, r.y0 + wy, uint32_t(k)));
+        const auto vals = interpret(p.graph, documented_inputs(p, SceneSettings{}, none, r, r.x0 + wx, r.y0 + wy, uint32_t(k)));
         for (int c = 0; c < 3; ++c) sum[c] += as_float(p, p.outputs[0].components[size_t(c)], vals);
         depth += as_float(p, p.outputs[1].components[0], vals);
       }
