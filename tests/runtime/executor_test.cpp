@@ -5,15 +5,21 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <array>
 #include <atomic>
 #include <bit>
 #include <cmath>
 #include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <limits>
 #include <map>
 #include <random>
 #include <vector>
 
+#include "compiler/compile.h"
 #include "compiler/interpreter.h"
 #include "compiler/scalar_ops.h"
 #include "runtime/vmath.h"
@@ -539,6 +545,142 @@ TEST(ExecutorTest, UniformsBroadcastAndNullPlanesAreNotWritten) {
   }
   const void* missing[] = {&t, nullptr};
   EXPECT_THROW(ex.run(5, missing, outs, traces), std::invalid_argument);
+}
+
+
+// --- compiled shaders ------------------------------------------------------------------
+
+// Plausible per-lane values for every input a shader reads, over a grid of sample
+// positions spread across a 960x640 image.
+Case shader_case(Program program, size_t grid_w, size_t grid_h) {
+  Case c;
+  c.count = grid_w * grid_h;
+  c.program = std::move(program);
+  const Program& p = c.program;
+  for (const InputSlot& in : p.inputs) {
+    const bool uniform = in.kind == InputKind::Uniform;
+    std::vector<uint32_t> v(uniform ? 1 : c.count);
+    for (size_t lane = 0; lane < v.size(); ++lane) {
+      const float px = (float(lane % grid_w) + 0.37f) * 960.0f / float(grid_w);
+      const float py = (float(lane / grid_w) + 0.61f) * 640.0f / float(grid_h);
+      float f = 0.0f;
+      const float dir[3] = {(px - 480.0f) / 640.0f, (py - 320.0f) / 640.0f, 1.0f};
+      const float inv = 1.0f / std::sqrt(dir[0] * dir[0] + dir[1] * dir[1] + 1.0f);
+      const int comp = std::clamp(in.component, 0, 2);
+      if (in.kind == InputKind::FragCoord) f = in.component == 0 ? px : py;
+      else if (in.name == "iResolution") f = std::array<float, 3>{960.0f, 640.0f, 1.0f}[size_t(comp)];
+      else if (in.name == "iTime") f = 1.75f;
+      else if (in.name == "iTimeDelta") f = 1.0f / 60.0f;
+      else if (in.name.rfind("iChannelResolution", 0) == 0) f = in.component < 2 ? 256.0f : 1.0f;
+      else if (in.name == "rayDir") f = dir[comp] * inv;
+      else if (in.name == "rayOrigin") f = std::array<float, 3>{0.0f, 0.5f, -4.0f}[size_t(comp)];
+      else if (in.name == "lightDir") f = std::array<float, 3>{0.27f, 0.72f, 0.64f}[size_t(comp)];
+      else if (in.name == "hitMask") f = lane % 7 == 0 ? 0.0f : 1.0f;
+      else if (in.name == "hitDistance") f = 4.0f + dir[0];
+      else if (in.name == "hitUV") f = in.component == 0 ? px / 960.0f : py / 640.0f;
+      else f = 0.25f * float(comp + 1) + dir[0];  // hitPosition, hitNormal, anything else
+      switch (in.type) {
+        case Type::F32: v[lane] = std::bit_cast<uint32_t>(f); break;
+        case Type::I32:
+        case Type::U32: v[lane] = in.name == "iFrame" ? 42u : static_cast<uint32_t>(lane); break;
+        case Type::Bool: v[lane] = f != 0.0f; break;
+      }
+    }
+    c.input_values.push_back(std::move(v));
+  }
+  return c;
+}
+
+std::vector<std::string> shader_files() {
+  std::vector<std::string> files;
+  const std::filesystem::path root = SHADETRACE_SOURCE_DIR;
+  for (const char* dir : {"shaders/conformance", "shaders"})
+    for (const auto& e : std::filesystem::directory_iterator(root / dir))
+      if (e.path().extension() == ".glsl") files.push_back(e.path().string());
+  std::sort(files.begin(), files.end());
+  return files;
+}
+
+// For every compiled shader: each trace value agrees with eval_op on the executor's own
+// operand values (exact ops bit for bit, the rest within their bound), outputs agree
+// with the interpreter end to end wherever no approximation is amplified, and the
+// result does not depend on threads or chunk size.
+TEST(ExecutorShaderTest, ShadersAgreeWithTheInterpreter) {
+  size_t compiled = 0;
+  for (const std::string& file : shader_files()) {
+    SCOPED_TRACE(file);
+    CompileResult cr = compile_file(file);
+    const bool conformance = file.find("/conformance/") != std::string::npos;
+    if (!cr.ok()) {
+      if (conformance) ADD_FAILURE() << cr.format_diagnostics();
+      else std::printf("[ note ] %s does not compile yet; not run\n", file.c_str());
+      continue;
+    }
+    ++compiled;
+    Case c = shader_case(std::move(*cr.program), 16, 12);
+    FormulaSampler sampler;
+    Result r = run(c, {2, 64}, &sampler);
+    EXPECT_TRUE(same_bits(r, run(c, {1, 100}, &sampler)));
+
+    const Program& p = c.program;
+    const Graph& gr = p.graph;
+    std::vector<int64_t> plane_of(gr.size(), -1);
+    for (size_t t = 0; t < p.trace.size(); ++t)
+      if (plane_of[p.trace[t]] < 0) plane_of[p.trace[t]] = static_cast<int64_t>(t);
+    size_t local_checked = 0, local_failures = 0, close = 0;
+    double max_diff = 0;
+    for (size_t lane = 0; lane < c.count; ++lane) {
+      std::vector<Value> ref = interpret_lane(c, lane);
+      // Local: a node whose operands are all float/bool planes or constants.
+      auto value = [&](NodeId id, Value* out) {
+        const Node& n = gr[id];
+        if (n.op == Op::Const) return *out = Value{n.imm}, true;
+        if (plane_of[id] < 0 || n.type == Type::I32 || n.type == Type::U32) return false;
+        float f = r.trace[static_cast<size_t>(plane_of[id])][lane];
+        *out = n.type == Type::Bool ? Value::b(f != 0.0f) : Value::f(f);
+        return true;
+      };
+      for (NodeId id = 0; id < gr.size(); ++id) {
+        const Node& n = gr[id];
+        Value got, a[3];
+        if (n.op == Op::Const || n.op == Op::Input || n.op == Op::Texture || !value(id, &got)) continue;
+        bool ok = true;
+        for (int k = 0; k < n.num_args && ok; ++k) ok = value(n.arg(k), &a[k]);
+        if (!ok) continue;
+        Value want = eval_op(n.op, n.type, operand_type(gr, n), a[0], a[1], a[2]);
+        if (n.type == Type::Bool) want = Value::b(want.as_b());
+        const bool both_nan = n.type == Type::F32 && std::isnan(want.as_f()) && std::isnan(got.as_f());
+        const bool good = is_approximate(n.op) ? ulp_distance(want.as_f(), got.as_f()) <= vm::ulp_bound_vs_libm(n.op)
+                                               : (want.bits == got.bits || both_nan);
+        ++local_checked;
+        if (!good && local_failures++ < 5)
+          ADD_FAILURE() << "node " << id << " " << op_name(n.op) << " lane " << lane << ": got " << got.as_f()
+                        << " want " << want.as_f();
+      }
+      // End to end: fragColor.rgb against the interpreter.
+      bool lane_close = true;
+      for (size_t k = 0; k < 3; ++k) {
+        float want = as_plane_value(gr[p.outputs[0].components[k]].type, ref[p.outputs[0].components[k]]);
+        float got = r.outputs[k][lane];
+        double d = std::isnan(want) && std::isnan(got) ? 0.0 : std::fabs(double(want) - double(got));
+        if (!(d <= 2e-3)) lane_close = false;
+        if (d > max_diff || std::isnan(d)) max_diff = std::isnan(d) ? INFINITY : d;
+      }
+      close += lane_close;
+    }
+    EXPECT_EQ(local_failures, 0u);
+    EXPECT_GT(local_checked, c.count);
+    // Without a sine hash to magnify last-bit differences, the renders agree (the bar of
+    // the Mesa conformance test: 99% of pixels within 2e-3).
+    std::ifstream source(file);
+    const std::string text((std::istreambuf_iterator<char>(source)), std::istreambuf_iterator<char>());
+    if (text.find("Sine-based hash: no") != std::string::npos) EXPECT_GE(double(close), 0.99 * double(c.count));
+    std::printf("[ info ] %s: %zu nodes, %zu trace channels, %zu local checks, %.1f%% of pixels within 2e-3 of the "
+                "interpreter (max diff %.3g)\n",
+                std::filesystem::path(file).filename().c_str(), gr.size(), p.trace.size(), local_checked,
+                100.0 * double(close) / double(c.count), max_diff);
+  }
+  EXPECT_GT(compiled, 0u);
 }
 
 }  // namespace
