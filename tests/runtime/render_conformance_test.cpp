@@ -5,10 +5,10 @@
 // the share of pixels within 2e-3 of llvmpipe in R, G and B must be at least softpipe's
 // share against llvmpipe and at least 99% on shaders without sine-based hashes.
 //
-// softpipe renders a full 960x640 frame of the heavier shaders in several seconds, so its
-// share is measured on a 96x64 grid of pixel centres (every 10th column and row) — an
-// estimate of its full-frame share from 6144 samples. Ours is measured on the full frame
-// and, for the record, on the same grid.
+// softpipe needs 6-13 s for a full 960x640 frame of the heavier shaders, too slow for CI,
+// so the "at least softpipe" comparison is made on a matched sample: the 192x128 grid of
+// pixel centres at every 5th column and row (24576 pixels), where both softpipe's and
+// our share against llvmpipe are measured. The 99% bar is checked on the full frame.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -32,7 +32,7 @@ constexpr float kTolerance = 2e-3f;
 constexpr double kBarWithoutSineHash = 0.99;
 constexpr float kTime = 1.7f;
 constexpr int kWidth = 960, kHeight = 640;
-constexpr int kGridStride = 10;
+constexpr int kGridStride = 5;
 
 std::string mesa_render_binary() { return std::string(SHADETRACE_BINARY_DIR) + "/tests/tools/mesa_render"; }
 
@@ -122,11 +122,11 @@ TEST_P(RenderConformance, RendererAgreesWithMesaAsWellAsSoftpipeDoes) {
       tools::share_within(subsample(ours, grid).data(), llvmpipe_grid.data(), grid.count(), kTolerance, 3);
   const double softpipe_share =
       tools::share_within(softpipe.rgba.data(), llvmpipe_grid.data(), grid.count(), kTolerance, 3);
-  std::printf("[render conformance] %-24s sine hash %-3s  within 2e-3 of llvmpipe: ours %.4f (960x640), "
-              "ours %.4f / softpipe %.4f (96x64 grid)\n",
+  std::printf("[render conformance] %-24s sine hash %-3s  within 2e-3 of llvmpipe: ours %.4f (960x640); "
+              "ours %.4f, softpipe %.4f (%dx%d grid)\n",
               fs::path(shader).filename().c_str(), sine_hash ? "yes" : "no", our_share, our_grid_share,
-              softpipe_share);
-  EXPECT_GE(our_share, softpipe_share) << shader;
+              softpipe_share, grid.columns, grid.rows);
+  EXPECT_GE(our_grid_share, softpipe_share) << shader;
   if (!sine_hash) {
     EXPECT_GE(our_share, kBarWithoutSineHash) << shader;
   }
