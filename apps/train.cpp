@@ -9,7 +9,7 @@
 int main(int argc, char** argv) {
   CLI::App app{"Train a denoiser that learns from shader program traces."};
   std::string shader, task = "denoise", features = "trace", preset = "quick", out, loss, cache;
-  int epochs = 0, tiles = 0, tile_size = 0, batch = 0, threads = 0, spp = 0;
+  int epochs = 0, images = 0, tiles = 0, tile_size = 0, batch = 0, threads = 0, spp = 0;
   double lr = 0;
   long seed = -1, stop_after_steps = -1;
   app.add_option("--shader", shader, "the shader, shaders/X.glsl (settings: shaders/X.json)")->required()->check(CLI::ExistingFile);
@@ -18,6 +18,8 @@ int main(int argc, char** argv) {
   app.add_option("--preset", preset, "protocol: paper or a small quick one")->check(CLI::IsMember({"quick", "paper"}));
   app.add_option("--out", out, "model directory (created; rerun with the same arguments to resume)")->required();
   app.add_option("--epochs", epochs, "override the preset's epoch count")->check(CLI::PositiveNumber);
+  app.add_option("--images", images, "override the number of training images (validation: a quarter)")
+      ->check(CLI::PositiveNumber);
   app.add_option("--tiles", tiles, "override the number of training tiles")->check(CLI::PositiveNumber);
   app.add_option("--tile-size", tile_size, "override the tile size in pixels")->check(CLI::PositiveNumber);
   app.add_option("--batch", batch, "override the batch size")->check(CLI::PositiveNumber);
@@ -36,6 +38,10 @@ int main(int argc, char** argv) {
     config.shader = shader;
     config.features = st::parse_feature_set(features);
     if (epochs) config.epochs = epochs;
+    if (images) {
+      config.train_images = images;
+      config.validation_images = std::max(1, images / 4);
+    }
     if (tiles) {
       config.train_tiles = tiles;
       config.validation_tiles = std::max(1, tiles / 8);

@@ -125,18 +125,32 @@ SupersamplingResult equal_time_supersampling(const DenoiseScene& scene, const Ca
   r.trace = false;
   r.jitter_channels = false;
   r.seed = seed;
-  auto t0 = Clock::now();
-  Frame one = scene.renderer->render(r);
-  s.one_sample_seconds = seconds_since(t0);
+  // The per-sample cost: the median of three 1-spp renders (the first warms caches).
+  std::vector<double> times;
+  Frame one;
+  for (int k = 0; k < 3; ++k) {
+    const auto t0 = Clock::now();
+    one = scene.renderer->render(r);
+    times.push_back(seconds_since(t0));
+  }
+  std::sort(times.begin(), times.end());
+  s.one_sample_seconds = times[1];
   s.spp = std::max(1, int(std::floor(budget_seconds / std::max(s.one_sample_seconds, 1e-9))));
-  if (s.spp == 1) {
-    s.seconds = s.one_sample_seconds;
-    s.colour = std::move(one.color);
-  } else {
+  s.seconds = s.one_sample_seconds;
+  s.colour = one.color;
+  // Many samples need not cost spp times one (per-call overheads): one correction step
+  // from the measured time brings the sample count back to the budget.
+  for (int attempt = 0; attempt < 2 && s.spp > 1; ++attempt) {
     r.spp = s.spp;
-    t0 = Clock::now();
+    const auto t0 = Clock::now();
     s.colour = scene.renderer->render(r).color;
     s.seconds = seconds_since(t0);
+    if (s.seconds <= 1.25 * budget_seconds) break;
+    s.spp = std::max(1, int(std::floor(s.spp * budget_seconds / s.seconds)));
+    if (s.spp == 1) {
+      s.colour = one.color;
+      s.seconds = s.one_sample_seconds;
+    }
   }
   for (float& v : s.colour) v = std::isnan(v) ? 0.0f : std::clamp(v, 0.0f, 1.0f);
   return s;

@@ -1,0 +1,150 @@
+// End to end on a tiny shader: train (two tiny tiles, two steps) -> checkpoint -> infer ->
+// metrics; and the kill-and-resume contract of the train binary.
+#include <gtest/gtest.h>
+
+#include <sys/wait.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+
+#include "apps/lib/atomic_file.h"
+#include "apps/lib/evaluation.h"
+#include "apps/lib/reference_cache.h"
+#include "apps/lib/training.h"
+#include "nn/checkpoint.h"
+#include "nn/model.h"
+
+namespace st {
+namespace {
+
+namespace fs = std::filesystem;
+
+const std::string kShader = std::string(SHADETRACE_SOURCE_DIR) + "/tests/apps/data/tiny_stripes.glsl";
+const std::string kTrain = std::string(SHADETRACE_BINARY_DIR) + "/apps/train";
+
+std::string fresh_dir(const std::string& name) {
+  const fs::path dir = fs::temp_directory_path() / ("shadetrace_apps_" + name + "_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  return dir.string();
+}
+
+DenoiseConfig tiny_config(FeatureSet features) {
+  DenoiseConfig c = preset_config("quick");
+  c.shader = kShader;
+  c.features = features;
+  c.train_images = 2;
+  c.validation_images = 1;
+  c.train_tiles = 2;
+  c.validation_tiles = 1;
+  c.tile_size = 8;
+  c.reference_spp = 4;
+  c.batch = 1;
+  c.epochs = 1;
+  c.test_similar = c.test_closer = c.test_farther = 1;
+  return c;
+}
+
+TrainRunOptions one_thread() {
+  TrainRunOptions o;
+  o.threads = 1;
+  return o;
+}
+
+int count_csv_rows(const std::string& path) {
+  std::istringstream in(read_file(path));
+  std::string line;
+  int rows = -1;  // header
+  while (std::getline(in, line))
+    if (!line.empty()) ++rows;
+  return rows;
+}
+
+std::vector<float> parameters_of(const std::string& checkpoint) {
+  const CheckpointInfo info = read_checkpoint_info(checkpoint);
+  DenoiseNet net(parse_denoise_net_description(info.architecture));
+  load_checkpoint(checkpoint, net);
+  std::vector<float> all;
+  for (Parameter* p : net.parameters()) all.insert(all.end(), p->value.data(), p->value.data() + p->value.size());
+  return all;
+}
+
+bool has_temporary_files(const std::string& dir) {
+  for (const auto& e : fs::recursive_directory_iterator(dir))
+    if (e.path().filename().string().find(".tmp") != std::string::npos) return true;
+  return false;
+}
+
+int run(const std::string& command) {
+  const int status = std::system(command.c_str());
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+TEST(TrainSmokeTest, TrainCheckpointInferMetrics) {
+  const std::string dir = fresh_dir("smoke");
+  DenoiseConfig config = tiny_config(FeatureSet::Trace);  // two tiles, batch 1: two steps
+  train_denoiser(config, dir, one_thread());
+  for (const char* f : {"config.json", "tiles.json", "whitening.txt", "last.ckpt", "best.ckpt", "log.csv", "loss.png"})
+    EXPECT_TRUE(fs::exists(dir + "/" + f)) << f;
+  EXPECT_EQ(count_csv_rows(dir + "/log.csv"), 1);
+  EXPECT_EQ(read_checkpoint_info(dir + "/last.ckpt").optimizer_step, 2);
+
+  const LoadedDenoiser denoiser(dir, "", 1);
+  const auto views = test_views(denoiser.scene(), denoiser.config(), "similar");
+  ASSERT_EQ(views.size(), 1u);
+  const auto result = denoiser.denoise(views[0], 5);
+  const int W = denoiser.scene().image_width, H = denoiser.scene().image_height;
+  ASSERT_EQ(result.output.size(), size_t(3) * W * H);
+  for (float v : result.output) ASSERT_TRUE(v >= 0.0f && v <= 1.0f);
+  const Frame reference = ReferenceCache::render(
+      {denoiser.scene().scene_hash, views[0].camera, views[0].time, W, H, 0, 0, W, H, 16, 0.5f, 9},
+      *denoiser.scene().renderer, 1);
+  const ImageErrors ours = image_errors(reference.color, result.output, W, H);
+  EXPECT_TRUE(std::isfinite(ours.psnr) && ours.psnr > 0);
+  EXPECT_GT(ours.flip, 0.0);
+  EXPECT_LT(ours.flip, 1.0);
+  // An RGBx model of the same shader gets the width that matches the trace model's weights.
+  const auto rgbx = model_shape(denoiser.scene(), tiny_config(FeatureSet::Rgbx));
+  EXPECT_EQ(rgbx.layout.size(), 4);  // R, G, B, depth
+  EXPECT_EQ(rgbx.net.first_width,
+            width_for_baseline(int(denoiser.scene().full_trace_length) + 2, rgbx.layout.size()));
+  fs::remove_all(dir);
+}
+
+TEST(TrainSmokeTest, ADifferentRunInTheSameDirectoryIsRefused) {
+  const std::string dir = fresh_dir("refuse");
+  DenoiseConfig config = tiny_config(FeatureSet::Rgb);
+  train_denoiser(config, dir, one_thread());
+  config.tile_size = 10;
+  EXPECT_THROW(train_denoiser(config, dir, one_thread()), std::runtime_error);
+  fs::remove_all(dir);
+}
+
+TEST(TrainResumeTest, KilledMidEpochResumesAndMatchesAnUninterruptedRun) {
+  ASSERT_TRUE(fs::exists(kTrain)) << kTrain << " not built";
+  const std::string killed = fresh_dir("killed"), straight = fresh_dir("straight"), cache = fresh_dir("cache");
+  const std::string args = " --shader " + kShader +
+                           " --features trace --images 2 --tiles 4 --tile-size 8 --batch 2 --spp 4 --epochs 2"
+                           " --threads 1 --cache " + cache + " 2>/dev/null";
+  ASSERT_EQ(run(kTrain + " --out " + straight + args), 0);
+  // Two steps per epoch: the third step is the first of epoch 2.
+  ASSERT_EQ(run(kTrain + " --out " + killed + args + " --stop-after-steps 3"), kStoppedExitCode);
+  EXPECT_FALSE(has_temporary_files(killed));
+  EXPECT_EQ(count_csv_rows(killed + "/log.csv"), 1);
+  EXPECT_EQ(read_checkpoint_info(killed + "/last.ckpt").metadata.at("epoch"), "1");
+  ASSERT_EQ(run(kTrain + " --out " + killed + args), 0);
+  EXPECT_EQ(count_csv_rows(killed + "/log.csv"), 2);
+  EXPECT_EQ(read_checkpoint_info(killed + "/last.ckpt").optimizer_step, 4);
+  EXPECT_EQ(parameters_of(killed + "/last.ckpt"), parameters_of(straight + "/last.ckpt"));
+  EXPECT_FALSE(has_temporary_files(killed));
+  // Other arguments on the same directory: one clear error, non-zero exit.
+  EXPECT_EQ(run(kTrain + " --out " + killed + args + " --lr 0.5"), 1);
+  for (const auto& d : {killed, straight, cache}) fs::remove_all(d);
+}
+
+}  // namespace
+}  // namespace st
