@@ -4,6 +4,7 @@
 #include <cfloat>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <fstream>
 #include <limits>
 #include <random>
@@ -77,6 +78,29 @@ void whiten_range(float* p, size_t n, float scale, float bias, float nan_value, 
     z = z > c ? c : z;
     p[i] = x != x ? nan_value : z;
   }
+}
+
+// Min and max of the finite values, folded into lo/hi. Written with GCC vector types:
+// without -ffast-math the compiler will not vectorise a float min/max reduction itself.
+void finite_min_max(const float* p, size_t n, float& lo, float& hi) {
+  using f8 = float __attribute__((vector_size(32)));
+  using i8 = int32_t __attribute__((vector_size(32)));
+  constexpr float inf = std::numeric_limits<float>::infinity();
+  const f8 pos_inf = f8{} + inf, neg_inf = f8{} - inf, largest = f8{} + FLT_MAX;
+  f8 l = f8{} + lo, h = f8{} + hi;
+  size_t i = 0;
+  for (; i + 8 <= n; i += 8) {
+    f8 v;
+    std::memcpy(&v, p + i, sizeof v);
+    const f8 magnitude = reinterpret_cast<f8>(reinterpret_cast<i8>(v) & 0x7fffffff);
+    const i8 finite = magnitude <= largest;  // false for NaN and ±Inf
+    const f8 for_min = finite ? v : pos_inf, for_max = finite ? v : neg_inf;
+    l = for_min < l ? for_min : l;
+    h = for_max > h ? for_max : h;
+  }
+  for (int j = 0; j < 8; ++j) lo = std::min(lo, l[j]), hi = std::max(hi, h[j]);
+  for (; i < n; ++i)
+    if (is_finite(p[i])) lo = std::min(lo, p[i]), hi = std::max(hi, p[i]);
 }
 
 uint64_t fnv1a(std::string_view s) {
@@ -189,14 +213,7 @@ void WhiteningAccumulator::add(const std::vector<const float*>& planes, size_t c
     for (size_t c = r.begin(); c != r.end(); ++c) {
       ChannelState& s = m.channels[c];
       const float* p = planes[c];
-      float lo = s.min, hi = s.max;
-      for (size_t i = 0; i < count; ++i) {
-        const float v = p[i];
-        const bool finite = is_finite(v);
-        lo = finite && v < lo ? v : lo;
-        hi = finite && v > hi ? v : hi;
-      }
-      s.min = lo, s.max = hi;
+      finite_min_max(p, count, s.min, s.max);
       if (!s.many_values) {
         for (size_t i = 0; i < count && !s.many_values; ++i) {
           const float v = p[i];
