@@ -48,7 +48,7 @@ nlohmann::json errors_json(const st::ImageErrors& e) { return {{"psnr", e.psnr},
 
 int main(int argc, char** argv) {
   CLI::App app{"Denoise a 1-sample render with a trained model and score it."};
-  std::string model, shader, test_set, out, png, ref, ref_cache, metrics_json, baseline, side_png;
+  std::string model, shader, test_set, out, png, ref, ref_cache, metrics_json, metrics_csv, baseline, side_png;
   long camera_seed = -1;
   int index = 0, threads = 0;
   bool no_supersampling = false;
@@ -63,6 +63,7 @@ int main(int argc, char** argv) {
   app.add_option("--ref", ref, "reference EXR to score against")->check(CLI::ExistingFile);
   app.add_option("--ref-cache", ref_cache, "render the reference (model's sample count) into / reuse it from this cache");
   app.add_option("--metrics-json", metrics_json, "write the figures as JSON");
+  app.add_option("--metrics-csv", metrics_csv, "write the figures as a one-row CSV (for experiment scripts)");
   app.add_option("--baseline", baseline, "another model's output EXR (e.g. RGBx) for --side-by-side")->check(CLI::ExistingFile);
   app.add_option("--side-by-side", side_png, "PNG: 1 spp | baseline | ours | reference");
   app.add_flag("--no-supersampling", no_supersampling, "skip the equal-time supersampling baseline");
@@ -154,6 +155,24 @@ int main(int argc, char** argv) {
       std::printf("  side by side (1 spp | baseline | ours | reference): %s\n", side_png.c_str());
     }
     if (!metrics_json.empty()) st::write_file_atomic(metrics_json, report.dump(1) + "\n");
+    if (!metrics_csv.empty()) {
+      if (!report.contains("ours")) throw std::runtime_error("--metrics-csv needs a reference (--ref or --ref-cache)");
+      auto get = [&](const char* group, const char* key) {
+        return report.contains(group) ? std::to_string(report[group][key].get<double>()) : std::string("nan");
+      };
+      const std::string header =
+          "features,view,ours_psnr,ours_ssim,ours_flip,input_psnr,input_ssim,input_flip,ss_psnr,ss_ssim,ss_flip,ss_spp,"
+          "render_s,whiten_s,network_s\n";
+      const std::string row = std::string(st::feature_set_name(denoiser.config().features)) + "," +
+                              (test_set.empty() ? "seed" + std::to_string(camera_seed) : test_set + std::to_string(index)) +
+                              "," + get("ours", "psnr") + "," + get("ours", "ssim") + "," + get("ours", "flip") + "," +
+                              get("input", "psnr") + "," + get("input", "ssim") + "," + get("input", "flip") + "," +
+                              get("supersampling", "psnr") + "," + get("supersampling", "ssim") + "," +
+                              get("supersampling", "flip") + "," + get("supersampling", "spp") + "," +
+                              std::to_string(result.render_seconds) + "," + std::to_string(result.whiten_seconds) + "," +
+                              std::to_string(result.network_seconds) + "\n";
+      st::write_file_atomic(metrics_csv, header + row);
+    }
   } catch (const std::exception& e) {
     std::cerr << "infer: error: " << e.what() << "\n";
     return 1;
