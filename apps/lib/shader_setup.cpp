@@ -13,6 +13,23 @@ std::vector<CameraSample> DenoiseScene::views(const std::string& split, int coun
   return sample_cameras(cameras, split, count, seed);
 }
 
+namespace {
+
+// Workaround (reported to the lead): the front end records a loop-carried value that has no
+// node (e.g. a loop counter folded to constants) with kNoNode in CarriedValue::after, which
+// the loop-class pass dereferences. Such a value carries nothing to classify, so drop it
+// before the trace passes run.
+void drop_nodeless_carried_values(Program& program) {
+  for (LoopInfo& loop : program.loops)
+    std::erase_if(loop.carried, [](const CarriedValue& v) {
+      for (NodeId a : v.after)
+        if (a == kNoNode) return true;
+      return false;
+    });
+}
+
+}  // namespace
+
 DenoiseScene load_denoise_scene(const std::string& shader_path, int trace_target) {
   DenoiseScene s;
   s.shader_path = shader_path;
@@ -21,6 +38,7 @@ DenoiseScene load_denoise_scene(const std::string& shader_path, int trace_target
   CompileResult compiled = compile_file(shader_path);
   if (!compiled.ok()) throw std::runtime_error(compiled.format_diagnostics());
 
+  drop_nodeless_carried_values(*compiled.program);
   Program full = *compiled.program;
   TracePipelineOptions full_options;
   full_options.strategy = "full";
