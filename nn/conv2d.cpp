@@ -10,6 +10,7 @@
 #include <stdexcept>
 #include <vector>
 
+#include "nn/conv_kernel.h"
 #include "nn/gemm.h"
 #include "nn/parallel.h"
 
@@ -188,15 +189,85 @@ std::vector<Parameter*> Conv2d::parameters() {
   return {weight_.get()};
 }
 
+namespace {
+
+// Stride-1 convolution of all images with the AVX-512 direct kernel: "same" inputs are padded
+// into a scratch tensor first, so the kernel always sees a valid convolution.
+void direct_forward(const Conv2dConfig& c, const ConvGeometry& g, const Tensor& x, const float* weights,
+                    const float* bias, bool leaky, Tensor& y) {
+  const int k = c.kernel, d = c.dilation, span = d * (k - 1) + 1;
+  const int taps_count = k * k;
+  const float* input = x.data();
+  int hp = g.H, wp = g.W;
+  Tensor padded;
+  if (g.pad_top || g.pad_left || (c.padding == Padding::Same && span > 1)) {
+    hp = g.Ho + span - 1;
+    wp = g.Wo + span - 1;
+    padded = Tensor(x.n(), x.c(), hp, wp);
+    parallel_for(size_t(x.n()) * x.c(), [&](size_t plane) {
+      kernel::pad_planes(x.data() + plane * x.plane_size(), 1, g.H, g.W, padded.data() + plane * padded.plane_size(),
+                         hp, wp, g.pad_top, g.pad_left);
+    });
+    input = padded.data();
+  }
+  std::vector<int> taps(taps_count);
+  for (int ky = 0; ky < k; ++ky)
+    for (int kx = 0; kx < k; ++kx) taps[ky * k + kx] = ky * d * wp + kx * d;
+  const std::vector<float> packed = kernel::pack_weights(weights, c.out_channels, c.in_channels, taps_count);
+  kernel::DirectConv dc;
+  dc.in_plane = size_t(hp) * wp;
+  dc.in_channels = c.in_channels;
+  dc.taps = taps.data();
+  dc.tap_count = taps_count;
+  dc.packed = packed.data();
+  dc.out_channels = c.out_channels;
+  dc.out_plane = g.out_pixels();
+  dc.bias = bias;
+  dc.leaky = leaky;
+  dc.slope = c.leaky_slope;
+  const size_t in_image = size_t(c.in_channels) * dc.in_plane;
+  if (k == 1) {
+    // Planes are contiguous: each task is one flat run of pixels.
+    parallel_for(size_t(x.n()) * g.tasks_per_image, [&](size_t task) {
+      const int n = int(task / g.tasks_per_image), t = int(task % g.tasks_per_image);
+      size_t p0, p1;
+      g.range(t, p0, p1);
+      kernel::DirectConv local = dc;
+      local.input = input + n * in_image + p0;
+      local.output = y.plane(n, 0) + p0;
+      local.width = int(p1 - p0);
+      kernel::direct_conv_rows(local, 0, 1);
+    });
+    return;
+  }
+  dc.in_row = size_t(wp);
+  dc.out_row = size_t(g.Wo);
+  dc.width = g.Wo;
+  parallel_for(size_t(x.n()) * g.tasks_per_image, [&](size_t task) {
+    const int n = int(task / g.tasks_per_image), t = int(task % g.tasks_per_image);
+    const int r0 = t * g.rows_per_task, r1 = std::min(g.Ho, r0 + g.rows_per_task);
+    kernel::DirectConv local = dc;
+    local.input = input + n * in_image;
+    local.output = y.plane(n, 0);
+    kernel::direct_conv_rows(local, r0, r1);
+  });
+}
+
+}  // namespace
+
 Tensor Conv2d::forward(const Tensor& x, bool /*training*/) {
   const auto& c = config_;
   if (x.c() != c.in_channels)
     throw std::invalid_argument("conv2d " + describe() + ": input " + x.shape_string() + " has wrong channel count");
   const ConvGeometry g = geometry(c, x.h(), x.w());
   Tensor y(x.n(), c.out_channels, g.Ho, g.Wo);
+  const float* bias = bias_ ? bias_->value.data() : nullptr;
+  if (c.stride == 1) {
+    direct_forward(c, g, x, weight_->value.data(), bias, c.leaky_relu, y);
+    return y;
+  }
   const int kk = c.in_channels * c.kernel * c.kernel;
   const gemm::ConstView weight(weight_->value.data(), c.out_channels, kk, kk);
-  const float* bias = bias_ ? bias_->value.data() : nullptr;
   const size_t in_plane = size_t(g.H) * g.W, out_plane = g.out_pixels();
 
   parallel_for(size_t(x.n()) * g.tasks_per_image, [&](size_t task) {
@@ -298,6 +369,37 @@ Tensor Conv2d::backward(const Tensor& x, const Tensor& y, const Tensor& grad_y, 
   weight_partials = {};
   if (!need_grad_x) return Tensor();
 
+  if (c.stride == 1) {
+    // dL/dx is the "full" correlation of the gradient with the flipped, transposed kernel: a
+    // valid stride-1 convolution of the gradient padded by span-1-pad, run by the same kernel.
+    const int k = c.kernel, taps = k * k, span = c.dilation * (k - 1) + 1;
+    Tensor flipped(c.in_channels, c.out_channels, k, k);
+    const Tensor& w = weight_->value;
+    for (int co = 0; co < c.out_channels; ++co)
+      for (int ci = 0; ci < c.in_channels; ++ci)
+        for (int t = 0; t < taps; ++t) flipped.data()[(size_t(ci) * c.out_channels + co) * taps + (taps - 1 - t)] =
+            w.data()[(size_t(co) * c.in_channels + ci) * taps + t];
+    Conv2dConfig transposed;
+    transposed.in_channels = c.out_channels;
+    transposed.out_channels = c.in_channels;
+    transposed.kernel = k;
+    transposed.dilation = c.dilation;
+    transposed.padding = Padding::Valid;
+    Tensor source = std::move(pre);
+    if (span > 1) {
+      Tensor padded(source.n(), source.c(), x.h() + span - 1, x.w() + span - 1);
+      parallel_for(size_t(source.n()) * source.c(), [&](size_t plane) {
+        kernel::pad_planes(source.data() + plane * source.plane_size(), 1, g.Ho, g.Wo,
+                           padded.data() + plane * padded.plane_size(), padded.h(), padded.w(), span - 1 - g.pad_top,
+                           span - 1 - g.pad_left);
+      });
+      source = std::move(padded);
+    }
+    const ConvGeometry tg = geometry(transposed, source.h(), source.w());
+    Tensor grad_x(x.n(), x.c(), x.h(), x.w());
+    direct_forward(transposed, tg, source, flipped.data(), nullptr, false, grad_x);
+    return grad_x;
+  }
   Tensor grad_x(x.n(), x.c(), x.h(), x.w());
   const gemm::ConstView weight(weight_->value.data(), c.out_channels, kk, kk);
   if (g.direct) {

@@ -1,0 +1,43 @@
+// SPDX-License-Identifier: MIT
+// AVX-512 direct convolution for stride-1 layers over an input that needs no padding (the
+// caller pads "same" inputs first). One register tile is 8 output channels x up to 48 pixels
+// of one output row (24 accumulators); the reduction runs over input channels and kernel taps
+// in a fixed order, so results are independent of threading.
+//
+//   out[co][r][x] = act(bias[co] + sum_ci sum_t w[co][ci][t] * in[ci][r * in_row + x + tap[t]])
+#pragma once
+
+#include <cstddef>
+#include <vector>
+
+namespace st::kernel {
+
+/// Weights (Cout, Cin, taps) re-laid out as [Cout/8 blocks][Cin][taps][8], zero-padded to a
+/// multiple of 8 output channels, so one tap's 8 weights are one 32-byte load.
+std::vector<float> pack_weights(const float* weights, int out_channels, int in_channels, int taps);
+
+struct DirectConv {
+  const float* input = nullptr;  // channel 0, row 0 of the (padded) input
+  size_t in_plane = 0;           // floats between input channels
+  size_t in_row = 0;             // floats between input rows
+  int in_channels = 0;
+  const int* taps = nullptr;     // offset of each kernel tap, in floats, from the output position
+  int tap_count = 0;
+  const float* packed = nullptr;  // pack_weights() result
+  int out_channels = 0;
+  float* output = nullptr;       // channel 0, row 0
+  size_t out_plane = 0;
+  size_t out_row = 0;
+  int width = 0;                 // output pixels per row
+  const float* bias = nullptr;   // out_channels values or null
+  bool leaky = false;
+  float slope = 0.2f;
+};
+
+/// Computes output rows [row0, row1).
+void direct_conv_rows(const DirectConv& c, int row0, int row1);
+
+/// Copies C planes of h x w into planes of ph x pw at offset (top, left), zero elsewhere.
+void pad_planes(const float* src, int channels, int h, int w, float* dst, int ph, int pw, int top, int left);
+
+}  // namespace st::kernel
