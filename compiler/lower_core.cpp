@@ -88,18 +88,28 @@ NodeId Lowerer::and_(NodeId a, NodeId b) {
   if (is_true(b)) return a;
   if (is_false(a)) return a;
   if (is_false(b)) return b;
-  return mk(Op::And, Type::Bool, {std::min(a, b), std::max(a, b)});
+  return unguarded(Op::And, a, b);
 }
 NodeId Lowerer::or_(NodeId a, NodeId b) {
   if (is_false(a) || a == b) return b;
   if (is_false(b)) return a;
   if (is_true(a)) return a;
   if (is_true(b)) return b;
-  return mk(Op::Or, Type::Bool, {std::min(a, b), std::max(a, b)});
+  return unguarded(Op::Or, a, b);
 }
 NodeId Lowerer::not_(NodeId a) {
   if (g()[a].op == Op::Not) return g()[a].arg(0);
-  return mk(Op::Not, Type::Bool, {a});
+  return unguarded(Op::Not, a, kNoNode);
+}
+
+// Mask arithmetic is needed by lanes outside the current mask too (it is how they find
+// out they are outside), so these nodes never get a guard.
+NodeId Lowerer::unguarded(Op op, NodeId a, NodeId b) {
+  NodeId saved = builder_.guard;
+  builder_.guard = kNoNode;
+  NodeId r = b == kNoNode ? mk(op, Type::Bool, {a}) : mk(op, Type::Bool, {std::min(a, b), std::max(a, b)});
+  builder_.guard = saved;
+  return r;
 }
 NodeId Lowerer::select_(NodeId c, NodeId a, NodeId b) {
   if (is_const(c)) return g()[c].imm ? a : b;

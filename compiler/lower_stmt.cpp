@@ -173,8 +173,11 @@ void Lowerer::lower_jump(const Stmt& s) {
                                         "', but this returns '" + tname(v.type) + "'");
         } else {
           at(s.loc);
+          // A return at the function's top level before any other return decides the value
+          // for every calling lane: no select needed.
+          bool first_top_level = is_false(f.returned) && scope_mask_[f.scope_base] == mask_;
           for (size_t k = 0; k < v.s.size(); ++k)
-            f.ret_slots[k] = is_true(mask_) ? v.s[k] : merge_(mask_, v.s[k], f.ret_slots[k]);
+            f.ret_slots[k] = is_true(mask_) || first_top_level ? v.s[k] : merge_(mask_, v.s[k], f.ret_slots[k]);
         }
       }
     } else if (f.ret.base != Base::Void) {

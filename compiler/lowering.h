@@ -83,6 +83,7 @@ class Lowerer {
   NodeId and_(NodeId a, NodeId b);
   NodeId or_(NodeId a, NodeId b);
   NodeId not_(NodeId a);
+  NodeId unguarded(Op op, NodeId a, NodeId b);
   NodeId select_(NodeId c, NodeId a, NodeId b);
   NodeId merge_(NodeId c, NodeId a, NodeId b);  // select that is needed everywhere (no guard)
   Graph& g() const { return program_.graph; }
