@@ -10,6 +10,7 @@ packages=(
   libopenexr-dev libopenimageio-dev openimageio-tools  # image I/O (+ oiiotool for checks)
   libeigen3-dev libcli11-dev nlohmann-json3-dev        # GEMM, command lines, settings files
   libosmesa6-dev libgl1-mesa-dri libegl-dev libgles-dev  # Mesa llvmpipe/softpipe: conformance oracle
+  glslang-tools                        # shaders/check_glslang.sh: Khronos validator for the suite
 )
 missing=()
 for p in "${packages[@]}"; do
