@@ -69,7 +69,8 @@ PassOutcome drop_duplicates(Program& program) {
     if (!ids.insert(id).second) ++same_node;
     return seen.insert(rep[id]).second;
   });
-  out.note = std::to_string(program.builder_merged) + " merged by hash-consing while lowering; " +
+  out.note = (program.builder_merged ? std::to_string(program.builder_merged) + " merged by hash-consing while lowering; "
+                                      : std::string("hash-consing merges not recorded by the front end; ")) +
              std::to_string(same_node) + " listed twice, " + std::to_string(out.removed - same_node) +
              " equal up to operand order or Select(c,a,a)";
   return out;

@@ -18,6 +18,20 @@ NodeId strip_masks(const Graph& g, NodeId v, NodeId prev, bool* stripped = nullp
   return v;
 }
 
+// The carried values with gaps filled: lowering leaves after[i] = kNoNode where the
+// variable is not written (or its value was dead), i.e. it keeps its previous value.
+// Returns false when the variable has no usable value before the loop.
+bool filled_values(const Graph& g, const CarriedValue& x, CarriedValue& out) {
+  if (x.before == kNoNode || x.before >= g.size()) return false;
+  out.name = x.name;
+  out.before = x.before;
+  out.used_after_loop = x.used_after_loop;
+  out.after.resize(x.after.size());
+  NodeId prev = x.before;
+  for (size_t i = 0; i < x.after.size(); ++i) prev = out.after[i] = x.after[i] < g.size() ? x.after[i] : prev;
+  return true;
+}
+
 NodeId value_before(const CarriedValue& x, size_t i) { return i == 0 ? x.before : x.after[i - 1]; }
 
 bool all_constant(const Graph& g, const CarriedValue& x) {
@@ -45,13 +59,14 @@ bool is_additive(const Graph& g, const CarriedValue& x) {
 
 class DependenceChecker {
  public:
-  DependenceChecker(const Program& p, int loop, const std::vector<LoopVariableKind>& kinds)
-      : p_(p), loop_(loop), kinds_(kinds) {}
+  DependenceChecker(const Program& p, int loop, const std::vector<CarriedValue>& carried,
+                    const std::vector<LoopVariableKind>& kinds)
+      : p_(p), loop_(loop), carried_(carried), kinds_(kinds) {}
 
   bool is_dependent(const CarriedValue& y) {
     const Graph& g = p_.graph;
     if (y.before == kNoNode || y.after.empty()) return false;
-    const std::vector<CarriedValue>& carried = p_.loops[static_cast<size_t>(loop_)].carried;
+    const std::vector<CarriedValue>& carried = carried_;
     for (size_t i = 0; i < y.after.size(); ++i) {
       const NodeId prev = value_before(y, i);
       const NodeId f = strip_masks(g, y.after[i], prev);
@@ -95,6 +110,7 @@ class DependenceChecker {
   static constexpr size_t kWorkLimit = 4'000'000;
   const Program& p_;
   int loop_;
+  const std::vector<CarriedValue>& carried_;
   const std::vector<LoopVariableKind>& kinds_;
   std::unordered_set<NodeId> allowed_, forbidden_, visited_;
   size_t work_ = 0;
@@ -117,14 +133,17 @@ LoopClassification classify_loop(const Program& program, int loop) {
   const LoopInfo& info = program.loops[static_cast<size_t>(loop)];
   LoopClassification result;
   result.variables.assign(info.carried.size(), LoopVariableKind::Other);
+  std::vector<CarriedValue> carried(info.carried.size());
+  std::vector<bool> usable(info.carried.size());
   for (size_t v = 0; v < info.carried.size(); ++v) {
-    const CarriedValue& x = info.carried[v];
-    if (all_constant(g, x)) result.variables[v] = LoopVariableKind::Constant;
-    else if (is_additive(g, x)) result.variables[v] = LoopVariableKind::Additive;
+    usable[v] = filled_values(g, info.carried[v], carried[v]);
+    if (!usable[v]) continue;
+    if (all_constant(g, carried[v])) result.variables[v] = LoopVariableKind::Constant;
+    else if (is_additive(g, carried[v])) result.variables[v] = LoopVariableKind::Additive;
   }
-  DependenceChecker checker(program, loop, result.variables);
+  DependenceChecker checker(program, loop, carried, result.variables);
   for (size_t v = 0; v < info.carried.size(); ++v)
-    if (result.variables[v] == LoopVariableKind::Other && checker.is_dependent(info.carried[v]))
+    if (usable[v] && result.variables[v] == LoopVariableKind::Other && checker.is_dependent(carried[v]))
       result.variables[v] = LoopVariableKind::Dependent;
 
   bool any_output = false, all_improving = true;

@@ -7,12 +7,17 @@ namespace {
 
 bool is_plain(const LoopInfo& l) { return l.trace_class != LoopClassOverride::Iterative; }
 
-// A plain loop with no plain loop around it.
+// A plain loop with no plain loop around it, and not inside an earlier iteration of an
+// iterative loop (those iterations are not traced at all).
 bool is_outermost_plain(const Program& p, size_t loop) {
   if (!is_plain(p.loops[loop])) return false;
-  for (int parent = p.loops[loop].parent; parent >= 0 && static_cast<size_t>(parent) < p.loops.size();
-       parent = p.loops[static_cast<size_t>(parent)].parent)
-    if (is_plain(p.loops[static_cast<size_t>(parent)])) return false;
+  LoopContext c{p.loops[loop].parent, p.loops[loop].parent_iteration};
+  while (c.loop >= 0 && static_cast<size_t>(c.loop) < p.loops.size()) {
+    const LoopInfo& outer = p.loops[static_cast<size_t>(c.loop)];
+    if (is_plain(outer)) return false;
+    if (c.iteration != outer.iterations - 1) return false;
+    c = LoopContext{outer.parent, outer.parent_iteration};
+  }
   return true;
 }
 
@@ -43,15 +48,22 @@ PassOutcome summarise_loops(Program& program) {
     b.guard = kNoNode;
     bool any = false;
     for (const CarriedValue& x : loop.carried) {
-      if (x.after.empty()) continue;
+      // Lowering leaves after[i] = kNoNode where the variable kept its previous value.
+      std::vector<NodeId> values;
+      NodeId prev = x.before < g.size() ? x.before : kNoNode;
+      for (NodeId a : x.after) {
+        prev = a < g.size() ? a : prev;
+        if (prev != kNoNode) values.push_back(prev);
+      }
+      if (values.empty()) continue;
       bool constant = true;
-      for (NodeId a : x.after) constant = constant && g[a].op == Op::Const;
+      for (NodeId a : values) constant = constant && g[a].op == Op::Const;
       if (constant) continue;
       auto as_float = [&](NodeId a) { return g[a].type == Type::F32 ? a : b.make(Op::Convert, Type::F32, {a}); };
-      const NodeId inv_n = b.constant_f32(1.0f / static_cast<float>(x.after.size()));
+      const NodeId inv_n = b.constant_f32(1.0f / static_cast<float>(values.size()));
       b.name = "mean(" + x.name + ")";
       NodeId sum = kNoNode, sum_sq = kNoNode;
-      for (NodeId a : x.after) {
+      for (NodeId a : values) {
         const NodeId v = as_float(a);
         const NodeId sq = b.make(Op::Mul, Type::F32, {v, v});
         sum = sum == kNoNode ? v : b.make(Op::Add, Type::F32, {sum, v});

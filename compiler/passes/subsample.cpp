@@ -197,7 +197,7 @@ PassOutcome subsample_trace(Program& program, const SubsampleStrategy& strategy,
       filter_trace(program, [&](NodeId id) {
         return keep_by_iteration(program, id, [k](int it, int) { return it % k == 0; });
       });
-      out.note = "every " + std::to_string(k) + "-th iteration";
+      out.note = "loop iterations with stride " + std::to_string(k);
       uniform_to_target(program, target);
       break;
     }

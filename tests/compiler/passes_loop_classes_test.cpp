@@ -225,3 +225,24 @@ TEST(PassesLoopClassesTest, NestedLoopsInsideEarlierIterationsOfAnIterativeLoopA
 
 }  // namespace
 }  // namespace st
+
+namespace st {
+namespace {
+
+TEST(PassesLoopClassesTest, UnwrittenIterationsCountAsUnchanged) {
+  // Lowering leaves after[i] = kNoNode where a variable's value is dead (e.g. the last
+  // iteration); it counts as keeping its previous value.
+  TestProgram t;
+  const RayMarch m = build_ray_march(t, 4, UpdateForm::Plain);
+  LoopInfo& loop = t.program.loops[static_cast<size_t>(m.loop)];
+  loop.carried[0].after[3] = kNoNode;
+  loop.carried[1].after[3] = kNoNode;
+  const LoopClassification c = classify_loop(t.program, m.loop);
+  EXPECT_EQ(c.variables[0], LoopVariableKind::Additive);
+  EXPECT_EQ(c.variables[1], LoopVariableKind::Dependent);
+  loop.carried.push_back(CarriedValue{"gone", kNoNode, {kNoNode, kNoNode, kNoNode, kNoNode}, false});
+  EXPECT_EQ(classify_loop(t.program, m.loop).loop_class, LoopClassOverride::Iterative);
+}
+
+}  // namespace
+}  // namespace st
