@@ -1,10 +1,14 @@
 // shadec info FILE: what the compiler made of a shader: node counts by op, outputs,
 // inputs read, unrolled loops, black-box calls, candidate trace length; --graph prints the
-// text form of the graph, --dot Graphviz.
+// text form of the graph, --dot Graphviz. The trace-pass section prints the trace length
+// after each pass and under each subsampling strategy; --manifest lists every channel.
 //
 // Layout for extension: options are gathered in InfoOptions, each report section is one
 // print_* function, and shadec_info() runs them in order.
 #include <cstdio>
+#include <cstdlib>
+#include <exception>
+#include <iostream>
 #include <map>
 #include <string>
 #include <vector>
@@ -14,6 +18,8 @@
 #include "apps/lib/shadec_commands.h"
 #include "compiler/compile.h"
 #include "compiler/graph_text.h"
+#include "compiler/passes/pipeline.h"
+#include "compiler/trace_manifest.h"
 
 namespace st {
 
@@ -83,6 +89,103 @@ void print_blackboxes(const Program& p) {
 
 void print_trace(const Program& p) { std::printf("candidate trace length: %zu\n", p.trace.size()); }
 
+// ---- trace passes (owner: trace passes) -----------------------------------------------
+
+struct TraceInfoOptions {
+  std::string trace = "uniform";  // STRATEGY[:TARGET]
+  int target = 200;
+  std::vector<std::string> disabled_passes;
+  std::string dump_after, trace_order = "program";
+  bool time_passes = false, emulate_branches = false, manifest = false;
+  std::string importance;  // adds ranked:FILE and ranked_low:FILE to the strategy table
+};
+
+void add_trace_options(CLI::App& app, TraceInfoOptions& t) {
+  app.add_option("--trace", t.trace,
+                 "trace strategy STRATEGY[:TARGET]: uniform, loop[:K], first, last, first_last, mean_var, cluster, "
+                 "ranked:FILE, ranked_low:FILE, full (default uniform)");
+  app.add_option("--trace-target", t.target, "target trace length (default 200)");
+  app.add_option("--disable-pass", t.disabled_passes, "switch a trace pass off (repeatable)");
+  app.add_option("--dump-after", t.dump_after, "print the program and trace after this trace pass");
+  app.add_flag("--time-passes", t.time_passes, "print the time each trace pass took");
+  app.add_flag("--emulate-branches", t.emulate_branches, "zero trace values of branches not taken (Appendix G)");
+  app.add_option("--trace-order", t.trace_order, "program (default) or depth_first (the paper's)");
+  app.add_flag("--manifest", t.manifest, "list every final trace channel: index, source, variable, loop, class");
+  app.add_option("--importance", t.importance, "importance file: adds the ranked strategies to the table");
+}
+
+TracePipelineOptions pipeline_options(const TraceInfoOptions& t) {
+  TracePipelineOptions o;
+  o.target = t.target;
+  o.strategy = t.trace;
+  // STRATEGY:TARGET, where a trailing number after the strategy's own parameter is the target
+  // ("uniform:300", "loop:4:300", "ranked:FILE:300"); "loop:4" alone is a stride.
+  const size_t colon = t.trace.rfind(':');
+  if (colon != std::string::npos) {
+    const std::string tail = t.trace.substr(colon + 1), head = t.trace.substr(0, colon);
+    char* end = nullptr;
+    const long n = std::strtol(tail.c_str(), &end, 10);
+    const bool numeric = !tail.empty() && end && *end == 0 && n > 0;
+    if (numeric && (head != "loop" || head.find(':') != std::string::npos)) o.strategy = head, o.target = static_cast<int>(n);
+  }
+  o.disabled_passes = t.disabled_passes;
+  o.dump_after = t.dump_after;
+  o.time_passes = t.time_passes;
+  o.emulate_branches = t.emulate_branches;
+  o.trace_order = t.trace_order;
+  return o;
+}
+
+// Runs the trace passes on a copy of `p`; returns the final program.
+Program run_passes_on_copy(const Program& p, const TracePipelineOptions& o, std::vector<PassReport>* reports,
+                           std::ostream* log) {
+  Program copy = p;
+  std::vector<PassReport> r = run_trace_passes(copy, o, log);
+  if (reports) *reports = std::move(r);
+  return copy;
+}
+
+void print_trace_passes(const Program& p, const TraceInfoOptions& t) {
+  const TracePipelineOptions o = pipeline_options(t);
+  std::vector<PassReport> reports;
+  run_passes_on_copy(p, o, &reports, &std::cout);
+  std::cout.flush();
+  std::printf("trace passes (strategy %s, target %d%s):\n", o.strategy.c_str(), o.target,
+              o.emulate_branches ? ", branch emulation" : "");
+  std::printf("  %-14s %10s %10s %10s  %s\n", "pass", "length", "removed", "ms", "note");
+  std::printf("  %-14s %10zu\n", "(candidates)", p.trace.size());
+  for (const PassReport& r : reports)
+    std::printf("  %-14s %10zu %10zu %10.2f  %s\n", r.pass.c_str(), r.trace_length_after, r.removed, r.millis,
+                r.note.c_str());
+
+  std::vector<std::string> strategies = {"full", "uniform", "loop", "first", "last", "first_last", "mean_var", "cluster"};
+  if (!t.importance.empty()) {
+    strategies.push_back("ranked:" + t.importance);
+    strategies.push_back("ranked_low:" + t.importance);
+  }
+  std::printf("trace length under each strategy (target %d):\n", o.target);
+  for (const std::string& s : strategies) {
+    TracePipelineOptions so = o;
+    so.strategy = s;
+    so.dump_after.clear();
+    so.time_passes = false;
+    std::vector<PassReport> r;
+    run_passes_on_copy(p, so, &r, nullptr);
+    const PassReport& sub = r[r.size() - 2];  // the subsample pass (emulation comes last)
+    std::printf("  %-14s %10zu  %8.1f ms  %s\n", s.c_str(), r.back().trace_length_after, sub.millis, sub.note.c_str());
+  }
+}
+
+void print_trace_manifest(const Program& p, const TraceInfoOptions& t) {
+  const Program final_program = run_passes_on_copy(p, pipeline_options(t), nullptr, nullptr);
+  const std::vector<TraceChannel> channels = trace_manifest(final_program);
+  std::printf("%-6s %-28s %-20s %-10s %5s %5s %s\n", "index", "source", "variable", "op", "loop", "iter", "class");
+  for (const TraceChannel& c : channels)
+    std::printf("%-6d %-28s %-20s %-10s %5d %5d %s\n", c.index, c.source.c_str(),
+                c.variable.empty() ? "-" : c.variable.c_str(), c.op.c_str(), c.loop, c.iteration,
+                c.loop_class.empty() ? "-" : c.loop_class.c_str());
+}
+
 }  // namespace
 
 int shadec_info(int argc, char** argv) {
@@ -92,6 +195,8 @@ int shadec_info(int argc, char** argv) {
   app.add_option("-D,--define", opt.defines, "preprocessor definition NAME or NAME=VALUE");
   app.add_flag("--graph", opt.graph, "print the SSA graph in text form");
   app.add_flag("--dot", opt.dot, "print the SSA graph as Graphviz dot");
+  TraceInfoOptions trace_opt;
+  add_trace_options(app, trace_opt);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -121,6 +226,13 @@ int shadec_info(int argc, char** argv) {
   print_loops(p, opt.file);
   print_blackboxes(p);
   print_trace(p);
+  try {
+    if (trace_opt.manifest) print_trace_manifest(p, trace_opt);
+    else print_trace_passes(p, trace_opt);
+  } catch (const std::exception& e) {  // bad strategy, pass name or importance file
+    std::fprintf(stderr, "shadec info: error: %s\n", e.what());
+    return 1;
+  }
   return 0;
 }
 
