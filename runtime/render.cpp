@@ -235,13 +235,16 @@ Frame Renderer::render(const RenderRequest& r) const {
   // Fills the input planes for rows [row0, row0 + count_rows) of the window, sample k.
   auto fill_inputs = [&](int row0, int count_rows, uint32_t k, float* jitter_n1, float* jitter_n2) {
     tbb::parallel_for(tbb::blocked_range<int>(0, count_rows), [&](const tbb::blocked_range<int>& range) {
+      std::vector<float> row_n1(static_cast<size_t>(w)), row_n2(static_cast<size_t>(w));
       for (int ry = range.begin(); ry != range.end(); ++ry) {
         const int y = r.y0 + row0 + ry;
+        float* n1 = jitter_n1 ? jitter_n1 + size_t(ry) * w : row_n1.data();
+        float* n2 = jitter_n2 ? jitter_n2 + size_t(ry) * w : row_n2.data();
+        sample_jitter_row(r.seed, r.frame, r.x0, y, w, k, n1, n2);
         for (int rx = 0; rx < w; ++rx) {
           const int x = r.x0 + rx;
           const size_t i = size_t(ry) * w + rx;
-          const NormalPair j = sample_jitter(r.seed, r.frame, pixel_index(x, y), k);
-          if (jitter_n1) jitter_n1[i] = j.n1, jitter_n2[i] = j.n2;
+          const NormalPair j{n1[rx], n2[rx]};
           // Explicit fma: the values are then the same whatever the compiler contracts.
           const float sx = std::fma(r.sigma, j.n1, float(x)), sy = std::fma(r.sigma, j.n2, float(y));
           // GLSL convention: pixel centres at +0.5, y up (see render.h).

@@ -25,13 +25,16 @@ inline uint64_t pixel_index(int x, int y) { return uint64_t(uint32_t(y)) << 32 |
 // key = seed.
 PhiloxCounter sample_random_bits(uint64_t seed, int frame, uint64_t pixel, uint32_t sample);
 
-// A uniform double in the open interval (0, 1) from 32 bits (never 0, so log() is safe).
-inline double uniform_open01(uint32_t bits) { return (double(bits) + 0.5) * (1.0 / 4294967296.0); }
-
-// Two independent standard normal values (Box-Muller on the first two words).
+// Two independent standard normal values: Box-Muller on the first two words, in float,
+// with the library-free log and sin/cos of rng.cpp (relative error below 1e-6), so the
+// values are the same on every machine and the row version vectorises.
 struct NormalPair {
   float n1, n2;
 };
 NormalPair sample_jitter(uint64_t seed, int frame, uint64_t pixel, uint32_t sample);
+
+// sample_jitter for pixels (x0 + i, y), i in [0, count), into n1[i], n2[i]; bit-identical
+// to calling sample_jitter per pixel.
+void sample_jitter_row(uint64_t seed, int frame, int x0, int y, int count, uint32_t sample, float* n1, float* n2);
 
 }  // namespace st

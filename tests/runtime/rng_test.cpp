@@ -2,7 +2,10 @@
 #include "runtime/rng.h"
 
 #include <cmath>
+#include <algorithm>
+#include <cstring>
 #include <set>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -32,6 +35,32 @@ TEST(Jitter, SameKeySameValueDifferentKeyDifferentValue) {
   seen.insert(sample_jitter(7, 3, pixel_index(10, 20), 6).n1);   // sample
   seen.insert(sample_jitter(7, 3, pixel_index(-10, 20), 5).n1);  // margin pixel
   EXPECT_EQ(seen.size(), 7u);
+}
+
+TEST(Jitter, RowVersionIsBitIdenticalToPerPixelCalls) {
+  std::vector<float> n1(1000), n2(1000);
+  sample_jitter_row(11, 2, -20, -3, 1000, 9, n1.data(), n2.data());
+  for (int i = 0; i < 1000; ++i) {
+    const NormalPair j = sample_jitter(11, 2, pixel_index(-20 + i, -3), 9);
+    ASSERT_EQ(std::memcmp(&j.n1, &n1[size_t(i)], 4), 0) << i;
+    ASSERT_EQ(std::memcmp(&j.n2, &n2[size_t(i)], 4), 0) << i;
+  }
+}
+
+// The library-free Box-Muller against the C library on the same uniforms: the normals are
+// exact up to float rounding: error below 1e-6 relative to max(1, radius).
+TEST(Jitter, NormalsAgreeWithLibmBoxMuller) {
+  double worst = 0;
+  for (uint32_t k = 0; k < 200000; ++k) {
+    const PhiloxCounter r = sample_random_bits(3, 0, pixel_index(int(k), 1), 0);
+    const double u1 = (double(r[0] >> 9) + 0.5) * 0x1p-23, u2 = double(r[1] >> 8) * 0x1p-24;
+    const double radius = std::sqrt(-2.0 * std::log(u1)), angle = 2.0 * 3.14159265358979323846 * u2;
+    const NormalPair j = sample_jitter(3, 0, pixel_index(int(k), 1), 0);
+    const double scale = std::max(1.0, radius);  // float rounding grows with the radius
+    worst = std::max({worst, std::abs(j.n1 - radius * std::cos(angle)) / scale,
+                      std::abs(j.n2 - radius * std::sin(angle)) / scale});
+  }
+  EXPECT_LT(worst, 1e-6);
 }
 
 TEST(Jitter, PixelIndexIsInjectiveAcrossRowsAndMargins) {
