@@ -17,11 +17,11 @@
 
 namespace st {
 
-inline constexpr int kMaxNestingDepth = 200;
+inline constexpr int kMaxNestingDepth = 1000;  // parser levels: blocks, operators, parentheses
 inline constexpr int kMaxLoopIterations = 65536;
-inline constexpr long kMaxTotalIterations = 1L << 20;
+inline constexpr long kMaxTotalIterations = 1L << 18;
 inline constexpr int kMaxInlineDepth = 64;
-inline constexpr size_t kMaxMacroExpansion = 4'000'000;
+inline constexpr size_t kMaxMacroExpansion = 1'000'000;
 
 struct Diagnostic {
   enum class Severity { Error, Warning, Note } severity = Severity::Error;

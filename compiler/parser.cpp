@@ -560,7 +560,9 @@ class Parser {
 
   ExprPtr expression() {
     ExprPtr e = assignment();
+    ChainDepth chain(*this);
     while (is(",")) {
+      chain.step();
       auto c = make_expr(ExprKind::Comma, cur().loc);
       ++pos_;
       c->kids.push_back(std::move(e));
@@ -620,12 +622,27 @@ class Parser {
     return 0;
   }
 
+  // Left-deep chains (a + b + c ..., a.x[0].y ..., a, b, c) count toward the nesting
+  // limit too: the tree they build is as deep as they are long.
+  struct ChainDepth {
+    Parser& p;
+    int n = 0;
+    explicit ChainDepth(Parser& parser) : p(parser) {}
+    void step() {
+      ++n;
+      DepthGuard g(p);  // checks the limit
+      ++p.depth_;
+    }
+    ~ChainDepth() { p.depth_ -= n; }
+  };
+
   ExprPtr binary(int min_prec) {
     ExprPtr lhs = unary();
+    ChainDepth chain(*this);
     while (true) {
       int p = precedence(cur());
       if (p < min_prec || p == 0) return lhs;
-      DepthGuard g(*this);
+      chain.step();
       auto b = make_expr(ExprKind::Binary, cur().loc);
       b->op = t_[pos_++].text;
       b->kids.push_back(std::move(lhs));
@@ -646,7 +663,9 @@ class Parser {
   }
 
   ExprPtr postfix(ExprPtr e) {
+    ChainDepth chain(*this);
     while (true) {
+      if (is("[") || is(".") || is("++") || is("--")) chain.step();
       if (is("[")) {
         auto ix = make_expr(ExprKind::Index, cur().loc);
         ++pos_;

@@ -1,0 +1,172 @@
+// No input crashes or hangs the compiler: mutated shaders end in diagnostics or success;
+// pathological inputs (deep nesting, huge unrolls, exploding macros) end in one clear error.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <random>
+#include <sstream>
+
+#include "compiler/compile.h"
+#include "tests/compiler/compile_helpers.h"
+
+namespace st::test {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::vector<std::string> seed_shaders() {
+  std::vector<std::string> seeds;
+  for (const char* dir : {"tests/compiler/golden"}) {
+    fs::path d = fs::path(SHADETRACE_SOURCE_DIR) / dir;
+    std::vector<fs::path> files;
+    for (const auto& e : fs::directory_iterator(d))
+      if (e.path().extension() == ".glsl") files.push_back(e.path());
+    std::sort(files.begin(), files.end());
+    for (const fs::path& f : files) {
+      std::ifstream in(f);
+      std::ostringstream ss;
+      ss << in.rdbuf();
+      seeds.push_back(ss.str());
+    }
+  }
+  return seeds;
+}
+
+// Checks a compile result is coherent: errors and no program, or a well-formed program.
+void expect_coherent(const CompileResult& r, const std::string& src) {
+  bool has_error = false;
+  for (const Diagnostic& d : r.diagnostics) has_error |= d.severity == Diagnostic::Severity::Error;
+  ASSERT_EQ(r.program.has_value(), !has_error) << src;
+  if (!r.program) {
+    ASSERT_FALSE(r.format_diagnostics().empty());
+    return;
+  }
+  const Graph& g = r.program->graph;
+  for (NodeId id = 0; id < g.size(); ++id)
+    for (int i = 0; i < g[id].num_args; ++i) ASSERT_LT(g[id].arg(i), id) << "operand after its user\n" << src;
+  ASSERT_FALSE(r.program->outputs.empty());
+  for (const Output& o : r.program->outputs)
+    for (NodeId c : o.components) ASSERT_LT(c, g.size());
+}
+
+TEST(Robustness, MutatedShadersEndInDiagnosticsOrSuccess) {
+  std::vector<std::string> seeds = seed_shaders();
+  ASSERT_GE(seeds.size(), 5u);
+  std::mt19937 rng(1234);
+  const std::string alphabet = "{}()[];,.+-*/%<>=!&|^~?:#\\\"' \n\t0123456789.eEuUfxyzabcdw_";
+  const char* words[] = {"for", "while", "if", "else", "return", "break", "continue", "struct", "vec3", "float",
+                         "int", "mat4", "#define", "#if", "#endif", "inout", "out", "const", "switch", "case",
+                         "mainImage", "1e38", "0x7fffffff", "99999", "discard", "texture", "iChannel0"};
+  CompileOptions options;
+  options.node_budget = 200'000;
+  auto start = std::chrono::steady_clock::now();
+  int cases = 0, successes = 0;
+  for (int iter = 0; iter < 4000; ++iter) {
+    std::string s = seeds[size_t(iter) % seeds.size()];
+    int edits = 1 + int(rng() % 3);
+    for (int e = 0; e < edits && !s.empty(); ++e) {
+      size_t pos = rng() % s.size();
+      switch (rng() % 4) {
+        case 0: s.erase(pos, 1 + rng() % 8); break;                          // deletion
+        case 1: s.insert(pos, 1, alphabet[rng() % alphabet.size()]); break;  // insertion
+        case 2: s[pos] = char(s[pos] ^ (1 << (rng() % 8))); break;           // bit flip
+        case 3: s.insert(pos, std::string(" ") + words[rng() % std::size(words)] + " "); break;
+      }
+    }
+    CompileResult r = compile_source(s, "mutant.glsl", options);
+    expect_coherent(r, s);
+    if (HasFatalFailure()) return;
+    ++cases;
+    successes += r.ok();
+  }
+  double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  std::printf("mutation cases: %d (%d compiled, %d rejected) in %.2f s\n", cases, successes, cases - successes, secs);
+  EXPECT_LT(secs, 20.0);
+  EXPECT_GT(successes, 0);
+  EXPECT_GT(cases - successes, cases / 2);
+}
+
+std::string first_error(const std::string& src, const CompileOptions& options = {}) {
+  CompileResult r = compile_source(src, "test.glsl", options);
+  EXPECT_FALSE(r.ok());
+  for (const Diagnostic& d : r.diagnostics)
+    if (d.severity == Diagnostic::Severity::Error) return d.message;
+  return "";
+}
+
+TEST(Robustness, DeepParenthesesAreANestingError) {
+  std::string e(100000, '(');
+  e += "1.0";
+  e += std::string(100000, ')');
+  EXPECT_NE(first_error(shader("float x = " + e + "; fragColor = vec4(x);")).find("nesting too deep"), std::string::npos);
+}
+
+TEST(Robustness, DeepBlocksAndLongChainsAreANestingError) {
+  std::string blocks = std::string(50000, '{') + std::string(50000, '}');
+  EXPECT_NE(first_error(shader(blocks + " fragColor = vec4(1.0);")).find("nesting too deep"), std::string::npos);
+  std::string sum = "1.0";
+  for (int i = 0; i < 50000; ++i) sum += " + 1.0";
+  EXPECT_NE(first_error(shader("float x = " + sum + "; fragColor = vec4(x);")).find("nesting too deep"), std::string::npos);
+  std::string ifs;
+  for (int i = 0; i < 20000; ++i) ifs += "if (fragCoord.x > 1.0) ";
+  EXPECT_NE(first_error(shader(ifs + "fragColor = vec4(1.0);")).find("nesting too deep"), std::string::npos);
+}
+
+TEST(Robustness, HugeUnrollEndsInAClearError) {
+  auto t0 = std::chrono::steady_clock::now();
+  EXPECT_NE(first_error(shader("float s = fragCoord.x; for (int i = 0; i < 100000000; i++) { s += 0.5; }\n"
+                               "fragColor = vec4(s);"))
+                .find("more than 65536 iterations"),
+            std::string::npos);
+  CompileOptions small;
+  small.node_budget = 100'000;
+  EXPECT_NE(first_error(shader("float s = fragCoord.x; for (int i = 0; i < 1000; i++) for (int j = 0; j < 1000; j++)\n"
+                               "  s = sin(s + float(j));\nfragColor = vec4(s);"),
+                        small)
+                .find("program too large: more than 100000 graph nodes"),
+            std::string::npos);
+  // Nested constant loops that create no nodes still stop at the total iteration limit.
+  EXPECT_NE(first_error(shader("int s = 0; for (int i = 0; i < 60000; i++) for (int j = 0; j < 60000; j++) s ^= j;\n"
+                               "fragColor = vec4(float(s));"))
+                .find("iterations in total"),
+            std::string::npos);
+  EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 10.0);
+}
+
+TEST(Robustness, ExplodingAndRecursiveMacros) {
+  std::string defs = "#define X0 1.0\n";
+  for (int i = 1; i <= 40; ++i)
+    defs += "#define X" + std::to_string(i) + " X" + std::to_string(i - 1) + " + X" + std::to_string(i - 1) + "\n";
+  EXPECT_NE(first_error(defs + shader("float x = X40; fragColor = vec4(x);")).find("macro expansion produces more than"),
+            std::string::npos);
+  // A self-referential macro expands once (as in C) and then fails to type-check normally.
+  CompileResult r = compile_source("#define A A + 1.0\n" + shader("float A_ = 0.0; fragColor = vec4(A);"), "test.glsl");
+  EXPECT_FALSE(r.ok());
+  std::string deep_if;
+  for (int i = 0; i < 5000; ++i) deep_if += "#if 1\n";
+  EXPECT_NE(first_error(deep_if + shader("fragColor = vec4(1.0);")).find("#if nesting too deep"), std::string::npos);
+}
+
+TEST(Robustness, DeepCallChainIsAnError) {
+  std::string src = "float f0(float x) { return x + 1.0; }\n";
+  for (int i = 1; i < 100; ++i)
+    src += "float f" + std::to_string(i) + "(float x) { return f" + std::to_string(i - 1) + "(x) * 0.5; }\n";
+  EXPECT_NE(first_error(src + shader("fragColor = vec4(f99(fragCoord.x));")).find("function calls nested more than"),
+            std::string::npos);
+}
+
+TEST(Robustness, EmptyAndBinaryInput) {
+  EXPECT_NE(first_error("").find("no entry point"), std::string::npos);
+  std::string binary;
+  std::mt19937 rng(7);
+  for (int i = 0; i < 5000; ++i) binary += char(rng() % 256);
+  CompileResult r = compile_source(binary, "noise.bin");
+  EXPECT_FALSE(r.ok());
+  EXPECT_FALSE(r.diagnostics.empty());
+}
+
+}  // namespace
+}  // namespace st::test
