@@ -41,7 +41,7 @@ struct Options {
   int threads = 0;
   // sheet
   int ref_spp = 1000;
-  int scale = 6;  // cell = image / scale (box filter)
+  int scale = 5;  // cells are rendered at image size / scale
   std::string out = "experiments/gallery/contact_sheet.png";
   // table
   int repeats = 3;
@@ -57,11 +57,14 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
-RenderRequest request_for(const ShaderSettings& s, const Options& o, int spp) {
+// `scale` > 1 renders the same view at 1/scale of the settings' image size (the cameras'
+// rays depend on pixel coordinates relative to the image size only), so a 1-spp cell shows
+// 1-spp noise and a reference costs 1/scale^2 of a full-size one.
+RenderRequest request_for(const ShaderSettings& s, const Options& o, int spp, int scale = 1) {
   const CameraSample draw = sample_cameras(s.camera, o.split, 1, uint64_t(o.camera_seed)).at(0);
   RenderRequest r;
-  r.image_width = r.width = s.image_width;
-  r.image_height = r.height = s.image_height;
+  r.image_width = r.width = s.image_width / scale;
+  r.image_height = r.height = s.image_height / scale;
   r.spp = spp;
   r.sigma = spp > 1 ? s.reference_sigma : s.input_sigma;
   r.camera = draw.camera;
@@ -154,20 +157,20 @@ int sheet(const Options& o) {
     const Renderer renderer(program, s.scene);
     std::vector<Cell> row(kColumns);
 
-    const Frame one = renderer.render(request_for(s, o, 1));
-    row[0] = colour_cell(one, o.scale);
+    const Frame one = renderer.render(request_for(s, o, 1, o.scale));
+    row[0] = colour_cell(one, 1);
     const auto t0 = std::chrono::steady_clock::now();
-    const Frame ref = renderer.render(request_for(s, o, o.ref_spp));
+    const Frame ref = renderer.render(request_for(s, o, o.ref_spp, o.scale));
     std::printf("reference %-14s %d spp at %dx%d: %.1f s\n", name.c_str(), o.ref_spp, ref.width, ref.height,
                 seconds_since(t0));
     std::fflush(stdout);
-    row[1] = colour_cell(ref, o.scale);
-    const std::vector<Cell> aux = aux_cells(ref, o.scale);
+    row[1] = colour_cell(ref, 1);
+    const std::vector<Cell> aux = aux_cells(ref, 1);
     for (size_t i = 0; i < aux.size() && i < size_t(kAuxColumns); ++i) row[2 + i] = aux[i];
     if (!s.simplified_path.empty()) {
       const Program simplified = compile_or_throw(s.simplified_path);
       const Renderer simple_renderer(simplified, s.scene);
-      row[kColumns - 1] = colour_cell(simple_renderer.render(request_for(s, o, 1)), o.scale);
+      row[kColumns - 1] = colour_cell(simple_renderer.render(request_for(s, o, 1, o.scale)), 1);
     }
     cell_w = row[0].w;
     cell_h = row[0].h;
@@ -285,7 +288,7 @@ int main(int argc, char** argv) {
   CLI::App* sheet_cmd = app.add_subcommand("sheet", "render the contact sheet");
   common(sheet_cmd);
   sheet_cmd->add_option("--ref-spp", o.ref_spp, "samples per pixel of the references")->check(CLI::PositiveNumber);
-  sheet_cmd->add_option("--scale", o.scale, "downscale factor of each cell")->check(CLI::Range(1, 64));
+  sheet_cmd->add_option("--scale", o.scale, "cells are rendered at the image size / scale")->check(CLI::Range(1, 64));
   sheet_cmd->add_option("--out", o.out, "output PNG");
   CLI::App* table_cmd = app.add_subcommand("table", "print the Markdown measurement table");
   common(table_cmd);
