@@ -41,18 +41,38 @@ bool all_constant(const Graph& g, const CarriedValue& x) {
   return true;
 }
 
+enum class Update { NotAdditive, Unchanged, Added };
+
+// Is v an additive update of prev? Masks and branches are selects: every side must be
+// prev itself or prev plus something (select(c, X+Z1, X+Z2) = X + select(c, Z1, Z2)).
+// A Const operand that "updates" a Const prev is a folded step: counted as unchanged.
+Update additive_update(const Graph& g, NodeId v, NodeId prev, int depth = 0) {
+  if (v == prev) return Update::Unchanged;
+  const Node& n = g[v];
+  if (n.op == Op::Add && (n.arg(0) == prev || n.arg(1) == prev)) return Update::Added;
+  if (n.op == Op::Sub && n.arg(0) == prev) return Update::Added;
+  // Several updates in one iteration (t += a; if (c) t += b;): X' + Z where X' is itself
+  // an additive update of X.
+  if (depth < 16 && (n.op == Op::Add || n.op == Op::Sub)) {
+    if (additive_update(g, n.arg(0), prev, depth + 1) != Update::NotAdditive) return Update::Added;
+    if (n.op == Op::Add && additive_update(g, n.arg(1), prev, depth + 1) != Update::NotAdditive) return Update::Added;
+  }
+  if (n.op == Op::Const && g[prev].op == Op::Const) return Update::Unchanged;  // folded constant step
+  if (n.op == Op::Select && depth < 16) {
+    const Update a = additive_update(g, n.arg(1), prev, depth + 1), b = additive_update(g, n.arg(2), prev, depth + 1);
+    if (a == Update::NotAdditive || b == Update::NotAdditive) return Update::NotAdditive;
+    return a == Update::Added || b == Update::Added ? Update::Added : Update::Unchanged;
+  }
+  return Update::NotAdditive;
+}
+
 bool is_additive(const Graph& g, const CarriedValue& x) {
   if (x.before == kNoNode || x.after.empty()) return false;
   bool updated = false;
   for (size_t i = 0; i < x.after.size(); ++i) {
-    const NodeId prev = value_before(x, i);
-    const NodeId cur = strip_masks(g, x.after[i], prev);
-    if (cur == prev) continue;  // not updated in this iteration
-    const Node& n = g[cur];
-    if (n.op == Op::Add && (n.arg(0) == prev || n.arg(1) == prev)) updated = true;
-    else if (n.op == Op::Sub && n.arg(0) == prev) updated = true;
-    else if (n.op == Op::Const && g[prev].op == Op::Const) continue;  // folded constant step
-    else return false;
+    const Update u = additive_update(g, x.after[i], value_before(x, i));
+    if (u == Update::NotAdditive) return false;
+    updated = updated || u == Update::Added;
   }
   return updated;
 }

@@ -5,8 +5,9 @@
 // For a loop-carried variable X with values X_0 (before the loop) .. X_n:
 //   additive   X_n = X_{n-1} + Z for every iteration (Z arbitrary), also in the equivalent
 //              forms Z + X_{n-1}, X_{n-1} - Z, and under masks select(c, update, X_{n-1})
-//              or select(c, X_{n-1}, update) from break/continue/if; an iteration that
-//              leaves X unchanged is allowed.
+//              or select(c, X_{n-1}, update) from break/continue/if, or branches that
+//              each add something (select(c, X+Z1, X+Z2)), or several such updates in
+//              one iteration ((X + Z1) + Z2); an iteration that leaves X unchanged is allowed.
 //   dependent  Y_n = select(cond, Y_{n-1}, f(X_n, X_{n-1}, C)) (either select order, any
 //              nesting of masks, or no select at all), where f reads only additive
 //              variables at n or n-1 and values C computed outside the loop.

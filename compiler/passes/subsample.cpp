@@ -35,16 +35,15 @@ size_t count_loop_stride(const Program& program, int k) {
   return n;
 }
 
+// The largest stride that still leaves at least `target` channels (the uniform step then
+// trims to the target); 1 when even every iteration is too few.
 int automatic_loop_stride(const Program& program, size_t target) {
   int max_iterations = 1;
   for (const LoopInfo& l : program.loops) max_iterations = std::max(max_iterations, l.iterations);
   int best_k = 1;
-  size_t best_diff = std::numeric_limits<size_t>::max();
-  for (int k = 1; k <= max_iterations; ++k) {
-    const size_t n = count_loop_stride(program, k);
-    const size_t diff = n > target ? n - target : target - n;
-    if (diff < best_diff) best_diff = diff, best_k = k;
-    if (n <= target) break;  // larger strides only get shorter
+  for (int k = 2; k <= max_iterations; ++k) {
+    if (count_loop_stride(program, k) < target) break;  // larger strides only get shorter
+    best_k = k;
   }
   return best_k;
 }

@@ -6,7 +6,7 @@
 //                target; when no integer n lands within 5% of the target, evenly spaced
 //                positions with a fractional stride (exactly `target` channels)
 //   loop:K       in every plain loop keep every K-th iteration (0, K, 2K, ...); `loop`
-//                alone picks the K giving the length closest to the target
+//                alone picks the largest K that still leaves at least the target
 //   first, last, first_last
 //                in every plain loop keep only the first / last / both iterations
 //   mean_var     replace every plain loop's channels by the mean and variance of each of
