@@ -83,6 +83,18 @@ ConvGeometry geometry(const Conv2dConfig& c, int H, int W) {
   return g;
 }
 
+// Sum in 8 independent double lanes (vectorisable, fixed order), then the lanes in order.
+double sum_floats(const float* v, size_t n) {
+  double lane[8] = {};
+  size_t i = 0;
+  for (; i + 8 <= n; i += 8)
+    for (int j = 0; j < 8; ++j) lane[j] += v[i + j];
+  for (; i < n; ++i) lane[i % 8] += v[i];
+  double s = 0;
+  for (double l : lane) s += l;
+  return s;
+}
+
 std::vector<float>& thread_buffer(int which, size_t size) {
   thread_local std::vector<float> buffers[2];
   if (buffers[which].size() < size) buffers[which].resize(size);
@@ -193,26 +205,44 @@ namespace {
 
 // Stride-1 convolution of all images with the AVX-512 direct kernel: "same" inputs are padded
 // into a scratch tensor first, so the kernel always sees a valid convolution.
+struct PaddedInput {
+  Tensor storage;  // empty when the input is used as it is
+  const float* data;
+  int h, w;
+};
+
+// The input as a valid convolution sees it: "same" inputs copied into a zero-bordered tensor.
+PaddedInput padded_input(const Conv2dConfig& c, const ConvGeometry& g, const Tensor& x) {
+  const int span = c.dilation * (c.kernel - 1) + 1;
+  PaddedInput p{Tensor(), x.data(), g.H, g.W};
+  if (c.padding == Padding::Same && span > 1) {
+    p.h = g.Ho + span - 1;
+    p.w = g.Wo + span - 1;
+    p.storage = Tensor(x.n(), x.c(), p.h, p.w);
+    parallel_for(size_t(x.n()) * x.c(), [&](size_t plane) {
+      kernel::pad_planes(x.data() + plane * x.plane_size(), 1, g.H, g.W, p.storage.data() + plane * p.storage.plane_size(),
+                         p.h, p.w, g.pad_top, g.pad_left);
+    });
+    p.data = p.storage.data();
+  }
+  return p;
+}
+
+std::vector<int> tap_offsets(const Conv2dConfig& c, int row_stride) {
+  std::vector<int> taps(size_t(c.kernel) * c.kernel);
+  for (int ky = 0; ky < c.kernel; ++ky)
+    for (int kx = 0; kx < c.kernel; ++kx) taps[ky * c.kernel + kx] = ky * c.dilation * row_stride + kx * c.dilation;
+  return taps;
+}
+
 void direct_forward(const Conv2dConfig& c, const ConvGeometry& g, const Tensor& x, const float* weights,
                     const float* bias, bool leaky, Tensor& y) {
-  const int k = c.kernel, d = c.dilation, span = d * (k - 1) + 1;
+  const int k = c.kernel;
   const int taps_count = k * k;
-  const float* input = x.data();
-  int hp = g.H, wp = g.W;
-  Tensor padded;
-  if (g.pad_top || g.pad_left || (c.padding == Padding::Same && span > 1)) {
-    hp = g.Ho + span - 1;
-    wp = g.Wo + span - 1;
-    padded = Tensor(x.n(), x.c(), hp, wp);
-    parallel_for(size_t(x.n()) * x.c(), [&](size_t plane) {
-      kernel::pad_planes(x.data() + plane * x.plane_size(), 1, g.H, g.W, padded.data() + plane * padded.plane_size(),
-                         hp, wp, g.pad_top, g.pad_left);
-    });
-    input = padded.data();
-  }
-  std::vector<int> taps(taps_count);
-  for (int ky = 0; ky < k; ++ky)
-    for (int kx = 0; kx < k; ++kx) taps[ky * k + kx] = ky * d * wp + kx * d;
+  const PaddedInput in = padded_input(c, g, x);
+  const float* input = in.data;
+  const int hp = in.h, wp = in.w;
+  const std::vector<int> taps = tap_offsets(c, wp);
   const std::vector<float> packed = kernel::pack_weights(weights, c.out_channels, c.in_channels, taps_count);
   kernel::DirectConv dc;
   dc.in_plane = size_t(hp) * wp;
@@ -311,14 +341,14 @@ Tensor Conv2d::backward(const Tensor& x, const Tensor& y, const Tensor& grad_y, 
   const size_t tasks = size_t(x.n()) * g.tasks_per_image;
 
   // Gradient before the activation: leaky ReLU's derivative from the sign of its output.
-  Tensor pre = grad_y;
+  Tensor pre = c.leaky_relu ? Tensor(grad_y.n(), grad_y.c(), grad_y.h(), grad_y.w()) : grad_y;
   if (c.leaky_relu) {
     const float slope = c.leaky_slope;
     parallel_for(size_t(pre.n()) * pre.c(), [&](size_t plane) {
       float* gp = pre.data() + plane * out_plane;
+      const float* gy = grad_y.data() + plane * out_plane;
       const float* yp = y.data() + plane * out_plane;
-      for (size_t i = 0; i < out_plane; ++i)
-        if (!(yp[i] > 0)) gp[i] *= slope;
+      for (size_t i = 0; i < out_plane; ++i) gp[i] = yp[i] > 0 ? gy[i] : gy[i] * slope;  // branch-free
     });
   }
 
@@ -326,29 +356,65 @@ Tensor Conv2d::backward(const Tensor& x, const Tensor& y, const Tensor& grad_y, 
   const size_t wsize = size_t(c.out_channels) * kk;
   std::vector<float> weight_partials(tasks * wsize);
   std::vector<double> bias_partials(bias_ ? tasks * c.out_channels : 0);
-  parallel_for(tasks, [&](size_t task) {
-    const int n = int(task / g.tasks_per_image), t = int(task % g.tasks_per_image);
-    size_t p0, p1;
-    g.range(t, p0, p1);
-    const int len = int(p1 - p0);
-    const gemm::ConstView gout(pre.plane(n, 0) + p0, c.out_channels, len, out_plane);
-    gemm::View dw{weight_partials.data() + task * wsize, c.out_channels, kk, size_t(kk)};
-    if (g.direct) {
-      gemm::multiply_a_bt(gout, gemm::ConstView(x.plane(n, 0) + p0, c.in_channels, len, in_plane), dw, false);
-    } else {
-      std::vector<float>& col = thread_buffer(0, size_t(kk) * len);
-      im2col(c, g, x.plane(n, 0), int(p0 / g.Wo), int(p1 / g.Wo), col.data());
-      gemm::multiply_a_bt(gout, gemm::ConstView(col.data(), kk, len, size_t(len)), dw, false);
-    }
-    if (bias_) {
-      for (int co = 0; co < c.out_channels; ++co) {
-        const float* row = gout.data + size_t(co) * out_plane;
-        double sum = 0;
-        for (int i = 0; i < len; ++i) sum += row[i];
-        bias_partials[task * c.out_channels + co] = sum;
+  if (c.stride == 1) {
+    const PaddedInput in = padded_input(c, g, x);
+    const std::vector<int> taps = tap_offsets(c, in.w);
+    kernel::WeightGrad wg;
+    wg.grad_plane = out_plane;
+    wg.in_plane = size_t(in.h) * in.w;
+    wg.in_channels = c.in_channels;
+    wg.taps = taps.data();
+    wg.tap_count = int(taps.size());
+    wg.out_channels = c.out_channels;
+    const size_t in_image = size_t(c.in_channels) * wg.in_plane;
+    parallel_for(tasks, [&](size_t task) {
+      const int n = int(task / g.tasks_per_image), t = int(task % g.tasks_per_image);
+      size_t p0, p1;
+      g.range(t, p0, p1);
+      kernel::WeightGrad local = wg;
+      int r0 = 0, r1 = 1;
+      if (g.direct) {  // flat pixel run
+        local.grad = pre.plane(n, 0) + p0;
+        local.input = in.data + n * in_image + p0;
+        local.width = int(p1 - p0);
+      } else {
+        local.grad = pre.plane(n, 0);
+        local.grad_row = size_t(g.Wo);
+        local.input = in.data + n * in_image;
+        local.in_row = size_t(in.w);
+        local.width = g.Wo;
+        r0 = int(p0 / g.Wo);
+        r1 = int(p1 / g.Wo);
       }
-    }
-  });
+      kernel::weight_grad_rows(local, r0, r1, weight_partials.data() + task * wsize);
+      if (bias_) {
+        for (int co = 0; co < c.out_channels; ++co) {
+          bias_partials[task * c.out_channels + co] = sum_floats(pre.plane(n, co) + p0, p1 - p0);
+        }
+      }
+    });
+  } else {
+    parallel_for(tasks, [&](size_t task) {
+      const int n = int(task / g.tasks_per_image), t = int(task % g.tasks_per_image);
+      size_t p0, p1;
+      g.range(t, p0, p1);
+      const int len = int(p1 - p0);
+      const gemm::ConstView gout(pre.plane(n, 0) + p0, c.out_channels, len, out_plane);
+      gemm::View dw{weight_partials.data() + task * wsize, c.out_channels, kk, size_t(kk)};
+      if (g.direct) {
+        gemm::multiply_a_bt(gout, gemm::ConstView(x.plane(n, 0) + p0, c.in_channels, len, in_plane), dw, false);
+      } else {
+        std::vector<float>& col = thread_buffer(0, size_t(kk) * len);
+        im2col(c, g, x.plane(n, 0), int(p0 / g.Wo), int(p1 / g.Wo), col.data());
+        gemm::multiply_a_bt(gout, gemm::ConstView(col.data(), kk, len, size_t(len)), dw, false);
+      }
+      if (bias_) {
+        for (int co = 0; co < c.out_channels; ++co) {
+          bias_partials[task * c.out_channels + co] = sum_floats(gout.data + size_t(co) * out_plane, size_t(len));
+        }
+      }
+    });
+  }
   {
     float* dw = weight_->grad.data();
     std::vector<double> total(wsize, 0.0);

@@ -66,6 +66,15 @@ void tile(const DirectConv& c, const float* in, const float* packed_block, float
 #undef ST_FMA_ROW
 #undef ST_STORE_ROW
 
+// Horizontal sum in a fixed lane order.
+inline float hsum(__m512 v) {
+  alignas(64) float l[16];
+  _mm512_store_ps(l, v);
+  float s = 0;
+  for (float x : l) s += x;
+  return s;
+}
+
 __mmask16 lanes(int n) { return n <= 0 ? 0 : n >= 16 ? 0xFFFF : __mmask16((1u << n) - 1u); }
 
 }  // namespace
@@ -94,6 +103,84 @@ void direct_conv_rows(const DirectConv& c, int row0, int row1) {
         tile(c, in_row + x, c.packed + b * block_stride, out_row + x, b * kBlock, m0, m1, m2);
     }
   }
+}
+
+namespace {
+
+// 4 output channels x 6 (channel, tap) columns, 24 accumulators of 16 pixel lanes each.
+#define ST_WG_ACC(i) __m512 s##i##0 = _mm512_setzero_ps(), s##i##1 = s##i##0, s##i##2 = s##i##0, \
+                            s##i##3 = s##i##0, s##i##4 = s##i##0, s##i##5 = s##i##0;
+#define ST_WG_FMA(i)                                                                                       \
+  {                                                                                                        \
+    const __m512 g = _mm512_maskz_loadu_ps(m, gp[i] + off_g);                                              \
+    s##i##0 = _mm512_fmadd_ps(g, x0, s##i##0);                                                             \
+    s##i##1 = _mm512_fmadd_ps(g, x1, s##i##1);                                                             \
+    s##i##2 = _mm512_fmadd_ps(g, x2, s##i##2);                                                             \
+    s##i##3 = _mm512_fmadd_ps(g, x3, s##i##3);                                                             \
+    s##i##4 = _mm512_fmadd_ps(g, x4, s##i##4);                                                             \
+    s##i##5 = _mm512_fmadd_ps(g, x5, s##i##5);                                                             \
+  }
+#define ST_WG_OUT(i)                                                                                       \
+  {                                                                                                        \
+    float* row = dw + size_t(co0 + i) * k_total + k0;                                                      \
+    row[0] = hsum(s##i##0);                                                                \
+    row[1] = hsum(s##i##1);                                                                \
+    row[2] = hsum(s##i##2);                                                                \
+    row[3] = hsum(s##i##3);                                                                \
+    row[4] = hsum(s##i##4);                                                                \
+    row[5] = hsum(s##i##5);                                                                \
+  }
+
+void weight_grad_tile(const WeightGrad& a, const float* const* gp, const float* const* xp, int row0, int row1,
+                      float* dw, int co0, int k0, size_t k_total) {
+  ST_WG_ACC(0) ST_WG_ACC(1) ST_WG_ACC(2) ST_WG_ACC(3)
+  for (int r = row0; r < row1; ++r) {
+    const size_t row_g = size_t(r) * a.grad_row, row_x = size_t(r) * a.in_row;
+    for (int x = 0; x < a.width; x += 16) {
+      const __mmask16 m = lanes(a.width - x);
+      const size_t off_g = row_g + x, off_x = row_x + x;
+      const __m512 x0 = _mm512_maskz_loadu_ps(m, xp[0] + off_x), x1 = _mm512_maskz_loadu_ps(m, xp[1] + off_x),
+                   x2 = _mm512_maskz_loadu_ps(m, xp[2] + off_x), x3 = _mm512_maskz_loadu_ps(m, xp[3] + off_x),
+                   x4 = _mm512_maskz_loadu_ps(m, xp[4] + off_x), x5 = _mm512_maskz_loadu_ps(m, xp[5] + off_x);
+      ST_WG_FMA(0) ST_WG_FMA(1) ST_WG_FMA(2) ST_WG_FMA(3)
+    }
+  }
+  ST_WG_OUT(0) ST_WG_OUT(1) ST_WG_OUT(2) ST_WG_OUT(3)
+}
+
+#undef ST_WG_ACC
+#undef ST_WG_FMA
+#undef ST_WG_OUT
+
+// Remainder channels / columns: one accumulator per (co, k).
+void weight_grad_single(const WeightGrad& a, const float* gp, const float* xp, int row0, int row1, float* out) {
+  __m512 s = _mm512_setzero_ps();
+  for (int r = row0; r < row1; ++r)
+    for (int x = 0; x < a.width; x += 16) {
+      const __mmask16 m = lanes(a.width - x);
+      s = _mm512_fmadd_ps(_mm512_maskz_loadu_ps(m, gp + size_t(r) * a.grad_row + x),
+                          _mm512_maskz_loadu_ps(m, xp + size_t(r) * a.in_row + x), s);
+    }
+  *out = hsum(s);
+}
+
+}  // namespace
+
+void weight_grad_rows(const WeightGrad& a, int row0, int row1, float* dw) {
+  const int k_total = a.in_channels * a.tap_count;
+  auto x_ptr = [&](int k) { return a.input + size_t(k / a.tap_count) * a.in_plane + a.taps[k % a.tap_count]; };
+  auto g_ptr = [&](int co) { return a.grad + size_t(co) * a.grad_plane; };
+  const int co_full = a.out_channels / 4 * 4, k_full = k_total / 6 * 6;
+  for (int co0 = 0; co0 < co_full; co0 += 4) {
+    const float* gp[4] = {g_ptr(co0), g_ptr(co0 + 1), g_ptr(co0 + 2), g_ptr(co0 + 3)};
+    for (int k0 = 0; k0 < k_full; k0 += 6) {
+      const float* xp[6] = {x_ptr(k0), x_ptr(k0 + 1), x_ptr(k0 + 2), x_ptr(k0 + 3), x_ptr(k0 + 4), x_ptr(k0 + 5)};
+      weight_grad_tile(a, gp, xp, row0, row1, dw, co0, k0, size_t(k_total));
+    }
+  }
+  for (int co = 0; co < a.out_channels; ++co)
+    for (int k = (co < co_full ? k_full : 0); k < k_total; ++k)
+      weight_grad_single(a, g_ptr(co), x_ptr(k), row0, row1, dw + size_t(co) * k_total + k);
 }
 
 void pad_planes(const float* src, int channels, int h, int w, float* dst, int ph, int pw, int top, int left) {

@@ -37,6 +37,22 @@ struct DirectConv {
 /// Computes output rows [row0, row1).
 void direct_conv_rows(const DirectConv& c, int row0, int row1);
 
+/// Weight gradient of the same convolution over output rows [row0, row1):
+///   dw[co][ci * taps + t] = sum_r sum_x grad[co][r * grad_row + x] * in[ci][r * in_row + x + tap[t]]
+/// `dw` (Cout x Cin*taps) is overwritten. Summation order is fixed (pixel lanes, then lanes).
+struct WeightGrad {
+  const float* grad = nullptr;  // dL/d(pre-activation output), channel 0 row 0
+  size_t grad_plane = 0, grad_row = 0;
+  const float* input = nullptr;  // (padded) input, channel 0 row 0
+  size_t in_plane = 0, in_row = 0;
+  int in_channels = 0;
+  const int* taps = nullptr;
+  int tap_count = 0;
+  int out_channels = 0;
+  int width = 0;  // output pixels per row
+};
+void weight_grad_rows(const WeightGrad& a, int row0, int row1, float* dw);
+
 /// Copies C planes of h x w into planes of ph x pw at offset (top, left), zero elsewhere.
 void pad_planes(const float* src, int channels, int h, int w, float* dst, int ph, int pw, int top, int left);
 

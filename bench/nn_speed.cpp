@@ -1,0 +1,200 @@
+// SPDX-License-Identifier: MIT
+// Speed and memory of the nn core on the paper's network (issue 5). Prints one table of
+// medians. Usage: bench_nn_speed [repetitions=5] [threads=2]
+//
+// Cases: inference on a full image (input 1x200x672x992 with the 16-pixel margin, valid
+// padding -> 640x960 output, as the reference renders it), training steps (forward, L2 loss,
+// backward, Adam) with same padding on 1x200x128x128 and 4x200x96x96, the same with N = 20, and
+// the peak memory of a training step on 1x200x320x320 (measured first, in a fresh process state).
+// GFLOP/s counts 2 flops per multiply-add; a training step is forward + weight gradients + input
+// gradients (all layers but the first). Peak = 2 x 16-lane FMA per cycle per core, measured below.
+#include <immintrin.h>
+#include <sys/resource.h>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <ctime>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "nn/adam.h"
+#include "nn/loss.h"
+#include "nn/model.h"
+#include "nn/parallel.h"
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
+}
+
+// 12 independent accumulator chains of 16-lane FMAs: enough to cover the FMA latency on two
+// ports. Named variables, not an array: GCC keeps an array of vectors in memory.
+double fma_loop(long iterations) {
+  __m512 a0 = _mm512_set1_ps(0.f), a1 = _mm512_set1_ps(1e-3f), a2 = _mm512_set1_ps(2e-3f), a3 = _mm512_set1_ps(3e-3f),
+         a4 = _mm512_set1_ps(4e-3f), a5 = _mm512_set1_ps(5e-3f), a6 = _mm512_set1_ps(6e-3f), a7 = _mm512_set1_ps(7e-3f),
+         a8 = _mm512_set1_ps(8e-3f), a9 = _mm512_set1_ps(9e-3f), a10 = _mm512_set1_ps(1e-2f), a11 = _mm512_set1_ps(1.1e-2f);
+  const __m512 m = _mm512_set1_ps(0.999999f), b = _mm512_set1_ps(1e-7f);
+  for (long it = 0; it < iterations; ++it) {
+    a0 = _mm512_fmadd_ps(a0, m, b); a1 = _mm512_fmadd_ps(a1, m, b); a2 = _mm512_fmadd_ps(a2, m, b);
+    a3 = _mm512_fmadd_ps(a3, m, b); a4 = _mm512_fmadd_ps(a4, m, b); a5 = _mm512_fmadd_ps(a5, m, b);
+    a6 = _mm512_fmadd_ps(a6, m, b); a7 = _mm512_fmadd_ps(a7, m, b); a8 = _mm512_fmadd_ps(a8, m, b);
+    a9 = _mm512_fmadd_ps(a9, m, b); a10 = _mm512_fmadd_ps(a10, m, b); a11 = _mm512_fmadd_ps(a11, m, b);
+  }
+  const __m512 s = _mm512_add_ps(_mm512_add_ps(_mm512_add_ps(a0, a1), _mm512_add_ps(a2, a3)),
+                                 _mm512_add_ps(_mm512_add_ps(_mm512_add_ps(a4, a5), _mm512_add_ps(a6, a7)),
+                                               _mm512_add_ps(_mm512_add_ps(a8, a9), _mm512_add_ps(a10, a11))));
+  alignas(64) float lanes[16];
+  _mm512_store_ps(lanes, s);
+  double total = 0;
+  for (float v : lanes) total += v;
+  return total;
+}
+
+// Peak GFLOP/s with `threads` threads running the FMA loop at once (median of 3).
+double measure_peak(int threads) {
+  const long iterations = 40'000'000;
+  std::vector<double> runs;
+  for (int r = 0; r < 3; ++r) {
+    std::atomic<double> sink{0};
+    auto t0 = Clock::now();
+    std::vector<std::thread> pool;
+    for (int t = 0; t < threads; ++t) pool.emplace_back([&] { sink.store(fma_loop(iterations)); });
+    for (auto& t : pool) t.join();
+    const double s = seconds_since(t0);
+    runs.push_back(double(threads) * iterations * 12 * 16 * 2 / s / 1e9);
+  }
+  return median(runs);
+}
+
+st::Tensor random_input(int n, int c, int h, int w) {
+  st::Tensor t(n, c, h, w);
+  uint32_t state = 12345;
+  for (size_t i = 0; i < t.size(); ++i) {
+    state = state * 1664525u + 1013904223u;
+    t.data()[i] = float(state >> 8) / float(1 << 24) * 2 - 1;
+  }
+  return t;
+}
+
+long peak_rss_mib() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  return u.ru_maxrss / 1024;
+}
+
+double process_cpu_seconds() {
+  timespec t{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+  return double(t.tv_sec) + 1e-9 * double(t.tv_nsec);
+}
+
+// Wall-clock median and minimum, and the process CPU time per run (all threads): on a shared
+// machine the minimum and CPU time show what the code does when it gets the cores.
+struct Row {
+  std::string name;
+  double ms, min_ms, cpu_ms, gflops;
+};
+
+template <typename Fn>
+Row time_runs(const char* name, int reps, double flops, Fn run) {
+  run();  // warm-up: buffers, pool threads
+  std::vector<double> times;
+  const double cpu0 = process_cpu_seconds();
+  for (int r = 0; r < reps; ++r) {
+    auto t0 = Clock::now();
+    run();
+    times.push_back(seconds_since(t0) * 1e3);
+  }
+  const double cpu_ms = (process_cpu_seconds() - cpu0) * 1e3 / reps;
+  const double ms = median(times);
+  return {name, ms, *std::min_element(times.begin(), times.end()), cpu_ms, flops / (ms * 1e-3) / 1e9};
+}
+
+double train_step_ms(st::DenoiseNet& net, st::Adam& adam, const st::Tensor& x, const st::Tensor& target) {
+  auto t0 = Clock::now();
+  st::Tensor y = net.forward(x);
+  st::LossResult loss = st::l2_loss(y, target);
+  adam.zero_grad();
+  net.backward(loss.grad);
+  adam.step();
+  return seconds_since(t0) * 1e3;
+}
+
+Row train_case(const char* name, int n, int c, int h, int w, int reps) {
+  st::DenoiseNetConfig config;
+  config.input_channels = c;
+  config.padding = st::Padding::Same;
+  config.init = st::InitScheme::Xavier;
+  st::DenoiseNet net(config);
+  st::Adam adam(net.parameters());
+  st::Tensor x = random_input(n, c, h, w), target = random_input(n, 3, h, w);
+  const double fwd = net.forward_macs(n, h, w);
+  const auto& first = static_cast<const st::Conv2d&>(net.layers().layer(0));
+  const double macs = 3 * fwd - first.forward_macs(n, h, w);  // no input gradient for layer 1
+  return time_runs(name, reps, 2 * macs, [&] { train_step_ms(net, adam, x, target); });
+}
+
+Row inference_case(const char* name, int c, int reps) {
+  st::DenoiseNetConfig config;
+  config.input_channels = c;
+  config.padding = st::Padding::Valid;
+  config.init = st::InitScheme::Xavier;
+  st::DenoiseNet net(config);
+  st::Tensor x = random_input(1, c, 640 + 32, 960 + 32);
+  return time_runs(name, reps, 2 * net.forward_macs(1, 640 + 32, 960 + 32), [&] { net.infer(x); });
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const int reps = argc > 1 ? std::max(1, std::atoi(argv[1])) : 5;
+  const int threads = argc > 2 ? std::max(1, std::atoi(argv[2])) : 2;
+  st::set_nn_threads(threads);
+
+  // Memory first, while the process has not yet touched the large inference buffers.
+  {
+    st::DenoiseNetConfig config;
+    config.padding = st::Padding::Valid;
+    st::DenoiseNet net(config);
+    st::Adam adam(net.parameters());
+    st::Tensor x = random_input(1, 200, 352, 352), target = random_input(1, 3, 320, 320);
+    const long before = peak_rss_mib();
+    const double ms = train_step_ms(net, adam, x, target);
+    std::printf("peak RSS of a training step on 1x200x352x352 (valid, 320x320 output): %ld MiB "
+                "(%ld MiB before the step; target <= 2048), step %.0f ms\n",
+                peak_rss_mib(), before, ms);
+  }
+
+  const double peak = measure_peak(threads);
+  std::vector<Row> rows;
+  rows.push_back(inference_case("inference 1x200x672x992 valid -> 640x960", 200, reps));
+  rows.push_back(inference_case("inference 1x20x672x992 valid -> 640x960", 20, reps));
+  rows.push_back(train_case("train step 1x200x128x128 same", 1, 200, 128, 128, reps));
+  rows.push_back(train_case("train step 4x200x96x96 same", 4, 200, 96, 96, reps));
+  rows.push_back(train_case("train step 1x20x128x128 same", 1, 20, 128, 128, reps));
+  rows.push_back(train_case("train step 4x20x96x96 same", 4, 20, 96, 96, reps));
+
+  const bool torch = std::system("python3 -c 'import torch' > /dev/null 2>&1") == 0;
+  double load[3] = {0, 0, 0};
+  getloadavg(load, 3);
+  std::printf("threads %d, repetitions %d, measured FMA peak %.0f GFLOP/s, load average %.1f\n", threads, reps, peak,
+              load[0]);
+  std::printf("%-42s %10s %8s %8s %9s %8s\n", "case", "median ms", "min ms", "cpu ms", "GFLOP/s", "of peak");
+  for (const Row& r : rows)
+    std::printf("%-42s %10.1f %8.1f %8.1f %9.1f %7.1f%%\n", r.name.c_str(), r.ms, r.min_ms, r.cpu_ms, r.gflops,
+                100 * r.gflops / peak);
+  std::printf("GFLOP/s and of-peak use the median wall time.\n");
+  if (!torch) std::printf("PyTorch column skipped: python3 cannot import torch\n");
+  std::printf("targets (tuned PyTorch here): inference 1x200 <= 440 ms, train step 1x200x128x128 <= 45 ms\n");
+  return 0;
+}
