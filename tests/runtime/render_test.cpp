@@ -196,6 +196,36 @@ TEST(Render, SigmaZeroPutsFragCoordAtPixelCentresYUp) {
   EXPECT_EQ(f.color[12 + 11], 0.5f);
 }
 
+// The sub-pixel offsets the shader sees: fragCoord minus the pixel centre over a 200x200
+// image is sigma * N(0, 1) per axis. 40k samples per axis: the standard error of the mean
+// is 0.3/200 = 0.0015 and of the standard deviation about 0.0011, so the tolerances are
+// over 4 standard errors; the two axes are uncorrelated.
+TEST(Render, JitterOfFragCoordHasMeanZeroAndSigmaPointThree) {
+  ProgramMaker m;
+  const NodeId fx = m.input("fragCoord", 0, InputKind::FragCoord), fy = m.input("fragCoord", 1, InputKind::FragCoord);
+  m.output("fragColor", {fx, fy, fx});
+  Renderer renderer(m.p, SceneSettings{});
+  RenderRequest r;
+  r.image_width = r.width = r.image_height = r.height = 200;
+  r.sigma = 0.3f;
+  r.seed = 99;
+  r.trace = false;
+  const Frame f = renderer.render(r);
+  const size_t n = 200 * 200;
+  double sx = 0, sy = 0, sxx = 0, syy = 0, sxy = 0;
+  for (int y = 0; y < 200; ++y)
+    for (int x = 0; x < 200; ++x) {
+      const size_t i = size_t(y) * 200 + x;
+      const double dx = f.color[i] - (x + 0.5), dy = f.color[n + i] - (200 - y - 0.5);
+      sx += dx, sy += dy, sxx += dx * dx, syy += dy * dy, sxy += dx * dy;
+    }
+  EXPECT_NEAR(sx / n, 0.0, 0.006);
+  EXPECT_NEAR(sy / n, 0.0, 0.006);
+  EXPECT_NEAR(std::sqrt(sxx / n), 0.3, 0.005);
+  EXPECT_NEAR(std::sqrt(syy / n), 0.3, 0.005);
+  EXPECT_NEAR(sxy / n / 0.09, 0.0, 0.03);
+}
+
 TEST(Render, PlaneGeometryInputsMatchTheInterpreter) {
   const Program p = geometry_program();
   SceneSettings scene;
