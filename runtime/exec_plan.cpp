@@ -22,7 +22,7 @@ bool implies(const Graph& g, NodeId a, NodeId b, int depth = 8) {
 
 }  // namespace
 
-Plan build_plan(const Program& program) {
+Plan build_plan(const Program& program, bool with_trace) {
   const Graph& g = program.graph;
   const size_t n = g.size();
   Plan plan;
@@ -40,7 +40,7 @@ Plan build_plan(const Program& program) {
     }
   for (NodeId t : program.trace) {
     check_id(t, "the trace");
-    needed[t] = observed[t] = 1;
+    if (with_trace) needed[t] = observed[t] = 1;
   }
   for (size_t i = n; i-- > 0;) {
     if (!needed[i]) continue;
@@ -219,7 +219,10 @@ Plan build_plan(const Program& program) {
   };
   for (const Output& o : program.outputs)
     for (NodeId c : o.components) add_write(c, {static_cast<uint32_t>(plan.output_planes++), true, Type::F32});
-  for (NodeId t : program.trace) add_write(t, {static_cast<uint32_t>(plan.trace_planes++), false, Type::F32});
+  for (NodeId t : program.trace) {
+    const uint32_t plane = static_cast<uint32_t>(plan.trace_planes++);
+    if (with_trace) add_write(t, {plane, false, Type::F32});
+  }
   for (size_t j = 0; j < m; ++j) {
     plan.instructions[j].first_write = static_cast<uint32_t>(plan.writes.size());
     plan.instructions[j].num_writes = static_cast<uint32_t>(per_instr[j].size());

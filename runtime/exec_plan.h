@@ -69,6 +69,8 @@ struct Plan {
   size_t skippable = 0;  // instructions that may be skipped by guard
 };
 
-Plan build_plan(const Program& program);
+// with_trace: the trace channels are computed and written (runs given trace planes);
+// without, only what the outputs need is computed, and trace nodes may be skipped too.
+Plan build_plan(const Program& program, bool with_trace);
 
 }  // namespace st::exec

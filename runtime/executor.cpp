@@ -7,12 +7,17 @@
 #include <tbb/task_arena.h>
 
 #include <algorithm>
+#include <cstdint>
 #include <cstring>
 #include <limits>
 #include <new>
 #include <stdexcept>
 #include <string>
 #include <string_view>
+
+#if defined(__AVX512F__)
+#include <immintrin.h>
+#endif
 
 #include "compiler/scalar_ops.h"
 #include "runtime/exec_plan.h"
@@ -44,32 +49,72 @@ struct Workspace {
 // meet depends on operand order, which the compiler may swap for commutative ops; so NaN
 // payloads are unspecified inside, and canonical in every plane, keeping planes
 // bit-identical across chunk sizes and builds.)
-void write_plane(Type type, const uint32_t* src, float* dst, size_t n) {
+float plane_value(Type type, uint32_t bits) {
   switch (type) {
     case Type::F32: {
-      const float* f = reinterpret_cast<const float*>(src);
-      const float nan = std::numeric_limits<float>::quiet_NaN();
-      for (size_t i = 0; i < n; ++i) dst[i] = f[i] != f[i] ? nan : f[i];
-      break;
+      float f;
+      std::memcpy(&f, &bits, sizeof f);
+      return f != f ? std::numeric_limits<float>::quiet_NaN() : f;
     }
-    case Type::I32:
-      for (size_t i = 0; i < n; ++i) dst[i] = static_cast<float>(static_cast<int32_t>(src[i]));
-      break;
-    case Type::U32:
-      for (size_t i = 0; i < n; ++i) dst[i] = static_cast<float>(src[i]);
-      break;
-    case Type::Bool:
-      for (size_t i = 0; i < n; ++i) dst[i] = src[i] != 0 ? 1.0f : 0.0f;
-      break;
+    case Type::I32: return static_cast<float>(static_cast<int32_t>(bits));
+    case Type::U32: return static_cast<float>(bits);
+    case Type::Bool: return bits != 0 ? 1.0f : 0.0f;
+  }
+  return 0.0f;
+}
+
+#if defined(__AVX512F__)
+template <Type T>
+inline __m512 plane_values16(const uint32_t* src) {
+  const __m512i x = _mm512_loadu_si512(src);
+  if constexpr (T == Type::F32) {
+    const __m512 v = _mm512_castsi512_ps(x);
+    return _mm512_mask_mov_ps(v, _mm512_cmp_ps_mask(v, v, _CMP_UNORD_Q),
+                              _mm512_set1_ps(std::numeric_limits<float>::quiet_NaN()));
+  } else if constexpr (T == Type::I32) {
+    return _mm512_maskz_cvtepi32_ps(0xffff, x);  // maskz: no "undefined" operand (GCC 12 warns)
+  } else if constexpr (T == Type::U32) {
+    return _mm512_maskz_cvtepu32_ps(0xffff, x);
+  } else {
+    return _mm512_maskz_mov_ps(_mm512_test_epi32_mask(x, x), _mm512_set1_ps(1.0f));
   }
 }
 
-void fill_plane(Type type, uint32_t bits, float* dst, size_t n) {
-  const uint32_t one[1] = {bits};
-  float v;
-  write_plane(type, one, &v, 1);
-  std::fill(dst, dst + n, v);
+// Planes are far larger than the caches and not read back by the executor: streaming
+// (non-temporal) stores skip the read-for-ownership of every line, about 2.5x the write
+// bandwidth here. The caller fences once per chunk.
+template <Type T>
+void stream_plane(const uint32_t* src, float* dst, size_t n) {
+  size_t i = 0;
+  while (i < n && (reinterpret_cast<uintptr_t>(dst + i) & 63) != 0) {
+    dst[i] = plane_value(T, src[i]);
+    ++i;
+  }
+  for (; i + 16 <= n; i += 16) _mm512_stream_ps(dst + i, plane_values16<T>(src + i));
+  for (; i < n; ++i) dst[i] = plane_value(T, src[i]);
 }
+#endif
+
+void write_plane(Type type, const uint32_t* src, float* dst, size_t n) {
+#if defined(__AVX512F__)
+  switch (type) {
+    case Type::F32: return stream_plane<Type::F32>(src, dst, n);
+    case Type::I32: return stream_plane<Type::I32>(src, dst, n);
+    case Type::U32: return stream_plane<Type::U32>(src, dst, n);
+    case Type::Bool: return stream_plane<Type::Bool>(src, dst, n);
+  }
+#else
+  for (size_t i = 0; i < n; ++i) dst[i] = plane_value(type, src[i]);
+#endif
+}
+
+void end_of_plane_writes() {
+#if defined(__AVX512F__)
+  _mm_sfence();  // make the streaming stores visible before the chunk counts as done
+#endif
+}
+
+void fill_plane(Type type, uint32_t bits, float* dst, size_t n) { std::fill(dst, dst + n, plane_value(type, bits)); }
 
 // Message building without `"literal" + std::string` (GCC 12 warns falsely on it).
 std::string concat(std::initializer_list<std::string_view> parts) {
@@ -87,7 +132,9 @@ bool any_true(const uint32_t* lanes, size_t n) {
 }  // namespace
 
 struct Executor::Impl {
-  exec::Plan plan;
+  // Two linearisations: with the trace, and for runs without trace planes (only the
+  // outputs' dependencies, and more that guards may skip).
+  exec::Plan traced, untraced;
   std::vector<InputSlot> inputs;
   ExecutorOptions options;
   size_t chunk = 256, stride = 256;
@@ -101,7 +148,8 @@ struct Executor::Impl {
 
 Executor::Executor(const Program& program, ExecutorOptions options) : impl_(std::make_unique<Impl>()) {
   Impl& im = *impl_;
-  im.plan = exec::build_plan(program);
+  im.traced = exec::build_plan(program, true);
+  im.untraced = exec::build_plan(program, false);
   im.inputs = program.inputs;
   im.options = options;
   im.chunk = std::max<size_t>(1, options.chunk);
@@ -114,12 +162,13 @@ Executor::Executor(const Program& program, ExecutorOptions options) : impl_(std:
 
 Executor::~Executor() = default;
 
-size_t Executor::output_plane_count() const { return impl_->plan.output_planes; }
+size_t Executor::output_plane_count() const { return impl_->traced.output_planes; }
 
 void Executor::run(size_t count, std::span<const void* const> inputs, std::span<float* const> output_planes,
                    std::span<float* const> trace_planes, const TextureSampler* textures) const {
   const Impl& im = *impl_;
-  const exec::Plan& plan = im.plan;
+  const bool any_trace = std::any_of(trace_planes.begin(), trace_planes.end(), [](float* p) { return p != nullptr; });
+  const exec::Plan& plan = any_trace ? im.traced : im.untraced;
   if (output_planes.size() > plan.output_planes)
     throw std::invalid_argument(concat({"Executor::run: ", std::to_string(output_planes.size()),
                                         " output planes given, the program has ",
@@ -208,6 +257,7 @@ void Executor::run(size_t count, std::span<const void* const> inputs, std::span<
       }
       ++pos;
     }
+    end_of_plane_writes();
   };
 
   im.arena->execute([&] {

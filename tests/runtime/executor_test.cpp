@@ -292,11 +292,11 @@ struct Result {
   std::vector<std::vector<float>> outputs, trace;
 };
 
-Result run(const Case& c, ExecutorOptions options, const TextureSampler* sampler) {
+Result run(const Case& c, ExecutorOptions options, const TextureSampler* sampler, bool with_trace = true) {
   Executor ex(c.program, options);
   Result r;
   r.outputs.assign(ex.output_plane_count(), std::vector<float>(c.count, -7.0f));
-  r.trace.assign(c.program.trace.size(), std::vector<float>(c.count, -7.0f));
+  if (with_trace) r.trace.assign(c.program.trace.size(), std::vector<float>(c.count, -7.0f));
   std::vector<const void*> in;
   for (const auto& v : c.input_values) in.push_back(v.data());
   std::vector<float*> out, tr;
@@ -441,6 +441,9 @@ TEST(ExecutorTest, ResultsAreIdenticalForAnyThreadCountAndChunkSize) {
   for (int threads : {1, 2, 3})
     for (size_t chunk : {1, 7, 64, 100, 256, 2048}) {
       EXPECT_TRUE(same_bits(base, run(c, {threads, chunk}, &sampler))) << threads << " threads, chunk " << chunk;
+      Result untraced = run(c, {threads, chunk}, &sampler, /*with_trace=*/false);
+      untraced.trace = base.trace;
+      EXPECT_TRUE(same_bits(base, untraced)) << "no trace, " << threads << " threads, chunk " << chunk;
     }
 }
 
@@ -621,6 +624,10 @@ TEST(ExecutorShaderTest, ShadersAgreeWithTheInterpreter) {
     FormulaSampler sampler;
     Result r = run(c, {2, 64}, &sampler);
     EXPECT_TRUE(same_bits(r, run(c, {1, 100}, &sampler)));
+    // Without trace planes only the outputs' dependencies run (and more is skipped).
+    Result untraced = run(c, {2, 64}, &sampler, /*with_trace=*/false);
+    untraced.trace = r.trace;
+    EXPECT_TRUE(same_bits(r, untraced));
 
     const Program& p = c.program;
     const Graph& gr = p.graph;

@@ -1,0 +1,185 @@
+// Executor speed per shader at 960x640, 1 sample per pixel (pixel centres), medians of
+// N runs (default 5):
+//   no trace (2 threads) | full candidate trace | reduced trace (default passes, 200)
+//   with the trace/no-trace ratios, and 1 -> 2 thread scaling without trace.
+// Traces are written to memory for every pixel; to keep memory bounded (tens of
+// thousands of channels x 614400 pixels would not fit) the frame is run in tiles of
+// whole rows and the planes are reused from tile to tile. Every mode uses the same tiles.
+//
+//   bench_executor_speed [--runs N] [--rows R] [SHADER.glsl ...]
+// Without shader arguments it runs shaders/conformance/*.glsl (from the repository root).
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <ctime>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "compiler/compile.h"
+#include "compiler/passes/pipeline.h"
+#include "runtime/executor.h"
+
+namespace {
+
+constexpr int kWidth = 960, kHeight = 640;
+
+struct Inputs {
+  std::vector<std::vector<float>> storage;  // per input slot, per pixel (or 1 for uniforms)
+};
+
+// Per-pixel inputs of a full frame: fragCoord at pixel centres, Shadertoy uniforms, and
+// plausible values for renderer-provided globals.
+Inputs make_inputs(const st::Program& p) {
+  Inputs in;
+  const size_t count = size_t(kWidth) * kHeight;
+  for (const st::InputSlot& s : p.inputs) {
+    const bool uniform = s.kind == st::InputKind::Uniform;
+    std::vector<float> v(uniform ? 1 : count);
+    for (size_t i = 0; i < v.size(); ++i) {
+      const float px = float(i % kWidth) + 0.5f, py = float(i / kWidth) + 0.5f;
+      const float dir[3] = {(px - 480.0f) / 640.0f, (py - 320.0f) / 640.0f, 1.0f};
+      const float inv = 1.0f / std::sqrt(dir[0] * dir[0] + dir[1] * dir[1] + 1.0f);
+      const int c = std::clamp(s.component, 0, 2);
+      float f = 0.0f;
+      if (s.kind == st::InputKind::FragCoord) f = s.component == 0 ? px : py;
+      else if (s.name == "iResolution") f = c == 0 ? float(kWidth) : (c == 1 ? float(kHeight) : 1.0f);
+      else if (s.name == "iTime") f = 1.75f;
+      else if (s.name == "iTimeDelta") f = 1.0f / 60.0f;
+      else if (s.name.rfind("iChannelResolution", 0) == 0) f = c < 2 ? 256.0f : 1.0f;
+      else if (s.name == "rayDir") f = dir[c] * inv;
+      else if (s.name == "rayOrigin") f = c == 2 ? -4.0f : (c == 1 ? 0.5f : 0.0f);
+      else if (s.name == "hitMask") f = 1.0f;
+      else f = 0.25f * float(c + 1) + dir[0];
+      uint32_t bits;
+      std::memcpy(&bits, &f, 4);
+      if (s.type == st::Type::I32 || s.type == st::Type::U32) bits = s.name == "iFrame" ? 42u : uint32_t(i);
+      if (s.type == st::Type::Bool) bits = f != 0.0f;
+      std::memcpy(&v[i], &bits, 4);
+    }
+    in.storage.push_back(std::move(v));
+  }
+  return in;
+}
+
+struct Mode {
+  int threads = 2;
+  bool trace = false;
+};
+
+struct Timing {
+  double wall = 0, cpu = 0;  // seconds; cpu = this process's CPU time, all threads
+};
+
+double process_cpu_seconds() {
+  timespec t;
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+  return double(t.tv_sec) + 1e-9 * double(t.tv_nsec);
+}
+
+// Wall and CPU seconds for one full frame, run tile by tile.
+Timing frame_seconds(const st::Program& p, const Inputs& in, Mode mode, int rows,
+                     std::vector<std::vector<float>>& trace_buffers, std::vector<std::vector<float>>& out_buffers) {
+  st::Executor ex(p, {mode.threads, 256});
+  const size_t tile = size_t(kWidth) * size_t(rows);
+  const size_t count = size_t(kWidth) * kHeight;
+  std::vector<float*> outs, traces;
+  const auto start = std::chrono::steady_clock::now();
+  const double cpu_start = process_cpu_seconds();
+  for (size_t first = 0; first < count; first += tile) {
+    const size_t n = std::min(tile, count - first);
+    std::vector<const void*> ptrs;
+    for (size_t s = 0; s < in.storage.size(); ++s)
+      ptrs.push_back(p.inputs[s].kind == st::InputKind::Uniform ? in.storage[s].data()
+                                                                  : in.storage[s].data() + first);
+    outs.clear();
+    for (auto& b : out_buffers) outs.push_back(b.data() + first);  // colour and aux: whole frame
+    traces.clear();
+    if (mode.trace)
+      for (auto& b : trace_buffers) traces.push_back(b.data());  // trace: this tile's planes
+    ex.run(n, ptrs, outs, traces);
+  }
+  return {std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(),
+          process_cpu_seconds() - cpu_start};
+}
+
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return v[v.size() / 2];
+}
+
+struct Series {
+  std::vector<double> wall, cpu;
+  void add(Timing t) { wall.push_back(t.wall), cpu.push_back(t.cpu); }
+  double w() const { return median(wall); }
+  double c() const { return median(cpu); }
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  int runs = 5;
+  int rows_override = 0;
+  std::vector<std::string> files;
+  for (int i = 1; i < argc; ++i) {
+    std::string a = argv[i];
+    if (a == "--runs" && i + 1 < argc) runs = std::max(1, std::atoi(argv[++i]));
+    else if (a == "--rows" && i + 1 < argc) rows_override = std::max(1, std::atoi(argv[++i]));
+    else files.push_back(a);
+  }
+  if (files.empty()) {
+    const std::filesystem::path dir = "shaders/conformance";
+    if (!std::filesystem::is_directory(dir)) {
+      std::fprintf(stderr, "bench_executor_speed: no %s here; run from the repository root or name shaders\n",
+                   dir.c_str());
+      return 1;
+    }
+    for (const auto& e : std::filesystem::directory_iterator(dir))
+      if (e.path().extension() == ".glsl") files.push_back(e.path().string());
+    std::sort(files.begin(), files.end());
+  }
+
+  std::printf("executor speed, %dx%d, 1 spp, median of %d runs (seconds per frame)\n", kWidth, kHeight, runs);
+  std::printf("wall: elapsed seconds; cpu: CPU seconds of this process (all threads), robust to a loaded machine\n");
+  std::printf("%-24s %6s | %15s | %21s | %21s | %9s %7s\n", "", "", "no trace, 2T", "full trace, 2T",
+              "reduced trace, 2T", "1T", "scaling");
+  std::printf("%-24s %6s | %7s %7s | %5s %7s %7s | %5s %7s %7s | %9s %7s\n", "shader", "nodes", "wall", "cpu",
+              "chans", "wall x", "cpu x", "chans", "wall x", "cpu x", "wall", "1T/2T");
+  for (const std::string& file : files) {
+    st::CompileResult cr = st::compile_file(file);
+    if (!cr.ok()) {
+      std::fprintf(stderr, "%s", cr.format_diagnostics().c_str());
+      continue;
+    }
+    st::Program full = std::move(*cr.program);
+    st::Program reduced = full;
+    st::run_trace_passes(reduced);
+    const Inputs in = make_inputs(full);
+
+    size_t out_planes = 0;
+    for (const st::Output& o : full.outputs) out_planes += o.components.size();
+    std::vector<std::vector<float>> outs(out_planes, std::vector<float>(size_t(kWidth) * kHeight));
+    // Tile height so that the trace planes of one tile stay near 256 MiB.
+    const size_t channels = std::max<size_t>(1, full.trace.size());
+    int rows = rows_override ? rows_override
+                             : std::clamp(int((256u << 20) / (channels * 4 * kWidth)), 1, kHeight);
+    std::vector<std::vector<float>> trace_full(full.trace.size(), std::vector<float>(size_t(kWidth) * rows));
+    std::vector<std::vector<float>> trace_reduced(reduced.trace.size(), std::vector<float>(size_t(kWidth) * rows));
+
+    Series none2, none1, with_full, with_reduced;
+    for (int r = 0; r < runs; ++r) {
+      none2.add(frame_seconds(full, in, {2, false}, rows, trace_full, outs));
+      with_full.add(frame_seconds(full, in, {2, true}, rows, trace_full, outs));
+      with_reduced.add(frame_seconds(reduced, in, {2, true}, rows, trace_reduced, outs));
+      none1.add(frame_seconds(full, in, {1, false}, rows, trace_full, outs));
+    }
+    std::printf("%-24s %6zu | %7.4f %7.4f | %5zu %7.2f %7.2f | %5zu %7.2f %7.2f | %9.4f %7.2f\n",
+                std::filesystem::path(file).filename().c_str(), full.graph.size(), none2.w(), none2.c(),
+                full.trace.size(), with_full.w() / none2.w(), with_full.c() / none2.c(), reduced.trace.size(),
+                with_reduced.w() / none2.w(), with_reduced.c() / none2.c(), none1.w(), none1.w() / none2.w());
+    std::fflush(stdout);
+  }
+  return 0;
+}
