@@ -3,6 +3,7 @@
 // counts of REFERENCE_IMPL.md §3), its loops carry the reference's trace classes, the
 // texture generator is deterministic and reproduces the committed textures, and bad
 // settings give clear errors naming the file and the key.
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -16,7 +17,9 @@
 #include "apps/lib/shader_settings.h"
 #include "apps/lib/texture_gen.h"
 #include "compiler/compile.h"
+#include "runtime/camera_sampler.h"
 #include "runtime/image_io.h"
+#include "runtime/render.h"
 
 namespace st {
 namespace {
@@ -103,6 +106,41 @@ TEST_P(ShaderSuiteTest, CompilesWithTheRgbxOutputs) {
       EXPECT_FALSE(per_pixel.count("hitMask"));
     }
   }
+}
+
+// A small render of a test-set view through the real renderer: finite, neither black nor
+// flat, with as many aux planes as the settings' RGBx width says.
+TEST_P(ShaderSuiteTest, RendersASmallFrame) {
+  const ShaderSettings s = load_shader_settings(kShaders + GetParam() + ".json");
+  std::string skip;
+  const std::optional<Program> p = compile_or_skip(s.shader_path, &skip);
+  if (!skip.empty()) GTEST_SKIP() << skip;
+  ASSERT_TRUE(p.has_value());
+  const Renderer renderer(*p, s.scene);
+  RenderRequest request;
+  request.image_width = request.width = 48;  // same view as 960x640: rays scale with the image
+  request.image_height = request.height = 32;
+  const CameraSample view = sample_cameras(s.camera, "test_similar", 1, 1).at(0);
+  request.camera = view.camera;
+  request.time = view.time;
+  request.sigma = s.input_sigma;
+  request.trace = false;
+  request.threads = 1;
+  const Frame f = renderer.render(request);
+  EXPECT_EQ(int(f.aux_names.size()) + 3, s.rgbx_channels);
+  const size_t n = size_t(f.width) * f.height;
+  size_t finite = 0;
+  double sum = 0, sum2 = 0;
+  for (size_t i = 0; i < 3 * n; ++i)
+    if (std::isfinite(f.color[i])) {
+      ++finite;
+      sum += f.color[i];
+      sum2 += double(f.color[i]) * f.color[i];
+    }
+  EXPECT_EQ(finite, 3 * n);
+  const double mean = sum / double(finite), var = sum2 / double(finite) - mean * mean;
+  EXPECT_GT(var, 1e-4) << "a flat image";
+  EXPECT_GT(mean, 0.02) << "a black image";
 }
 
 INSTANTIATE_TEST_SUITE_P(Suite, ShaderSuiteTest, ::testing::ValuesIn(kSuite));
