@@ -37,6 +37,8 @@ class Adam {
   const std::vector<Parameter*>& parameters() const { return params_; }
   std::vector<Tensor>& first_moments() { return m_; }
   std::vector<Tensor>& second_moments() { return v_; }
+  const std::vector<Tensor>& first_moments() const { return m_; }
+  const std::vector<Tensor>& second_moments() const { return v_; }
   void set_step_count(int64_t t) { step_ = t; }
 
  private:

@@ -206,7 +206,7 @@ void save_checkpoint(const std::string& path, Module& model, const Adam* optimiz
   for (auto& [name, t] : buffers) w.tensor(name, *t);
   w.pod<uint8_t>(optimizer ? 1 : 0);
   if (optimizer) {
-    auto& opt = const_cast<Adam&>(*optimizer);
+    const Adam& opt = *optimizer;
     w.pod<int64_t>(opt.step_count());
     w.pod<uint32_t>(uint32_t(opt.parameters().size()));
     for (size_t i = 0; i < opt.parameters().size(); ++i) {

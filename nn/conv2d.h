@@ -43,7 +43,9 @@ class Conv2d final : public Layer {
 
   const Conv2dConfig& config() const { return config_; }
   Parameter& weight() { return *weight_; }
+  const Parameter& weight() const { return *weight_; }
   Parameter* bias() { return bias_.get(); }
+  const Parameter* bias() const { return bias_.get(); }
   /// Multiply-adds of one forward pass on an input of this size (for GFLOP/s figures).
   double forward_macs(int n, int h, int w) const;
 

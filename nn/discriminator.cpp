@@ -26,11 +26,11 @@ PatchGanDiscriminator::PatchGanDiscriminator(const PatchGanConfig& config) : con
     const bool norm = i == 1 || i == 2;
     c.bias = !norm;                // batch norm's shift replaces the bias
     c.leaky_relu = i == 0;         // after norm for layers 2-3, none on the logits
-    auto conv = std::make_unique<Conv2d>(c, "d" + std::to_string(i + 1));
+    auto conv = std::make_unique<Conv2d>(c, std::string("d") + std::to_string(i + 1));
     xavier_uniform_init(*conv, rng);
     net_.add(std::move(conv));
     if (norm) {
-      net_.add(std::make_unique<BatchNorm2d>(widths[i], "d" + std::to_string(i + 1) + ".bn"));
+      net_.add(std::make_unique<BatchNorm2d>(widths[i], std::string("d") + std::to_string(i + 1) + ".bn"));
       net_.add(std::make_unique<LeakyRelu>(0.2f));
     }
     in = widths[i];

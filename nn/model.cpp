@@ -3,10 +3,13 @@
 
 #include <cmath>
 #include <cstdio>
+#include <algorithm>
 #include <sstream>
 #include <stdexcept>
 
+#include "nn/conv_kernel.h"
 #include "nn/init.h"
+#include "nn/parallel.h"
 
 namespace st {
 
@@ -57,7 +60,74 @@ DenoiseNet::DenoiseNet(const DenoiseNetConfig& config) : config_(config) {
 
 Tensor DenoiseNet::forward(const Tensor& x) { return net_.forward(x, true); }
 
-Tensor DenoiseNet::infer(const Tensor& x) { return net_.forward(x, false); }
+namespace {
+
+// Consecutive 1x1 layers [first, last] applied per run of pixels: each run's intermediate
+// activations (48 channels x kRun pixels) stay in L2 instead of streaming every layer's full
+// output through memory. Same kernel and summation order as Conv2d::forward, so the result is
+// bit-identical to the layer-by-layer path.
+Tensor fused_pointwise(Sequential& net, size_t first, size_t last, const Tensor& x) {
+  constexpr size_t kRun = 1024;
+  std::vector<const Conv2d*> convs;
+  std::vector<std::vector<float>> packed;
+  int widest = 0;
+  for (size_t i = first; i <= last; ++i) {
+    const auto& conv = static_cast<const Conv2d&>(net.layer(i));
+    if (conv.config().kernel != 1 || conv.config().stride != 1)
+      throw std::logic_error("fused_pointwise: layer " + conv.describe() + " is not 1x1");
+    if (i == first && x.c() != conv.config().in_channels)
+      throw std::invalid_argument("conv2d " + conv.describe() + ": input " + x.shape_string() +
+                                  " has wrong channel count");
+    convs.push_back(&conv);
+    packed.push_back(kernel::pack_weights(conv.weight().value.data(), conv.config().out_channels,
+                                          conv.config().in_channels, 1));
+    widest = std::max(widest, conv.config().out_channels);
+  }
+  const size_t plane = x.plane_size();
+  Tensor y(x.n(), convs.back()->config().out_channels, x.h(), x.w());
+  const size_t runs = (plane + kRun - 1) / kRun;
+  const int tap = 0;
+  parallel_for(size_t(x.n()) * runs, [&](size_t task) {
+    const int n = int(task / runs);
+    const size_t p0 = (task % runs) * kRun, len = std::min(kRun, plane - p0);
+    thread_local std::vector<float> buffers[2];
+    for (auto& b : buffers)
+      if (b.size() < size_t(widest) * kRun) b.resize(size_t(widest) * kRun);
+    const float* in = x.plane(n, 0) + p0;
+    size_t in_plane = plane;
+    for (size_t l = 0; l < convs.size(); ++l) {
+      const Conv2dConfig& cc = convs[l]->config();
+      const bool final_layer = l + 1 == convs.size();
+      float* out = final_layer ? y.plane(n, 0) + p0 : buffers[l % 2].data();
+      kernel::DirectConv dc;
+      dc.input = in;
+      dc.in_plane = in_plane;
+      dc.in_channels = cc.in_channels;
+      dc.taps = &tap;
+      dc.tap_count = 1;
+      dc.packed = packed[l].data();
+      dc.out_channels = cc.out_channels;
+      dc.output = out;
+      dc.out_plane = final_layer ? plane : len;
+      dc.width = int(len);
+      dc.bias = convs[l]->bias() ? convs[l]->bias()->value.data() : nullptr;
+      dc.leaky = cc.leaky_relu;
+      dc.slope = cc.leaky_slope;
+      kernel::direct_conv_rows(dc, 0, 1);
+      in = out;
+      in_plane = len;
+    }
+  });
+  return y;
+}
+
+}  // namespace
+
+Tensor DenoiseNet::infer(const Tensor& x) {
+  Tensor h = fused_pointwise(net_, 0, 3, x);  // layers 1-4
+  for (size_t i = 4; i < 9; ++i) h = net_.layer(i).forward(h, false);
+  return fused_pointwise(net_, 9, 12, h);  // layers 10-13
+}
 
 Tensor DenoiseNet::backward(const Tensor& grad_out, bool want_input_grad) {
   return net_.backward(grad_out, want_input_grad);

@@ -59,7 +59,7 @@ Tensor& Tensor::operator=(Tensor&& o) noexcept {
 }
 
 std::string Tensor::shape_string() const {
-  return "(" + std::to_string(n_) + ", " + std::to_string(c_) + ", " + std::to_string(h_) + ", " +
+  return std::string("(") + std::to_string(n_) + ", " + std::to_string(c_) + ", " + std::to_string(h_) + ", " +
          std::to_string(w_) + ")";
 }
 

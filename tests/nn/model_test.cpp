@@ -181,6 +181,20 @@ TEST(DenoiseNet, OneAndTwoThreadsGiveIdenticalResults) {
   EXPECT_EQ(0, std::memcmp(g1.data(), g2.data(), g1.size() * 4));
 }
 
+TEST(DenoiseNet, FusedInferenceEqualsLayerByLayerForward) {
+  for (Padding padding : {Padding::Valid, Padding::Same}) {
+    DenoiseNetConfig c;
+    c.input_channels = 13;
+    c.init = InitScheme::Xavier;
+    c.padding = padding;
+    DenoiseNet net(c);
+    Tensor x = test::random_tensor(2, 13, 45, 61, 11);  // pixel runs with ragged ends
+    Tensor a = net.forward(x), b = net.infer(x);
+    ASSERT_TRUE(a.same_shape(b));
+    EXPECT_EQ(0, std::memcmp(a.data(), b.data(), a.size() * 4)) << padding_name(padding);
+  }
+}
+
 TEST(DenoiseNet, DescriptionRoundTrips) {
   DenoiseNetConfig c = tiny(Padding::Same);
   DenoiseNet net(c);
