@@ -63,4 +63,9 @@ inline std::vector<float> eval_color(const std::string& body, const InputValues&
   return run_output(p, values);
 }
 
+inline void expect_near_vec(const std::vector<float>& got, const std::vector<float>& want, float tol = 1e-6f) {
+  ASSERT_EQ(got.size(), want.size());
+  for (size_t i = 0; i < want.size(); ++i) EXPECT_NEAR(got[i], want[i], tol) << "component " << i;
+}
+
 }  // namespace st::test
