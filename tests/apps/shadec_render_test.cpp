@@ -105,6 +105,19 @@ TEST_F(ShadecRender, GeometryPlaneReadsTheHitInputs) {
   EXPECT_GT(max_red, 0.0f);  // lit checker squares where the rays hit the plane
 }
 
+TEST_F(ShadecRender, TexturesBoundOnTheCommandLine) {
+  const std::string shader = kData + "textured.glsl --width 16 --height 12 --no-trace -o " + out("t.exr");
+  ASSERT_EQ(render(shader + " --texture iChannel0=" + SHADETRACE_SOURCE_DIR + "/shaders/textures/tiles.png"), 0)
+      << err_;
+  const Frame f = read_exr(out("t.exr"));
+  float sum = 0;
+  for (float v : f.color) sum += v;
+  EXPECT_GT(sum, 0.0f);
+  fs::remove(out("t.exr"));
+  expect_clean_failure(shader, "no texture is bound");
+  expect_clean_failure(shader + " --texture iChannel7=x.png", "iChannelN=FILE");
+}
+
 TEST_F(ShadecRender, BadInputGivesOneLineAndNoOutput) {
   expect_clean_failure(kData + "no_such_shader.glsl -o " + out("x.exr"), "cannot open shader");
   expect_clean_failure(kGradient + " -o " + out("x.exr") + " --geometry cube", "unknown geometry 'cube'");
