@@ -220,6 +220,21 @@ class Preprocessor {
           ++pos_;
           std::unordered_set<std::string> hidden{t.text};
           substitute_and_expand(m, {}, t.loc, hidden, out, 0);
+          // An expansion ending in a function-like macro name takes its arguments from
+          // the text that follows (`#define R rot` then `R(x)`).
+          for (int guard = 0; guard < 64 && !out.empty() && out.back().kind == Tok::Ident &&
+                              pos_ < in_.size() && in_[pos_].is("(");
+               ++guard) {
+            auto fm = macros_.find(out.back().text);
+            if (fm == macros_.end() || !fm->second.function_like) break;
+            SourceLoc loc = out.back().loc;
+            out.pop_back();
+            ++pos_;
+            std::vector<std::vector<Token>> args;
+            if (!collect_args_from_input(args, loc)) return;
+            std::unordered_set<std::string> h{fm->first};
+            invoke(fm->second, fm->first, args, loc, h, out, 0);
+          }
           return;
         }
         // Function-like: only an invocation when '(' follows (possibly on a later line).
