@@ -82,6 +82,8 @@ PlotImage plot_loss_curves(const LossCurves& curves, int width, int height) {
       }
   if (!std::isfinite(lo)) lo = -1, hi = 0;
   if (hi - lo < 1e-3) lo -= 0.5, hi += 0.5;
+  const double pad = 0.05 * (hi - lo);  // keep the extremes off the frame
+  lo -= pad, hi += pad;
   const size_t epochs = std::max(curves.train.size(), curves.validation.size());
   auto px = [&](size_t i) { return left + (epochs > 1 ? double(i) / double(epochs - 1) : 0.5) * (right - left); };
   auto py = [&](double v) { return bottom - (std::log10(v) - lo) / (hi - lo) * (bottom - top); };

@@ -69,7 +69,8 @@ results=experiments/denoise/RESULTS.md
 {
   echo "# Denoising results ($preset preset)"
   echo
-  echo "Produced by \`experiments/denoise/run.sh --preset $preset\` on $(date -u +%Y-%m-%d), $(nproc) cores;"
+  echo "Produced by \`experiments/denoise/run.sh --preset $preset${extra[*]:+ ${extra[*]}}\` on $(date -u +%Y-%m-%d),"
+  echo "$(nproc) cores (shared with other work while it ran: wall times are upper bounds);"
   echo "total wall time $((total / 60)) min. Means over the test images (similar, closer, farther) of 8-bit"
   echo "images: PSNR in dB / SSIM / FLIP (lower is better). Equal-time supersampling uses as many"
   echo "samples per pixel as fit in the time of ours (shader with trace + whitening + network)."
