@@ -60,6 +60,14 @@ uint32_t encode(double v, Type t) {
 
 constexpr const char* kComponentNames = "xyzw";
 
+// Rows of the window per executor call: enough samples to keep every thread busy, few
+// enough to keep the per-pixel input planes small.
+size_t pass_rows(const RenderRequest& r) {
+  const size_t w = size_t(std::max(1, r.width)), h = size_t(std::max(1, r.height));
+  const size_t rows = r.rows_per_pass > 0 ? size_t(r.rows_per_pass) : std::max<size_t>(1, 65536 / w);
+  return std::min(rows, h);
+}
+
 }  // namespace
 
 struct Renderer::Impl {
@@ -177,11 +185,14 @@ Renderer::~Renderer() = default;
 
 size_t Renderer::estimated_frame_bytes(const RenderRequest& r) const {
   const size_t n = size_t(std::max(0, r.width)) * size_t(std::max(0, r.height));
-  size_t planes = 3 + impl_->aux_names.size();
+  const size_t results = 3 + impl_->aux_names.size();
+  size_t planes = results;
   if (r.trace) planes += impl_->program.trace.size();
   if (r.jitter_channels && r.spp == 1) planes += 2;
-  if (r.spp > 1) planes += 3 * (3 + impl_->aux_names.size());  // double accumulators + scratch
-  return n * planes * sizeof(float);
+  // Per-pass buffers: input planes, and for spp > 1 float scratch + double sums.
+  const size_t pass = pass_rows(r) * size_t(std::max(0, r.width));
+  const size_t pass_bytes = pass * (kFieldCount * sizeof(float) + (r.spp > 1 ? results * (sizeof(float) + sizeof(double)) : 0));
+  return n * planes * sizeof(float) + pass_bytes;
 }
 
 Frame Renderer::render(const RenderRequest& r) const {
@@ -206,10 +217,8 @@ Frame Renderer::render(const RenderRequest& r) const {
   f.trace.assign(trace_count * n, 0.0f);
   if (r.jitter_channels && single) f.jitter.assign(2 * n, 0.0f);
 
-  // Enough samples per executor call to keep every thread busy, few enough to keep the
-  // per-pixel input planes small.
-  const int rows = r.rows_per_pass > 0 ? r.rows_per_pass : std::max(1, int(65536 / size_t(w)));
-  const size_t max_pass = size_t(std::min(rows, h)) * w;
+  const int rows = int(pass_rows(r));
+  const size_t max_pass = size_t(rows) * w;
   const size_t result_planes = 3 + aux_count;
 
   std::vector<uint32_t> uniforms(m.program.inputs.size());
