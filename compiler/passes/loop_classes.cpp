@@ -1,5 +1,6 @@
 #include "compiler/passes/loop_classes.h"
 
+#include <algorithm>
 #include <unordered_set>
 
 namespace st {
@@ -20,16 +21,52 @@ NodeId strip_masks(const Graph& g, NodeId v, NodeId prev, bool* stripped = nullp
 
 // The carried values with gaps filled: lowering leaves after[i] = kNoNode where the
 // variable is not written (or its value was dead), i.e. it keeps its previous value.
-// Returns false when the variable has no usable value before the loop.
+// Returns false when the variable has no recorded value at all.
+// A missing value before the loop (or in the first iterations) was a constant that dead-code
+// elimination removed; the first recorded value stands in for it.
 bool filled_values(const Graph& g, const CarriedValue& x, CarriedValue& out) {
-  if (x.before == kNoNode || x.before >= g.size()) return false;
+  NodeId first = x.before < g.size() ? x.before : kNoNode;
+  for (size_t i = 0; first == kNoNode && i < x.after.size(); ++i)
+    if (x.after[i] < g.size()) first = x.after[i];
+  if (first == kNoNode) return false;
   out.name = x.name;
-  out.before = x.before;
+  out.before = first;
   out.used_after_loop = x.used_after_loop;
   out.after.resize(x.after.size());
-  NodeId prev = x.before;
+  NodeId prev = first;
   for (size_t i = 0; i < x.after.size(); ++i) prev = out.after[i] = x.after[i] < g.size() ? x.after[i] : prev;
   return true;
+}
+
+// The values f that Y_n = select(cond, Y_{n-1}, f) is made of, after stripping masks.
+// Equivalent forms: either select order, nested masks, none at all, and the boolean
+// forms Y_{n-1} && f (= select(Y_{n-1}, f, Y_{n-1})) and Y_{n-1} || f, with && / ||
+// chains flattened (go = go && a && b), and min(Y_{n-1}, f) / max(Y_{n-1}, f) (a select
+// on Y_{n-1} < f). Empty when Y is unchanged.
+std::vector<NodeId> update_roots(const Graph& g, NodeId v, NodeId prev, bool* masked) {
+  v = strip_masks(g, v, prev, masked);
+  if (v == prev) return {};
+  const Node& n = g[v];
+  // min(Y, f) = select(Y < f, Y, f); max likewise.
+  if ((n.op == Op::Min || n.op == Op::Max) && (n.arg(0) == prev || n.arg(1) == prev)) {
+    *masked = true;
+    return {n.arg(0) == prev ? n.arg(1) : n.arg(0)};
+  }
+  if ((n.op == Op::And || n.op == Op::Or) && n.type == Type::Bool) {
+    std::vector<NodeId> leaves, stack{v};
+    while (!stack.empty() && leaves.size() < 64) {
+      const NodeId m = stack.back();
+      stack.pop_back();
+      if (m != prev && g[m].op == n.op && g[m].type == Type::Bool) stack.push_back(g[m].arg(0)), stack.push_back(g[m].arg(1));
+      else leaves.push_back(m);
+    }
+    if (stack.empty() && std::find(leaves.begin(), leaves.end(), prev) != leaves.end()) {
+      std::erase(leaves, prev);
+      *masked = true;
+      return leaves;
+    }
+  }
+  return {v};
 }
 
 NodeId value_before(const CarriedValue& x, size_t i) { return i == 0 ? x.before : x.after[i - 1]; }
@@ -81,28 +118,36 @@ class DependenceChecker {
  public:
   DependenceChecker(const Program& p, int loop, const std::vector<CarriedValue>& carried,
                     const std::vector<LoopVariableKind>& kinds)
-      : p_(p), loop_(loop), carried_(carried), kinds_(kinds) {}
+      : p_(p), loop_(loop), carried_(carried), kinds_(kinds), parametric_(kinds.size(), false) {}
 
-  bool is_dependent(const CarriedValue& y) {
+  // A dependent variable updated without any mask is a function of the additive variables
+  // alone (a "parametric form", §3.2), so others may read it like one.
+  void mark_parametric(size_t v) { parametric_[v] = true; }
+
+  // *masked: some iteration's update went through a select (or && / ||) mask.
+  bool is_dependent(const CarriedValue& y, bool* masked) {
     const Graph& g = p_.graph;
     if (y.before == kNoNode || y.after.empty()) return false;
     const std::vector<CarriedValue>& carried = carried_;
     for (size_t i = 0; i < y.after.size(); ++i) {
       const NodeId prev = value_before(y, i);
-      const NodeId f = strip_masks(g, y.after[i], prev);
-      if (f == prev) continue;
+      const std::vector<NodeId> roots = update_roots(g, y.after[i], prev, masked);
+      if (roots.empty()) continue;  // unchanged in this iteration
       allowed_.clear();
       forbidden_.clear();
       for (size_t v = 0; v < carried.size(); ++v) {
         const CarriedValue& x = carried[v];
-        if (x.after.size() <= i || x.before == kNoNode) continue;
-        auto& set = kinds_[v] == LoopVariableKind::Additive ? allowed_ : forbidden_;
+        // y's own value at i is f's root, not something f reads; its previous value is
+        // forbidden below.
+        if (&x == &y || x.after.size() <= i || x.before == kNoNode) continue;
+        auto& set = kinds_[v] == LoopVariableKind::Additive || parametric_[v] ? allowed_ : forbidden_;
         set.insert(x.after[i]);
         set.insert(value_before(x, i));
       }
       forbidden_.insert(prev);
       visited_.clear();
-      if (!reads_only_allowed(f)) return false;
+      for (NodeId f : roots)
+        if (!reads_only_allowed(f)) return false;
     }
     return true;
   }
@@ -132,6 +177,7 @@ class DependenceChecker {
   int loop_;
   const std::vector<CarriedValue>& carried_;
   const std::vector<LoopVariableKind>& kinds_;
+  std::vector<bool> parametric_;
   std::unordered_set<NodeId> allowed_, forbidden_, visited_;
   size_t work_ = 0;
 };
@@ -162,9 +208,17 @@ LoopClassification classify_loop(const Program& program, int loop) {
     else if (is_additive(g, carried[v])) result.variables[v] = LoopVariableKind::Additive;
   }
   DependenceChecker checker(program, loop, carried, result.variables);
-  for (size_t v = 0; v < info.carried.size(); ++v)
-    if (usable[v] && result.variables[v] == LoopVariableKind::Other && checker.is_dependent(carried[v]))
+  // To a fixed point: an unmasked dependent variable may make others dependent.
+  for (bool changed = true; changed;) {
+    changed = false;
+    for (size_t v = 0; v < info.carried.size(); ++v) {
+      if (!usable[v] || result.variables[v] != LoopVariableKind::Other) continue;
+      bool masked = false;
+      if (!checker.is_dependent(carried[v], &masked)) continue;
       result.variables[v] = LoopVariableKind::Dependent;
+      if (!masked) checker.mark_parametric(v), changed = true;
+    }
+  }
 
   bool any_output = false, all_improving = true;
   for (size_t v = 0; v < info.carried.size(); ++v) {
@@ -174,6 +228,7 @@ LoopClassification classify_loop(const Program& program, int loop) {
                                       result.variables[v] == LoopVariableKind::Dependent);
   }
   result.loop_class = any_output && all_improving ? LoopClassOverride::Iterative : LoopClassOverride::Plain;
+  result.detected = result.loop_class;
   if (info.override_class != LoopClassOverride::Auto) {
     result.overridden = result.loop_class != info.override_class;
     result.loop_class = info.override_class;

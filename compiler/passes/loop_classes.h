@@ -9,8 +9,11 @@
 //              each add something (select(c, X+Z1, X+Z2)), or several such updates in
 //              one iteration ((X + Z1) + Z2); an iteration that leaves X unchanged is allowed.
 //   dependent  Y_n = select(cond, Y_{n-1}, f(X_n, X_{n-1}, C)) (either select order, any
-//              nesting of masks, or no select at all), where f reads only additive
-//              variables at n or n-1 and values C computed outside the loop.
+//              nesting of masks, no select at all, the boolean forms Y_{n-1} && f and
+//              Y_{n-1} || f, or min/max(Y_{n-1}, f)), where f reads only additive variables at n or n-1 and values
+//              C computed outside the loop. A dependent variable updated without a mask is
+//              a function of the additive ones (the "parametric form" of §3.2), so f may
+//              read it too (found by iterating to a fixed point).
 // A loop is iterative when it has at least one output variable (CarriedValue::
 // used_after_loop, not a compile-time constant) and all of them are additive or dependent;
 // otherwise it is plain. LoopInfo::override_class (the loop_class pragma) wins.
@@ -27,8 +30,9 @@ enum class LoopVariableKind { Constant, Additive, Dependent, Other };
 std::string_view loop_variable_kind_name(LoopVariableKind k);
 
 struct LoopClassification {
-  LoopClassOverride loop_class = LoopClassOverride::Plain;  // Iterative or Plain
-  bool overridden = false;
+  LoopClassOverride loop_class = LoopClassOverride::Plain;  // Iterative or Plain, after the pragma
+  LoopClassOverride detected = LoopClassOverride::Plain;    // what the rules alone say
+  bool overridden = false;                                  // the pragma changed the class
   std::vector<LoopVariableKind> variables;  // per LoopInfo::carried entry
 };
 

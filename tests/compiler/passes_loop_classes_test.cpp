@@ -165,25 +165,34 @@ TEST(PassesLoopClassesTest, OnlyOutputVariablesDecide) {
   EXPECT_EQ(classify_loop(t.program, loop).loop_class, LoopClassOverride::Iterative);
 }
 
-TEST(PassesLoopClassesTest, DependentVariableMustNotReadOtherLoopState) {
-  // hit_n = select(c, hit_{n-1}, hit_{n-1} || t_n < far) reads its own previous value
-  // inside f: not of the dependent form, so the loop is plain.
-  TestProgram t;
-  const RayMarch m = build_ray_march(t, 4, UpdateForm::Plain, /*with_hit=*/false);
-  LoopInfo& loop = t.program.loops[static_cast<size_t>(m.loop)];
-  const NodeId far = t.input("hitDistance", 0, InputKind::PerPixel);
-  CarriedValue hv{"hit", t.b.constant_bool(false), {}, true};
-  NodeId prev = hv.before;
-  for (int i = 0; i < 4; ++i) {
-    t.in_loop(m.loop, i);
-    const NodeId f = t.op(Op::Or, {prev, t.lt(loop.carried[0].after[static_cast<size_t>(i)], far)}, Type::Bool);
-    prev = t.select(loop.active[static_cast<size_t>(i)], f, prev);
-    hv.after.push_back(prev);
-  }
-  loop.carried.push_back(hv);
-  const LoopClassification c = classify_loop(t.program, m.loop);
+TEST(PassesLoopClassesTest, DependentVariableMustNotReadItsOwnHistoryInsideF) {
+  // glow_n = select(c, glow_{n-1} * 0.5 + t_n, glow_{n-1}): f reads glow_{n-1}, so not of
+  // the dependent form and the loop is plain. hit_n = hit_{n-1} || t_n < far is, though
+  // (= select(hit_{n-1}, hit_{n-1}, t_n < far)).
+  auto build = [](TestProgram& t, bool glow) {
+    const RayMarch m = build_ray_march(t, 4, UpdateForm::Plain, /*with_hit=*/false);
+    LoopInfo& loop = t.program.loops[static_cast<size_t>(m.loop)];
+    const NodeId far = t.input("hitDistance", 0, InputKind::PerPixel);
+    CarriedValue v{glow ? "glow" : "hit", glow ? t.c(0) : t.b.constant_bool(false), {}, true};
+    NodeId prev = v.before;
+    for (int i = 0; i < 4; ++i) {
+      t.in_loop(m.loop, i);
+      const NodeId t_i = loop.carried[0].after[static_cast<size_t>(i)];
+      const NodeId f = glow ? t.add(t.mul(prev, t.c(0.5f)), t_i) : t.op(Op::Or, {prev, t.lt(t_i, far)}, Type::Bool);
+      prev = t.select(loop.active[static_cast<size_t>(i)], f, prev);
+      v.after.push_back(prev);
+    }
+    loop.carried.push_back(v);
+    return m.loop;
+  };
+  TestProgram a;
+  const LoopClassification c = classify_loop(a.program, build(a, true));
   EXPECT_EQ(c.variables[1], LoopVariableKind::Other);
   EXPECT_EQ(c.loop_class, LoopClassOverride::Plain);
+  TestProgram b;
+  const LoopClassification d = classify_loop(b.program, build(b, false));
+  EXPECT_EQ(d.variables[1], LoopVariableKind::Dependent);
+  EXPECT_EQ(d.loop_class, LoopClassOverride::Iterative);
 }
 
 TEST(PassesLoopClassesTest, PragmaOverrideWins) {

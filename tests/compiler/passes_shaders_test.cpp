@@ -149,6 +149,40 @@ TEST(PassesShadersTest, CommutedAndMaskedUpdatesAreIterativeToo) {
   }
 }
 
+TEST(PassesShadersTest, MarchWithFlagsAndParametricVariablesIsIterative) {
+  // Venice-style: h is an unmasked function of t (parametric), go = go && f(h, t),
+  // shadow-style res = min(res, f(t)); all output variables qualify.
+  const std::string src = R"(
+in vec3 rayOrigin;
+in vec3 rayDir;
+void mainImage(out vec4 fragColor, in vec2 fragCoord) {
+  float t = 0.0;
+  float h = 0.02;
+  float res = 1.0;
+  bool go = true;
+  for (int i = 0; i < 6; i++) {
+    go = go && abs(h) >= 0.01 && t <= 100.0;
+    t += go ? h : 0.0;
+    h = 0.9 * (length(rayOrigin + t * rayDir) - 1.0);
+    res = min(res, 8.0 * h / max(t, 0.01));
+  }
+  fragColor = vec4(t, h, res, go ? 1.0 : 0.0);
+})";
+  Program p = compile(src);
+  const LoopClassification c = classify_loop(p, 0);
+  EXPECT_EQ(c.loop_class, LoopClassOverride::Iterative);
+  ASSERT_EQ(p.loops[0].carried.size(), 4u);
+  for (size_t v = 0; v < 4; ++v) {
+    const std::string& name = p.loops[0].carried[v].name;
+    EXPECT_EQ(c.variables[v], name == "t" ? LoopVariableKind::Additive : LoopVariableKind::Dependent) << name;
+  }
+  // res = min(res, f(res)) reads its own history inside f: not of the dependent form.
+  std::string own = src;
+  own.replace(own.find("8.0 * h"), 7, "8.0 * res");
+  Program q = compile(own);
+  EXPECT_EQ(classify_loop(q, 0).loop_class, LoopClassOverride::Plain);
+}
+
 TEST(PassesShadersTest, MandelbrotIterationIsPlain) {
   const std::string src = R"(
 void mainImage(out vec4 fragColor, in vec2 fragCoord) {
