@@ -5,6 +5,7 @@
 //
 // Layout for extension: options are gathered in InfoOptions, each report section is one
 // print_* function, and shadec_info() runs them in order.
+#include <algorithm>
 #include <cstdio>
 #include <cstdlib>
 #include <exception>
@@ -18,6 +19,7 @@
 #include "apps/lib/shadec_commands.h"
 #include "compiler/compile.h"
 #include "compiler/graph_text.h"
+#include "compiler/passes/loop_classes.h"
 #include "compiler/passes/pipeline.h"
 #include "compiler/trace_manifest.h"
 
@@ -176,6 +178,32 @@ void print_trace_passes(const Program& p, const TraceInfoOptions& t) {
   }
 }
 
+// One line per loop site (unrolled instances of the same source loop grouped): what the
+// Appendix A rules detect, the pragma, and the loop-carried variables' kinds.
+void print_loop_classes(const Program& p, const std::string& file) {
+  if (p.loops.empty()) return;
+  auto name = [](LoopClassOverride c) {
+    return c == LoopClassOverride::Iterative ? "iterative" : c == LoopClassOverride::Plain ? "plain" : "auto";
+  };
+  struct Site { std::string text; size_t count = 0; };
+  std::vector<Site> sites;
+  for (size_t l = 0; l < p.loops.size(); ++l) {
+    const LoopInfo& li = p.loops[l];
+    const LoopClassification c = classify_loop(p, static_cast<int>(l));
+    std::string text = file + ":" + std::to_string(li.loc.line) + ":" + std::to_string(li.loc.col) + "  detected " +
+                       name(c.detected) + ", pragma " + name(li.override_class) + " -> " + name(c.loop_class) + "  [";
+    for (size_t v = 0; v < li.carried.size(); ++v)
+      text += (v ? ", " : "") + li.carried[v].name + (li.carried[v].used_after_loop ? "*" : "") + " " +
+              std::string(loop_variable_kind_name(c.variables[v]));
+    text += "]";
+    auto same = [&](const Site& s) { return s.text == text; };
+    if (auto it = std::find_if(sites.begin(), sites.end(), same); it != sites.end()) ++it->count;
+    else sites.push_back({text, 1});
+  }
+  std::printf("loop classes (* = output variable):\n");
+  for (const Site& s : sites) std::printf("  %zux %s\n", s.count, s.text.c_str());
+}
+
 void print_trace_manifest(const Program& p, const TraceInfoOptions& t) {
   const Program final_program = run_passes_on_copy(p, pipeline_options(t), nullptr, nullptr);
   const std::vector<TraceChannel> channels = trace_manifest(final_program);
@@ -228,7 +256,7 @@ int shadec_info(int argc, char** argv) {
   print_trace(p);
   try {
     if (trace_opt.manifest) print_trace_manifest(p, trace_opt);
-    else print_trace_passes(p, trace_opt);
+    else print_loop_classes(p, opt.file), print_trace_passes(p, trace_opt);
   } catch (const std::exception& e) {  // bad strategy, pass name or importance file
     std::fprintf(stderr, "shadec info: error: %s\n", e.what());
     return 1;
