@@ -218,7 +218,7 @@ PaddedInput padded_input(const Conv2dConfig& c, const ConvGeometry& g, const Ten
   if (c.padding == Padding::Same && span > 1) {
     p.h = g.Ho + span - 1;
     p.w = g.Wo + span - 1;
-    p.storage = Tensor(x.n(), x.c(), p.h, p.w);
+    p.storage = Tensor::uninitialized(x.n(), x.c(), p.h, p.w);  // pad_planes writes every element
     parallel_for(size_t(x.n()) * x.c(), [&](size_t plane) {
       kernel::pad_planes(x.data() + plane * x.plane_size(), 1, g.H, g.W, p.storage.data() + plane * p.storage.plane_size(),
                          p.h, p.w, g.pad_top, g.pad_left);
@@ -290,12 +290,13 @@ Tensor Conv2d::forward(const Tensor& x, bool /*training*/) {
   if (x.c() != c.in_channels)
     throw std::invalid_argument("conv2d " + describe() + ": input " + x.shape_string() + " has wrong channel count");
   const ConvGeometry g = geometry(c, x.h(), x.w());
-  Tensor y(x.n(), c.out_channels, g.Ho, g.Wo);
   const float* bias = bias_ ? bias_->value.data() : nullptr;
   if (c.stride == 1) {
+    Tensor y = Tensor::uninitialized(x.n(), c.out_channels, g.Ho, g.Wo);  // every pixel is stored
     direct_forward(c, g, x, weight_->value.data(), bias, c.leaky_relu, y);
     return y;
   }
+  Tensor y(x.n(), c.out_channels, g.Ho, g.Wo);
   const int kk = c.in_channels * c.kernel * c.kernel;
   const gemm::ConstView weight(weight_->value.data(), c.out_channels, kk, kk);
   const size_t in_plane = size_t(g.H) * g.W, out_plane = g.out_pixels();
@@ -341,7 +342,7 @@ Tensor Conv2d::backward(const Tensor& x, const Tensor& y, const Tensor& grad_y, 
   const size_t tasks = size_t(x.n()) * g.tasks_per_image;
 
   // Gradient before the activation: leaky ReLU's derivative from the sign of its output.
-  Tensor pre = c.leaky_relu ? Tensor(grad_y.n(), grad_y.c(), grad_y.h(), grad_y.w()) : grad_y;
+  Tensor pre = c.leaky_relu ? Tensor::uninitialized(grad_y.n(), grad_y.c(), grad_y.h(), grad_y.w()) : grad_y;
   if (c.leaky_relu) {
     const float slope = c.leaky_slope;
     parallel_for(size_t(pre.n()) * pre.c(), [&](size_t plane) {
@@ -453,7 +454,7 @@ Tensor Conv2d::backward(const Tensor& x, const Tensor& y, const Tensor& grad_y, 
     transposed.padding = Padding::Valid;
     Tensor source = std::move(pre);
     if (span > 1) {
-      Tensor padded(source.n(), source.c(), x.h() + span - 1, x.w() + span - 1);
+      Tensor padded = Tensor::uninitialized(source.n(), source.c(), x.h() + span - 1, x.w() + span - 1);
       parallel_for(size_t(source.n()) * source.c(), [&](size_t plane) {
         kernel::pad_planes(source.data() + plane * source.plane_size(), 1, g.Ho, g.Wo,
                            padded.data() + plane * padded.plane_size(), padded.h(), padded.w(), span - 1 - g.pad_top,
@@ -462,7 +463,7 @@ Tensor Conv2d::backward(const Tensor& x, const Tensor& y, const Tensor& grad_y, 
       source = std::move(padded);
     }
     const ConvGeometry tg = geometry(transposed, source.h(), source.w());
-    Tensor grad_x(x.n(), x.c(), x.h(), x.w());
+    Tensor grad_x = Tensor::uninitialized(x.n(), x.c(), x.h(), x.w());
     direct_forward(transposed, tg, source, flipped.data(), nullptr, false, grad_x);
     return grad_x;
   }

@@ -96,11 +96,14 @@ void direct_conv_rows(const DirectConv& c, int row0, int row1) {
   for (int r = row0; r < row1; ++r) {
     const float* in_row = c.input + size_t(r) * c.in_row;
     float* out_row = c.output + size_t(r) * c.out_row;
-    for (int x = 0; x < c.width; x += 48) {
-      const int n = std::min(48, c.width - x);
-      const __mmask16 m0 = lanes(n), m1 = lanes(n - 16), m2 = lanes(n - 32);
-      for (int b = 0; b < blocks; ++b)
-        tile(c, in_row + x, c.packed + b * block_stride, out_row + x, b * kBlock, m0, m1, m2);
+    // Channel block outside the pixel tiles: the block's weights (Cin*taps*8 floats, 14 KB for
+    // a 48-channel 3x3 layer) stay in L1 while the row's input streams from L2.
+    for (int b = 0; b < blocks; ++b) {
+      const float* pk = c.packed + b * block_stride;
+      for (int x = 0; x < c.width; x += 48) {
+        const int n = std::min(48, c.width - x);
+        tile(c, in_row + x, pk, out_row + x, b * kBlock, lanes(n), lanes(n - 16), lanes(n - 32));
+      }
     }
   }
 }

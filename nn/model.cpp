@@ -84,7 +84,7 @@ Tensor fused_pointwise(Sequential& net, size_t first, size_t last, const Tensor&
     widest = std::max(widest, conv.config().out_channels);
   }
   const size_t plane = x.plane_size();
-  Tensor y(x.n(), convs.back()->config().out_channels, x.h(), x.w());
+  Tensor y = Tensor::uninitialized(x.n(), convs.back()->config().out_channels, x.h(), x.w());
   const size_t runs = (plane + kRun - 1) / kRun;
   const int tap = 0;
   parallel_for(size_t(x.n()) * runs, [&](size_t task) {

@@ -31,6 +31,17 @@ Tensor::Tensor(int n, int c, int h, int w) : n_(n), c_(c), h_(h), w_(w) {
   if (size_) std::memset(data_.get(), 0, size_ * sizeof(float));
 }
 
+Tensor Tensor::uninitialized(int n, int c, int h, int w) {
+  Tensor t;
+  if (n < 0 || c < 0 || h < 0 || w < 0)
+    throw std::invalid_argument("Tensor: negative dimension in (" + std::to_string(n) + ", " + std::to_string(c) +
+                                ", " + std::to_string(h) + ", " + std::to_string(w) + ")");
+  t.n_ = n; t.c_ = c; t.h_ = h; t.w_ = w;
+  t.size_ = size_t(n) * size_t(c) * size_t(h) * size_t(w);
+  t.data_.reset(allocate_floats(t.size_));
+  return t;
+}
+
 Tensor::Tensor(const Tensor& o) : n_(o.n_), c_(o.c_), h_(o.h_), w_(o.w_), size_(o.size_) {
   data_.reset(allocate_floats(size_));
   if (size_) std::memcpy(data_.get(), o.data_.get(), size_ * sizeof(float));

@@ -20,6 +20,9 @@ class Tensor {
   Tensor() = default;
   /// Zero-filled tensor of shape (n, c, h, w); throws std::invalid_argument on a negative size.
   Tensor(int n, int c, int h, int w);
+  /// Tensor whose contents are unspecified: for outputs a kernel overwrites completely (saves a
+  /// pass over memory on every layer).
+  static Tensor uninitialized(int n, int c, int h, int w);
   Tensor(const Tensor& other);
   Tensor& operator=(const Tensor& other);
   Tensor(Tensor&& other) noexcept;

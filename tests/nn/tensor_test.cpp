@@ -30,6 +30,14 @@ TEST(Tensor, CopiesAreDeepAndMovesEmptyTheSource) {
   EXPECT_TRUE(a.empty());
 }
 
+TEST(Tensor, UninitializedHasShapeAndAlignment) {
+  Tensor t = Tensor::uninitialized(3, 2, 5, 7);
+  EXPECT_EQ(t.size(), 210u);
+  EXPECT_EQ(t.shape_string(), "(3, 2, 5, 7)");
+  EXPECT_EQ(reinterpret_cast<uintptr_t>(t.data()) % 64, 0u);
+  EXPECT_THROW(Tensor::uninitialized(1, 1, -1, 1), std::invalid_argument);
+}
+
 TEST(Tensor, ReshapeAndShapeChecks) {
   Tensor t(2, 3, 4, 5);
   t.reshape(1, 6, 20, 1);
