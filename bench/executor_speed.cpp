@@ -6,7 +6,8 @@
 // thousands of channels x 614400 pixels would not fit) the frame is run in tiles of
 // whole rows and the planes are reused from tile to tile. Every mode uses the same tiles.
 //
-//   bench_executor_speed [--runs N] [--rows R] [SHADER.glsl ...]
+//   bench_executor_speed [--runs N] [--rows R] [--chunk C] [--no-trace-only] [SHADER.glsl ...]
+// --no-trace-only times just the 2-thread run without trace (for profiling).
 // Without shader arguments it runs shaders/conformance/*.glsl (from the repository root).
 #include <algorithm>
 #include <chrono>
@@ -25,6 +26,7 @@
 namespace {
 
 constexpr int kWidth = 960, kHeight = 640;
+size_t g_chunk = 256;  // ExecutorOptions::chunk
 
 struct Inputs {
   std::vector<std::vector<float>> storage;  // per input slot, per pixel (or 1 for uniforms)
@@ -82,7 +84,7 @@ double process_cpu_seconds() {
 // Wall and CPU seconds for one full frame, run tile by tile.
 Timing frame_seconds(const st::Program& p, const Inputs& in, Mode mode, int rows,
                      std::vector<std::vector<float>>& trace_buffers, std::vector<std::vector<float>>& out_buffers) {
-  st::Executor ex(p, {mode.threads, 256});
+  st::Executor ex(p, {mode.threads, g_chunk});
   const size_t tile = size_t(kWidth) * size_t(rows);
   const size_t count = size_t(kWidth) * kHeight;
   std::vector<float*> outs, traces;
@@ -122,11 +124,14 @@ struct Series {
 int main(int argc, char** argv) {
   int runs = 5;
   int rows_override = 0;
+  bool no_trace_only = false;
   std::vector<std::string> files;
   for (int i = 1; i < argc; ++i) {
     std::string a = argv[i];
     if (a == "--runs" && i + 1 < argc) runs = std::max(1, std::atoi(argv[++i]));
     else if (a == "--rows" && i + 1 < argc) rows_override = std::max(1, std::atoi(argv[++i]));
+    else if (a == "--no-trace-only") no_trace_only = true;
+    else if (a == "--chunk" && i + 1 < argc) g_chunk = size_t(std::max(1, std::atoi(argv[++i])));
     else files.push_back(a);
   }
   if (files.empty()) {
@@ -141,7 +146,8 @@ int main(int argc, char** argv) {
     std::sort(files.begin(), files.end());
   }
 
-  std::printf("executor speed, %dx%d, 1 spp, median of %d runs (seconds per frame)\n", kWidth, kHeight, runs);
+  std::printf("executor speed, %dx%d, 1 spp, chunk %zu, median of %d runs (seconds per frame)\n", kWidth, kHeight,
+              g_chunk, runs);
   std::printf("wall: elapsed seconds; cpu: CPU seconds of this process (all threads), robust to a loaded machine\n");
   std::printf("%-24s %6s | %15s | %21s | %21s | %9s %7s\n", "", "", "no trace, 2T", "full trace, 2T",
               "reduced trace, 2T", "1T", "scaling");
@@ -171,9 +177,15 @@ int main(int argc, char** argv) {
     Series none2, none1, with_full, with_reduced;
     for (int r = 0; r < runs; ++r) {
       none2.add(frame_seconds(full, in, {2, false}, rows, trace_full, outs));
+      if (no_trace_only) continue;
       with_full.add(frame_seconds(full, in, {2, true}, rows, trace_full, outs));
       with_reduced.add(frame_seconds(reduced, in, {2, true}, rows, trace_reduced, outs));
       none1.add(frame_seconds(full, in, {1, false}, rows, trace_full, outs));
+    }
+    if (no_trace_only) {
+      std::printf("%-24s %6zu | %7.4f %7.4f |\n", std::filesystem::path(file).filename().c_str(), full.graph.size(),
+                  none2.w(), none2.c());
+      continue;
     }
     std::printf("%-24s %6zu | %7.4f %7.4f | %5zu %7.2f %7.2f | %5zu %7.2f %7.2f | %9.4f %7.2f\n",
                 std::filesystem::path(file).filename().c_str(), full.graph.size(), none2.w(), none2.c(),

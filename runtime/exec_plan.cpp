@@ -136,24 +136,40 @@ Plan build_plan(const Program& program, bool with_trace) {
   // A node may be skipped where its guard is false on every lane of a chunk if nothing
   // that still runs can see its value: it is not traced or an output, not a guard, and
   // each user is either skipped with it (its guard implies ours) or masks it out
-  // (select(guard, x, .) or guard && x).
+  // (select(c, x, .) or c && x, with c implying our guard).
+  // A node without a usable guard of its own (merges lose theirs) inherits the guard of
+  // a skipped user when the same test passes with it.
   std::vector<uint8_t> skippable(n, 0);
   for (size_t j = m; j-- > 0;) {
     const NodeId x = instr_nodes[j];
+    if (observed[x] || is_guard[x]) continue;
+    if (guard[x] == kNoNode) {
+      for (uint32_t u = user_start[j]; u < user_start[j + 1]; ++u)
+        if (skippable[users[u]] && guard[users[u]] < x) {
+          guard[x] = guard[users[u]];
+          break;
+        }
+      if (guard[x] == kNoNode) continue;
+      is_guard[guard[x]] = 1;  // an earlier node: not yet visited, so it stays unskipped
+    }
     const NodeId gx = guard[x];
-    if (gx == kNoNode || observed[x] || is_guard[x]) continue;
     bool ok = true;
     for (uint32_t u = user_start[j]; u < user_start[j + 1] && ok; ++u) {
       const NodeId user = users[u];
       const Node& un = g[user];
       if (skippable[user] && implies(g, guard[user], gx)) continue;
-      if (un.op == Op::Select && un.arg(0) == gx && un.arg(1) == x && un.arg(2) != x) continue;
-      if (un.op == Op::And && ((un.arg(0) == gx && un.arg(1) == x) || (un.arg(1) == gx && un.arg(0) == x)))
+      // Masked: x is read only where a condition implying our guard holds.
+      if (un.op == Op::Select && un.arg(1) == x && un.arg(2) != x && un.arg(0) != x && implies(g, un.arg(0), gx))
+        continue;
+      if (un.op == Op::And && ((un.arg(1) == x && un.arg(0) != x && implies(g, un.arg(0), gx)) ||
+                               (un.arg(0) == x && un.arg(1) != x && implies(g, un.arg(1), gx))))
         continue;
       ok = false;
     }
     skippable[x] = ok;
   }
+  for (NodeId id : instr_nodes)
+    if (!skippable[id]) guard[id] = kNoNode;  // inferred guards that did not pass
 
   // Flags for the guards that skipping consults.
   std::vector<int32_t> flag_of(n, kUnused);
@@ -203,12 +219,20 @@ Plan build_plan(const Program& program, bool with_trace) {
     }
     in.sets_flag = flag_of[id];
   }
+  // When guard G is false on every lane, so is every guard implying G: a skip jumps past
+  // the whole stretch of skippable instructions under G or under guards implying it.
   for (size_t j = m; j-- > 0;) {
     Instruction& in = plan.instructions[j];
-    in.skip_to = static_cast<uint32_t>(j + 1);
-    if (in.skip_flag >= 0 && j + 1 < m && plan.instructions[j + 1].skip_flag == in.skip_flag)
-      in.skip_to = plan.instructions[j + 1].skip_to;
+    size_t k = j + 1;
+    if (in.skip_flag >= 0) {
+      const NodeId gj = guard[in.node];
+      while (k < m && plan.instructions[k].skip_flag >= 0 && implies(g, guard[plan.instructions[k].node], gj))
+        k = plan.instructions[k].skip_to;
+    }
+    in.skip_to = static_cast<uint32_t>(k);
   }
+  plan.skips.resize(m);
+  for (size_t j = 0; j < m; ++j) plan.skips[j] = {plan.instructions[j].skip_flag, plan.instructions[j].skip_to};
 
   // Planes: grouped per instruction, or written directly from scalars and inputs.
   std::vector<std::vector<PlaneWrite>> per_instr(m);

@@ -33,7 +33,8 @@ struct Instruction {
   uint32_t dst = 0;            // slot
   NodeId node = kNoNode;
   int32_t skip_flag = -1;      // skip when this guard flag is false (no lane needs it)
-  uint32_t skip_to = 0;        // next instruction to run when skipped (ends a whole run)
+  uint32_t skip_to = 0;        // next instruction to run when skipped: past the whole
+                               // stretch whose guards imply this one's
   int32_t sets_flag = -1;      // the value is a guard: record whether any lane is true
   uint32_t first_write = 0, num_writes = 0;  // into Plan::writes
 };
@@ -55,8 +56,16 @@ struct DirectWrite {
   PlaneWrite to;
 };
 
+// Instruction i's skipping, kept apart from the instructions so that walking over a
+// long skipped stretch touches 8 bytes per instruction, not a whole Instruction.
+struct Skip {
+  int32_t flag = -1;   // as Instruction::skip_flag
+  uint32_t to = 0;     // as Instruction::skip_to
+};
+
 struct Plan {
   std::vector<Instruction> instructions;
+  std::vector<Skip> skips;  // one per instruction
   std::vector<PlaneWrite> writes;
   std::vector<DirectWrite> direct_writes;
   std::vector<ScalarStep> scalar_steps;

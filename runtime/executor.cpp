@@ -223,12 +223,15 @@ void Executor::run(size_t count, std::span<const void* const> inputs, std::span<
     k.textures = textures;
     k.scratch = reinterpret_cast<float*>(ws.scratch.data);
     const size_t m = plan.instructions.size();
+    const exec::Skip* skips = plan.skips.data();
+    const uint8_t* flags = ws.flags.data();
     for (size_t pos = 0; pos < m;) {
-      const exec::Instruction& in = plan.instructions[pos];
-      if (in.skip_flag >= 0 && !ws.flags[static_cast<size_t>(in.skip_flag)]) {
-        pos = in.skip_to;
+      const exec::Skip sk = skips[pos];
+      if (sk.flag >= 0 && !flags[sk.flag]) {
+        pos = sk.to;
         continue;
       }
+      const exec::Instruction& in = plan.instructions[pos];
       for (int a = 0; a < in.num_args; ++a) {
         const exec::Location& l = in.args[a];
         switch (l.kind) {

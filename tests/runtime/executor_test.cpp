@@ -464,6 +464,9 @@ TEST(ExecutorTest, GuardSkippingNeverChangesResults) {
     plain.program = without_guards(c.program);
     EXPECT_TRUE(same_bits(skipped, run(plain, {2, 64}, &sampler))) << "seed " << seed;
     expect_matches_interpreter(c, skipped);
+    Result untraced = run(c, {2, 64}, &sampler, /*with_trace=*/false);  // skips the most
+    untraced.trace = skipped.trace;
+    EXPECT_TRUE(same_bits(skipped, untraced)) << "seed " << seed;
   }
 }
 
