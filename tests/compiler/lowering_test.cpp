@@ -82,7 +82,9 @@ TEST(Lowering, GuardsAreSoundForEveryShader) {
         for (NodeId c : o.components)
           ASSERT_EQ(full[c].bits, skipped[c].bits) << f << " output " << o.name << " differs when guarded nodes are skipped";
     }
-    if (f.filename() == "if_else.glsl") EXPECT_GT(guarded, 0u);
+    if (f.filename() == "if_else.glsl") {
+      EXPECT_GT(guarded, 0u);
+    }
   }
 }
 
@@ -108,9 +110,15 @@ TEST(Lowering, GraphIsTopologicalDeduplicatedAndLive) {
       }
       EXPECT_TRUE(seen.insert({int(n.op), int(n.type), n.imm, n.args[0], n.args[1], n.args[2]}).second)
           << f << ": duplicate node " << node_to_text(g, id);
-      if (n.op == Op::Input) ASSERT_LT(n.imm, p.inputs.size());
-      if (n.loop.loop >= 0) ASSERT_LT(size_t(n.loop.loop), p.loops.size());
-      if (n.blackbox >= 0) ASSERT_LT(size_t(n.blackbox), p.blackbox_calls.size());
+      if (n.op == Op::Input) {
+        ASSERT_LT(n.imm, p.inputs.size());
+      }
+      if (n.loop.loop >= 0) {
+        ASSERT_LT(size_t(n.loop.loop), p.loops.size());
+      }
+      if (n.blackbox >= 0) {
+        ASSERT_LT(size_t(n.blackbox), p.blackbox_calls.size());
+      }
     }
     for (const Output& o : p.outputs)
       for (NodeId c : o.components) used[c] = 1;
@@ -155,7 +163,9 @@ TEST(Lowering, LoopInfoRecordsMasksAndCarriedValues) {
     EXPECT_FLOAT_EQ(v[t->after[size_t(i)]].as_f(), expect);
   }
   for (NodeId id = 0; id < p.graph.size(); ++id)
-    if (p.graph.name_of(id) == "t" && p.graph[id].op != Op::Const) EXPECT_EQ(p.graph[id].loop.loop, 0);
+    if (p.graph.name_of(id) == "t" && p.graph[id].op != Op::Const) {
+      EXPECT_EQ(p.graph[id].loop.loop, 0);
+    }
 }
 
 TEST(Lowering, NestedLoopsInlinedTwiceAreSeparateInstances) {
