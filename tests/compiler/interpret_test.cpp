@@ -215,5 +215,54 @@ TEST(Interpret, ConversionsFollowGlsl) {
                {1, 2, 3, 4});
 }
 
+
+TEST(Interpret, CounterDeclaredBeforeTheLoopStaysConstantForRunningLanes) {
+  // `i` lives on after the loop, so its update is masked; the loop bound still unrolls.
+  Program p = compile_ok(shader("int i; float s = 0.0;\n"
+                                "for (i = 0; i < 6; i++) { if (s > iTime) break; s += 1.0; }\n"
+                                "fragColor = vec4(float(i), s, 0.0, 0.0);"));
+  expect_color(run_output(p, {{"iTime", {2.5f}}}), {3, 3, 0, 0});
+  expect_color(run_output(p, {{"iTime", {50.0f}}}), {6, 6, 0, 0});
+}
+
+TEST(Interpret, OutArgumentsThroughSwizzlesAndDynamicElements) {
+  Program p = compile_ok("void set2(out vec2 v, float x) { v = vec2(x, x + 1.0); }\n"
+                         "void twice(inout float x) { x *= 2.0; }\n" +
+                         shader("vec4 c = vec4(0.0); set2(c.wy, 3.0); float a[3] = float[3](1.0, 2.0, 3.0);\n"
+                                "int k = int(iTime); twice(a[k]); mat3 m = mat3(1.0); m[k][k - 1] = 7.0;\n"
+                                "fragColor = vec4(c.w + c.y * 10.0, a[0] + a[1] * 10.0 + a[2] * 100.0, m[1][0], m[2][1]);"));
+  // c.w = 3, c.y = 4; k = 1: a = {1, 4, 3}; m[1][0] = 7
+  expect_color(run_output(p, {{"iTime", {1.0f}}}), {43, 341, 7, 0});
+  // k = 2: a = {1, 2, 6}; m[2][1] = 7
+  expect_color(run_output(p, {{"iTime", {2.0f}}}), {43, 621, 0, 7});
+}
+
+TEST(Interpret, StructAndArrayEquality) {
+  Program p = compile_ok("struct P { vec2 a; int b; };\n" +
+                         shader("P x = P(vec2(1.0, iTime), 3); P y = P(vec2(1.0, 2.0), 3);\n"
+                                "float[2] u = float[2](iTime, 1.0); float[2] w = float[2](2.0, 1.0);\n"
+                                "fragColor = vec4(x == y ? 1.0 : 0.0, x != y ? 1.0 : 0.0, u == w ? 1.0 : 0.0, 0.0);"));
+  expect_color(run_output(p, {{"iTime", {2.0f}}}), {1, 0, 1, 0});
+  expect_color(run_output(p, {{"iTime", {3.0f}}}), {0, 1, 0, 0});
+}
+
+TEST(Interpret, NestedLoopsWithContinueAndReturnInsideIf) {
+  Program p = compile_ok("float search(float limit) {\n"
+                         "  float acc = 0.0;\n"
+                         "  for (int i = 0; i < 4; i++) {\n"
+                         "    for (int j = 0; j < 4; j++) {\n"
+                         "      if (j > i) continue;\n"
+                         "      acc += float(i * 4 + j);\n"
+                         "      if (acc > limit) { return acc + 1000.0; }\n"
+                         "    }\n"
+                         "  }\n"
+                         "  return acc;\n}\n" +
+                         shader("fragColor = vec4(search(iTime));"));
+  // Sum over j <= i of (4i + j): 0 | 4 5 | 8 9 10 | 12 13 14 15 = 90 in total.
+  EXPECT_FLOAT_EQ(run_output(p, {{"iTime", {1000.0f}}})[0], 90.0f);
+  // Running sums 0 4 9 17 26 36 ... first above 20 is 26.
+  EXPECT_FLOAT_EQ(run_output(p, {{"iTime", {20.0f}}})[0], 1026.0f);
+}
+
 }  // namespace
 }  // namespace st::test
