@@ -133,6 +133,14 @@ class Parser {
   }
 
   // ---- types -----------------------------------------------------------------------
+  std::string type_suggestion(const std::string& name) const {
+    std::vector<std::string> names(struct_names_.begin(), struct_names_.end());
+    for (const char* t : {"float", "int", "uint", "bool", "vec2", "vec3", "vec4", "ivec2", "ivec3", "ivec4", "uvec2",
+                          "uvec3", "uvec4", "bvec2", "bvec3", "bvec4", "mat2", "mat3", "mat4", "sampler2D"})
+      names.emplace_back(t);
+    std::string hint = closest_name(name, names);
+    return hint.empty() ? std::string() : "; did you mean '" + hint + "'?";
+  }
   bool is_type_name(const Token& t) const {
     return t.kind == Tok::Ident && (is_builtin_type_name(t.text) || struct_names_.count(t.text));
   }
@@ -153,7 +161,11 @@ class Parser {
     if (cur().is_ident("struct")) {
       ts.name = struct_decl();
     } else {
-      if (!is_type_name(cur())) fail("expected a type, found " + describe(cur()));
+      if (!is_type_name(cur())) {
+        if (cur().kind == Tok::Ident && !is_reserved_word(cur().text) && peek().kind == Tok::Ident)
+          fail("unknown type '" + cur().text + "'" + type_suggestion(cur().text));
+        fail("expected a type, found " + describe(cur()));
+      }
       ts.name = t_[pos_++].text;
     }
     if (is("[")) array_suffix(ts.is_array, ts.array_size);
@@ -473,6 +485,11 @@ class Parser {
       }
       if (w == "else") fail("'else' without a matching 'if'");
       if (starts_declaration()) return local_declaration();
+      // `name name` at the start of a statement can only be a declaration with a type we
+      // do not know.
+      if (!is_reserved_word(w) && peek().kind == Tok::Ident && !is_reserved_word(peek().text) &&
+          (peek(2).is("=") || peek(2).is(";") || peek(2).is(",") || peek(2).is("[")))
+        fail("unknown type '" + w + "'" + type_suggestion(w));
     }
     auto s = make_stmt(StmtKind::Expr, t.loc);
     s->expr = expression();

@@ -389,5 +389,16 @@ TEST(DidYouMean, SuggestsOnlyCloseNames) {
   EXPECT_EQ(diagnostics_of(shader("fragColor = vec4(qqqqqqqq);")).find("did you mean"), std::string::npos);
 }
 
+
+TEST(DidYouMean, UnknownTypeNames) {
+  EXPECT_EQ(diagnostics_of("vect3 f(float x) { return vec3(x); }\n" + shader("  flaot a = 1.0;\n  fragColor = vec4(a);")),
+            "test.glsl:1:1: error: unknown type 'vect3'; did you mean 'vec3'?\n"
+            "  vect3 f(float x) { return vec3(x); }\n"
+            "  ^\n"
+            "test.glsl:3:3: error: unknown type 'flaot'; did you mean 'float'?\n"
+            "    flaot a = 1.0;\n"
+            "    ^\n");
+}
+
 }  // namespace
 }  // namespace st::test
