@@ -105,6 +105,18 @@ TEST_F(ShadecRender, GeometryPlaneReadsTheHitInputs) {
   EXPECT_GT(max_red, 0.0f);  // lit checker squares where the rays hit the plane
 }
 
+TEST_F(ShadecRender, TraceStrategyAndTargetReachTheTracePasses) {
+  const std::string mandelbrot = std::string(SHADETRACE_SOURCE_DIR) + "/shaders/mandelbrot.glsl --width 12 --height 8";
+  ASSERT_EQ(render(mandelbrot + " --trace uniform:20 -o " + out("u.exr")), 0) << err_;
+  std::vector<TraceChannel> manifest;
+  const Frame f = read_exr(out("u.exr"), &manifest);
+  EXPECT_EQ(manifest.size(), 20u);
+  EXPECT_EQ(f.trace.size(), 20u * 12 * 8);
+  ASSERT_EQ(render(mandelbrot + " --trace full -o " + out("f.exr")), 0) << err_;
+  read_exr(out("f.exr"), &manifest);
+  EXPECT_GT(manifest.size(), 20u);
+}
+
 TEST_F(ShadecRender, TexturesBoundOnTheCommandLine) {
   const std::string shader = kData + "textured.glsl --width 16 --height 12 --no-trace -o " + out("t.exr");
   ASSERT_EQ(render(shader + " --texture iChannel0=" + SHADETRACE_SOURCE_DIR + "/shaders/textures/tiles.png"), 0)
