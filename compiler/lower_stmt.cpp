@@ -265,6 +265,12 @@ void Lowerer::lower_loop(const Stmt& s) {
       c = cond_value(*s.expr, "loop condition");
       if (!is_const(c))
         if (std::optional<uint32_t> v = value_assuming(c, truths)) c = cb(*v != 0);
+      // A function checked on its own has placeholder arguments: a bound that comes from
+      // a parameter is unknown there, so the body is checked once instead.
+      if (!is_const(c) && !s.loop_max && check_only_) {
+        if (k >= 1) break;
+        c = cb(true);
+      }
       if (!is_const(c) && !s.loop_max) {
         diags_.error(s.expr->loc,
                      "loop condition is not a compile-time constant; add '#pragma shadetrace loop_max N' before "

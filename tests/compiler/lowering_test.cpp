@@ -226,6 +226,15 @@ TEST(Lowering, UnusedCodeIsRemovedAndUnusedFunctionsStillChecked) {
             std::string::npos);
 }
 
+TEST(Lowering, UnusedFunctionWithParameterBoundLoopIsNotAnError) {
+  compile_ok("float fbm(vec2 p, int octaves) { float s = 0.0; for (int i = 0; i < octaves; i++) s += sin(p.x * float(i)); return s; }\n" +
+             shader("fragColor = vec4(1.0);"));
+  // Called with a constant, the same loop unrolls.
+  Program p = compile_ok("float fbm(vec2 p, int octaves) { float s = 0.0; for (int i = 0; i < octaves; i++) s += p.x; return s; }\n" +
+                         shader("fragColor = vec4(fbm(fragCoord, 3));"));
+  expect_near_vec(run_output(p, {{"fragCoord", {2.0f, 0.0f}}}), {6, 6, 6, 6});
+}
+
 TEST(Lowering, DotExportListsEveryNodeAndEdge) {
   Program p = compile_ok(shader("fragColor = vec4(fragCoord.x + fragCoord.y);"));
   std::string dot = graph_to_dot(p);
