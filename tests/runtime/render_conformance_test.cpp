@@ -126,7 +126,11 @@ TEST_P(RenderConformance, RendererAgreesWithMesaAsWellAsSoftpipeDoes) {
               "ours %.4f, softpipe %.4f (%dx%d grid)\n",
               fs::path(shader).filename().c_str(), sine_hash ? "yes" : "no", our_share, our_grid_share,
               softpipe_share, grid.columns, grid.rows);
-  EXPECT_GE(our_grid_share, softpipe_share) << shader;
+  EXPECT_GE(our_grid_share, softpipe_share)
+      << shader << (sine_hash ? ": a sine hash turns 1-ulp differences of sin() into visible ones; softpipe "
+                                "uses the C library's sinf, so an executor whose sin differs from it in the "
+                                "last bit (even when closer to exact) can fall below softpipe's share"
+                              : "");
   if (!sine_hash) {
     EXPECT_GE(our_share, kBarWithoutSineHash) << shader;
   }
