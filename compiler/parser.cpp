@@ -483,6 +483,11 @@ class Parser {
         expect(":", ("after '" + w + "'").c_str());
         return s;
       }
+      if (w == "precision") {  // precision statements are accepted in any scope and ignored
+        while (!at_end() && !is(";")) ++pos_;
+        expect(";", "after precision statement");
+        return make_stmt(StmtKind::Empty, t.loc);
+      }
       if (w == "else") fail("'else' without a matching 'if'");
       if (starts_declaration()) return local_declaration();
       // `name name` at the start of a statement can only be a declaration with a type we

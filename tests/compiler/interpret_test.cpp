@@ -264,5 +264,37 @@ TEST(Interpret, NestedLoopsWithContinueAndReturnInsideIf) {
   EXPECT_FLOAT_EQ(run_output(p, {{"iTime", {20.0f}}})[0], 1026.0f);
 }
 
+
+TEST(Interpret, ShadertoyStyleDeclarationsCompileUnchanged) {
+  // #version, precision (global and local), redeclared uniforms, unsized const arrays,
+  // multi-declarators, else-if chains, comma in for, k++ + ++k, `return;` in void.
+  Program p = compile_ok(R"glsl(#version 300 es
+precision highp float;
+uniform vec3 iResolution;
+uniform float iTime;
+uniform sampler2D iChannel0;
+const vec3 pal[] = vec3[](vec3(1.0), vec3(0.5), vec3(0.25));
+struct Ray { vec3 o, d; };
+Ray gray = Ray(vec3(0.0), vec3(0.0, 0.0, 1.0));
+float a[2], b;
+vec3 shade(Ray r) { if (r.d.z > 0.5) return pal[1]; else if (r.d.z > 0.0) return pal[2]; else return pal[0]; }
+void nothing() { return; }
+void mainImage(out vec4 fragColor, in vec2 fragCoord) {
+  precision mediump float;
+  vec3[3] arr;
+  for (int i = 0, j = 2; i < 3; i++, j--) arr[i] = pal[j];
+  int k = 1;
+  int x = k++ + ++k;
+  nothing();
+  highp vec2 uv = fragCoord.xy / iResolution.xy;
+  fragColor.rgb = shade(gray) + arr[0] * float(x) + texture(iChannel0, uv).rgb;
+  fragColor.a = float(pal.length());
+}
+)glsl");
+  // shade(gray) = pal[1] = 0.5; arr[0] = pal[2] = 0.25; x = 1 + 3; texture reads 0 here.
+  expect_color(run_output(p, {{"iResolution", {64, 64, 1}}}), {1.5f, 1.5f, 1.5f, 3.0f});
+  EXPECT_EQ(p.textures_used, std::vector<int>{0});
+}
+
 }  // namespace
 }  // namespace st::test
