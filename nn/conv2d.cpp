@@ -1,7 +1,10 @@
 // SPDX-License-Identifier: MIT
-// Convolution as GEMM: per task (image, block of output rows) the receptive fields are laid out
-// as columns (im2col, Cin*k*k rows) and multiplied by the (Cout x Cin*k*k) weight matrix.
-// 1x1 stride-1 convolutions skip im2col: the input planes already are the column matrix.
+// Two implementations behind one layer:
+// - stride 1 (every generator layer, the discriminator's last two): the AVX-512 direct kernels
+//   of conv_kernel.h for the output, the weight gradient and the input gradient (a stride-1
+//   convolution of the padded output gradient with the flipped, transposed kernel);
+// - stride > 1 (the discriminator's first two layers): im2col per task (image, block of output
+//   rows) and Eigen GEMMs, with a col2im scatter for the input gradient.
 // Task boundaries depend only on the shapes, so results do not depend on the thread count.
 #include "nn/conv2d.h"
 

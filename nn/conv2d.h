@@ -4,7 +4,8 @@
 //
 // Valid padding: Ho = (H - d*(k-1) - 1)/s + 1. Same padding: Ho = ceil(H/s), zeros added as
 // TensorFlow does (total pad = max((Ho-1)*s + d*(k-1) + 1 - H, 0), the smaller half on top/left).
-// Weights are stored (Cout, Cin, k, k); bias (1, Cout, 1, 1).
+// Weights are stored (Cout, Cin, k, k); bias (1, Cout, 1, 1). Supported: any k, dilation and
+// padding with stride 1 (fast path), and stride > 1 (the PatchGAN's 4x4 stride-2 layers).
 #pragma once
 
 #include <memory>

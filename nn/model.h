@@ -45,7 +45,8 @@ class DenoiseNet final : public Module {
 
   /// Training forward: keeps activations for backward(). x: (B, N, H, W).
   Tensor forward(const Tensor& x);
-  /// Inference: no activations kept, tiled so memory stays small on full images.
+  /// Inference: no activations kept; consecutive 1x1 layers (1-4, 10-13) run fused per pixel
+  /// run. Bit-identical to forward().
   Tensor infer(const Tensor& x);
   /// After forward(): adds dL/dparams for dL/dy = grad_out (shape of forward's output).
   /// Returns dL/dx (B, N, H, W) when want_input_grad (Taylor feature importance), else empty.
