@@ -356,6 +356,16 @@ RValue Lowerer::load(const LValue& lv) {
 
 // ---- globals -----------------------------------------------------------------------
 
+// A declaration that failed still declares its name, with the error type, so that its
+// uses do not each report "undeclared identifier" again.
+void Lowerer::declare_poisoned(const std::string& name, SourceLoc loc) {
+  Variable v;
+  v.name = name;
+  v.type = TypeDesc::error();
+  v.read_only = true;
+  declare(std::move(v), loc);
+}
+
 void Lowerer::declare_builtin_uniforms() {
   auto uniform = [&](const char* name, TypeDesc t) {
     Variable v;
@@ -414,6 +424,7 @@ void Lowerer::lower_global_variable(const Stmt& decl) {
       diags_.error(d.loc, "unknown uniform '" + d.name +
                               "': the renderer provides iResolution, iTime, iTimeDelta, iFrame, iMouse, "
                               "iChannel0-3 and iChannelResolution");
+      declare_poisoned(d.name, d.loc);
       continue;
     }
     if (decl.qualifier == Qualifier::In) {
@@ -428,6 +439,7 @@ void Lowerer::lower_global_variable(const Stmt& decl) {
                                 (hint.empty() ? std::string("; the renderer provides rayOrigin, rayDir, hitMask, "
                                                             "hitPosition, hitNormal, hitUV, hitDistance, lightDir")
                                               : "; did you mean '" + hint + "'?"));
+        declare_poisoned(d.name, d.loc);
         continue;
       }
       TypeDesc want = known->size == 1 ? TypeDesc::scalar(Base::Float) : TypeDesc::vec(Base::Float, known->size);

@@ -539,6 +539,7 @@ LValue Lowerer::lower_lvalue(const Expr& e, bool for_write) {
       return {};
     }
     const Variable& var = vars_[size_t(v)];
+    if (!var.type.ok()) return {};  // its declaration already failed
     if (for_write && var.read_only) {
       const char* what = var.kind == VarKind::Input ? "an input" : "read-only";
       diags_.error(e.loc, "cannot assign to '" + var.name + "': it is " + what);

@@ -75,7 +75,10 @@ void Lowerer::lower_stmt(const Stmt& s) {
 
 void Lowerer::lower_decl(const Stmt& s) {
   TypeDesc base_type = resolve_type(s.type, true);
-  if (!base_type.ok()) return;
+  if (!base_type.ok()) {
+    for (const Declarator& d : s.decls) declare_poisoned(d.name, d.loc);
+    return;
+  }
   if (base_type.base == Base::Void) {
     diags_.error(s.type.loc, "variables cannot have type 'void'");
     return;

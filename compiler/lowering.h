@@ -115,6 +115,7 @@ class Lowerer {
 
   // ---- globals, functions, entry ----
   void declare_builtin_uniforms();
+  void declare_poisoned(const std::string& name, SourceLoc loc);
   void lower_globals();
   void lower_global_variable(const Stmt& decl);
   void register_function(size_t index);

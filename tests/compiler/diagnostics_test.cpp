@@ -335,9 +335,6 @@ void mainImage(out vec4 fragColor, in vec2 fragCoord) {
      R"diag(test.glsl:1:9: error: unknown per-pixel input 'rayDirection'; the renderer provides rayOrigin, rayDir, hitMask, hitPosition, hitNormal, hitUV, hitDistance, lightDir
   in vec3 rayDirection;
           ^
-test.glsl:3:20: error: undeclared identifier 'rayDirection'
-    fragColor = vec4(rayDirection, 1.0);
-                     ^
 )diag"},
 };
 
