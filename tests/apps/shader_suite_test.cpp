@@ -20,6 +20,7 @@
 #include "runtime/camera_sampler.h"
 #include "runtime/image_io.h"
 #include "runtime/render.h"
+#include "runtime/texture.h"
 
 namespace st {
 namespace {
@@ -246,6 +247,17 @@ TEST(TextureGenTest, PermutationAndNormalMapAreWellFormed) {
   }
   EXPECT_GT(flat, 0) << "brick faces are mostly flat";
   EXPECT_LT(flat, int(n.texels.size() / 3)) << "bevels and mortar tilt the normal";
+}
+
+// bricks.glsl's permute(i) = floor(textureLod(perm, ((i + 0.5) / 256, 0.5), 0) * 255 + 0.5)
+// relies on bilinear filtering being exact at texel centres, with repeat wrap for i >= 256.
+TEST(TextureGenTest, PermutationFetchIsExactThroughTheSampler) {
+  const Texture perm = Texture::load(kShaders + "textures/perm256.png");
+  for (int i = 0; i < 512; ++i) {
+    const float u = (float(i) + 0.5f) / 256.0f;
+    const float v = perm.sample(0, u, 0.5f, 0.0f);
+    ASSERT_EQ(std::floor(v * 255.0f + 0.5f), float(perlin_permutation()[size_t(i % 256)])) << i;
+  }
 }
 
 // ---- settings errors ----
