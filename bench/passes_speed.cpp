@@ -29,7 +29,8 @@ Program build_program(size_t target_nodes) {
   auto f = [&](Op op, std::initializer_list<NodeId> a) { return b.make(op, Type::F32, a); };
   auto c = [&](float v) { return b.constant_f32(v); };
   uint32_t line = 1;
-  auto at = [&](const char* name) { b.loc = SourceLoc{0, line++, 1}, b.name = name; };
+  const std::string names[] = {"p", "d", "t", "z", "w", "col"};
+  auto at = [&](int name) { b.loc = SourceLoc{0, line++, 1}, b.name = names[name]; };
   // A black-box call: "length"-like helper of a few nodes, only its return traced.
   auto blackbox_length = [&](NodeId x, NodeId y) {
     p.blackbox_calls.push_back(BlackBoxCall{"length", b.loc, {}});
@@ -53,16 +54,16 @@ Program build_program(size_t target_nodes) {
     const size_t body = target_nodes / 3 / iters;
     for (int i = 0; i < iters; ++i) {
       b.loop = LoopContext{loop, i};
-      at("p");
+      at(0);
       NodeId v = f(Op::Add, {ro, f(Op::Mul, {rd, prev})});
       for (size_t k = 0; k + 6 < body; k += 3) {
-        at("d");
+        at(1);
         v = f(Op::Add, {f(Op::Sin, {f(Op::Mul, {v, c(1.7f + static_cast<float>(k))})}), blackbox_length(v, wobble)});
       }
       const NodeId d = f(Op::Sub, {f(Op::Abs, {v}), c(1)});
       active = b.make(Op::And, Type::Bool, {active, b.make(Op::Gt, Type::Bool, {d, c(1e-3f)})});
       p.loops[loop].active.push_back(active);
-      at("t");
+      at(2);
       prev = f(Op::Select, {active, f(Op::Add, {prev, d}), prev});
       t.after.push_back(prev);
     }
@@ -82,11 +83,11 @@ Program build_program(size_t target_nodes) {
     const size_t body = target_nodes / 3 / iters;
     for (int i = 0; i < iters; ++i) {
       b.loop = LoopContext{loop, i};
-      at("z");
+      at(3);
       NodeId nx = f(Op::Add, {f(Op::Sub, {f(Op::Mul, {x, x}), f(Op::Mul, {y, y})}), cx});
       NodeId ny = f(Op::Add, {f(Op::Mul, {f(Op::Mul, {c(2), x}), y}), cy});
       for (size_t k = 0; k + 12 < body; k += 4) {  // extra work per iteration
-        at("w");
+        at(4);
         nx = f(Op::Add, {nx, f(Op::Mul, {f(Op::Cos, {ny}), c(1e-3f)})});
         ny = f(Op::Sub, {ny, f(Op::Mul, {f(Op::Sin, {nx}), c(1e-3f)})});
       }
@@ -101,7 +102,7 @@ Program build_program(size_t target_nodes) {
   {
     NodeId v = fx;
     while (p.graph.size() + 8 < target_nodes) {
-      at("col");
+      at(5);
       const NodeId cond = b.make(Op::Lt, Type::Bool, {v, fy});
       b.guard = cond;
       const NodeId then_v = f(Op::Mul, {f(Op::Sin, {v}), c(2)});
