@@ -35,7 +35,6 @@ done
 
 root="out/denoise/$preset"
 mkdir -p "$root"
-start=$(date +%s)
 for shader in $shaders; do
   dir="$root/$shader"
   mkdir -p "$dir"
@@ -50,16 +49,21 @@ for shader in $shaders; do
   for features in rgbx trace; do
     for group in similar closer farther; do
       count=$(grep -o "\"test_$group\": [0-9]*" "$dir/$features/config.json" | grep -o '[0-9]*$')
+      # Equal-time supersampling is measured against ours (the trace model) only.
+      ss=(); [[ $features == trace ]] || ss=(--no-supersampling)
       for ((i = 0; i < count; i++)); do
+        [[ -s "$dir/$features/test_${group}_$i.csv" ]] && continue  # evaluated by an earlier run
         "$infer" --model "$dir/$features" --test-set "$group" --index "$i" -o "$dir/$features/test_${group}_$i.exr" \
           --png "$dir/$features/test_${group}_$i.png" --ref-cache "$dir/test_references" --threads "$threads" \
-          --metrics-csv "$dir/$features/test_${group}_$i.csv" > "$dir/$features/test_${group}_$i.txt"
+          --metrics-csv "$dir/$features/test_${group}_$i.csv" "${ss[@]}" > "$dir/$features/test_${group}_$i.txt"
       done
     done
   done
-  echo $(( $(date +%s) - shader_start )) > "$dir/wall_seconds"
+  # Wall time spent on this shader, summed over runs (a rerun that resumes adds its part).
+  echo $(( $(cat "$dir/wall_seconds" 2>/dev/null || echo 0) + $(date +%s) - shader_start )) > "$dir/wall_seconds"
 done
-total=$(( $(date +%s) - start ))
+total=0
+for shader in $shaders; do total=$(( total + $(cat "$root/$shader/wall_seconds" 2>/dev/null || echo 0) )); done
 
 # Means over the test images, per shader and model (CSV columns as infer --metrics-csv writes).
 mean_of() {  # dir features column
@@ -72,23 +76,25 @@ results=experiments/denoise/RESULTS.md
   echo "Produced by \`experiments/denoise/run.sh --preset $preset${extra[*]:+ ${extra[*]}}\` on $(date -u +%Y-%m-%d),"
   echo "$(nproc) cores (shared with other work while it ran: wall times are upper bounds);"
   echo "total wall time $((total / 60)) min. Means over the test images (similar, closer, farther) of 8-bit"
-  echo "images: PSNR in dB / SSIM / FLIP (lower is better). Equal-time supersampling uses as many"
+  echo "images, each cell PSNR in dB / SSIM / FLIP (FLIP: lower is better). Equal-time supersampling uses as many"
   echo "samples per pixel as fit in the time of ours (shader with trace + whitening + network)."
   echo
-  echo "| shader | RGBx PSNR / SSIM / FLIP | ours PSNR / SSIM / FLIP | equal-time SS PSNR / SSIM / FLIP (spp) | ours FLIP / RGBx FLIP | wall |"
-  echo "|---|---|---|---|---|---|"
+  echo "| shader | 1 spp input | RGBx | ours | equal-time supersampling (spp) | ours FLIP / RGBx FLIP | wall |"
+  echo "|---|---|---|---|---|---|---|"
   for shader in $shaders; do
     dir="$root/$shader"
     if ! ls "$dir"/trace/test_*.csv > /dev/null 2>&1 || ! ls "$dir"/rgbx/test_*.csv > /dev/null 2>&1; then
-      echo "| $shader | failed (see $dir/*.train.log) | | | | |"
+      echo "| $shader | failed (see $dir/*.train.log) | | | | | |"
       continue
     fi
     rf=$(mean_of "$dir" rgbx 5); of=$(mean_of "$dir" trace 5)
     ratio=$(awk -v a="$of" -v b="$rf" 'BEGIN { if (b > 0) printf "%.0f%%", 100 * a / b; else print "n/a" }')
-    echo "| $shader | $(mean_of "$dir" rgbx 3) / $(mean_of "$dir" rgbx 4) / $rf" \
+    echo "| $shader | $(mean_of "$dir" trace 6) / $(mean_of "$dir" trace 7) / $(mean_of "$dir" trace 8)" \
+         "| $(mean_of "$dir" rgbx 3) / $(mean_of "$dir" rgbx 4) / $rf" \
          "| $(mean_of "$dir" trace 3) / $(mean_of "$dir" trace 4) / $of" \
          "| $(mean_of "$dir" trace 9) / $(mean_of "$dir" trace 10) / $(mean_of "$dir" trace 11) ($(mean_of "$dir" trace 12 | cut -d. -f1))" \
          "| $ratio | $(( $(cat "$dir/wall_seconds" 2>/dev/null || echo 0) / 60 )) min |"
   done
+  [[ -f experiments/denoise/NOTES.md ]] && { echo; cat experiments/denoise/NOTES.md; }
 } > "$results"
 cat "$results"
