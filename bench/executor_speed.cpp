@@ -1,7 +1,9 @@
 // Executor speed per shader at 960x640, 1 sample per pixel (pixel centres), medians of
 // N runs (default 5):
-//   no trace (2 threads) | full candidate trace | reduced trace (default passes, 200)
-//   with the trace/no-trace ratios, and 1 -> 2 thread scaling without trace.
+//   no trace (2 threads) | every candidate channel (no trace passes) | the trace passes
+//   with strategy "full" (all channels that survive the reductions) | the default
+//   passes (subsampled to 200), with the trace/no-trace ratios, and 1 -> 2 thread
+//   scaling without trace.
 // Traces are written to memory for every pixel; to keep memory bounded (tens of
 // thousands of channels x 614400 pixels would not fit) the frame is run in tiles of
 // whole rows and the planes are reused from tile to tile. Every mode uses the same tiles.
@@ -149,10 +151,11 @@ int main(int argc, char** argv) {
   std::printf("executor speed, %dx%d, 1 spp, chunk %zu, median of %d runs (seconds per frame)\n", kWidth, kHeight,
               g_chunk, runs);
   std::printf("wall: elapsed seconds; cpu: CPU seconds of this process (all threads), robust to a loaded machine\n");
-  std::printf("%-24s %6s | %15s | %21s | %21s | %9s %7s\n", "", "", "no trace, 2T", "full trace, 2T",
-              "reduced trace, 2T", "1T", "scaling");
-  std::printf("%-24s %6s | %7s %7s | %5s %7s %7s | %5s %7s %7s | %9s %7s\n", "shader", "nodes", "wall", "cpu",
-              "chans", "wall x", "cpu x", "chans", "wall x", "cpu x", "wall", "1T/2T");
+  std::printf("%-24s %6s | %15s | %21s | %21s | %21s | %9s %7s\n", "", "", "no trace, 2T", "all candidates, 2T",
+              "passes 'full', 2T", "passes default, 2T", "1T", "scaling");
+  std::printf("%-24s %6s | %7s %7s | %5s %7s %7s | %5s %7s %7s | %5s %7s %7s | %9s %7s\n", "shader", "nodes", "wall",
+              "cpu", "chans", "wall x", "cpu x", "chans", "wall x", "cpu x", "chans", "wall x", "cpu x", "wall",
+              "1T/2T");
   for (const std::string& file : files) {
     st::CompileResult cr = st::compile_file(file);
     if (!cr.ok()) {
@@ -160,8 +163,11 @@ int main(int argc, char** argv) {
       continue;
     }
     st::Program full = std::move(*cr.program);
-    st::Program reduced = full;
+    st::Program reduced = full, passes_full = full;
     st::run_trace_passes(reduced);
+    st::TracePipelineOptions keep_all;
+    keep_all.strategy = "full";
+    st::run_trace_passes(passes_full, keep_all);
     const Inputs in = make_inputs(full);
 
     size_t out_planes = 0;
@@ -173,13 +179,15 @@ int main(int argc, char** argv) {
                              : std::clamp(int((256u << 20) / (channels * 4 * kWidth)), 1, kHeight);
     std::vector<std::vector<float>> trace_full(full.trace.size(), std::vector<float>(size_t(kWidth) * rows));
     std::vector<std::vector<float>> trace_reduced(reduced.trace.size(), std::vector<float>(size_t(kWidth) * rows));
+    std::vector<std::vector<float>> trace_passes(passes_full.trace.size(), std::vector<float>(size_t(kWidth) * rows));
 
-    Series none2, none1, with_full, with_reduced;
+    Series none2, none1, with_full, with_reduced, with_passes;
     for (int r = 0; r < runs; ++r) {
       none2.add(frame_seconds(full, in, {2, false}, rows, trace_full, outs));
       if (no_trace_only) continue;
       with_full.add(frame_seconds(full, in, {2, true}, rows, trace_full, outs));
       with_reduced.add(frame_seconds(reduced, in, {2, true}, rows, trace_reduced, outs));
+      with_passes.add(frame_seconds(passes_full, in, {2, true}, rows, trace_passes, outs));
       none1.add(frame_seconds(full, in, {1, false}, rows, trace_full, outs));
     }
     if (no_trace_only) {
@@ -187,9 +195,10 @@ int main(int argc, char** argv) {
                   none2.w(), none2.c());
       continue;
     }
-    std::printf("%-24s %6zu | %7.4f %7.4f | %5zu %7.2f %7.2f | %5zu %7.2f %7.2f | %9.4f %7.2f\n",
+    std::printf("%-24s %6zu | %7.4f %7.4f | %5zu %7.2f %7.2f | %5zu %7.2f %7.2f | %5zu %7.2f %7.2f | %9.4f %7.2f\n",
                 std::filesystem::path(file).filename().c_str(), full.graph.size(), none2.w(), none2.c(),
-                full.trace.size(), with_full.w() / none2.w(), with_full.c() / none2.c(), reduced.trace.size(),
+                full.trace.size(), with_full.w() / none2.w(), with_full.c() / none2.c(), passes_full.trace.size(),
+                with_passes.w() / none2.w(), with_passes.c() / none2.c(), reduced.trace.size(),
                 with_reduced.w() / none2.w(), with_reduced.c() / none2.c(), none1.w(), none1.w() / none2.w());
     std::fflush(stdout);
   }

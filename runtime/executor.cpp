@@ -1,3 +1,14 @@
+// The executor: runs an exec::Plan (runtime/exec_plan.h) over chunks of samples.
+//
+// Per run, scalar values (constants, uniforms and ops over them) are computed once with
+// eval_op. Chunks of ExecutorOptions::chunk samples are handed to TBB workers inside a
+// task_arena of `threads` threads; each worker owns a workspace of lane buffers (one
+// per plan slot). Within a chunk the instructions run in program order, each one kernel
+// call over all lanes; after a guard instruction we record whether any lane is true, and
+// an instruction whose guard is false everywhere (and whose value nobody can observe,
+// see build_plan) is skipped, together with the whole stretch of instructions under the
+// same or nested guards. Results are per lane, so they do not depend on the chunking or
+// on which thread ran a chunk.
 #include "runtime/executor.h"
 
 #include <tbb/blocked_range.h>
@@ -217,34 +228,40 @@ void Executor::run(size_t count, std::span<const void* const> inputs, std::span<
       if (dw.from.kind == exec::Location::Scalar) fill_plane(dw.to.type, scalars[dw.from.index], dst + start, n);
       else write_plane(dw.to.type, static_cast<const uint32_t*>(inputs[dw.from.index]) + start, dst + start, n);
     }
-    uint32_t* base = ws.slots.data;
+    // Everything the loop touches in locals: the kernels are opaque calls, after which
+    // anything reachable through a captured reference would have to be reloaded.
+    uint32_t* const base = ws.slots.data;
+    const uint32_t* const scalar_table = scalars.data();
+    const void* const* const input_table = inputs.data();
+    const exec::Instruction* const instructions = plan.instructions.data();
+    const exec::Skip* const skips = plan.skips.data();
+    const exec::PlaneWrite* const writes = plan.writes.data();
+    uint8_t* const flags = ws.flags.data();
+    const size_t m = plan.instructions.size();
     exec::KernelArgs k;
     k.n = n;
     k.textures = textures;
     k.scratch = reinterpret_cast<float*>(ws.scratch.data);
-    const size_t m = plan.instructions.size();
-    const exec::Skip* skips = plan.skips.data();
-    const uint8_t* flags = ws.flags.data();
     for (size_t pos = 0; pos < m;) {
       const exec::Skip sk = skips[pos];
       if (sk.flag >= 0 && !flags[sk.flag]) {
         pos = sk.to;
         continue;
       }
-      const exec::Instruction& in = plan.instructions[pos];
+      const exec::Instruction& in = instructions[pos];
       for (int a = 0; a < in.num_args; ++a) {
-        const exec::Location& l = in.args[a];
+        const exec::Location l = in.args[a];
         switch (l.kind) {
           case exec::Location::Slot:
             k.arg[a] = base + l.index * stride;
             k.scalar[a] = false;
             break;
           case exec::Location::Scalar:
-            k.arg[a] = &scalars[l.index];
+            k.arg[a] = scalar_table + l.index;
             k.scalar[a] = true;
             break;
           case exec::Location::Input:
-            k.arg[a] = static_cast<const uint32_t*>(inputs[l.index]) + start;
+            k.arg[a] = static_cast<const uint32_t*>(input_table[l.index]) + start;
             k.scalar[a] = false;
             break;
         }
@@ -253,9 +270,9 @@ void Executor::run(size_t count, std::span<const void* const> inputs, std::span<
       k.dst = dst;
       k.imm = in.imm;
       in.kernel(k);
-      if (in.sets_flag >= 0) ws.flags[static_cast<size_t>(in.sets_flag)] = any_true(dst, n);
+      if (in.sets_flag >= 0) flags[in.sets_flag] = any_true(dst, n);
       for (uint32_t w = 0; w < in.num_writes; ++w) {
-        const exec::PlaneWrite& pw = plan.writes[in.first_write + w];
+        const exec::PlaneWrite& pw = writes[in.first_write + w];
         if (float* plane = plane_of(pw)) write_plane(pw.type, dst, plane + start, n);
       }
       ++pos;
