@@ -39,7 +39,8 @@ size_t count_loop_stride(const Program& program, int k) {
 // trims to the target); 1 when even every iteration is too few.
 int automatic_loop_stride(const Program& program, size_t target) {
   int max_iterations = 1;
-  for (const LoopInfo& l : program.loops) max_iterations = std::max(max_iterations, l.iterations);
+  for (const LoopInfo& l : program.loops)
+    if (l.trace_class != LoopClassOverride::Iterative) max_iterations = std::max(max_iterations, l.iterations);
   int best_k = 1;
   for (int k = 2; k <= max_iterations; ++k) {
     if (count_loop_stride(program, k) < target) break;  // larger strides only get shorter
