@@ -48,6 +48,15 @@ RValue Lowerer::lower_expr(const Expr& e) {
           diags_.error(e.loc, "'" + e.name + "' is a function; call it with '(...)'");
           return error_value();
         }
+        if (e.name == "gl_FragCoord" || e.name == "gl_FragColor") {
+          diags_.error(e.loc, "'" + e.name + "' is not available: use mainImage's " +
+                                  (e.name == "gl_FragCoord" ? "fragCoord" : "fragColor") + " parameter");
+          return error_value();
+        }
+        if (e.name == "iDate" || e.name == "iSampleRate" || e.name == "iChannelTime" || e.name == "iFrameRate") {
+          diags_.error(e.loc, "uniform '" + e.name + "' is not provided by the renderer");
+          return error_value();
+        }
         std::string hint = closest_name(e.name, visible_names());
         diags_.error(e.loc, "undeclared identifier '" + e.name + "'" +
                                 (hint.empty() ? std::string() : "; did you mean '" + hint + "'?"));

@@ -397,5 +397,14 @@ TEST(DidYouMean, UnknownTypeNames) {
             "    ^\n");
 }
 
+
+TEST(DidYouMean, GlBuiltinsAndMissingUniformsGetTargetedHints) {
+  EXPECT_NE(diagnostics_of(shader("fragColor = vec4(gl_FragCoord.xy, 0.0, 1.0);"))
+                .find("'gl_FragCoord' is not available: use mainImage's fragCoord parameter"),
+            std::string::npos);
+  EXPECT_NE(diagnostics_of(shader("fragColor = iDate;")).find("uniform 'iDate' is not provided by the renderer"),
+            std::string::npos);
+}
+
 }  // namespace
 }  // namespace st::test
