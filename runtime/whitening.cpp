@@ -321,6 +321,7 @@ WhiteningStats WhiteningStats::load(const std::string& path) {
   s.tag = line.substr(4);
   size_t n = 0;
   if (!std::getline(is, line) || std::sscanf(line.c_str(), "channels %zu", &n) != 1) fail("missing channel count");
+  if (n > text.size() / 8) fail("channel count " + std::to_string(n) + " larger than the file");
   if (!std::getline(is, line)) fail("missing options");
   {
     float p, g, c;
