@@ -336,6 +336,20 @@ void Lowerer::store(const LValue& lv, const RValue& value, SourceLoc loc) {
     // Values computed by the right-hand side keep the variable's name too.
     name_new_nodes(value.s, first_new, v.name, v.type, &alt.slots);
   }
+  name_statement_temporaries(v.name);
+}
+
+void Lowerer::name_statement_temporaries(const std::string& var) {
+  if (var.empty() || var.rfind("__", 0) == 0) return;
+  uint32_t name = 0;
+  for (size_t id = stmt_first_node_; id < g().size(); ++id) {
+    Node& n = g()[NodeId(id)];
+    // Bool temporaries are mostly masks; they keep no name rather than a misleading one.
+    if (n.name != 0 || n.op == Op::Const || n.op == Op::Input || n.type == Type::Bool) continue;
+    if (!name) name = g().intern(var);
+    n.name = name;
+  }
+  stmt_first_node_ = g().size();
 }
 
 RValue Lowerer::load(const LValue& lv) {

@@ -50,6 +50,13 @@ NodeId Lowerer::cond_value(const Expr& e, const char* what) {
 
 void Lowerer::lower_stmt(const Stmt& s) {
   at(s.loc);
+  size_t saved_first = stmt_first_node_;
+  stmt_first_node_ = g().size();
+  struct Restore {
+    size_t& slot;
+    size_t value;
+    ~Restore() { slot = value; }
+  } restore{stmt_first_node_, saved_first};
   switch (s.kind) {
     case StmtKind::Block: lower_block(s.body, true); return;
     case StmtKind::Expr: lower(*s.expr); return;
@@ -137,6 +144,7 @@ void Lowerer::lower_decl(const Stmt& s) {
     }
     v.slots = d.init ? init.s : zero_value(t).s;
     name_new_nodes(v.slots, 0, v.name, t);
+    name_statement_temporaries(v.name);
     declare(std::move(v), d.loc);
   }
 }

@@ -218,6 +218,10 @@ class Lowerer {
   int current_iteration_ = 0;
   long total_iterations_ = 0;
   bool check_only_ = false;
+  // First node created by the statement being lowered: its unnamed temporaries are named
+  // after the variable the statement assigns ("what is this channel?" -> "col").
+  size_t stmt_first_node_ = 0;
+  void name_statement_temporaries(const std::string& var);
 };
 
 }  // namespace st
