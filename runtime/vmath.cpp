@@ -203,6 +203,50 @@ ST_INLINE void map1(const float* x, float* out, size_t n, Fast fast, Special spe
   }
 }
 
+// As map1, for kernels that also flag lanes to recompute with libm after the fact.
+struct Checked {
+  V8f r;
+  V8i redo;
+};
+template <class Fast, class Libm>
+ST_INLINE void map1_checked(const float* x, float* out, size_t n, Fast fast, Libm libm) {
+  auto block = [&](const float* src, float* dst) {
+    V8f xf;
+    std::memcpy(&xf, src, sizeof xf);
+    Checked c = fast(xf);
+    if (any(c.redo)) [[unlikely]] {
+      for (int k = 0; k < 8; ++k)
+        if (c.redo[k]) c.r[k] = libm(xf[k]);
+    }
+    std::memcpy(dst, &c.r, sizeof c.r);
+  };
+  size_t i = 0;
+  for (; i + 8 <= n; i += 8) block(x + i, out + i);
+  if (i < n) {
+    float in[8] = {}, res[8];
+    std::memcpy(in, x + i, (n - i) * sizeof(float));
+    block(in, res);
+    std::memcpy(out + i, res, (n - i) * sizeof(float));
+  }
+}
+
+// Lanes whose double-precision value v lies within kTieBand ulp of the midpoint
+// between two floats (or whose float is a power of two, where the ulp changes). There
+// glibc's sinf/cosf (at most 0.56 ulp off) may round the other way than the correctly
+// rounded result; everywhere else both give the same float. Recomputing these lanes
+// with the C library makes sin and cos bit-equal to glibc, which matters for
+// fract(sin(x) * 43758.5453) hashes, where any last-bit difference becomes visible.
+constexpr double kTieBand = 0.07;
+ST_INLINE V8i near_tie(V8d v, V8f r) {
+  V8i bits = (V8i)r;
+  V8i e = (bits >> 23) & 0xff;
+  V8i mantissa = bits & 0x7fffff;
+  V8d ulp = pow2i(__builtin_convertvector((e - (e < 1)) - 150, V8d));  // denormals: e = 1
+  V8d off = vabs(v - widen(r)) / ulp;  // in [0, 0.5] ulp
+  V8l tie = off > 0.5 - kTieBand;
+  return __builtin_convertvector(tie, V8i) | (mantissa == 0);
+}
+
 template <class Fast, class Special, class Libm>
 ST_INLINE void map2(const float* a, const float* b, float* out, size_t n, Fast fast, Special special,
                     Libm libm) {
@@ -238,27 +282,31 @@ constexpr float kInf = __builtin_inff();
 }  // namespace
 
 void sin(const float* x, float* out, size_t n) {
-  map1(
+  map1_checked(
       x, out, n,
       [](V8f xf) {
         V8d xd = widen(xf);
         SinCos sc = sincos_reduced(xd);
         V8d v = vsel((sc.q & 1) != 0, sc.c, sc.s);
         v = vsel((sc.q & 2) != 0, -v, v);
-        return narrow(vsel(xd == 0.0, xd, v));
+        v = vsel(xd == 0.0, xd, v);
+        V8f r = narrow(v);
+        return Checked{r, not_below(xf, kTrigLimit) | near_tie(v, r)};
       },
-      [](V8f xf) { return not_below(xf, kTrigLimit); }, [](float v) { return std::sin(v); });
+      [](float v) { return std::sin(v); });
 }
 
 void cos(const float* x, float* out, size_t n) {
-  map1(
+  map1_checked(
       x, out, n,
       [](V8f xf) {
         SinCos sc = sincos_reduced(widen(xf));
         V8d v = vsel((sc.q & 1) != 0, -sc.s, sc.c);
-        return narrow(vsel((sc.q & 2) != 0, -v, v));
+        v = vsel((sc.q & 2) != 0, -v, v);
+        V8f r = narrow(v);
+        return Checked{r, not_below(xf, kTrigLimit) | near_tie(v, r)};
       },
-      [](V8f xf) { return not_below(xf, kTrigLimit); }, [](float v) { return std::cos(v); });
+      [](float v) { return std::cos(v); });
 }
 
 void tan(const float* x, float* out, size_t n) {
@@ -493,7 +541,9 @@ BinaryKernel binary_kernel(Op op) {
 int ulp_bound_vs_libm(Op op) {
   switch (op) {
     case Op::Sqrt:
-    case Op::InverseSqrt: return 0;
+    case Op::InverseSqrt:
+    case Op::Sin:  // near-tie lanes go to glibc, see near_tie()
+    case Op::Cos: return 0;
     // glibc's float versions of these are up to 2 ulp off the exact value; ours are
     // correctly rounded in practice, so the two may differ by 2 ulp.
     case Op::Cosh:

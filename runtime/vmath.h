@@ -8,6 +8,10 @@
 //   within 0.5 ulp + 2^-28 ulp of the exact value: in practice the correctly rounded
 //   float. Against glibc's float functions (themselves 0.5..2 ulp) the difference is
 //   at most kUlpBoundVsLibm ulp; against the correctly rounded value at most 1 ulp.
+// - sin and cos are bit-equal to glibc's sinf/cosf: lanes whose value lies within 0.07
+//   ulp of a rounding tie (where glibc, at most ~0.56 ulp off, may round differently)
+//   are recomputed with glibc. Sine hashes (fract(sin(x) * 43758.5453)) then agree with
+//   the C library, and so with the reference interpreter, bit for bit.
 // - Lanes outside a kernel's fast domain are recomputed with the C library's float
 //   function, so NaN, ±Inf, poles and huge arguments behave exactly as glibc: e.g.
 //   sin(1e30f) is glibc's exactly reduced value, pow(-8, 1/3) is NaN, asin(2) is NaN.

@@ -684,7 +684,9 @@ TEST(ExecutorShaderTest, ShadersAgreeWithTheInterpreter) {
     // the Mesa conformance test: 99% of pixels within 2e-3).
     std::ifstream source(file);
     const std::string text((std::istreambuf_iterator<char>(source)), std::istreambuf_iterator<char>());
-    if (text.find("Sine-based hash: no") != std::string::npos) EXPECT_GE(double(close), 0.99 * double(c.count));
+    if (text.find("Sine-based hash: no") != std::string::npos) {
+      EXPECT_GE(double(close), 0.99 * double(c.count));
+    }
     std::printf("[ info ] %s: %zu nodes, %zu trace channels, %zu local checks, %.1f%% of pixels within 2e-3 of the "
                 "interpreter (max diff %.3g)\n",
                 std::filesystem::path(file).filename().c_str(), gr.size(), p.trace.size(), local_checked,

@@ -73,7 +73,10 @@ void check_unary(Op op, vm::UnaryKernel kernel, float (*libm)(float), double (*l
       << op_name(op) << " worst at x=" << s.worst_x << " (" << std::hexfloat << s.worst_x << ")";
   EXPECT_LE(s.max_vs_double, 1) << op_name(op) << " vs the correctly rounded double result";
   // The "correctly rounded in practice" claim, in the main domain: nearly every lane.
-  EXPECT_GE(double(s.exact_vs_double), 0.999 * double(s.n)) << op_name(op);
+  // (sin and cos follow glibc instead, which is not correctly rounded on ~1% of lanes.)
+  if (vm::ulp_bound_vs_libm(op) > 0) {
+    EXPECT_GE(double(s.exact_vs_double), 0.999 * double(s.n)) << op_name(op);
+  }
   // In place gives the same bits.
   std::vector<float> inplace = xs;
   kernel(inplace.data(), inplace.data(), inplace.size());
