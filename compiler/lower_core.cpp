@@ -764,6 +764,7 @@ void Lowerer::lower_shader() {
     push_scope();
     int coord_var = declare(std::move(coord), {});
     std::vector<RValue> in_args(2);
+    at(entry->decl->params[1].loc);  // fragCoord's nodes point at mainImage's parameter
     in_args[1] = read_var(coord_var);
     Variable color;
     color.name = "fragColor";
