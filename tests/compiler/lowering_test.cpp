@@ -104,7 +104,7 @@ TEST(Lowering, GraphIsTopologicalDeduplicatedAndLive) {
         used[n.arg(i)] = 1;
       }
       if (n.guard != kNoNode) {
-        ASSERT_LT(n.guard, g.size());
+        ASSERT_LT(n.guard, id);  // computed before the node it guards
         EXPECT_EQ(g[n.guard].type, Type::Bool);
         used[n.guard] = 1;
       }
