@@ -9,7 +9,7 @@
 // whole rows and the planes are reused from tile to tile. Every mode uses the same tiles.
 //
 //   bench_executor_speed [--runs N] [--rows R] [--chunk C] [--no-trace-only] [SHADER.glsl ...]
-// --no-trace-only times just the 2-thread run without trace (for profiling).
+// --no-trace-only times just the runs without trace (2 and 1 threads).
 // Without shader arguments it runs shaders/conformance/*.glsl (from the repository root).
 #include <algorithm>
 #include <chrono>
@@ -184,15 +184,18 @@ int main(int argc, char** argv) {
     Series none2, none1, with_full, with_reduced, with_passes;
     for (int r = 0; r < runs; ++r) {
       none2.add(frame_seconds(full, in, {2, false}, rows, trace_full, outs));
-      if (no_trace_only) continue;
+      if (no_trace_only) {
+        none1.add(frame_seconds(full, in, {1, false}, rows, trace_full, outs));
+        continue;
+      }
       with_full.add(frame_seconds(full, in, {2, true}, rows, trace_full, outs));
       with_reduced.add(frame_seconds(reduced, in, {2, true}, rows, trace_reduced, outs));
       with_passes.add(frame_seconds(passes_full, in, {2, true}, rows, trace_passes, outs));
       none1.add(frame_seconds(full, in, {1, false}, rows, trace_full, outs));
     }
     if (no_trace_only) {
-      std::printf("%-24s %6zu | %7.4f %7.4f |\n", std::filesystem::path(file).filename().c_str(), full.graph.size(),
-                  none2.w(), none2.c());
+      std::printf("%-24s %6zu | %7.4f %7.4f | 1T %7.4f  1T/2T %5.2f\n", std::filesystem::path(file).filename().c_str(),
+                  full.graph.size(), none2.w(), none2.c(), none1.w(), none1.w() / none2.w());
       continue;
     }
     std::printf("%-24s %6zu | %7.4f %7.4f | %5zu %7.2f %7.2f | %5zu %7.2f %7.2f | %5zu %7.2f %7.2f | %9.4f %7.2f\n",
