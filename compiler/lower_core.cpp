@@ -319,7 +319,7 @@ void Lowerer::store(const LValue& lv, const RValue& value, SourceLoc loc) {
   Variable& v = vars_[size_t(lv.var)];
   at(loc);
   size_t first_new = 0;  // unnamed right-hand-side values take the variable's name too
-  bool scope_level = v.scope < scope_mask_.size() && scope_mask_[v.scope] == mask_;
+  bool scope_level = !v.escapes && v.scope < scope_mask_.size() && scope_mask_[v.scope] == mask_;
   NodeId mask = scope_level ? cb(true) : mask_;
   for (const LValue::Alt& alt : lv.alts) {
     NodeId cond = alt.cond == kNoNode ? mask : and_(mask, alt.cond);
@@ -716,6 +716,7 @@ RValue Lowerer::inline_call(FunctionSig& sig, std::vector<RValue>& in_args, std:
     v.name = p.name;
     v.type = sig.params[i];
     v.read_only = p.is_const;
+    v.escapes = p.qualifier != Qualifier::In;
     v.slots = p.qualifier == Qualifier::Out ? zero_value(v.type).s : in_args[i].s;
     param_vars[i] = declare(std::move(v), p.loc);
   }

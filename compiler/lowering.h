@@ -43,6 +43,7 @@ struct Variable {
   std::string input_name;     // for inputs: the InputSlot name ("fragCoord" for any param name)
   SourceLoc loc;
   size_t scope = 0;           // index of the scope that declared it
+  bool escapes = false;       // out/inout parameter: read by the caller after a `return`
 };
 
 // A place that can be assigned: for each alternative (one unless a dynamic index is

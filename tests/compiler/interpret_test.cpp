@@ -296,5 +296,26 @@ void mainImage(out vec4 fragColor, in vec2 fragCoord) {
   EXPECT_EQ(p.textures_used, std::vector<int>{0});
 }
 
+
+TEST(Interpret, EarlyReturnFromMainImageKeepsTheColourWritten) {
+  Program p = compile_ok(shader("fragColor = vec4(0.25);\n"
+                                "if (iTime > 1.0) { fragColor = vec4(1.0); return; }\n"
+                                "for (int i = 0; i < 3; i++) {\n"
+                                "  switch (i) { case 1: if (iTime < 0.0) return; break; default: fragColor.x += 1.0; }\n"
+                                "}\n"
+                                "fragColor.y = 7.0;"));
+  expect_color(run_output(p, {{"iTime", {2.0f}}}), {1, 1, 1, 1});
+  expect_color(run_output(p, {{"iTime", {0.5f}}}), {2.25f, 7, 0.25f, 0.25f});
+  expect_color(run_output(p, {{"iTime", {-1.0f}}}), {1.25f, 0.25f, 0.25f, 0.25f});
+}
+
+
+TEST(Interpret, OutParameterKeepsValueWrittenBeforeAnEarlyReturn) {
+  Program p = compile_ok("void f(out float y, inout float z, float c) { y = 1.0; z += 1.0; if (c > 0.0) return; y = 2.0; z *= 10.0; }\n" +
+                         shader("float y = 0.0, z = 1.0; f(y, z, iTime); fragColor = vec4(y, z, 0.0, 0.0);"));
+  expect_color(run_output(p, {{"iTime", {1.0f}}}), {1, 2, 0, 0});
+  expect_color(run_output(p, {{"iTime", {-1.0f}}}), {2, 20, 0, 0});
+}
+
 }  // namespace
 }  // namespace st::test
