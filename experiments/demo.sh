@@ -5,13 +5,13 @@
 # PSNR / SSIM / FLIP of each against the reference and the equal-time supersampling one.
 # Rerunning reuses the trained models and cached references (delete out/demo to start over).
 #
-# Protocol: the quick preset (experiments: apps/lib/denoise_config.h) with fewer epochs and
-# tiles so that the whole demo fits in about a quarter of an hour on two cores.
+# Protocol: the quick preset (apps/lib/denoise_config.h: 64 tiles of 64^2, 10 epochs) with
+# 64-sample references. Measured: about 4 min on the 2-core machine when it is not shared.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 build=${BUILD:-build}
-epochs=${DEMO_EPOCHS:-6}
-tiles=${DEMO_TILES:-48}
+epochs=${DEMO_EPOCHS:-10}
+tiles=${DEMO_TILES:-64}
 spp=${DEMO_SPP:-64}
 for tool in train infer; do
   [[ -x "$build/apps/$tool" ]] || { echo "demo: $build/apps/$tool is not built; run: bash scripts/setup.sh" >&2; exit 1; }
