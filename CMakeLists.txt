@@ -12,7 +12,10 @@ endif()
 # (AVX-512 here). No -ffast-math anywhere: traces are full of NaN/Inf and isnan must work.
 option(SHADETRACE_NATIVE "build with -march=native" ON)
 add_library(shadetrace_options INTERFACE)
-target_compile_options(shadetrace_options INTERFACE -Wall -Wextra)
+# -ffp-contract=off: GNU C++ fuses a*b+c into one FMA by default, which changes float
+# results between the interpreter, constant folding and the executor. GLSL semantics
+# here are step-by-step IEEE single precision; kernels that want FMA call it explicitly.
+target_compile_options(shadetrace_options INTERFACE -Wall -Wextra -ffp-contract=off)
 if(SHADETRACE_NATIVE)
   target_compile_options(shadetrace_options INTERFACE -march=native)
 endif()

@@ -133,9 +133,10 @@ TEST(PassesShadersTest, RayMarchIsIterativeAndOnlyTheLastIterationIsTraced) {
   EXPECT_TRUE(only_iteration(p, 0, 7));
   // By hand: the 6 inputs, then one evaluation of the body at the final state: rayDir*t (3),
   // p (3), length's return, the break test and masks (5), t's update and its select.
+  // Temporaries are named after the variable their statement assigns (p = ro + rd*t).
   EXPECT_EQ(channels(p), (Strings{"rayOrigin.x:Input", "rayOrigin.y:Input", "rayOrigin.z:Input", "rayDir.x:Input",
-                                  "rayDir.y:Input", "rayDir.z:Input", "-:Mul", "-:Mul", "-:Mul", "p.x:Add", "p.y:Add",
-                                  "p.z:Add", "-:Sqrt", "-:Lt", "-:And", "-:Or", "-:Not", "-:And", "t:Add", "t:Select"}));
+                                  "rayDir.y:Input", "rayDir.z:Input", "p:Mul", "p:Mul", "p:Mul", "p.x:Add", "p.y:Add",
+                                  "p.z:Add", "d:Sqrt", "-:Lt", "-:And", "-:Or", "-:Not", "-:And", "t:Add", "t:Select"}));
   for (const TraceChannel& c : trace_manifest(p)) EXPECT_EQ(c.loop_class, c.loop == 0 ? "iterative" : "");
 }
 
