@@ -26,7 +26,7 @@ ModelShape model_shape(const DenoiseScene& scene, const DenoiseConfig& config) {
 std::string whitening_tag(const DenoiseScene& scene, const FeatureLayout& layout) {
   Fnv1a names;
   for (const std::string& n : layout.names) names.add(n).add(",");
-  return "scene " + scene.scene_hash + " features " + feature_set_name(layout.set) + " channels " +
+  return "scene " + scene.scene_hash + " trace " + scene.trace_hash + " features " + feature_set_name(layout.set) + " channels " +
          std::to_string(layout.size()) + " names " + names.hex();
 }
 

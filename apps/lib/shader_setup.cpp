@@ -6,6 +6,7 @@
 #include "apps/lib/shader_settings.h"
 #include "compiler/compile.h"
 #include "compiler/passes/pipeline.h"
+#include "compiler/trace_manifest.h"
 
 namespace st {
 
@@ -50,6 +51,7 @@ DenoiseScene load_denoise_scene(const std::string& shader_path, int trace_target
   options.target = trace_target;
   run_trace_passes(s.program, options);
 
+  s.trace_hash = Fnv1a().add(format_manifest(trace_manifest(s.program))).hex();
   s.scene = settings.scene;
   s.cameras = settings.camera;
   s.image_width = settings.image_width;

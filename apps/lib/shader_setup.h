@@ -20,6 +20,7 @@ struct DenoiseScene {
   size_t full_trace_length = 0;           // trace length with strategy "full" (for the RGBx width)
   std::unique_ptr<Renderer> renderer;
   std::string scene_hash;                 // shader + settings + textures
+  std::string trace_hash;                 // the trace manifest: which values the trace passes kept
   int image_width = 960, image_height = 640;
   int reference_spp = 1000;
   float reference_sigma = 0.5f, input_sigma = 0.3f;
