@@ -5,6 +5,7 @@
 #include <stdexcept>
 
 #include "apps/lib/hashing.h"
+#include "apps/lib/progress.h"
 #include "apps/lib/saliency.h"
 #include "apps/lib/tile_selection.h"
 
@@ -53,9 +54,9 @@ std::vector<TileSpec> select_split(const DenoiseScene& scene, const DenoiseConfi
         candidates.push_back({views[i], tx * T, ty * T});
         scores.push_back(score_tile(image, saliency, tx * T, ty * T, T));
       }
-    if (log) *log << "\r  " << split << " candidates: image " << (i + 1) << "/" << views.size() << std::flush;
+    progress(log, "  " + split + " candidates: image " + std::to_string(i + 1) + "/" + std::to_string(views.size()),
+             i + 1 == views.size());
   }
-  if (log) *log << "\n";
   const std::vector<size_t> picked =
       select_tiles(scores, {budget, 0.05, derive_seed(config.seed, "select/" + split)});
   std::vector<TileSpec> tiles;
@@ -148,11 +149,12 @@ void DenoiseDataset::prepare_references(std::ostream* log) {
       bool rendered = false;
       refs.push_back(cache_.get(key(list[i], validation, i), *scene_.renderer, threads_, &rendered));
       rendered_count += rendered;
-      if (log)
-        *log << "\r  " << (validation ? "validation" : "train") << " references: " << (i + 1) << "/" << list.size()
-             << " (" << rendered_count << " rendered at " << spp_ << " spp, the rest cached)" << std::flush;
+      progress(log,
+               std::string("  ") + (validation ? "validation" : "train") + " references: " + std::to_string(i + 1) +
+                   "/" + std::to_string(list.size()) + " (" + std::to_string(rendered_count) + " rendered at " +
+                   std::to_string(spp_) + " spp, the rest cached)",
+               i + 1 == list.size());
     }
-    if (log) *log << "\n";
   }
 }
 

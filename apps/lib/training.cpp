@@ -17,6 +17,7 @@
 #include "apps/lib/dataset.h"
 #include "apps/lib/denoise_model.h"
 #include "apps/lib/plot.h"
+#include "apps/lib/progress.h"
 #include "nn/adam.h"
 #include "nn/checkpoint.h"
 #include "nn/loss.h"
@@ -112,9 +113,9 @@ WhiteningStats compute_statistics(const DenoiseDataset& data, const FeatureLayou
     std::vector<const float*> planes;
     for (int c = 0; c < layout.size(); ++c) planes.push_back(buffer.plane(0, c));
     acc.add(planes, buffer.plane_size());
-    if (log) *log << "\r  whitening statistics: tile " << (i + 1) << "/" << tiles.size() << std::flush;
+    progress(log, "  whitening statistics: tile " + std::to_string(i + 1) + "/" + std::to_string(tiles.size()),
+             i + 1 == tiles.size());
   }
-  if (log) *log << "\n";
   WhiteningStats stats = acc.finish();
   fix_colour_channels(stats, layout);
   return stats;
