@@ -16,32 +16,37 @@ float linear_to_srgb(float x) {
   return x <= 0.0031308f ? 12.92f * x : 1.055f * std::pow(x, 1.0f / 2.4f) - 0.055f;
 }
 
+void write_image_u8(const std::string& path, const uint8_t* pixels, int width, int height, int channels,
+                    const char* color_space) {
+  // Keep the real extension on the temporary name: OIIO picks the format from it.
+  const std::filesystem::path target(path);
+  const std::filesystem::path tmp =
+      target.parent_path() / (".tmp" + std::to_string(getpid()) + "." + target.filename().string());
+  auto out = OIIO::ImageOutput::create(tmp.string());
+  if (!out) throw std::runtime_error(path + ": cannot write image: " + OIIO::geterror());
+  OIIO::ImageSpec spec(width, height, channels, OIIO::TypeDesc::UINT8);
+  if (color_space) spec.attribute("oiio:ColorSpace", color_space);
+  if (!out->open(tmp.string(), spec) || !out->write_image(OIIO::TypeDesc::UINT8, pixels) || !out->close()) {
+    const std::string err = out->geterror();
+    std::error_code ec;
+    std::filesystem::remove(tmp, ec);
+    throw std::runtime_error(path + ": cannot write image: " + err);
+  }
+  std::error_code ec;
+  std::filesystem::rename(tmp, target, ec);
+  if (ec) {
+    std::filesystem::remove(tmp, ec);
+    throw std::runtime_error(path + ": cannot write image: " + ec.message());
+  }
+}
+
 void write_png_srgb(const std::string& path, const float* rgb, int width, int height) {
   const size_t n = size_t(width) * height;
   std::vector<uint8_t> pixels(n * 3);
   for (size_t i = 0; i < n; ++i)
     for (size_t c = 0; c < 3; ++c)
       pixels[i * 3 + c] = uint8_t(std::lround(255.0f * linear_to_srgb(rgb[c * n + i])));
-  // Keep the real extension on the temporary name: OIIO picks the format from it.
-  const std::filesystem::path target(path);
-  const std::filesystem::path tmp =
-      target.parent_path() / (".tmp" + std::to_string(getpid()) + "." + target.filename().string());
-  auto out = OIIO::ImageOutput::create(tmp.string());
-  if (!out) throw std::runtime_error(path + ": cannot write PNG: " + OIIO::geterror());
-  OIIO::ImageSpec spec(width, height, 3, OIIO::TypeDesc::UINT8);
-  spec.attribute("oiio:ColorSpace", "sRGB");
-  if (!out->open(tmp.string(), spec) || !out->write_image(OIIO::TypeDesc::UINT8, pixels.data()) || !out->close()) {
-    const std::string err = out->geterror();
-    std::error_code ec;
-    std::filesystem::remove(tmp, ec);
-    throw std::runtime_error(path + ": cannot write PNG: " + err);
-  }
-  std::error_code ec;
-  std::filesystem::rename(tmp, target, ec);
-  if (ec) {
-    std::filesystem::remove(tmp, ec);
-    throw std::runtime_error(path + ": cannot write PNG: " + ec.message());
-  }
+  write_image_u8(path, pixels.data(), width, height, 3, "sRGB");
 }
 
 Image read_image(const std::string& path) {

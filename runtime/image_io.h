@@ -1,7 +1,8 @@
-// Plain image files through OpenImageIO: an sRGB 8-bit PNG preview of linear colour, and
-// a generic reader for any format OIIO knows.
+// Plain image files through OpenImageIO: 8-bit images (an sRGB PNG preview of linear
+// colour, or texels stored as they are), and a generic reader for any format OIIO knows.
 #pragma once
 
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -14,6 +15,12 @@ float linear_to_srgb(float linear);
 // 8-bit sRGB PNG (NaN as 0). Atomic: written to a temporary name, then renamed. Throws
 // std::runtime_error naming the path on failure.
 void write_png_srgb(const std::string& path, const float* rgb_planes, int width, int height);
+
+// Writes interleaved 8-bit pixels (row 0 at the top) unchanged, in the format the file
+// name's extension says (PNG for textures), tagged with color_space when given ("sRGB").
+// Atomic; throws std::runtime_error naming the path.
+void write_image_u8(const std::string& path, const uint8_t* pixels, int width, int height, int channels,
+                    const char* color_space = nullptr);
 
 // An image as channel-major float planes, row 0 at the top, values as OIIO normalises them.
 struct Image {

@@ -3,10 +3,9 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
-#include <cstdio>
-#include <filesystem>
-#include <fstream>
 #include <stdexcept>
+
+#include "runtime/image_io.h"
 
 namespace st {
 
@@ -191,104 +190,10 @@ TextureImage generate_clouds(int size, uint64_t seed) {
   return image;
 }
 
-namespace {
-
-uint32_t crc32(const uint8_t* data, size_t n, uint32_t crc = 0) {
-  static const std::array<uint32_t, 256> table = [] {
-    std::array<uint32_t, 256> t{};
-    for (uint32_t i = 0; i < 256; ++i) {
-      uint32_t c = i;
-      for (int k = 0; k < 8; ++k) c = (c & 1) ? 0xedb88320u ^ (c >> 1) : c >> 1;
-      t[i] = c;
-    }
-    return t;
-  }();
-  crc = ~crc;
-  for (size_t i = 0; i < n; ++i) crc = table[(crc ^ data[i]) & 0xff] ^ (crc >> 8);
-  return ~crc;
-}
-
-void put32(std::vector<uint8_t>& out, uint32_t v) {
-  for (int s = 24; s >= 0; s -= 8) out.push_back(uint8_t(v >> s));
-}
-
-void put_chunk(std::vector<uint8_t>& out, const char* type, const std::vector<uint8_t>& data) {
-  put32(out, uint32_t(data.size()));
-  const size_t start = out.size();
-  out.insert(out.end(), type, type + 4);
-  out.insert(out.end(), data.begin(), data.end());
-  put32(out, crc32(out.data() + start, out.size() - start));
-}
-
-}  // namespace
-
-std::vector<uint8_t> encode_png(const TextureImage& image) {
-  if (image.channels != 1 && image.channels != 3)
-    throw std::invalid_argument("encode_png: 1 or 3 channels expected");
-  // Scanlines with filter type 0, in zlib "stored" blocks: no compression, so the bytes
-  // depend on nothing but the texels.
-  const size_t row_bytes = size_t(image.width) * image.channels;
-  std::vector<uint8_t> raw;
-  raw.reserve((row_bytes + 1) * image.height);
-  for (int y = 0; y < image.height; ++y) {
-    raw.push_back(0);
-    const uint8_t* row = image.texels.data() + y * row_bytes;
-    raw.insert(raw.end(), row, row + row_bytes);
-  }
-  std::vector<uint8_t> z = {0x78, 0x01};
-  // raw is never empty (height >= 1), so the loop emits at least one (final) block.
-  for (size_t pos = 0;; pos += 65535) {
-    const size_t len = std::min<size_t>(65535, raw.size() - pos);
-    const bool last = pos + len >= raw.size();
-    z.push_back(last ? 1 : 0);
-    z.push_back(uint8_t(len));
-    z.push_back(uint8_t(len >> 8));
-    z.push_back(uint8_t(~len));
-    z.push_back(uint8_t(~len >> 8));
-    z.insert(z.end(), raw.begin() + long(pos), raw.begin() + long(pos + len));
-    if (last) break;
-  }
-  uint32_t a = 1, b = 0;
-  for (uint8_t byte : raw) {
-    a = (a + byte) % 65521;
-    b = (b + a) % 65521;
-  }
-  put32(z, (b << 16) | a);
-
-  std::vector<uint8_t> png = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
-  std::vector<uint8_t> ihdr;
-  put32(ihdr, uint32_t(image.width));
-  put32(ihdr, uint32_t(image.height));
-  ihdr.push_back(8);                             // bit depth
-  ihdr.push_back(image.channels == 1 ? 0 : 2);   // colour type: grey or RGB
-  ihdr.push_back(0);                             // deflate
-  ihdr.push_back(0);                             // adaptive filtering
-  ihdr.push_back(0);                             // no interlace
-  put_chunk(png, "IHDR", ihdr);
-  put_chunk(png, "IDAT", z);
-  put_chunk(png, "IEND", {});
-  return png;
-}
-
 void write_png(const std::string& path, const TextureImage& image) {
-  const std::vector<uint8_t> bytes = encode_png(image);
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) throw std::runtime_error("cannot write '" + path + "'");
-    out.write(reinterpret_cast<const char*>(bytes.data()), std::streamsize(bytes.size()));
-    if (!out) {
-      out.close();
-      std::remove(tmp.c_str());
-      throw std::runtime_error("cannot write '" + path + "'");
-    }
-  }
-  std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) {
-    std::remove(tmp.c_str());
-    throw std::runtime_error("cannot write '" + path + "': " + ec.message());
-  }
+  if (image.channels != 1 && image.channels != 3)
+    throw std::invalid_argument("write_png: 1 or 3 channels expected");
+  write_image_u8(path, image.texels.data(), image.width, image.height, image.channels);
 }
 
 const std::vector<TextureRecipe>& suite_texture_recipes() {

@@ -1,7 +1,8 @@
 // Deterministic generators for the shader suite's textures (the reference implementation's
-// images are not published, so we make our own; shaders/README.md says what each is), and
-// a small PNG writer for 8-bit linear texels (no sRGB transfer: shaders read the stored
-// value / 255, as Shadertoy does).
+// images are not published, so we make our own; shaders/README.md says what each is).
+// Texels are stored as they are (no sRGB transfer: shaders read the stored value / 255,
+// as Shadertoy does). Determinism is a property of the texels, not of the file bytes,
+// which depend on the PNG library's compressor.
 #pragma once
 
 #include <cstdint>
@@ -40,9 +41,7 @@ TextureImage generate_tiles(int size, int tiles_per_side, uint64_t seed);
 // Tileable white clouds on blue (texture_maps.glsl, the "miss" branch).
 TextureImage generate_clouds(int size, uint64_t seed);
 
-// PNG bytes (8-bit grey or RGB, zlib stored blocks, CRC and Adler checks): deterministic.
-std::vector<uint8_t> encode_png(const TextureImage& image);
-// Writes encode_png(image) to path atomically (temporary name + rename); throws
+// Writes the texels as an 8-bit PNG through OpenImageIO, atomically; throws
 // std::runtime_error naming the path on failure.
 void write_png(const std::string& path, const TextureImage& image);
 

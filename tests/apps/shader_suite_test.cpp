@@ -204,15 +204,26 @@ TEST(ShaderSuiteGlslangTest, GlslangValidatorAcceptsEveryShader) {
   EXPECT_EQ(std::system(cmd.c_str()), 0) << "run shaders/check_glslang.sh for details";
 }
 
-TEST(TextureGenTest, SameBytesTwiceAndEqualToTheCommittedFiles) {
+TEST(TextureGenTest, SameTexelsTwiceAndEqualToTheCommittedFiles) {
   for (const TextureRecipe& recipe : suite_texture_recipes()) {
     SCOPED_TRACE(recipe.file);
-    const std::vector<uint8_t> a = encode_png(recipe.generate());
-    const std::vector<uint8_t> b = encode_png(recipe.generate());
-    EXPECT_EQ(a, b);
-    const std::string committed = read_file(kShaders + "textures/" + recipe.file);
-    EXPECT_EQ(committed, std::string(a.begin(), a.end())) << "regenerate with: build/apps/texgen";
-    EXPECT_LT(a.size(), 200u * 1000u) << "textures are committed, keep them small";
+    const TextureImage a = recipe.generate();
+    const TextureImage b = recipe.generate();
+    EXPECT_EQ(a.texels, b.texels);
+    // The committed file must hold exactly these texels (its bytes depend on the PNG
+    // library's compressor, so compare what it decodes to).
+    const std::string path = kShaders + "textures/" + recipe.file;
+    const Image committed = read_image(path);
+    ASSERT_EQ(committed.width, a.width);
+    ASSERT_EQ(committed.height, a.height);
+    ASSERT_EQ(committed.channels, a.channels);
+    const size_t n = size_t(a.width) * a.height;
+    size_t mismatches = 0;
+    for (size_t i = 0; i < n; ++i)
+      for (int c = 0; c < a.channels; ++c)
+        mismatches += std::lround(committed.plane(c)[i] * 255.0f) != a.texels[i * size_t(a.channels) + size_t(c)];
+    EXPECT_EQ(mismatches, 0u) << "regenerate with: build/apps/texgen";
+    EXPECT_LT(std::filesystem::file_size(path), 200u * 1000u) << "textures are committed, keep them small";
   }
 }
 
