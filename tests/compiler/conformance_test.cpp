@@ -19,6 +19,7 @@
 
 #include "compiler/compile.h"
 #include "compiler/interpreter.h"
+#include "tests/tools/conformance_suite.h"
 #include "tests/tools/mesa_oracle.h"
 
 namespace st {
@@ -28,21 +29,11 @@ namespace fs = std::filesystem;
 using tools::MesaResult;
 using tools::MesaSampling;
 
-constexpr float kTolerance = 2e-3f;
-constexpr double kBarWithoutSineHash = 0.99;
-constexpr float kTime = 1.7f;  // a non-trivial iTime, the same for Mesa and for us
-
-std::string mesa_render_binary() { return std::string(SHADETRACE_BINARY_DIR) + "/tests/tools/mesa_render"; }
-
-std::vector<std::string> conformance_shaders() {
-  std::vector<std::string> paths;
-  fs::path dir = fs::path(SHADETRACE_SOURCE_DIR) / "shaders" / "conformance";
-  if (fs::is_directory(dir))
-    for (const auto& entry : fs::directory_iterator(dir))
-      if (entry.path().extension() == ".glsl") paths.push_back(entry.path().string());
-  std::sort(paths.begin(), paths.end());
-  return paths;
-}
+constexpr float kTolerance = tools::kConformanceTolerance;
+constexpr double kBarWithoutSineHash = tools::kConformanceBarWithoutSineHash;
+constexpr float kTime = tools::kConformanceTime;
+using tools::conformance_shaders;
+using tools::mesa_render_binary;
 
 // The 32x32 grid spans the whole 960x640 image (every 30th column, every 20th row).
 MesaSampling conformance_grid() {

@@ -19,6 +19,7 @@
 
 #include "compiler/compile.h"
 #include "runtime/render.h"
+#include "tests/tools/conformance_suite.h"
 #include "tests/tools/mesa_oracle.h"
 
 namespace st {
@@ -28,23 +29,13 @@ namespace fs = std::filesystem;
 using tools::MesaResult;
 using tools::MesaSampling;
 
-constexpr float kTolerance = 2e-3f;
-constexpr double kBarWithoutSineHash = 0.99;
-constexpr float kTime = 1.7f;
+constexpr float kTolerance = tools::kConformanceTolerance;
+constexpr double kBarWithoutSineHash = tools::kConformanceBarWithoutSineHash;
+constexpr float kTime = tools::kConformanceTime;
+using tools::conformance_shaders;
+using tools::mesa_render_binary;
 constexpr int kWidth = 960, kHeight = 640;
 constexpr int kGridStride = 5;
-
-std::string mesa_render_binary() { return std::string(SHADETRACE_BINARY_DIR) + "/tests/tools/mesa_render"; }
-
-std::vector<std::string> conformance_shaders() {
-  std::vector<std::string> paths;
-  fs::path dir = fs::path(SHADETRACE_SOURCE_DIR) / "shaders" / "conformance";
-  if (fs::is_directory(dir))
-    for (const auto& entry : fs::directory_iterator(dir))
-      if (entry.path().extension() == ".glsl") paths.push_back(entry.path().string());
-  std::sort(paths.begin(), paths.end());
-  return paths;
-}
 
 MesaSampling full_frame() {
   MesaSampling s;
