@@ -789,6 +789,7 @@ void Lowerer::lower_shader() {
     }
     pop_scope();
   }
+  program_.builder_merged = builder_.merged_count();  // reported by the duplicates pass
 }
 
 void Lowerer::check_function(const FunctionDecl& fn) {
