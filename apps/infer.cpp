@@ -76,7 +76,8 @@ int main(int argc, char** argv) {
   try {
     const st::LoadedDenoiser denoiser(model, shader, threads);
     const st::DenoiseScene& scene = denoiser.scene();
-    const int W = scene.image_width, H = scene.image_height;
+    const st::ImageWindow& window = denoiser.window();
+    const int W = window.width, H = window.height;
     st::CameraSample view;
     uint64_t view_id = 0;
     if (camera_seed >= 0) {
@@ -93,7 +94,10 @@ int main(int argc, char** argv) {
     const auto result = denoiser.denoise(view, st::derive_seed(denoiser.config().seed, "test-input", view_id));
     st::write_exr(out, colour_frame(result.output, W, H), {}, false);
     if (!png.empty()) st::write_png_srgb(png, result.output.data(), W, H);
-    std::printf("%s: %s model, %dx%d\n", out.c_str(), st::feature_set_name(denoiser.config().features), W, H);
+    std::printf("%s: %s model, %dx%d", out.c_str(), st::feature_set_name(denoiser.config().features), W, H);
+    if (W != scene.image_width || H != scene.image_height)
+      std::printf(" (window at %d,%d of the %dx%d image)", window.x0, window.y0, scene.image_width, scene.image_height);
+    std::printf("\n");
     std::printf("  time: shader with trace %.3f s, whitening %.3f s, network %.3f s (total %.3f s)\n",
                 result.render_seconds, result.whiten_seconds, result.network_seconds, result.total_seconds());
     nlohmann::json report{{"model", model},
@@ -115,9 +119,13 @@ int main(int argc, char** argv) {
       key.scene_hash = scene.scene_hash;
       key.camera = view.camera;
       key.time = view.time;
-      key.image_width = key.width = W;
-      key.image_height = key.height = H;
-      key.spp = denoiser.config().reference_spp > 0 ? denoiser.config().reference_spp : scene.reference_spp;
+      key.image_width = scene.image_width;
+      key.image_height = scene.image_height;
+      key.x0 = window.x0;
+      key.y0 = window.y0;
+      key.width = W;
+      key.height = H;
+      key.spp = denoiser.config().test_reference_spp > 0 ? denoiser.config().test_reference_spp : scene.reference_spp;
       key.sigma = scene.reference_sigma;
       key.seed = st::derive_seed(denoiser.config().seed, "test-reference", view_id);
       st::ReferenceCache cache(ref_cache);
@@ -133,7 +141,7 @@ int main(int argc, char** argv) {
       report["ours"] = errors_json(ours);
       report["input"] = errors_json(input);
       if (!no_supersampling) {
-        const auto ss = st::equal_time_supersampling(scene, view, result.total_seconds(),
+        const auto ss = st::equal_time_supersampling(scene, view, window, result.total_seconds(),
                                                      st::derive_seed(denoiser.config().seed, "supersampling", view_id),
                                                      threads);
         const st::ImageErrors sse = st::image_errors(reference, ss.colour, W, H);

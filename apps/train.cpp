@@ -9,8 +9,9 @@
 int main(int argc, char** argv) {
   CLI::App app{"Train a denoiser that learns from shader program traces."};
   std::string shader, task = "denoise", features = "trace", preset = "quick", out, loss, cache;
-  int epochs = 0, images = 0, tiles = 0, tile_size = 0, batch = 0, threads = 0, spp = 0;
-  double lr = 0;
+  int epochs = 0, images = 0, tiles = 0, tile_size = 0, batch = 0, threads = 0, spp = 0, test_spp = 0;
+  int test_window = -1;
+  double lr = 0, uniform_tiles = -1;
   long seed = -1, stop_after_steps = -1;
   app.add_option("--shader", shader, "the shader, shaders/X.glsl (settings: shaders/X.json)")->required()->check(CLI::ExistingFile);
   app.add_option("--task", task, "what to learn")->check(CLI::IsMember({"denoise"}));
@@ -24,7 +25,11 @@ int main(int argc, char** argv) {
   app.add_option("--tile-size", tile_size, "override the tile size in pixels")->check(CLI::PositiveNumber);
   app.add_option("--batch", batch, "override the batch size")->check(CLI::PositiveNumber);
   app.add_option("--lr", lr, "override the Adam learning rate")->check(CLI::PositiveNumber);
-  app.add_option("--spp", spp, "override the reference sample count")->check(CLI::PositiveNumber);
+  app.add_option("--spp", spp, "override the sample count of the training references")->check(CLI::PositiveNumber);
+  app.add_option("--test-spp", test_spp, "override the sample count of the test references")->check(CLI::PositiveNumber);
+  app.add_option("--test-window", test_window, "side of the centred square scored per test image (0 = whole image)")
+      ->check(CLI::NonNegativeNumber);
+  app.add_option("--uniform-tiles", uniform_tiles, "share of the training tiles drawn uniformly")->check(CLI::Range(0.0, 1.0));
   app.add_option("--seed", seed, "run seed (cameras, tiles, jitter)")->check(CLI::NonNegativeNumber);
   app.add_option("--threads", threads, "worker threads (0 = all cores)")->check(CLI::NonNegativeNumber);
   app.add_option("--loss", loss, "training loss")->check(CLI::IsMember({"l2", "l2+ssim"}));
@@ -50,6 +55,9 @@ int main(int argc, char** argv) {
     if (batch) config.batch = batch;
     if (lr > 0) config.learning_rate = lr;
     if (spp) config.reference_spp = spp;
+    if (test_spp) config.test_reference_spp = test_spp;
+    if (test_window >= 0) config.test_window = test_window;
+    if (uniform_tiles >= 0) config.uniform_tile_fraction = uniform_tiles;
     if (seed >= 0) config.seed = uint64_t(seed);
     if (!loss.empty()) config.loss = loss;
     st::TrainRunOptions options;

@@ -19,8 +19,9 @@ done
 out=out/demo
 mkdir -p "$out"
 start=$(date +%s)
-common=(--shader shaders/mandelbrot.glsl --task denoise --preset quick --epochs "$epochs" --tiles "$tiles"
-        --spp "$spp" --cache "$out/references")
+# Smaller than the quick preset (fewer images and tiles), scored on the whole test image.
+common=(--shader shaders/mandelbrot.glsl --task denoise --preset quick --epochs "$epochs" --images 24 --tiles "$tiles"
+        --spp "$spp" --test-spp "$spp" --test-window 0 --cache "$out/references")
 for features in rgbx trace; do
   echo "demo: training the $features model ($epochs epochs, $tiles tiles of 64^2, references at $spp spp)"
   "$build/apps/train" "${common[@]}" --features "$features" --out "$out/$features" 2> "$out/$features.train.log" ||

@@ -58,7 +58,7 @@ std::vector<TileSpec> select_split(const DenoiseScene& scene, const DenoiseConfi
              i + 1 == views.size());
   }
   const std::vector<size_t> picked =
-      select_tiles(scores, {budget, 0.05, derive_seed(config.seed, "select/" + split)});
+      select_tiles(scores, {budget, 0.05, derive_seed(config.seed, "select/" + split), config.uniform_tile_fraction});
   std::vector<TileSpec> tiles;
   for (size_t i : picked) tiles.push_back(candidates[i]);
   if (tiles.empty()) throw std::runtime_error("no " + split + " tile has any detail: the shader renders nothing");

@@ -15,7 +15,10 @@ DenoiseConfig preset_config(const std::string& preset) {
     c.train_tiles = 1200;
     c.validation_tiles = 120;
     c.tile_size = 320;
+    c.uniform_tile_fraction = 0;
     c.reference_spp = 0;  // the settings' value, 1000 for every shader of the suite
+    c.test_reference_spp = 0;
+    c.test_window = 0;
     c.epochs = 400;
     c.batch = 6;
     c.learning_rate = 1e-4;
@@ -30,7 +33,8 @@ DenoiseConfig preset_config(const std::string& preset) {
 std::string DenoiseConfig::dataset_key() const {
   return "shader=" + shader + " images=" + std::to_string(train_images) + "/" + std::to_string(validation_images) +
          " tiles=" + std::to_string(train_tiles) + "/" + std::to_string(validation_tiles) + " size=" +
-         std::to_string(tile_size) + " spp=" + std::to_string(reference_spp) + " seed=" + std::to_string(seed) +
+         std::to_string(tile_size) + " uniform=" + std::to_string(uniform_tile_fraction) +
+         " spp=" + std::to_string(reference_spp) + " seed=" + std::to_string(seed) +
          " target=" + std::to_string(trace_target);
 }
 
@@ -44,7 +48,10 @@ nlohmann::json to_json(const DenoiseConfig& c) {
           {"validation_tiles", c.validation_tiles},
           {"tile_size", c.tile_size},
           {"margin", c.margin},
+          {"uniform_tile_fraction", c.uniform_tile_fraction},
           {"reference_spp", c.reference_spp},
+          {"test_reference_spp", c.test_reference_spp},
+          {"test_window", c.test_window},
           {"epochs", c.epochs},
           {"batch", c.batch},
           {"learning_rate", c.learning_rate},
@@ -68,6 +75,10 @@ DenoiseConfig denoise_config_from_json(const nlohmann::json& j) {
   c.tile_size = j.at("tile_size");
   c.margin = j.at("margin");
   c.reference_spp = j.at("reference_spp");
+  // Absent in runs made before these settings existed: their behaviour.
+  c.uniform_tile_fraction = j.value("uniform_tile_fraction", 0.0);
+  c.test_reference_spp = j.value("test_reference_spp", c.reference_spp);
+  c.test_window = j.value("test_window", 0);
   c.epochs = j.at("epochs");
   c.batch = j.at("batch");
   c.learning_rate = j.at("learning_rate");

@@ -3,13 +3,14 @@
 // paper: the reference implementation's protocol (REFERENCE_IMPL.md §2, §4.2, §5.2): 800/80
 //        train/validation images, 1200/120 tiles of 320^2 (a quarter of all 6-per-image tiles),
 //        batch 6, 400 epochs, Adam 1e-4, 1000-sample references (sigma 0.5), input sigma 0.3.
-// quick: a stated small protocol for this 2-core machine: 24/6 images, 64/8 tiles of 64^2
-//        (+16-pixel margin), batch 4, 10 epochs (160 steps), Adam 5e-4 (a larger step than
-//        the paper's because there are 160 steps instead of 80,000), 128-sample references;
-//        the test set keeps the paper's groups with fewer images (2 similar, 1 closer,
-//        1 farther). Measured on mandelbrot with the 2 cores shared by other work (load ~14):
-//        6.6 min for the trace model, 13 min for RGBx, 29 min for the whole shader in
-//        experiments/denoise/run.sh (RESULTS.md).
+// quick: a stated small protocol for this 2-core machine: 48/8 images, 256/32 tiles of 64^2
+//        (+16-pixel margin; a quarter of them drawn uniformly, the rest by the paper's rule),
+//        batch 4, 10 epochs (640 steps), Adam 5e-4 (a larger step than the paper's because
+//        there are 640 steps instead of 80,000), 32-sample training references (an L2 loss
+//        against unbiased noisy targets learns the same mean; more tiles beat cleaner ones at
+//        this budget) and 128-sample test references over the centred 320x320 window of each
+//        test image; the test set keeps the paper's groups with fewer images (2 similar,
+//        1 closer, 1 farther).
 #pragma once
 
 #include <cstdint>
@@ -25,11 +26,14 @@ struct DenoiseConfig {
   std::string shader;              // path of the .glsl
   std::string preset = "quick";
   FeatureSet features = FeatureSet::Trace;
-  int train_images = 24, validation_images = 6;
-  int train_tiles = 64, validation_tiles = 8;
+  int train_images = 48, validation_images = 8;
+  int train_tiles = 256, validation_tiles = 32;
   int tile_size = 64;
+  double uniform_tile_fraction = 0.25;  // share of the tiles drawn uniformly (tile_selection.h)
   int margin = 16;                 // DenoiseNet::kReceptiveRadius: valid convolutions eat it
-  int reference_spp = 128;         // 0 = the shader settings' value
+  int reference_spp = 32;          // training and validation tiles; 0 = the shader settings' value
+  int test_reference_spp = 128;    // test images; 0 = the shader settings' value
+  int test_window = 320;           // side of the centred square evaluated per test image; 0 = all
   int epochs = 10, batch = 4;
   double learning_rate = 5e-4;
   uint64_t seed = 1;

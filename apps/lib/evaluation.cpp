@@ -20,12 +20,15 @@ namespace {
 using Clock = std::chrono::steady_clock;
 double seconds_since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
 
-RenderRequest full_image_request(const DenoiseScene& scene, const CameraSample& view, int threads) {
+RenderRequest window_request(const DenoiseScene& scene, const CameraSample& view, const ImageWindow& window,
+                             int threads) {
   RenderRequest r;
   r.image_width = scene.image_width;
   r.image_height = scene.image_height;
-  r.width = scene.image_width;
-  r.height = scene.image_height;
+  r.x0 = window.x0;
+  r.y0 = window.y0;
+  r.width = window.width;
+  r.height = window.height;
   r.camera = view.camera;
   r.time = view.time;
   r.threads = threads;
@@ -33,6 +36,12 @@ RenderRequest full_image_request(const DenoiseScene& scene, const CameraSample& 
 }
 
 }  // namespace
+
+ImageWindow evaluation_window(const DenoiseScene& scene, const DenoiseConfig& config) {
+  if (config.test_window <= 0) return {0, 0, scene.image_width, scene.image_height};
+  const int w = std::min(config.test_window, scene.image_width), h = std::min(config.test_window, scene.image_height);
+  return {(scene.image_width - w) / 2, (scene.image_height - h) / 2, w, h};
+}
 
 ImageErrors image_errors(const std::vector<float>& reference, const std::vector<float>& test, int width, int height) {
   const std::vector<float> r8 = quantize_8bit(reference), t8 = quantize_8bit(test);
@@ -60,6 +69,7 @@ LoadedDenoiser::LoadedDenoiser(const std::string& model_dir, const std::string& 
   if (stored.contains("trace_hash") && stored["trace_hash"] != scene_.trace_hash)
     throw std::runtime_error(model_dir + ": the trace passes now select other channels of " + shader +
                              " than this model was trained on; train it again");
+  window_ = evaluation_window(scene_, config_);
   shape_ = model_shape(scene_, config_);
   const std::string whitening_path = model_dir + "/whitening.txt";
   stats_ = WhiteningStats::load(whitening_path);
@@ -75,12 +85,12 @@ LoadedDenoiser::LoadedDenoiser(const std::string& model_dir, const std::string& 
 
 LoadedDenoiser::Result LoadedDenoiser::denoise(const CameraSample& view, uint64_t seed) const {
   Result result;
-  const int W = scene_.image_width, H = scene_.image_height, m = config_.margin;
-  RenderRequest r = full_image_request(scene_, view, threads_);
-  r.x0 = -m;
-  r.y0 = -m;
-  r.width = W + 2 * m;
-  r.height = H + 2 * m;
+  const int W = window_.width, H = window_.height, m = config_.margin;
+  RenderRequest r = window_request(scene_, view, window_, threads_);
+  r.x0 -= m;
+  r.y0 -= m;
+  r.width += 2 * m;
+  r.height += 2 * m;
   r.sigma = scene_.input_sigma;
   r.seed = seed;
   r.trace = config_.features == FeatureSet::Trace;
@@ -120,10 +130,11 @@ std::vector<CameraSample> test_views(const DenoiseScene& scene, const DenoiseCon
   return scene.views("test_" + group, count, config.seed);
 }
 
-SupersamplingResult equal_time_supersampling(const DenoiseScene& scene, const CameraSample& view, double budget_seconds,
-                                             uint64_t seed, int threads) {
+SupersamplingResult equal_time_supersampling(const DenoiseScene& scene, const CameraSample& view,
+                                             const ImageWindow& window, double budget_seconds, uint64_t seed,
+                                             int threads) {
   SupersamplingResult s;
-  RenderRequest r = full_image_request(scene, view, threads);
+  RenderRequest r = window_request(scene, view, window, threads);
   r.sigma = scene.reference_sigma;
   r.trace = false;
   r.jitter_channels = false;

@@ -23,6 +23,14 @@ struct ImageErrors {
 // On 8-bit quantised images, as the paper evaluates its PNGs; SSIM with data_range 1.
 ImageErrors image_errors(const std::vector<float>& reference, const std::vector<float>& test, int width, int height);
 
+// The part of a test image that is evaluated: a window in image pixels.
+struct ImageWindow {
+  int x0 = 0, y0 = 0, width = 0, height = 0;
+};
+// The centred square of side config.test_window (clipped to the image), or the whole image
+// when it is 0. The camera and fragCoord stay those of the whole image.
+ImageWindow evaluation_window(const DenoiseScene& scene, const DenoiseConfig& config);
+
 class LoadedDenoiser {
  public:
   // Reads DIR/config.json, builds the scene (shader_override, if not empty, must have the
@@ -32,9 +40,10 @@ class LoadedDenoiser {
 
   const DenoiseConfig& config() const { return config_; }
   const DenoiseScene& scene() const { return scene_; }
+  const ImageWindow& window() const { return window_; }
 
   struct Result {
-    std::vector<float> input_colour, output;  // 3 planes each, full image, output clipped to [0, 1]
+    std::vector<float> input_colour, output;  // 3 planes each over window(), output clipped to [0, 1]
     double render_seconds = 0, whiten_seconds = 0, network_seconds = 0;
     double total_seconds() const { return render_seconds + whiten_seconds + network_seconds; }
   };
@@ -43,6 +52,7 @@ class LoadedDenoiser {
  private:
   DenoiseConfig config_;
   DenoiseScene scene_;
+  ImageWindow window_;
   ModelShape shape_;
   WhiteningStats stats_;
   std::unique_ptr<DenoiseNet> net_;
@@ -57,9 +67,10 @@ struct SupersamplingResult {
   double seconds = 0, one_sample_seconds = 0;
   std::vector<float> colour;
 };
-// Equal-time supersampling: times a colour-only 1-spp render, then renders
+// Equal-time supersampling of `window`: times a colour-only 1-spp render, then renders
 // max(1, floor(budget / that)) samples per pixel.
-SupersamplingResult equal_time_supersampling(const DenoiseScene& scene, const CameraSample& view, double budget_seconds,
-                                             uint64_t seed, int threads);
+SupersamplingResult equal_time_supersampling(const DenoiseScene& scene, const CameraSample& view,
+                                             const ImageWindow& window, double budget_seconds, uint64_t seed,
+                                             int threads);
 
 }  // namespace st

@@ -165,6 +165,11 @@ std::vector<size_t> select_tiles(const std::vector<TileScores>& scores, const Ti
   const size_t n_constant = std::min(constant_count, size_t(std::lround(options.constant_fraction * budget)));
   for (size_t i : weighted_draw(constant_weight, n_constant, rng)) take(i);
 
+  std::vector<double> any_left(n, 0.0);
+  for (size_t i = 0; i < n; ++i) any_left[i] = !chosen[i] && (valid[i] || scores[i].colour_variance == 0) ? 1.0 : 0.0;
+  const size_t n_uniform = std::min(budget - result.size(), size_t(std::lround(options.uniform_fraction * budget)));
+  for (size_t i : weighted_draw(any_left, n_uniform, rng)) take(i);
+
   const size_t rest = budget - result.size();
   for (int score = 0; score < 4; ++score) {
     const size_t quota = rest / 4 + (size_t(score) < rest % 4 ? 1 : 0);

@@ -5,6 +5,9 @@
 // (s - thr) / (max - thr); whatever a score cannot fill is drawn uniformly among the valid
 // tiles left. About 5% of the budget are constant-colour tiles (zero colour variance), drawn
 // first, uniformly. Tiles whose three pyramid scores are all zero are never drawn otherwise.
+// An optional uniform share (not in the paper; the quick preset uses it) is drawn next,
+// uniformly among all tiles, so that a small data set still sees the flat regions (sky,
+// misses, fractal interiors) that fill much of a test frame.
 // Everything is a pure function of the scores and the seed.
 #pragma once
 
@@ -35,6 +38,7 @@ struct TileSelectionOptions {
   int budget = 0;
   double constant_fraction = 0.05;
   uint64_t seed = 0;
+  double uniform_fraction = 0;  // share of the budget drawn uniformly among all tiles
 };
 
 // Indices into `scores`, `budget` of them (fewer only when there are not enough valid tiles),

@@ -109,6 +109,28 @@ TEST(SelectTilesTest, ConstantTilesAreFivePercentAndInvalidTilesNeverDrawn) {
   EXPECT_EQ(constant, 5u);
 }
 
+TEST(SelectTilesTest, UniformShareReachesTilesTheScoresNeverPick) {
+  // Saliency ranks the tiles; the pyramid scores are equal. Without a uniform share every
+  // score-driven draw comes from the top quarter; with half the budget uniform, tiles from
+  // the bottom three quarters (and flat tiles) appear too.
+  std::vector<TileScores> scores(400);
+  for (size_t i = 0; i < scores.size(); ++i) {
+    scores[i].saliency = double(i + 1);
+    scores[i].laplacian[0] = scores[i].laplacian[1] = scores[i].laplacian[2] = 1e-3;
+    scores[i].colour_variance = 0.1;
+  }
+  for (size_t i = 0; i < 40; ++i) scores[i] = TileScores{};  // flat: no variance, no pyramid energy
+  auto low_picks = [&](double uniform) {
+    TileSelectionOptions options{40, 0.0, 5};
+    options.uniform_fraction = uniform;
+    const auto picked = select_tiles(scores, options);
+    EXPECT_EQ(picked.size(), 40u);
+    return std::count_if(picked.begin(), picked.begin() + 10, [](size_t i) { return i < 300; });
+  };
+  EXPECT_EQ(low_picks(0.0), 0);
+  EXPECT_GT(low_picks(0.5), 3);  // 20 uniform draws come first; ~3/4 of them fall below 300
+}
+
 TEST(SelectTilesTest, SmallPoolGivesEveryValidTile) {
   auto scores = synthetic_scores(12);
   scores[3].laplacian[0] = scores[3].laplacian[1] = scores[3].laplacian[2] = 0;
