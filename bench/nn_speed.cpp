@@ -154,6 +154,28 @@ Row inference_case(const char* name, int c, int reps) {
   return time_runs(name, reps, 2 * net.forward_macs(1, 640 + 32, 960 + 32), [&] { net.infer(x); });
 }
 
+// Per-layer forward times of the inference case, layer by layer (no 1x1 fusion), so the table
+// shows where the time goes.
+void layer_breakdown(int reps) {
+  st::DenoiseNetConfig config;
+  config.padding = st::Padding::Valid;
+  config.init = st::InitScheme::Xavier;
+  st::DenoiseNet net(config);
+  st::Tensor x = random_input(1, 200, 640 + 32, 960 + 32);
+  std::printf("per-layer forward, 1x200x672x992 valid (unfused):\n");
+  double total = 0;
+  for (size_t i = 0; i < net.layers().size(); ++i) {
+    auto& conv = static_cast<st::Conv2d&>(net.layers().layer(i));
+    st::Tensor y;
+    Row r = time_runs(conv.describe().c_str(), reps, 2 * conv.forward_macs(x.n(), x.h(), x.w()),
+                      [&] { y = conv.forward(x, false); });
+    std::printf("  %-40s %8.1f ms %7.1f GFLOP/s\n", r.name.c_str(), r.ms, r.gflops);
+    total += r.ms;
+    x = std::move(y);
+  }
+  std::printf("  %-40s %8.1f ms\n", "sum", total);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -175,6 +197,7 @@ int main(int argc, char** argv) {
                 peak_rss_mib(), before, ms);
   }
 
+  if (std::getenv("ST_NN_LAYERS")) layer_breakdown(reps);
   const double peak = measure_peak(threads);
   std::vector<Row> rows;
   rows.push_back(inference_case("inference 1x200x672x992 valid -> 640x960", 200, reps));
