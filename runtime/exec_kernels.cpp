@@ -8,6 +8,10 @@
 
 #include "runtime/vmath.h"
 
+// The lane loops are L1-resident and simple: full 512-bit vectors (GCC prefers 256 on
+// this -march) do twice the lanes per instruction.
+#pragma GCC target("prefer-vector-width=512")
+
 namespace st::exec {
 namespace {
 
