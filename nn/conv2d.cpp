@@ -276,9 +276,15 @@ void direct_forward(const Conv2dConfig& c, const ConvGeometry& g, const Tensor& 
   dc.in_row = size_t(wp);
   dc.out_row = size_t(g.Wo);
   dc.width = g.Wo;
-  parallel_for(size_t(x.n()) * g.tasks_per_image, [&](size_t task) {
-    const int n = int(task / g.tasks_per_image), t = int(task % g.tasks_per_image);
-    const int r0 = t * g.rows_per_task, r1 = std::min(g.Ho, r0 + g.rows_per_task);
+  dc.row_step = c.dilation;
+  // Bands of rows, so that a band's input rows are reused from L2 (see row_step); the band
+  // height depends only on the shapes, and every output pixel is computed the same way
+  // whatever the band, so the result does not depend on it.
+  const int band = std::min(g.Ho, std::max(16, 4 * c.dilation));
+  const int bands = (g.Ho + band - 1) / band;
+  parallel_for(size_t(x.n()) * bands, [&](size_t task) {
+    const int n = int(task / bands), t = int(task % bands);
+    const int r0 = t * band, r1 = std::min(g.Ho, r0 + band);
     kernel::DirectConv local = dc;
     local.input = input + n * in_image;
     local.output = y.plane(n, 0);

@@ -93,19 +93,20 @@ std::vector<float> pack_weights(const float* weights, int out_channels, int in_c
 void direct_conv_rows(const DirectConv& c, int row0, int row1) {
   const int blocks = (c.out_channels + kBlock - 1) / kBlock;
   const size_t block_stride = size_t(c.in_channels) * c.tap_count * kBlock;
-  for (int r = row0; r < row1; ++r) {
-    const float* in_row = c.input + size_t(r) * c.in_row;
-    float* out_row = c.output + size_t(r) * c.out_row;
-    // Channel block outside the pixel tiles: the block's weights (Cin*taps*8 floats, 14 KB for
-    // a 48-channel 3x3 layer) stay in L1 while the row's input streams from L2.
-    for (int b = 0; b < blocks; ++b) {
-      const float* pk = c.packed + b * block_stride;
+  const int step = std::max(1, c.row_step);
+  for (int phase = 0; phase < step; ++phase)
+    for (int r = row0 + phase; r < row1; r += step) {
+      const float* in_row = c.input + size_t(r) * c.in_row;
+      float* out_row = c.output + size_t(r) * c.out_row;
+      // Channel blocks inside the pixel tiles: the tile's input (Cin x 3 rows x 48+ pixels)
+      // is read from L2 once and reused from L1 by every block.
       for (int x = 0; x < c.width; x += 48) {
         const int n = std::min(48, c.width - x);
-        tile(c, in_row + x, pk, out_row + x, b * kBlock, lanes(n), lanes(n - 16), lanes(n - 32));
+        const __mmask16 m0 = lanes(n), m1 = lanes(n - 16), m2 = lanes(n - 32);
+        for (int b = 0; b < blocks; ++b)
+          tile(c, in_row + x, c.packed + b * block_stride, out_row + x, b * kBlock, m0, m1, m2);
       }
     }
-  }
 }
 
 namespace {

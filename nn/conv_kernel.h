@@ -32,6 +32,9 @@ struct DirectConv {
   const float* bias = nullptr;   // out_channels values or null
   bool leaky = false;
   float slope = 0.2f;
+  /// Rows are visited in the order row0, row0+step, ..., then row0+1, ...: with step = the
+  /// dilation, consecutive rows share two of their three input rows, which stay in L2.
+  int row_step = 1;
 };
 
 /// Computes output rows [row0, row1).
