@@ -7,30 +7,15 @@
 #include <new>
 #include <stdexcept>
 
-#include <sys/mman.h>
+#include "nn/block_cache.h"
 
 namespace st {
 
 namespace {
-constexpr size_t kAlignment = 64;
-// Activations of a full image are hundreds of MB. With 4 KB pages, the first touch of every
-// fresh allocation costs one page fault per 4 KB (a third of a 1x1 layer's time); on 2 MB
-// pages, as PyTorch's THP_MEM_ALLOC_ENABLE does, it costs 512 times fewer.
-constexpr size_t kHugePage = size_t(2) << 20;
-constexpr size_t kHugeThreshold = size_t(4) << 20;
-
-float* allocate_floats(size_t count) {
-  if (count == 0) return nullptr;
-  size_t bytes = (count * sizeof(float) + kAlignment - 1) / kAlignment * kAlignment;
-  const bool huge = bytes >= kHugeThreshold;
-  void* p = std::aligned_alloc(huge ? kHugePage : kAlignment, huge ? (bytes + kHugePage - 1) / kHugePage * kHugePage : bytes);
-  if (!p) throw std::bad_alloc();
-  if (huge) madvise(p, (bytes + kHugePage - 1) / kHugePage * kHugePage, MADV_HUGEPAGE);  // advice only: failure is harmless
-  return static_cast<float*>(p);
-}
+float* allocate_floats(size_t count) { return count == 0 ? nullptr : memory::allocate(count * sizeof(float)); }
 }  // namespace
 
-void Tensor::AlignedFree::operator()(float* p) const { std::free(p); }
+void Tensor::AlignedFree::operator()(float* p) const { memory::release(p); }
 
 Tensor::Tensor(int n, int c, int h, int w) : n_(n), c_(c), h_(h), w_(w) {
   if (n < 0 || c < 0 || h < 0 || w < 0)
