@@ -18,6 +18,7 @@
 #include <tbb/task_arena.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cstdint>
 #include <cstring>
 #include <limits>
@@ -47,13 +48,74 @@ struct AlignedLanes {
   AlignedLanes& operator=(const AlignedLanes&) = delete;
 };
 
+// One instruction with its operands resolved to addresses in a workspace: the dispatch
+// loop then only calls (no per-operand switch). Operands that are per-lane inputs are
+// re-pointed per chunk (BoundPlan::input_args).
+struct BoundInstruction {
+  exec::KernelArgs k;
+  exec::Kernel kernel = nullptr;
+  int32_t sets_flag = -1;
+  uint32_t first_write = 0, num_writes = 0;
+};
+
+struct InputArg {
+  uint32_t instruction;
+  uint8_t arg;
+  uint32_t input;  // input slot
+};
+
+struct BoundPlan {
+  const exec::Plan* plan = nullptr;
+  std::vector<BoundInstruction> instructions;
+  std::vector<InputArg> input_args;
+  size_t n = 0;                                // lane count the KernelArgs hold
+  const TextureSampler* textures = nullptr;    // sampler the KernelArgs hold
+};
+
+// A worker thread's lane buffers, kept for the Executor's lifetime (sized for the larger
+// of its two plans): runs after the first fault in no pages and rebind nothing.
 struct Workspace {
   AlignedLanes slots;
   AlignedLanes scratch;
   std::vector<uint8_t> flags;
-  Workspace(size_t num_slots, size_t stride, size_t num_flags)
-      : slots(num_slots * stride), scratch(3 * stride), flags(num_flags, 0) {}
+  std::vector<uint32_t> scalars;  // this run's scalar table (a copy: stable addresses)
+  uint64_t run_id = 0;            // run whose scalars are in `scalars`
+  BoundPlan bound[2];             // [0] traced, [1] untraced
+  Workspace(size_t num_slots, size_t stride, size_t num_flags, size_t num_scalars)
+      : slots(num_slots * stride), scratch(3 * stride), flags(num_flags, 0), scalars(num_scalars, 0) {}
 };
+
+void bind(BoundPlan& b, const exec::Plan& plan, Workspace& ws, size_t stride) {
+  b.plan = &plan;
+  b.instructions.assign(plan.instructions.size(), {});
+  b.input_args.clear();
+  for (size_t j = 0; j < plan.instructions.size(); ++j) {
+    const exec::Instruction& in = plan.instructions[j];
+    BoundInstruction& bi = b.instructions[j];
+    bi.kernel = in.kernel;
+    bi.sets_flag = in.sets_flag;
+    bi.first_write = in.first_write;
+    bi.num_writes = in.num_writes;
+    bi.k.imm = in.imm;
+    bi.k.dst = ws.slots.data + size_t(in.dst) * stride;
+    bi.k.scratch = reinterpret_cast<float*>(ws.scratch.data);
+    for (int a = 0; a < in.num_args; ++a) {
+      const exec::Location l = in.args[a];
+      switch (l.kind) {
+        case exec::Location::Slot: bi.k.arg[a] = ws.slots.data + size_t(l.index) * stride; break;
+        case exec::Location::Scalar:
+          bi.k.arg[a] = ws.scalars.data() + l.index;
+          bi.k.scalar[a] = true;
+          break;
+        case exec::Location::Input:
+          b.input_args.push_back({static_cast<uint32_t>(j), static_cast<uint8_t>(a), l.index});
+          break;
+      }
+    }
+  }
+  b.n = 0;
+  b.textures = nullptr;
+}
 
 // Planes are float: bools become 0/1, integers are converted to the nearest float, and
 // every NaN is written as the one quiet NaN. (Which NaN an IEEE op returns when several
@@ -150,6 +212,8 @@ struct Executor::Impl {
   ExecutorOptions options;
   size_t chunk = 256, stride = 256;
   std::unique_ptr<tbb::task_arena> arena;
+  std::unique_ptr<tbb::enumerable_thread_specific<Workspace>> workspaces;
+  mutable std::atomic<uint64_t> runs{0};
 
   std::string input_name(uint32_t slot) const {
     if (slot >= inputs.size()) return concat({"#", std::to_string(slot)});
@@ -169,6 +233,9 @@ Executor::Executor(const Program& program, ExecutorOptions options) : impl_(std:
   if (options.threads > 0)
     im.arena = std::make_unique<tbb::task_arena>(std::min(options.threads, tbb::info::default_concurrency()));
   else im.arena = std::make_unique<tbb::task_arena>();
+  im.workspaces = std::make_unique<tbb::enumerable_thread_specific<Workspace>>(
+      std::max(im.traced.num_slots, im.untraced.num_slots), im.stride,
+      std::max(im.traced.num_flags, im.untraced.num_flags), std::max(im.traced.num_scalars, im.untraced.num_scalars));
 }
 
 Executor::~Executor() = default;
@@ -219,7 +286,8 @@ void Executor::run(size_t count, std::span<const void* const> inputs, std::span<
 
   const size_t chunk = im.chunk, stride = im.stride;
   const size_t num_chunks = (count + chunk - 1) / chunk;
-  tbb::enumerable_thread_specific<Workspace> workspaces(plan.num_slots, stride, plan.num_flags);
+  const uint64_t run_id = ++im.runs;
+  const int which = &plan == &im.traced ? 0 : 1;
 
   auto run_chunk = [&](Workspace& ws, size_t start, size_t n) {
     for (const exec::DirectWrite& dw : plan.direct_writes) {
@@ -228,51 +296,41 @@ void Executor::run(size_t count, std::span<const void* const> inputs, std::span<
       if (dw.from.kind == exec::Location::Scalar) fill_plane(dw.to.type, scalars[dw.from.index], dst + start, n);
       else write_plane(dw.to.type, static_cast<const uint32_t*>(inputs[dw.from.index]) + start, dst + start, n);
     }
+    if (ws.run_id != run_id) {
+      std::copy(scalars.begin(), scalars.end(), ws.scalars.begin());
+      ws.run_id = run_id;
+    }
+    BoundPlan& b = ws.bound[which];
+    if (b.plan != &plan) bind(b, plan, ws, stride);
+    BoundInstruction* const bound = b.instructions.data();
+    if (b.n != n || b.textures != textures) {
+      for (BoundInstruction& bi : b.instructions) {
+        bi.k.n = n;
+        bi.k.textures = textures;
+      }
+      b.n = n;
+      b.textures = textures;
+    }
+    for (const InputArg& ia : b.input_args)
+      bound[ia.instruction].k.arg[ia.arg] = static_cast<const uint32_t*>(inputs[ia.input]) + start;
     // Everything the loop touches in locals: the kernels are opaque calls, after which
     // anything reachable through a captured reference would have to be reloaded.
-    uint32_t* const base = ws.slots.data;
-    const uint32_t* const scalar_table = scalars.data();
-    const void* const* const input_table = inputs.data();
-    const exec::Instruction* const instructions = plan.instructions.data();
     const exec::Skip* const skips = plan.skips.data();
     const exec::PlaneWrite* const writes = plan.writes.data();
     uint8_t* const flags = ws.flags.data();
     const size_t m = plan.instructions.size();
-    exec::KernelArgs k;
-    k.n = n;
-    k.textures = textures;
-    k.scratch = reinterpret_cast<float*>(ws.scratch.data);
     for (size_t pos = 0; pos < m;) {
       const exec::Skip sk = skips[pos];
       if (sk.flag >= 0 && !flags[sk.flag]) {
         pos = sk.to;
         continue;
       }
-      const exec::Instruction& in = instructions[pos];
-      for (int a = 0; a < in.num_args; ++a) {
-        const exec::Location l = in.args[a];
-        switch (l.kind) {
-          case exec::Location::Slot:
-            k.arg[a] = base + l.index * stride;
-            k.scalar[a] = false;
-            break;
-          case exec::Location::Scalar:
-            k.arg[a] = scalar_table + l.index;
-            k.scalar[a] = true;
-            break;
-          case exec::Location::Input:
-            k.arg[a] = static_cast<const uint32_t*>(input_table[l.index]) + start;
-            k.scalar[a] = false;
-            break;
-        }
-      }
-      uint32_t* dst = base + in.dst * stride;
-      k.dst = dst;
-      k.imm = in.imm;
-      in.kernel(k);
-      if (in.sets_flag >= 0) flags[in.sets_flag] = any_true(dst, n);
-      for (uint32_t w = 0; w < in.num_writes; ++w) {
-        const exec::PlaneWrite& pw = writes[in.first_write + w];
+      const BoundInstruction& bi = bound[pos];
+      bi.kernel(bi.k);
+      const uint32_t* dst = static_cast<const uint32_t*>(bi.k.dst);
+      if (bi.sets_flag >= 0) flags[bi.sets_flag] = any_true(dst, n);
+      for (uint32_t w = 0; w < bi.num_writes; ++w) {
+        const exec::PlaneWrite& pw = writes[bi.first_write + w];
         if (float* plane = plane_of(pw)) write_plane(pw.type, dst, plane + start, n);
       }
       ++pos;
@@ -282,7 +340,7 @@ void Executor::run(size_t count, std::span<const void* const> inputs, std::span<
 
   im.arena->execute([&] {
     tbb::parallel_for(tbb::blocked_range<size_t>(0, num_chunks, 1), [&](const tbb::blocked_range<size_t>& r) {
-      Workspace& ws = workspaces.local();
+      Workspace& ws = im.workspaces->local();
       for (size_t c = r.begin(); c != r.end(); ++c) {
         const size_t start = c * chunk;
         run_chunk(ws, start, std::min(chunk, count - start));

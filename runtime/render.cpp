@@ -82,6 +82,27 @@ struct Renderer::Impl {
   std::vector<int> plane_role;
   std::vector<std::string> aux_names;
 
+  // Per-render working planes (per-pixel inputs; spp > 1 scratch and sums), kept between
+  // renders so that a loop over tiles or frames does not fault in fresh pages each time.
+  // One set per render in flight.
+  struct Buffers {
+    std::vector<float> fields, scratch;
+    std::vector<double> sums;
+  };
+  mutable std::mutex buffers_mutex;
+  mutable std::vector<std::unique_ptr<Buffers>> free_buffers;
+  std::unique_ptr<Buffers> take_buffers() const {
+    std::lock_guard lock(buffers_mutex);
+    if (free_buffers.empty()) return std::make_unique<Buffers>();
+    std::unique_ptr<Buffers> b = std::move(free_buffers.back());
+    free_buffers.pop_back();
+    return b;
+  }
+  void give_back(std::unique_ptr<Buffers> b) const {
+    std::lock_guard lock(buffers_mutex);
+    free_buffers.push_back(std::move(b));
+  }
+
   mutable std::mutex executors_mutex;
   mutable std::map<std::pair<int, size_t>, std::unique_ptr<Executor>> executors;
 
@@ -196,6 +217,12 @@ size_t Renderer::estimated_frame_bytes(const RenderRequest& r) const {
 }
 
 Frame Renderer::render(const RenderRequest& r) const {
+  Frame f;
+  render_into(r, f);
+  return f;
+}
+
+void Renderer::render_into(const RenderRequest& r, Frame& f) const {
   const Impl& m = *impl_;
   if (r.width <= 0 || r.height <= 0 || r.image_width <= 0 || r.image_height <= 0)
     throw std::invalid_argument("render: image and window sizes must be positive");
@@ -208,14 +235,16 @@ Frame Renderer::render(const RenderRequest& r) const {
   const size_t aux_count = m.aux_names.size();
   const size_t trace_count = r.trace ? m.program.trace.size() : 0;
   const bool single = r.spp == 1;
-  Frame f;
+  // Every element of every plane is written below (the executor writes each output and
+  // trace plane in full; jitter is drawn for every pixel), so a reused frame is only
+  // resized, never cleared: no zero-fill pass over what may be gigabytes of trace.
   f.width = w;
   f.height = h;
-  f.color.assign(3 * n, 0.0f);
+  f.color.resize(3 * n);
   f.aux_names = m.aux_names;
-  f.aux.assign(aux_count * n, 0.0f);
-  f.trace.assign(trace_count * n, 0.0f);
-  if (r.jitter_channels && single) f.jitter.assign(2 * n, 0.0f);
+  f.aux.resize(aux_count * n);
+  f.trace.resize(trace_count * n);
+  f.jitter.resize(r.jitter_channels && single ? 2 * n : 0);
 
   const int rows = int(pass_rows(r));
   const size_t max_pass = size_t(rows) * w;
@@ -224,14 +253,22 @@ Frame Renderer::render(const RenderRequest& r) const {
   std::vector<uint32_t> uniforms(m.program.inputs.size());
   for (size_t s = 0; s < m.program.inputs.size(); ++s)
     if (m.slot_field[s] < 0) uniforms[s] = encode(m.uniform_value(m.program.inputs[s], r), m.program.inputs[s].type);
-  std::vector<float> fields(size_t(kFieldCount) * max_pass);
+  struct BuffersLease {
+    const Impl& m;
+    std::unique_ptr<Impl::Buffers> b;
+    ~BuffersLease() { m.give_back(std::move(b)); }
+  } lease{m, m.take_buffers()};
+  std::vector<float>& fields = lease.b->fields;
+  fields.resize(size_t(kFieldCount) * max_pass);  // fully written by fill_inputs where read
   auto field_plane = [&](int field) { return fields.data() + size_t(field) * max_pass; };
   std::vector<const void*> inputs(m.program.inputs.size());
   for (size_t s = 0; s < inputs.size(); ++s)
     inputs[s] = m.slot_field[s] < 0 ? static_cast<const void*>(&uniforms[s]) : field_plane(m.slot_field[s]);
 
-  std::vector<float> scratch(single ? 0 : result_planes * max_pass);
-  std::vector<double> sums(single ? 0 : result_planes * max_pass);
+  std::vector<float>& scratch = lease.b->scratch;
+  std::vector<double>& sums = lease.b->sums;
+  scratch.resize(single ? 0 : result_planes * max_pass);  // written by the executor
+  sums.resize(single ? 0 : result_planes * max_pass);     // cleared per pass below
   std::vector<float*> outputs(m.plane_role.size());
   std::vector<float*> traces(trace_count);
 
@@ -324,7 +361,6 @@ Frame Renderer::render(const RenderRequest& r) const {
   } else {
     work();
   }
-  return f;
 }
 
 }  // namespace st

@@ -93,6 +93,10 @@ class Renderer {  // compiled once per (program, scene), reused for many frames/
   // spp > 1: streaming mean of colour and aux, no trace. Throws std::invalid_argument on a
   // malformed request (non-positive sizes, trace with spp > 1).
   Frame render(const RenderRequest& request) const;
+  // As render(), into `frame`, reusing its buffers: when they already have the request's
+  // sizes nothing is allocated or cleared, so a loop rendering tile after tile (training,
+  // benchmarks) pays for the trace memory once. Same results as render().
+  void render_into(const RenderRequest& request, Frame& frame) const;
 
   // Bytes render(request) will allocate for its result planes (for refusing absurd sizes).
   size_t estimated_frame_bytes(const RenderRequest& request) const;
