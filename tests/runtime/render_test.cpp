@@ -274,6 +274,29 @@ TEST(Render, ThreadsPassSizeAndChunkDoNotChangeOneBit) {
       }
 }
 
+// render_into does not clear a reused frame: every plane must still be written in full,
+// whatever the frame held before (poisoned with NaN here, then other sizes and modes).
+TEST(Render, RenderIntoAReusedFrameEqualsAFreshRender) {
+  const Program p = screen_program();
+  Renderer renderer(p, SceneSettings{});
+  RenderRequest r = small_request();
+  const Frame fresh = renderer.render(r);
+  Frame reused;
+  reused.color.assign(fresh.color.size() + 50, std::nanf(""));
+  reused.aux.assign(fresh.aux.size(), std::nanf(""));
+  reused.trace.assign(fresh.trace.size() * 2, std::nanf(""));
+  reused.jitter.assign(fresh.jitter.size(), std::nanf(""));
+  renderer.render_into(r, reused);
+  expect_frames_identical(fresh, reused);
+
+  RenderRequest other = r;  // another size, no trace, no jitter, several samples
+  other.width = 7, other.height = 4, other.trace = false, other.jitter_channels = false, other.spp = 3;
+  renderer.render_into(other, reused);
+  expect_frames_identical(renderer.render(other), reused);
+  renderer.render_into(r, reused);  // and back
+  expect_frames_identical(fresh, reused);
+}
+
 std::string file_bytes(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   return {std::istreambuf_iterator<char>(in), {}};
