@@ -6,7 +6,8 @@
 // Issue 3's targets: shadec without trace <= 1.0x llvmpipe, with full trace <= 1.5x
 // shadec without trace.
 //
-// Run from the repository root:  build/bench/bench_render_vs_llvmpipe [--runs 5]
+// Also: the 1-thread time without trace and the 1 -> N thread scaling (target >= 1.8).
+// Run from the repository root:  build/bench/bench_render_vs_llvmpipe [--runs 5] [--fresh-frames]
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -35,13 +36,20 @@ double median(std::vector<double> v) {
   return v.empty() ? 0.0 : v[v.size() / 2];
 }
 
-// Milliseconds to render the whole 960x640 frame, in bands of `band_rows` rows.
-double time_render(const st::Renderer& renderer, st::RenderRequest request, int band_rows) {
+// Milliseconds to render the whole 960x640 frame, in bands of at most `band_rows` rows
+// (equal heights, so one Frame of that size is reused by every band and every run, as a
+// loop that renders tile after tile would: Renderer::render_into; --fresh-frames times
+// Renderer::render, a newly allocated Frame per band).
+bool g_fresh_frames = false;
+double time_render(const st::Renderer& renderer, st::RenderRequest request, int band_rows, st::Frame& frame) {
+  const int bands = (kHeight + band_rows - 1) / band_rows;
+  const int rows = (kHeight + bands - 1) / bands;
   auto t0 = std::chrono::steady_clock::now();
-  for (int y = 0; y < kHeight; y += band_rows) {
+  for (int y = 0; y < kHeight; y += rows) {
     request.y0 = y;
-    request.height = std::min(band_rows, kHeight - y);
-    st::Frame frame = renderer.render(request);
+    request.height = std::min(rows, kHeight - y);
+    if (g_fresh_frames) frame = renderer.render(request);
+    else renderer.render_into(request, frame);
     if (frame.color.empty()) std::fprintf(stderr, "empty frame\n");  // keeps the work observable
   }
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
@@ -49,9 +57,10 @@ double time_render(const st::Renderer& renderer, st::RenderRequest request, int 
 
 double median_render_ms(const st::Renderer& renderer, const st::RenderRequest& request, int band_rows,
                         int runs) {
-  time_render(renderer, request, band_rows);  // warm-up: first-touch of buffers, executor setup
+  st::Frame frame;
+  time_render(renderer, request, band_rows, frame);  // warm-up: first-touch of buffers, executor setup
   std::vector<double> ms;
-  for (int i = 0; i < runs; ++i) ms.push_back(time_render(renderer, request, band_rows));
+  for (int i = 0; i < runs; ++i) ms.push_back(time_render(renderer, request, band_rows, frame));
   return median(ms);
 }
 
@@ -74,6 +83,7 @@ int main(int argc, char** argv) {
   app.add_option("--time", time, "iTime");
   app.add_option("--shaders", shader_dir, "folder of .glsl shaders");
   app.add_option("--mesa-render", mesa_render, "path of the mesa_render binary");
+  app.add_flag("--fresh-frames", g_fresh_frames, "time Renderer::render (a new Frame per band) instead of render_into");
   CLI11_PARSE(app, argc, argv);
 
   std::vector<std::string> shaders;
@@ -90,9 +100,12 @@ int main(int argc, char** argv) {
   std::printf("960x640, 1 spp, %d threads, median of %d renders (ms); llvmpipe: GALLIUM_DRIVER=llvmpipe "
               "LP_NUM_THREADS=%d\n",
               threads, runs, threads);
-  std::printf("%-24s %10s %12s %8s %14s %7s %12s\n", "shader", "llvmpipe", "shadec", "/mesa", "shadec+trace",
-              "N", "trace/none");
-  std::vector<double> ratio_mesa, ratio_trace;
+  std::printf("frames: %s; scaling: shadec without trace, 1 thread / %d threads\n",
+              g_fresh_frames ? "a new Frame per render (Renderer::render)" : "one Frame reused (Renderer::render_into)",
+              threads);
+  std::printf("%-24s %10s %12s %8s %14s %7s %12s %10s %8s\n", "shader", "llvmpipe", "shadec", "/mesa", "shadec+trace",
+              "N", "trace/none", "shadec 1T", "scaling");
+  std::vector<double> ratio_mesa, ratio_trace, scaling;
   for (const std::string& shader : shaders) {
     const std::string name = fs::path(shader).stem().string();
     st::tools::MesaSampling frame;
@@ -120,6 +133,9 @@ int main(int argc, char** argv) {
     request.trace = false;
     st::Renderer plain(*compiled.program, st::SceneSettings{});
     const double plain_ms = median_render_ms(plain, request, kHeight, runs);
+    request.threads = 1;
+    const double plain1_ms = median_render_ms(plain, request, kHeight, runs);
+    request.threads = threads;
 
     st::Program traced = *compiled.program;
     st::TracePipelineOptions full;
@@ -134,13 +150,15 @@ int main(int argc, char** argv) {
 
     ratio_mesa.push_back(plain_ms / mesa.median_ms);
     ratio_trace.push_back(trace_ms / plain_ms);
-    std::printf("%-24s %10.1f %12.1f %7.2fx %14.1f %7zu %11.2fx%s\n", name.c_str(), mesa.median_ms, plain_ms,
-                ratio_mesa.back(), trace_ms, channels, ratio_trace.back(),
+    scaling.push_back(plain1_ms / plain_ms);
+    std::printf("%-24s %10.1f %12.1f %7.2fx %14.1f %7zu %11.2fx %10.1f %7.2fx%s\n", name.c_str(), mesa.median_ms,
+                plain_ms, ratio_mesa.back(), trace_ms, channels, ratio_trace.back(), plain1_ms, scaling.back(),
                 band_rows < kHeight ? "  (trace in row bands)" : "");
     std::fflush(stdout);
   }
   if (!ratio_mesa.empty())
-    std::printf("median ratios: shadec/llvmpipe %.2fx (target <= 1.0), full trace/no trace %.2fx (target <= 1.5)\n",
-                median(ratio_mesa), median(ratio_trace));
+    std::printf("median ratios: shadec/llvmpipe %.2fx (target <= 1.0), full trace/no trace %.2fx (target <= 1.5), "
+                "scaling 1 -> %d threads %.2fx (target >= 1.8; meaningless unless the machine is idle)\n",
+                median(ratio_mesa), median(ratio_trace), threads, median(scaling));
   return 0;
 }
