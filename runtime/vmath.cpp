@@ -1,5 +1,6 @@
 #include "runtime/vmath.h"
 
+#include <algorithm>
 #include <cstdint>
 #include <cstring>
 
@@ -204,28 +205,47 @@ ST_INLINE void map1(const float* x, float* out, size_t n, Fast fast, Special spe
 }
 
 // As map1, for kernels that also flag lanes to recompute with libm after the fact.
+// Flagged lanes are frequent (sin/cos: about 1 in 7, see near_tie), so they are not
+// handled block by block (a hard-to-predict branch per lane): their indices and inputs
+// are collected without branches over a segment, then recomputed in one tight loop.
+// The inputs are kept because `out` may be `x`.
 struct Checked {
   V8f r;
   V8i redo;
 };
 template <class Fast, class Libm>
 ST_INLINE void map1_checked(const float* x, float* out, size_t n, Fast fast, Libm libm) {
-  auto block = [&](const float* src, float* dst) {
+  constexpr size_t kSegment = 256;
+  uint32_t redo_at[kSegment];
+  float redo_x[kSegment];
+  size_t count = 0;
+  auto block = [&](const float* src, float* dst, uint32_t first) {
     V8f xf;
     std::memcpy(&xf, src, sizeof xf);
     Checked c = fast(xf);
-    if (any(c.redo)) [[unlikely]] {
-      for (int k = 0; k < 8; ++k)
-        if (c.redo[k]) c.r[k] = libm(xf[k]);
+    for (int k = 0; k < 8; ++k) {  // branch-free append of the flagged lanes
+      redo_at[count] = first + uint32_t(k);
+      redo_x[count] = xf[k];
+      count += c.redo[k] != 0;
     }
     std::memcpy(dst, &c.r, sizeof c.r);
   };
+  auto flush = [&](float* base) {
+    for (size_t j = 0; j < count; ++j) base[redo_at[j]] = libm(redo_x[j]);
+    count = 0;
+  };
   size_t i = 0;
-  for (; i + 8 <= n; i += 8) block(x + i, out + i);
+  while (i + 8 <= n) {
+    const size_t end = std::min(n, i + kSegment) & ~size_t(7);
+    for (size_t j = i; j < end; j += 8) block(x + j, out + j, uint32_t(j - i));
+    flush(out + i);
+    i = end;
+  }
   if (i < n) {
     float in[8] = {}, res[8];
     std::memcpy(in, x + i, (n - i) * sizeof(float));
-    block(in, res);
+    block(in, res, 0);
+    flush(res);
     std::memcpy(out + i, res, (n - i) * sizeof(float));
   }
 }
@@ -241,8 +261,9 @@ ST_INLINE V8i near_tie(V8d v, V8f r) {
   V8i bits = (V8i)r;
   V8i e = (bits >> 23) & 0xff;
   V8i mantissa = bits & 0x7fffff;
-  V8d ulp = pow2i(__builtin_convertvector((e - (e < 1)) - 150, V8d));  // denormals: e = 1
-  V8d off = vabs(v - widen(r)) / ulp;  // in [0, 0.5] ulp
+  // 1 / ulp, a power of two (denormals: e = 1), so the product is the exact quotient.
+  V8d inv_ulp = pow2i(__builtin_convertvector(150 - (e - (e < 1)), V8d));
+  V8d off = vabs(v - widen(r)) * inv_ulp;  // in [0, 0.5] ulp
   V8l tie = off > 0.5 - kTieBand;
   return __builtin_convertvector(tie, V8i) | (mantissa == 0);
 }
