@@ -32,12 +32,11 @@ constexpr int kBlock = 8;  // output channels per register tile
     store(o + 32, a##j##2, bias, m2);                                \
   }
 
-void tile(const DirectConv& c, const float* in, const float* packed_block, float* out, int co0, __mmask16 m0,
-          __mmask16 m1, __mmask16 m2) {
+void tile(const DirectConv& c, const float* in, size_t in_plane, const float* packed_block, float* out, int co0,
+          __mmask16 m0, __mmask16 m1, __mmask16 m2) {
   ST_ACC_ROW(0) ST_ACC_ROW(1) ST_ACC_ROW(2) ST_ACC_ROW(3) ST_ACC_ROW(4) ST_ACC_ROW(5) ST_ACC_ROW(6) ST_ACC_ROW(7)
   const int taps = c.tap_count;
   const int* tap = c.taps;
-  const size_t in_plane = c.in_plane;
   const float* w = packed_block;
   for (int ci = 0; ci < c.in_channels; ++ci) {
     const float* base = in + size_t(ci) * in_plane;
@@ -94,17 +93,38 @@ void direct_conv_rows(const DirectConv& c, int row0, int row1) {
   const int blocks = (c.out_channels + kBlock - 1) / kBlock;
   const size_t block_stride = size_t(c.in_channels) * c.tap_count * kBlock;
   const int step = std::max(1, c.row_step);
+  // 1x1 with many input channels (layer 1's 200 trace channels): the tile's input (Cin x 48
+  // pixels) is first gathered into a dense buffer. Otherwise its Cin lines, often a multiple of
+  // 4 KB apart, share few L1 sets and are evicted before the next channel block reuses them
+  // (measured: 1.3x faster for 200 channels; slower for 48, whose lines survive).
+  const bool gather = c.tap_count == 1 && c.in_channels > 64;
+  struct alignas(64) Line { float v[16]; };  // makes the buffer 64-byte aligned
+  thread_local std::vector<Line> dense;      // 3 lines per channel
+  if (gather && dense.size() < size_t(c.in_channels) * 3) dense.resize(size_t(c.in_channels) * 3);
   for (int phase = 0; phase < step; ++phase)
     for (int r = row0 + phase; r < row1; r += step) {
       const float* in_row = c.input + size_t(r) * c.in_row;
       float* out_row = c.output + size_t(r) * c.out_row;
-      // Channel blocks inside the pixel tiles: the tile's input (Cin x 3 rows x 48+ pixels)
-      // is read from L2 once and reused from L1 by every block.
+      // Channel blocks inside the pixel tiles: the tile's input is read from L2 once and
+      // reused from L1 by every block.
       for (int x = 0; x < c.width; x += 48) {
         const int n = std::min(48, c.width - x);
         const __mmask16 m0 = lanes(n), m1 = lanes(n - 16), m2 = lanes(n - 32);
+        const float* in = in_row + x;
+        size_t in_plane = c.in_plane;
+        if (gather) {
+          float* d = reinterpret_cast<float*>(dense.data());
+          for (int ci = 0; ci < c.in_channels; ++ci, d += 48) {
+            const float* s = in + size_t(ci) * c.in_plane;
+            _mm512_store_ps(d, _mm512_maskz_loadu_ps(m0, s));
+            _mm512_store_ps(d + 16, _mm512_maskz_loadu_ps(m1, s + 16));
+            _mm512_store_ps(d + 32, _mm512_maskz_loadu_ps(m2, s + 32));
+          }
+          in = reinterpret_cast<const float*>(dense.data());
+          in_plane = 48;
+        }
         for (int b = 0; b < blocks; ++b)
-          tile(c, in_row + x, c.packed + b * block_stride, out_row + x, b * kBlock, m0, m1, m2);
+          tile(c, in, in_plane, c.packed + b * block_stride, out_row + x, b * kBlock, m0, m1, m2);
       }
     }
 }
