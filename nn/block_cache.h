@@ -12,7 +12,7 @@
 namespace st::memory {
 
 /// Blocks of at least this many bytes go through the cache; smaller ones use aligned_alloc.
-constexpr size_t kLargeBlock = size_t(4) << 20;
+constexpr size_t kLargeBlock = size_t(1) << 20;
 
 /// 64-byte aligned storage for `bytes` (> 0). Throws std::bad_alloc.
 float* allocate(size_t bytes);
