@@ -3,6 +3,8 @@
 #include <cmath>
 #include <cstring>
 
+#include "runtime/vmath.h"
+
 namespace st {
 
 namespace {
@@ -64,12 +66,16 @@ inline void quarter_sincos(float f, float& s, float& c) {
   c = std::fma(t2, pc, 1.0f);
 }
 
-inline NormalPair box_muller(uint32_t a, uint32_t b) {
-  // u1 = (23 bits + 1/2) / 2^23, exact in float, in (0, 1), so |n| <= sqrt(-2 ln 2^-24) = 5.8;
-  // u2 = 24 bits / 2^24 in [0, 1).
+// Box-Muller in two steps, radius^2 then the pair, so that the row loop can take the
+// square roots out: a loop calling std::sqrt does not vectorise (sqrt may set errno).
+// u1 = (23 bits + 1/2) / 2^23, exact in float, in (0, 1), so |n| <= sqrt(-2 ln 2^-24) = 5.8.
+inline float box_muller_radius2(uint32_t a) {
   const float u1 = (float(a >> 9) + 0.5f) * 0x1p-23f;
-  const float radius = std::sqrt(-2.0f * log_unit(u1));
-  // Angle 2 pi u2 = quadrant q (top two bits) + (pi/2) f.
+  return -2.0f * log_unit(u1);
+}
+
+inline NormalPair box_muller_from(float radius, uint32_t b) {
+  // u2 = 24 bits / 2^24 in [0, 1); angle 2 pi u2 = quadrant q (top two bits) + (pi/2) f.
   const uint32_t q = b >> 30;
   const float f = float((b >> 8) & 0x3fffffu) * 0x1p-22f;
   float s, c;
@@ -77,6 +83,10 @@ inline NormalPair box_muller(uint32_t a, uint32_t b) {
   const float cos_a = q == 0 ? c : q == 1 ? -s : q == 2 ? -c : s;
   const float sin_a = q == 0 ? s : q == 1 ? c : q == 2 ? -s : -c;
   return {radius * cos_a, radius * sin_a};
+}
+
+inline NormalPair box_muller(uint32_t a, uint32_t b) {
+  return box_muller_from(std::sqrt(box_muller_radius2(a)), b);
 }
 
 inline PhiloxKey seed_key(uint64_t seed) { return {uint32_t(seed), uint32_t(seed >> 32)}; }
@@ -118,8 +128,11 @@ void sample_jitter_row(uint64_t seed, int frame, int x0, int y, int count, uint3
       a[i] = c0;
       b[i] = c1;
     }
+    float radius[kBlock];
+    for (int i = 0; i < n; ++i) radius[i] = box_muller_radius2(a[i]);
+    vm::sqrt(radius, radius, size_t(n));  // IEEE sqrt, as std::sqrt in box_muller
     for (int i = 0; i < n; ++i) {
-      const NormalPair j = box_muller(a[i], b[i]);
+      const NormalPair j = box_muller_from(radius[i], b[i]);
       n1[start + i] = j.n1;
       n2[start + i] = j.n2;
     }
