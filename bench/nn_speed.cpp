@@ -8,8 +8,12 @@
 // the peak memory of a training step on 1x200x320x320 (measured first, in a fresh process state).
 // GFLOP/s counts 2 flops per multiply-add; a training step is forward + weight gradients + input
 // gradients (all layers but the first). Peak = 2 x 16-lane FMA per cycle per core, measured below.
+// When python3 imports torch, the same cases run in PyTorch (best configuration, same threads)
+// in the same process run, and the table adds its medians and our/PyTorch ratio.
+// ST_NN_LAYERS=1 adds a per-layer forward breakdown of the inference case.
 #include <immintrin.h>
 #include <sys/resource.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <atomic>
@@ -154,6 +158,74 @@ Row inference_case(const char* name, int c, int reps) {
   return time_runs(name, reps, 2 * net.forward_macs(1, 640 + 32, 960 + 32), [&] { net.infer(x); });
 }
 
+// The identical network in PyTorch, in its best CPU configuration (issue 5): channels-last
+// tensors, THP_MEM_ALLOC_ENABLE=1 (2 MB pages, set in the environment by the caller),
+// torch.set_num_threads, inference_mode for inference; the training step is forward, MSE,
+// backward and Adam like ours. Prints one median per case, in the order of our rows.
+const char* kTorchScript = R"PY(
+import sys, time, statistics
+import torch, torch.nn as nn
+reps, threads = int(sys.argv[1]), int(sys.argv[2])
+torch.set_num_threads(threads)
+torch.manual_seed(0)
+def net(n, padding):
+    layers = []
+    def conv(i, o, k, d, bias, act):
+        layers.append(nn.Conv2d(i, o, k, dilation=d, padding=0 if padding == 'valid' else d * (k // 2), bias=bias))
+        if act: layers.append(nn.LeakyReLU(0.2))
+    conv(n, 48, 1, 1, False, False)
+    for _ in range(3): conv(48, 48, 1, 1, True, True)
+    for d in (1, 2, 4, 8, 1): conv(48, 48, 3, d, True, True)
+    for _ in range(3): conv(48, 48, 1, 1, True, True)
+    conv(48, 3, 1, 1, True, False)
+    return nn.Sequential(*layers).to(memory_format=torch.channels_last)
+def timed(fn):
+    fn()
+    t = []
+    for _ in range(reps):
+        t0 = time.perf_counter(); fn(); t.append((time.perf_counter() - t0) * 1e3)
+    return statistics.median(t)
+for c in (200, 20):
+    m = net(c, 'valid').eval()
+    x = torch.rand(1, c, 672, 992).to(memory_format=torch.channels_last)
+    def run():
+        with torch.inference_mode(): m(x)
+    print(timed(run), flush=True)
+for b, c, h in ((1, 200, 128), (4, 200, 96), (1, 20, 128), (4, 20, 96)):
+    m = net(c, 'same').train()
+    opt = torch.optim.Adam(m.parameters(), lr=1e-4)
+    x = torch.rand(b, c, h, h).to(memory_format=torch.channels_last)
+    t = torch.rand(b, 3, h, h).to(memory_format=torch.channels_last)
+    def step():
+        opt.zero_grad(set_to_none=True)
+        torch.mean((m(x) - t) ** 2).backward()
+        opt.step()
+    print(timed(step), flush=True)
+)PY";
+
+// Runs kTorchScript; returns its medians (ms), empty when python3 cannot import torch.
+std::vector<double> torch_times(int reps, int threads) {
+  std::vector<double> ms;
+  if (std::system("python3 -c 'import torch' > /dev/null 2>&1") != 0) return ms;
+  char path[] = "/tmp/st_nn_speed_torch_XXXXXX";
+  const int fd = mkstemp(path);
+  if (fd < 0) return ms;
+  const std::string script = kTorchScript;
+  const bool written = write(fd, script.data(), script.size()) == ssize_t(script.size());
+  close(fd);
+  if (written) {
+    const std::string cmd = "THP_MEM_ALLOC_ENABLE=1 python3 " + std::string(path) + " " + std::to_string(reps) + " " +
+                            std::to_string(threads);
+    if (FILE* p = popen(cmd.c_str(), "r")) {
+      double v;
+      while (std::fscanf(p, "%lf", &v) == 1) ms.push_back(v);
+      pclose(p);
+    }
+  }
+  unlink(path);
+  return ms;
+}
+
 // Per-layer forward times of the inference case, layer by layer (no 1x1 fusion), so the table
 // shows where the time goes.
 void layer_breakdown(int reps) {
@@ -207,17 +279,24 @@ int main(int argc, char** argv) {
   rows.push_back(train_case("train step 1x20x128x128 same", 1, 20, 128, 128, reps));
   rows.push_back(train_case("train step 4x20x96x96 same", 4, 20, 96, 96, reps));
 
-  const bool torch = std::system("python3 -c 'import torch' > /dev/null 2>&1") == 0;
+  const std::vector<double> torch = torch_times(reps, threads);
+  const bool with_torch = torch.size() == rows.size();
   double load[3] = {0, 0, 0};
   getloadavg(load, 3);
   std::printf("threads %d, repetitions %d, measured FMA peak %.0f GFLOP/s, load average %.1f\n", threads, reps, peak,
               load[0]);
-  std::printf("%-42s %10s %8s %8s %9s %8s\n", "case", "median ms", "min ms", "cpu ms", "GFLOP/s", "of peak");
-  for (const Row& r : rows)
-    std::printf("%-42s %10.1f %8.1f %8.1f %9.1f %7.1f%%\n", r.name.c_str(), r.ms, r.min_ms, r.cpu_ms, r.gflops,
+  std::printf("%-42s %10s %8s %8s %9s %8s", "case", "median ms", "min ms", "cpu ms", "GFLOP/s", "of peak");
+  if (with_torch) std::printf(" %10s %9s", "torch ms", "ours/pt");
+  std::printf("\n");
+  for (size_t i = 0; i < rows.size(); ++i) {
+    const Row& r = rows[i];
+    std::printf("%-42s %10.1f %8.1f %8.1f %9.1f %7.1f%%", r.name.c_str(), r.ms, r.min_ms, r.cpu_ms, r.gflops,
                 100 * r.gflops / peak);
-  std::printf("GFLOP/s and of-peak use the median wall time.\n");
-  if (!torch) std::printf("PyTorch column skipped: python3 cannot import torch\n");
+    if (with_torch) std::printf(" %10.1f %8.2fx", torch[i], r.ms / torch[i]);
+    std::printf("\n");
+  }
+  std::printf("GFLOP/s and of-peak use the median wall time; ours/pt < 1 means we are faster.\n");
+  if (!with_torch) std::printf("PyTorch column skipped: python3 cannot import torch (or its run failed)\n");
   std::printf("targets (tuned PyTorch here): inference 1x200 <= 440 ms, train step 1x200x128x128 <= 45 ms\n");
   return 0;
 }
