@@ -32,6 +32,7 @@ constexpr int kBlock = 8;  // output channels per register tile
     store(o + 32, a##j##2, bias, m2);                                \
   }
 
+template <bool Prefetch>
 void tile(const DirectConv& c, const float* in, size_t in_plane, const float* packed_block, float* out, int co0,
           __mmask16 m0, __mmask16 m1, __mmask16 m2) {
   ST_ACC_ROW(0) ST_ACC_ROW(1) ST_ACC_ROW(2) ST_ACC_ROW(3) ST_ACC_ROW(4) ST_ACC_ROW(5) ST_ACC_ROW(6) ST_ACC_ROW(7)
@@ -45,6 +46,13 @@ void tile(const DirectConv& c, const float* in, size_t in_plane, const float* pa
       const __m512 b0 = _mm512_maskz_loadu_ps(m0, p);
       const __m512 b1 = _mm512_maskz_loadu_ps(m1, p + 16);
       const __m512 b2 = _mm512_maskz_loadu_ps(m2, p + 32);
+      if (Prefetch) {  // the same tap two channels ahead; prefetches never fault
+        const char* q = reinterpret_cast<const char*>(p + 2 * in_plane);
+        _mm_prefetch(q, _MM_HINT_T0);
+        _mm_prefetch(q + 64, _MM_HINT_T0);
+        _mm_prefetch(q + 128, _MM_HINT_T0);
+        _mm_prefetch(q + 188, _MM_HINT_T0);
+      }
       ST_FMA_ROW(0) ST_FMA_ROW(1) ST_FMA_ROW(2) ST_FMA_ROW(3) ST_FMA_ROW(4) ST_FMA_ROW(5) ST_FMA_ROW(6) ST_FMA_ROW(7)
     }
   }
@@ -98,6 +106,10 @@ void direct_conv_rows(const DirectConv& c, int row0, int row1) {
   // 4 KB apart, share few L1 sets and are evicted before the next channel block reuses them
   // (measured: 1.3x faster for 200 channels; slower for 48, whose lines survive).
   const bool gather = c.tap_count == 1 && c.in_channels > 64;
+  // 3x3 on long rows (full-image inference): a band's input rows outgrow L2 and the loads wait
+  // on L3; prefetching two channels ahead measured 1.06-1.09x at 992 pixels wide, but 0.95x
+  // on 128-pixel training rows, whose input stays in L2.
+  const bool prefetch = c.tap_count > 1 && c.width >= 512;
   struct alignas(64) Line { float v[16]; };  // makes the buffer 64-byte aligned
   thread_local std::vector<Line> dense;      // 3 lines per channel
   if (gather && dense.size() < size_t(c.in_channels) * 3) dense.resize(size_t(c.in_channels) * 3);
@@ -123,8 +135,12 @@ void direct_conv_rows(const DirectConv& c, int row0, int row1) {
           in = reinterpret_cast<const float*>(dense.data());
           in_plane = 48;
         }
-        for (int b = 0; b < blocks; ++b)
-          tile(c, in, in_plane, c.packed + b * block_stride, out_row + x, b * kBlock, m0, m1, m2);
+        for (int b = 0; b < blocks; ++b) {
+          if (prefetch)
+            tile<true>(c, in, in_plane, c.packed + b * block_stride, out_row + x, b * kBlock, m0, m1, m2);
+          else
+            tile<false>(c, in, in_plane, c.packed + b * block_stride, out_row + x, b * kBlock, m0, m1, m2);
+        }
       }
     }
 }
