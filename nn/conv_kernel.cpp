@@ -20,19 +20,20 @@ constexpr int kBlock = 8;  // output channels per register tile
   {                                                     \
     const __m512 wj = _mm512_set1_ps(w[j]);             \
     a##j##0 = _mm512_fmadd_ps(wj, b0, a##j##0);         \
-    a##j##1 = _mm512_fmadd_ps(wj, b1, a##j##1);         \
-    a##j##2 = _mm512_fmadd_ps(wj, b2, a##j##2);         \
+    if (V > 1) a##j##1 = _mm512_fmadd_ps(wj, b1, a##j##1); \
+    if (V > 2) a##j##2 = _mm512_fmadd_ps(wj, b2, a##j##2); \
   }
 #define ST_STORE_ROW(j)                                              \
   if (j < rows) {                                                    \
     float* o = out + size_t(co0 + j) * c.out_plane;                  \
     const __m512 bias = _mm512_set1_ps(c.bias ? c.bias[co0 + j] : 0.0f); \
     store(o, a##j##0, bias, m0);                                     \
-    store(o + 16, a##j##1, bias, m1);                                \
-    store(o + 32, a##j##2, bias, m2);                                \
+    if (V > 1) store(o + 16, a##j##1, bias, m1);                     \
+    if (V > 2) store(o + 32, a##j##2, bias, m2);                     \
   }
 
-template <bool Prefetch>
+// V = vectors of the tile that hold pixels (3, or fewer for a row's last, narrower tile).
+template <bool Prefetch, bool Full, int V>
 void tile(const DirectConv& c, const float* in, size_t in_plane, const float* packed_block, float* out, int co0,
           __mmask16 m0, __mmask16 m1, __mmask16 m2) {
   ST_ACC_ROW(0) ST_ACC_ROW(1) ST_ACC_ROW(2) ST_ACC_ROW(3) ST_ACC_ROW(4) ST_ACC_ROW(5) ST_ACC_ROW(6) ST_ACC_ROW(7)
@@ -43,9 +44,10 @@ void tile(const DirectConv& c, const float* in, size_t in_plane, const float* pa
     const float* base = in + size_t(ci) * in_plane;
     for (int t = 0; t < taps; ++t, w += kBlock) {
       const float* p = base + tap[t];
-      const __m512 b0 = _mm512_maskz_loadu_ps(m0, p);
-      const __m512 b1 = _mm512_maskz_loadu_ps(m1, p + 16);
-      const __m512 b2 = _mm512_maskz_loadu_ps(m2, p + 32);
+      // Full tiles load without masks: a masked load costs an extra uop on the FMA ports.
+      const __m512 b0 = Full ? _mm512_loadu_ps(p) : _mm512_maskz_loadu_ps(m0, p);
+      const __m512 b1 = V < 2 ? b0 : Full ? _mm512_loadu_ps(p + 16) : _mm512_maskz_loadu_ps(m1, p + 16);
+      const __m512 b2 = V < 3 ? b0 : Full ? _mm512_loadu_ps(p + 32) : _mm512_maskz_loadu_ps(m2, p + 32);
       if (Prefetch) {  // the same tap two channels ahead; prefetches never fault
         const char* q = reinterpret_cast<const char*>(p + 2 * in_plane);
         _mm_prefetch(q, _MM_HINT_T0);
@@ -136,10 +138,21 @@ void direct_conv_rows(const DirectConv& c, int row0, int row1) {
           in_plane = 48;
         }
         for (int b = 0; b < blocks; ++b) {
-          if (prefetch)
-            tile<true>(c, in, in_plane, c.packed + b * block_stride, out_row + x, b * kBlock, m0, m1, m2);
-          else
-            tile<false>(c, in, in_plane, c.packed + b * block_stride, out_row + x, b * kBlock, m0, m1, m2);
+          const float* pk = c.packed + b * block_stride;
+          float* o = out_row + x;
+          const int co0 = b * kBlock;
+          if (n == 48) {
+            if (prefetch)
+              tile<true, true, 3>(c, in, in_plane, pk, o, co0, m0, m1, m2);
+            else
+              tile<false, true, 3>(c, in, in_plane, pk, o, co0, m0, m1, m2);
+          } else if (n > 32) {
+            tile<false, false, 3>(c, in, in_plane, pk, o, co0, m0, m1, m2);
+          } else if (n > 16) {  // e.g. the last 32 pixels of a 128-pixel row: no idle third vector
+            tile<false, false, 2>(c, in, in_plane, pk, o, co0, m0, m1, m2);
+          } else {
+            tile<false, false, 1>(c, in, in_plane, pk, o, co0, m0, m1, m2);
+          }
         }
       }
     }
