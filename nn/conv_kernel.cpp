@@ -165,7 +165,7 @@ namespace {
                             s##i##3 = s##i##0, s##i##4 = s##i##0, s##i##5 = s##i##0;
 #define ST_WG_FMA(i)                                                                                       \
   {                                                                                                        \
-    const __m512 g = _mm512_maskz_loadu_ps(m, gp[i] + off_g);                                              \
+    const __m512 g = LOAD(gp[i] + off_g);                                                                  \
     s##i##0 = _mm512_fmadd_ps(g, x0, s##i##0);                                                             \
     s##i##1 = _mm512_fmadd_ps(g, x1, s##i##1);                                                             \
     s##i##2 = _mm512_fmadd_ps(g, x2, s##i##2);                                                             \
@@ -187,16 +187,28 @@ namespace {
 void weight_grad_tile(const WeightGrad& a, const float* const* gp, const float* const* xp, int row0, int row1,
                       float* dw, int co0, int k0, size_t k_total) {
   ST_WG_ACC(0) ST_WG_ACC(1) ST_WG_ACC(2) ST_WG_ACC(3)
+  // Full vectors load unmasked (a masked load costs an extra uop on the FMA ports); only the
+  // row's last partial vector uses a mask.
+  const int full = a.width / 16 * 16;
+  const __mmask16 m = lanes(a.width - full);
   for (int r = row0; r < row1; ++r) {
     const size_t row_g = size_t(r) * a.grad_row, row_x = size_t(r) * a.in_row;
-    for (int x = 0; x < a.width; x += 16) {
-      const __mmask16 m = lanes(a.width - x);
+#define LOAD(p) _mm512_loadu_ps(p)
+    for (int x = 0; x < full; x += 16) {
       const size_t off_g = row_g + x, off_x = row_x + x;
-      const __m512 x0 = _mm512_maskz_loadu_ps(m, xp[0] + off_x), x1 = _mm512_maskz_loadu_ps(m, xp[1] + off_x),
-                   x2 = _mm512_maskz_loadu_ps(m, xp[2] + off_x), x3 = _mm512_maskz_loadu_ps(m, xp[3] + off_x),
-                   x4 = _mm512_maskz_loadu_ps(m, xp[4] + off_x), x5 = _mm512_maskz_loadu_ps(m, xp[5] + off_x);
+      const __m512 x0 = LOAD(xp[0] + off_x), x1 = LOAD(xp[1] + off_x), x2 = LOAD(xp[2] + off_x),
+                   x3 = LOAD(xp[3] + off_x), x4 = LOAD(xp[4] + off_x), x5 = LOAD(xp[5] + off_x);
       ST_WG_FMA(0) ST_WG_FMA(1) ST_WG_FMA(2) ST_WG_FMA(3)
     }
+#undef LOAD
+#define LOAD(p) _mm512_maskz_loadu_ps(m, p)
+    if (full < a.width) {
+      const size_t off_g = row_g + full, off_x = row_x + full;
+      const __m512 x0 = LOAD(xp[0] + off_x), x1 = LOAD(xp[1] + off_x), x2 = LOAD(xp[2] + off_x),
+                   x3 = LOAD(xp[3] + off_x), x4 = LOAD(xp[4] + off_x), x5 = LOAD(xp[5] + off_x);
+      ST_WG_FMA(0) ST_WG_FMA(1) ST_WG_FMA(2) ST_WG_FMA(3)
+    }
+#undef LOAD
   }
   ST_WG_OUT(0) ST_WG_OUT(1) ST_WG_OUT(2) ST_WG_OUT(3)
 }
