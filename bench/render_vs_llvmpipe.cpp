@@ -10,6 +10,7 @@
 // Run from the repository root:  build/bench/bench_render_vs_llvmpipe [--runs 5] [--fresh-frames]
 #include <algorithm>
 #include <chrono>
+#include <ctime>
 #include <cstdio>
 #include <filesystem>
 #include <string>
@@ -41,6 +42,14 @@ double median(std::vector<double> v) {
 // loop that renders tile after tile would: Renderer::render_into; --fresh-frames times
 // Renderer::render, a newly allocated Frame per band).
 bool g_fresh_frames = false;
+double g_cpu_ms = 0;  // process CPU time of the last median_render_ms's median run
+
+double process_cpu_ms() {
+  timespec t;
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+  return 1e3 * double(t.tv_sec) + 1e-6 * double(t.tv_nsec);
+}
+
 double time_render(const st::Renderer& renderer, st::RenderRequest request, int band_rows, st::Frame& frame) {
   const int bands = (kHeight + band_rows - 1) / band_rows;
   const int rows = (kHeight + bands - 1) / bands;
@@ -59,8 +68,13 @@ double median_render_ms(const st::Renderer& renderer, const st::RenderRequest& r
                         int runs) {
   st::Frame frame;
   time_render(renderer, request, band_rows, frame);  // warm-up: first-touch of buffers, executor setup
-  std::vector<double> ms;
-  for (int i = 0; i < runs; ++i) ms.push_back(time_render(renderer, request, band_rows, frame));
+  std::vector<double> ms, cpu;
+  for (int i = 0; i < runs; ++i) {
+    const double c0 = process_cpu_ms();
+    ms.push_back(time_render(renderer, request, band_rows, frame));
+    cpu.push_back(process_cpu_ms() - c0);
+  }
+  g_cpu_ms = median(cpu);
   return median(ms);
 }
 
@@ -83,6 +97,10 @@ int main(int argc, char** argv) {
   app.add_option("--time", time, "iTime");
   app.add_option("--shaders", shader_dir, "folder of .glsl shaders");
   app.add_option("--mesa-render", mesa_render, "path of the mesa_render binary");
+  bool plain_only = false;
+  app.add_flag("--plain-only", plain_only,
+               "only shadec without trace (threads and 1 thread), wall and process-CPU ms: for A/B runs on a "
+               "loaded machine");
   app.add_flag("--fresh-frames", g_fresh_frames, "time Renderer::render (a new Frame per band) instead of render_into");
   CLI11_PARSE(app, argc, argv);
 
@@ -113,6 +131,24 @@ int main(int argc, char** argv) {
     frame.rows = frame.image_height = kHeight;
     frame.stride_x = frame.stride_y = 1;
     frame.time = time;
+    if (plain_only) {
+      st::CompileResult compiled = st::compile_file(shader);
+      if (!compiled.ok()) continue;
+      st::RenderRequest request;
+      request.image_width = request.width = kWidth;
+      request.image_height = request.height = kHeight;
+      request.time = time;
+      request.threads = threads;
+      request.jitter_channels = false;
+      request.trace = false;
+      st::Renderer plain(*compiled.program, st::SceneSettings{});
+      const double wall = median_render_ms(plain, request, kHeight, runs), cpu = g_cpu_ms;
+      request.threads = 1;
+      const double wall1 = median_render_ms(plain, request, kHeight, runs), cpu1 = g_cpu_ms;
+      std::printf("%-24s shadec %dT: wall %8.1f cpu %8.1f | 1T: wall %8.1f cpu %8.1f\n", name.c_str(), threads, wall,
+                  cpu, wall1, cpu1);
+      continue;
+    }
     st::tools::MesaResult mesa = st::tools::run_mesa_render(mesa_render, shader, "llvmpipe", frame, runs, threads);
     if (mesa.status != st::tools::MesaResult::Status::Ok || mesa.median_ms < 0) {
       std::printf("%-24s mesa_render failed: %s\n", name.c_str(), mesa.log.c_str());

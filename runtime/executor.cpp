@@ -242,6 +242,11 @@ Executor::~Executor() = default;
 
 size_t Executor::output_plane_count() const { return impl_->traced.output_planes; }
 
+double Executor::skippable_share() const {
+  const exec::Plan& p = impl_->untraced;
+  return p.instructions.empty() ? 0.0 : double(p.skippable) / double(p.instructions.size());
+}
+
 void Executor::run(size_t count, std::span<const void* const> inputs, std::span<float* const> output_planes,
                    std::span<float* const> trace_planes, const TextureSampler* textures) const {
   const Impl& im = *impl_;

@@ -43,6 +43,12 @@ class Executor {
   // Number of output component planes (sum of Program::outputs[i].components.size()).
   size_t output_plane_count() const;
 
+  // Share of the instructions of a run without trace planes that are guarded and may be
+  // skipped (in a chunk whose guard is false on every lane), 0..1. Where it is large
+  // (unrolled loops with early exit), laying out samples so that a chunk is a compact
+  // image patch pays.
+  double skippable_share() const;
+
  private:
   struct Impl;
   std::unique_ptr<Impl> impl_;

@@ -62,9 +62,13 @@ constexpr const char* kComponentNames = "xyzw";
 
 // Rows of the window per executor call: enough samples to keep every thread busy, few
 // enough to keep the per-pixel input planes small.
+// Automatic passes are whole bands of kTile rows where the window allows.
+constexpr int kTile = 16;
+constexpr double kTiledSkippableShare = 0.25;
 size_t pass_rows(const RenderRequest& r) {
   const size_t w = size_t(std::max(1, r.width)), h = size_t(std::max(1, r.height));
-  const size_t rows = r.rows_per_pass > 0 ? size_t(r.rows_per_pass) : std::max<size_t>(1, 65536 / w);
+  size_t rows = r.rows_per_pass > 0 ? size_t(r.rows_per_pass) : std::max<size_t>(1, 65536 / w);
+  if (r.rows_per_pass <= 0 && rows > size_t(kTile)) rows = rows / kTile * kTile;
   return std::min(rows, h);
 }
 
@@ -267,7 +271,17 @@ void Renderer::render_into(const RenderRequest& r, Frame& f) const {
 
   std::vector<float>& scratch = lease.b->scratch;
   std::vector<double>& sums = lease.b->sums;
-  scratch.resize(single ? 0 : result_planes * max_pass);  // written by the executor
+  // Without a trace, the executor sees a pass's pixels in tiles of kTile x kTile (tile after
+  // tile, row-major inside each): a chunk of lanes is then a compact patch of the image,
+  // whose lanes tend to leave a loop together, so guarded work is skipped more often
+  // (Mesa's early loop exit works on 2D pixel groups too). Results are per lane, so the
+  // order changes no value; the few result planes are put back in row order after each
+  // pass. With a trace, lanes stay in row order: the trace planes are written in place;
+  // and so they do for programs with little skippable work, which would only pay the
+  // reorder (measured with bench_render_vs_llvmpipe --plain-only: the conformance loops,
+  // 71% skippable, gain 10-30%; shaders at 2-9% lose 2-4 ms of 15-30).
+  const bool tiled = trace_count == 0 && m.executor(r.threads, r.chunk).skippable_share() >= kTiledSkippableShare;
+  scratch.resize(single && !tiled ? 0 : result_planes * max_pass);  // written by the executor
   sums.resize(single ? 0 : result_planes * max_pass);     // cleared per pass below
   std::vector<float*> outputs(m.plane_role.size());
   std::vector<float*> traces(trace_count);
@@ -279,6 +293,29 @@ void Renderer::render_into(const RenderRequest& r, Frame& f) const {
   const bool need_rays = m.needs_hits || field_used[kDirX] || field_used[kDirY] || field_used[kDirZ];
 
   // Fills the input planes for rows [row0, row0 + count_rows) of the window, sample k.
+  // Lane of pass pixel (rx, ry) in a pass of count_rows rows.
+  auto lane_of = [&](int rx, int ry, int count_rows) -> size_t {
+    if (!tiled) return size_t(ry) * w + rx;
+    const int tr = ry / kTile, tc = rx / kTile;
+    const int th = std::min(kTile, count_rows - tr * kTile), tw = std::min(kTile, w - tc * kTile);
+    return size_t(tr) * kTile * w + size_t(tc) * kTile * th + size_t(ry - tr * kTile) * tw + size_t(rx - tc * kTile);
+  };
+  // dst_plane(p)[row-major pixel] = value(p, lane) over the pass, for result planes p < planes;
+  // a tile's row is a run of consecutive lanes.
+  auto untile = [&](int count_rows, size_t planes, auto&& dst_plane, auto&& value) {
+    tbb::parallel_for(tbb::blocked_range<int>(0, count_rows), [&](const tbb::blocked_range<int>& range) {
+      for (size_t p = 0; p < planes; ++p) {
+        float* dst = dst_plane(p);
+        for (int ry = range.begin(); ry != range.end(); ++ry)
+          for (int x0 = 0; x0 < w; x0 += kTile) {
+            const size_t lane = lane_of(x0, ry, count_rows);
+            float* d = dst + size_t(ry) * w + x0;
+            const int run = std::min(kTile, w - x0);
+            for (int i = 0; i < run; ++i) d[i] = value(p, lane + size_t(i));
+          }
+      }
+    });
+  };
   auto fill_inputs = [&](int row0, int count_rows, uint32_t k, float* jitter_n1, float* jitter_n2) {
     tbb::parallel_for(tbb::blocked_range<int>(0, count_rows), [&](const tbb::blocked_range<int>& range) {
       std::vector<float> row_n1(static_cast<size_t>(w)), row_n2(static_cast<size_t>(w));
@@ -287,9 +324,11 @@ void Renderer::render_into(const RenderRequest& r, Frame& f) const {
         float* n1 = jitter_n1 ? jitter_n1 + size_t(ry) * w : row_n1.data();
         float* n2 = jitter_n2 ? jitter_n2 + size_t(ry) * w : row_n2.data();
         sample_jitter_row(r.seed, r.frame, r.x0, y, w, k, n1, n2);
+        size_t lane_base = 0;  // lane of (rx, ry) minus rx, constant along a tile's row
         for (int rx = 0; rx < w; ++rx) {
           const int x = r.x0 + rx;
-          const size_t i = size_t(ry) * w + rx;
+          if (rx % kTile == 0) lane_base = lane_of(rx, ry, count_rows) - size_t(rx);
+          const size_t i = lane_base + size_t(rx);
           const NormalPair j{n1[rx], n2[rx]};
           // Explicit fma: the values are then the same whatever the compiler contracts.
           const float sx = std::fma(r.sigma, j.n1, float(x)), sy = std::fma(r.sigma, j.n2, float(y));
@@ -326,7 +365,7 @@ void Renderer::render_into(const RenderRequest& r, Frame& f) const {
       const size_t count = size_t(count_rows) * w, offset = size_t(row0) * w;
       // Result plane p of this pass: straight into the frame (1 spp) or into scratch.
       auto result_plane = [&](int role) -> float* {
-        if (!single) return scratch.data() + size_t(role) * max_pass;
+        if (!single || tiled) return scratch.data() + size_t(role) * max_pass;
         return role < 3 ? f.color.data() + size_t(role) * n + offset : f.aux.data() + size_t(role - 3) * n + offset;
       };
       for (size_t p = 0; p < outputs.size(); ++p) outputs[p] = m.plane_role[p] < 0 ? nullptr : result_plane(m.plane_role[p]);
@@ -347,11 +386,15 @@ void Renderer::render_into(const RenderRequest& r, Frame& f) const {
         }
         if (r.progress) r.progress(double(++passes_done) / double(total_passes));
       }
+      auto frame_plane = [&](size_t p) {
+        return p < 3 ? f.color.data() + p * n + offset : f.aux.data() + (p - 3) * n + offset;
+      };
       if (!single) {
-        for (size_t p = 0; p < result_planes; ++p) {
-          float* dst = p < 3 ? f.color.data() + p * n + offset : f.aux.data() + (p - 3) * n + offset;
-          for (size_t i = 0; i < count; ++i) dst[i] = float(sums[p * max_pass + i] / r.spp);
-        }
+        untile(count_rows, result_planes, frame_plane,
+               [&](size_t p, size_t lane) { return float(sums[p * max_pass + lane] / r.spp); });
+      } else if (tiled) {
+        untile(count_rows, result_planes, frame_plane,
+               [&](size_t p, size_t lane) { return scratch[p * max_pass + lane]; });
       }
     }
   };

@@ -13,8 +13,10 @@
 #include <OpenImageIO/imageio.h>
 #include <gtest/gtest.h>
 
+#include "compiler/compile.h"
 #include "compiler/interpreter.h"
 #include "compiler/trace_manifest.h"
+#include "runtime/executor.h"
 #include "runtime/exr_io.h"
 #include "runtime/geometry.h"
 #include "runtime/rng.h"
@@ -295,6 +297,56 @@ TEST(Render, RenderIntoAReusedFrameEqualsAFreshRender) {
   expect_frames_identical(renderer.render(other), reused);
   renderer.render_into(r, reused);  // and back
   expect_frames_identical(fresh, reused);
+}
+
+// A loop with an early exit is mostly skippable work, so renders without trace lay lanes
+// out in 16x16 tiles (render.cpp); windows that are no multiple of the tile, any pass
+// size, chunk and thread count, and several samples must still give the same bits, equal
+// to the interpreter's.
+TEST(Render, TiledLaneOrderOfALoopShaderChangesNoBit) {
+  const char* source = R"(
+void mainImage(out vec4 fragColor, in vec2 fragCoord) {
+  vec2 c = (fragCoord - vec2(20.0, 15.0)) / 9.0;
+  vec2 z = vec2(0.0);
+  float n = 0.0;
+  for (int i = 0; i < 48; i++) {
+    z = vec2(z.x * z.x - z.y * z.y, 2.0 * z.x * z.y) + c;
+    if (dot(z, z) > 4.0) break;
+    n += 1.0;
+  }
+  fragColor = vec4(n / 48.0, z.x, z.y, 1.0);
+}
+)";
+  CompileResult compiled = compile_source(source, "loop.glsl");
+  ASSERT_TRUE(compiled.ok()) << compiled.format_diagnostics();
+  const Program& p = *compiled.program;
+  ASSERT_GE(Executor(p).skippable_share(), 0.25) << "the test would not exercise the tiled order";
+  Renderer renderer(p, SceneSettings{});
+  RenderRequest r;
+  r.image_width = 40, r.image_height = 30;
+  r.x0 = -3, r.y0 = -2, r.width = 45, r.height = 35;  // a margin; 45 x 35: partial tiles
+  r.seed = 3;
+  r.trace = false;
+  r.threads = 1;
+  const Frame base = renderer.render(r);
+  Program outputs_only = p;  // the frame has no trace planes to compare
+  outputs_only.trace.clear();
+  expect_matches_interpreter(outputs_only, SceneSettings{}, r, base);
+  for (int threads : {1, 2})
+    for (int rows : {0, 5, 16, 35})
+      for (size_t chunk : {size_t(0), size_t(7), size_t(100)}) {
+        RenderRequest q = r;
+        q.threads = threads, q.rows_per_pass = rows, q.chunk = chunk;
+        SCOPED_TRACE(testing::Message() << "threads " << threads << " rows " << rows << " chunk " << chunk);
+        expect_frames_identical(base, renderer.render(q));
+      }
+  RenderRequest multi = r;  // the streaming mean goes through the tiled order too
+  multi.spp = 3;
+  multi.jitter_channels = false;
+  const Frame mean = renderer.render(multi);
+  multi.rows_per_pass = 7;
+  multi.threads = 2;
+  expect_frames_identical(mean, renderer.render(multi));
 }
 
 std::string file_bytes(const std::string& path) {
