@@ -127,12 +127,18 @@ void direct_conv_rows(const DirectConv& c, int row0, int row1) {
         const float* in = in_row + x;
         size_t in_plane = c.in_plane;
         if (gather) {
+          const bool prefetch_next = x + 48 < c.width;
           float* d = reinterpret_cast<float*>(dense.data());
           for (int ci = 0; ci < c.in_channels; ++ci, d += 48) {
             const float* s = in + size_t(ci) * c.in_plane;
             _mm512_store_ps(d, _mm512_maskz_loadu_ps(m0, s));
             _mm512_store_ps(d + 16, _mm512_maskz_loadu_ps(m1, s + 16));
             _mm512_store_ps(d + 32, _mm512_maskz_loadu_ps(m2, s + 32));
+            if (prefetch_next) {  // the next tile's lines arrive during this tile's 6 blocks
+              _mm_prefetch(reinterpret_cast<const char*>(s + 48), _MM_HINT_T1);
+              _mm_prefetch(reinterpret_cast<const char*>(s + 64), _MM_HINT_T1);
+              _mm_prefetch(reinterpret_cast<const char*>(s + 80), _MM_HINT_T1);
+            }
           }
           in = reinterpret_cast<const float*>(dense.data());
           in_plane = 48;
