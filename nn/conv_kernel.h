@@ -4,6 +4,13 @@
 // of one output row (24 accumulators); the reduction runs over input channels and kernel taps
 // in a fixed order, so results are independent of threading.
 //
+// What made it fast (measured, single core, bench_nn_speed / issue 5): all channel blocks of a
+// pixel tile run back to back (the tile's input is read from L2 once); rows are visited in
+// dilation order (see DirectConv::row_step); full tiles load without masks and a row's narrow
+// last tile uses only the vectors it needs; 1x1 layers with many input channels gather each
+// tile's input into a dense buffer and prefetch the next; 3x3 layers on long rows prefetch two
+// channels ahead.
+//
 //   out[co][r][x] = act(bias[co] + sum_ci sum_t w[co][ci][t] * in[ci][r * in_row + x + tap[t]])
 #pragma once
 
