@@ -337,7 +337,62 @@ Kernel convert_kernel(Type to, Type from) {
   return nullptr;
 }
 
+// --- fused pairs ------------------------------------------------------------------------
+
+template <class F1, class F2, bool kFirst, bool SA, bool SB, bool SC>
+void fused_pair(const KernelArgs& k) {
+  const float* __restrict a = static_cast<const float*>(k.arg[0]);
+  const float* __restrict b = static_cast<const float*>(k.arg[1]);
+  const float* __restrict c = static_cast<const float*>(k.arg[2]);
+  float* __restrict d = static_cast<float*>(k.dst);
+  const float av = a[0], bv = b[0], cv = c[0];
+  const size_t n = k.n;
+  for (size_t i = 0; i < n; ++i) {
+    const float t = F1::apply(SA ? av : a[i], SB ? bv : b[i]);
+    const float o = SC ? cv : c[i];
+    d[i] = kFirst ? F2::apply(t, o) : F2::apply(o, t);
+  }
+}
+
+template <class F1, class F2, bool kFirst>
+Kernel fused_by_scalars(const bool (&s)[3]) {
+  const int bits = (s[0] ? 4 : 0) | (s[1] ? 2 : 0) | (s[2] ? 1 : 0);
+  switch (bits) {
+    case 0: return &fused_pair<F1, F2, kFirst, false, false, false>;
+    case 1: return &fused_pair<F1, F2, kFirst, false, false, true>;
+    case 2: return &fused_pair<F1, F2, kFirst, false, true, false>;
+    case 3: return &fused_pair<F1, F2, kFirst, false, true, true>;
+    case 4: return &fused_pair<F1, F2, kFirst, true, false, false>;
+    case 5: return &fused_pair<F1, F2, kFirst, true, false, true>;
+    default: return nullptr;  // first(scalar, scalar) is a scalar step, never an instruction
+  }
+}
+
+template <class F1, class F2>
+Kernel fused_by_position(bool first, const bool (&s)[3]) {
+  return first ? fused_by_scalars<F1, F2, true>(s) : fused_by_scalars<F1, F2, false>(s);
+}
+
+template <class F1>
+Kernel fused_by_second(Op second, bool first, const bool (&s)[3]) {
+  switch (second) {
+    case Op::Add: return fused_by_position<F1, FAdd>(first, s);
+    case Op::Sub: return fused_by_position<F1, FSub>(first, s);
+    case Op::Mul: return fused_by_position<F1, FMul>(first, s);
+    default: return nullptr;
+  }
+}
+
 }  // namespace
+
+Kernel select_fused_kernel(Op first, Op second, bool intermediate_first, const bool (&scalar)[3]) {
+  switch (first) {
+    case Op::Add: return fused_by_second<FAdd>(second, intermediate_first, scalar);
+    case Op::Sub: return fused_by_second<FSub>(second, intermediate_first, scalar);
+    case Op::Mul: return fused_by_second<FMul>(second, intermediate_first, scalar);
+    default: return nullptr;
+  }
+}
 
 Kernel select_kernel(Op op, Type type, Type arg_type) {
   switch (op) {

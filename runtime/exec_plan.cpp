@@ -105,7 +105,7 @@ Plan build_plan(const Program& program, bool with_trace) {
     instr_nodes.push_back(id);
   }
   plan.num_scalars = plan.scalar_steps.size();
-  const size_t m = instr_nodes.size();
+  size_t m = instr_nodes.size();
 
   // Users of each instruction (instruction users only; scalars have no lane users).
   std::vector<uint32_t> user_start(m + 1, 0);
@@ -176,11 +176,41 @@ Plan build_plan(const Program& program, bool with_trace) {
   for (NodeId id : instr_nodes)
     if (skippable[id] && flag_of[guard[id]] == kUnused) flag_of[guard[id]] = static_cast<int32_t>(plan.num_flags++);
 
+  // Fused pairs: an Add/Sub/Mul P whose only reader is an Add/Sub/Mul U is computed inside
+  // U's kernel (one dispatch and no pass through P's lanes; each op still rounds on its
+  // own, so the bits are those of two kernels). P's operands then live until U. Moving P
+  // later is safe under skipping: when U runs, P would have run (a skippable P's users
+  // run only where P's guard holds on some lane), so P's operands have been computed.
+  // A node absorbs at most one producer and is not absorbed itself (3 operands at most).
+  std::vector<NodeId> absorbed_into(n, kNoNode), absorbs(n, kNoNode);
+  auto fusable_op = [&](NodeId id) {
+    const Node& nd = g[id];
+    return (nd.op == Op::Add || nd.op == Op::Sub || nd.op == Op::Mul) && nd.type == Type::F32 &&
+           operand_type(g, nd) == Type::F32;
+  };
+  for (size_t j = 0; j < m; ++j) {
+    const NodeId u = instr_nodes[j];
+    if (!fusable_op(u)) continue;
+    const Node& un = g[u];
+    for (int a = 0; a < 2 && absorbs[u] == kNoNode; ++a) {
+      const NodeId p = un.arg(a);
+      if (un.arg(1 - a) == p || instr_of[p] == kUnused || !fusable_op(p) || observed[p] || is_guard[p]) continue;
+      const size_t jp = static_cast<size_t>(instr_of[p]);
+      if (user_start[jp + 1] - user_start[jp] != 1 || absorbs[p] != kNoNode) continue;
+      const bool scalar[3] = {loc[g[p].arg(0)].kind == Location::Scalar, loc[g[p].arg(1)].kind == Location::Scalar,
+                              loc[un.arg(1 - a)].kind == Location::Scalar};
+      if (!exec::select_fused_kernel(g[p].op, un.op, a == 0, scalar)) continue;
+      absorbs[u] = p;
+      absorbed_into[p] = u;
+    }
+  }
+  auto runs_at = [&](NodeId id) { return absorbed_into[id] != kNoNode ? absorbed_into[id] : id; };
+
   // Liveness: the last instruction reading each value.
   std::vector<int32_t> last_use(m, kUnused);
   for (size_t j = 0; j < m; ++j)
     for (uint32_t u = user_start[j]; u < user_start[j + 1]; ++u)
-      last_use[j] = std::max(last_use[j], instr_of[users[u]]);
+      last_use[j] = std::max(last_use[j], instr_of[runs_at(users[u])]);
 
   // Instructions with slots: a result takes a free slot; operands give theirs back after
   // their last reader (the result never shares a slot with its own operands).
@@ -198,17 +228,36 @@ Plan build_plan(const Program& program, bool with_trace) {
     const NodeId id = instr_nodes[j];
     const Node& nd = g[id];
     Instruction& in = plan.instructions[j];
-    in.kernel = exec::select_kernel(nd.op, nd.type, operand_type(g, nd));
-    in.imm = nd.imm;
-    in.num_args = nd.num_args;
     in.node = id;
+    if (absorbed_into[id] != kNoNode) {  // runs inside its user: no slot, removed below
+      in.kernel = nullptr;
+      continue;
+    }
+    // Operands: P's two then U's other one when U absorbs P, else the node's own.
+    NodeId args[3];
+    int num_args = 0;
+    const NodeId p = absorbs[id];
+    if (p != kNoNode) {
+      const bool first = nd.arg(0) == p;
+      args[0] = g[p].arg(0), args[1] = g[p].arg(1), args[2] = nd.arg(first ? 1 : 0);
+      num_args = 3;
+      const bool scalar[3] = {loc[args[0]].kind == Location::Scalar, loc[args[1]].kind == Location::Scalar,
+                              loc[args[2]].kind == Location::Scalar};
+      in.kernel = exec::select_fused_kernel(g[p].op, nd.op, first, scalar);
+      in.imm = 0;
+    } else {
+      for (int a = 0; a < nd.num_args; ++a) args[num_args++] = nd.arg(a);
+      in.kernel = exec::select_kernel(nd.op, nd.type, operand_type(g, nd));
+      in.imm = nd.imm;
+    }
+    in.num_args = static_cast<uint8_t>(num_args);
     in.dst = take();
     loc[id].index = in.dst;
-    for (int a = 0; a < nd.num_args; ++a) {
-      const NodeId arg = nd.arg(a);
+    for (int a = 0; a < num_args; ++a) {
+      const NodeId arg = args[a];
       in.args[a] = loc[arg];
       bool repeated = false;
-      for (int b = 0; b < a; ++b) repeated |= nd.arg(b) == arg;
+      for (int b = 0; b < a; ++b) repeated |= args[b] == arg;
       if (!repeated && instr_of[arg] != kUnused && last_use[static_cast<size_t>(instr_of[arg])] == static_cast<int32_t>(j))
         free_slots.push_back(loc[arg].index);
     }
@@ -218,6 +267,20 @@ Plan build_plan(const Program& program, bool with_trace) {
       ++plan.skippable;
     }
     in.sets_flag = flag_of[id];
+  }
+  {  // drop the absorbed instructions
+    size_t k = 0;
+    for (size_t j = 0; j < m; ++j) {
+      const NodeId id = instr_nodes[j];
+      if (absorbed_into[id] != kNoNode) {
+        instr_of[id] = kUnused;
+        continue;
+      }
+      plan.instructions[k] = plan.instructions[j];
+      instr_of[id] = static_cast<int32_t>(k++);
+    }
+    plan.instructions.resize(k);
+    m = k;
   }
   // When guard G is false on every lane, so is every guard implying G: a skip jumps past
   // the whole stretch of skippable instructions under G or under guards implying it.
@@ -252,6 +315,7 @@ Plan build_plan(const Program& program, bool with_trace) {
     plan.instructions[j].num_writes = static_cast<uint32_t>(per_instr[j].size());
     plan.writes.insert(plan.writes.end(), per_instr[j].begin(), per_instr[j].end());
   }
+
   return plan;
 }
 

@@ -22,6 +22,7 @@
 #include "compiler/compile.h"
 #include "compiler/interpreter.h"
 #include "compiler/scalar_ops.h"
+#include "runtime/exec_plan.h"
 #include "runtime/vmath.h"
 
 namespace st {
@@ -595,6 +596,39 @@ Case shader_case(Program program, size_t grid_w, size_t grid_h) {
     c.input_values.push_back(std::move(v));
   }
   return c;
+}
+
+// Without a trace, an Add/Sub/Mul read only by another one runs inside it (exec_plan.cpp):
+// every operand shape (lanes, uniforms, constants, either side) must give the bits of
+// the two ops, i.e. the interpreter's.
+TEST(ExecutorTest, FusedPairsGiveTheBitsOfTheirTwoOps) {
+  const char* source = R"(
+void mainImage(out vec4 fragColor, in vec2 fragCoord) {
+  float x = fragCoord.x * 0.013, y = fragCoord.y * 0.021;
+  float a = x * y + iTime;
+  float b = iTime - (x - 0.5) * y;
+  float c = (2.0 * x - y) * (y + iTime);
+  float d = x * (y * 3.0 - x) - a * 0.25;
+  float e = 0.75 - fragCoord.x * fragCoord.y, f = fragCoord.y - fragCoord.x * iTime;
+  fragColor = vec4(a + e, b * c, c - d, 1.0 / (1.0 + d * d) - f);
+}
+)";
+  CompileResult cr = compile_source(source, "fused.glsl");
+  ASSERT_TRUE(cr.ok()) << cr.format_diagnostics();
+  Program outputs_only = *cr.program;
+  outputs_only.trace.clear();
+  Program every_node = outputs_only;  // traced: nothing is fused
+  for (NodeId id = 0; id < every_node.graph.size(); ++id)
+    if (every_node.graph[id].op != Op::Const && every_node.graph[id].op != Op::Input) every_node.trace.push_back(id);
+  ASSERT_LT(exec::build_plan(outputs_only, false).instructions.size(),
+            exec::build_plan(every_node, true).instructions.size())
+      << "nothing was fused";
+  Case c = shader_case(outputs_only, 37, 5);
+  FormulaSampler sampler;
+  for (size_t chunk : {size_t(1), size_t(16), size_t(100)}) {
+    Result r = run(c, {2, chunk}, &sampler, /*with_trace=*/false);
+    expect_matches_interpreter(c, r);
+  }
 }
 
 std::vector<std::string> shader_files() {
