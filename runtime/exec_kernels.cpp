@@ -354,8 +354,27 @@ void fused_pair(const KernelArgs& k) {
   }
 }
 
+// first unary: dst = second(first(arg0), arg1) or second(arg1, first(arg0)).
+template <class F1, class F2, bool kFirst, bool SC>
+void fused_unary_pair(const KernelArgs& k) {
+  const float* __restrict a = static_cast<const float*>(k.arg[0]);
+  const float* __restrict c = static_cast<const float*>(k.arg[1]);
+  float* __restrict d = static_cast<float*>(k.dst);
+  const float cv = c[0];
+  const size_t n = k.n;
+  for (size_t i = 0; i < n; ++i) {
+    const float t = F1::apply(a[i]);
+    const float o = SC ? cv : c[i];
+    d[i] = kFirst ? F2::apply(t, o) : F2::apply(o, t);
+  }
+}
+
 template <class F1, class F2, bool kFirst>
 Kernel fused_by_scalars(const bool (&s)[3]) {
+  if constexpr (requires(float x) { F1::apply(x); }) {  // unary first op: operands a, c
+    if (s[0]) return nullptr;  // first(scalar) is a scalar step
+    return s[1] ? &fused_unary_pair<F1, F2, kFirst, true> : &fused_unary_pair<F1, F2, kFirst, false>;
+  } else {
   const int bits = (s[0] ? 4 : 0) | (s[1] ? 2 : 0) | (s[2] ? 1 : 0);
   switch (bits) {
     case 0: return &fused_pair<F1, F2, kFirst, false, false, false>;
@@ -365,6 +384,7 @@ Kernel fused_by_scalars(const bool (&s)[3]) {
     case 4: return &fused_pair<F1, F2, kFirst, true, false, false>;
     case 5: return &fused_pair<F1, F2, kFirst, true, false, true>;
     default: return nullptr;  // first(scalar, scalar) is a scalar step, never an instruction
+  }
   }
 }
 
@@ -379,6 +399,8 @@ Kernel fused_by_second(Op second, bool first, const bool (&s)[3]) {
     case Op::Add: return fused_by_position<F1, FAdd>(first, s);
     case Op::Sub: return fused_by_position<F1, FSub>(first, s);
     case Op::Mul: return fused_by_position<F1, FMul>(first, s);
+    case Op::Min: return fused_by_position<F1, Min>(first, s);
+    case Op::Max: return fused_by_position<F1, Max>(first, s);
     default: return nullptr;
   }
 }
@@ -390,6 +412,9 @@ Kernel select_fused_kernel(Op first, Op second, bool intermediate_first, const b
     case Op::Add: return fused_by_second<FAdd>(second, intermediate_first, scalar);
     case Op::Sub: return fused_by_second<FSub>(second, intermediate_first, scalar);
     case Op::Mul: return fused_by_second<FMul>(second, intermediate_first, scalar);
+    case Op::Min: return fused_by_second<Min>(second, intermediate_first, scalar);
+    case Op::Max: return fused_by_second<Max>(second, intermediate_first, scalar);
+    case Op::Abs: return fused_by_second<FAbs>(second, intermediate_first, scalar);
     default: return nullptr;
   }
 }

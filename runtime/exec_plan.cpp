@@ -1,5 +1,6 @@
 #include "runtime/exec_plan.h"
 
+#include <algorithm>
 #include <stdexcept>
 #include <string>
 
@@ -176,29 +177,42 @@ Plan build_plan(const Program& program, bool with_trace) {
   for (NodeId id : instr_nodes)
     if (skippable[id] && flag_of[guard[id]] == kUnused) flag_of[guard[id]] = static_cast<int32_t>(plan.num_flags++);
 
-  // Fused pairs: an Add/Sub/Mul P whose only reader is an Add/Sub/Mul U is computed inside
-  // U's kernel (one dispatch and no pass through P's lanes; each op still rounds on its
-  // own, so the bits are those of two kernels). P's operands then live until U. Moving P
+  // Fused pairs: an Add/Sub/Mul/Min/Max/Abs P whose only reader is an Add/Sub/Mul/Min/Max
+  // U is computed inside U's kernel (one dispatch and no pass through P's lanes; each op
+  // still rounds on its own, so the bits are those of two kernels). P's operands then live until U. Moving P
   // later is safe under skipping: when U runs, P would have run (a skippable P's users
   // run only where P's guard holds on some lane), so P's operands have been computed.
   // A node absorbs at most one producer and is not absorbed itself (3 operands at most).
   std::vector<NodeId> absorbed_into(n, kNoNode), absorbs(n, kNoNode);
-  auto fusable_op = [&](NodeId id) {
+  auto f32_op = [&](NodeId id, std::initializer_list<Op> ops) {
     const Node& nd = g[id];
-    return (nd.op == Op::Add || nd.op == Op::Sub || nd.op == Op::Mul) && nd.type == Type::F32 &&
+    return std::find(ops.begin(), ops.end(), nd.op) != ops.end() && nd.type == Type::F32 &&
            operand_type(g, nd) == Type::F32;
+  };
+  auto fusable_second = [&](NodeId id) { return f32_op(id, {Op::Add, Op::Sub, Op::Mul, Op::Min, Op::Max}); };
+  auto fusable_first = [&](NodeId id) { return f32_op(id, {Op::Add, Op::Sub, Op::Mul, Op::Min, Op::Max, Op::Abs}); };
+  // Operands of the fused kernel for U absorbing P.
+  auto fused_args = [&](NodeId u, NodeId p, NodeId (&args)[3]) {
+    const Node& un = g[u];
+    const NodeId other = un.arg(un.arg(0) == p ? 1 : 0);
+    int k = 0;
+    for (int a = 0; a < g[p].num_args; ++a) args[k++] = g[p].arg(a);
+    args[k++] = other;
+    return k;
   };
   for (size_t j = 0; j < m; ++j) {
     const NodeId u = instr_nodes[j];
-    if (!fusable_op(u)) continue;
+    if (!fusable_second(u)) continue;
     const Node& un = g[u];
     for (int a = 0; a < 2 && absorbs[u] == kNoNode; ++a) {
       const NodeId p = un.arg(a);
-      if (un.arg(1 - a) == p || instr_of[p] == kUnused || !fusable_op(p) || observed[p] || is_guard[p]) continue;
+      if (un.arg(1 - a) == p || instr_of[p] == kUnused || !fusable_first(p) || observed[p] || is_guard[p]) continue;
       const size_t jp = static_cast<size_t>(instr_of[p]);
       if (user_start[jp + 1] - user_start[jp] != 1 || absorbs[p] != kNoNode) continue;
-      const bool scalar[3] = {loc[g[p].arg(0)].kind == Location::Scalar, loc[g[p].arg(1)].kind == Location::Scalar,
-                              loc[un.arg(1 - a)].kind == Location::Scalar};
+      NodeId args[3];
+      const int k = fused_args(u, p, args);
+      bool scalar[3] = {false, false, false};
+      for (int i = 0; i < k; ++i) scalar[i] = loc[args[i]].kind == Location::Scalar;
       if (!exec::select_fused_kernel(g[p].op, un.op, a == 0, scalar)) continue;
       absorbs[u] = p;
       absorbed_into[p] = u;
@@ -238,12 +252,10 @@ Plan build_plan(const Program& program, bool with_trace) {
     int num_args = 0;
     const NodeId p = absorbs[id];
     if (p != kNoNode) {
-      const bool first = nd.arg(0) == p;
-      args[0] = g[p].arg(0), args[1] = g[p].arg(1), args[2] = nd.arg(first ? 1 : 0);
-      num_args = 3;
-      const bool scalar[3] = {loc[args[0]].kind == Location::Scalar, loc[args[1]].kind == Location::Scalar,
-                              loc[args[2]].kind == Location::Scalar};
-      in.kernel = exec::select_fused_kernel(g[p].op, nd.op, first, scalar);
+      num_args = fused_args(id, p, args);
+      bool scalar[3] = {false, false, false};
+      for (int i = 0; i < num_args; ++i) scalar[i] = loc[args[i]].kind == Location::Scalar;
+      in.kernel = exec::select_fused_kernel(g[p].op, nd.op, nd.arg(0) == p, scalar);
       in.imm = 0;
     } else {
       for (int a = 0; a < nd.num_args; ++a) args[num_args++] = nd.arg(a);

@@ -598,7 +598,8 @@ Case shader_case(Program program, size_t grid_w, size_t grid_h) {
   return c;
 }
 
-// Without a trace, an Add/Sub/Mul read only by another one runs inside it (exec_plan.cpp):
+// Without a trace, an Add/Sub/Mul/Min/Max/Abs read only by an Add/Sub/Mul/Min/Max runs
+// inside it (exec_plan.cpp):
 // every operand shape (lanes, uniforms, constants, either side) must give the bits of
 // the two ops, i.e. the interpreter's.
 TEST(ExecutorTest, FusedPairsGiveTheBitsOfTheirTwoOps) {
@@ -610,7 +611,9 @@ void mainImage(out vec4 fragColor, in vec2 fragCoord) {
   float c = (2.0 * x - y) * (y + iTime);
   float d = x * (y * 3.0 - x) - a * 0.25;
   float e = 0.75 - fragCoord.x * fragCoord.y, f = fragCoord.y - fragCoord.x * iTime;
-  fragColor = vec4(a + e, b * c, c - d, 1.0 / (1.0 + d * d) - f);
+  float g = max(abs(x - 3.0) - 0.5, 0.0) + min(iTime, abs(y) - x);
+  float h = min(max(x, y), iTime) * max(0.5, x - 7.0) - (abs(b) - y);
+  fragColor = vec4(a + e, b * c + g, c - d + h, 1.0 / (1.0 + d * d) - f);
 }
 )";
   CompileResult cr = compile_source(source, "fused.glsl");
