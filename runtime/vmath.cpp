@@ -364,20 +364,35 @@ void exp2(const float* x, float* out, size_t n) {
       [](V8f xf) { return not_below(xf, kInf); }, [](float v) { return std::exp2(v); });
 }
 
+// log and log2 outside (0, inf) take the C library's values in the vector code: NaN
+// below zero (and for NaN), -Inf at ±0, +Inf at +Inf. Traces often feed them negative
+// values (log2(0.5 * log2(r)) for r < 2, computed on every lane after if-conversion), and
+// a scalar library call per such lane was most of their cost.
+ST_INLINE V8f log_specials(V8f xf, V8f r) {
+  const V8i ok = (xf > 0.0f) & (xf < kInf);
+  const V8f special = xf == 0.0f ? V8f{} - kInf : (xf == kInf ? xf : V8f{} + __builtin_nanf(""));
+  return ok ? r : (xf != xf ? xf : special);
+}
+ST_INLINE V8f log_domain(V8f xf) {  // the argument the core sees: 1 where special
+  const V8i ok = (xf > 0.0f) & (xf < kInf);
+  return ok ? xf : V8f{} + 1.0f;
+}
+ST_INLINE V8i no_lanes(V8f xf) { return (V8i)xf & 0; }
+
 void log(const float* x, float* out, size_t n) {
   map1(
-      x, out, n, [](V8f xf) { return narrow(log_core(widen(xf))); },
-      [](V8f xf) { return !((xf > 0.0f) & (xf < kInf)); }, [](float v) { return std::log(v); });
+      x, out, n, [](V8f xf) { return log_specials(xf, narrow(log_core(widen(log_domain(xf))))); }, no_lanes,
+      [](float v) { return std::log(v); });
 }
 
 void log2(const float* x, float* out, size_t n) {
   map1(
       x, out, n,
       [](V8f xf) {
-        LogParts p = log_parts(widen(xf));
-        return narrow(vfma(p.log_m, splat(kLog2e), p.e));
+        LogParts p = log_parts(widen(log_domain(xf)));
+        return log_specials(xf, narrow(vfma(p.log_m, splat(kLog2e), p.e)));
       },
-      [](V8f xf) { return !((xf > 0.0f) & (xf < kInf)); }, [](float v) { return std::log2(v); });
+      no_lanes, [](float v) { return std::log2(v); });
 }
 
 void pow(const float* x, const float* y, float* out, size_t n) {

@@ -15,6 +15,7 @@
 // - Lanes outside a kernel's fast domain are recomputed with the C library's float
 //   function, so NaN, ±Inf, poles and huge arguments behave exactly as glibc: e.g.
 //   sin(1e30f) is glibc's exactly reduced value, pow(-8, 1/3) is NaN, asin(2) is NaN.
+//   (log and log2 set their few special values, NaN / -Inf / +Inf, without the call.)
 //   Fast domains: sin/cos/tan |x| < 2^20; exp/exp2/sinh/cosh/tanh/atan finite non-NaN;
 //   log/log2 0 < x < inf; pow x in (0, inf) and y finite; asin/acos/atanh |x| < 1;
 //   acosh 1 <= x < inf; asinh finite; atan2 both finite and not both zero.
