@@ -324,25 +324,37 @@ void Renderer::render_into(const RenderRequest& r, Frame& f) const {
         float* n1 = jitter_n1 ? jitter_n1 + size_t(ry) * w : row_n1.data();
         float* n2 = jitter_n2 ? jitter_n2 + size_t(ry) * w : row_n2.data();
         sample_jitter_row(r.seed, r.frame, r.x0, y, w, k, n1, n2);
+        // fragCoord and the constant fields, run by run (a tile's row, or the whole row):
+        // plain loops that vectorise. Explicit fma: the values are then the same whatever
+        // the compiler contracts. GLSL convention: pixel centres at +0.5, y up (render.h).
+        const float frag_y0 = float(r.image_height - y) - 0.5f;
+        for (int x0 = 0; x0 < w;) {
+          const int run = tiled ? std::min(kTile, w - x0) : w;
+          const size_t base = lane_of(x0, ry, count_rows);
+          if (field_used[kFragX]) {
+            float* dst = field_plane(kFragX) + base;
+            for (int i = 0; i < run; ++i) dst[i] = std::fma(r.sigma, n1[x0 + i], float(r.x0 + x0 + i) + 0.5f);
+          }
+          if (field_used[kFragY]) {
+            float* dst = field_plane(kFragY) + base;
+            for (int i = 0; i < run; ++i) dst[i] = std::fma(-r.sigma, n2[x0 + i], frag_y0);
+          }
+          for (int c = 0; c < 3; ++c) {
+            if (field_used[kOriginX + c]) std::fill_n(field_plane(kOriginX + c) + base, run, r.camera.position[c]);
+            if (field_used[kLightX + c]) std::fill_n(field_plane(kLightX + c) + base, run, light[c]);
+          }
+          x0 += run;
+        }
+        if (!need_rays) continue;
         size_t lane_base = 0;  // lane of (rx, ry) minus rx, constant along a tile's row
         for (int rx = 0; rx < w; ++rx) {
           const int x = r.x0 + rx;
           if (rx % kTile == 0) lane_base = lane_of(rx, ry, count_rows) - size_t(rx);
           const size_t i = lane_base + size_t(rx);
-          const NormalPair j{n1[rx], n2[rx]};
-          // Explicit fma: the values are then the same whatever the compiler contracts.
-          const float sx = std::fma(r.sigma, j.n1, float(x)), sy = std::fma(r.sigma, j.n2, float(y));
-          // GLSL convention: pixel centres at +0.5, y up (see render.h).
-          if (field_used[kFragX]) field_plane(kFragX)[i] = std::fma(r.sigma, j.n1, float(x) + 0.5f);
-          if (field_used[kFragY])
-            field_plane(kFragY)[i] = std::fma(-r.sigma, j.n2, float(r.image_height - y) - 0.5f);
-          glm::vec3 dir(0.0f);
-          if (need_rays) dir = r.camera.ray_direction(sx, sy, r.image_width, r.image_height, rotation);
-          for (int c = 0; c < 3; ++c) {
-            if (field_used[kOriginX + c]) field_plane(kOriginX + c)[i] = r.camera.position[c];
+          const float sx = std::fma(r.sigma, n1[rx], float(x)), sy = std::fma(r.sigma, n2[rx], float(y));
+          const glm::vec3 dir = r.camera.ray_direction(sx, sy, r.image_width, r.image_height, rotation);
+          for (int c = 0; c < 3; ++c)
             if (field_used[kDirX + c]) field_plane(kDirX + c)[i] = dir[c];
-            if (field_used[kLightX + c]) field_plane(kLightX + c)[i] = light[c];
-          }
           if (!m.needs_hits) continue;
           const RayHit hit = m.geometry.intersect(r.camera.position, dir);
           const float values[kFieldCount] = {0, 0, 0, 0, 0, 0, 0, 0, hit.hit ? 1.0f : 0.0f,
