@@ -359,11 +359,13 @@ Tensor Conv2d::backward(const Tensor& x, const Tensor& y, const Tensor& grad_y, 
   const size_t tasks = size_t(x.n()) * wgeo.tasks_per_image;
 
   // Gradient before the activation: leaky ReLU's derivative from the sign of its output.
-  Tensor pre = c.leaky_relu ? Tensor::uninitialized(grad_y.n(), grad_y.c(), grad_y.h(), grad_y.w()) : grad_y;
+  // Without an activation it is grad_y itself (no copy).
+  Tensor masked = c.leaky_relu ? Tensor::uninitialized(grad_y.n(), grad_y.c(), grad_y.h(), grad_y.w()) : Tensor();
+  const Tensor& pre = c.leaky_relu ? masked : grad_y;
   if (c.leaky_relu) {
     const float slope = c.leaky_slope;
-    parallel_for(size_t(pre.n()) * pre.c(), [&](size_t plane) {
-      float* gp = pre.data() + plane * out_plane;
+    parallel_for(size_t(masked.n()) * masked.c(), [&](size_t plane) {
+      float* gp = masked.data() + plane * out_plane;
       const float* gy = grad_y.data() + plane * out_plane;
       const float* yp = y.data() + plane * out_plane;
       for (size_t i = 0; i < out_plane; ++i) gp[i] = yp[i] > 0 ? gy[i] : gy[i] * slope;  // branch-free
@@ -469,16 +471,17 @@ Tensor Conv2d::backward(const Tensor& x, const Tensor& y, const Tensor& grad_y, 
     transposed.kernel = k;
     transposed.dilation = c.dilation;
     transposed.padding = Padding::Valid;
-    Tensor source = std::move(pre);
+    Tensor padded;
     if (span > 1) {
-      Tensor padded = Tensor::uninitialized(source.n(), source.c(), x.h() + span - 1, x.w() + span - 1);
-      parallel_for(size_t(source.n()) * source.c(), [&](size_t plane) {
-        kernel::pad_planes(source.data() + plane * source.plane_size(), 1, g.Ho, g.Wo,
+      padded = Tensor::uninitialized(pre.n(), pre.c(), x.h() + span - 1, x.w() + span - 1);
+      parallel_for(size_t(pre.n()) * pre.c(), [&](size_t plane) {
+        kernel::pad_planes(pre.data() + plane * pre.plane_size(), 1, g.Ho, g.Wo,
                            padded.data() + plane * padded.plane_size(), padded.h(), padded.w(), span - 1 - g.pad_top,
                            span - 1 - g.pad_left);
       });
-      source = std::move(padded);
+      masked = Tensor();  // `pre` is not used below: free it before the convolution's output
     }
+    const Tensor& source = span > 1 ? padded : pre;
     const ConvGeometry tg = geometry(transposed, source.h(), source.w());
     Tensor grad_x = Tensor::uninitialized(x.n(), x.c(), x.h(), x.w());
     direct_forward(transposed, tg, source, flipped.data(), nullptr, false, grad_x);
