@@ -5,6 +5,9 @@
 // and the kernel's zeroing of every page (a fifth of a 3x3 layer's time, more for a 1x1 layer),
 // and 4 KB pages cost TLB misses on the conv kernels' 48-plane access pattern. Freed large
 // blocks are therefore kept (up to a fixed total) and handed to the next allocation they fit.
+// Measured cost on this VM: a process's first training step (1x200x352x352) is ~1.5 s slower
+// (fresh 2 MB pages are slow to back the first time), every later step and inference 3-8%
+// faster than with the cache on 4 KB pages; peak RSS of that step 504 -> ~640 MiB.
 #pragma once
 
 #include <cstddef>
