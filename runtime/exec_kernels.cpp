@@ -338,83 +338,107 @@ Kernel convert_kernel(Type to, Type from) {
 }
 
 // --- fused pairs ------------------------------------------------------------------------
+// A: the first op's operand lanes (float, or uint32 bools); the intermediate and the other
+// operand of the second op have the first op's result type T.
 
-template <class F1, class F2, bool kFirst, bool SA, bool SB, bool SC>
+template <class A, class F1, class F2, bool kFirst, bool SA, bool SB, bool SC>
 void fused_pair(const KernelArgs& k) {
-  const float* __restrict a = static_cast<const float*>(k.arg[0]);
-  const float* __restrict b = static_cast<const float*>(k.arg[1]);
-  const float* __restrict c = static_cast<const float*>(k.arg[2]);
-  float* __restrict d = static_cast<float*>(k.dst);
-  const float av = a[0], bv = b[0], cv = c[0];
+  using T = decltype(F1::apply(A{}, A{}));
+  using R = decltype(F2::apply(T{}, T{}));
+  const A* __restrict a = static_cast<const A*>(k.arg[0]);
+  const A* __restrict b = static_cast<const A*>(k.arg[1]);
+  const T* __restrict c = static_cast<const T*>(k.arg[2]);
+  R* __restrict d = static_cast<R*>(k.dst);
+  const A av = a[0], bv = b[0];
+  const T cv = c[0];
   const size_t n = k.n;
   for (size_t i = 0; i < n; ++i) {
-    const float t = F1::apply(SA ? av : a[i], SB ? bv : b[i]);
-    const float o = SC ? cv : c[i];
+    const T t = F1::apply(SA ? av : a[i], SB ? bv : b[i]);
+    const T o = SC ? cv : c[i];
     d[i] = kFirst ? F2::apply(t, o) : F2::apply(o, t);
   }
 }
 
 // first unary: dst = second(first(arg0), arg1) or second(arg1, first(arg0)).
-template <class F1, class F2, bool kFirst, bool SC>
+template <class A, class F1, class F2, bool kFirst, bool SC>
 void fused_unary_pair(const KernelArgs& k) {
-  const float* __restrict a = static_cast<const float*>(k.arg[0]);
-  const float* __restrict c = static_cast<const float*>(k.arg[1]);
-  float* __restrict d = static_cast<float*>(k.dst);
-  const float cv = c[0];
+  using T = decltype(F1::apply(A{}));
+  using R = decltype(F2::apply(T{}, T{}));
+  const A* __restrict a = static_cast<const A*>(k.arg[0]);
+  const T* __restrict c = static_cast<const T*>(k.arg[1]);
+  R* __restrict d = static_cast<R*>(k.dst);
+  const T cv = c[0];
   const size_t n = k.n;
   for (size_t i = 0; i < n; ++i) {
-    const float t = F1::apply(a[i]);
-    const float o = SC ? cv : c[i];
+    const T t = F1::apply(a[i]);
+    const T o = SC ? cv : c[i];
     d[i] = kFirst ? F2::apply(t, o) : F2::apply(o, t);
   }
 }
 
-template <class F1, class F2, bool kFirst>
+template <class A, class F1, class F2, bool kFirst>
 Kernel fused_by_scalars(const bool (&s)[3]) {
-  if constexpr (requires(float x) { F1::apply(x); }) {  // unary first op: operands a, c
+  if constexpr (requires(A x) { F1::apply(x); }) {  // unary first op: operands a, c
     if (s[0]) return nullptr;  // first(scalar) is a scalar step
-    return s[1] ? &fused_unary_pair<F1, F2, kFirst, true> : &fused_unary_pair<F1, F2, kFirst, false>;
+    return s[1] ? &fused_unary_pair<A, F1, F2, kFirst, true> : &fused_unary_pair<A, F1, F2, kFirst, false>;
   } else {
-  const int bits = (s[0] ? 4 : 0) | (s[1] ? 2 : 0) | (s[2] ? 1 : 0);
-  switch (bits) {
-    case 0: return &fused_pair<F1, F2, kFirst, false, false, false>;
-    case 1: return &fused_pair<F1, F2, kFirst, false, false, true>;
-    case 2: return &fused_pair<F1, F2, kFirst, false, true, false>;
-    case 3: return &fused_pair<F1, F2, kFirst, false, true, true>;
-    case 4: return &fused_pair<F1, F2, kFirst, true, false, false>;
-    case 5: return &fused_pair<F1, F2, kFirst, true, false, true>;
-    default: return nullptr;  // first(scalar, scalar) is a scalar step, never an instruction
-  }
+    switch ((s[0] ? 4 : 0) | (s[1] ? 2 : 0) | (s[2] ? 1 : 0)) {
+      case 0: return &fused_pair<A, F1, F2, kFirst, false, false, false>;
+      case 1: return &fused_pair<A, F1, F2, kFirst, false, false, true>;
+      case 2: return &fused_pair<A, F1, F2, kFirst, false, true, false>;
+      case 3: return &fused_pair<A, F1, F2, kFirst, false, true, true>;
+      case 4: return &fused_pair<A, F1, F2, kFirst, true, false, false>;
+      case 5: return &fused_pair<A, F1, F2, kFirst, true, false, true>;
+      default: return nullptr;  // first(scalar, scalar) is a scalar step, never an instruction
+    }
   }
 }
 
-template <class F1, class F2>
+template <class A, class F1, class F2>
 Kernel fused_by_position(bool first, const bool (&s)[3]) {
-  return first ? fused_by_scalars<F1, F2, true>(s) : fused_by_scalars<F1, F2, false>(s);
+  return first ? fused_by_scalars<A, F1, F2, true>(s) : fused_by_scalars<A, F1, F2, false>(s);
 }
 
 template <class F1>
-Kernel fused_by_second(Op second, bool first, const bool (&s)[3]) {
+Kernel fused_float(Op second, bool first, const bool (&s)[3]) {
   switch (second) {
-    case Op::Add: return fused_by_position<F1, FAdd>(first, s);
-    case Op::Sub: return fused_by_position<F1, FSub>(first, s);
-    case Op::Mul: return fused_by_position<F1, FMul>(first, s);
-    case Op::Min: return fused_by_position<F1, Min>(first, s);
-    case Op::Max: return fused_by_position<F1, Max>(first, s);
+    case Op::Add: return fused_by_position<float, F1, FAdd>(first, s);
+    case Op::Sub: return fused_by_position<float, F1, FSub>(first, s);
+    case Op::Mul: return fused_by_position<float, F1, FMul>(first, s);
+    case Op::Min: return fused_by_position<float, F1, Min>(first, s);
+    case Op::Max: return fused_by_position<float, F1, Max>(first, s);
+    default: return nullptr;
+  }
+}
+
+template <class A, class F1>
+Kernel fused_bool(Op second, bool first, const bool (&s)[3]) {
+  switch (second) {
+    case Op::And: return fused_by_position<A, F1, BAnd>(first, s);
+    case Op::Or: return fused_by_position<A, F1, BOr>(first, s);
     default: return nullptr;
   }
 }
 
 }  // namespace
 
-Kernel select_fused_kernel(Op first, Op second, bool intermediate_first, const bool (&scalar)[3]) {
+Kernel select_fused_kernel(Op first, Type first_arg_type, Op second, bool intermediate_first,
+                           const bool (&scalar)[3]) {
+  const bool f32 = first_arg_type == Type::F32, boolean = first_arg_type == Type::Bool;
   switch (first) {
-    case Op::Add: return fused_by_second<FAdd>(second, intermediate_first, scalar);
-    case Op::Sub: return fused_by_second<FSub>(second, intermediate_first, scalar);
-    case Op::Mul: return fused_by_second<FMul>(second, intermediate_first, scalar);
-    case Op::Min: return fused_by_second<Min>(second, intermediate_first, scalar);
-    case Op::Max: return fused_by_second<Max>(second, intermediate_first, scalar);
-    case Op::Abs: return fused_by_second<FAbs>(second, intermediate_first, scalar);
+    case Op::Add: return f32 ? fused_float<FAdd>(second, intermediate_first, scalar) : nullptr;
+    case Op::Sub: return f32 ? fused_float<FSub>(second, intermediate_first, scalar) : nullptr;
+    case Op::Mul: return f32 ? fused_float<FMul>(second, intermediate_first, scalar) : nullptr;
+    case Op::Min: return f32 ? fused_float<Min>(second, intermediate_first, scalar) : nullptr;
+    case Op::Max: return f32 ? fused_float<Max>(second, intermediate_first, scalar) : nullptr;
+    case Op::Abs: return f32 ? fused_float<FAbs>(second, intermediate_first, scalar) : nullptr;
+    case Op::Lt: return f32 ? fused_bool<float, Lt>(second, intermediate_first, scalar) : nullptr;
+    case Op::Le: return f32 ? fused_bool<float, Le>(second, intermediate_first, scalar) : nullptr;
+    case Op::Gt: return f32 ? fused_bool<float, Gt>(second, intermediate_first, scalar) : nullptr;
+    case Op::Ge: return f32 ? fused_bool<float, Ge>(second, intermediate_first, scalar) : nullptr;
+    case Op::Not: return boolean ? fused_bool<uint32_t, BNot>(second, intermediate_first, scalar) : nullptr;
+    case Op::And: return boolean ? fused_bool<uint32_t, BAnd>(second, intermediate_first, scalar) : nullptr;
+    case Op::Or: return boolean ? fused_bool<uint32_t, BOr>(second, intermediate_first, scalar) : nullptr;
     default: return nullptr;
   }
 }

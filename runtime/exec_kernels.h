@@ -31,13 +31,16 @@ using Kernel = void (*)(const KernelArgs&);
 // operand_type() gives it); null for Const and Input, which are not instructions.
 Kernel select_kernel(Op op, Type type, Type arg_type);
 
-// Two f32 ops in one pass over the lanes, for a value whose only reader is the second:
+// Two ops in one pass over the lanes, for a value whose only reader is the second:
 // dst = second(first(arg0, arg1), arg2) (intermediate_first) or
-// second(arg2, first(arg0, arg1)); for a unary first op (Abs) the operands are arg0 and
-// arg1: second(first(arg0), arg1). Each op rounds as on its own (no contraction), so the
-// result is bit-identical to the two kernels. `scalar` says which operands are
-// broadcast (fixed at plan time). Null where the pair has no fused kernel: first in
-// Add Sub Mul Min Max Abs, second in Add Sub Mul Min Max.
-Kernel select_fused_kernel(Op first, Op second, bool intermediate_first, const bool (&scalar)[3]);
+// second(arg2, first(arg0, arg1)); for a unary first op (Abs, Not) the operands are arg0
+// and arg1: second(first(arg0), arg1). Each op computes as on its own (floats round
+// per op, no contraction), so the result is bit-identical to the two kernels. `scalar`
+// says which operands are broadcast (fixed at plan time); first_arg_type is the first
+// op's operand type. Null where the pair has no fused kernel. Pairs: first in Add Sub
+// Mul Min Max Abs on f32, second in Add Sub Mul Min Max; or first in Lt Le Gt Ge on f32
+// or Not And Or on bool, second And or Or.
+Kernel select_fused_kernel(Op first, Type first_arg_type, Op second, bool intermediate_first,
+                           const bool (&scalar)[3]);
 
 }  // namespace st::exec

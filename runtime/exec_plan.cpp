@@ -177,11 +177,13 @@ Plan build_plan(const Program& program, bool with_trace) {
   for (NodeId id : instr_nodes)
     if (skippable[id] && flag_of[guard[id]] == kUnused) flag_of[guard[id]] = static_cast<int32_t>(plan.num_flags++);
 
-  // Fused pairs: an Add/Sub/Mul/Min/Max/Abs P whose only reader is an Add/Sub/Mul/Min/Max
-  // U is computed inside U's kernel (one dispatch and no pass through P's lanes; each op
-  // still rounds on its own, so the bits are those of two kernels). P's operands then live until U. Moving P
-  // later is safe under skipping: when U runs, P would have run (a skippable P's users
-  // run only where P's guard holds on some lane), so P's operands have been computed.
+  // Fused pairs (exec_kernels.h lists them: float arithmetic into float arithmetic,
+  // compares and bool ops into And/Or): a P whose only reader is U is computed inside
+  // U's kernel (one dispatch and no pass through P's lanes; each op still computes as on
+  // its own, so the bits are those of two kernels). P's operands then live until U.
+  // Moving P later is safe under skipping: when U runs, P would have run (a skippable
+  // P's users run only where P's guard holds on some lane), so P's operands have been
+  // computed.
   // A node absorbs at most one producer and is not absorbed itself (3 operands at most).
   std::vector<NodeId> absorbed_into(n, kNoNode), absorbs(n, kNoNode);
   auto f32_op = [&](NodeId id, std::initializer_list<Op> ops) {
@@ -189,8 +191,17 @@ Plan build_plan(const Program& program, bool with_trace) {
     return std::find(ops.begin(), ops.end(), nd.op) != ops.end() && nd.type == Type::F32 &&
            operand_type(g, nd) == Type::F32;
   };
-  auto fusable_second = [&](NodeId id) { return f32_op(id, {Op::Add, Op::Sub, Op::Mul, Op::Min, Op::Max}); };
-  auto fusable_first = [&](NodeId id) { return f32_op(id, {Op::Add, Op::Sub, Op::Mul, Op::Min, Op::Max, Op::Abs}); };
+  auto bool_op = [&](NodeId id, std::initializer_list<Op> ops) {
+    return std::find(ops.begin(), ops.end(), g[id].op) != ops.end() && g[id].type == Type::Bool;
+  };
+  // Candidates; select_fused_kernel has the final word on each pair.
+  auto fusable_second = [&](NodeId id) {
+    return f32_op(id, {Op::Add, Op::Sub, Op::Mul, Op::Min, Op::Max}) || bool_op(id, {Op::And, Op::Or});
+  };
+  auto fusable_first = [&](NodeId id) {
+    return f32_op(id, {Op::Add, Op::Sub, Op::Mul, Op::Min, Op::Max, Op::Abs}) ||
+           bool_op(id, {Op::Lt, Op::Le, Op::Gt, Op::Ge, Op::Not, Op::And, Op::Or});
+  };
   // Operands of the fused kernel for U absorbing P.
   auto fused_args = [&](NodeId u, NodeId p, NodeId (&args)[3]) {
     const Node& un = g[u];
@@ -213,7 +224,7 @@ Plan build_plan(const Program& program, bool with_trace) {
       const int k = fused_args(u, p, args);
       bool scalar[3] = {false, false, false};
       for (int i = 0; i < k; ++i) scalar[i] = loc[args[i]].kind == Location::Scalar;
-      if (!exec::select_fused_kernel(g[p].op, un.op, a == 0, scalar)) continue;
+      if (!exec::select_fused_kernel(g[p].op, operand_type(g, g[p]), un.op, a == 0, scalar)) continue;
       absorbs[u] = p;
       absorbed_into[p] = u;
     }
@@ -255,7 +266,7 @@ Plan build_plan(const Program& program, bool with_trace) {
       num_args = fused_args(id, p, args);
       bool scalar[3] = {false, false, false};
       for (int i = 0; i < num_args; ++i) scalar[i] = loc[args[i]].kind == Location::Scalar;
-      in.kernel = exec::select_fused_kernel(g[p].op, nd.op, nd.arg(0) == p, scalar);
+      in.kernel = exec::select_fused_kernel(g[p].op, operand_type(g, g[p]), nd.op, nd.arg(0) == p, scalar);
       in.imm = 0;
     } else {
       for (int a = 0; a < nd.num_args; ++a) args[num_args++] = nd.arg(a);

@@ -598,8 +598,8 @@ Case shader_case(Program program, size_t grid_w, size_t grid_h) {
   return c;
 }
 
-// Without a trace, an Add/Sub/Mul/Min/Max/Abs read only by an Add/Sub/Mul/Min/Max runs
-// inside it (exec_plan.cpp):
+// Without a trace, an op read only by one other (float arithmetic into float arithmetic,
+// compares and bool ops into And/Or) runs inside it (exec_plan.cpp):
 // every operand shape (lanes, uniforms, constants, either side) must give the bits of
 // the two ops, i.e. the interpreter's.
 TEST(ExecutorTest, FusedPairsGiveTheBitsOfTheirTwoOps) {
@@ -613,7 +613,11 @@ void mainImage(out vec4 fragColor, in vec2 fragCoord) {
   float e = 0.75 - fragCoord.x * fragCoord.y, f = fragCoord.y - fragCoord.x * iTime;
   float g = max(abs(x - 3.0) - 0.5, 0.0) + min(iTime, abs(y) - x);
   float h = min(max(x, y), iTime) * max(0.5, x - 7.0) - (abs(b) - y);
+  bool p = (x < y && !(y > 4.0)) || (x >= iTime && y <= 1.5);
+  bool q = (c > d || !p) && (b < 0.25 || e > f);
   fragColor = vec4(a + e, b * c + g, c - d + h, 1.0 / (1.0 + d * d) - f);
+  if (p) fragColor.x += 1.0;
+  if (q) fragColor.y -= 2.0;
 }
 )";
   CompileResult cr = compile_source(source, "fused.glsl");
