@@ -420,7 +420,39 @@ Kernel fused_bool(Op second, bool first, const bool (&s)[3]) {
   }
 }
 
+// t * t for t = first(a, b): the x*x of every length and dot product.
+template <class F1, bool SA, bool SB>
+void fused_square(const KernelArgs& k) {
+  const float* __restrict a = static_cast<const float*>(k.arg[0]);
+  const float* __restrict b = static_cast<const float*>(k.arg[1]);
+  float* __restrict d = static_cast<float*>(k.dst);
+  const float av = a[0], bv = b[0];
+  const size_t n = k.n;
+  for (size_t i = 0; i < n; ++i) {
+    const float t = F1::apply(SA ? av : a[i], SB ? bv : b[i]);
+    d[i] = t * t;
+  }
+}
+
+template <class F1>
+Kernel fused_square_by_scalars(const bool (&s)[3]) {
+  if (s[0] && s[1]) return nullptr;
+  if (s[0]) return &fused_square<F1, true, false>;
+  return s[1] ? &fused_square<F1, false, true> : &fused_square<F1, false, false>;
+}
+
 }  // namespace
+
+Kernel select_fused_square(Op first, const bool (&scalar)[3]) {
+  switch (first) {
+    case Op::Add: return fused_square_by_scalars<FAdd>(scalar);
+    case Op::Sub: return fused_square_by_scalars<FSub>(scalar);
+    case Op::Mul: return fused_square_by_scalars<FMul>(scalar);
+    case Op::Min: return fused_square_by_scalars<Min>(scalar);
+    case Op::Max: return fused_square_by_scalars<Max>(scalar);
+    default: return nullptr;
+  }
+}
 
 Kernel select_fused_kernel(Op first, Type first_arg_type, Op second, bool intermediate_first,
                            const bool (&scalar)[3]) {

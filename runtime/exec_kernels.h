@@ -42,5 +42,8 @@ Kernel select_kernel(Op op, Type type, Type arg_type);
 // or Not And Or on bool, second And or Or.
 Kernel select_fused_kernel(Op first, Type first_arg_type, Op second, bool intermediate_first,
                            const bool (&scalar)[3]);
+// dst = t * t with t = first(arg0, arg1), first in Add Sub Mul Min Max on f32 (the
+// squares of lengths and dot products); null otherwise.
+Kernel select_fused_square(Op first, const bool (&scalar)[3]);
 
 }  // namespace st::exec

@@ -203,8 +203,13 @@ Plan build_plan(const Program& program, bool with_trace) {
            bool_op(id, {Op::Lt, Op::Le, Op::Gt, Op::Ge, Op::Not, Op::And, Op::Or});
   };
   // Operands of the fused kernel for U absorbing P.
+  std::vector<uint8_t> squares(n, 0);  // U = P * P, both operands the absorbed P
   auto fused_args = [&](NodeId u, NodeId p, NodeId (&args)[3]) {
     const Node& un = g[u];
+    if (squares[u]) {
+      args[0] = g[p].arg(0), args[1] = g[p].arg(1);
+      return 2;
+    }
     const NodeId other = un.arg(un.arg(0) == p ? 1 : 0);
     int k = 0;
     for (int a = 0; a < g[p].num_args; ++a) args[k++] = g[p].arg(a);
@@ -215,6 +220,21 @@ Plan build_plan(const Program& program, bool with_trace) {
     const NodeId u = instr_nodes[j];
     if (!fusable_second(u)) continue;
     const Node& un = g[u];
+    if (un.op == Op::Mul && un.arg(0) == un.arg(1)) {
+      const NodeId p = un.arg(0);
+      if (instr_of[p] == kUnused || !f32_op(p, {Op::Add, Op::Sub, Op::Mul, Op::Min, Op::Max}) || observed[p] ||
+          is_guard[p] || absorbs[p] != kNoNode)
+        continue;
+      const size_t jp = static_cast<size_t>(instr_of[p]);
+      if (user_start[jp + 1] - user_start[jp] != 2) continue;  // both entries are u's
+      const bool scalar[3] = {loc[g[p].arg(0)].kind == Location::Scalar, loc[g[p].arg(1)].kind == Location::Scalar,
+                              false};
+      if (!exec::select_fused_square(g[p].op, scalar)) continue;
+      absorbs[u] = p;
+      absorbed_into[p] = u;
+      squares[u] = 1;
+      continue;
+    }
     for (int a = 0; a < 2 && absorbs[u] == kNoNode; ++a) {
       const NodeId p = un.arg(a);
       if (un.arg(1 - a) == p || instr_of[p] == kUnused || !fusable_first(p) || observed[p] || is_guard[p]) continue;
@@ -266,7 +286,8 @@ Plan build_plan(const Program& program, bool with_trace) {
       num_args = fused_args(id, p, args);
       bool scalar[3] = {false, false, false};
       for (int i = 0; i < num_args; ++i) scalar[i] = loc[args[i]].kind == Location::Scalar;
-      in.kernel = exec::select_fused_kernel(g[p].op, operand_type(g, g[p]), nd.op, nd.arg(0) == p, scalar);
+      in.kernel = squares[id] ? exec::select_fused_square(g[p].op, scalar)
+                              : exec::select_fused_kernel(g[p].op, operand_type(g, g[p]), nd.op, nd.arg(0) == p, scalar);
       in.imm = 0;
     } else {
       for (int a = 0; a < nd.num_args; ++a) args[num_args++] = nd.arg(a);

@@ -599,7 +599,7 @@ Case shader_case(Program program, size_t grid_w, size_t grid_h) {
 }
 
 // Without a trace, an op read only by one other (float arithmetic into float arithmetic,
-// compares and bool ops into And/Or) runs inside it (exec_plan.cpp):
+// compares and bool ops into And/Or, t * t) runs inside it (exec_plan.cpp):
 // every operand shape (lanes, uniforms, constants, either side) must give the bits of
 // the two ops, i.e. the interpreter's.
 TEST(ExecutorTest, FusedPairsGiveTheBitsOfTheirTwoOps) {
@@ -618,6 +618,7 @@ void mainImage(out vec4 fragColor, in vec2 fragCoord) {
   fragColor = vec4(a + e, b * c + g, c - d + h, 1.0 / (1.0 + d * d) - f);
   if (p) fragColor.x += 1.0;
   if (q) fragColor.y -= 2.0;
+  fragColor.z += length(vec3(x, y, 1.0) - vec3(0.5, iTime, x * y)) + dot(vec2(x, -y) * 3.0, vec2(x, -y) * 3.0);
 }
 )";
   CompileResult cr = compile_source(source, "fused.glsl");
