@@ -98,6 +98,8 @@ int main(int argc, char** argv) {
   app.add_option("--shaders", shader_dir, "folder of .glsl shaders");
   app.add_option("--mesa-render", mesa_render, "path of the mesa_render binary");
   bool plain_only = false;
+  size_t chunk = 0;
+  app.add_option("--chunk", chunk, "executor samples per work item (0: the executor's default)");
   app.add_flag("--plain-only", plain_only,
                "only shadec without trace (threads and 1 thread), wall and process-CPU ms: for A/B runs on a "
                "loaded machine");
@@ -139,6 +141,7 @@ int main(int argc, char** argv) {
       request.image_height = request.height = kHeight;
       request.time = time;
       request.threads = threads;
+      request.chunk = chunk;
       request.jitter_channels = false;
       request.trace = false;
       st::Renderer plain(*compiled.program, st::SceneSettings{});
@@ -165,6 +168,7 @@ int main(int argc, char** argv) {
     request.image_height = request.height = kHeight;
     request.time = time;
     request.threads = threads;
+    request.chunk = chunk;
     request.jitter_channels = false;
     request.trace = false;
     st::Renderer plain(*compiled.program, st::SceneSettings{});
