@@ -216,22 +216,46 @@ struct Checked {
 template <class Fast, class Libm>
 ST_INLINE void map1_checked(const float* x, float* out, size_t n, Fast fast, Libm libm) {
   constexpr size_t kSegment = 256;
-  uint32_t redo_at[kSegment];
-  float redo_x[kSegment];
+  uint32_t redo_at[kSegment + 8];  // + 8: a block's append writes 8 lanes
+  float redo_x[kSegment + 8];
   size_t count = 0;
   auto block = [&](const float* src, float* dst, uint32_t first) {
     V8f xf;
     std::memcpy(&xf, src, sizeof xf);
     Checked c = fast(xf);
+#if defined(__AVX512F__) && defined(__AVX512VL__)
+    // Append of the flagged lanes without branches: compress them to the front.
+    const __mmask8 m = _mm256_test_epi32_mask((__m256i)c.redo, (__m256i)c.redo);
+    const __m256i at = _mm256_add_epi32(_mm256_set1_epi32(int(first)), _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7));
+    _mm256_storeu_si256(reinterpret_cast<__m256i*>(redo_at + count), _mm256_maskz_compress_epi32(m, at));
+    _mm256_storeu_ps(redo_x + count, _mm256_maskz_compress_ps(m, (__m256)xf));
+    count += size_t(__builtin_popcount(m));
+#else
     for (int k = 0; k < 8; ++k) {  // branch-free append of the flagged lanes
       redo_at[count] = first + uint32_t(k);
       redo_x[count] = xf[k];
       count += c.redo[k] != 0;
     }
+#endif
     std::memcpy(dst, &c.r, sizeof c.r);
   };
+  // Neighbouring lanes often share the argument (a sine hash of a lattice cell is the same
+  // for every pixel of the cell), so a repeat of the previous flagged argument reuses its
+  // result: the same input, the same glibc output.
   auto flush = [&](float* base) {
-    for (size_t j = 0; j < count; ++j) base[redo_at[j]] = libm(redo_x[j]);
+    uint32_t last_bits = 0;
+    float last = 0;
+    bool have_last = false;
+    for (size_t j = 0; j < count; ++j) {
+      uint32_t bits;
+      std::memcpy(&bits, &redo_x[j], sizeof bits);
+      if (!have_last || bits != last_bits) {
+        last = libm(redo_x[j]);
+        last_bits = bits;
+        have_last = true;
+      }
+      base[redo_at[j]] = last;
+    }
     count = 0;
   };
   size_t i = 0;
