@@ -8,8 +8,10 @@
 // thousands of channels x 614400 pixels would not fit) the frame is run in tiles of
 // whole rows and the planes are reused from tile to tile. Every mode uses the same tiles.
 //
-//   bench_executor_speed [--runs N] [--rows R] [--chunk C] [--no-trace-only] [SHADER.glsl ...]
+//   bench_executor_speed [--runs N] [--rows R] [--chunk C] [--no-trace-only] [--vmath] [SHADER.glsl ...]
 // --no-trace-only times just the runs without trace (2 and 1 threads).
+// --vmath times the transcendental kernels the conformance shaders lean on (ns per lane,
+// one thread, 256-lane calls as the executor makes them) and exits.
 // Without shader arguments it runs shaders/conformance/*.glsl (from the repository root).
 #include <algorithm>
 #include <chrono>
@@ -24,6 +26,7 @@
 #include "compiler/compile.h"
 #include "compiler/passes/pipeline.h"
 #include "runtime/executor.h"
+#include "runtime/vmath.h"
 
 namespace {
 
@@ -114,6 +117,38 @@ double median(std::vector<double> v) {
   return v[v.size() / 2];
 }
 
+// Median ns per lane of `kernel` over `xs`, in 256-lane calls.
+double vmath_ns_per_lane(st::vm::UnaryKernel kernel, const std::vector<float>& xs, int runs) {
+  std::vector<float> out(xs.size());
+  std::vector<double> ns;
+  for (int r = 0; r <= runs; ++r) {
+    const auto t0 = std::chrono::steady_clock::now();
+    for (size_t i = 0; i < xs.size(); i += 256) kernel(xs.data() + i, out.data() + i, std::min<size_t>(256, xs.size() - i));
+    const double t = std::chrono::duration<double, std::nano>(std::chrono::steady_clock::now() - t0).count();
+    if (r > 0) ns.push_back(t / double(xs.size()));  // the first run warms up
+  }
+  return median(ns);
+}
+
+int vmath_report(int runs) {
+  const size_t n = size_t(1) << 20;
+  std::vector<float> hash(n), hash_cells(n), angle(n), log_mixed(n), log_positive(n);
+  for (size_t i = 0; i < n; ++i) {
+    hash[i] = float(i % 5003) * 17.3f;              // sine-hash sized arguments, all distinct
+    hash_cells[i] = float((i / 16) % 5003) * 17.3f;  // ... repeated per 16 lanes (a lattice cell)
+    angle[i] = float(i % 10007) * 0.00063f - 3.2f;  // angles in [-3.2, 3.1]
+    log_mixed[i] = float(i % 1000) * 0.01f - 3.0f;  // 30% negative: log2(0.5 * log2(r)) for r < 2
+    log_positive[i] = float(i % 1000) * 0.01f + 0.001f;
+  }
+  std::printf("vmath kernels, ns per lane (median of %d, 1 thread, 256-lane calls)\n", runs);
+  std::printf("  sin, hash arguments (|x| < 9e4), distinct   %6.2f\n", vmath_ns_per_lane(st::vm::sin, hash, runs));
+  std::printf("  sin, hash arguments, 16-lane repeats        %6.2f\n", vmath_ns_per_lane(st::vm::sin, hash_cells, runs));
+  std::printf("  cos, angles in [-3.2, 3.1]                  %6.2f\n", vmath_ns_per_lane(st::vm::cos, angle, runs));
+  std::printf("  log2, 30%% of lanes negative                 %6.2f\n", vmath_ns_per_lane(st::vm::log2, log_mixed, runs));
+  std::printf("  log2, positive                              %6.2f\n", vmath_ns_per_lane(st::vm::log2, log_positive, runs));
+  return 0;
+}
+
 struct Series {
   std::vector<double> wall, cpu;
   void add(Timing t) { wall.push_back(t.wall), cpu.push_back(t.cpu); }
@@ -126,16 +161,18 @@ struct Series {
 int main(int argc, char** argv) {
   int runs = 5;
   int rows_override = 0;
-  bool no_trace_only = false;
+  bool no_trace_only = false, vmath_only = false;
   std::vector<std::string> files;
   for (int i = 1; i < argc; ++i) {
     std::string a = argv[i];
     if (a == "--runs" && i + 1 < argc) runs = std::max(1, std::atoi(argv[++i]));
     else if (a == "--rows" && i + 1 < argc) rows_override = std::max(1, std::atoi(argv[++i]));
     else if (a == "--no-trace-only") no_trace_only = true;
+    else if (a == "--vmath") vmath_only = true;
     else if (a == "--chunk" && i + 1 < argc) g_chunk = size_t(std::max(1, std::atoi(argv[++i])));
     else files.push_back(a);
   }
+  if (vmath_only) return vmath_report(runs);
   if (files.empty()) {
     const std::filesystem::path dir = "shaders/conformance";
     if (!std::filesystem::is_directory(dir)) {
