@@ -367,10 +367,8 @@ Tensor Conv2d::backward(const Tensor& x, const Tensor& y, const Tensor& grad_y, 
   if (c.leaky_relu) {
     const float slope = c.leaky_slope;
     parallel_for(size_t(masked.n()) * masked.c(), [&](size_t plane) {
-      float* gp = masked.data() + plane * out_plane;
-      const float* gy = grad_y.data() + plane * out_plane;
-      const float* yp = y.data() + plane * out_plane;
-      for (size_t i = 0; i < out_plane; ++i) gp[i] = yp[i] > 0 ? gy[i] : gy[i] * slope;  // branch-free
+      kernel::leaky_backward(grad_y.data() + plane * out_plane, y.data() + plane * out_plane, slope, out_plane,
+                             masked.data() + plane * out_plane);
     });
   }
 

@@ -254,6 +254,19 @@ void weight_grad_rows(const WeightGrad& a, int row0, int row1, float* dw) {
       weight_grad_single(a, g_ptr(co), x_ptr(k), row0, row1, dw + size_t(co) * k_total + k);
 }
 
+void leaky_backward(const float* g, const float* y, float slope, size_t n, float* out) {
+  // Explicit vectors: GCC leaves the plain loop scalar (it reloads the slope through the
+  // lambda capture each iteration), a fifth of a training step's memory passes.
+  const __m512 s = _mm512_set1_ps(slope), zero = _mm512_setzero_ps();
+  size_t i = 0;
+  for (; i + 16 <= n; i += 16) {
+    const __m512 gv = _mm512_loadu_ps(g + i);
+    const __mmask16 pos = _mm512_cmp_ps_mask(_mm512_loadu_ps(y + i), zero, _CMP_GT_OQ);
+    _mm512_storeu_ps(out + i, _mm512_mask_blend_ps(pos, _mm512_mul_ps(gv, s), gv));
+  }
+  for (; i < n; ++i) out[i] = y[i] > 0 ? g[i] : g[i] * slope;
+}
+
 void pad_planes(const float* src, int channels, int h, int w, float* dst, int ph, int pw, int top, int left) {
   for (int c = 0; c < channels; ++c) {
     float* d = dst + size_t(c) * ph * pw;

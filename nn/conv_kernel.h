@@ -63,6 +63,9 @@ struct WeightGrad {
 };
 void weight_grad_rows(const WeightGrad& a, int row0, int row1, float* dw);
 
+/// Leaky ReLU backward from the sign of the output: out[i] = y[i] > 0 ? g[i] : g[i] * slope.
+void leaky_backward(const float* g, const float* y, float slope, size_t n, float* out);
+
 /// Copies C planes of h x w into planes of ph x pw at offset (top, left), zero elsewhere.
 void pad_planes(const float* src, int channels, int h, int w, float* dst, int ph, int pw, int top, int left);
 
