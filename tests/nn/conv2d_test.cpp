@@ -64,6 +64,12 @@ const ConvCase kCases[] = {
     {3, 4, 4, 2, 1, Padding::Valid, true, true, 2, 11, 12},
     {3, 4, 4, 1, 1, Padding::Valid, false, false, 1, 9, 8},
     {3, 2, 4, 2, 1, Padding::Same, true, false, 1, 9, 10},
+    // The kernels' special paths: a 1x1 layer with more than 64 inputs gathers its tiles (and
+    // 9 outputs leave a partial channel block); rows of 512+ pixels prefetch, with full tiles
+    // and a 2-pixel tail; a 96-pixel row is exactly two full tiles.
+    {100, 9, 1, 1, 1, Padding::Valid, true, true, 1, 5, 41},
+    {4, 5, 3, 1, 2, Padding::Same, true, true, 1, 3, 530},
+    {3, 4, 3, 1, 1, Padding::Valid, true, true, 1, 4, 98},
 };
 
 class Conv2dTest : public ::testing::TestWithParam<ConvCase> {};
