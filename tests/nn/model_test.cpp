@@ -182,17 +182,19 @@ TEST(DenoiseNet, OneAndTwoThreadsGiveIdenticalResults) {
 }
 
 TEST(DenoiseNet, FusedInferenceEqualsLayerByLayerForward) {
-  for (Padding padding : {Padding::Valid, Padding::Same}) {
-    DenoiseNetConfig c;
-    c.input_channels = 13;
-    c.init = InitScheme::Xavier;
-    c.padding = padding;
-    DenoiseNet net(c);
-    Tensor x = test::random_tensor(2, 13, 45, 61, 11);  // pixel runs with ragged ends
-    Tensor a = net.forward(x), b = net.infer(x);
-    ASSERT_TRUE(a.same_shape(b));
-    EXPECT_EQ(0, std::memcmp(a.data(), b.data(), a.size() * 4)) << padding_name(padding);
-  }
+  for (int channels : {13, 80})  // 80: layer 1 takes the kernel's gather path (Cin > 64)
+    for (Padding padding : {Padding::Valid, Padding::Same}) {
+      DenoiseNetConfig c;
+      c.input_channels = channels;
+      c.colour_inputs = {0, 1, 2};
+      c.init = InitScheme::Xavier;
+      c.padding = padding;
+      DenoiseNet net(c);
+      Tensor x = test::random_tensor(2, channels, 45, 61, 11);  // pixel runs with ragged ends
+      Tensor a = net.forward(x), b = net.infer(x);
+      ASSERT_TRUE(a.same_shape(b));
+      EXPECT_EQ(0, std::memcmp(a.data(), b.data(), a.size() * 4)) << padding_name(padding) << " N=" << channels;
+    }
 }
 
 TEST(DenoiseNet, DescriptionRoundTrips) {
