@@ -9,7 +9,8 @@
 // dilation order (see DirectConv::row_step); full tiles load without masks and a row's narrow
 // last tile uses only the vectors it needs; 1x1 layers with many input channels gather each
 // tile's input into a dense buffer and prefetch the next; 3x3 layers on long rows prefetch two
-// channels ahead.
+// channels ahead. The weight gradient runs every tile over one 1024-pixel chunk at a time
+// (accumulators parked in memory between chunks) so the gradient block stays in L1.
 //
 //   out[co][r][x] = act(bias[co] + sum_ci sum_t w[co][ci][t] * in[ci][r * in_row + x + tap[t]])
 #pragma once
