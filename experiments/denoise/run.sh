@@ -75,12 +75,14 @@ results=experiments/denoise/RESULTS.md
   echo
   echo "Produced by \`experiments/denoise/run.sh --preset $preset${extra[*]:+ ${extra[*]}}\` on $(date -u +%Y-%m-%d),"
   echo "$(nproc) cores (shared with other work while it ran: wall times are upper bounds);"
-  echo "total wall time $((total / 60)) min. Means over the test images (similar, closer, farther) of 8-bit"
-  echo "images, each cell PSNR in dB / SSIM / FLIP (FLIP: lower is better). Equal-time supersampling uses as many"
+  echo "total wall time $((total / 60)) min. Means over the test images (similar, closer, farther; the evaluated"
+  echo "window of each is the preset's test_window) of 8-bit images, each cell PSNR in dB / SSIM / FLIP (FLIP: lower"
+  echo "is better). Equal-time supersampling uses as many"
   echo "samples per pixel as fit in the time of ours (shader with trace + whitening + network)."
   echo
   echo "| shader | 1 spp input | RGBx | ours | equal-time supersampling (spp) | ours FLIP / RGBx FLIP | wall |"
   echo "|---|---|---|---|---|---|---|"
+  ratios=""
   for shader in $shaders; do
     dir="$root/$shader"
     if ! ls "$dir"/trace/test_*.csv > /dev/null 2>&1 || ! ls "$dir"/rgbx/test_*.csv > /dev/null 2>&1; then
@@ -89,12 +91,16 @@ results=experiments/denoise/RESULTS.md
     fi
     rf=$(mean_of "$dir" rgbx 5); of=$(mean_of "$dir" trace 5)
     ratio=$(awk -v a="$of" -v b="$rf" 'BEGIN { if (b > 0) printf "%.0f%%", 100 * a / b; else print "n/a" }')
+    ratios+=" ${ratio%\%}"
     echo "| $shader | $(mean_of "$dir" trace 6) / $(mean_of "$dir" trace 7) / $(mean_of "$dir" trace 8)" \
          "| $(mean_of "$dir" rgbx 3) / $(mean_of "$dir" rgbx 4) / $rf" \
          "| $(mean_of "$dir" trace 3) / $(mean_of "$dir" trace 4) / $of" \
          "| $(mean_of "$dir" trace 9) / $(mean_of "$dir" trace 10) / $(mean_of "$dir" trace 11) ($(mean_of "$dir" trace 12 | cut -d. -f1))" \
          "| $ratio | $(( $(cat "$dir/wall_seconds" 2>/dev/null || echo 0) / 60 )) min |"
   done
+  # The paper's summary figure: the mean over shaders of ours/RGBx (its Table 1: 67%).
+  mean_ratio=$(echo "$ratios" | awk '{ for (i = 1; i <= NF; i++) if ($i != "n/a") { s += $i; n++ } } END { if (n) printf "%.0f%% (%d shaders)", s / n, n; else print "n/a" }')
+  echo "| mean | | | | | $mean_ratio | $((total / 60)) min |"
   [[ -f experiments/denoise/NOTES.md ]] && { echo; cat experiments/denoise/NOTES.md; }
 } > "$results"
 cat "$results"
