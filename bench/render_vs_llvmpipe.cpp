@@ -64,6 +64,19 @@ double time_render(const st::Renderer& renderer, st::RenderRequest request, int 
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
 }
 
+// A full 960x640 frame at 1 spp, colour only.
+st::RenderRequest colour_only_request(float time, int threads, size_t chunk) {
+  st::RenderRequest request;
+  request.image_width = request.width = kWidth;
+  request.image_height = request.height = kHeight;
+  request.time = time;
+  request.threads = threads;
+  request.chunk = chunk;
+  request.jitter_channels = false;
+  request.trace = false;
+  return request;
+}
+
 double median_render_ms(const st::Renderer& renderer, const st::RenderRequest& request, int band_rows,
                         int runs) {
   st::Frame frame;
@@ -136,14 +149,7 @@ int main(int argc, char** argv) {
     if (plain_only) {
       st::CompileResult compiled = st::compile_file(shader);
       if (!compiled.ok()) continue;
-      st::RenderRequest request;
-      request.image_width = request.width = kWidth;
-      request.image_height = request.height = kHeight;
-      request.time = time;
-      request.threads = threads;
-      request.chunk = chunk;
-      request.jitter_channels = false;
-      request.trace = false;
+      st::RenderRequest request = colour_only_request(time, threads, chunk);
       st::Renderer plain(*compiled.program, st::SceneSettings{});
       const double wall = median_render_ms(plain, request, kHeight, runs), cpu = g_cpu_ms;
       request.threads = 1;
@@ -163,14 +169,7 @@ int main(int argc, char** argv) {
       std::printf("%-24s shadec cannot compile it:\n%s", name.c_str(), compiled.format_diagnostics().c_str());
       continue;
     }
-    st::RenderRequest request;
-    request.image_width = request.width = kWidth;
-    request.image_height = request.height = kHeight;
-    request.time = time;
-    request.threads = threads;
-    request.chunk = chunk;
-    request.jitter_channels = false;
-    request.trace = false;
+    st::RenderRequest request = colour_only_request(time, threads, chunk);
     st::Renderer plain(*compiled.program, st::SceneSettings{});
     const double plain_ms = median_render_ms(plain, request, kHeight, runs);
     request.threads = 1;
