@@ -77,14 +77,20 @@ TEST(SelectTilesTest, DeterministicDistinctAndFillsTheBudget) {
   EXPECT_NE(a, select_tiles(scores, {40, 0.05, 8}));
 }
 
-TEST(SelectTilesTest, EachScoreDrawsFromItsTopQuarter) {
-  // Only saliency is informative; the pyramid scores are equal and tiny (valid tiles).
-  std::vector<TileScores> scores(200);
-  for (size_t i = 0; i < scores.size(); ++i) {
+// Tiles ranked by saliency alone (tile i scores i + 1); equal, tiny pyramid scores keep them valid.
+std::vector<TileScores> saliency_ranked_scores(size_t n) {
+  std::vector<TileScores> scores(n);
+  for (size_t i = 0; i < n; ++i) {
     scores[i].saliency = double(i + 1);
     scores[i].laplacian[0] = scores[i].laplacian[1] = scores[i].laplacian[2] = 1e-3;
     scores[i].colour_variance = 0.1;
   }
+  return scores;
+}
+
+TEST(SelectTilesTest, EachScoreDrawsFromItsTopQuarter) {
+  // Only saliency is informative; the pyramid scores are equal and tiny (valid tiles).
+  const std::vector<TileScores> scores = saliency_ranked_scores(200);
   const auto picked = select_tiles(scores, {40, 0.0, 3});
   ASSERT_EQ(picked.size(), 40u);
   // The first quarter comes from saliency: above its 75th percentile (index 149.25).
@@ -113,12 +119,7 @@ TEST(SelectTilesTest, UniformShareReachesTilesTheScoresNeverPick) {
   // Saliency ranks the tiles; the pyramid scores are equal. Without a uniform share every
   // score-driven draw comes from the top quarter; with half the budget uniform, tiles from
   // the bottom three quarters (and flat tiles) appear too.
-  std::vector<TileScores> scores(400);
-  for (size_t i = 0; i < scores.size(); ++i) {
-    scores[i].saliency = double(i + 1);
-    scores[i].laplacian[0] = scores[i].laplacian[1] = scores[i].laplacian[2] = 1e-3;
-    scores[i].colour_variance = 0.1;
-  }
+  std::vector<TileScores> scores = saliency_ranked_scores(400);
   for (size_t i = 0; i < 40; ++i) scores[i] = TileScores{};  // flat: no variance, no pyramid energy
   auto low_picks = [&](double uniform) {
     TileSelectionOptions options{40, 0.0, 5};
