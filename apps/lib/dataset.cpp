@@ -162,7 +162,7 @@ const std::vector<float>& DenoiseDataset::reference(bool validation, size_t inde
   return (validation ? validation_refs_ : train_refs_).at(index);
 }
 
-Frame DenoiseDataset::render_input(const TileSpec& tile, uint64_t seed, bool with_trace) const {
+void DenoiseDataset::render_input(const TileSpec& tile, uint64_t seed, bool with_trace, Frame& frame) const {
   RenderRequest r = base_request(scene_, tile.view, threads_);
   r.x0 = tile.x0 - config_.margin;
   r.y0 = tile.y0 - config_.margin;
@@ -171,10 +171,10 @@ Frame DenoiseDataset::render_input(const TileSpec& tile, uint64_t seed, bool wit
   r.seed = seed;
   r.trace = with_trace;
   r.jitter_channels = with_trace;
-  return scene_.renderer->render(r);
+  scene_.renderer->render_into(r, frame);
 }
 
-Frame DenoiseDataset::render_statistics_frame(const TileSpec& tile, uint64_t seed) const {
+void DenoiseDataset::render_statistics_frame(const TileSpec& tile, uint64_t seed, Frame& frame) const {
   RenderRequest r = base_request(scene_, tile.view, threads_);
   r.x0 = tile.x0;
   r.y0 = tile.y0;
@@ -183,7 +183,7 @@ Frame DenoiseDataset::render_statistics_frame(const TileSpec& tile, uint64_t see
   r.seed = seed;
   r.trace = true;
   r.jitter_channels = true;
-  return scene_.renderer->render(r);
+  scene_.renderer->render_into(r, frame);
 }
 
 }  // namespace st

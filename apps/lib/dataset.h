@@ -49,10 +49,12 @@ class DenoiseDataset {
   int reference_spp() const { return spp_; }
   // 3 x T x T colour planes in [0, 1].
   const std::vector<float>& reference(bool validation, size_t index) const;
-  // The tile's input window (T + 2 margin)^2 at 1 spp, sigma = the input sigma.
-  Frame render_input(const TileSpec& tile, uint64_t seed, bool with_trace) const;
+  // The tile's input window (T + 2 margin)^2 at 1 spp, sigma = the input sigma. Renders
+  // into `frame`, reusing its planes: a training loop passes the same Frame every step
+  // and pays for the (large) trace allocation once.
+  void render_input(const TileSpec& tile, uint64_t seed, bool with_trace, Frame& frame) const;
   // A plain 1-spp frame of the tile itself (no margin), for whitening statistics.
-  Frame render_statistics_frame(const TileSpec& tile, uint64_t seed) const;
+  void render_statistics_frame(const TileSpec& tile, uint64_t seed, Frame& frame) const;
 
  private:
   ReferenceKey key(const TileSpec& tile, bool validation, size_t index) const;

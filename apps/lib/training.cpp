@@ -107,8 +107,9 @@ WhiteningStats compute_statistics(const DenoiseDataset& data, const FeatureLayou
   const auto& tiles = data.tiles().train;
   const int T = config.tile_size;
   Tensor buffer(1, layout.size(), T, T);
+  Frame frame;
   for (size_t i = 0; i < tiles.size(); ++i) {
-    const Frame frame = data.render_statistics_frame(tiles[i], derive_seed(config.seed, "statistics", i));
+    data.render_statistics_frame(tiles[i], derive_seed(config.seed, "statistics", i), frame);
     gather_features(frame, layout, buffer, 0);
     std::vector<const float*> planes;
     for (int c = 0; c < layout.size(); ++c) planes.push_back(buffer.plane(0, c));
@@ -219,6 +220,7 @@ void train_denoiser(const DenoiseConfig& config, const std::string& out_dir, con
   double measured_step_seconds = 0;
   long measured_steps = 0;
   auto last_progress = Clock::now() - std::chrono::seconds(10);
+  Frame frame;  // reused by every input render: the trace planes are allocated once
 
   for (int epoch = start_epoch; epoch < config.epochs; ++epoch) {
     const auto epoch_start = Clock::now();
@@ -229,8 +231,7 @@ void train_denoiser(const DenoiseConfig& config, const std::string& out_dir, con
       Tensor input(batch, shape.layout.size(), window, window), target(batch, 3, T, T);
       for (int b = 0; b < batch; ++b) {
         const size_t tile = order[size_t(step) * batch + b];
-        const Frame frame =
-            data.render_input(tiles.train[tile], derive_seed(config.seed, "input", epoch, step, b), with_trace);
+        data.render_input(tiles.train[tile], derive_seed(config.seed, "input", epoch, step, b), with_trace, frame);
         fill_whitened(frame, shape.layout, stats, input, b);
         copy_reference(data.reference(false, tile), target, b);
       }
@@ -266,7 +267,7 @@ void train_denoiser(const DenoiseConfig& config, const std::string& out_dir, con
     double validation_sum = 0;
     for (size_t i = 0; i < tiles.validation.size(); ++i) {
       Tensor input(1, shape.layout.size(), window, window), target(1, 3, T, T);
-      const Frame frame = data.render_input(tiles.validation[i], derive_seed(config.seed, "validation", i), with_trace);
+      data.render_input(tiles.validation[i], derive_seed(config.seed, "validation", i), with_trace, frame);
       fill_whitened(frame, shape.layout, stats, input, 0);
       copy_reference(data.reference(true, i), target, 0);
       validation_sum += basic_loss(net.infer(input), target, perceptual.get()).value;
