@@ -10,7 +10,8 @@
 // gradients (all layers but the first). Peak = 2 x 16-lane FMA per cycle per core, measured below.
 // When python3 imports torch, the same cases run in PyTorch (best configuration, same threads)
 // in the same process run, and the table adds its medians and our/PyTorch ratio.
-// ST_NN_LAYERS=1 adds a per-layer forward breakdown of the inference case.
+// ST_NN_LAYERS=1 adds a per-layer forward breakdown of the inference case; ST_NN_TRAIN_LAYERS=1
+// a per-layer forward/backward breakdown of the N = 20 training steps (then exits).
 #include <immintrin.h>
 #include <sys/resource.h>
 #include <unistd.h>
@@ -248,6 +249,62 @@ void layer_breakdown(int reps) {
   std::printf("  %-40s %8.1f ms\n", "sum", total);
 }
 
+// Per-layer times of a training step (same padding, Xavier): forward, backward (mask, weight and
+// input gradients), loss and Adam, medians over `reps` steps after a warm-up step.
+void train_breakdown(int n, int c, int h, int w, int reps) {
+  st::DenoiseNetConfig config;
+  config.input_channels = c;
+  config.padding = st::Padding::Same;
+  config.init = st::InitScheme::Xavier;
+  st::DenoiseNet net(config);
+  st::Adam adam(net.parameters());
+  const st::Tensor x = random_input(n, c, h, w), target = random_input(n, 3, h, w);
+  const size_t layers = net.layers().size();
+  std::vector<std::vector<double>> fwd(layers), bwd(layers);
+  std::vector<double> loss_ms, adam_ms, total_ms;
+  rusage u0{};
+  for (int r = 0; r <= reps; ++r) {
+    if (r == 1) getrusage(RUSAGE_SELF, &u0);
+    auto t_step = Clock::now();
+    std::vector<st::Tensor> act{x};
+    for (size_t i = 0; i < layers; ++i) {
+      auto t0 = Clock::now();
+      act.push_back(net.layers().layer(i).forward(act.back(), true));
+      if (r) fwd[i].push_back(seconds_since(t0) * 1e3);
+    }
+    auto t0 = Clock::now();
+    st::LossResult loss = st::l2_loss(act.back(), target);
+    adam.zero_grad();
+    if (r) loss_ms.push_back(seconds_since(t0) * 1e3);
+    st::Tensor g = loss.grad;
+    for (size_t i = layers; i-- > 0;) {
+      t0 = Clock::now();
+      g = net.layers().layer(i).backward(act[i], act[i + 1], g, i > 0);
+      act.pop_back();
+      if (r) bwd[i].push_back(seconds_since(t0) * 1e3);
+    }
+    t0 = Clock::now();
+    adam.step();
+    if (r) {
+      adam_ms.push_back(seconds_since(t0) * 1e3);
+      total_ms.push_back(seconds_since(t_step) * 1e3);
+    }
+  }
+  rusage u1{};
+  getrusage(RUSAGE_SELF, &u1);
+  std::printf("per-layer training step %dx%dx%dx%d same (medians of %d, %.0f page faults per step):\n", n, c, h, w,
+              reps, double(u1.ru_minflt - u0.ru_minflt) / reps);
+  double sum_f = 0, sum_b = 0;
+  for (size_t i = 0; i < layers; ++i) {
+    std::printf("  %-40s fwd %7.2f ms  bwd %7.2f ms\n", net.layers().layer(i).describe().c_str(), median(fwd[i]),
+                median(bwd[i]));
+    sum_f += median(fwd[i]);
+    sum_b += median(bwd[i]);
+  }
+  std::printf("  sum fwd %.1f ms, sum bwd %.1f ms, loss+zero_grad %.2f ms, adam %.2f ms, step %.1f ms\n", sum_f, sum_b,
+              median(loss_ms), median(adam_ms), median(total_ms));
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -255,6 +312,11 @@ int main(int argc, char** argv) {
   const int threads = argc > 2 ? std::max(1, std::atoi(argv[2])) : 2;
   st::set_nn_threads(threads);
 
+  if (std::getenv("ST_NN_TRAIN_LAYERS")) {
+    train_breakdown(1, 20, 128, 128, reps);
+    train_breakdown(4, 20, 96, 96, reps);
+    return 0;
+  }
   // Memory first, while the process has not yet touched the large inference buffers.
   {
     st::DenoiseNetConfig config;
