@@ -250,7 +250,8 @@ void layer_breakdown(int reps) {
 }
 
 // Per-layer times of a training step (same padding, Xavier): forward, backward (mask, weight and
-// input gradients), loss and Adam, medians over `reps` steps after a warm-up step.
+// input gradients), loss and Adam, medians over `reps` steps after a warm-up step. Wall time
+// and process CPU time (with 1 thread the CPU time is the work, whatever else the machine runs).
 void train_breakdown(int n, int c, int h, int w, int reps) {
   st::DenoiseNetConfig config;
   config.input_channels = c;
@@ -260,49 +261,67 @@ void train_breakdown(int n, int c, int h, int w, int reps) {
   st::Adam adam(net.parameters());
   const st::Tensor x = random_input(n, c, h, w), target = random_input(n, 3, h, w);
   const size_t layers = net.layers().size();
-  std::vector<std::vector<double>> fwd(layers), bwd(layers);
-  std::vector<double> loss_ms, adam_ms, total_ms;
+  // [layer][forward, backward][wall, cpu] per step
+  std::vector<std::vector<double>> times(layers * 4);
+  std::vector<double> rest_ms, total_ms, total_cpu;
+  struct Stamp {
+    Clock::time_point wall = Clock::now();
+    double cpu = process_cpu_seconds();
+  };
+  auto lap = [](Stamp& s, std::vector<double>* wall, std::vector<double>* cpu) {
+    Stamp now;
+    if (wall) wall->push_back(std::chrono::duration<double>(now.wall - s.wall).count() * 1e3);
+    if (cpu) cpu->push_back((now.cpu - s.cpu) * 1e3);
+    s = now;
+  };
   rusage u0{};
   for (int r = 0; r <= reps; ++r) {
     if (r == 1) getrusage(RUSAGE_SELF, &u0);
-    auto t_step = Clock::now();
+    auto slot = [&](size_t i, int k) { return r ? &times[i * 4 + k] : nullptr; };
+    const Stamp step;
+    Stamp s;
     std::vector<st::Tensor> act{x};
     for (size_t i = 0; i < layers; ++i) {
-      auto t0 = Clock::now();
       act.push_back(net.layers().layer(i).forward(act.back(), true));
-      if (r) fwd[i].push_back(seconds_since(t0) * 1e3);
+      lap(s, slot(i, 0), slot(i, 1));
     }
-    auto t0 = Clock::now();
     st::LossResult loss = st::l2_loss(act.back(), target);
     adam.zero_grad();
-    if (r) loss_ms.push_back(seconds_since(t0) * 1e3);
     st::Tensor g = loss.grad;
+    double rest = std::chrono::duration<double, std::milli>(Clock::now() - s.wall).count();
+    s = Stamp();
     for (size_t i = layers; i-- > 0;) {
-      t0 = Clock::now();
       g = net.layers().layer(i).backward(act[i], act[i + 1], g, i > 0);
       act.pop_back();
-      if (r) bwd[i].push_back(seconds_since(t0) * 1e3);
+      lap(s, slot(i, 2), slot(i, 3));
     }
-    t0 = Clock::now();
     adam.step();
+    rest += std::chrono::duration<double, std::milli>(Clock::now() - s.wall).count();
     if (r) {
-      adam_ms.push_back(seconds_since(t0) * 1e3);
-      total_ms.push_back(seconds_since(t_step) * 1e3);
+      rest_ms.push_back(rest);
+      Stamp end;
+      total_ms.push_back(std::chrono::duration<double>(end.wall - step.wall).count() * 1e3);
+      total_cpu.push_back((end.cpu - step.cpu) * 1e3);
     }
   }
   rusage u1{};
   getrusage(RUSAGE_SELF, &u1);
-  std::printf("per-layer training step %dx%dx%dx%d same (medians of %d, %.0f page faults per step):\n", n, c, h, w,
-              reps, double(u1.ru_minflt - u0.ru_minflt) / reps);
-  double sum_f = 0, sum_b = 0;
+  std::printf("per-layer training step %dx%dx%dx%d same, %d threads (medians of %d, %.0f page faults per step):\n", n,
+              c, h, w, st::nn_threads(), reps, double(u1.ru_minflt - u0.ru_minflt) / reps);
+  std::printf("  %-40s %9s %9s %9s %9s\n", "layer", "fwd ms", "fwd cpu", "bwd ms", "bwd cpu");
+  double sum[4] = {};
   for (size_t i = 0; i < layers; ++i) {
-    std::printf("  %-40s fwd %7.2f ms  bwd %7.2f ms\n", net.layers().layer(i).describe().c_str(), median(fwd[i]),
-                median(bwd[i]));
-    sum_f += median(fwd[i]);
-    sum_b += median(bwd[i]);
+    std::printf("  %-40s", net.layers().layer(i).describe().c_str());
+    for (int k = 0; k < 4; ++k) {
+      const double m = median(times[i * 4 + k]);
+      sum[k] += m;
+      std::printf(" %9.2f", m);
+    }
+    std::printf("\n");
   }
-  std::printf("  sum fwd %.1f ms, sum bwd %.1f ms, loss+zero_grad %.2f ms, adam %.2f ms, step %.1f ms\n", sum_f, sum_b,
-              median(loss_ms), median(adam_ms), median(total_ms));
+  std::printf("  %-40s %9.2f %9.2f %9.2f %9.2f\n", "sum", sum[0], sum[1], sum[2], sum[3]);
+  std::printf("  loss, zero_grad, Adam %.2f ms; step %.1f ms wall, %.1f ms cpu\n", median(rest_ms), median(total_ms),
+              median(total_cpu));
 }
 
 }  // namespace

@@ -75,15 +75,6 @@ void tile(const DirectConv& c, const float* in, size_t in_plane, const float* pa
 #undef ST_FMA_ROW
 #undef ST_STORE_ROW
 
-// Horizontal sum in a fixed lane order.
-inline float hsum(__m512 v) {
-  alignas(64) float l[16];
-  _mm512_store_ps(l, v);
-  float s = 0;
-  for (float x : l) s += x;
-  return s;
-}
-
 __mmask16 lanes(int n) { return n <= 0 ? 0 : n >= 16 ? 0xFFFF : __mmask16((1u << n) - 1u); }
 
 }  // namespace
@@ -162,122 +153,6 @@ void direct_conv_rows(const DirectConv& c, int row0, int row1) {
         }
       }
     }
-}
-
-namespace {
-
-// 4 output channels x 6 (channel, tap) columns, 24 accumulators of 16 pixel lanes each,
-// loaded from and stored back to `acc` (24 vectors) around one chunk of pixels.
-#define ST_WG_ACC(i)                                                                                        \
-  __m512 s##i##0 = _mm512_load_ps(acc + (i * 6 + 0) * 16), s##i##1 = _mm512_load_ps(acc + (i * 6 + 1) * 16), \
-         s##i##2 = _mm512_load_ps(acc + (i * 6 + 2) * 16), s##i##3 = _mm512_load_ps(acc + (i * 6 + 3) * 16), \
-         s##i##4 = _mm512_load_ps(acc + (i * 6 + 4) * 16), s##i##5 = _mm512_load_ps(acc + (i * 6 + 5) * 16);
-#define ST_WG_FMA(i)                                                                                       \
-  {                                                                                                        \
-    const __m512 g = LOAD(gp[i] + off_g);                                                                  \
-    s##i##0 = _mm512_fmadd_ps(g, x0, s##i##0);                                                             \
-    s##i##1 = _mm512_fmadd_ps(g, x1, s##i##1);                                                             \
-    s##i##2 = _mm512_fmadd_ps(g, x2, s##i##2);                                                             \
-    s##i##3 = _mm512_fmadd_ps(g, x3, s##i##3);                                                             \
-    s##i##4 = _mm512_fmadd_ps(g, x4, s##i##4);                                                             \
-    s##i##5 = _mm512_fmadd_ps(g, x5, s##i##5);                                                             \
-  }
-#define ST_WG_OUT(i)                                \
-  _mm512_store_ps(acc + (i * 6 + 0) * 16, s##i##0); \
-  _mm512_store_ps(acc + (i * 6 + 1) * 16, s##i##1); \
-  _mm512_store_ps(acc + (i * 6 + 2) * 16, s##i##2); \
-  _mm512_store_ps(acc + (i * 6 + 3) * 16, s##i##3); \
-  _mm512_store_ps(acc + (i * 6 + 4) * 16, s##i##4); \
-  _mm512_store_ps(acc + (i * 6 + 5) * 16, s##i##5);
-
-// Pixels [x0, x1) of rows [row0, row1).
-void weight_grad_tile(const WeightGrad& a, const float* const* gp, const float* const* xp, int row0, int row1, int x0,
-                      int x1, float* acc) {
-  ST_WG_ACC(0) ST_WG_ACC(1) ST_WG_ACC(2) ST_WG_ACC(3)
-  // Full vectors load unmasked (a masked load costs an extra uop on the FMA ports); only the
-  // run's last partial vector uses a mask.
-  const int full = x0 + (x1 - x0) / 16 * 16;
-  const __mmask16 m = lanes(x1 - full);
-  for (int r = row0; r < row1; ++r) {
-    const size_t row_g = size_t(r) * a.grad_row, row_x = size_t(r) * a.in_row;
-#define LOAD(p) _mm512_loadu_ps(p)
-    for (int x = x0; x < full; x += 16) {
-      const size_t off_g = row_g + x, off_x = row_x + x;
-      const __m512 x0 = LOAD(xp[0] + off_x), x1 = LOAD(xp[1] + off_x), x2 = LOAD(xp[2] + off_x),
-                   x3 = LOAD(xp[3] + off_x), x4 = LOAD(xp[4] + off_x), x5 = LOAD(xp[5] + off_x);
-      ST_WG_FMA(0) ST_WG_FMA(1) ST_WG_FMA(2) ST_WG_FMA(3)
-    }
-#undef LOAD
-#define LOAD(p) _mm512_maskz_loadu_ps(m, p)
-    if (full < x1) {
-      const size_t off_g = row_g + full, off_x = row_x + full;
-      const __m512 x0 = LOAD(xp[0] + off_x), x1 = LOAD(xp[1] + off_x), x2 = LOAD(xp[2] + off_x),
-                   x3 = LOAD(xp[3] + off_x), x4 = LOAD(xp[4] + off_x), x5 = LOAD(xp[5] + off_x);
-      ST_WG_FMA(0) ST_WG_FMA(1) ST_WG_FMA(2) ST_WG_FMA(3)
-    }
-#undef LOAD
-  }
-  ST_WG_OUT(0) ST_WG_OUT(1) ST_WG_OUT(2) ST_WG_OUT(3)
-}
-
-#undef ST_WG_ACC
-#undef ST_WG_FMA
-#undef ST_WG_OUT
-
-// Remainder channels / columns: one accumulator per (co, k).
-void weight_grad_single(const WeightGrad& a, const float* gp, const float* xp, int row0, int row1, float* out) {
-  __m512 s = _mm512_setzero_ps();
-  for (int r = row0; r < row1; ++r)
-    for (int x = 0; x < a.width; x += 16) {
-      const __mmask16 m = lanes(a.width - x);
-      s = _mm512_fmadd_ps(_mm512_maskz_loadu_ps(m, gp + size_t(r) * a.grad_row + x),
-                          _mm512_maskz_loadu_ps(m, xp + size_t(r) * a.in_row + x), s);
-    }
-  *out = hsum(s);
-}
-
-}  // namespace
-
-void weight_grad_rows(const WeightGrad& a, int row0, int row1, float* dw) {
-  const int k_total = a.in_channels * a.tap_count;
-  auto x_ptr = [&](int k) { return a.input + size_t(k / a.tap_count) * a.in_plane + a.taps[k % a.tap_count]; };
-  auto g_ptr = [&](int co) { return a.grad + size_t(co) * a.grad_plane; };
-  const int co_full = a.out_channels / 4 * 4, k_full = k_total / 6 * 6;
-  const int co_blocks = co_full / 4, k_blocks = k_full / 6;
-  // Pixels in chunks of ~1024, every tile per chunk: a chunk of 4 gradient channels (16 KB)
-  // then stays in L1 while the tiles sweep all Cin*taps columns past it, instead of streaming
-  // from L2 once per column group. The lane accumulators live in `acc` between chunks (exact
-  // float round trips: the same bits as one pass) and are summed across lanes once at the end.
-  // Measured on 3x3 backward: 1.01-1.08x (512 and 2048 no better).
-  constexpr int kChunk = 1024;
-  struct alignas(64) Line { float v[16]; };
-  thread_local std::vector<Line> acc;
-  acc.assign(size_t(co_blocks) * k_blocks * 24, Line{});
-  const int chunk_w = std::min(a.width, kChunk), chunk_rows = std::max(1, kChunk / a.width);
-  for (int r0 = row0; r0 < row1; r0 += chunk_rows) {
-    const int r1 = std::min(row1, r0 + chunk_rows);
-    for (int x0 = 0; x0 < a.width; x0 += chunk_w) {
-      const int x1 = std::min(a.width, x0 + chunk_w);
-      for (int cb = 0; cb < co_blocks; ++cb) {
-        const int co0 = cb * 4;
-        const float* gp[4] = {g_ptr(co0), g_ptr(co0 + 1), g_ptr(co0 + 2), g_ptr(co0 + 3)};
-        for (int kb = 0; kb < k_blocks; ++kb) {
-          const int k0 = kb * 6;
-          const float* xp[6] = {x_ptr(k0), x_ptr(k0 + 1), x_ptr(k0 + 2), x_ptr(k0 + 3), x_ptr(k0 + 4), x_ptr(k0 + 5)};
-          weight_grad_tile(a, gp, xp, r0, r1, x0, x1, acc[(size_t(cb) * k_blocks + kb) * 24].v);
-        }
-      }
-    }
-  }
-  for (int cb = 0; cb < co_blocks; ++cb)
-    for (int kb = 0; kb < k_blocks; ++kb)
-      for (int i = 0; i < 4; ++i)
-        for (int j = 0; j < 6; ++j)
-          dw[size_t(cb * 4 + i) * k_total + kb * 6 + j] =
-              hsum(_mm512_load_ps(acc[(size_t(cb) * k_blocks + kb) * 24 + i * 6 + j].v));
-  for (int co = 0; co < a.out_channels; ++co)
-    for (int k = (co < co_full ? k_full : 0); k < k_total; ++k)
-      weight_grad_single(a, g_ptr(co), x_ptr(k), row0, row1, dw + size_t(co) * k_total + k);
 }
 
 void leaky_backward(const float* g, const float* y, float slope, size_t n, float* out) {

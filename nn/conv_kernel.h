@@ -9,8 +9,7 @@
 // dilation order (see DirectConv::row_step); full tiles load without masks and a row's narrow
 // last tile uses only the vectors it needs; 1x1 layers with many input channels gather each
 // tile's input into a dense buffer and prefetch the next; 3x3 layers on long rows prefetch two
-// channels ahead. The weight gradient runs every tile over one 1024-pixel chunk at a time
-// (accumulators parked in memory between chunks) so the gradient block stays in L1.
+// channels ahead. The weight gradient (conv_weight_grad.cpp) has its own kernels and notes.
 //
 //   out[co][r][x] = act(bias[co] + sum_ci sum_t w[co][ci][t] * in[ci][r * in_row + x + tap[t]])
 #pragma once
@@ -50,7 +49,7 @@ void direct_conv_rows(const DirectConv& c, int row0, int row1);
 
 /// Weight gradient of the same convolution over output rows [row0, row1):
 ///   dw[co][ci * taps + t] = sum_r sum_x grad[co][r * grad_row + x] * in[ci][r * in_row + x + tap[t]]
-/// `dw` (Cout x Cin*taps) is overwritten. Summation order is fixed (pixel lanes, then lanes).
+/// `dw` (Cout x Cin*taps) is overwritten. Summation order depends only on the shapes.
 struct WeightGrad {
   const float* grad = nullptr;  // dL/d(pre-activation output), channel 0 row 0
   size_t grad_plane = 0, grad_row = 0;
