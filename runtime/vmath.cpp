@@ -75,10 +75,12 @@ constexpr auto make_table(F f) {
   for (size_t i = 0; i < N; ++i) t.c[i] = f(static_cast<int>(i));
   return t;
 }
-// sin r = r (1 + sum_k (-1)^k r^2k / (2k+1)!), k <= 8: truncation < 1e-17 for |r| <= pi/4.
-constexpr auto kSin = make_table<9>([](int k) { return (k % 2 ? -1.0 : 1.0) * inv_factorial(2 * k + 1); });
-// cos r = sum_k (-1)^k r^2k / (2k)!, k <= 9.
-constexpr auto kCos = make_table<10>([](int k) { return (k % 2 ? -1.0 : 1.0) * inv_factorial(2 * k); });
+// sin r = r (1 + sum_k (-1)^k r^2k / (2k+1)!), k <= 5, and cos r = sum_k (-1)^k r^2k / (2k)!,
+// k <= 6: the first omitted terms are < 7e-12 and < 4e-13 for |r| <= pi/4, i.e. below
+// 2^-12 ulp of the float result. That is all near_tie needs (a margin of 0.009 ulp over
+// glibc's own error, see there); more terms would only cost time.
+constexpr auto kSin = make_table<6>([](int k) { return (k % 2 ? -1.0 : 1.0) * inv_factorial(2 * k + 1); });
+constexpr auto kCos = make_table<7>([](int k) { return (k % 2 ? -1.0 : 1.0) * inv_factorial(2 * k); });
 // e^r = sum r^n / n!, n <= 14: truncation < 1e-17 for |r| <= ln2/2.
 constexpr auto kExp = make_table<15>([](int n) { return inv_factorial(n); });
 // atanh s = s sum s^2k / (2k+1), k <= 14: truncation < 1e-18 for |s| <= 0.25.
@@ -97,11 +99,12 @@ constexpr double kSqrt2 = 1.414213562373095049;
 constexpr double kTwoOverPi = 0.636619772367581343;
 constexpr double kLog2e = 1.442695040888963407;
 constexpr double kLn2 = 0.693147180559945309;
-// pi/2 = kPio2a + kPio2b + kPio2c; a and b have 33 significant bits so that k * a and
-// k * b are exact for k < 2^20.
-constexpr double kPio2a = 0x1.921fb54400000p+0;
-constexpr double kPio2b = 0x1.0b4611a600000p-34;
-constexpr double kPio2c = 0x1.3198a2e037073p-69;
+// pi/2 = kPio2hi + kPio2lo + O(2^-107). For a float |x| < 2^20 and the integer k nearest
+// to x * 2/pi, x - k * kPio2hi is exact in one fma: when k != 0 both terms are multiples
+// of 2^-52 and the difference is below 1 in magnitude. The second fma adds the low part
+// with one rounding; the neglected rest is below 2^-87 absolute.
+constexpr double kPio2hi = 0x1.921fb54442d18p+0;
+constexpr double kPio2lo = 0x1.1a62633145c07p-54;
 // ln 2 = kLn2hi + kLn2lo; kLn2hi has 40 bits so k * kLn2hi is exact for |k| < 2^13.
 constexpr double kLn2hi = 0x1.62e42fefa2000p-1;
 constexpr double kLn2lo = 0x1.9ef35793c7673p-41;
@@ -114,9 +117,8 @@ struct SinCos {
 };
 ST_INLINE SinCos sincos_reduced(V8d x) {  // |x| < 2^20
   V8d k = vrint(x * kTwoOverPi);
-  V8d r = vfma(-k, splat(kPio2a), x);
-  r = vfma(-k, splat(kPio2b), r);
-  r = vfma(-k, splat(kPio2c), r);
+  V8d r = vfma(-k, splat(kPio2hi), x);
+  r = vfma(-k, splat(kPio2lo), r);
   V8d r2 = r * r;
   SinCos out;
   out.s = r * horner(r2, kSin.c);
@@ -275,21 +277,26 @@ ST_INLINE void map1_checked(const float* x, float* out, size_t n, Fast fast, Lib
 }
 
 // Lanes whose double-precision value v lies within kTieBand ulp of the midpoint
-// between two floats (or whose float is a power of two, where the ulp changes). There
-// glibc's sinf/cosf (at most 0.56 ulp off) may round the other way than the correctly
-// rounded result; everywhere else both give the same float. Recomputing these lanes
-// with the C library makes sin and cos bit-equal to glibc, which matters for
-// fract(sin(x) * 43758.5453) hashes, where any last-bit difference becomes visible.
+// between two floats. There glibc's sinf/cosf may round the other way than the
+// correctly rounded result; everywhere else both give the same float. Recomputing these
+// lanes with the C library makes sin and cos bit-equal to glibc, which matters for
+// fract(sin(x) * 43758.5453) hashes, where any last-bit difference becomes visible (and
+// for agreement with Mesa: llvmpipe shares glibc's roundings of near-ties more often than
+// the correctly rounded ones; fbm_warp's conformance falls below softpipe's without this).
+// The band: glibc 2.36 misrounds sinf/cosf only within 0.0607 ulp of a tie (every float
+// below 2^20 checked offline), and v is within 2^-12 ulp of exact, so 0.07 has margin.
+// The test works on v's bits: for a normal float result the 29 significand bits of the
+// double below float precision place v between two floats, 2^28 being the midpoint; also
+// across a power of two (rounding up into the next binade is an ordinary carry). Float
+// denormal results round elsewhere and are rare: they are flagged.
 constexpr double kTieBand = 0.07;
-ST_INLINE V8i near_tie(V8d v, V8f r) {
-  V8i bits = (V8i)r;
-  V8i e = (bits >> 23) & 0xff;
-  V8i mantissa = bits & 0x7fffff;
-  // 1 / ulp, a power of two (denormals: e = 1), so the product is the exact quotient.
-  V8d inv_ulp = pow2i(__builtin_convertvector(150 - (e - (e < 1)), V8d));
-  V8d off = vabs(v - widen(r)) * inv_ulp;  // in [0, 0.5] ulp
-  V8l tie = off > 0.5 - kTieBand;
-  return __builtin_convertvector(tie, V8i) | (mantissa == 0);
+ST_INLINE V8i near_tie(V8d v) {
+  constexpr int64_t kHalf = int64_t(1) << 28, kBand = int64_t(kTieBand * 0x1p29);
+  const V8l d = ((V8l)v & ((int64_t(1) << 29) - 1)) - kHalf;
+  const V8l tie = (d < kBand) & (d > -kBand);
+  const V8d a = vabs(v);
+  const V8l denormal = (a < 0x1p-126) & (a != 0.0);
+  return __builtin_convertvector(tie | denormal, V8i);
 }
 
 template <class Fast, class Special, class Libm>
@@ -336,7 +343,7 @@ void sin(const float* x, float* out, size_t n) {
         v = vsel((sc.q & 2) != 0, -v, v);
         v = vsel(xd == 0.0, xd, v);
         V8f r = narrow(v);
-        return Checked{r, not_below(xf, kTrigLimit) | near_tie(v, r)};
+        return Checked{r, not_below(xf, kTrigLimit) | near_tie(v)};
       },
       [](float v) { return std::sin(v); });
 }
@@ -349,7 +356,7 @@ void cos(const float* x, float* out, size_t n) {
         V8d v = vsel((sc.q & 1) != 0, -sc.s, sc.c);
         v = vsel((sc.q & 2) != 0, -v, v);
         V8f r = narrow(v);
-        return Checked{r, not_below(xf, kTrigLimit) | near_tie(v, r)};
+        return Checked{r, not_below(xf, kTrigLimit) | near_tie(v)};
       },
       [](float v) { return std::cos(v); });
 }

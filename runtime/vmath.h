@@ -11,7 +11,9 @@
 // - sin and cos are bit-equal to glibc's sinf/cosf: lanes whose value lies within 0.07
 //   ulp of a rounding tie (where glibc, at most ~0.56 ulp off, may round differently)
 //   are recomputed with glibc. Sine hashes (fract(sin(x) * 43758.5453)) then agree with
-//   the C library, and so with the reference interpreter, bit for bit.
+//   the C library, and so with the reference interpreter, bit for bit. (Checked for all
+//   2^32 floats against glibc 2.36 offline; the tests sweep densely. Their series stop
+//   at 1e-11 relative, enough for the tie test: see near_tie in vmath.cpp.)
 // - Lanes outside a kernel's fast domain are recomputed with the C library's float
 //   function, so NaN, ±Inf, poles and huge arguments behave exactly as glibc: e.g.
 //   sin(1e30f) is glibc's exactly reduced value, pow(-8, 1/3) is NaN, asin(2) is NaN.

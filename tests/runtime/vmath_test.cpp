@@ -106,6 +106,22 @@ ST_UNARY_CASE(Exp2, exp2, -130.0f, 130.0f)
 ST_UNARY_CASE(Log, log, 0.0f, 4.0f)
 ST_UNARY_CASE(Log2, log2, 0.0f, 4.0f)
 
+// Sine hashes feed sin arguments up to ~1e5 (lattice coordinates times 127.1, 311.7);
+// there the result must still be glibc's, bit for bit.
+TEST(VmathTest, SinAndCosEqualGlibcOverHashSizedArguments) {
+  std::vector<float> xs;
+  for (int i = 0; i <= 1000000; ++i) xs.push_back(-1e5f + 2e5f * float(i) / 1000000.0f);
+  for (int cx = -150; cx <= 150; ++cx)
+    for (int cy = -150; cy <= 150; ++cy) xs.push_back(float(cx) * 127.1f + float(cy) * 311.7f);
+  std::vector<float> s(xs.size()), c(xs.size());
+  vm::sin(xs.data(), s.data(), xs.size());
+  vm::cos(xs.data(), c.data(), xs.size());
+  for (size_t i = 0; i < xs.size(); ++i) {
+    ASSERT_EQ(std::bit_cast<uint32_t>(s[i]), std::bit_cast<uint32_t>(std::sin(xs[i]))) << std::hexfloat << xs[i];
+    ASSERT_EQ(std::bit_cast<uint32_t>(c[i]), std::bit_cast<uint32_t>(std::cos(xs[i]))) << std::hexfloat << xs[i];
+  }
+}
+
 TEST(VmathTest, SqrtAndInverseSqrtAreExact) {
   std::vector<float> xs = sweep(0.0f, 100.0f);
   std::vector<float> a(xs.size()), b(xs.size());
