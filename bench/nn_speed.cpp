@@ -320,8 +320,8 @@ void train_breakdown(int n, int c, int h, int w, int reps) {
     std::printf("\n");
   }
   std::printf("  %-40s %9.2f %9.2f %9.2f %9.2f\n", "sum", sum[0], sum[1], sum[2], sum[3]);
-  std::printf("  loss, zero_grad, Adam %.2f ms; step %.1f ms wall, %.1f ms cpu\n", median(rest_ms), median(total_ms),
-              median(total_cpu));
+  std::printf("  loss, zero_grad, Adam %.2f ms; step %.1f ms wall (min %.1f), %.1f ms cpu\n", median(rest_ms),
+              median(total_ms), *std::min_element(total_ms.begin(), total_ms.end()), median(total_cpu));
 }
 
 }  // namespace

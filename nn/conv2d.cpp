@@ -361,10 +361,28 @@ Tensor Conv2d::backward(const Tensor& x, const Tensor& y, const Tensor& grad_y, 
   const size_t tasks = size_t(x.n()) * wgeo.tasks_per_image;
 
   // Gradient before the activation: leaky ReLU's derivative from the sign of its output.
-  // Without an activation it is grad_y itself (no copy).
-  Tensor masked = c.leaky_relu ? Tensor::uninitialized(grad_y.n(), grad_y.c(), grad_y.h(), grad_y.w()) : Tensor();
-  const Tensor& pre = c.leaky_relu ? masked : grad_y;
-  if (c.leaky_relu) {
+  // Stride-1 layers with a kernel wider than 1 need it zero-bordered for the input gradient (see
+  // below): it is written into the border directly, and the weight gradient reads it there.
+  // Otherwise it goes into its own tensor, or is grad_y itself without an activation (no copy).
+  const int span = c.dilation * (c.kernel - 1) + 1;
+  const bool pad_gradient = c.stride == 1 && span > 1;
+  Tensor padded;  // (N, Cout, H + span - 1, W + span - 1), the gradient at (pad_y, pad_x)
+  const int pad_y = span - 1 - g.pad_top, pad_x = span - 1 - g.pad_left;
+  if (pad_gradient) {
+    padded = Tensor::uninitialized(grad_y.n(), grad_y.c(), x.h() + span - 1, x.w() + span - 1);
+    parallel_for(size_t(padded.n()) * padded.c(), [&](size_t plane) {
+      float* dst = padded.data() + plane * padded.plane_size();
+      if (c.leaky_relu)
+        kernel::leaky_backward_padded(grad_y.data() + plane * out_plane, y.data() + plane * out_plane, c.leaky_slope,
+                                      g.Ho, g.Wo, dst, padded.h(), padded.w(), pad_y, pad_x);
+      else
+        kernel::pad_planes(grad_y.data() + plane * out_plane, 1, g.Ho, g.Wo, dst, padded.h(), padded.w(), pad_y, pad_x);
+    });
+  }
+  Tensor masked = c.leaky_relu && !pad_gradient ? Tensor::uninitialized(grad_y.n(), grad_y.c(), grad_y.h(), grad_y.w())
+                                                : Tensor();
+  const Tensor& pre = masked.empty() ? grad_y : masked;
+  if (!masked.empty()) {
     const float slope = c.leaky_slope;
     parallel_for(size_t(masked.n()) * masked.c(), [&](size_t plane) {
       kernel::leaky_backward(grad_y.data() + plane * out_plane, y.data() + plane * out_plane, slope, out_plane,
@@ -398,8 +416,14 @@ Tensor Conv2d::backward(const Tensor& x, const Tensor& y, const Tensor& grad_y, 
         local.input = in.data + n * in_image + p0;
         local.width = int(p1 - p0);
       } else {
-        local.grad = pre.plane(n, 0);
-        local.grad_row = size_t(g.Wo);
+        if (pad_gradient) {
+          local.grad = padded.plane(n, 0) + size_t(pad_y) * padded.w() + pad_x;
+          local.grad_plane = padded.plane_size();
+          local.grad_row = size_t(padded.w());
+        } else {
+          local.grad = pre.plane(n, 0);
+          local.grad_row = size_t(g.Wo);
+        }
         local.input = in.data + n * in_image;
         local.in_row = size_t(in.w);
         local.width = g.Wo;
@@ -409,7 +433,14 @@ Tensor Conv2d::backward(const Tensor& x, const Tensor& y, const Tensor& grad_y, 
       kernel::weight_grad_rows(local, r0, r1, weight_partials.data() + task * wsize);
       if (bias_) {
         for (int co = 0; co < c.out_channels; ++co) {
-          bias_partials[task * c.out_channels + co] = sum_floats(pre.plane(n, co) + p0, p1 - p0);
+          double sum = 0;
+          if (pad_gradient) {  // row by row through the border
+            for (int r = r0; r < r1; ++r)
+              sum += sum_floats(local.grad + co * local.grad_plane + r * local.grad_row, size_t(g.Wo));
+          } else {
+            sum = sum_floats(pre.plane(n, co) + p0, p1 - p0);
+          }
+          bias_partials[task * c.out_channels + co] = sum;
         }
       }
     });
@@ -458,7 +489,7 @@ Tensor Conv2d::backward(const Tensor& x, const Tensor& y, const Tensor& grad_y, 
   if (c.stride == 1) {
     // dL/dx is the "full" correlation of the gradient with the flipped, transposed kernel: a
     // valid stride-1 convolution of the gradient padded by span-1-pad, run by the same kernel.
-    const int k = c.kernel, taps = k * k, span = c.dilation * (k - 1) + 1;
+    const int k = c.kernel, taps = k * k;
     Tensor flipped(c.in_channels, c.out_channels, k, k);
     const Tensor& w = weight_->value;
     for (int co = 0; co < c.out_channels; ++co)
@@ -471,17 +502,7 @@ Tensor Conv2d::backward(const Tensor& x, const Tensor& y, const Tensor& grad_y, 
     transposed.kernel = k;
     transposed.dilation = c.dilation;
     transposed.padding = Padding::Valid;
-    Tensor padded;
-    if (span > 1) {
-      padded = Tensor::uninitialized(pre.n(), pre.c(), x.h() + span - 1, x.w() + span - 1);
-      parallel_for(size_t(pre.n()) * pre.c(), [&](size_t plane) {
-        kernel::pad_planes(pre.data() + plane * pre.plane_size(), 1, g.Ho, g.Wo,
-                           padded.data() + plane * padded.plane_size(), padded.h(), padded.w(), span - 1 - g.pad_top,
-                           span - 1 - g.pad_left);
-      });
-      masked = Tensor();  // `pre` is not used below: free it before the convolution's output
-    }
-    const Tensor& source = span > 1 ? padded : pre;
+    const Tensor& source = pad_gradient ? padded : pre;
     const ConvGeometry tg = geometry(transposed, source.h(), source.w());
     Tensor grad_x = Tensor::uninitialized(x.n(), x.c(), x.h(), x.w());
     direct_forward(transposed, tg, source, flipped.data(), nullptr, false, grad_x);

@@ -168,6 +168,23 @@ void leaky_backward(const float* g, const float* y, float slope, size_t n, float
   for (; i < n; ++i) out[i] = y[i] > 0 ? g[i] : g[i] * slope;
 }
 
+void leaky_backward_padded(const float* g, const float* y, float slope, int h, int w, float* dst, int ph, int pw,
+                           int top, int left) {
+  for (int r = 0; r < ph; ++r) {
+    float* row = dst + size_t(r) * pw;
+    const int sy = r - top;
+    if (sy < 0 || sy >= h) {
+      std::memset(row, 0, sizeof(float) * pw);
+      continue;
+    }
+    const int x0 = std::clamp(left, 0, pw), x1 = std::clamp(left + w, x0, pw);
+    std::fill(row, row + x0, 0.0f);
+    const size_t s = size_t(sy) * w + (x0 - left);
+    leaky_backward(g + s, y + s, slope, size_t(x1 - x0), row + x0);
+    std::fill(row + x1, row + pw, 0.0f);
+  }
+}
+
 void pad_planes(const float* src, int channels, int h, int w, float* dst, int ph, int pw, int top, int left) {
   for (int c = 0; c < channels; ++c) {
     float* d = dst + size_t(c) * ph * pw;

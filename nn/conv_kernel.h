@@ -69,4 +69,9 @@ void leaky_backward(const float* g, const float* y, float slope, size_t n, float
 /// Copies C planes of h x w into planes of ph x pw at offset (top, left), zero elsewhere.
 void pad_planes(const float* src, int channels, int h, int w, float* dst, int ph, int pw, int top, int left);
 
+/// pad_planes of one plane of leaky_backward(g, y, slope): the gradient before the activation,
+/// written straight into its zero border (one pass instead of two).
+void leaky_backward_padded(const float* g, const float* y, float slope, int h, int w, float* dst, int ph, int pw,
+                           int top, int left);
+
 }  // namespace st::kernel
