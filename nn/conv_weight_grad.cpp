@@ -144,13 +144,40 @@ void weight_grad_channel_lanes(const WeightGrad& a, int row0, int row1, float* d
   col_offset.resize(k_total);
   for (int k = 0; k < k_total; ++k) col_offset[k] = size_t(k / a.tap_count) * a.in_plane + a.taps[k % a.tap_count];
   std::vector<const float*> col(k_pad);
+  // The next segment's gradient and its input row under the kernel's last row (the only one
+  // the previous segments have not brought in, when segments step down the rows) are
+  // prefetched into L2 a few lines per tile (their data was just written by the passes before,
+  // and sits in L3): measured 1.04-1.05x on a training step's 3x3 backward, one thread.
+  const int last_tap = a.taps[a.tap_count - 1];
+  const size_t last_row = size_t(last_tap) / a.in_row * a.in_row, last_extent = size_t(last_tap) - last_row;
+  thread_local std::vector<const char*> ahead;
+  auto plan_prefetch = [&](int r, int x0) {
+    ahead.clear();
+    const int n = std::min(kSegment, a.width - x0);
+    auto lines = [&](const float* p, size_t count) {
+      for (const char *c = reinterpret_cast<const char*>(p), *e = reinterpret_cast<const char*>(p + count); c < e;
+           c += 64)
+        ahead.push_back(c);
+    };
+    for (int co = 0; co < a.out_channels; ++co) lines(a.grad + co * a.grad_plane + size_t(r) * a.grad_row + x0, n);
+    for (int ci = 0; ci < a.in_channels; ++ci)
+      lines(a.input + ci * a.in_plane + size_t(r) * a.in_row + last_row + x0, n + last_extent);
+  };
   for (int r = row0; r < row1; ++r)
     for (int x0 = 0; x0 < a.width; x0 += kSegment) {
       const int n = std::min(kSegment, a.width - x0);
       transpose_segment(a, a.grad + size_t(r) * a.grad_row + x0, n, cop, gt);
       const float* in = a.input + size_t(r) * a.in_row + x0;
       for (int k = 0; k < k_total; ++k) col[k] = in + col_offset[k];
+      ahead.clear();
+      if (x0 + kSegment < a.width)
+        plan_prefetch(r, x0 + kSegment);
+      else if (r + 1 < row1)
+        plan_prefetch(r + 1, 0);
+      const size_t per_tile = (ahead.size() + tiles - 1) / tiles;
       for (int t = 0; t < tiles; ++t) {
+        for (size_t i = t * per_tile, e = std::min(ahead.size(), i + per_tile); i < e; ++i)
+          _mm_prefetch(ahead[i], _MM_HINT_T1);
         const int kw = std::min(kCols, k_total - t * kCols);
         for (int u = 0; u < vectors; u += 3) {
           const int v = std::min(3, vectors - u);
