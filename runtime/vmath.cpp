@@ -75,12 +75,15 @@ constexpr auto make_table(F f) {
   for (size_t i = 0; i < N; ++i) t.c[i] = f(static_cast<int>(i));
   return t;
 }
-// sin r = r (1 + sum_k (-1)^k r^2k / (2k+1)!), k <= 5, and cos r = sum_k (-1)^k r^2k / (2k)!,
-// k <= 6: the first omitted terms are < 7e-12 and < 4e-13 for |r| <= pi/4, i.e. below
-// 2^-12 ulp of the float result. That is all near_tie needs (a margin of 0.009 ulp over
-// glibc's own error, see there); more terms would only cost time.
+// For tan: sin r = r (1 + sum_k (-1)^k r^2k / (2k+1)!), k <= 5, and cos r = sum_k (-1)^k
+// r^2k / (2k)!, k <= 6: the first omitted terms are < 7e-12 and < 4e-13 for |r| <= pi/4.
 constexpr auto kSin = make_table<6>([](int k) { return (k % 2 ? -1.0 : 1.0) * inv_factorial(2 * k + 1); });
 constexpr auto kCos = make_table<7>([](int k) { return (k % 2 ? -1.0 : 1.0) * inv_factorial(2 * k); });
+// For sin and cos: the same odd series to k <= 7 over |r| <= pi/2, where the first omitted
+// term is < 6.1e-12 (relative: sin r >= 2r/pi there), below 2^-13 ulp of the float result.
+// That is all near_tie needs (a margin of 0.009 ulp over glibc's own error, see there);
+// more terms would only cost time.
+constexpr auto kSinHalfTurn = make_table<8>([](int k) { return (k % 2 ? -1.0 : 1.0) * inv_factorial(2 * k + 1); });
 // e^r = sum r^n / n!, n <= 14: truncation < 1e-17 for |r| <= ln2/2.
 constexpr auto kExp = make_table<15>([](int n) { return inv_factorial(n); });
 // atanh s = s sum s^2k / (2k+1), k <= 14: truncation < 1e-18 for |s| <= 0.25.
@@ -105,6 +108,12 @@ constexpr double kLn2 = 0.693147180559945309;
 // with one rounding; the neglected rest is below 2^-87 absolute.
 constexpr double kPio2hi = 0x1.921fb54442d18p+0;
 constexpr double kPio2lo = 0x1.1a62633145c07p-54;
+// pi = kPiHi + kPiLo, likewise: for x = k pi + r, x - k * kPiHi is exact (multiples of
+// 2^-51 below 2 in magnitude), and x - m * kPio2hi for odd m too (multiples of 2^-52;
+// for k = 0 and tiny x the result is near -pi/2, where one rounding is harmless).
+constexpr double kPiHi = 0x1.921fb54442d18p+1;
+constexpr double kPiLo = 0x1.1a62633145c07p-53;
+constexpr double kInvPi = 0x1.45f306dc9c883p-2;
 // ln 2 = kLn2hi + kLn2lo; kLn2hi has 40 bits so k * kLn2hi is exact for |k| < 2^13.
 constexpr double kLn2hi = 0x1.62e42fefa2000p-1;
 constexpr double kLn2lo = 0x1.9ef35793c7673p-41;
@@ -125,6 +134,27 @@ ST_INLINE SinCos sincos_reduced(V8d x) {  // |x| < 2^20
   out.c = horner(r2, kCos.c);
   out.q = __builtin_convertvector(k, V8l) & 3;
   return out;
+}
+
+// sin x = (-1)^k sin r for x = k pi + r, and cos x = (-1)^(k+1) sin r for
+// x = (k + 1/2) pi + r, |r| <= pi/2 (|x| < 2^20): one series per lane, and the sign folded
+// into r (sin is odd) instead of selects between a sine and a cosine series.
+ST_INLINE V8d signed_sin_series(V8d r, V8l flip) {  // flip: sign bit set to negate
+  r = (V8d)((V8l)r ^ (flip & (int64_t)0x8000000000000000ULL));
+  return r * horner(r * r, kSinHalfTurn.c);
+}
+ST_INLINE V8d sin_core(V8d x) {
+  const V8d k = vrint(x * kInvPi);
+  V8d r = vfma(-k, splat(kPiHi), x);
+  r = vfma(-k, splat(kPiLo), r);
+  return signed_sin_series(r, __builtin_convertvector(k, V8l) << 63);
+}
+ST_INLINE V8d cos_core(V8d x) {
+  const V8d k = vrint(x * kInvPi - 0.5);
+  const V8d m = 2.0 * k + 1.0;  // exact
+  V8d r = vfma(-m, splat(kPio2hi), x);
+  r = vfma(-m, splat(kPio2lo), r);
+  return signed_sin_series(r, (__builtin_convertvector(k, V8l) + 1) << 63);
 }
 
 // e^z for |z| <= 300 (caller clamps); NaN propagates.
@@ -337,11 +367,7 @@ void sin(const float* x, float* out, size_t n) {
   map1_checked(
       x, out, n,
       [](V8f xf) {
-        V8d xd = widen(xf);
-        SinCos sc = sincos_reduced(xd);
-        V8d v = vsel((sc.q & 1) != 0, sc.c, sc.s);
-        v = vsel((sc.q & 2) != 0, -v, v);
-        v = vsel(xd == 0.0, xd, v);
+        V8d v = sin_core(widen(xf));
         V8f r = narrow(v);
         return Checked{r, not_below(xf, kTrigLimit) | near_tie(v)};
       },
@@ -352,9 +378,7 @@ void cos(const float* x, float* out, size_t n) {
   map1_checked(
       x, out, n,
       [](V8f xf) {
-        SinCos sc = sincos_reduced(widen(xf));
-        V8d v = vsel((sc.q & 1) != 0, -sc.s, sc.c);
-        v = vsel((sc.q & 2) != 0, -v, v);
+        V8d v = cos_core(widen(xf));
         V8f r = narrow(v);
         return Checked{r, not_below(xf, kTrigLimit) | near_tie(v)};
       },
