@@ -84,10 +84,12 @@ constexpr auto kCos = make_table<7>([](int k) { return (k % 2 ? -1.0 : 1.0) * in
 // That is all near_tie needs (a margin of 0.009 ulp over glibc's own error, see there);
 // more terms would only cost time.
 constexpr auto kSinHalfTurn = make_table<8>([](int k) { return (k % 2 ? -1.0 : 1.0) * inv_factorial(2 * k + 1); });
-// e^r = sum r^n / n!, n <= 14: truncation < 1e-17 for |r| <= ln2/2.
-constexpr auto kExp = make_table<15>([](int n) { return inv_factorial(n); });
+// e^r = sum r^n / n!, n <= 10: truncation < 2.3e-13 relative for |r| <= ln2/2, below
+// 2^-18 ulp of a float (the float result is the correctly rounded one in practice).
+constexpr auto kExp = make_table<11>([](int n) { return inv_factorial(n); });
 // atanh s = s sum s^2k / (2k+1), k <= 14: truncation < 1e-18 for |s| <= 0.25.
 constexpr auto kAtanh = make_table<15>([](int k) { return 1.0 / (2 * k + 1); });
+constexpr auto kAtanhMantissa = make_table<9>([](int k) { return 1.0 / (2 * k + 1); });
 // atan t = t sum (-1)^k t^2k / (2k+1), k <= 14: truncation < 1e-18 for |t| <= tan(pi/12).
 constexpr auto kAtan = make_table<15>([](int k) { return (k % 2 ? -1.0 : 1.0) / (2 * k + 1); });
 // sinh a = a sum a^2k / (2k+1)!, k <= 8, used for |a| < 0.5.
@@ -167,6 +169,9 @@ ST_INLINE V8d exp_core(V8d z) {
 }
 
 ST_INLINE V8d atanh_series(V8d s) { return s * horner(s * s, kAtanh.c); }
+// The same for |s| <= 3 - 2 sqrt2 = 0.172 (log of a mantissa in [sqrt2/2, sqrt2]), k <= 8:
+// truncation < 1e-15 relative, 2^-26 ulp of a float.
+ST_INLINE V8d atanh_series_mantissa(V8d s) { return s * horner(s * s, kAtanhMantissa.c); }
 
 // Natural log of a positive finite normal double, split as e * ln2 + log(m).
 struct LogParts {
@@ -180,7 +185,7 @@ ST_INLINE LogParts log_parts(V8d y) {
   m = vsel(big, m * 0.5, m);
   e = e - big;  // big is -1 where true
   V8d s = (m - 1.0) / (m + 1.0);
-  return {__builtin_convertvector(e, V8d), 2.0 * atanh_series(s)};
+  return {__builtin_convertvector(e, V8d), 2.0 * atanh_series_mantissa(s)};
 }
 ST_INLINE V8d log_core(V8d y) {
   LogParts p = log_parts(y);

@@ -122,6 +122,25 @@ TEST(VmathTest, SinAndCosEqualGlibcOverHashSizedArguments) {
   }
 }
 
+// Every float (about 80 s): the check behind vmath.h's "all 2^32 floats". Run with
+// --gtest_also_run_disabled_tests --gtest_filter='*EveryFloat*' after touching sin/cos or
+// on another C library.
+TEST(VmathTest, DISABLED_SinAndCosEqualGlibcForEveryFloat) {
+  constexpr size_t kBlock = 4096;
+  std::vector<float> xs(kBlock), s(kBlock), c(kBlock);
+  size_t mismatches = 0;
+  for (uint64_t first = 0; first <= 0xffffffffull; first += kBlock) {
+    for (size_t i = 0; i < kBlock; ++i) xs[i] = std::bit_cast<float>(uint32_t(first + i));
+    vm::sin(xs.data(), s.data(), kBlock);
+    vm::cos(xs.data(), c.data(), kBlock);
+    for (size_t i = 0; i < kBlock; ++i) {
+      const bool ok = ulp_distance(s[i], std::sin(xs[i])) == 0 && ulp_distance(c[i], std::cos(xs[i])) == 0;
+      if (!ok && mismatches++ < 5) ADD_FAILURE() << "x = " << std::hexfloat << xs[i];
+    }
+  }
+  EXPECT_EQ(mismatches, 0u);
+}
+
 TEST(VmathTest, SqrtAndInverseSqrtAreExact) {
   std::vector<float> xs = sweep(0.0f, 100.0f);
   std::vector<float> a(xs.size()), b(xs.size());
