@@ -350,9 +350,8 @@ Tensor Conv2d::backward(const Tensor& x, const Tensor& y, const Tensor& grad_y, 
   const ConvGeometry g = geometry(c, x.h(), x.w());
   const int kk = c.in_channels * c.kernel * c.kernel;
   const size_t in_plane = size_t(g.H) * g.W, out_plane = g.out_pixels();
-  // Stride-1 k>1 weight gradients in tasks of about 4096 output pixels: each kernel tile ends
-  // in 24 horizontal sums, so longer runs amortise them (measured: 2048 -> 4096 px 3% faster,
-  // shorter runs much slower). Depends on the shapes only.
+  // Stride-1 k>1 weight gradients in tasks of about 4096 output pixels: few partial sums to
+  // reduce, enough tasks for two threads. Depends on the shapes only.
   ConvGeometry wgeo = g;
   if (c.stride == 1 && !g.direct && g.Wo > 0) {
     wgeo.rows_per_task = std::min(g.Ho, std::max(1, 4096 / g.Wo));
@@ -379,8 +378,11 @@ Tensor Conv2d::backward(const Tensor& x, const Tensor& y, const Tensor& grad_y, 
         kernel::pad_planes(grad_y.data() + plane * out_plane, 1, g.Ho, g.Wo, dst, padded.h(), padded.w(), pad_y, pad_x);
     });
   }
-  Tensor masked = c.leaky_relu && !pad_gradient ? Tensor::uninitialized(grad_y.n(), grad_y.c(), grad_y.h(), grad_y.w())
-                                                : Tensor();
+  // 1x1 stride-1 layers do everything per task instead (below).
+  const bool pointwise = c.stride == 1 && g.direct;
+  Tensor masked = c.leaky_relu && !pad_gradient && !pointwise
+                      ? Tensor::uninitialized(grad_y.n(), grad_y.c(), grad_y.h(), grad_y.w())
+                      : Tensor();
   const Tensor& pre = masked.empty() ? grad_y : masked;
   if (!masked.empty()) {
     const float slope = c.leaky_slope;
@@ -394,6 +396,16 @@ Tensor Conv2d::backward(const Tensor& x, const Tensor& y, const Tensor& grad_y, 
   const size_t wsize = size_t(c.out_channels) * kk;
   std::vector<float> weight_partials(tasks * wsize);
   std::vector<double> bias_partials(bias_ ? tasks * c.out_channels : 0);
+  Tensor pointwise_grad_x;  // of the 1x1 stride-1 layers
+  std::vector<float> packed_t;  // their transposed weights, packed for the input gradient
+  if (pointwise && need_grad_x) {
+    pointwise_grad_x = Tensor::uninitialized(x.n(), x.c(), x.h(), x.w());
+    std::vector<float> t(wsize);
+    for (int co = 0; co < c.out_channels; ++co)
+      for (int ci = 0; ci < c.in_channels; ++ci)
+        t[size_t(ci) * c.out_channels + co] = weight_->value.data()[size_t(co) * c.in_channels + ci];
+    packed_t = kernel::pack_weights(t.data(), c.in_channels, c.out_channels, 1);
+  }
   if (c.stride == 1) {
     const PaddedInput in = padded_input(c, g, x);
     const std::vector<int> taps = tap_offsets(c, in.w);
@@ -411,11 +423,53 @@ Tensor Conv2d::backward(const Tensor& x, const Tensor& y, const Tensor& grad_y, 
       wgeo.range(t, p0, p1);
       kernel::WeightGrad local = wg;
       int r0 = 0, r1 = 1;
-      if (g.direct) {  // flat pixel run
-        local.grad = pre.plane(n, 0) + p0;
+      if (pointwise) {
+        // One pass per flat pixel run: the gradient before the activation goes to a per-thread
+        // buffer (L2) that the weight, bias and input gradients read, instead of a full tensor
+        // written once and read three times from memory. Same kernels, tasks and summation
+        // order as layer by layer. The buffer's channel pitch is a multiple of 16 floats plus
+        // 16, so its channels' lines spread over the L1 sets.
+        const int len = int(p1 - p0);
+        const float* gsrc = grad_y.plane(n, 0) + p0;
+        size_t gplane = out_plane;
+        if (c.leaky_relu) {
+          struct alignas(64) Line { float v[16]; };
+          thread_local std::vector<Line> buffer;
+          const size_t pitch = (size_t(len) + 15) / 16 * 16 + 16;
+          if (buffer.size() * 16 < pitch * c.out_channels) buffer.resize(pitch * c.out_channels / 16);
+          float* b = buffer.data()->v;
+          for (int co = 0; co < c.out_channels; ++co)
+            kernel::leaky_backward(grad_y.plane(n, co) + p0, y.plane(n, co) + p0, c.leaky_slope, size_t(len),
+                                   b + co * pitch);
+          gsrc = b;
+          gplane = pitch;
+        }
+        local.grad = gsrc;
+        local.grad_plane = gplane;
         local.input = in.data + n * in_image + p0;
-        local.width = int(p1 - p0);
-      } else {
+        local.width = len;
+        kernel::weight_grad_rows(local, 0, 1, weight_partials.data() + task * wsize);
+        if (bias_)
+          for (int co = 0; co < c.out_channels; ++co)
+            bias_partials[task * c.out_channels + co] = sum_floats(gsrc + co * gplane, size_t(len));
+        if (need_grad_x) {
+          const int tap = 0;
+          kernel::DirectConv dc;
+          dc.input = gsrc;
+          dc.in_plane = gplane;
+          dc.in_channels = c.out_channels;
+          dc.taps = &tap;
+          dc.tap_count = 1;
+          dc.packed = packed_t.data();
+          dc.out_channels = c.in_channels;
+          dc.output = pointwise_grad_x.plane(n, 0) + p0;
+          dc.out_plane = in_plane;
+          dc.width = len;
+          kernel::direct_conv_rows(dc, 0, 1);
+        }
+        return;
+      }
+      {
         if (pad_gradient) {
           local.grad = padded.plane(n, 0) + size_t(pad_y) * padded.w() + pad_x;
           local.grad_plane = padded.plane_size();
@@ -467,13 +521,18 @@ Tensor Conv2d::backward(const Tensor& x, const Tensor& y, const Tensor& grad_y, 
     });
   }
   {
+    // Each weight's partials summed in task order, in parallel over blocks of weights.
     float* dw = weight_->grad.data();
-    std::vector<double> total(wsize, 0.0);
-    for (size_t task = 0; task < tasks; ++task) {
-      const float* part = weight_partials.data() + task * wsize;
-      for (size_t i = 0; i < wsize; ++i) total[i] += part[i];
-    }
-    for (size_t i = 0; i < wsize; ++i) dw[i] += float(total[i]);
+    constexpr size_t kBlock = 2048;
+    parallel_for((wsize + kBlock - 1) / kBlock, [&](size_t b) {
+      const size_t i0 = b * kBlock, i1 = std::min(wsize, i0 + kBlock);
+      double total[kBlock] = {};
+      for (size_t task = 0; task < tasks; ++task) {
+        const float* part = weight_partials.data() + task * wsize;
+        for (size_t i = i0; i < i1; ++i) total[i - i0] += part[i];
+      }
+      for (size_t i = i0; i < i1; ++i) dw[i] += float(total[i - i0]);
+    });
     if (bias_) {
       float* db = bias_->grad.data();
       for (int co = 0; co < c.out_channels; ++co) {
@@ -485,6 +544,7 @@ Tensor Conv2d::backward(const Tensor& x, const Tensor& y, const Tensor& grad_y, 
   }
   weight_partials = {};
   if (!need_grad_x) return Tensor();
+  if (pointwise) return pointwise_grad_x;
 
   if (c.stride == 1) {
     // dL/dx is the "full" correlation of the gradient with the flipped, transposed kernel: a
