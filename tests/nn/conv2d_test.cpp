@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cstring>
+#include <string>
 
 #include "nn/parallel.h"
 #include "test_util.h"
@@ -70,6 +71,8 @@ const ConvCase kCases[] = {
     {100, 9, 1, 1, 1, Padding::Valid, true, true, 1, 5, 41},
     {4, 5, 3, 1, 2, Padding::Same, true, true, 1, 3, 530},
     {3, 4, 3, 1, 1, Padding::Valid, true, true, 1, 4, 98},
+    // 16+ outputs: the channel-lane weight gradient of the 3x3 layers.
+    {3, 17, 3, 1, 2, Padding::Same, true, true, 1, 9, 10},
 };
 
 class Conv2dTest : public ::testing::TestWithParam<ConvCase> {};
@@ -117,32 +120,41 @@ TEST_P(Conv2dTest, GradientsMatchFiniteDifferences) {
 INSTANTIATE_TEST_SUITE_P(Shapes, Conv2dTest, ::testing::ValuesIn(kCases));
 
 TEST(Conv2d, LargeInputSameResultForOneAndTwoThreads) {
-  // Big enough for several tasks per image, so the partial-sum reduction is exercised.
-  Conv2dConfig c;
-  c.in_channels = 6;
-  c.out_channels = 5;
-  c.kernel = 3;
-  c.dilation = 2;
-  c.padding = Padding::Same;
-  c.leaky_relu = true;
-  Conv2d conv(c, "c");
-  test::randomize(conv.weight().value, 31, 0.3f);
-  Tensor x = test::random_tensor(2, 6, 70, 67, 32);
-  auto run = [&](int threads, Tensor& y, Tensor& gx, Tensor& gw) {
-    set_nn_threads(threads);
-    conv.weight().grad.zero();
-    conv.bias()->grad.zero();
-    y = conv.forward(x, true);
-    gx = conv.backward(x, y, test::random_like(y, 33), true);
-    gw = conv.weight().grad;
+  // Big enough for several tasks per image, so the partial-sum reduction is exercised; the
+  // shapes reach the pixel-lane and channel-lane weight gradients and the one-pass 1x1 backward.
+  struct Shape {
+    int in, out, kernel, dilation;
   };
-  Tensor y1, gx1, gw1, y2, gx2, gw2;
-  run(1, y1, gx1, gw1);
-  run(2, y2, gx2, gw2);
-  set_nn_threads(0);
-  EXPECT_EQ(0, std::memcmp(y1.data(), y2.data(), y1.size() * 4));
-  EXPECT_EQ(0, std::memcmp(gx1.data(), gx2.data(), gx1.size() * 4));
-  EXPECT_EQ(0, std::memcmp(gw1.data(), gw2.data(), gw1.size() * 4));
+  for (const Shape s : {Shape{6, 5, 3, 2}, Shape{20, 24, 3, 2}, Shape{24, 20, 1, 1}}) {
+    SCOPED_TRACE(std::to_string(s.in) + "->" + std::to_string(s.out) + " k" + std::to_string(s.kernel));
+    Conv2dConfig c;
+    c.in_channels = s.in;
+    c.out_channels = s.out;
+    c.kernel = s.kernel;
+    c.dilation = s.dilation;
+    c.padding = Padding::Same;
+    c.leaky_relu = true;
+    Conv2d conv(c, "c");
+    test::randomize(conv.weight().value, 31, 0.3f);
+    Tensor x = test::random_tensor(2, s.in, 70, 67, 32);
+    auto run = [&](int threads, Tensor& y, Tensor& gx, Tensor& gw, Tensor& gb) {
+      set_nn_threads(threads);
+      conv.weight().grad.zero();
+      conv.bias()->grad.zero();
+      y = conv.forward(x, true);
+      gx = conv.backward(x, y, test::random_like(y, 33), true);
+      gw = conv.weight().grad;
+      gb = conv.bias()->grad;
+    };
+    Tensor y1, gx1, gw1, gb1, y2, gx2, gw2, gb2;
+    run(1, y1, gx1, gw1, gb1);
+    run(2, y2, gx2, gw2, gb2);
+    set_nn_threads(0);
+    EXPECT_EQ(0, std::memcmp(y1.data(), y2.data(), y1.size() * 4));
+    EXPECT_EQ(0, std::memcmp(gx1.data(), gx2.data(), gx1.size() * 4));
+    EXPECT_EQ(0, std::memcmp(gw1.data(), gw2.data(), gw1.size() * 4));
+    EXPECT_EQ(0, std::memcmp(gb1.data(), gb2.data(), gb1.size() * 4));
+  }
 }
 
 TEST(Conv2d, RejectsBadShapesWithClearMessages) {
