@@ -130,15 +130,32 @@ double vmath_ns_per_lane(st::vm::UnaryKernel kernel, const std::vector<float>& x
   return median(ns);
 }
 
+// The same for a two-operand kernel.
+double vmath_ns_per_lane(st::vm::BinaryKernel kernel, const std::vector<float>& as, const std::vector<float>& bs,
+                         int runs) {
+  std::vector<float> out(as.size());
+  std::vector<double> ns;
+  for (int r = 0; r <= runs; ++r) {
+    const auto t0 = std::chrono::steady_clock::now();
+    for (size_t i = 0; i < as.size(); i += 256)
+      kernel(as.data() + i, bs.data() + i, out.data() + i, std::min<size_t>(256, as.size() - i));
+    const double t = std::chrono::duration<double, std::nano>(std::chrono::steady_clock::now() - t0).count();
+    if (r > 0) ns.push_back(t / double(as.size()));
+  }
+  return median(ns);
+}
+
 int vmath_report(int runs) {
   const size_t n = size_t(1) << 20;
-  std::vector<float> hash(n), hash_cells(n), angle(n), log_mixed(n), log_positive(n);
+  std::vector<float> hash(n), hash_cells(n), angle(n), log_mixed(n), log_positive(n), gloss(n), exp_arg(n);
   for (size_t i = 0; i < n; ++i) {
     hash[i] = float(i % 5003) * 17.3f;              // sine-hash sized arguments, all distinct
     hash_cells[i] = float((i / 16) % 5003) * 17.3f;  // ... repeated per 16 lanes (a lattice cell)
     angle[i] = float(i % 10007) * 0.00063f - 3.2f;  // angles in [-3.2, 3.1]
     log_mixed[i] = float(i % 1000) * 0.01f - 3.0f;  // 30% negative: log2(0.5 * log2(r)) for r < 2
     log_positive[i] = float(i % 1000) * 0.01f + 0.001f;
+    gloss[i] = float(4 << (i % 5));                 // specular exponents 4 ... 64
+    exp_arg[i] = float(i % 2000) * 0.01f - 10.0f;  // [-10, 10)
   }
   std::printf("vmath kernels, ns per lane (median of %d, 1 thread, 256-lane calls)\n", runs);
   std::printf("  sin, hash arguments (|x| < 9e4), distinct   %6.2f\n", vmath_ns_per_lane(st::vm::sin, hash, runs));
@@ -146,6 +163,11 @@ int vmath_report(int runs) {
   std::printf("  cos, angles in [-3.2, 3.1]                  %6.2f\n", vmath_ns_per_lane(st::vm::cos, angle, runs));
   std::printf("  log2, 30%% of lanes negative                 %6.2f\n", vmath_ns_per_lane(st::vm::log2, log_mixed, runs));
   std::printf("  log2, positive                              %6.2f\n", vmath_ns_per_lane(st::vm::log2, log_positive, runs));
+  std::printf("  exp, [-10, 10)                              %6.2f\n", vmath_ns_per_lane(st::vm::exp, exp_arg, runs));
+  std::printf("  pow, (0, 10] ^ specular exponents           %6.2f\n",
+              vmath_ns_per_lane(st::vm::pow, log_positive, gloss, runs));
+  std::printf("  atan2, [-10, 10) / (0, 10]                  %6.2f\n",
+              vmath_ns_per_lane(st::vm::atan2, exp_arg, log_positive, runs));
   return 0;
 }
 

@@ -90,8 +90,9 @@ constexpr auto kExp = make_table<11>([](int n) { return inv_factorial(n); });
 // atanh s = s sum s^2k / (2k+1), k <= 14: truncation < 1e-18 for |s| <= 0.25.
 constexpr auto kAtanh = make_table<15>([](int k) { return 1.0 / (2 * k + 1); });
 constexpr auto kAtanhMantissa = make_table<9>([](int k) { return 1.0 / (2 * k + 1); });
-// atan t = t sum (-1)^k t^2k / (2k+1), k <= 14: truncation < 1e-18 for |t| <= tan(pi/12).
-constexpr auto kAtan = make_table<15>([](int k) { return (k % 2 ? -1.0 : 1.0) / (2 * k + 1); });
+// atan t = t sum (-1)^k t^2k / (2k+1), k <= 10: truncation < 1.2e-14 relative for
+// |t| <= tan(pi/12) (2^-22 ulp of a float).
+constexpr auto kAtan = make_table<11>([](int k) { return (k % 2 ? -1.0 : 1.0) / (2 * k + 1); });
 // sinh a = a sum a^2k / (2k+1)!, k <= 8, used for |a| < 0.5.
 constexpr auto kSinh = make_table<9>([](int k) { return inv_factorial(2 * k + 1); });
 
