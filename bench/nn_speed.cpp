@@ -11,7 +11,8 @@
 // When python3 imports torch, the same cases run in PyTorch (best configuration, same threads)
 // in the same process run, and the table adds its medians and our/PyTorch ratio.
 // ST_NN_LAYERS=1 adds a per-layer forward breakdown of the inference case; ST_NN_TRAIN_LAYERS=1
-// a per-layer forward/backward breakdown of the N = 20 training steps (then exits).
+// a per-layer forward/backward breakdown of the N = 20 training steps (layer by layer, unfused;
+// then exits); ST_NN_TRAIN_ONLY=1 times only our training steps (then exits).
 #include <immintrin.h>
 #include <sys/resource.h>
 #include <unistd.h>
@@ -331,6 +332,14 @@ int main(int argc, char** argv) {
   const int threads = argc > 2 ? std::max(1, std::atoi(argv[2])) : 2;
   st::set_nn_threads(threads);
 
+  if (std::getenv("ST_NN_TRAIN_ONLY")) {  // just our four training rows: quick A/B runs
+    for (const Row& r : {train_case("train step 1x200x128x128 same", 1, 200, 128, 128, reps),
+                         train_case("train step 4x200x96x96 same", 4, 200, 96, 96, reps),
+                         train_case("train step 1x20x128x128 same", 1, 20, 128, 128, reps),
+                         train_case("train step 4x20x96x96 same", 4, 20, 96, 96, reps)})
+      std::printf("%-42s median %7.1f ms  min %7.1f ms  cpu %7.1f ms\n", r.name.c_str(), r.ms, r.min_ms, r.cpu_ms);
+    return 0;
+  }
   if (std::getenv("ST_NN_TRAIN_LAYERS")) {
     train_breakdown(1, 20, 128, 128, reps);
     train_breakdown(4, 20, 96, 96, reps);

@@ -29,6 +29,12 @@ Tensor Sequential::forward(const Tensor& x, bool training) {
   return activations_.back();
 }
 
+void Sequential::set_training_activations(std::vector<Tensor> activations) {
+  if (activations.size() != layers_.size() + 1)
+    throw std::logic_error("Sequential::set_training_activations: expected one tensor per layer plus the input");
+  activations_ = std::move(activations);
+}
+
 Tensor Sequential::backward(const Tensor& grad_y, bool need_grad_x) {
   if (activations_.size() != layers_.size() + 1)
     throw std::logic_error("Sequential::backward without a preceding training forward");

@@ -70,6 +70,9 @@ class Sequential {
   Layer& layer(size_t i) { return *layers_[i]; }
   const Layer& layer(size_t i) const { return *layers_[i]; }
   void output_shape(int& n, int& c, int& h, int& w) const;
+  /// For a model that computes some layers together: installs the activations a training
+  /// forward would have kept (the input, then every layer's output), for backward().
+  void set_training_activations(std::vector<Tensor> activations);
   /// Drops cached activations (memory) without running backward.
   void clear_cache() { activations_.clear(); }
 

@@ -58,15 +58,15 @@ DenoiseNet::DenoiseNet(const DenoiseNetConfig& config) : config_(config) {
   }
 }
 
-Tensor DenoiseNet::forward(const Tensor& x) { return net_.forward(x, true); }
-
 namespace {
 
-// Consecutive 1x1 layers [first, last] applied per run of pixels: each run's intermediate
-// activations (48 channels x kRun pixels) stay in L2 instead of streaming every layer's full
-// output through memory. Same kernel and summation order as Conv2d::forward, so the result is
-// bit-identical to the layer-by-layer path.
-Tensor fused_pointwise(Sequential& net, size_t first, size_t last, const Tensor& x) {
+// Consecutive 1x1 layers [first, last] applied per run of pixels, so that each layer reads its
+// input run from L2, where the previous layer of the chain has just written it, instead of
+// streaming every layer's full input from memory. With keep_all (training) every layer's output
+// is a full tensor, as backward needs them; otherwise (inference) the intermediate runs live in
+// per-thread buffers and only the last layer's output is a tensor. Same kernel and summation
+// order as Conv2d::forward, so the result is bit-identical to the layer-by-layer path.
+std::vector<Tensor> fused_pointwise(Sequential& net, size_t first, size_t last, const Tensor& x, bool keep_all) {
   constexpr size_t kRun = 1024;
   std::vector<const Conv2d*> convs;
   std::vector<std::vector<float>> packed;
@@ -84,21 +84,25 @@ Tensor fused_pointwise(Sequential& net, size_t first, size_t last, const Tensor&
     widest = std::max(widest, conv.config().out_channels);
   }
   const size_t plane = x.plane_size();
-  Tensor y = Tensor::uninitialized(x.n(), convs.back()->config().out_channels, x.h(), x.w());
+  std::vector<Tensor> outputs;
+  for (size_t l = 0; l < convs.size(); ++l)
+    if (keep_all || l + 1 == convs.size())
+      outputs.push_back(Tensor::uninitialized(x.n(), convs[l]->config().out_channels, x.h(), x.w()));
   const size_t runs = (plane + kRun - 1) / kRun;
   const int tap = 0;
   parallel_for(size_t(x.n()) * runs, [&](size_t task) {
     const int n = int(task / runs);
     const size_t p0 = (task % runs) * kRun, len = std::min(kRun, plane - p0);
     thread_local std::vector<float> buffers[2];
-    for (auto& b : buffers)
-      if (b.size() < size_t(widest) * kRun) b.resize(size_t(widest) * kRun);
+    if (!keep_all)
+      for (auto& b : buffers)
+        if (b.size() < size_t(widest) * kRun) b.resize(size_t(widest) * kRun);
     const float* in = x.plane(n, 0) + p0;
     size_t in_plane = plane;
     for (size_t l = 0; l < convs.size(); ++l) {
       const Conv2dConfig& cc = convs[l]->config();
-      const bool final_layer = l + 1 == convs.size();
-      float* out = final_layer ? y.plane(n, 0) + p0 : buffers[l % 2].data();
+      const bool to_tensor = keep_all || l + 1 == convs.size();
+      float* out = to_tensor ? outputs[keep_all ? l : 0].plane(n, 0) + p0 : buffers[l % 2].data();
       kernel::DirectConv dc;
       dc.input = in;
       dc.in_plane = in_plane;
@@ -108,25 +112,45 @@ Tensor fused_pointwise(Sequential& net, size_t first, size_t last, const Tensor&
       dc.packed = packed[l].data();
       dc.out_channels = cc.out_channels;
       dc.output = out;
-      dc.out_plane = final_layer ? plane : len;
+      dc.out_plane = to_tensor ? plane : len;
       dc.width = int(len);
       dc.bias = convs[l]->bias() ? convs[l]->bias()->value.data() : nullptr;
       dc.leaky = cc.leaky_relu;
       dc.slope = cc.leaky_slope;
       kernel::direct_conv_rows(dc, 0, 1);
       in = out;
-      in_plane = len;
+      in_plane = dc.out_plane;
     }
   });
-  return y;
+  return outputs;
 }
+
+// The runs of consecutive 1x1 layers that fused_pointwise computes together: 1-4 and 10-13.
+constexpr size_t kPointwiseRuns[2][2] = {{0, 3}, {9, 12}};
 
 }  // namespace
 
+Tensor DenoiseNet::forward(const Tensor& x) {
+  // As net_.forward(x, true), with the 1x1 runs fused (bit-identical).
+  std::vector<Tensor> activations{x};
+  activations.reserve(net_.size() + 1);
+  size_t next = 0;
+  for (const auto& run : kPointwiseRuns) {
+    for (; next < run[0]; ++next) activations.push_back(net_.layer(next).forward(activations.back(), true));
+    for (Tensor& t : fused_pointwise(net_, run[0], run[1], activations.back(), true))
+      activations.push_back(std::move(t));
+    next = run[1] + 1;
+  }
+  for (; next < net_.size(); ++next) activations.push_back(net_.layer(next).forward(activations.back(), true));
+  Tensor y = activations.back();
+  net_.set_training_activations(std::move(activations));
+  return y;
+}
+
 Tensor DenoiseNet::infer(const Tensor& x) {
-  Tensor h = fused_pointwise(net_, 0, 3, x);  // layers 1-4
+  Tensor h = std::move(fused_pointwise(net_, 0, 3, x, false).back());  // layers 1-4
   for (size_t i = 4; i < 9; ++i) h = net_.layer(i).forward(h, false);
-  return fused_pointwise(net_, 9, 12, h);  // layers 10-13
+  return std::move(fused_pointwise(net_, 9, 12, h, false).back());  // layers 10-13
 }
 
 Tensor DenoiseNet::backward(const Tensor& grad_out, bool want_input_grad) {

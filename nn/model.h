@@ -43,7 +43,9 @@ class DenoiseNet final : public Module {
   /// Throws std::invalid_argument on a bad config (non-positive sizes, colour index >= N).
   explicit DenoiseNet(const DenoiseNetConfig& config);
 
-  /// Training forward: keeps activations for backward(). x: (B, N, H, W).
+  /// Training forward: keeps activations for backward(). x: (B, N, H, W). Consecutive 1x1
+  /// layers run fused per pixel run (every output still kept); bit-identical to running
+  /// layers().forward(x, true).
   Tensor forward(const Tensor& x);
   /// Inference: no activations kept; consecutive 1x1 layers (1-4, 10-13) run fused per pixel
   /// run. Bit-identical to forward().

@@ -197,6 +197,33 @@ TEST(DenoiseNet, FusedInferenceEqualsLayerByLayerForward) {
     }
 }
 
+TEST(DenoiseNet, FusedTrainingForwardEqualsLayerByLayer) {
+  // forward() runs the 1x1 layers fused per pixel run; its output, and the gradients backward
+  // computes from the activations it keeps, equal the plain Sequential path bit for bit.
+  DenoiseNetConfig c;
+  c.input_channels = 7;
+  c.init = InitScheme::Xavier;
+  c.padding = Padding::Same;
+  DenoiseNet net(c);
+  Tensor x = test::random_tensor(2, 7, 37, 41, 12);  // 1517-pixel planes: a ragged second run
+  auto step = [&](bool fused, Tensor& y, Tensor& gx, std::vector<Tensor>& grads) {
+    net.zero_grad();
+    y = fused ? net.forward(x) : net.layers().forward(x, true);
+    gx = net.backward(test::random_like(y, 13), true);
+    grads.clear();
+    for (Parameter* p : net.parameters()) grads.push_back(p->grad);
+  };
+  Tensor y1, gx1, y2, gx2;
+  std::vector<Tensor> g1, g2;
+  step(true, y1, gx1, g1);
+  step(false, y2, gx2, g2);
+  ASSERT_TRUE(y1.same_shape(y2));
+  EXPECT_EQ(0, std::memcmp(y1.data(), y2.data(), y1.size() * 4));
+  EXPECT_EQ(0, std::memcmp(gx1.data(), gx2.data(), gx1.size() * 4));
+  ASSERT_EQ(g1.size(), g2.size());
+  for (size_t i = 0; i < g1.size(); ++i) EXPECT_EQ(0, std::memcmp(g1[i].data(), g2[i].data(), g1[i].size() * 4)) << i;
+}
+
 TEST(DenoiseNet, DescriptionRoundTrips) {
   DenoiseNetConfig c = tiny(Padding::Same);
   DenoiseNet net(c);
