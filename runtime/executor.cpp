@@ -1,7 +1,8 @@
 // The executor: runs an exec::Plan (runtime/exec_plan.h) over chunks of samples.
 //
 // Per run, scalar values (constants, uniforms and ops over them) are computed once with
-// eval_op. Chunks of ExecutorOptions::chunk samples are handed to TBB workers inside a
+// eval_op. Chunks of ExecutorOptions::chunk samples (trace_chunk with trace planes) are
+// handed to TBB workers inside a
 // task_arena of `threads` threads; each worker owns a workspace of lane buffers (one
 // per plan slot), kept from run to run with the plan's operands bound to its addresses.
 // Within a chunk the instructions run in program order, each one kernel
@@ -82,8 +83,8 @@ struct Workspace {
   std::vector<uint32_t> scalars;  // this run's scalar table (a copy: stable addresses)
   uint64_t run_id = 0;            // run whose scalars are in `scalars`
   BoundPlan bound[2];             // [0] traced, [1] untraced
-  Workspace(size_t num_slots, size_t stride, size_t num_flags, size_t num_scalars)
-      : slots(num_slots * stride), scratch(3 * stride), flags(num_flags, 0), scalars(num_scalars, 0) {}
+  Workspace(size_t slot_lanes, size_t stride, size_t num_flags, size_t num_scalars)
+      : slots(slot_lanes), scratch(3 * stride), flags(num_flags, 0), scalars(num_scalars, 0) {}
 };
 
 void bind(BoundPlan& b, const exec::Plan& plan, Workspace& ws, size_t stride) {
@@ -211,7 +212,8 @@ struct Executor::Impl {
   exec::Plan traced, untraced;
   std::vector<InputSlot> inputs;
   ExecutorOptions options;
-  size_t chunk = 256, stride = 256;
+  // Lanes per chunk and between slot buffers: [0] runs with trace planes, [1] without.
+  size_t chunk[2] = {256, 256}, stride[2] = {256, 256};
   std::unique_ptr<tbb::task_arena> arena;
   std::unique_ptr<tbb::enumerable_thread_specific<Workspace>> workspaces;
   mutable std::atomic<uint64_t> runs{0};
@@ -228,14 +230,16 @@ Executor::Executor(const Program& program, ExecutorOptions options) : impl_(std:
   im.untraced = exec::build_plan(program, false);
   im.inputs = program.inputs;
   im.options = options;
-  im.chunk = std::max<size_t>(1, options.chunk);
-  im.stride = (im.chunk + 15) / 16 * 16;
+  im.chunk[1] = std::max<size_t>(1, options.chunk);
+  im.chunk[0] = options.trace_chunk > 0 ? options.trace_chunk : kTraceChunkFactor * im.chunk[1];
+  for (int w = 0; w < 2; ++w) im.stride[w] = (im.chunk[w] + 15) / 16 * 16;
   // More threads than cores only makes TBB print a warning and ignore the surplus.
   if (options.threads > 0)
     im.arena = std::make_unique<tbb::task_arena>(std::min(options.threads, tbb::info::default_concurrency()));
   else im.arena = std::make_unique<tbb::task_arena>();
   im.workspaces = std::make_unique<tbb::enumerable_thread_specific<Workspace>>(
-      std::max(im.traced.num_slots, im.untraced.num_slots), im.stride,
+      std::max(im.traced.num_slots * im.stride[0], im.untraced.num_slots * im.stride[1]),
+      std::max(im.stride[0], im.stride[1]),
       std::max(im.traced.num_flags, im.untraced.num_flags), std::max(im.traced.num_scalars, im.untraced.num_scalars));
 }
 
@@ -290,10 +294,10 @@ void Executor::run(size_t count, std::span<const void* const> inputs, std::span<
     return w.plane < trace_planes.size() ? trace_planes[w.plane] : nullptr;
   };
 
-  const size_t chunk = im.chunk, stride = im.stride;
+  const int which = &plan == &im.traced ? 0 : 1;
+  const size_t chunk = im.chunk[which], stride = im.stride[which];
   const size_t num_chunks = (count + chunk - 1) / chunk;
   const uint64_t run_id = ++im.runs;
-  const int which = &plan == &im.traced ? 0 : 1;
 
   auto run_chunk = [&](Workspace& ws, size_t start, size_t n) {
     for (const exec::DirectWrite& dw : plan.direct_writes) {

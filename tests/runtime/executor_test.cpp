@@ -511,10 +511,10 @@ TEST(ExecutorTest, FinishedLoopIterationsAreSkipped) {
   const int iterations = 12;
   Case c = unrolled_loop(count, iterations);
   FormulaSampler with_skip, without_skip;
-  Result skipped = run(c, {2, 128}, &with_skip);
+  Result skipped = run(c, {2, 128, 128}, &with_skip);  // traced chunks of 128 lanes too
   Case plain = c;
   plain.program = without_guards(c.program);
-  Result full = run(plain, {2, 128}, &without_skip);
+  Result full = run(plain, {2, 128, 128}, &without_skip);
   EXPECT_TRUE(same_bits(skipped, full));
   expect_matches_interpreter(c, skipped);
   // Chunks of 128 lanes share n, so iteration k samples exactly the chunks with n > k.
