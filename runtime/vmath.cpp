@@ -210,7 +210,15 @@ ST_INLINE V8d sinh_small(V8d a) { return a * horner(a * a, kSinh.c); }
 
 // --- drivers ------------------------------------------------------------------------
 
-ST_INLINE V8d widen(V8f x) { return __builtin_convertvector(x, V8d); }
+ST_INLINE V8d widen(V8f x) {
+#if defined(__AVX512F__)
+  // One instruction (GCC splits the generic form in two halves); maskz: no "undefined"
+  // source operand, which GCC 12 warns about.
+  return (V8d)_mm512_maskz_cvtps_pd(0xff, (__m256)x);
+#else
+  return __builtin_convertvector(x, V8d);
+#endif
+}
 ST_INLINE V8f narrow(V8d x) { return __builtin_convertvector(x, V8f); }
 ST_INLINE bool any(V8i m) {
   uint64_t w[4];
