@@ -72,7 +72,7 @@ ConvGeometry geometry(const Conv2dConfig& c, int H, int W) {
   }
   g.direct = c.kernel == 1 && c.stride == 1;
   if (g.direct) {
-    g.pixels_per_task = kTargetPixelsPerTask;
+    g.pixels_per_task = kernel::kPointwiseTaskPixels;
     g.tasks_per_image = int((g.out_pixels() + g.pixels_per_task - 1) / g.pixels_per_task);
   } else {
     // Tasks two apart must touch disjoint input rows, so the backward scatter can run the even
@@ -86,17 +86,7 @@ ConvGeometry geometry(const Conv2dConfig& c, int H, int W) {
   return g;
 }
 
-// Sum in 8 independent double lanes (vectorisable, fixed order), then the lanes in order.
-double sum_floats(const float* v, size_t n) {
-  double lane[8] = {};
-  size_t i = 0;
-  for (; i + 8 <= n; i += 8)
-    for (int j = 0; j < 8; ++j) lane[j] += v[i + j];
-  for (; i < n; ++i) lane[i % 8] += v[i];
-  double s = 0;
-  for (double l : lane) s += l;
-  return s;
-}
+using kernel::sum_floats;
 
 std::vector<float>& thread_buffer(int which, size_t size) {
   thread_local std::vector<float> buffers[2];
@@ -521,18 +511,7 @@ Tensor Conv2d::backward(const Tensor& x, const Tensor& y, const Tensor& grad_y, 
     });
   }
   {
-    // Each weight's partials summed in task order, in parallel over blocks of weights.
-    float* dw = weight_->grad.data();
-    constexpr size_t kBlock = 2048;
-    parallel_for((wsize + kBlock - 1) / kBlock, [&](size_t b) {
-      const size_t i0 = b * kBlock, i1 = std::min(wsize, i0 + kBlock);
-      double total[kBlock] = {};
-      for (size_t task = 0; task < tasks; ++task) {
-        const float* part = weight_partials.data() + task * wsize;
-        for (size_t i = i0; i < i1; ++i) total[i - i0] += part[i];
-      }
-      for (size_t i = i0; i < i1; ++i) dw[i] += float(total[i - i0]);
-    });
+    kernel::add_partials(weight_partials.data(), tasks, wsize, weight_->grad.data());
     if (bias_) {
       float* db = bias_->grad.data();
       for (int co = 0; co < c.out_channels; ++co) {

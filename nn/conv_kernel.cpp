@@ -6,6 +6,8 @@
 #include <algorithm>
 #include <cstring>
 
+#include "nn/parallel.h"
+
 namespace st::kernel {
 
 namespace {
@@ -183,6 +185,30 @@ void leaky_backward_padded(const float* g, const float* y, float slope, int h, i
     leaky_backward(g + s, y + s, slope, size_t(x1 - x0), row + x0);
     std::fill(row + x1, row + pw, 0.0f);
   }
+}
+
+double sum_floats(const float* v, size_t n) {
+  double lane[8] = {};
+  size_t i = 0;
+  for (; i + 8 <= n; i += 8)
+    for (int j = 0; j < 8; ++j) lane[j] += v[i + j];
+  for (; i < n; ++i) lane[i % 8] += v[i];
+  double s = 0;
+  for (double l : lane) s += l;
+  return s;
+}
+
+void add_partials(const float* partials, size_t tasks, size_t size, float* grad) {
+  constexpr size_t kBlock = 2048;
+  parallel_for((size + kBlock - 1) / kBlock, [&](size_t b) {
+    const size_t i0 = b * kBlock, i1 = std::min(size, i0 + kBlock);
+    double total[kBlock] = {};
+    for (size_t task = 0; task < tasks; ++task) {
+      const float* part = partials + task * size;
+      for (size_t i = i0; i < i1; ++i) total[i - i0] += part[i];
+    }
+    for (size_t i = i0; i < i1; ++i) grad[i] += float(total[i - i0]);
+  });
 }
 
 void pad_planes(const float* src, int channels, int h, int w, float* dst, int ph, int pw, int top, int left) {

@@ -63,6 +63,17 @@ struct WeightGrad {
 };
 void weight_grad_rows(const WeightGrad& a, int row0, int row1, float* dw);
 
+/// Pixels per task of the 1x1 stride-1 layers (Conv2d and pointwise_chain_backward split
+/// alike, so that their partial sums, and so their results, are the same bits).
+constexpr size_t kPointwiseTaskPixels = 2048;
+
+/// Sum in 8 independent double lanes (vectorisable, fixed order), then the lanes in order.
+double sum_floats(const float* v, size_t n);
+
+/// grad[i] += float(sum over tasks, in task order, of partials[task * size + i]) in double:
+/// the fixed-order reduction of per-task weight gradients (parallel over blocks of i).
+void add_partials(const float* partials, size_t tasks, size_t size, float* grad);
+
 /// Leaky ReLU backward from the sign of the output: out[i] = y[i] > 0 ? g[i] : g[i] * slope.
 void leaky_backward(const float* g, const float* y, float slope, size_t n, float* out);
 

@@ -73,6 +73,9 @@ class Sequential {
   /// For a model that computes some layers together: installs the activations a training
   /// forward would have kept (the input, then every layer's output), for backward().
   void set_training_activations(std::vector<Tensor> activations);
+  /// The activations the last training forward kept, for a model that runs its own backward
+  /// (it drops them as it goes, as backward() does).
+  std::vector<Tensor>& training_activations() { return activations_; }
   /// Drops cached activations (memory) without running backward.
   void clear_cache() { activations_.clear(); }
 

@@ -4,12 +4,14 @@
 #include <cmath>
 #include <cstdio>
 #include <algorithm>
+#include <iterator>
 #include <sstream>
 #include <stdexcept>
 
 #include "nn/conv_kernel.h"
 #include "nn/init.h"
 #include "nn/parallel.h"
+#include "nn/pointwise_chain.h"
 
 namespace st {
 
@@ -154,7 +156,35 @@ Tensor DenoiseNet::infer(const Tensor& x) {
 }
 
 Tensor DenoiseNet::backward(const Tensor& grad_out, bool want_input_grad) {
-  return net_.backward(grad_out, want_input_grad);
+  // As net_.backward(), with each 1x1 run in one pass per pixel run (bit-identical); every
+  // activation is dropped as soon as the layers that need it are done.
+  std::vector<Tensor>& act = net_.training_activations();
+  if (act.size() != net_.size() + 1) throw std::logic_error("DenoiseNet::backward without a preceding forward");
+  check_same_shape(act.back(), grad_out, "DenoiseNet::backward: output gradient");
+  Tensor grad = grad_out;
+  size_t top = net_.size();  // layers [0, top) are still to do
+  for (size_t r = std::size(kPointwiseRuns); r-- > 0;) {
+    const size_t first = kPointwiseRuns[r][0], last = kPointwiseRuns[r][1];
+    for (; top > last + 1; act.pop_back()) {
+      --top;
+      grad = net_.layer(top).backward(act[top], act[top + 1], grad, true);
+    }
+    std::vector<Conv2d*> run;
+    std::vector<const Tensor*> run_act{&act[first]};
+    for (size_t i = first; i <= last; ++i) {
+      run.push_back(static_cast<Conv2d*>(&net_.layer(i)));
+      run_act.push_back(&act[i + 1]);
+    }
+    grad = pointwise_chain_backward(run, run_act, grad, first > 0 || want_input_grad);
+    act.resize(first + 1);
+    top = first;
+  }
+  for (; top > 0; act.pop_back()) {
+    --top;
+    grad = net_.layer(top).backward(act[top], act[top + 1], grad, top > 0 || want_input_grad);
+  }
+  net_.clear_cache();
+  return want_input_grad ? std::move(grad) : Tensor();
 }
 
 std::string DenoiseNet::describe() const {

@@ -50,7 +50,8 @@ class DenoiseNet final : public Module {
   /// Inference: no activations kept; consecutive 1x1 layers (1-4, 10-13) run fused per pixel
   /// run. Bit-identical to forward().
   Tensor infer(const Tensor& x);
-  /// After forward(): adds dL/dparams for dL/dy = grad_out (shape of forward's output).
+  /// After forward(): adds dL/dparams for dL/dy = grad_out (shape of forward's output). The
+  /// 1x1 runs go backward in one pass per pixel run; bit-identical to layers().backward().
   /// Returns dL/dx (B, N, H, W) when want_input_grad (Taylor feature importance), else empty.
   Tensor backward(const Tensor& grad_out, bool want_input_grad = false);
 

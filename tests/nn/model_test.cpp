@@ -197,19 +197,20 @@ TEST(DenoiseNet, FusedInferenceEqualsLayerByLayerForward) {
     }
 }
 
-TEST(DenoiseNet, FusedTrainingForwardEqualsLayerByLayer) {
-  // forward() runs the 1x1 layers fused per pixel run; its output, and the gradients backward
-  // computes from the activations it keeps, equal the plain Sequential path bit for bit.
+TEST(DenoiseNet, FusedTrainingStepEqualsLayerByLayer) {
+  // forward() and backward() run the 1x1 layers fused per pixel run; the output, the input
+  // gradient and every parameter gradient equal the plain Sequential path's bit for bit.
   DenoiseNetConfig c;
   c.input_channels = 7;
   c.init = InitScheme::Xavier;
   c.padding = Padding::Same;
   DenoiseNet net(c);
-  Tensor x = test::random_tensor(2, 7, 37, 41, 12);  // 1517-pixel planes: a ragged second run
+  Tensor x = test::random_tensor(2, 7, 50, 45, 12);  // 2250 pixels: ragged last runs and tasks
   auto step = [&](bool fused, Tensor& y, Tensor& gx, std::vector<Tensor>& grads) {
     net.zero_grad();
     y = fused ? net.forward(x) : net.layers().forward(x, true);
-    gx = net.backward(test::random_like(y, 13), true);
+    const Tensor g = test::random_like(y, 13);
+    gx = fused ? net.backward(g, true) : net.layers().backward(g, true);
     grads.clear();
     for (Parameter* p : net.parameters()) grads.push_back(p->grad);
   };
