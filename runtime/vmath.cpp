@@ -226,6 +226,14 @@ ST_INLINE bool any(V8i m) {
   return (w[0] | w[1] | w[2] | w[3]) != 0;
 }
 
+ST_INLINE bool same_lanes(V8i a, V8i b) {
+#if defined(__AVX512F__) && defined(__AVX512VL__)
+  return _mm256_cmpeq_epi32_mask((__m256i)a, (__m256i)b) == 0xff;
+#else
+  return !any(a != b);
+#endif
+}
+
 // out[i] = fast(x) lane-wise; lanes where `special` is set are recomputed with `libm`.
 template <class Fast, class Special, class Libm>
 ST_INLINE void map1(const float* x, float* out, size_t n, Fast fast, Special special, Libm libm) {
@@ -265,10 +273,27 @@ ST_INLINE void map1_checked(const float* x, float* out, size_t n, Fast fast, Lib
   uint32_t redo_at[kSegment + 8];  // + 8: a block's append writes 8 lanes
   float redo_x[kSegment + 8];
   size_t count = 0;
+  // A block whose 8 arguments are all, bit for bit, the previous block's last argument
+  // gets that lane's value and flag: sine hashes take one argument per lattice cell, so
+  // blocks inside a cell wider than 8 lanes repeat (fbm's coarse octaves: most blocks).
+  // A flagged lane's value is fixed by flush() as any other.
+  V8i last_bits{};
+  Checked last{};
+  bool have_last = false;
   auto block = [&](const float* src, float* dst, uint32_t first) {
     V8f xf;
     std::memcpy(&xf, src, sizeof xf);
-    Checked c = fast(xf);
+    const V8i bits = (V8i)xf;
+    Checked c;
+    if (have_last && same_lanes(bits, V8i{} + last_bits[7])) {
+      // Broadcast as integers: 0.0f + x would turn -0 into +0.
+      c = Checked{(V8f)(V8i{} + ((V8i)last.r)[7]), V8i{} + last.redo[7]};
+    } else {
+      c = fast(xf);
+      last_bits = bits;
+      have_last = true;
+    }
+    last = c;
 #if defined(__AVX512F__) && defined(__AVX512VL__)
     // Append of the flagged lanes without branches: compress them to the front.
     const __mmask8 m = _mm256_test_epi32_mask((__m256i)c.redo, (__m256i)c.redo);

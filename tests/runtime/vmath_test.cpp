@@ -113,6 +113,11 @@ TEST(VmathTest, SinAndCosEqualGlibcOverHashSizedArguments) {
   for (int i = 0; i <= 1000000; ++i) xs.push_back(-1e5f + 2e5f * float(i) / 1000000.0f);
   for (int cx = -150; cx <= 150; ++cx)
     for (int cy = -150; cy <= 150; ++cy) xs.push_back(float(cx) * 127.1f + float(cy) * 311.7f);
+  // Runs of one argument, as lattice cells give them (the kernels reuse repeated blocks).
+  for (int cell = 0; cell < 20000; ++cell)
+    for (int k = 0; k <= cell % 29; ++k) xs.push_back(float(cell - 10000) * 127.1f + float(cell % 7) * 311.7f);
+  for (float v : {-0.0f, 0.0f, -0.0f, 1e-40f, -1e-40f})
+    for (int k = 0; k < 24; ++k) xs.push_back(v);  // repeated blocks keep signed zeros
   std::vector<float> s(xs.size()), c(xs.size());
   vm::sin(xs.data(), s.data(), xs.size());
   vm::cos(xs.data(), c.data(), xs.size());
