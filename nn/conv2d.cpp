@@ -340,11 +340,14 @@ Tensor Conv2d::backward(const Tensor& x, const Tensor& y, const Tensor& grad_y, 
   const ConvGeometry g = geometry(c, x.h(), x.w());
   const int kk = c.in_channels * c.kernel * c.kernel;
   const size_t in_plane = size_t(g.H) * g.W, out_plane = g.out_pixels();
-  // Stride-1 k>1 weight gradients in tasks of about 4096 output pixels: few partial sums to
-  // reduce, enough tasks for two threads. Depends on the shapes only.
+  // Stride-1 k>1 weight gradients in tasks of at most about 4096 output pixels, of equal row
+  // counts (96 rows: 3 x 32, not 42 + 42 + 12): few partial sums to reduce, tasks that balance
+  // over two threads. Depends on the shapes only.
   ConvGeometry wgeo = g;
   if (c.stride == 1 && !g.direct && g.Wo > 0) {
-    wgeo.rows_per_task = std::min(g.Ho, std::max(1, 4096 / g.Wo));
+    const int most = std::min(g.Ho, std::max(1, 4096 / g.Wo));
+    const int count = (g.Ho + most - 1) / most;
+    wgeo.rows_per_task = (g.Ho + count - 1) / count;
     wgeo.tasks_per_image = (g.Ho + wgeo.rows_per_task - 1) / wgeo.rows_per_task;
   }
   const size_t tasks = size_t(x.n()) * wgeo.tasks_per_image;
