@@ -198,9 +198,21 @@ std::string concat(std::initializer_list<std::string_view> parts) {
   return s;
 }
 
+// Whether a guard holds on some lane. Guards are mostly all true (early loop iterations)
+// or all false (late ones): 64 lanes at a time with an early exit, in 512-bit ORs on two
+// accumulators (GCC made it one 256-bit OR chain, a third of the dispatch loop's time in
+// loop-heavy programs).
 bool any_true(const uint32_t* lanes, size_t n) {
+  size_t i = 0;
+#if defined(__AVX512F__)
+  for (; i + 64 <= n; i += 64) {
+    const __m512i a = _mm512_or_si512(_mm512_loadu_si512(lanes + i), _mm512_loadu_si512(lanes + i + 16));
+    const __m512i b = _mm512_or_si512(_mm512_loadu_si512(lanes + i + 32), _mm512_loadu_si512(lanes + i + 48));
+    if (_mm512_test_epi32_mask(_mm512_or_si512(a, b), _mm512_or_si512(a, b)) != 0) return true;
+  }
+#endif
   uint32_t any = 0;
-  for (size_t i = 0; i < n; ++i) any |= lanes[i];
+  for (; i < n; ++i) any |= lanes[i];
   return any != 0;
 }
 
