@@ -4,16 +4,17 @@
 // - Exact ops (floor ceil trunc round roundEven fract sqrt inversesqrt, see the inline
 //   element functions below) are bit-equal to the C library / to scalar_ops.cpp.
 // - Transcendental ops evaluate in double precision (argument reduction and series with
-//   truncation error below 1e-15 relative) and round once to float, so the result is
-//   within 0.5 ulp + 2^-28 ulp of the exact value: in practice the correctly rounded
-//   float. Against glibc's float functions (themselves 0.5..2 ulp) the difference is
+//   truncation error below 3e-13 relative; sin/cos see below) and round once to float, so
+//   the result is within 0.5 ulp + 2^-18 ulp of the exact value: in practice the
+//   correctly rounded float. Against glibc's float functions (themselves 0.5..2 ulp) the difference is
 //   at most kUlpBoundVsLibm ulp; against the correctly rounded value at most 1 ulp.
 // - sin and cos are bit-equal to glibc's sinf/cosf: lanes whose value lies within 0.07
 //   ulp of a rounding tie (where glibc, at most ~0.56 ulp off, may round differently)
 //   are recomputed with glibc. Sine hashes (fract(sin(x) * 43758.5453)) then agree with
 //   the C library, and so with the reference interpreter, bit for bit. (Checked for all
-//   2^32 floats against glibc 2.36 offline; the tests sweep densely. Their series stop
-//   at 1e-11 relative, enough for the tie test: see near_tie in vmath.cpp.)
+//   2^32 floats against glibc 2.36 by vmath_test's DISABLED_...ForEveryFloat, 90 s; the
+//   default tests sweep densely. Their series stop at 6e-12 relative, enough for the tie
+//   test: see near_tie in vmath.cpp.)
 // - Lanes outside a kernel's fast domain are recomputed with the C library's float
 //   function, so NaN, ±Inf, poles and huge arguments behave exactly as glibc: e.g.
 //   sin(1e30f) is glibc's exactly reduced value, pow(-8, 1/3) is NaN, asin(2) is NaN.
