@@ -5,7 +5,7 @@
 //   element functions below) are bit-equal to the C library / to scalar_ops.cpp.
 // - Transcendental ops evaluate in double precision (argument reduction and series with
 //   truncation error below 3e-13 relative; sin/cos see below) and round once to float, so
-//   the result is within 0.5 ulp + 2^-18 ulp of the exact value: in practice the
+//   the result is within 0.5 ulp + 2^-17 ulp of the exact value: in practice the
 //   correctly rounded float. Against glibc's float functions (themselves 0.5..2 ulp) the difference is
 //   at most kUlpBoundVsLibm ulp; against the correctly rounded value at most 1 ulp.
 // - sin and cos are bit-equal to glibc's sinf/cosf: lanes whose value lies within 0.07
