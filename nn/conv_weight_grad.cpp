@@ -3,17 +3,17 @@
 // product of the output gradient (Cout x pixels) with the input's (ci, tap) columns
 // (pixels x Cin*taps), reduced over pixels. Two kernels:
 //
-// - channel lanes (Cout >= 16 with a kernel larger than 1x1: the dilated 3x3 layers): a
-//   segment of up to 128 pixels of the gradient is transposed into a pixel-major buffer (48
-//   channels x 128 pixels = 24 KB, stays in L1), then each register tile holds 48 output
-//   channels (3 vectors) x 8 columns: per pixel, 3 gradient loads and 8 broadcasts of input
-//   values feed 24 FMAs. The accumulators are the weight gradients themselves (no horizontal
-//   sums); they are parked in memory between segments. The pixel-lane kernel's 6 columns per
-//   tile streamed 24 KB of input from L2 per 1536 FMAs (L2-bound). Measured on 48->48 3x3,
-//   one thread: 110 -> 170 GFLOP/s with the data in cache (best of 60), a training step's 3x3
-//   backward 12.5 -> 10.5 ms (1x48x128x128).
-// - pixel lanes (1x1 layers, and Cout < 16: the output layer, the discriminator's logits): 4
-//   output channels x 6 columns of 16-pixel partial sums, summed across lanes at the end.
+// - channel lanes (Cout >= 16: every layer but the output layer): a segment of up to 128 pixels
+//   of the gradient is transposed into a pixel-major buffer (48 channels x 128 pixels = 24 KB,
+//   stays in L1), then each register tile holds 48 output channels (3 vectors) x 8 columns: per
+//   pixel, 3 gradient loads and 8 broadcasts of input values feed 24 FMAs. The accumulators are
+//   the weight gradients themselves (no horizontal sums); they are parked in memory between
+//   segments. The pixel-lane kernel's 6 columns per tile streamed 24 KB of input from L2 per
+//   1536 FMAs (L2-bound). Measured on 48->48 3x3, one thread: 110 -> 170 GFLOP/s with the data
+//   in cache (best of 60), a training step's 3x3 backward 12.5 -> 10.5 ms (1x48x128x128); on
+//   the 1x1 layers (gradient from the one-pass backward's buffer) training steps 1.01-1.025x.
+// - pixel lanes (Cout < 16: the output layer, the discriminator's logits): 4 output channels x
+//   6 columns of 16-pixel partial sums, summed across lanes at the end.
 #include <immintrin.h>
 
 #include <algorithm>
@@ -149,7 +149,8 @@ void weight_grad_channel_lanes(const WeightGrad& a, int row0, int row1, float* d
   // prefetched into L2 a few lines per tile (their data was just written by the passes before,
   // and sits in L3): measured 1.04-1.05x on a training step's 3x3 backward, one thread.
   const int last_tap = a.taps[a.tap_count - 1];
-  const size_t last_row = size_t(last_tap) / a.in_row * a.in_row, last_extent = size_t(last_tap) - last_row;
+  const size_t last_row = a.in_row ? size_t(last_tap) / a.in_row * a.in_row : 0;
+  const size_t last_extent = size_t(last_tap) - last_row;
   thread_local std::vector<const char*> ahead;
   auto plan_prefetch = [&](int r, int x0) {
     ahead.clear();
@@ -307,9 +308,7 @@ void weight_grad_pixel_lanes(const WeightGrad& a, int row0, int row1, float* dw)
 }  // namespace
 
 void weight_grad_rows(const WeightGrad& a, int row0, int row1, float* dw) {
-  // 1x1 layers keep the pixel lanes: with 6 columns per tile instead of 54 the transposition
-  // does not pay (measured 1.2x slower on the 48->48 layers' backward).
-  if (a.out_channels >= 16 && a.tap_count > 1)
+  if (a.out_channels >= 16)
     weight_grad_channel_lanes(a, row0, row1, dw);
   else
     weight_grad_pixel_lanes(a, row0, row1, dw);

@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: MIT
 // kernel::weight_grad_rows against a double-precision reference, on shapes that reach both
-// kernels (channel lanes for >= 16 output channels and k > 1, pixel lanes otherwise) and their
+// kernels (channel lanes for >= 16 output channels, pixel lanes below) and their
 // edges: partial channel vectors and column tiles, rows longer than one 128-pixel segment,
 // padded row pitches.
 #include <gtest/gtest.h>
@@ -67,11 +67,12 @@ TEST_P(WeightGradKernelTest, MatchesDoubleReference) {
 
 const WeightGradCase kWeightGradCases[] = {
     {48, 48, 3, 2, 3, 130},  // the hidden 3x3 layers; two segments, the second 2 pixels wide
-    {48, 48, 1, 1, 1, 300},  // a 1x1 layer's flat pixel run (pixel lanes)
+    {48, 48, 1, 1, 1, 300},  // a 1x1 layer's flat pixel run (no row pitch)
     {20, 5, 3, 1, 4, 37},    // a partial channel vector, 45 columns (last tile 5 wide)
     {50, 3, 3, 8, 2, 17},    // four channel vectors (3 + 1), dilation 8
     {16, 7, 3, 1, 5, 16},    // exactly one vector and one 16-pixel block
     {3, 48, 1, 1, 2, 70},    // the output layer: pixel lanes
+    {5, 200, 1, 1, 1, 100},  // pixel lanes, 1x1 with many inputs
     {9, 4, 3, 1, 3, 33},     // pixel lanes with remainder channels and columns
 };
 
