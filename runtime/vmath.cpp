@@ -265,7 +265,7 @@ ST_INLINE void map1(const float* x, float* out, size_t n, Fast fast, Special spe
 // The inputs are kept because `out` may be `x`.
 struct Checked {
   V8f r;
-  V8i redo;
+  uint32_t redo;  // bit k: lane k is recomputed
 };
 template <class Fast, class Libm>
 ST_INLINE void map1_checked(const float* x, float* out, size_t n, Fast fast, Libm libm) {
@@ -287,7 +287,7 @@ ST_INLINE void map1_checked(const float* x, float* out, size_t n, Fast fast, Lib
     Checked c;
     if (have_last && same_lanes(bits, V8i{} + last_bits[7])) {
       // Broadcast as integers: 0.0f + x would turn -0 into +0.
-      c = Checked{(V8f)(V8i{} + ((V8i)last.r)[7]), V8i{} + last.redo[7]};
+      c = Checked{(V8f)(V8i{} + ((V8i)last.r)[7]), (last.redo >> 7 & 1) ? 0xffu : 0u};
     } else {
       c = fast(xf);
       last_bits = bits;
@@ -296,7 +296,7 @@ ST_INLINE void map1_checked(const float* x, float* out, size_t n, Fast fast, Lib
     last = c;
 #if defined(__AVX512F__) && defined(__AVX512VL__)
     // Append of the flagged lanes without branches: compress them to the front.
-    const __mmask8 m = _mm256_test_epi32_mask((__m256i)c.redo, (__m256i)c.redo);
+    const __mmask8 m = __mmask8(c.redo);
     const __m256i at = _mm256_add_epi32(_mm256_set1_epi32(int(first)), _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7));
     _mm256_storeu_si256(reinterpret_cast<__m256i*>(redo_at + count), _mm256_maskz_compress_epi32(m, at));
     _mm256_storeu_ps(redo_x + count, _mm256_maskz_compress_ps(m, (__m256)xf));
@@ -305,7 +305,7 @@ ST_INLINE void map1_checked(const float* x, float* out, size_t n, Fast fast, Lib
     for (int k = 0; k < 8; ++k) {  // branch-free append of the flagged lanes
       redo_at[count] = first + uint32_t(k);
       redo_x[count] = xf[k];
-      count += c.redo[k] != 0;
+      count += (c.redo >> k) & 1;
     }
 #endif
     std::memcpy(dst, &c.r, sizeof c.r);
@@ -359,13 +359,24 @@ ST_INLINE void map1_checked(const float* x, float* out, size_t n, Fast fast, Lib
 // across a power of two (rounding up into the next binade is an ordinary carry). Float
 // denormal results round elsewhere and are rare: they are flagged.
 constexpr double kTieBand = 0.07;
-ST_INLINE V8i near_tie(V8d v) {
+// Lane bits (bit k: lane k) straight from the compares, as AVX-512 mask registers.
+ST_INLINE uint32_t near_tie(V8d v) {
   constexpr int64_t kHalf = int64_t(1) << 28, kBand = int64_t(kTieBand * 0x1p29);
   const V8l d = ((V8l)v & ((int64_t(1) << 29) - 1)) - kHalf;
-  const V8l tie = (d < kBand) & (d > -kBand);
   const V8d a = vabs(v);
-  const V8l denormal = (a < 0x1p-126) & (a != 0.0);
-  return __builtin_convertvector(tie | denormal, V8i);
+#if defined(__AVX512F__)
+  const __m512i di = (__m512i)d;
+  const __mmask8 tie = _mm512_cmplt_epi64_mask(di, _mm512_set1_epi64(kBand)) &
+                       _mm512_cmpgt_epi64_mask(di, _mm512_set1_epi64(-kBand));
+  const __mmask8 denormal = _mm512_cmp_pd_mask((__m512d)a, _mm512_set1_pd(0x1p-126), _CMP_LT_OQ) &
+                            _mm512_cmp_pd_mask((__m512d)a, _mm512_setzero_pd(), _CMP_NEQ_OQ);
+  return uint32_t(tie | denormal);
+#else
+  const V8l flagged = ((d < kBand) & (d > -kBand)) | ((a < 0x1p-126) & (a != 0.0));
+  uint32_t bits = 0;
+  for (int k = 0; k < 8; ++k) bits |= uint32_t(flagged[k] != 0) << k;
+  return bits;
+#endif
 }
 
 template <class Fast, class Special, class Libm>
@@ -396,6 +407,17 @@ ST_INLINE void map2(const float* a, const float* b, float* out, size_t n, Fast f
 
 ST_INLINE V8f fabs8(V8f x) { return (V8f)((V8i)x & 0x7fffffff); }
 ST_INLINE V8i not_below(V8f x, float limit) { return !(fabs8(x) < limit); }  // also NaN
+// Lanes with |x| >= limit or NaN, as lane bits.
+ST_INLINE uint32_t not_below_bits(V8f x, float limit) {
+#if defined(__AVX512F__) && defined(__AVX512VL__)
+  return uint32_t(_mm256_cmp_ps_mask((__m256)fabs8(x), _mm256_set1_ps(limit), _CMP_NLT_UQ));
+#else
+  const V8i m = not_below(x, limit);
+  uint32_t bits = 0;
+  for (int k = 0; k < 8; ++k) bits |= uint32_t(m[k] != 0) << k;
+  return bits;
+#endif
+}
 ST_INLINE V8i is_nan(V8f x) { return x != x; }
 constexpr float kTrigLimit = 1048576.0f;  // 2^20
 constexpr float kInf = __builtin_inff();
@@ -408,7 +430,7 @@ void sin(const float* x, float* out, size_t n) {
       [](V8f xf) {
         V8d v = sin_core(widen(xf));
         V8f r = narrow(v);
-        return Checked{r, not_below(xf, kTrigLimit) | near_tie(v)};
+        return Checked{r, not_below_bits(xf, kTrigLimit) | near_tie(v)};
       },
       [](float v) { return std::sin(v); });
 }
@@ -419,7 +441,7 @@ void cos(const float* x, float* out, size_t n) {
       [](V8f xf) {
         V8d v = cos_core(widen(xf));
         V8f r = narrow(v);
-        return Checked{r, not_below(xf, kTrigLimit) | near_tie(v)};
+        return Checked{r, not_below_bits(xf, kTrigLimit) | near_tie(v)};
       },
       [](float v) { return std::cos(v); });
 }
