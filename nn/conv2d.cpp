@@ -2,7 +2,8 @@
 // Two implementations behind one layer:
 // - stride 1 (every generator layer, the discriminator's last two): the AVX-512 direct kernels
 //   of conv_kernel.h for the output, the weight gradient and the input gradient (a stride-1
-//   convolution of the padded output gradient with the flipped, transposed kernel);
+//   convolution of the padded output gradient with the flipped, transposed kernel); 1x1 layers
+//   go backward through pointwise_chain_backward (one pass per run of pixels);
 // - stride > 1 (the discriminator's first two layers): im2col per task (image, block of output
 //   rows) and Eigen GEMMs, with a col2im scatter for the input gradient.
 // Task boundaries depend only on the shapes, so results do not depend on the thread count.
@@ -16,6 +17,7 @@
 #include "nn/conv_kernel.h"
 #include "nn/gemm.h"
 #include "nn/parallel.h"
+#include "nn/pointwise_chain.h"
 
 namespace st {
 
@@ -338,13 +340,15 @@ Tensor Conv2d::backward(const Tensor& x, const Tensor& y, const Tensor& grad_y, 
   const auto& c = config_;
   check_same_shape(y, grad_y, "conv2d backward: output gradient");
   const ConvGeometry g = geometry(c, x.h(), x.w());
+  // 1x1 stride 1: everything in one pass per run of pixels (a run of one layer).
+  if (c.stride == 1 && g.direct) return pointwise_chain_backward({this}, {&x, &y}, grad_y, need_grad_x);
   const int kk = c.in_channels * c.kernel * c.kernel;
   const size_t in_plane = size_t(g.H) * g.W, out_plane = g.out_pixels();
   // Stride-1 k>1 weight gradients in tasks of at most about 4096 output pixels, of equal row
   // counts (96 rows: 3 x 32, not 42 + 42 + 12): few partial sums to reduce, tasks that balance
   // over two threads. Depends on the shapes only.
   ConvGeometry wgeo = g;
-  if (c.stride == 1 && !g.direct && g.Wo > 0) {
+  if (c.stride == 1 && g.Wo > 0) {
     const int most = std::min(g.Ho, std::max(1, 4096 / g.Wo));
     const int count = (g.Ho + most - 1) / most;
     wgeo.rows_per_task = (g.Ho + count - 1) / count;
@@ -353,9 +357,9 @@ Tensor Conv2d::backward(const Tensor& x, const Tensor& y, const Tensor& grad_y, 
   const size_t tasks = size_t(x.n()) * wgeo.tasks_per_image;
 
   // Gradient before the activation: leaky ReLU's derivative from the sign of its output.
-  // Stride-1 layers with a kernel wider than 1 need it zero-bordered for the input gradient (see
-  // below): it is written into the border directly, and the weight gradient reads it there.
-  // Otherwise it goes into its own tensor, or is grad_y itself without an activation (no copy).
+  // Stride-1 layers (k > 1 here) need it zero-bordered for the input gradient (see below): it
+  // is written into the border directly, and the weight gradient reads it there. Strided
+  // layers get it in its own tensor, or use grad_y itself without an activation (no copy).
   const int span = c.dilation * (c.kernel - 1) + 1;
   const bool pad_gradient = c.stride == 1 && span > 1;
   Tensor padded;  // (N, Cout, H + span - 1, W + span - 1), the gradient at (pad_y, pad_x)
@@ -371,9 +375,7 @@ Tensor Conv2d::backward(const Tensor& x, const Tensor& y, const Tensor& grad_y, 
         kernel::pad_planes(grad_y.data() + plane * out_plane, 1, g.Ho, g.Wo, dst, padded.h(), padded.w(), pad_y, pad_x);
     });
   }
-  // 1x1 stride-1 layers do everything per task instead (below).
-  const bool pointwise = c.stride == 1 && g.direct;
-  Tensor masked = c.leaky_relu && !pad_gradient && !pointwise
+  Tensor masked = c.leaky_relu && !pad_gradient
                       ? Tensor::uninitialized(grad_y.n(), grad_y.c(), grad_y.h(), grad_y.w())
                       : Tensor();
   const Tensor& pre = masked.empty() ? grad_y : masked;
@@ -389,22 +391,14 @@ Tensor Conv2d::backward(const Tensor& x, const Tensor& y, const Tensor& grad_y, 
   const size_t wsize = size_t(c.out_channels) * kk;
   std::vector<float> weight_partials(tasks * wsize);
   std::vector<double> bias_partials(bias_ ? tasks * c.out_channels : 0);
-  Tensor pointwise_grad_x;  // of the 1x1 stride-1 layers
-  std::vector<float> packed_t;  // their transposed weights, packed for the input gradient
-  if (pointwise && need_grad_x) {
-    pointwise_grad_x = Tensor::uninitialized(x.n(), x.c(), x.h(), x.w());
-    std::vector<float> t(wsize);
-    for (int co = 0; co < c.out_channels; ++co)
-      for (int ci = 0; ci < c.in_channels; ++ci)
-        t[size_t(ci) * c.out_channels + co] = weight_->value.data()[size_t(co) * c.in_channels + ci];
-    packed_t = kernel::pack_weights(t.data(), c.in_channels, c.out_channels, 1);
-  }
   if (c.stride == 1) {
     const PaddedInput in = padded_input(c, g, x);
     const std::vector<int> taps = tap_offsets(c, in.w);
     kernel::WeightGrad wg;
-    wg.grad_plane = out_plane;
+    wg.grad_plane = padded.plane_size();
+    wg.grad_row = size_t(padded.w());
     wg.in_plane = size_t(in.h) * in.w;
+    wg.in_row = size_t(in.w);
     wg.in_channels = c.in_channels;
     wg.taps = taps.data();
     wg.tap_count = int(taps.size());
@@ -414,79 +408,18 @@ Tensor Conv2d::backward(const Tensor& x, const Tensor& y, const Tensor& grad_y, 
       const int n = int(task / wgeo.tasks_per_image), t = int(task % wgeo.tasks_per_image);
       size_t p0, p1;
       wgeo.range(t, p0, p1);
+      // Output rows r0..r1; stride 1 with k > 1 always has the zero-bordered gradient.
+      const int r0 = int(p0 / g.Wo), r1 = int(p1 / g.Wo);
       kernel::WeightGrad local = wg;
-      int r0 = 0, r1 = 1;
-      if (pointwise) {
-        // One pass per flat pixel run: the gradient before the activation goes to a per-thread
-        // buffer (L2) that the weight, bias and input gradients read, instead of a full tensor
-        // written once and read three times from memory. Same kernels, tasks and summation
-        // order as layer by layer. The buffer's channel pitch is a multiple of 16 floats plus
-        // 16, so its channels' lines spread over the L1 sets.
-        const int len = int(p1 - p0);
-        const float* gsrc = grad_y.plane(n, 0) + p0;
-        size_t gplane = out_plane;
-        if (c.leaky_relu) {
-          struct alignas(64) Line { float v[16]; };
-          thread_local std::vector<Line> buffer;
-          const size_t pitch = (size_t(len) + 15) / 16 * 16 + 16;
-          if (buffer.size() * 16 < pitch * c.out_channels) buffer.resize(pitch * c.out_channels / 16);
-          float* b = buffer.data()->v;
-          for (int co = 0; co < c.out_channels; ++co)
-            kernel::leaky_backward(grad_y.plane(n, co) + p0, y.plane(n, co) + p0, c.leaky_slope, size_t(len),
-                                   b + co * pitch);
-          gsrc = b;
-          gplane = pitch;
-        }
-        local.grad = gsrc;
-        local.grad_plane = gplane;
-        local.input = in.data + n * in_image + p0;
-        local.width = len;
-        kernel::weight_grad_rows(local, 0, 1, weight_partials.data() + task * wsize);
-        if (bias_)
-          for (int co = 0; co < c.out_channels; ++co)
-            bias_partials[task * c.out_channels + co] = sum_floats(gsrc + co * gplane, size_t(len));
-        if (need_grad_x) {
-          const int tap = 0;
-          kernel::DirectConv dc;
-          dc.input = gsrc;
-          dc.in_plane = gplane;
-          dc.in_channels = c.out_channels;
-          dc.taps = &tap;
-          dc.tap_count = 1;
-          dc.packed = packed_t.data();
-          dc.out_channels = c.in_channels;
-          dc.output = pointwise_grad_x.plane(n, 0) + p0;
-          dc.out_plane = in_plane;
-          dc.width = len;
-          kernel::direct_conv_rows(dc, 0, 1);
-        }
-        return;
-      }
-      {
-        if (pad_gradient) {
-          local.grad = padded.plane(n, 0) + size_t(pad_y) * padded.w() + pad_x;
-          local.grad_plane = padded.plane_size();
-          local.grad_row = size_t(padded.w());
-        } else {
-          local.grad = pre.plane(n, 0);
-          local.grad_row = size_t(g.Wo);
-        }
-        local.input = in.data + n * in_image;
-        local.in_row = size_t(in.w);
-        local.width = g.Wo;
-        r0 = int(p0 / g.Wo);
-        r1 = int(p1 / g.Wo);
-      }
+      local.grad = padded.plane(n, 0) + size_t(pad_y) * padded.w() + pad_x;
+      local.input = in.data + n * in_image;
+      local.width = g.Wo;
       kernel::weight_grad_rows(local, r0, r1, weight_partials.data() + task * wsize);
       if (bias_) {
         for (int co = 0; co < c.out_channels; ++co) {
-          double sum = 0;
-          if (pad_gradient) {  // row by row through the border
-            for (int r = r0; r < r1; ++r)
-              sum += sum_floats(local.grad + co * local.grad_plane + r * local.grad_row, size_t(g.Wo));
-          } else {
-            sum = sum_floats(pre.plane(n, co) + p0, p1 - p0);
-          }
+          double sum = 0;  // row by row through the border
+          for (int r = r0; r < r1; ++r)
+            sum += sum_floats(local.grad + co * local.grad_plane + r * local.grad_row, size_t(g.Wo));
           bias_partials[task * c.out_channels + co] = sum;
         }
       }
@@ -526,7 +459,6 @@ Tensor Conv2d::backward(const Tensor& x, const Tensor& y, const Tensor& grad_y, 
   }
   weight_partials = {};
   if (!need_grad_x) return Tensor();
-  if (pointwise) return pointwise_grad_x;
 
   if (c.stride == 1) {
     // dL/dx is the "full" correlation of the gradient with the flipped, transposed kernel: a
