@@ -3,6 +3,10 @@
 #include <cmath>
 #include <cstring>
 
+#if defined(__AVX512F__)
+#include <immintrin.h>
+#endif
+
 #include "runtime/vmath.h"
 
 namespace st {
@@ -91,6 +95,108 @@ inline NormalPair box_muller(uint32_t a, uint32_t b) {
 
 inline PhiloxKey seed_key(uint64_t seed) { return {uint32_t(seed), uint32_t(seed >> 32)}; }
 
+#if defined(__AVX512F__)
+// 16 pixels of sample_jitter_row at once, in AVX-512, with the scalar code's operations
+// one for one (IEEE add, multiply, divide, sqrt and explicit fma round the same in either),
+// so the values are bit-identical to sample_jitter's. GCC's own vectorisation of the
+// scalar loops went through 256-bit halves and a divide and select chain per lane, ~40%
+// of a cheap shader's render (bench_render_inputs).
+
+// The maskz forms with every lane set: the plain intrinsics pass GCC 12 an "undefined"
+// operand that it then warns about (-Wmaybe-uninitialized).
+inline __m512i mul_epu32(__m512i a, __m512i b) { return _mm512_maskz_mul_epu32(0xff, a, b); }
+inline __m512i srli64(__m512i a, unsigned s) { return _mm512_maskz_srli_epi64(0xff, a, s); }
+inline __m512i slli64(__m512i a, unsigned s) { return _mm512_maskz_slli_epi64(0xff, a, s); }
+inline __m512i srli32(__m512i a, unsigned s) { return _mm512_maskz_srli_epi32(0xffff, a, s); }
+inline __m512 to_float(__m512i a) { return _mm512_maskz_cvtepi32_ps(0xffff, a); }
+
+// hi:lo = a * m (32 x 32 -> 64 bits per lane): even lanes from one vpmuludq, odd lanes
+// from another over the operands shifted down.
+inline void mul_wide(__m512i a, __m512i m, __m512i& hi, __m512i& lo) {
+  const __m512i even = mul_epu32(a, m), odd = mul_epu32(srli64(a, 32), m);
+  hi = _mm512_mask_blend_epi32(0xAAAA, srli64(even, 32), odd);
+  lo = _mm512_mask_blend_epi32(0xAAAA, even, slli64(odd, 32));
+}
+
+inline __m512 fma16(__m512 a, __m512 b, float c) { return _mm512_fmadd_ps(a, b, _mm512_set1_ps(c)); }
+
+// log_unit on 16 lanes.
+inline __m512 log_unit16(__m512 u) {
+  const __m512i bits = _mm512_castps_si512(u);
+  __m512i e = _mm512_sub_epi32(srli32(bits, 23), _mm512_set1_epi32(127));
+  __m512 m = _mm512_castsi512_ps(_mm512_or_si512(_mm512_and_si512(bits, _mm512_set1_epi32(0x007fffff)),
+                                                 _mm512_set1_epi32(0x3f800000)));
+  const __mmask16 high = _mm512_cmp_ps_mask(m, _mm512_set1_ps(1.41421356f), _CMP_GT_OQ);
+  m = _mm512_mask_mul_ps(m, high, m, _mm512_set1_ps(0.5f));
+  e = _mm512_mask_add_epi32(e, high, e, _mm512_set1_epi32(1));
+  const __m512 one = _mm512_set1_ps(1.0f);
+  const __m512 s = _mm512_div_ps(_mm512_sub_ps(m, one), _mm512_add_ps(m, one)), s2 = _mm512_mul_ps(s, s);
+  __m512 p = _mm512_set1_ps(1.0f / 11.0f);
+  p = fma16(p, s2, 1.0f / 9.0f);
+  p = fma16(p, s2, 1.0f / 7.0f);
+  p = fma16(p, s2, 1.0f / 5.0f);
+  p = fma16(p, s2, 1.0f / 3.0f);
+  p = fma16(p, s2, 1.0f);
+  const __m512 two_s_p = _mm512_mul_ps(_mm512_mul_ps(_mm512_set1_ps(2.0f), s), p);
+  return _mm512_fmadd_ps(to_float(e), _mm512_set1_ps(0.693147180559945f), two_s_p);
+}
+
+void jitter16(const uint32_t (&round_key0)[10], const uint32_t (&round_key1)[10], uint32_t sample, int x, int y,
+              int frame, float* n1, float* n2) {
+  __m512i c0 = _mm512_set1_epi32(int(sample)), c2 = _mm512_set1_epi32(y), c3 = _mm512_set1_epi32(frame);
+  __m512i c1 = _mm512_add_epi32(_mm512_set1_epi32(x), _mm512_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12,
+                                                                        13, 14, 15));
+  const __m512i mul0 = _mm512_set1_epi32(int(kMul0)), mul1 = _mm512_set1_epi32(int(kMul1));
+  for (int round = 0; round < 10; ++round) {
+    __m512i hi0, lo0, hi1, lo1;
+    mul_wide(c0, mul0, hi0, lo0);
+    mul_wide(c2, mul1, hi1, lo1);
+    c0 = _mm512_xor_si512(_mm512_xor_si512(hi1, c1), _mm512_set1_epi32(int(round_key0[round])));
+    c2 = _mm512_xor_si512(_mm512_xor_si512(hi0, c3), _mm512_set1_epi32(int(round_key1[round])));
+    c1 = lo1;
+    c3 = lo0;
+  }
+  // Radius: u1 = (a >> 9 + 1/2) 2^-23, r = sqrt(-2 ln u1).
+  const __m512 u1 = _mm512_mul_ps(_mm512_add_ps(to_float(srli32(c0, 9)), _mm512_set1_ps(0.5f)),
+                                  _mm512_set1_ps(0x1p-23f));
+  const __m512 radius = _mm512_maskz_sqrt_ps(0xffff, _mm512_mul_ps(_mm512_set1_ps(-2.0f), log_unit16(u1)));
+  // Angle: quadrant q = b >> 30 and f of quarter_sincos.
+  const __m512i b = c1;
+  const __m512 f = _mm512_mul_ps(
+      to_float(_mm512_and_si512(srli32(b, 8), _mm512_set1_epi32(0x3fffff))),
+      _mm512_set1_ps(0x1p-22f));
+  const __m512 t = _mm512_mul_ps(f, _mm512_set1_ps(1.57079632679489662f)), t2 = _mm512_mul_ps(t, t);
+  __m512 ps = _mm512_set1_ps(-1.0f / 6227020800.0f);
+  ps = fma16(ps, t2, 1.0f / 39916800.0f);
+  ps = fma16(ps, t2, -1.0f / 362880.0f);
+  ps = fma16(ps, t2, 1.0f / 5040.0f);
+  ps = fma16(ps, t2, -1.0f / 120.0f);
+  ps = fma16(ps, t2, 1.0f / 6.0f);
+  const __m512i sign = _mm512_set1_epi32(int(0x80000000u));
+  const __m512 neg_t = _mm512_castsi512_ps(_mm512_xor_si512(_mm512_castps_si512(t), sign));
+  const __m512 s = _mm512_fmadd_ps(_mm512_mul_ps(neg_t, t2), ps, t);
+  __m512 pc = _mm512_set1_ps(1.0f / 479001600.0f);
+  pc = fma16(pc, t2, -1.0f / 3628800.0f);
+  pc = fma16(pc, t2, 1.0f / 40320.0f);
+  pc = fma16(pc, t2, -1.0f / 720.0f);
+  pc = fma16(pc, t2, 1.0f / 24.0f);
+  pc = fma16(pc, t2, -0.5f);
+  const __m512 c = _mm512_fmadd_ps(t2, pc, _mm512_set1_ps(1.0f));
+  // (cos, sin) by quadrant: (c, s), (-s, c), (-c, -s), (s, -c).
+  const __m512i q = srli32(b, 30);
+  const __mmask16 odd = _mm512_test_epi32_mask(q, _mm512_set1_epi32(1));
+  const __mmask16 neg_cos = _mm512_cmp_epu32_mask(_mm512_sub_epi32(q, _mm512_set1_epi32(1)), _mm512_set1_epi32(2),
+                                                  _MM_CMPINT_LT);  // q is 1 or 2
+  const __mmask16 neg_sin = _mm512_cmp_epu32_mask(q, _mm512_set1_epi32(2), _MM_CMPINT_NLT);
+  const __m512i cos_a = _mm512_mask_xor_epi32(_mm512_castps_si512(_mm512_mask_blend_ps(odd, c, s)), neg_cos,
+                                              _mm512_castps_si512(_mm512_mask_blend_ps(odd, c, s)), sign);
+  const __m512i sin_a = _mm512_mask_xor_epi32(_mm512_castps_si512(_mm512_mask_blend_ps(odd, s, c)), neg_sin,
+                                              _mm512_castps_si512(_mm512_mask_blend_ps(odd, s, c)), sign);
+  _mm512_storeu_ps(n1, _mm512_mul_ps(radius, _mm512_castsi512_ps(cos_a)));
+  _mm512_storeu_ps(n2, _mm512_mul_ps(radius, _mm512_castsi512_ps(sin_a)));
+}
+#endif
+
 }  // namespace
 
 PhiloxCounter philox4x32(PhiloxCounter counter, PhiloxKey key) { return philox_rounds(counter, key); }
@@ -106,6 +212,22 @@ NormalPair sample_jitter(uint64_t seed, int frame, uint64_t pixel, uint32_t samp
 
 void sample_jitter_row(uint64_t seed, int frame, int x0, int y, int count, uint32_t sample, float* n1, float* n2) {
   const PhiloxKey key = seed_key(seed);
+#if defined(__AVX512F__)
+  {
+    uint32_t round_key0[10], round_key1[10];
+    for (int round = 0; round < 10; ++round) {
+      round_key0[round] = key[0] + uint32_t(round) * kWeyl0;
+      round_key1[round] = key[1] + uint32_t(round) * kWeyl1;
+    }
+    int done = 0;
+    for (; done + 16 <= count; done += 16)
+      jitter16(round_key0, round_key1, sample, x0 + done, y, frame, n1 + done, n2 + done);
+    x0 += done;
+    count -= done;
+    n1 += done;
+    n2 += done;
+  }
+#endif
   // Blocks of plain scalar loops (no std::array state) so that GCC vectorises both the
   // Philox rounds and the Box-Muller transform; the arithmetic is that of sample_jitter.
   constexpr int kBlock = 256;

@@ -47,6 +47,27 @@ TEST(Jitter, RowVersionIsBitIdenticalToPerPixelCalls) {
   }
 }
 
+// The 16-lane AVX-512 row path and its scalar tail against sample_jitter over many keys
+// (large seeds, frames, samples, negative and huge coordinates) and every width up to 40.
+TEST(Jitter, RowVersionIsBitIdenticalOverKeysAndWidths) {
+  std::vector<float> n1(4096), n2(4096);
+  size_t checked = 0;
+  for (int trial = 0; trial < 120; ++trial) {
+    const uint64_t seed = 0x9E3779B97F4A7C15ull * uint64_t(trial + 1);
+    const int frame = trial * 7 - 100, y = trial * 1000003 - 50000000, x0 = -trial * 37 + (trial % 3) * 1000000000;
+    const uint32_t sample = uint32_t(trial) * 2654435761u;
+    const int width = trial < 40 ? trial + 1 : 16 * trial + trial % 16;
+    sample_jitter_row(seed, frame, x0, y, width, sample, n1.data(), n2.data());
+    for (int i = 0; i < width; ++i) {
+      const NormalPair j = sample_jitter(seed, frame, pixel_index(x0 + i, y), sample);
+      ASSERT_EQ(std::memcmp(&j.n1, &n1[size_t(i)], 4), 0) << trial << " " << i;
+      ASSERT_EQ(std::memcmp(&j.n2, &n2[size_t(i)], 4), 0) << trial << " " << i;
+      ++checked;
+    }
+  }
+  EXPECT_GT(checked, 100000u);
+}
+
 // The library-free Box-Muller against the C library on the same uniforms: the normals are
 // exact up to float rounding: error below 1e-6 relative to max(1, radius).
 TEST(Jitter, NormalsAgreeWithLibmBoxMuller) {
