@@ -6,6 +6,10 @@
 #include <limits>
 #include <type_traits>
 
+#if defined(__AVX512F__)
+#include <immintrin.h>
+#endif
+
 #include "runtime/vmath.h"
 
 // The lane loops are L1-resident and simple: full 512-bit vectors (GCC prefers 256 on
@@ -81,6 +85,28 @@ void select_bits(const KernelArgs& k) {
   } else {
     for (size_t i = 0; i < n; ++i) d[i] = c[i] != 0 ? a[i] : b[i];
   }
+}
+
+// Select whose result shares the slot of its 'false' operand (dst == arg[2]): only the
+// lanes whose condition holds are written, so a chunk where it holds nowhere needs no
+// work at all (the plan skips the call then) and one where it holds on few lanes little.
+void select_into(const KernelArgs& k) {
+  const uint32_t* c = static_cast<const uint32_t*>(k.arg[0]);
+  const uint32_t* a = static_cast<const uint32_t*>(k.arg[1]);
+  uint32_t* d = static_cast<uint32_t*>(k.dst);
+  const size_t n = k.n;
+  size_t i = 0;
+#if defined(__AVX512F__)
+  const __m512i av = _mm512_set1_epi32(int(a[0]));
+  for (; i + 16 <= n; i += 16) {
+    const __m512i cv = _mm512_loadu_si512(c + i);
+    const __mmask16 m = _mm512_test_epi32_mask(cv, cv);
+    if (m == 0) continue;
+    _mm512_mask_storeu_epi32(d + i, m, k.scalar[1] ? av : _mm512_maskz_loadu_epi32(m, a + i));
+  }
+#endif
+  for (; i < n; ++i)
+    if (c[i] != 0) d[i] = a[k.scalar[1] ? 0 : i];
 }
 
 void copy_bits(const KernelArgs& k) {
@@ -442,6 +468,8 @@ Kernel fused_square_by_scalars(const bool (&s)[3]) {
 }
 
 }  // namespace
+
+Kernel select_into_kernel() { return &select_into; }
 
 Kernel select_fused_square(Op first, const bool (&scalar)[3]) {
   switch (first) {

@@ -18,7 +18,7 @@ namespace st::exec {
 struct KernelArgs {
   const void* arg[3] = {nullptr, nullptr, nullptr};
   bool scalar[3] = {false, false, false};
-  void* dst = nullptr;       // n lanes; never aliases an operand
+  void* dst = nullptr;       // n lanes; never aliases an operand (but see select_into_kernel)
   size_t n = 0;
   uint32_t imm = 0;
   const TextureSampler* textures = nullptr;
@@ -30,6 +30,10 @@ using Kernel = void (*)(const KernelArgs&);
 // The kernel computing `op` with result `type` from operands of `arg_type` (as
 // operand_type() gives it); null for Const and Input, which are not instructions.
 Kernel select_kernel(Op op, Type type, Type arg_type);
+
+// Select(c, a, b) computed in place: dst is b's buffer (arg[2] == dst, the one exception
+// to "never aliases"), lanes where c holds get a; c is never broadcast.
+Kernel select_into_kernel();
 
 // Two ops in one pass over the lanes, for a value whose only reader is the second:
 // dst = second(first(arg0, arg1), arg2) (intermediate_first) or

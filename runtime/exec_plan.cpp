@@ -172,10 +172,30 @@ Plan build_plan(const Program& program, bool with_trace) {
   for (NodeId id : instr_nodes)
     if (!skippable[id]) guard[id] = kNoNode;  // inferred guards that did not pass
 
+  // In-place selects: x' = select(c, y, x), the carried variables of unrolled loops, with
+  // c an always-computed instruction and x an instruction slot. When x dies here (checked
+  // once slots are known), x' takes x's slot and the kernel writes only lanes where c
+  // holds; and where nothing sees x' early (not observed, not skippable on its own) c
+  // gets a flag and a chunk with c false everywhere skips the call: x' already is x.
+  std::vector<uint8_t> select_in_place(n, 0), select_skips(n, 0);
+  for (NodeId id : instr_nodes) {
+    const Node& nd = g[id];
+    if (nd.op != Op::Select) continue;
+    const NodeId c = nd.arg(0), y = nd.arg(1), x = nd.arg(2);
+    if (instr_of[c] == kUnused || instr_of[x] == kUnused || x == y || x == c || skippable[c]) continue;
+    select_in_place[id] = 1;
+    if (observed[id] || skippable[id]) continue;
+    select_skips[id] = 1;
+    is_guard[c] = 1;  // computed in every chunk, never absorbed into a user
+  }
+
   // Flags for the guards that skipping consults.
   std::vector<int32_t> flag_of(n, kUnused);
   for (NodeId id : instr_nodes)
     if (skippable[id] && flag_of[guard[id]] == kUnused) flag_of[guard[id]] = static_cast<int32_t>(plan.num_flags++);
+  for (NodeId id : instr_nodes)
+    if (select_skips[id] && flag_of[g[id].arg(0)] == kUnused)
+      flag_of[g[id].arg(0)] = static_cast<int32_t>(plan.num_flags++);
 
   // Fused pairs (exec_kernels.h lists them: float arithmetic into float arithmetic,
   // compares and bool ops into And/Or): a P whose only reader is U is computed inside
@@ -295,20 +315,33 @@ Plan build_plan(const Program& program, bool with_trace) {
       in.imm = nd.imm;
     }
     in.num_args = static_cast<uint8_t>(num_args);
-    in.dst = take();
+    auto dies_here = [&](NodeId arg) {
+      return instr_of[arg] != kUnused && last_use[static_cast<size_t>(instr_of[arg])] == static_cast<int32_t>(j);
+    };
+    const bool in_place = select_in_place[id] && p == kNoNode && dies_here(nd.arg(2));
+    NodeId reused = kNoNode;  // the operand whose slot the result takes
+    if (in_place) {
+      reused = nd.arg(2);
+      in.kernel = exec::select_into_kernel();
+      in.dst = loc[reused].index;
+    } else {
+      in.dst = take();
+    }
     loc[id].index = in.dst;
     for (int a = 0; a < num_args; ++a) {
       const NodeId arg = args[a];
       in.args[a] = loc[arg];
       bool repeated = false;
       for (int b = 0; b < a; ++b) repeated |= args[b] == arg;
-      if (!repeated && instr_of[arg] != kUnused && last_use[static_cast<size_t>(instr_of[arg])] == static_cast<int32_t>(j))
-        free_slots.push_back(loc[arg].index);
+      if (!repeated && arg != reused && dies_here(arg)) free_slots.push_back(loc[arg].index);
     }
     if (last_use[j] == kUnused) free_slots.push_back(in.dst);
     if (skippable[id]) {
       in.skip_flag = flag_of[guard[id]];
       ++plan.skippable;
+    } else if (in_place && select_skips[id]) {
+      in.skip_flag = flag_of[nd.arg(0)];
+      guard[id] = nd.arg(0);  // for the skip chains below: a no-op where c is false
     }
     in.sets_flag = flag_of[id];
   }

@@ -525,6 +525,54 @@ TEST(ExecutorTest, FinishedLoopIterationsAreSkipped) {
   EXPECT_EQ(without_skip.lanes(), count * iterations);
 }
 
+// Loop-carried selects computed in place (the result takes the 'false' operand's slot;
+// chunks where the condition is false everywhere skip the call): pixels run 0..10
+// iterations, in runs of 40 lanes with scattered exceptions, so chunks are all-active,
+// mixed and all-finished; two carried variables, one of them read after the loop by a
+// second select. Every chunk size and thread count gives the interpreter's bits.
+TEST(ExecutorTest, InPlaceLoopSelectsKeepEveryLane) {
+  Case c;
+  c.count = 3000;
+  Program& p = c.program;
+  GraphBuilder b(p.graph);
+  p.inputs.push_back({"x", 0, InputKind::PerPixel, Type::F32});
+  p.inputs.push_back({"n", 0, InputKind::PerPixel, Type::F32});
+  std::vector<uint32_t> xs(c.count), ns(c.count);
+  for (size_t i = 0; i < c.count; ++i) {
+    xs[i] = std::bit_cast<uint32_t>(float(i) * 0.37f - 100.0f);
+    ns[i] = std::bit_cast<uint32_t>(float(i % 13 == 0 ? i % 11 : (i / 40) % 11));
+  }
+  c.input_values = {xs, ns};
+  const NodeId x = b.input(0, Type::F32), n = b.input(1, Type::F32);
+  NodeId t = b.make(Op::Mul, Type::F32, {x, b.constant_f32(0.25f)}), u = b.make(Op::Abs, Type::F32, {x});
+  NodeId active = b.make(Op::Lt, Type::Bool, {b.constant_f32(0.0f), n});
+  for (int k = 0; k < 10; ++k) {
+    b.guard = active;
+    b.loop = {0, k};
+    const NodeId t_new = b.make(Op::Add, Type::F32, {b.make(Op::Mul, Type::F32, {t, b.constant_f32(0.5f)}), u});
+    const NodeId u_new = b.make(Op::Sub, Type::F32, {u, b.make(Op::Mul, Type::F32, {t_new, b.constant_f32(0.125f)})});
+    const NodeId more = b.make(Op::Lt, Type::Bool, {b.constant_f32(float(k + 1)), n});
+    b.guard = kNoNode;
+    t = b.make(Op::Select, Type::F32, {active, t_new, t});
+    u = b.make(Op::Select, Type::F32, {active, u_new, u});
+    active = b.make(Op::And, Type::Bool, {active, more});
+  }
+  const NodeId big = b.make(Op::Gt, Type::Bool, {t, b.constant_f32(3.0f)});
+  const NodeId v = b.make(Op::Select, Type::F32, {big, t, u});
+  p.outputs.push_back({"fragColor", {t, u, v, n}, {}});
+  p.trace = {u};
+  FormulaSampler sampler;
+  const Result base = run(c, {1, 256}, &sampler);
+  expect_matches_interpreter(c, base);
+  for (int threads : {1, 2})
+    for (size_t chunk : {1, 7, 16, 40, 64, 100, 256}) {
+      EXPECT_TRUE(same_bits(base, run(c, {threads, chunk, chunk}, &sampler))) << threads << " threads, chunk " << chunk;
+      Result untraced = run(c, {threads, chunk}, &sampler, /*with_trace=*/false);
+      untraced.trace = base.trace;
+      EXPECT_TRUE(same_bits(base, untraced)) << "no trace, " << threads << " threads, chunk " << chunk;
+    }
+}
+
 TEST(ExecutorTest, UniformsBroadcastAndNullPlanesAreNotWritten) {
   Program p;
   GraphBuilder b(p.graph);
