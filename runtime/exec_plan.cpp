@@ -344,6 +344,11 @@ Plan build_plan(const Program& program, bool with_trace) {
       guard[id] = nd.arg(0);  // for the skip chains below: a no-op where c is false
     }
     in.sets_flag = flag_of[id];
+    // Loop masks, active' = active && more: once active is false on every lane of a chunk,
+    // so is active', whatever the other operand (absorbed compares included).
+    if (nd.op == Op::And && nd.type == Type::Bool)
+      for (int a = 0; a < 2 && in.zero_flag < 0; ++a)
+        if (nd.arg(a) != p && flag_of[nd.arg(a)] != kUnused) in.zero_flag = flag_of[nd.arg(a)];
   }
   {  // drop the absorbed instructions
     size_t k = 0;

@@ -36,6 +36,8 @@ struct Instruction {
   uint32_t skip_to = 0;        // next instruction to run when skipped: past the whole
                                // stretch whose guards imply this one's
   int32_t sets_flag = -1;      // the value is a guard: record whether any lane is true
+  int32_t zero_flag = -1;      // a bool And with a flagged operand: where that flag is
+                               // false the result is all zero, stored without the kernel
   uint32_t first_write = 0, num_writes = 0;  // into Plan::writes
 };
 

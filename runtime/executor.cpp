@@ -57,6 +57,7 @@ struct BoundInstruction {
   exec::KernelArgs k;
   exec::Kernel kernel = nullptr;
   int32_t sets_flag = -1;
+  int32_t zero_flag = -1;
   uint32_t first_write = 0, num_writes = 0;
 };
 
@@ -96,6 +97,7 @@ void bind(BoundPlan& b, const exec::Plan& plan, Workspace& ws, size_t stride) {
     BoundInstruction& bi = b.instructions[j];
     bi.kernel = in.kernel;
     bi.sets_flag = in.sets_flag;
+    bi.zero_flag = in.zero_flag;
     bi.first_write = in.first_write;
     bi.num_writes = in.num_writes;
     bi.k.imm = in.imm;
@@ -348,9 +350,14 @@ void Executor::run(size_t count, std::span<const void* const> inputs, std::span<
         continue;
       }
       const BoundInstruction& bi = bound[pos];
-      bi.kernel(bi.k);
       const uint32_t* dst = static_cast<const uint32_t*>(bi.k.dst);
-      if (bi.sets_flag >= 0) flags[bi.sets_flag] = any_true(dst, n);
+      if (bi.zero_flag >= 0 && !flags[bi.zero_flag]) {  // And with an all-false operand
+        std::memset(bi.k.dst, 0, n * sizeof(uint32_t));
+        if (bi.sets_flag >= 0) flags[bi.sets_flag] = 0;
+      } else {
+        bi.kernel(bi.k);
+        if (bi.sets_flag >= 0) flags[bi.sets_flag] = any_true(dst, n);
+      }
       for (uint32_t w = 0; w < bi.num_writes; ++w) {
         const exec::PlaneWrite& pw = writes[bi.first_write + w];
         if (float* plane = plane_of(pw)) write_plane(pw.type, dst, plane + start, n);
