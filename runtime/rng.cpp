@@ -99,23 +99,41 @@ inline PhiloxKey seed_key(uint64_t seed) { return {uint32_t(seed), uint32_t(seed
 // 16 pixels of sample_jitter_row at once, in AVX-512, with the scalar code's operations
 // one for one (IEEE add, multiply, divide, sqrt and explicit fma round the same in either),
 // so the values are bit-identical to sample_jitter's. GCC's own vectorisation of the
-// scalar loops went through 256-bit halves and a divide and select chain per lane, ~40%
-// of a cheap shader's render (bench_render_inputs).
+// scalar block loops took 3-4 ms per 960x640 frame on one core (bench_render_inputs),
+// 10-25% of a cheap shader's render; this about half that, shared evenly by the Philox
+// rounds and the transform (divide and sqrt are the dear parts of the latter).
 
 // The maskz forms with every lane set: the plain intrinsics pass GCC 12 an "undefined"
 // operand that it then warns about (-Wmaybe-uninitialized).
 inline __m512i mul_epu32(__m512i a, __m512i b) { return _mm512_maskz_mul_epu32(0xff, a, b); }
-inline __m512i srli64(__m512i a, unsigned s) { return _mm512_maskz_srli_epi64(0xff, a, s); }
-inline __m512i slli64(__m512i a, unsigned s) { return _mm512_maskz_slli_epi64(0xff, a, s); }
+inline __m512i swap_halves(__m512i a) { return _mm512_maskz_shuffle_epi32(0xffff, a, _MM_PERM_CDAB); }
 inline __m512i srli32(__m512i a, unsigned s) { return _mm512_maskz_srli_epi32(0xffff, a, s); }
 inline __m512 to_float(__m512i a) { return _mm512_maskz_cvtepi32_ps(0xffff, a); }
 
-// hi:lo = a * m (32 x 32 -> 64 bits per lane): even lanes from one vpmuludq, odd lanes
-// from another over the operands shifted down.
-inline void mul_wide(__m512i a, __m512i m, __m512i& hi, __m512i& lo) {
-  const __m512i even = mul_epu32(a, m), odd = mul_epu32(srli64(a, 32), m);
-  hi = _mm512_mask_blend_epi32(0xAAAA, srli64(even, 32), odd);
-  lo = _mm512_mask_blend_epi32(0xAAAA, even, slli64(odd, 32));
+// Philox rounds for 8 pixels, one per 64-bit lane, each counter word in the lane's low
+// half: vpmuludq reads only low halves, so a product's low word is in place and its high
+// word is a swap of the two halves away, and the garbage the high halves pick up never
+// reaches a result. The swap is a vpshufd, on another port than the multiplies (512-bit
+// shifts would share theirs). Words 0 and 1 out, in their low halves.
+inline void philox8(const uint32_t (&round_key0)[10], const uint32_t (&round_key1)[10], __m512i c0, __m512i c1,
+                    __m512i c2, __m512i c3, __m512i& a, __m512i& b) {
+  const __m512i mul0 = _mm512_set1_epi64(kMul0), mul1 = _mm512_set1_epi64(kMul1);
+  for (int round = 0; round < 10; ++round) {
+    const __m512i p0 = mul_epu32(c0, mul0), p1 = mul_epu32(c2, mul1);
+    constexpr int kXor3 = 0x96;  // vpternlog truth table of x ^ y ^ z
+    c0 = _mm512_ternarylogic_epi64(swap_halves(p1), c1, _mm512_set1_epi64(round_key0[round]), kXor3);
+    c2 = _mm512_ternarylogic_epi64(swap_halves(p0), c3, _mm512_set1_epi64(round_key1[round]), kXor3);
+    c1 = p1;
+    c3 = p0;
+  }
+  a = c0;
+  b = c1;
+}
+
+// The low halves of two 8-lane registers as 16 32-bit lanes, in order.
+inline __m512i low_halves(__m512i lo8, __m512i hi8) {
+  return _mm512_maskz_inserti64x4(0xff, _mm512_castsi256_si512(_mm512_maskz_cvtepi64_epi32(0xff, lo8)),
+                                  _mm512_maskz_cvtepi64_epi32(0xff, hi8), 1);
 }
 
 inline __m512 fma16(__m512 a, __m512 b, float c) { return _mm512_fmadd_ps(a, b, _mm512_set1_ps(c)); }
@@ -143,25 +161,19 @@ inline __m512 log_unit16(__m512 u) {
 
 void jitter16(const uint32_t (&round_key0)[10], const uint32_t (&round_key1)[10], uint32_t sample, int x, int y,
               int frame, float* n1, float* n2) {
-  __m512i c0 = _mm512_set1_epi32(int(sample)), c2 = _mm512_set1_epi32(y), c3 = _mm512_set1_epi32(frame);
-  __m512i c1 = _mm512_add_epi32(_mm512_set1_epi32(x), _mm512_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12,
-                                                                        13, 14, 15));
-  const __m512i mul0 = _mm512_set1_epi32(int(kMul0)), mul1 = _mm512_set1_epi32(int(kMul1));
-  for (int round = 0; round < 10; ++round) {
-    __m512i hi0, lo0, hi1, lo1;
-    mul_wide(c0, mul0, hi0, lo0);
-    mul_wide(c2, mul1, hi1, lo1);
-    c0 = _mm512_xor_si512(_mm512_xor_si512(hi1, c1), _mm512_set1_epi32(int(round_key0[round])));
-    c2 = _mm512_xor_si512(_mm512_xor_si512(hi0, c3), _mm512_set1_epi32(int(round_key1[round])));
-    c1 = lo1;
-    c3 = lo0;
-  }
+  const __m512i c0 = _mm512_set1_epi64(sample), c2 = _mm512_set1_epi64(uint32_t(y)),
+                c3 = _mm512_set1_epi64(uint32_t(frame)), x8 = _mm512_set1_epi64(uint32_t(x));
+  __m512i a_lo, b_lo, a_hi, b_hi;
+  philox8(round_key0, round_key1, c0, _mm512_add_epi64(x8, _mm512_setr_epi64(0, 1, 2, 3, 4, 5, 6, 7)), c2, c3, a_lo,
+          b_lo);
+  philox8(round_key0, round_key1, c0, _mm512_add_epi64(x8, _mm512_setr_epi64(8, 9, 10, 11, 12, 13, 14, 15)), c2, c3,
+          a_hi, b_hi);
+  const __m512i a = low_halves(a_lo, a_hi), b = low_halves(b_lo, b_hi);
   // Radius: u1 = (a >> 9 + 1/2) 2^-23, r = sqrt(-2 ln u1).
-  const __m512 u1 = _mm512_mul_ps(_mm512_add_ps(to_float(srli32(c0, 9)), _mm512_set1_ps(0.5f)),
+  const __m512 u1 = _mm512_mul_ps(_mm512_add_ps(to_float(srli32(a, 9)), _mm512_set1_ps(0.5f)),
                                   _mm512_set1_ps(0x1p-23f));
   const __m512 radius = _mm512_maskz_sqrt_ps(0xffff, _mm512_mul_ps(_mm512_set1_ps(-2.0f), log_unit16(u1)));
   // Angle: quadrant q = b >> 30 and f of quarter_sincos.
-  const __m512i b = c1;
   const __m512 f = _mm512_mul_ps(
       to_float(_mm512_and_si512(srli32(b, 8), _mm512_set1_epi32(0x3fffff))),
       _mm512_set1_ps(0x1p-22f));
