@@ -100,8 +100,7 @@ void select_into(const KernelArgs& k) {
   const __m512i av = _mm512_set1_epi32(int(a[0]));
   for (; i + 16 <= n; i += 16) {
     const __m512i cv = _mm512_loadu_si512(c + i);
-    const __mmask16 m = _mm512_test_epi32_mask(cv, cv);
-    if (m == 0) continue;
+    const __mmask16 m = _mm512_test_epi32_mask(cv, cv);  // no branch on m: mixed chunks
     _mm512_mask_storeu_epi32(d + i, m, k.scalar[1] ? av : _mm512_maskz_loadu_epi32(m, a + i));
   }
 #endif
