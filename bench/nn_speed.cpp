@@ -136,12 +136,17 @@ double train_step_ms(st::DenoiseNet& net, st::Adam& adam, const st::Tensor& x, c
   return seconds_since(t0) * 1e3;
 }
 
-Row train_case(const char* name, int n, int c, int h, int w, int reps) {
+// The network the training cases time: same padding, Xavier initialisation.
+st::DenoiseNetConfig training_config(int input_channels) {
   st::DenoiseNetConfig config;
-  config.input_channels = c;
+  config.input_channels = input_channels;
   config.padding = st::Padding::Same;
   config.init = st::InitScheme::Xavier;
-  st::DenoiseNet net(config);
+  return config;
+}
+
+Row train_case(const char* name, int n, int c, int h, int w, int reps) {
+  st::DenoiseNet net(training_config(c));
   st::Adam adam(net.parameters());
   st::Tensor x = random_input(n, c, h, w), target = random_input(n, 3, h, w);
   const double fwd = net.forward_macs(n, h, w);
@@ -254,11 +259,7 @@ void layer_breakdown(int reps) {
 // input gradients), loss and Adam, medians over `reps` steps after a warm-up step. Wall time
 // and process CPU time (with 1 thread the CPU time is the work, whatever else the machine runs).
 void train_breakdown(int n, int c, int h, int w, int reps) {
-  st::DenoiseNetConfig config;
-  config.input_channels = c;
-  config.padding = st::Padding::Same;
-  config.init = st::InitScheme::Xavier;
-  st::DenoiseNet net(config);
+  st::DenoiseNet net(training_config(c));
   st::Adam adam(net.parameters());
   const st::Tensor x = random_input(n, c, h, w), target = random_input(n, 3, h, w);
   const size_t layers = net.layers().size();
