@@ -388,6 +388,10 @@ int main(int argc, char** argv) {
   }
   std::printf("GFLOP/s and of-peak use the median wall time; ours/pt < 1 means we are faster.\n");
   if (!with_torch) std::printf("PyTorch column skipped: python3 cannot import torch (or its run failed)\n");
-  std::printf("targets (tuned PyTorch here): inference 1x200 <= 440 ms, train step 1x200x128x128 <= 45 ms\n");
+  // The issue quotes absolute PyTorch times; print what they would ask of direct convolution.
+  const auto share_of_peak = [&](const Row& r, double target_ms) { return 100 * r.gflops * r.ms / target_ms / peak; };
+  std::printf("issue 5's quoted PyTorch times: inference 1x200 <= 440 ms (%.0f%% of the FMA peak for its %.0f GFLOP), "
+              "train step 1x200x128x128 <= 45 ms (%.0f%% of peak)\n",
+              share_of_peak(rows[0], 440), rows[0].gflops * rows[0].ms / 1e3, share_of_peak(rows[2], 45));
   return 0;
 }
