@@ -445,6 +445,33 @@ Kernel fused_bool(Op second, bool first, const bool (&s)[3]) {
   }
 }
 
+// Integer pairs on the 32 bits: wrapping Add Sub Mul and the bit ops give the same bits
+// for i32 and u32, so one set of kernels serves both; only Shr differs (arithmetic on
+// i32). The plan fuses only pairs whose operands all have one integer type.
+struct UShr {
+  static uint32_t apply(uint32_t x, uint32_t y) { return x >> (y & 31u); }
+};
+struct SShr {
+  static uint32_t apply(uint32_t x, uint32_t y) { return uint32_t(int32_t(x) >> (y & 31u)); }
+};
+
+template <class F1>
+Kernel fused_int(Op second, bool is_signed, bool first, const bool (&s)[3]) {
+  switch (second) {
+    case Op::Add: return fused_by_position<uint32_t, F1, IAdd>(first, s);
+    case Op::Sub: return fused_by_position<uint32_t, F1, ISub>(first, s);
+    case Op::Mul: return fused_by_position<uint32_t, F1, IMul>(first, s);
+    case Op::BitAnd: return fused_by_position<uint32_t, F1, IAnd>(first, s);
+    case Op::BitOr: return fused_by_position<uint32_t, F1, IOr>(first, s);
+    case Op::BitXor: return fused_by_position<uint32_t, F1, IXor>(first, s);
+    case Op::Shl: return fused_by_position<uint32_t, F1, IShl>(first, s);
+    case Op::Shr:
+      return is_signed ? fused_by_position<uint32_t, F1, SShr>(first, s)
+                       : fused_by_position<uint32_t, F1, UShr>(first, s);
+    default: return nullptr;
+  }
+}
+
 // t * t for t = first(a, b): the x*x of every length and dot product.
 template <class F1, bool SA, bool SB>
 void fused_square(const KernelArgs& k) {
@@ -484,6 +511,23 @@ Kernel select_fused_square(Op first, const bool (&scalar)[3]) {
 Kernel select_fused_kernel(Op first, Type first_arg_type, Op second, bool intermediate_first,
                            const bool (&scalar)[3]) {
   const bool f32 = first_arg_type == Type::F32, boolean = first_arg_type == Type::Bool;
+  const bool integer = first_arg_type == Type::I32 || first_arg_type == Type::U32;
+  const bool is_signed = first_arg_type == Type::I32;
+  if (integer) {
+    switch (first) {
+      case Op::Add: return fused_int<IAdd>(second, is_signed, intermediate_first, scalar);
+      case Op::Sub: return fused_int<ISub>(second, is_signed, intermediate_first, scalar);
+      case Op::Mul: return fused_int<IMul>(second, is_signed, intermediate_first, scalar);
+      case Op::BitAnd: return fused_int<IAnd>(second, is_signed, intermediate_first, scalar);
+      case Op::BitOr: return fused_int<IOr>(second, is_signed, intermediate_first, scalar);
+      case Op::BitXor: return fused_int<IXor>(second, is_signed, intermediate_first, scalar);
+      case Op::Shl: return fused_int<IShl>(second, is_signed, intermediate_first, scalar);
+      case Op::Shr:
+        return is_signed ? fused_int<SShr>(second, true, intermediate_first, scalar)
+                         : fused_int<UShr>(second, false, intermediate_first, scalar);
+      default: return nullptr;
+    }
+  }
   switch (first) {
     case Op::Add: return f32 ? fused_float<FAdd>(second, intermediate_first, scalar) : nullptr;
     case Op::Sub: return f32 ? fused_float<FSub>(second, intermediate_first, scalar) : nullptr;

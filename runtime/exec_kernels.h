@@ -43,7 +43,8 @@ Kernel select_into_kernel();
 // says which operands are broadcast (fixed at plan time); first_arg_type is the first
 // op's operand type. Null where the pair has no fused kernel. Pairs: first in Add Sub
 // Mul Min Max Abs on f32, second in Add Sub Mul Min Max; or first in Lt Le Gt Ge on f32
-// or Not And Or on bool, second And or Or.
+// or Not And Or on bool, second And or Or; or both in Add Sub Mul BitAnd BitOr BitXor Shl
+// Shr on one integer type (first_arg_type; every operand of both ops of that type).
 Kernel select_fused_kernel(Op first, Type first_arg_type, Op second, bool intermediate_first,
                            const bool (&scalar)[3]);
 // dst = t * t with t = first(arg0, arg1), first in Add Sub Mul Min Max on f32 (the

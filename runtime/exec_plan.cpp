@@ -1,6 +1,7 @@
 #include "runtime/exec_plan.h"
 
 #include <algorithm>
+#include <iterator>
 #include <stdexcept>
 #include <string>
 
@@ -198,7 +199,8 @@ Plan build_plan(const Program& program, bool with_trace) {
       flag_of[g[id].arg(0)] = static_cast<int32_t>(plan.num_flags++);
 
   // Fused pairs (exec_kernels.h lists them: float arithmetic into float arithmetic,
-  // compares and bool ops into And/Or): a P whose only reader is U is computed inside
+  // compares and bool ops into And/Or, integer arithmetic and bit ops into the same on one
+  // integer type): a P whose only reader is U is computed inside
   // U's kernel (one dispatch and no pass through P's lanes; each op still computes as on
   // its own, so the bits are those of two kernels). P's operands then live until U.
   // Moving P later is safe under skipping: when U runs, P would have run (a skippable
@@ -214,13 +216,23 @@ Plan build_plan(const Program& program, bool with_trace) {
   auto bool_op = [&](NodeId id, std::initializer_list<Op> ops) {
     return std::find(ops.begin(), ops.end(), g[id].op) != ops.end() && g[id].type == Type::Bool;
   };
+  // Integer arithmetic and bit ops (the hashes) whose operands all have the node's type.
+  auto int_op = [&](NodeId id) {
+    const Node& nd = g[id];
+    static constexpr Op kOps[] = {Op::Add, Op::Sub, Op::Mul, Op::BitAnd, Op::BitOr, Op::BitXor, Op::Shl, Op::Shr};
+    if (std::find(std::begin(kOps), std::end(kOps), nd.op) == std::end(kOps)) return false;
+    if (nd.type != Type::I32 && nd.type != Type::U32) return false;
+    for (int a = 0; a < nd.num_args; ++a)
+      if (g[nd.arg(a)].type != nd.type) return false;
+    return true;
+  };
   // Candidates; select_fused_kernel has the final word on each pair.
   auto fusable_second = [&](NodeId id) {
-    return f32_op(id, {Op::Add, Op::Sub, Op::Mul, Op::Min, Op::Max}) || bool_op(id, {Op::And, Op::Or});
+    return f32_op(id, {Op::Add, Op::Sub, Op::Mul, Op::Min, Op::Max}) || bool_op(id, {Op::And, Op::Or}) || int_op(id);
   };
   auto fusable_first = [&](NodeId id) {
     return f32_op(id, {Op::Add, Op::Sub, Op::Mul, Op::Min, Op::Max, Op::Abs}) ||
-           bool_op(id, {Op::Lt, Op::Le, Op::Gt, Op::Ge, Op::Not, Op::And, Op::Or});
+           bool_op(id, {Op::Lt, Op::Le, Op::Gt, Op::Ge, Op::Not, Op::And, Op::Or}) || int_op(id);
   };
   // Operands of the fused kernel for U absorbing P.
   std::vector<uint8_t> squares(n, 0);  // U = P * P, both operands the absorbed P
@@ -258,6 +270,7 @@ Plan build_plan(const Program& program, bool with_trace) {
     for (int a = 0; a < 2 && absorbs[u] == kNoNode; ++a) {
       const NodeId p = un.arg(a);
       if (un.arg(1 - a) == p || instr_of[p] == kUnused || !fusable_first(p) || observed[p] || is_guard[p]) continue;
+      if (int_op(u) != int_op(p) || (int_op(u) && g[u].type != g[p].type)) continue;  // one integer type
       const size_t jp = static_cast<size_t>(instr_of[p]);
       if (user_start[jp + 1] - user_start[jp] != 1 || absorbs[p] != kNoNode) continue;
       NodeId args[3];

@@ -687,6 +687,44 @@ void mainImage(out vec4 fragColor, in vec2 fragCoord) {
   }
 }
 
+// Integer pairs (the hashes): wrapping Add Sub Mul, bit ops and shifts on u32 and i32
+// (Shr arithmetic on i32), with lanes, uniforms and constants on either side.
+TEST(ExecutorTest, FusedIntegerPairsGiveTheBitsOfTheirTwoOps) {
+  const char* source = R"(
+uint mix_bits(uint v) {
+  uint state = v * 747796405u + 2891336453u;
+  uint word = ((state >> ((state >> 28u) + 4u)) ^ state) * 277803737u;
+  return (word >> 22u) ^ word;
+}
+void mainImage(out vec4 fragColor, in vec2 fragCoord) {
+  uint x = uint(fragCoord.x), y = uint(fragCoord.y), f = uint(iFrame);
+  uint h = mix_bits(x ^ mix_bits(y + 0x9e3779b9u));
+  uint a = (h << 7u) | (h >> 25u), b = f - (x & 0xffu) * y, c = (x | f) - (y ^ h);
+  int i = int(x) - 300, j = int(y) * 7 - int(f);
+  int k = ((i * j) >> 3) - (j << 2), l = (i ^ -j) >> (j & 7), m = 5 - (i & j) + (j | 3);
+  int s = (i - k) * (l + m), t = -1000 >> ((i - j) & 15);
+  fragColor = vec4(float(h >> 9u), float(a + (b << 3u)), float(c * (h - a)),
+                   float((k + l) ^ (m - s)) + float(t));
+}
+)";
+  CompileResult cr = compile_source(source, "fused_int.glsl");
+  ASSERT_TRUE(cr.ok()) << cr.format_diagnostics();
+  Program outputs_only = *cr.program;
+  outputs_only.trace.clear();
+  Program every_node = outputs_only;  // traced: nothing is fused
+  for (NodeId id = 0; id < every_node.graph.size(); ++id)
+    if (every_node.graph[id].op != Op::Const && every_node.graph[id].op != Op::Input) every_node.trace.push_back(id);
+  ASSERT_LT(exec::build_plan(outputs_only, false).instructions.size() + 10,
+            exec::build_plan(every_node, true).instructions.size())
+      << "integer pairs were not fused";
+  Case c = shader_case(outputs_only, 37, 5);
+  FormulaSampler sampler;
+  for (size_t chunk : {size_t(1), size_t(16), size_t(100)}) {
+    Result r = run(c, {2, chunk}, &sampler, /*with_trace=*/false);
+    expect_matches_interpreter(c, r);
+  }
+}
+
 std::vector<std::string> shader_files() {
   std::vector<std::string> files;
   const std::filesystem::path root = SHADETRACE_SOURCE_DIR;
