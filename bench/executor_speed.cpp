@@ -10,10 +10,12 @@
 //
 //   bench_executor_speed [--runs N] [--rows R] [--chunk C] [--no-trace-only] [--vmath] [SHADER.glsl ...]
 // --no-trace-only times just the runs without trace (2 and 1 threads).
-// --vmath times the transcendental kernels the conformance shaders lean on (ns per lane,
+// --vmath times the transcendental kernels the conformance shaders lean on, and integer
+// modulo by a broadcast value (ns per lane,
 // one thread, 256-lane calls as the executor makes them) and exits.
 // Without shader arguments it runs shaders/conformance/*.glsl (from the repository root).
 #include <algorithm>
+#include <bit>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -25,6 +27,7 @@
 
 #include "compiler/compile.h"
 #include "compiler/passes/pipeline.h"
+#include "runtime/exec_kernels.h"
 #include "runtime/executor.h"
 #include "runtime/vmath.h"
 
@@ -145,6 +148,22 @@ double vmath_ns_per_lane(st::vm::BinaryKernel kernel, const std::vector<float>& 
   return median(ns);
 }
 
+// The executor's i32 Mod kernel with a broadcast divisor (petal % 3), in the vmath
+// kernels' signature (lanes hold int bits).
+void imod_by_broadcast(const float* x, float* out, size_t n) {
+  static const st::exec::Kernel mod = st::exec::select_kernel(st::Op::Mod, st::Type::I32, st::Type::I32);
+  static const int32_t c = 3;
+  static float scratch[3 * 256];
+  st::exec::KernelArgs k;
+  k.arg[0] = x;
+  k.arg[1] = &c;
+  k.scalar[1] = true;
+  k.dst = out;
+  k.n = n;
+  k.scratch = scratch;
+  mod(k);
+}
+
 int vmath_report(int runs) {
   const size_t n = size_t(1) << 20;
   std::vector<float> hash(n), hash_cells(n), angle(n), log_mixed(n), log_positive(n), gloss(n), exp_arg(n);
@@ -168,6 +187,10 @@ int vmath_report(int runs) {
               vmath_ns_per_lane(st::vm::pow, log_positive, gloss, runs));
   std::printf("  atan2, [-10, 10) / (0, 10]                  %6.2f\n",
               vmath_ns_per_lane(st::vm::atan2, exp_arg, log_positive, runs));
+  // Cache-resident lanes, as the executor's slots are (1M lanes would time the memory).
+  std::vector<float> ints(16384);
+  for (size_t i = 0; i < ints.size(); ++i) ints[i] = std::bit_cast<float>(int32_t(i % 1000) - 500);
+  std::printf("  executor i32 x %% 3 (broadcast), L2-hot       %6.2f\n", vmath_ns_per_lane(imod_by_broadcast, ints, 50 * runs));
   return 0;
 }
 

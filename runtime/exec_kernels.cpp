@@ -260,14 +260,50 @@ ST_F1(BoolToInt, uint32_t(x != 0))
 ST_F1(FloatToBool, uint32_t(x != 0.0f))
 ST_F1(IntToBool, uint32_t(x != 0))
 
+// Integer Div and Mod 8 lanes at a time through double division (x86 has no vector
+// integer divide; the scalar loop ran one idiv per lane). For 32-bit operands the
+// double quotient truncates to the exact integer quotient: a non-integer x / y is at
+// least 1 / |y| from every integer, more than the rounding error |x / y| 2^-53 since
+// |x| < 2^53. Then Mod is x - q y in wrapping arithmetic. IDiv/IMod's special cases
+// fall out or are masked: y == 0 gives 0; INT_MIN / -1 overflows the conversion, whose
+// "integer indefinite" 0x80000000 is INT_MIN, i.e. x, and its Mod wraps to 0.
+template <bool kSigned, bool kMod>
+void int_divmod(const KernelArgs& k) {
+  const uint32_t* x = reinterpret_cast<const uint32_t*>(lanes(k, 0));
+  const uint32_t* y = reinterpret_cast<const uint32_t*>(lanes(k, 1));
+  uint32_t* d = static_cast<uint32_t*>(k.dst);
+  const size_t n = k.n;
+  size_t i = 0;
+#if defined(__AVX512F__) && defined(__AVX512VL__)
+  // maskz forms: no "undefined" operand (GCC 12 warns on the plain intrinsics)
+  for (; i + 8 <= n; i += 8) {
+    const __m256i xv = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(x + i));
+    const __m256i yv = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(y + i));
+    __m256i q;
+    if constexpr (kSigned)
+      q = _mm512_maskz_cvttpd_epi32(0xff, _mm512_div_pd(_mm512_maskz_cvtepi32_pd(0xff, xv), _mm512_maskz_cvtepi32_pd(0xff, yv)));
+    else
+      q = _mm512_maskz_cvttpd_epu32(0xff, _mm512_div_pd(_mm512_maskz_cvtepu32_pd(0xff, xv), _mm512_maskz_cvtepu32_pd(0xff, yv)));
+    const __m256i r = kMod ? _mm256_sub_epi32(xv, _mm256_mullo_epi32(q, yv)) : q;
+    const __mmask8 nonzero = _mm256_test_epi32_mask(yv, yv);
+    _mm256_storeu_si256(reinterpret_cast<__m256i*>(d + i), _mm256_maskz_mov_epi32(nonzero, r));
+  }
+#endif
+  using T = std::conditional_t<kSigned, int32_t, uint32_t>;
+  for (; i < n; ++i) {
+    const T a = static_cast<T>(x[i]), b = static_cast<T>(y[i]);
+    d[i] = static_cast<uint32_t>(kMod ? IMod::apply(a, b) : IDiv::apply(a, b));
+  }
+}
+
 template <class T>
 Kernel integer_kernel(Op op) {
   switch (op) {
     case Op::Add: return &binary<T, T, IAdd>;
     case Op::Sub: return &binary<T, T, ISub>;
     case Op::Mul: return &binary<T, T, IMul>;
-    case Op::Div: return &binary<T, T, IDiv>;
-    case Op::Mod: return &binary<T, T, IMod>;
+    case Op::Div: return &int_divmod<std::is_signed_v<T>, false>;
+    case Op::Mod: return &int_divmod<std::is_signed_v<T>, true>;
     case Op::Min: return &binary<T, T, Min>;
     case Op::Max: return &binary<T, T, Max>;
     case Op::Neg: return &unary<T, T, INeg>;
