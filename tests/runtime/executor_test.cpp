@@ -607,6 +607,14 @@ TEST(ExecutorTest, UniformsBroadcastAndNullPlanesAreNotWritten) {
 
 // Plausible per-lane values for every input a shader reads, over a grid of sample
 // positions spread across a 960x640 image.
+// `program` with every computed node traced: its plan fuses nothing, the fusion tests'
+// yardstick for the instruction count.
+Program traced_everywhere(Program program) {
+  for (NodeId id = 0; id < program.graph.size(); ++id)
+    if (program.graph[id].op != Op::Const && program.graph[id].op != Op::Input) program.trace.push_back(id);
+  return program;
+}
+
 Case shader_case(Program program, size_t grid_w, size_t grid_h) {
   Case c;
   c.count = grid_w * grid_h;
@@ -673,9 +681,7 @@ void mainImage(out vec4 fragColor, in vec2 fragCoord) {
   ASSERT_TRUE(cr.ok()) << cr.format_diagnostics();
   Program outputs_only = *cr.program;
   outputs_only.trace.clear();
-  Program every_node = outputs_only;  // traced: nothing is fused
-  for (NodeId id = 0; id < every_node.graph.size(); ++id)
-    if (every_node.graph[id].op != Op::Const && every_node.graph[id].op != Op::Input) every_node.trace.push_back(id);
+  const Program every_node = traced_everywhere(outputs_only);
   ASSERT_LT(exec::build_plan(outputs_only, false).instructions.size(),
             exec::build_plan(every_node, true).instructions.size())
       << "nothing was fused";
@@ -711,9 +717,7 @@ void mainImage(out vec4 fragColor, in vec2 fragCoord) {
   ASSERT_TRUE(cr.ok()) << cr.format_diagnostics();
   Program outputs_only = *cr.program;
   outputs_only.trace.clear();
-  Program every_node = outputs_only;  // traced: nothing is fused
-  for (NodeId id = 0; id < every_node.graph.size(); ++id)
-    if (every_node.graph[id].op != Op::Const && every_node.graph[id].op != Op::Input) every_node.trace.push_back(id);
+  const Program every_node = traced_everywhere(outputs_only);
   ASSERT_LT(exec::build_plan(outputs_only, false).instructions.size() + 10,
             exec::build_plan(every_node, true).instructions.size())
       << "integer pairs were not fused";
