@@ -79,11 +79,6 @@ constexpr auto make_table(F f) {
 // r^2k / (2k)!, k <= 6: the first omitted terms are < 7e-12 and < 4e-13 for |r| <= pi/4.
 constexpr auto kSin = make_table<6>([](int k) { return (k % 2 ? -1.0 : 1.0) * inv_factorial(2 * k + 1); });
 constexpr auto kCos = make_table<7>([](int k) { return (k % 2 ? -1.0 : 1.0) * inv_factorial(2 * k); });
-// For sin and cos: the same odd series to k <= 7 over |r| <= pi/2, where the first omitted
-// term is < 6.1e-12 (relative: sin r >= 2r/pi there), below 2^-13 ulp of the float result.
-// That is all near_tie needs (a margin of 0.009 ulp over glibc's own error, see there);
-// more terms would only cost time.
-constexpr auto kSinHalfTurn = make_table<8>([](int k) { return (k % 2 ? -1.0 : 1.0) * inv_factorial(2 * k + 1); });
 // e^r = sum r^n / n!, n <= 10: truncation < 2.3e-13 relative for |r| <= ln2/2, below
 // 2^-18 ulp of a float (the float result is the correctly rounded one in practice).
 constexpr auto kExp = make_table<11>([](int n) { return inv_factorial(n); });
@@ -111,12 +106,6 @@ constexpr double kLn2 = 0.693147180559945309;
 // with one rounding; the neglected rest is below 2^-87 absolute.
 constexpr double kPio2hi = 0x1.921fb54442d18p+0;
 constexpr double kPio2lo = 0x1.1a62633145c07p-54;
-// pi = kPiHi + kPiLo, likewise: for x = k pi + r, x - k * kPiHi is exact (multiples of
-// 2^-51 below 2 in magnitude), and x - m * kPio2hi for odd m too (multiples of 2^-52;
-// for k = 0 and tiny x the result is near -pi/2, where one rounding is harmless).
-constexpr double kPiHi = 0x1.921fb54442d18p+1;
-constexpr double kPiLo = 0x1.1a62633145c07p-53;
-constexpr double kInvPi = 0x1.45f306dc9c883p-2;
 // ln 2 = kLn2hi + kLn2lo; kLn2hi has 40 bits so k * kLn2hi is exact for |k| < 2^13.
 constexpr double kLn2hi = 0x1.62e42fefa2000p-1;
 constexpr double kLn2lo = 0x1.9ef35793c7673p-41;
@@ -137,27 +126,6 @@ ST_INLINE SinCos sincos_reduced(V8d x) {  // |x| < 2^20
   out.c = horner(r2, kCos.c);
   out.q = __builtin_convertvector(k, V8l) & 3;
   return out;
-}
-
-// sin x = (-1)^k sin r for x = k pi + r, and cos x = (-1)^(k+1) sin r for
-// x = (k + 1/2) pi + r, |r| <= pi/2 (|x| < 2^20): one series per lane, and the sign folded
-// into r (sin is odd) instead of selects between a sine and a cosine series.
-ST_INLINE V8d signed_sin_series(V8d r, V8l flip) {  // flip: sign bit set to negate
-  r = (V8d)((V8l)r ^ (flip & (int64_t)0x8000000000000000ULL));
-  return r * horner(r * r, kSinHalfTurn.c);
-}
-ST_INLINE V8d sin_core(V8d x) {
-  const V8d k = vrint(x * kInvPi);
-  V8d r = vfma(-k, splat(kPiHi), x);
-  r = vfma(-k, splat(kPiLo), r);
-  return signed_sin_series(r, __builtin_convertvector(k, V8l) << 63);
-}
-ST_INLINE V8d cos_core(V8d x) {
-  const V8d k = vrint(x * kInvPi - 0.5);
-  const V8d m = 2.0 * k + 1.0;  // exact
-  V8d r = vfma(-m, splat(kPio2hi), x);
-  r = vfma(-m, splat(kPio2lo), r);
-  return signed_sin_series(r, (__builtin_convertvector(k, V8l) + 1) << 63);
 }
 
 // e^z for |z| <= 300 (caller clamps); NaN propagates.
@@ -226,14 +194,6 @@ ST_INLINE bool any(V8i m) {
   return (w[0] | w[1] | w[2] | w[3]) != 0;
 }
 
-ST_INLINE bool same_lanes(V8i a, V8i b) {
-#if defined(__AVX512F__) && defined(__AVX512VL__)
-  return _mm256_cmpeq_epi32_mask((__m256i)a, (__m256i)b) == 0xff;
-#else
-  return !any(a != b);
-#endif
-}
-
 // out[i] = fast(x) lane-wise; lanes where `special` is set are recomputed with `libm`.
 template <class Fast, class Special, class Libm>
 ST_INLINE void map1(const float* x, float* out, size_t n, Fast fast, Special special, Libm libm) {
@@ -256,127 +216,6 @@ ST_INLINE void map1(const float* x, float* out, size_t n, Fast fast, Special spe
     block(in, res);
     std::memcpy(out + i, res, (n - i) * sizeof(float));
   }
-}
-
-// As map1, for kernels that also flag lanes to recompute with libm after the fact.
-// Flagged lanes are frequent (sin/cos: about 1 in 7, see near_tie), so they are not
-// handled block by block (a hard-to-predict branch per lane): their indices and inputs
-// are collected without branches over a segment, then recomputed in one tight loop.
-// The inputs are kept because `out` may be `x`.
-struct Checked {
-  V8f r;
-  uint32_t redo;  // bit k: lane k is recomputed
-};
-template <class Fast, class Libm>
-ST_INLINE void map1_checked(const float* x, float* out, size_t n, Fast fast, Libm libm) {
-  constexpr size_t kSegment = 256;
-  uint32_t redo_at[kSegment + 8];  // + 8: a block's append writes 8 lanes
-  float redo_x[kSegment + 8];
-  size_t count = 0;
-  // A block whose 8 arguments are all, bit for bit, the previous block's last argument
-  // gets that lane's value and flag: sine hashes take one argument per lattice cell, so
-  // blocks inside a cell wider than 8 lanes repeat (fbm's coarse octaves: most blocks).
-  // A flagged lane's value is fixed by flush() as any other.
-  V8i last_bits{};
-  Checked last{};
-  bool have_last = false;
-  auto block = [&](const float* src, float* dst, uint32_t first) {
-    V8f xf;
-    std::memcpy(&xf, src, sizeof xf);
-    const V8i bits = (V8i)xf;
-    Checked c;
-    if (have_last && same_lanes(bits, V8i{} + last_bits[7])) {
-      // Broadcast as integers: 0.0f + x would turn -0 into +0.
-      c = Checked{(V8f)(V8i{} + ((V8i)last.r)[7]), (last.redo >> 7 & 1) ? 0xffu : 0u};
-    } else {
-      c = fast(xf);
-      last_bits = bits;
-      have_last = true;
-    }
-    last = c;
-#if defined(__AVX512F__) && defined(__AVX512VL__)
-    // Append of the flagged lanes without branches: compress them to the front.
-    const __mmask8 m = __mmask8(c.redo);
-    const __m256i at = _mm256_add_epi32(_mm256_set1_epi32(int(first)), _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7));
-    _mm256_storeu_si256(reinterpret_cast<__m256i*>(redo_at + count), _mm256_maskz_compress_epi32(m, at));
-    _mm256_storeu_ps(redo_x + count, _mm256_maskz_compress_ps(m, (__m256)xf));
-    count += size_t(__builtin_popcount(m));
-#else
-    for (int k = 0; k < 8; ++k) {  // branch-free append of the flagged lanes
-      redo_at[count] = first + uint32_t(k);
-      redo_x[count] = xf[k];
-      count += (c.redo >> k) & 1;
-    }
-#endif
-    std::memcpy(dst, &c.r, sizeof c.r);
-  };
-  // Neighbouring lanes often share the argument (a sine hash of a lattice cell is the same
-  // for every pixel of the cell), so a repeat of the previous flagged argument reuses its
-  // result: the same input, the same glibc output.
-  auto flush = [&](float* base) {
-    uint32_t last_bits = 0;
-    float last = 0;
-    bool have_last = false;
-    for (size_t j = 0; j < count; ++j) {
-      uint32_t bits;
-      std::memcpy(&bits, &redo_x[j], sizeof bits);
-      if (!have_last || bits != last_bits) {
-        last = libm(redo_x[j]);
-        last_bits = bits;
-        have_last = true;
-      }
-      base[redo_at[j]] = last;
-    }
-    count = 0;
-  };
-  size_t i = 0;
-  while (i + 8 <= n) {
-    const size_t end = std::min(n, i + kSegment) & ~size_t(7);
-    for (size_t j = i; j < end; j += 8) block(x + j, out + j, uint32_t(j - i));
-    flush(out + i);
-    i = end;
-  }
-  if (i < n) {
-    float in[8] = {}, res[8];
-    std::memcpy(in, x + i, (n - i) * sizeof(float));
-    block(in, res, 0);
-    flush(res);
-    std::memcpy(out + i, res, (n - i) * sizeof(float));
-  }
-}
-
-// Lanes whose double-precision value v lies within kTieBand ulp of the midpoint
-// between two floats. There glibc's sinf/cosf may round the other way than the
-// correctly rounded result; everywhere else both give the same float. Recomputing these
-// lanes with the C library makes sin and cos bit-equal to glibc, which matters for
-// fract(sin(x) * 43758.5453) hashes, where any last-bit difference becomes visible (and
-// for agreement with Mesa: llvmpipe shares glibc's roundings of near-ties more often than
-// the correctly rounded ones; fbm_warp's conformance falls below softpipe's without this).
-// The band: glibc 2.36 misrounds sinf/cosf only within 0.0607 ulp of a tie (every float
-// below 2^20 checked offline), and v is within 2^-12 ulp of exact, so 0.07 has margin.
-// The test works on v's bits: for a normal float result the 29 significand bits of the
-// double below float precision place v between two floats, 2^28 being the midpoint; also
-// across a power of two (rounding up into the next binade is an ordinary carry). Float
-// denormal results round elsewhere and are rare: they are flagged.
-constexpr double kTieBand = 0.07;
-// Lane bits (bit k: lane k) straight from the compares, as AVX-512 mask registers.
-ST_INLINE uint32_t near_tie(V8d v) {
-  constexpr int64_t kHalf = int64_t(1) << 28, kBand = int64_t(kTieBand * 0x1p29);
-  const V8l d = ((V8l)v & ((int64_t(1) << 29) - 1)) - kHalf;
-  const V8d a = vabs(v);
-#if defined(__AVX512F__)
-  const __m512i di = (__m512i)d;
-  const __mmask8 tie = _mm512_cmplt_epi64_mask(di, _mm512_set1_epi64(kBand)) &
-                       _mm512_cmpgt_epi64_mask(di, _mm512_set1_epi64(-kBand));
-  const __mmask8 denormal = _mm512_cmp_pd_mask((__m512d)a, _mm512_set1_pd(0x1p-126), _CMP_LT_OQ) &
-                            _mm512_cmp_pd_mask((__m512d)a, _mm512_setzero_pd(), _CMP_NEQ_OQ);
-  return uint32_t(tie | denormal);
-#else
-  const V8l flagged = ((d < kBand) & (d > -kBand)) | ((a < 0x1p-126) & (a != 0.0));
-  uint32_t bits = 0;
-  for (int k = 0; k < 8; ++k) bits |= uint32_t(flagged[k] != 0) << k;
-  return bits;
-#endif
 }
 
 template <class Fast, class Special, class Libm>
@@ -407,44 +246,226 @@ ST_INLINE void map2(const float* a, const float* b, float* out, size_t n, Fast f
 
 ST_INLINE V8f fabs8(V8f x) { return (V8f)((V8i)x & 0x7fffffff); }
 ST_INLINE V8i not_below(V8f x, float limit) { return !(fabs8(x) < limit); }  // also NaN
-// Lanes with |x| >= limit or NaN, as lane bits.
-ST_INLINE uint32_t not_below_bits(V8f x, float limit) {
-#if defined(__AVX512F__) && defined(__AVX512VL__)
-  return uint32_t(_mm256_cmp_ps_mask((__m256)fabs8(x), _mm256_set1_ps(limit), _CMP_NLT_UQ));
-#else
-  const V8i m = not_below(x, limit);
-  uint32_t bits = 0;
-  for (int k = 0; k < 8; ++k) bits |= uint32_t(m[k] != 0) << k;
-  return bits;
-#endif
-}
 ST_INLINE V8i is_nan(V8f x) { return x != x; }
 constexpr float kTrigLimit = 1048576.0f;  // 2^20
 constexpr float kInf = __builtin_inff();
 
+// --- sin and cos: glibc's own algorithm, lane by lane --------------------------------
+// Sine hashes (fract(sin(x) * 43758.5453)) turn any last-bit difference into a visible
+// one, so sin and cos must be glibc's sinf/cosf bit for bit (the reference interpreter
+// calls them; llvmpipe agrees with glibc's roundings more often than with the correctly
+// rounded ones). glibc (2.28 on, sysdeps/ieee754/flt-32/s_sinf.c and sincosf.h) computes
+// them in double: a reduction to r in [-pi/4, pi/4] with quadrant n (one multiply and
+// fma below 120; 2/pi to 96 bits in integer arithmetic above), then a degree-7 sine or
+// degree-8 cosine polynomial in r. What follows is that computation, operation for
+// operation, with the fused multiply-adds where glibc's FMA build (the one it selects on
+// every CPU with FMA, which an AVX-512 build implies) has them, so the roundings are the
+// same. Constants are glibc's (__sincosf_table, __inv_pio4). Checked for all 2^32 floats
+// by vmath_test's DISABLED_...ForEveryFloat.
+namespace glibc {
+constexpr double kHalfPiInvScaled = 0x1.45f306dc9c883p+23;  // 2/pi * 2^24
+constexpr double kHalfPi = 0x1.921fb54442d18p+0;
+constexpr double kPiScaled = 0x1.921fb54442d18p-62;  // pi * 2^-63
+constexpr double kC0 = 1.0, kC1 = -0x1.ffffffd0c621cp-2, kC2 = 0x1.55553e1068f19p-5, kC3 = -0x1.6c087e89a359dp-10,
+                 kC4 = 0x1.99343027bf8c3p-16;
+constexpr double kS1 = -0x1.555545995a603p-3, kS2 = 0x1.1107605230bc4p-7, kS3 = -0x1.994eb3774cf24p-13;
+// Entry i: 32 bits of the binary fraction of 2/pi, from bit 8 (i - 3) on (bits before the
+// point are 0).
+constexpr uint32_t kInvPio4[24] = {0x000000a2, 0x0000a2f9, 0x00a2f983, 0xa2f9836e, 0xf9836e4e, 0x836e4e44,
+                                   0x6e4e4415, 0x4e441529, 0x441529fc, 0x1529fc27, 0x29fc2757, 0xfc2757d1,
+                                   0x2757d1f5, 0x57d1f534, 0xd1f534dd, 0xf534ddc0, 0x34ddc0db, 0xddc0db62,
+                                   0xc0db6295, 0xdb629599, 0x6295993c, 0x95993c43, 0x993c4390, 0x3c439041};
+}  // namespace glibc
+
+typedef uint64_t V8u __attribute__((vector_size(64)));
+typedef uint32_t V8ui __attribute__((vector_size(32)));
+
+#if defined(__AVX512F__) && defined(__AVX512DQ__) && defined(__AVX512VL__)
+// The AVX-512 form (mask registers, 32-bit quadrants): the same operations as the generic
+// glibc_sinf below, in half the instructions. (GCC 12's intrinsic headers pass an
+// "undefined" vector to the unmasked forms and then warn about it.)
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+template <int Offset>
+ST_INLINE __m512i inv_pio4_at(__m512i idx) {
+  static constexpr auto table = [] {
+    struct { uint64_t v[16]; } t{};
+    for (int i = 0; i < 16; ++i) t.v[i] = glibc::kInvPio4[i + Offset];
+    return t;
+  }();
+  return _mm512_permutex2var_epi64(_mm512_loadu_si512(table.v), idx, _mm512_loadu_si512(table.v + 8));
+}
+
+ST_INLINE __m256 glibc_sinf(__m256 xf, bool want_cos) {
+  const __m256i bits = _mm256_castps_si256(xf);
+  const __m256i top = _mm256_and_si256(_mm256_srli_epi32(bits, 20), _mm256_set1_epi32(0x7ff));  // abstop12
+  const __mmask8 medium = _mm256_cmplt_epi32_mask(top, _mm256_set1_epi32(0x42f));  // |x| < 120
+  const __mmask8 finite = _mm256_cmplt_epi32_mask(top, _mm256_set1_epi32(0x7f8));
+  const __m512d x = _mm512_cvtps_pd(xf);
+  // |x| < 120: n = x * 2/pi rounded (via the scaled truncation glibc uses), r = x - n pi/2.
+  // Below 0.75 (glibc's "|x| < pi/4" test) this gives n = 0 and r = x, its other branch.
+  const __m256i t = _mm512_cvttpd_epi32(_mm512_maskz_mul_pd(medium, x, _mm512_set1_pd(glibc::kHalfPiInvScaled)));
+  __m256i n = _mm256_srai_epi32(_mm256_add_epi32(t, _mm256_set1_epi32(0x800000)), 24);
+  __m512d r = _mm512_fnmadd_pd(_mm512_cvtepi32_pd(n), _mm512_set1_pd(glibc::kHalfPi), x);
+  __m256i q = n;  // quadrant for the signs; n's parity picks the polynomial
+  if (const __mmask8 large = finite & ~medium) {
+    // x * 2/pi modulo 4 as a 2.62 fixed-point number, from 96 bits of 2/pi aligned to x's
+    // exponent (glibc's reduce_large).
+    const __m512i xi = _mm512_cvtepu32_epi64(bits);
+    const __m512i idx = _mm512_and_si512(_mm512_srli_epi64(xi, 26), _mm512_set1_epi64(15));
+    const __m512i m = _mm512_sllv_epi64(
+        _mm512_or_si512(_mm512_and_si512(xi, _mm512_set1_epi64(0x7fffff)), _mm512_set1_epi64(0x800000)),
+        _mm512_and_si512(_mm512_srli_epi64(xi, 23), _mm512_set1_epi64(7)));
+    __m512i fixed = _mm512_or_si512(_mm512_srli_epi64(_mm512_mul_epu32(m, inv_pio4_at<8>(idx)), 32),
+                                    _mm512_slli_epi64(_mm512_mul_epu32(m, inv_pio4_at<0>(idx)), 32));
+    fixed = _mm512_add_epi64(fixed, _mm512_mul_epu32(m, inv_pio4_at<4>(idx)));
+    const __m512i rounded = _mm512_add_epi64(fixed, _mm512_set1_epi64(int64_t(1) << 61));
+    fixed = _mm512_sub_epi64(fixed, _mm512_and_si512(rounded, _mm512_set1_epi64(int64_t(0xc000000000000000ull))));
+    const __m256i nl = _mm512_cvtepi64_epi32(_mm512_srli_epi64(rounded, 62));
+    r = _mm512_mask_mul_pd(r, large, _mm512_cvtepi64_pd(fixed), _mm512_set1_pd(glibc::kPiScaled));
+    n = _mm256_mask_mov_epi32(n, large, nl);
+    q = _mm256_mask_add_epi32(q, large, nl, _mm256_srli_epi32(bits, 31));
+  }
+  const __m512d sign_bit = _mm512_set1_pd(-0.0);
+  const __m512d x2 = _mm512_mul_pd(r, r);
+  // sin(r) times glibc's sign[q & 3] = {1, -1, -1, 1} (a multiply by +-1: exact).
+  const __mmask8 negate = _mm256_test_epi32_mask(_mm256_xor_si256(q, _mm256_srli_epi32(q, 1)), _mm256_set1_epi32(1));
+  const __m512d xs = _mm512_mask_xor_pd(r, negate, r, sign_bit);
+  const __m512d x3 = _mm512_mul_pd(x2, xs), x7 = _mm512_mul_pd(x2, x3);
+  const __m512d sin_poly =
+      _mm512_fmadd_pd(_mm512_fmadd_pd(x2, _mm512_set1_pd(glibc::kS3), _mm512_set1_pd(glibc::kS2)), x7,
+                      _mm512_fmadd_pd(x3, _mm512_set1_pd(glibc::kS1), xs));
+  const __m512d x4 = _mm512_mul_pd(x2, x2), x6 = _mm512_mul_pd(x2, x4);
+  __m512d cos_poly = _mm512_fmadd_pd(
+      _mm512_fmadd_pd(x2, _mm512_set1_pd(glibc::kC4), _mm512_set1_pd(glibc::kC3)), x6,
+      _mm512_fmadd_pd(x4, _mm512_set1_pd(glibc::kC2),
+                      _mm512_fmadd_pd(x2, _mm512_set1_pd(glibc::kC1), _mm512_set1_pd(glibc::kC0))));
+  // For q & 2 glibc uses its second table, the cosine coefficients negated: under
+  // round-to-nearest that is exactly the negated polynomial (never zero).
+  cos_poly = _mm512_mask_xor_pd(cos_poly, _mm256_test_epi32_mask(q, _mm256_set1_epi32(2)), cos_poly, sign_bit);
+  const __mmask8 odd = _mm256_test_epi32_mask(n, _mm256_set1_epi32(1));
+  __m256 res = _mm512_cvtpd_ps(want_cos ? _mm512_mask_blend_pd(odd, cos_poly, sin_poly)
+                                        : _mm512_mask_blend_pd(odd, sin_poly, cos_poly));
+  // |x| < 2^-12: x itself (sin) or 1 (cos); Inf and NaN: NaN.
+  const __mmask8 normal = finite & _mm256_cmpge_epi32_mask(top, _mm256_set1_epi32(0x398));
+  if (normal != 0xff) [[unlikely]] {
+    const __mmask8 tiny = _mm256_cmplt_epi32_mask(top, _mm256_set1_epi32(0x398));
+    res = _mm256_mask_mov_ps(res, tiny, want_cos ? _mm256_set1_ps(1.0f) : xf);
+    res = _mm256_mask_sub_ps(res, ~finite, xf, xf);
+  }
+  return res;
+}
+
+// out[i] = glibc sinf/cosf of x[i], 8 lanes at a time. A block whose 8 arguments are all,
+// bit for bit, the previous block's last argument gets that lane's value: sine hashes take
+// one argument per lattice cell, so blocks inside a cell wider than 8 lanes repeat
+// (fbm's coarse octaves: most blocks).
+ST_INLINE void glibc_sinf_array(const float* x, float* out, size_t n, bool want_cos) {
+  __m256i last_arg = _mm256_setzero_si256();
+  __m256 last = _mm256_setzero_ps();
+  bool have_last = false;
+  size_t i = 0;
+  for (; i + 8 <= n; i += 8) {
+    const __m256 v = _mm256_loadu_ps(x + i);
+    __m256 r;
+    if (have_last && _mm256_cmpeq_epi32_mask(_mm256_castps_si256(v), last_arg) == 0xff) {
+      r = last;
+    } else {
+      r = glibc_sinf(v, want_cos);
+      last_arg = _mm256_permutexvar_epi32(_mm256_set1_epi32(7), _mm256_castps_si256(v));
+      last = _mm256_permutexvar_ps(_mm256_set1_epi32(7), r);
+      have_last = true;
+    }
+    _mm256_storeu_ps(out + i, r);
+  }
+  if (i < n) {
+    const __mmask8 tail = __mmask8((1u << (n - i)) - 1);
+    _mm256_mask_storeu_ps(out + i, tail, glibc_sinf(_mm256_maskz_loadu_ps(tail, x + i), want_cos));
+  }
+}
+#pragma GCC diagnostic pop
+#else
+// kInvPio4[idx + offset] per lane, idx in [0, 16).
+template <int Offset>
+ST_INLINE V8u inv_pio4_at(V8u idx) {
+#if defined(__AVX512F__)
+  static constexpr auto table = [] {
+    struct { uint64_t v[16]; } t{};
+    for (int i = 0; i < 16; ++i) t.v[i] = glibc::kInvPio4[i + Offset];
+    return t;
+  }();
+  const __m512i lo = _mm512_loadu_si512(table.v), hi = _mm512_loadu_si512(table.v + 8);
+  return (V8u)_mm512_permutex2var_epi64(lo, (__m512i)idx, hi);
+#else
+  V8u r;
+  for (int k = 0; k < 8; ++k) r[k] = glibc::kInvPio4[idx[k] + Offset];
+  return r;
+#endif
+}
+
+// sinf (want_cos false) or cosf of 8 floats, as glibc computes them.
+ST_INLINE V8f glibc_sinf(V8f xf, bool want_cos) {
+  const V8i bits = (V8i)xf;
+  const V8i top = (V8i)(((V8ui)bits >> 20) & 0x7ff);  // glibc's abstop12
+  const V8l medium = __builtin_convertvector(top < 0x42f, V8l);               // |x| < 120
+  const V8d x = widen(xf);
+  // |x| < 120: n = x * 2/pi rounded (via the scaled truncation glibc uses), r = x - n pi/2.
+  // Below 0.75 (glibc's "|x| < pi/4" test) this gives n = 0 and r = x, its other branch.
+  const V8l t = __builtin_convertvector(vsel(medium, x, splat(0.0)) * glibc::kHalfPiInvScaled, V8l);
+  V8l n = (t + 0x800000) >> 24;
+  V8d r = vfma(-__builtin_convertvector(n, V8d), splat(glibc::kHalfPi), x);
+  V8l q = n;  // quadrant for the signs; n's parity picks the polynomial
+  const V8l large = ~medium & __builtin_convertvector(top < 0x7f8, V8l);  // finite, |x| >= 120
+  if (any((V8i)__builtin_convertvector(large, V8i))) {
+    // x * 2/pi modulo 4 as a 2.62 fixed-point number, from 96 bits of 2/pi aligned to x's
+    // exponent (glibc's reduce_large).
+    const V8u xi = __builtin_convertvector((V8ui)bits, V8u);
+    const V8u idx = (xi >> 26) & 15;
+    const V8u m = ((xi & 0x7fffff) | 0x800000) << ((xi >> 23) & 7);
+    V8u fixed = ((m * inv_pio4_at<8>(idx)) >> 32) | ((m * inv_pio4_at<0>(idx)) << 32);
+    fixed += m * inv_pio4_at<4>(idx);
+    const V8u rounded = fixed + (uint64_t(1) << 61);
+    const V8u nl = rounded >> 62;
+    fixed -= rounded & 0xc000000000000000ull;
+    const V8d rl = __builtin_convertvector((V8l)fixed, V8d) * glibc::kPiScaled;
+    r = vsel(large, rl, r);
+    n = large ? (V8l)nl : n;
+    q = large ? (V8l)(nl + (xi >> 31)) : q;
+  }
+  const V8d x2 = r * r;
+  // sin(r) times glibc's sign[q & 3] = {1, -1, -1, 1} (a multiply by +-1: exact).
+  const V8d xs = (V8d)((V8l)r ^ (((q ^ (q >> 1)) & 1) << 63));
+  const V8d x3 = x2 * xs, x7 = x2 * x3;
+  const V8d sin_poly = vfma(vfma(x2, splat(glibc::kS3), splat(glibc::kS2)), x7, vfma(x3, splat(glibc::kS1), xs));
+  const V8d x4 = x2 * x2, x6 = x2 * x4;
+  V8d cos_poly = vfma(vfma(x2, splat(glibc::kC4), splat(glibc::kC3)), x6,
+                      vfma(x4, splat(glibc::kC2), vfma(x2, splat(glibc::kC1), splat(glibc::kC0))));
+  // For q & 2 glibc uses its second table, the cosine coefficients negated: under
+  // round-to-nearest that is exactly the negated polynomial (never zero).
+  cos_poly = (V8d)((V8l)cos_poly ^ ((q & 2) << 62));
+  const V8l odd = (n & 1) != 0;
+  V8f res = narrow(want_cos ? vsel(odd, sin_poly, cos_poly) : vsel(odd, cos_poly, sin_poly));
+  // |x| < 2^-12: x itself (sin) or 1 (cos); Inf and NaN: NaN.
+  const V8i tiny = top < 0x398, finite = top < 0x7f8;
+  res = tiny ? (want_cos ? V8f{} + 1.0f : xf) : res;
+  return finite ? res : xf - xf;
+}
+
+ST_INLINE void glibc_sinf_array(const float* x, float* out, size_t n, bool want_cos) {
+  for (size_t i = 0; i < n; i += 8) {
+    V8f v{};
+    const size_t m = std::min<size_t>(8, n - i);
+    std::memcpy(&v, x + i, m * sizeof(float));
+    v = glibc_sinf(v, want_cos);
+    std::memcpy(out + i, &v, m * sizeof(float));
+  }
+}
+#endif
+
 }  // namespace
 
-void sin(const float* x, float* out, size_t n) {
-  map1_checked(
-      x, out, n,
-      [](V8f xf) {
-        V8d v = sin_core(widen(xf));
-        V8f r = narrow(v);
-        return Checked{r, not_below_bits(xf, kTrigLimit) | near_tie(v)};
-      },
-      [](float v) { return std::sin(v); });
-}
-
-void cos(const float* x, float* out, size_t n) {
-  map1_checked(
-      x, out, n,
-      [](V8f xf) {
-        V8d v = cos_core(widen(xf));
-        V8f r = narrow(v);
-        return Checked{r, not_below_bits(xf, kTrigLimit) | near_tie(v)};
-      },
-      [](float v) { return std::cos(v); });
-}
+void sin(const float* x, float* out, size_t n) { glibc_sinf_array(x, out, n, false); }
+void cos(const float* x, float* out, size_t n) { glibc_sinf_array(x, out, n, true); }
 
 void tan(const float* x, float* out, size_t n) {
   map1(
@@ -694,7 +715,7 @@ int ulp_bound_vs_libm(Op op) {
   switch (op) {
     case Op::Sqrt:
     case Op::InverseSqrt:
-    case Op::Sin:  // near-tie lanes go to glibc, see near_tie()
+    case Op::Sin:  // glibc's own algorithm, see glibc_sinf()
     case Op::Cos: return 0;
     // glibc's float versions of these are up to 2 ulp off the exact value; ours are
     // correctly rounded in practice, so the two may differ by 2 ulp.

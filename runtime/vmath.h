@@ -8,18 +8,17 @@
 //   the result is within 0.5 ulp + 2^-17 ulp of the exact value: in practice the
 //   correctly rounded float. Against glibc's float functions (themselves 0.5..2 ulp) the difference is
 //   at most kUlpBoundVsLibm ulp; against the correctly rounded value at most 1 ulp.
-// - sin and cos are bit-equal to glibc's sinf/cosf: lanes whose value lies within 0.07
-//   ulp of a rounding tie (where glibc, at most ~0.56 ulp off, may round differently)
-//   are recomputed with glibc. Sine hashes (fract(sin(x) * 43758.5453)) then agree with
-//   the C library, and so with the reference interpreter, bit for bit. (Checked for all
-//   2^32 floats against glibc 2.36 by vmath_test's DISABLED_...ForEveryFloat, 90 s; the
-//   default tests sweep densely. Their series stop at 6e-12 relative, enough for the tie
-//   test: see near_tie in vmath.cpp.)
+// - sin and cos are bit-equal to glibc's sinf/cosf: they are glibc's algorithm (2.28 on),
+//   transcribed op for op in vector form, with the fused multiply-adds of its FMA build
+//   (see glibc_sinf in vmath.cpp). Sine hashes (fract(sin(x) * 43758.5453)) then agree
+//   with the C library, and so with the reference interpreter, bit for bit. (Checked for
+//   all 2^32 floats against glibc 2.36 by vmath_test's DISABLED_...ForEveryFloat, 80 s;
+//   the default tests sweep densely.)
 // - Lanes outside a kernel's fast domain are recomputed with the C library's float
 //   function, so NaN, ±Inf, poles and huge arguments behave exactly as glibc: e.g.
-//   sin(1e30f) is glibc's exactly reduced value, pow(-8, 1/3) is NaN, asin(2) is NaN.
+//   tan(1e30f) is glibc's exactly reduced value, pow(-8, 1/3) is NaN, asin(2) is NaN.
 //   (log and log2 set their few special values, NaN / -Inf / +Inf, without the call.)
-//   Fast domains: sin/cos/tan |x| < 2^20; exp/exp2/sinh/cosh/tanh/atan finite non-NaN;
+//   Fast domains: tan |x| < 2^20; exp/exp2/sinh/cosh/tanh/atan finite non-NaN;
 //   log/log2 0 < x < inf; pow x in (0, inf) and y finite; asin/acos/atanh |x| < 1;
 //   acosh 1 <= x < inf; asinh finite; atan2 both finite and not both zero.
 // - Denormal inputs and outputs are handled (no flush to zero).
