@@ -7,7 +7,18 @@
 // shadec without trace.
 //
 // Also: the 1-thread time without trace and the 1 -> N thread scaling (target >= 1.8).
-// Run from the repository root:  build/bench/bench_render_vs_llvmpipe [--runs 5] [--fresh-frames]
+//
+// This host's speed drifts by up to 2x over seconds (neighbouring VMs share its caches and
+// memory), so each shader is measured in --rounds rounds of (llvmpipe, shadec, shadec 1T,
+// shadec + trace), --runs renders each: times are medians over all rounds, ratios the
+// medians of the per-round ratios (both sides of a ratio measured seconds apart).
+//
+// The trace planes are written at memory bandwidth, and on this machine a core does not
+// compute while its streaming stores drain (bw experiment in the issue 3 notes): "store
+// bound" is 1 + (trace bytes / measured write bandwidth) / shadec time, what trace/none
+// would be if the planes were written at the full streaming-store bandwidth and nothing
+// else were added.
+// Run from the repository root:  build/bench/bench_render_vs_llvmpipe [--runs 5] [--rounds 3] [--fresh-frames]
 #include <algorithm>
 #include <chrono>
 #include <ctime>
@@ -17,6 +28,13 @@
 #include <vector>
 
 #include <CLI/CLI.hpp>
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
+
+#if defined(__AVX512F__)
+#include <immintrin.h>
+#endif
 
 #include "compiler/compile.h"
 #include "compiler/passes/pipeline.h"
@@ -91,6 +109,39 @@ double median_render_ms(const st::Renderer& renderer, const st::RenderRequest& r
   return median(ms);
 }
 
+// GB/s of streaming (non-temporal) stores from `threads` threads into a buffer of `bytes`
+// that was touched before, in 8 KiB runs as the executor writes trace planes; median of 7.
+double write_bandwidth_gbs(int threads, size_t bytes) {
+  std::vector<float> storage(bytes / sizeof(float) + 16, 0.0f);
+  float* const buffer = storage.data() + (64 - reinterpret_cast<uintptr_t>(storage.data()) % 64) % 64 / sizeof(float);
+  constexpr size_t kRun = 2048;  // floats
+  const size_t runs = bytes / sizeof(float) / kRun;
+  tbb::task_arena arena(threads);
+  std::vector<double> gbs;
+  for (int r = 0; r < 7; ++r) {
+    const auto t0 = std::chrono::steady_clock::now();
+    arena.execute([&] {
+      tbb::parallel_for(tbb::blocked_range<size_t>(0, runs, 16), [&](const tbb::blocked_range<size_t>& range) {
+        for (size_t k = range.begin(); k != range.end(); ++k) {
+          float* dst = buffer + k * kRun;
+#if defined(__AVX512F__)
+          const __m512 v = _mm512_set1_ps(float(r));
+          for (size_t i = 0; i < kRun; i += 16) _mm512_stream_ps(dst + i, v);
+#else
+          std::fill(dst, dst + kRun, float(r));
+#endif
+        }
+#if defined(__AVX512F__)
+        _mm_sfence();
+#endif
+      });
+    });
+    gbs.push_back(double(runs * kRun * sizeof(float)) /
+                  std::chrono::duration<double, std::nano>(std::chrono::steady_clock::now() - t0).count());
+  }
+  return median(gbs);
+}
+
 std::string default_mesa_render() {
   std::error_code ec;
   fs::path exe = fs::read_symlink("/proc/self/exe", ec);
@@ -100,12 +151,14 @@ std::string default_mesa_render() {
 }  // namespace
 
 int main(int argc, char** argv) {
-  int runs = 5, threads = 2;
+  int runs = 5, rounds = 3, threads = 2;
   float time = 1.7f;
   std::string shader_dir = "shaders/conformance";
   std::string mesa_render = default_mesa_render();
   CLI::App app{"Render time per conformance shader: Mesa llvmpipe vs shadec (no trace, full trace)"};
-  app.add_option("--runs", runs, "timed renders per configuration (median)")->check(CLI::Range(1, 100));
+  app.add_option("--runs", runs, "timed renders per configuration and round (median)")->check(CLI::Range(1, 100));
+  app.add_option("--rounds", rounds, "rounds of all configurations per shader (medians over rounds)")
+      ->check(CLI::Range(1, 50));
   app.add_option("--threads", threads, "threads for llvmpipe (LP_NUM_THREADS) and shadec")->check(CLI::Range(1, 256));
   app.add_option("--time", time, "iTime");
   app.add_option("--shaders", shader_dir, "folder of .glsl shaders");
@@ -130,40 +183,20 @@ int main(int argc, char** argv) {
     return 1;
   }
 
-  std::printf("960x640, 1 spp, %d threads, median of %d renders (ms); llvmpipe: GALLIUM_DRIVER=llvmpipe "
+  const double bandwidth = plain_only ? 0.0 : write_bandwidth_gbs(threads, size_t(512) << 20);
+  std::printf("960x640, 1 spp, %d threads, median of %d renders x %d rounds (ms); llvmpipe: GALLIUM_DRIVER=llvmpipe "
               "LP_NUM_THREADS=%d\n",
-              threads, runs, threads);
+              threads, runs, rounds, threads);
   std::printf("frames: %s; scaling: shadec without trace, 1 thread / %d threads\n",
               g_fresh_frames ? "a new Frame per render (Renderer::render)" : "one Frame reused (Renderer::render_into)",
               threads);
-  std::printf("%-24s %10s %12s %8s %14s %7s %12s %10s %8s\n", "shader", "llvmpipe", "shadec", "/mesa", "shadec+trace",
-              "N", "trace/none", "shadec 1T", "scaling");
+  if (!plain_only)
+    std::printf("streaming-store write bandwidth, %d threads: %.1f GB/s (for the store bound)\n", threads, bandwidth);
+  std::printf("%-24s %10s %12s %8s %14s %7s %12s %12s %10s %8s\n", "shader", "llvmpipe", "shadec", "/mesa",
+              "shadec+trace", "N", "trace/none", "store bound", "shadec 1T", "scaling");
   std::vector<double> ratio_mesa, ratio_trace, scaling;
   for (const std::string& shader : shaders) {
     const std::string name = fs::path(shader).stem().string();
-    st::tools::MesaSampling frame;
-    frame.columns = frame.image_width = kWidth;
-    frame.rows = frame.image_height = kHeight;
-    frame.stride_x = frame.stride_y = 1;
-    frame.time = time;
-    if (plain_only) {
-      st::CompileResult compiled = st::compile_file(shader);
-      if (!compiled.ok()) continue;
-      st::RenderRequest request = colour_only_request(time, threads, chunk);
-      st::Renderer plain(*compiled.program, st::SceneSettings{});
-      const double wall = median_render_ms(plain, request, kHeight, runs), cpu = g_cpu_ms;
-      request.threads = 1;
-      const double wall1 = median_render_ms(plain, request, kHeight, runs), cpu1 = g_cpu_ms;
-      std::printf("%-24s shadec %dT: wall %8.1f cpu %8.1f | 1T: wall %8.1f cpu %8.1f\n", name.c_str(), threads, wall,
-                  cpu, wall1, cpu1);
-      continue;
-    }
-    st::tools::MesaResult mesa = st::tools::run_mesa_render(mesa_render, shader, "llvmpipe", frame, runs, threads);
-    if (mesa.status != st::tools::MesaResult::Status::Ok || mesa.median_ms < 0) {
-      std::printf("%-24s mesa_render failed: %s\n", name.c_str(), mesa.log.c_str());
-      continue;
-    }
-
     st::CompileResult compiled = st::compile_file(shader);
     if (!compiled.ok()) {
       std::printf("%-24s shadec cannot compile it:\n%s", name.c_str(), compiled.format_diagnostics().c_str());
@@ -171,10 +204,25 @@ int main(int argc, char** argv) {
     }
     st::RenderRequest request = colour_only_request(time, threads, chunk);
     st::Renderer plain(*compiled.program, st::SceneSettings{});
-    const double plain_ms = median_render_ms(plain, request, kHeight, runs);
-    request.threads = 1;
-    const double plain1_ms = median_render_ms(plain, request, kHeight, runs);
-    request.threads = threads;
+    if (plain_only) {
+      std::vector<double> wall, cpu, wall1, cpu1;
+      for (int round = 0; round < rounds; ++round) {
+        request.threads = threads;
+        wall.push_back(median_render_ms(plain, request, kHeight, runs));
+        cpu.push_back(g_cpu_ms);
+        request.threads = 1;
+        wall1.push_back(median_render_ms(plain, request, kHeight, runs));
+        cpu1.push_back(g_cpu_ms);
+      }
+      std::printf("%-24s shadec %dT: wall %8.1f cpu %8.1f | 1T: wall %8.1f cpu %8.1f\n", name.c_str(), threads,
+                  median(wall), median(cpu), median(wall1), median(cpu1));
+      continue;
+    }
+    st::tools::MesaSampling frame;
+    frame.columns = frame.image_width = kWidth;
+    frame.rows = frame.image_height = kHeight;
+    frame.stride_x = frame.stride_y = 1;
+    frame.time = time;
 
     st::Program traced = *compiled.program;
     st::TracePipelineOptions full;
@@ -184,15 +232,38 @@ int main(int argc, char** argv) {
     const size_t row_bytes = std::max<size_t>(channels, 1) * kWidth * sizeof(float);
     const int band_rows = int(std::clamp<size_t>(kTraceBytesPerPass / row_bytes, 1, kHeight));
     st::Renderer with_trace(traced, st::SceneSettings{});
-    request.trace = true;
-    const double trace_ms = median_render_ms(with_trace, request, band_rows, runs);
 
-    ratio_mesa.push_back(plain_ms / mesa.median_ms);
-    ratio_trace.push_back(trace_ms / plain_ms);
-    scaling.push_back(plain1_ms / plain_ms);
-    std::printf("%-24s %10.1f %12.1f %7.2fx %14.1f %7zu %11.2fx %10.1f %7.2fx%s\n", name.c_str(), mesa.median_ms,
-                plain_ms, ratio_mesa.back(), trace_ms, channels, ratio_trace.back(), plain1_ms, scaling.back(),
-                band_rows < kHeight ? "  (trace in row bands)" : "");
+    std::vector<double> mesa_ms, plain_ms, plain1_ms, trace_ms, round_mesa, round_trace, round_scaling;
+    bool mesa_failed = false;
+    for (int round = 0; round < rounds && !mesa_failed; ++round) {
+      st::tools::MesaResult mesa = st::tools::run_mesa_render(mesa_render, shader, "llvmpipe", frame, runs, threads);
+      if (mesa.status != st::tools::MesaResult::Status::Ok || mesa.median_ms < 0) {
+        std::printf("%-24s mesa_render failed: %s\n", name.c_str(), mesa.log.c_str());
+        mesa_failed = true;
+        break;
+      }
+      mesa_ms.push_back(mesa.median_ms);
+      request.trace = false;
+      request.threads = threads;
+      plain_ms.push_back(median_render_ms(plain, request, kHeight, runs));
+      request.threads = 1;
+      plain1_ms.push_back(median_render_ms(plain, request, kHeight, runs));
+      request.threads = threads;
+      request.trace = true;
+      trace_ms.push_back(median_render_ms(with_trace, request, band_rows, runs));
+      round_mesa.push_back(plain_ms.back() / mesa_ms.back());
+      round_trace.push_back(trace_ms.back() / plain_ms.back());
+      round_scaling.push_back(plain1_ms.back() / plain_ms.back());
+    }
+    if (mesa_failed) continue;
+    const double trace_bytes = double(channels) * kWidth * kHeight * sizeof(float);
+    const double store_bound = 1.0 + trace_bytes / (bandwidth * 1e6) / median(plain_ms);
+    ratio_mesa.push_back(median(round_mesa));
+    ratio_trace.push_back(median(round_trace));
+    scaling.push_back(median(round_scaling));
+    std::printf("%-24s %10.1f %12.1f %7.2fx %14.1f %7zu %11.2fx %11.2fx %10.1f %7.2fx%s\n", name.c_str(),
+                median(mesa_ms), median(plain_ms), ratio_mesa.back(), median(trace_ms), channels, ratio_trace.back(),
+                store_bound, median(plain1_ms), scaling.back(), band_rows < kHeight ? "  (trace in row bands)" : "");
     std::fflush(stdout);
   }
   if (!ratio_mesa.empty())
