@@ -1,10 +1,11 @@
 #include "runtime/vmath.h"
 
 #include <algorithm>
+#include <bit>
 #include <cstdint>
 #include <cstring>
 
-#if defined(__AVX512F__)
+#if defined(__AVX__)
 #include <immintrin.h>
 #endif
 
@@ -18,6 +19,7 @@ namespace {
 
 typedef double V8d __attribute__((vector_size(64)));
 typedef int64_t V8l __attribute__((vector_size(64)));
+typedef uint64_t V8u __attribute__((vector_size(64)));
 typedef float V8f __attribute__((vector_size(32)));
 typedef int32_t V8i __attribute__((vector_size(32)));
 
@@ -79,12 +81,19 @@ constexpr auto make_table(F f) {
 // r^2k / (2k)!, k <= 6: the first omitted terms are < 7e-12 and < 4e-13 for |r| <= pi/4.
 constexpr auto kSin = make_table<6>([](int k) { return (k % 2 ? -1.0 : 1.0) * inv_factorial(2 * k + 1); });
 constexpr auto kCos = make_table<7>([](int k) { return (k % 2 ? -1.0 : 1.0) * inv_factorial(2 * k); });
-// e^r = sum r^n / n!, n <= 10: truncation < 2.3e-13 relative for |r| <= ln2/2, below
-// 2^-18 ulp of a float (the float result is the correctly rounded one in practice).
-constexpr auto kExp = make_table<11>([](int n) { return inv_factorial(n); });
+// e^r = sum r^n / n!, n <= 6: truncation < 4.8e-16 relative for |r| <= ln2/32 + 2^-40
+// (the reduced argument of exp_core).
+constexpr auto kExp = make_table<7>([](int n) { return inv_factorial(n); });
+// log1p r = r + r^2 sum_m (-1)^(m+1) r^m / (m+2), m <= 8 (degree 10): the first omitted
+// term r^11/11 is below 3.6e-17 |r| for |r| <= 0.0288 (the reduced argument of
+// log_reduce). For pow, whose y log x reaches |z| = 104 before the float result
+// overflows, that is 5e-15 of absolute error in z, far below the 3e-13 budget.
+constexpr auto kLog1p = make_table<9>([](int m) { return (m % 2 ? 1.0 : -1.0) / (m + 2); });
 // atanh s = s sum s^2k / (2k+1), k <= 14: truncation < 1e-18 for |s| <= 0.25.
 constexpr auto kAtanh = make_table<15>([](int k) { return 1.0 / (2 * k + 1); });
-constexpr auto kAtanhMantissa = make_table<9>([](int k) { return 1.0 / (2 * k + 1); });
+// atan t = t sum (-1)^k t^2k / (2k+1), k <= 4: truncation < 1.2e-16 relative for
+// |t| <= 0.0323 (the reduced argument of atan2).
+constexpr auto kAtanSmall = make_table<5>([](int k) { return (k % 2 ? -1.0 : 1.0) / (2 * k + 1); });
 // atan t = t sum (-1)^k t^2k / (2k+1), k <= 10: truncation < 1.2e-14 relative for
 // |t| <= tan(pi/12) (2^-22 ulp of a float).
 constexpr auto kAtan = make_table<11>([](int k) { return (k % 2 ? -1.0 : 1.0) / (2 * k + 1); });
@@ -128,37 +137,101 @@ ST_INLINE SinCos sincos_reduced(V8d x) {  // |x| < 2^20
   return out;
 }
 
-// e^z for |z| <= 300 (caller clamps); NaN propagates.
+// --- table lookups: 16 doubles, one vpermt2pd per lookup ------------------------------
+// The tables are computed at compile time: GCC folds std::log, std::exp2 and std::atan of
+// constants with MPFR, so every entry is the correctly rounded double.
+struct Table16 {
+  double v[16];
+};
+ST_INLINE V8d lookup(const Table16& t, V8l idx) {  // t.v[idx & 15] per lane
+#if defined(__AVX512F__)
+  return (V8d)_mm512_permutex2var_pd(_mm512_loadu_pd(t.v), (__m512i)idx, _mm512_loadu_pd(t.v + 8));
+#else
+  V8d r;
+  for (int k = 0; k < 8; ++k) r[k] = t.v[idx[k] & 15];
+  return r;
+#endif
+}
+// Round to an integer k for |x| < 2^51, keeping k's two's complement in the low bits of
+// the result (x + 1.5 * 2^52 rounds x's fraction away): k = shifted - kShift.
+constexpr double kShift = 0x1.8p52;
+ST_INLINE V8d shift_round(V8d x) { return x + kShift; }
+
+// --- exp: e^z = 2^(k/16) e^r, k = round(z 16/ln2), r = z - k ln2/16 ------------------
+// Entry j: the bits of 2^(j/16) minus j << 48, so that adding k << 48 (k = 16 e + j, mod
+// 2^64) gives the bits of 2^e 2^(j/16) in one integer add (the trick of glibc's exp).
+constexpr Table16 kExp2Frac = [] {
+  Table16 t{};
+  for (int j = 0; j < 16; ++j)
+    t.v[j] = std::bit_cast<double>(std::bit_cast<int64_t>(std::exp2(j / 16.0)) - (int64_t(j) << 48));
+  return t;
+}();
+static_assert(std::bit_cast<int64_t>(kExp2Frac.v[8]) + (int64_t(8) << 48) ==
+              std::bit_cast<int64_t>(0x1.6a09e667f3bcdp+0));  // sqrt 2, correctly rounded
+
+// 2^(k/16) e^r, with shifted = shift_round(k) for |k| < 2^15 (so 2^(k/16) is a normal double)
+// and |r| <= ln2/32 + 2^-40. Relative error: the series' 4.8e-16 plus a few roundings.
+ST_INLINE V8d exp_finish(V8d shifted, V8d r) {
+  const V8u ki = (V8u)shifted;  // k in the low 16 bits
+  const V8d scale = (V8d)((V8u)lookup(kExp2Frac, (V8l)ki) + (ki << 48));
+  return scale * horner(r, kExp.c);
+}
+
+// e^z for |z| <= 300 (caller clamps). k ln2hi/16 is exact (|k| < 2^13, 40-bit ln2hi), so
+// r = z - k ln2/16 carries only the final rounding and ln2lo's 2^-87. NaN lanes give
+// garbage (no trap); the kernels recompute them.
 ST_INLINE V8d exp_core(V8d z) {
-  V8d k = vrint(z * kLog2e);
-  V8d r = vfma(-k, splat(kLn2hi), z);
-  r = vfma(-k, splat(kLn2lo), r);
-  V8d p = horner(r, kExp.c);
-  return p * pow2i(vsel(k == k, k, splat(0.0)));
+  const V8d shifted = shift_round(z * (16 / kLn2));
+  const V8d k = shifted - kShift;
+  const V8d r = vfma(-k, splat(kLn2lo / 16), vfma(-k, splat(kLn2hi / 16), z));
+  return exp_finish(shifted, r);
 }
 
 ST_INLINE V8d atanh_series(V8d s) { return s * horner(s * s, kAtanh.c); }
-// The same for |s| <= 3 - 2 sqrt2 = 0.172 (log of a mantissa in [sqrt2/2, sqrt2]), k <= 8:
-// truncation < 1e-15 relative, 2^-26 ulp of a float.
-ST_INLINE V8d atanh_series_mantissa(V8d s) { return s * horner(s * s, kAtanhMantissa.c); }
 
-// Natural log of a positive finite normal double, split as e * ln2 + log(m).
-struct LogParts {
-  V8d e, log_m;
+// --- log: y = 2^k z, log y = k ln2 + log c + log1p(z / c - 1) ------------------------
+// y's bits minus those of kLogOff split y into k (the exponent field) and z in
+// [0.69921875, 1.3984375) whose 4 bits after the offset pick a bin i (glibc's layout).
+// 1/c is the reciprocal of the bin's harmonic mean, which centres r = z/c - 1 in the bin
+// (|r| <= 0.0288, the widest bin being [1.0234375, 1.0859375)); the bin around 1 has
+// c = 1 exactly, so log y near 1 is log1p(r) alone and keeps its relative accuracy.
+// r = fma(z, 1/c, -1) has one rounding and no division; log c is -log of the double 1/c.
+constexpr int64_t kLogOff = 0x3fe6600000000000;  // 0.69921875
+constexpr int kLogBinOfOne = int((0x3ff0000000000000 - kLogOff) >> 48);
+static_assert(kLogBinOfOne == 9);
+struct LogTable {
+  Table16 invc, logc;
 };
-ST_INLINE LogParts log_parts(V8d y) {
-  V8l bits = (V8l)y;
-  V8l e = ((bits >> 52) & 0x7ff) - 1023;
-  V8d m = (V8d)((bits & 0x000fffffffffffffLL) | 0x3ff0000000000000LL);  // [1, 2)
-  V8l big = m > kSqrt2;
-  m = vsel(big, m * 0.5, m);
-  e = e - big;  // big is -1 where true
-  V8d s = (m - 1.0) / (m + 1.0);
-  return {__builtin_convertvector(e, V8d), 2.0 * atanh_series_mantissa(s)};
+constexpr LogTable kLogTable = [] {
+  LogTable t{};
+  for (int i = 0; i < 16; ++i) {
+    const double lo = std::bit_cast<double>(kLogOff + (int64_t(i) << 48));
+    const double hi = std::bit_cast<double>(kLogOff + (int64_t(i + 1) << 48));
+    t.invc.v[i] = i == kLogBinOfOne ? 1.0 : (lo + hi) / (2 * lo * hi);
+    t.logc.v[i] = -std::log(t.invc.v[i]);
+  }
+  return t;
+}();
+
+// For a positive finite normal double (other lanes: garbage, no trap).
+struct LogReduced {
+  V8d k, logc, r;
+};
+ST_INLINE LogReduced log_reduce(V8d y) {
+  const V8l bits = (V8l)y;
+  const V8l tmp = bits - kLogOff;
+  const V8l bin = tmp >> 48;  // the lookup keeps the low 4 bits
+  const V8d z = (V8d)(bits - (tmp & (int64_t)0xfff0000000000000ULL));
+  return {__builtin_convertvector(tmp >> 52, V8d), lookup(kLogTable.logc, bin),
+          vfma(z, lookup(kLogTable.invc, bin), splat(-1.0))};
 }
+ST_INLINE V8d log1p_reduced(V8d r) { return vfma(r * r, horner(r, kLog1p.c), r); }
+// k ln2hi + log c in one rounding (k ln2hi exact for |k| < 2^13), then the small parts.
+// Relative error a few 1e-16: near 1 (k = 0, c = 1) the result is log1p(r) itself, and
+// elsewhere |log y| >= 0.019 is not much below |r|.
 ST_INLINE V8d log_core(V8d y) {
-  LogParts p = log_parts(y);
-  return vfma(p.e, splat(kLn2hi), vfma(p.e, splat(kLn2lo), p.log_m));
+  const LogReduced p = log_reduce(y);
+  return vfma(p.k, splat(kLn2hi), p.logc) + vfma(p.k, splat(kLn2lo), log1p_reduced(p.r));
 }
 // log(1 + u) for 0 <= u <= 0.66.
 ST_INLINE V8d log1p_small(V8d u) { return 2.0 * atanh_series(u / (2.0 + u)); }
@@ -172,6 +245,44 @@ ST_INLINE V8d atan_core(V8d a) {
   V8d r = t * horner(t * t, kAtan.c);
   r = vsel(shift, r + kPi6, r);
   return vsel(inv, kPi2 - r, r);
+}
+
+// ~1/d for d > 0: to 2^-14 relative (vrcp14pd; the generic build divides).
+ST_INLINE V8d vrcp_approx(V8d d) {
+#if defined(__AVX512F__)
+  return (V8d)_mm512_maskz_rcp14_pd(0xff, (__m512d)d);  // maskz: no "undefined" source
+#else
+  return 1.0 / d;
+#endif
+}
+// num / den for 0 < den < 2^1000 without a division (vdivpd is the slowest instruction in
+// these kernels): two Newton steps take the reciprocal's error from 2^-14 to 2^-28 to
+// below 2^-52.9; with the product the quotient is within 2.3 * 2^-53 relative.
+ST_INLINE V8d div_newton(V8d num, V8d den) {
+  V8d r = vrcp_approx(den);
+  r = vfma(r, vfma(-den, r, splat(1.0)), r);
+  r = vfma(r, vfma(-den, r, splat(1.0)), r);
+  return num * r;
+}
+// atan(j/16), j < 16.
+constexpr Table16 kAtanSixteenths = [] {
+  Table16 t{};
+  for (int j = 0; j < 16; ++j) t.v[j] = std::atan(j / 16.0);
+  return t;
+}();
+// atan(n / d) for 0 <= n <= d, d > 0 normal, with one approximate reciprocal for the bin
+// and none of the divisions: c = j/16 nearest to n/d (j <= 15; the 2^-14 of the estimate
+// only moves bin edges), atan(n/d) = atan(c) + atan(t), t = (n - c d) / (d + c n), both
+// fmas exact but for one rounding. |t| <= 1/32 + 2^-14 for j < 15 and (1/16)/(1 + 15/16)
+// = 0.0323 for j = 15, where kAtanSmall's truncation is 1.2e-16 relative; j = 0 gives
+// t = n/d exactly as a quotient (tiny ratios keep their relative accuracy).
+ST_INLINE V8d atan_ratio(V8d n, V8d d) {
+  V8d q16 = n * vrcp_approx(d) * 16.0;
+  q16 = vsel(q16 > 15.0, splat(15.0), q16);
+  const V8d shifted = shift_round(q16);
+  const V8d c = (shifted - kShift) * 0.0625;
+  const V8d t = div_newton(vfma(-c, d, n), vfma(c, n, d));
+  return lookup(kAtanSixteenths, (V8l)shifted) + t * horner(t * t, kAtanSmall.c);
 }
 
 ST_INLINE V8d sinh_small(V8d a) { return a * horner(a * a, kSinh.c); }
@@ -189,9 +300,13 @@ ST_INLINE V8d widen(V8f x) {
 }
 ST_INLINE V8f narrow(V8d x) { return __builtin_convertvector(x, V8f); }
 ST_INLINE bool any(V8i m) {
+#if defined(__AVX__)
+  return !_mm256_testz_si256((__m256i)m, (__m256i)m);  // one vptest, not four extracts
+#else
   uint64_t w[4];
   std::memcpy(w, &m, sizeof w);
   return (w[0] | w[1] | w[2] | w[3]) != 0;
+#endif
 }
 
 // out[i] = fast(x) lane-wise; lanes where `special` is set are recomputed with `libm`.
@@ -277,7 +392,6 @@ constexpr uint32_t kInvPio4[24] = {0x000000a2, 0x0000a2f9, 0x00a2f983, 0xa2f9836
                                    0xc0db6295, 0xdb629599, 0x6295993c, 0x95993c43, 0x993c4390, 0x3c439041};
 }  // namespace glibc
 
-typedef uint64_t V8u __attribute__((vector_size(64)));
 typedef uint32_t V8ui __attribute__((vector_size(32)));
 
 #if defined(__AVX512F__) && defined(__AVX512DQ__) && defined(__AVX512VL__)
@@ -496,7 +610,10 @@ void exp2(const float* x, float* out, size_t n) {
       [](V8f xf) {
         V8d z = widen(xf);
         z = vsel(z > 400.0, splat(400.0), vsel(z < -400.0, splat(-400.0), z));
-        return narrow(exp_core(z * kLn2));
+        // 2^z = 2^(k/16) e^((z - k/16) ln2): z - k/16 is exact (z is a float, |z - k/16| <=
+        // 1/32), so the only error of the reduction is the product's rounding.
+        const V8d shifted = shift_round(z * 16.0);
+        return narrow(exp_finish(shifted, vfma(shifted - kShift, splat(-0.0625), z) * kLn2));
       },
       [](V8f xf) { return not_below(xf, kInf); }, [](float v) { return std::exp2(v); });
 }
@@ -526,8 +643,8 @@ void log2(const float* x, float* out, size_t n) {
   map1(
       x, out, n,
       [](V8f xf) {
-        LogParts p = log_parts(widen(log_domain(xf)));
-        return log_specials(xf, narrow(vfma(p.log_m, splat(kLog2e), p.e)));
+        const LogReduced p = log_reduce(widen(log_domain(xf)));
+        return log_specials(xf, narrow(vfma(p.logc + log1p_reduced(p.r), splat(kLog2e), p.k)));
       },
       no_lanes, [](float v) { return std::log2(v); });
 }
@@ -538,9 +655,15 @@ void pow(const float* x, const float* y, float* out, size_t n) {
       [](V8f xf, V8f yf) {
         V8d z = widen(yf) * log_core(widen(xf));
         z = vsel(z > 300.0, splat(300.0), vsel(z < -300.0, splat(-300.0), z));
-        return narrow(exp_core(z));
+        const V8f r = narrow(exp_core(z));
+        // x = +0 (pow(max(dot(n, h), 0), gloss) gives many): +0 for y > 0, +Inf for y < 0,
+        // 1 for y = 0, as the C library (NaN y goes to it).
+        const V8f at_zero = yf > 0.0f ? V8f{} : (yf < 0.0f ? V8f{} + kInf : V8f{} + 1.0f);
+        return (V8i)xf == 0 ? at_zero : r;
       },
-      [](V8f xf, V8f yf) { return (!((xf > 0.0f) & (xf < kInf))) | not_below(yf, kInf); },
+      [](V8f xf, V8f yf) {
+        return ((!((xf > 0.0f) & (xf < kInf))) & ((V8i)xf != 0)) | not_below(yf, kInf);
+      },
       [](float a, float b) { return std::pow(a, b); });
 }
 
@@ -561,7 +684,7 @@ void atan2(const float* y, const float* x, float* out, size_t n) {
         V8d yd = widen(yf), xd = widen(xf);
         V8d ay = vabs(yd), ax = vabs(xd);
         V8l swap = ay > ax;
-        V8d r = atan_core(vsel(swap, ax / ay, ay / ax));
+        V8d r = atan_ratio(vsel(swap, ax, ay), vsel(swap, ay, ax));
         r = vsel(swap, kPi2 - r, r);
         r = vsel((V8l)xd < 0, kPi - r, r);  // sign bit of x (also -0)
         return narrow(vcopysign(r, yd));

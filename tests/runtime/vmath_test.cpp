@@ -207,6 +207,44 @@ TEST(VmathTest, Pow) {
                grid(-30.0f, 30.0f, 600, true));
 }
 
+// The domains the table-driven log and exp see in pow: x in (0, 4) and y in [-64, 64]
+// (specular exponents: every integer), x near 1 with large |y| (where y log x must keep
+// log's relative accuracy), tiny and denormal x, results near overflow and underflow.
+TEST(VmathTest, PowSpecularAndNearOne) {
+  std::vector<float> ys = grid(-64.0f, 64.0f, 512, true);
+  for (int k = -64; k <= 64; ++k) ys.push_back(float(k));
+  check_binary(Op::Pow, [](float x, float y) { return std::pow(x, y); },
+               [](double x, double y) { return std::pow(x, y); }, grid(0.0f, 4.0f, 2000, false), ys);
+  std::vector<float> near_one, big_y;
+  for (int k = -3000; k <= 3000; ++k) near_one.push_back(std::bit_cast<float>(std::bit_cast<int32_t>(1.0f) + k));
+  for (float v : {0.9f, 0.95f, 0.99f, 0.999f, 1.001f, 1.01f, 1.05f, 1.1f}) near_one.push_back(v);
+  for (float v : {1e3f, -1e3f, 1e4f, -1e4f, 1e5f, -1e5f, 1e6f, -1e6f, 3.3e6f, -7.7e6f, 1e7f, 1e8f})
+    big_y.push_back(v);
+  check_binary(Op::Pow, [](float x, float y) { return std::pow(x, y); },
+               [](double x, double y) { return std::pow(x, y); }, near_one, big_y);
+  std::vector<float> tiny = {1e-45f, 3e-42f, 1e-40f, 1.17549435e-38f, 1e-30f, 1e-10f, 3e38f, 1e20f};
+  check_binary(Op::Pow, [](float x, float y) { return std::pow(x, y); },
+               [](double x, double y) { return std::pow(x, y); }, tiny, grid(-4.0f, 4.0f, 800, true));
+}
+
+// pow at x = ±0 follows the C library for every y (+0 is done in the vector code).
+TEST(VmathTest, PowAtZero) {
+  std::vector<float> ys = grid(-5.0f, 5.0f, 40, true);
+  check_binary(Op::Pow, [](float x, float y) { return std::pow(x, y); },
+               [](double x, double y) { return std::pow(x, y); }, {0.0f, -0.0f}, ys);
+}
+
+// atan2 in all quadrants, on the axes (±0), and with huge or tiny ratios.
+TEST(VmathTest, Atan2QuadrantsZerosAndExtremeRatios) {
+  std::vector<float> v;
+  for (float m : {0.0f, 1e-45f, 1e-40f, 1e-38f, 1e-20f, 1e-7f, 0.03f, 0.3f, 1.0f, 1.5f, 7.0f, 1e7f, 1e20f, 3.4e38f})
+    v.push_back(m), v.push_back(-m);
+  for (int k = -200; k <= 200; ++k) v.push_back(float(k) * 0.0137f);
+  for (int k = 0; k <= 32; ++k) v.push_back(float(k) / 32.0f);  // ratios at the table's bin edges
+  check_binary(Op::Atan2, [](float y, float x) { return std::atan2(y, x); },
+               [](double y, double x) { return std::atan2(y, x); }, v, v);
+}
+
 TEST(VmathTest, Atan2) {
   check_binary(Op::Atan2, [](float y, float x) { return std::atan2(y, x); },
                [](double y, double x) { return std::atan2(y, x); }, grid(-50.0f, 50.0f, 1000, true),
