@@ -166,7 +166,7 @@ void imod_by_broadcast(const float* x, float* out, size_t n) {
 
 int vmath_report(int runs) {
   const size_t n = size_t(1) << 20;
-  std::vector<float> hash(n), hash_cells(n), angle(n), log_mixed(n), log_positive(n), gloss(n), exp_arg(n);
+  std::vector<float> hash(n), hash_cells(n), angle(n), log_mixed(n), log_positive(n), gloss(n), exp_arg(n), specular(n), fractional(n);
   for (size_t i = 0; i < n; ++i) {
     hash[i] = float(i % 5003) * 17.3f;              // sine-hash sized arguments, all distinct
     hash_cells[i] = float((i / 16) % 5003) * 17.3f;  // ... repeated per 16 lanes (a lattice cell)
@@ -175,6 +175,8 @@ int vmath_report(int runs) {
     log_positive[i] = float(i % 1000) * 0.01f + 0.001f;
     gloss[i] = float(4 << (i % 5));                 // specular exponents 4 ... 64
     exp_arg[i] = float(i % 2000) * 0.01f - 10.0f;  // [-10, 10)
+    specular[i] = std::max(float(i % 997) * (1.0f / 598.0f) - 2.0f / 3.0f, 0.0f);  // max(dot(n, h), 0)
+    fractional[i] = float(i % 2500) * 0.001f + 0.5f + 1.0f / 1024.0f;
   }
   std::printf("vmath kernels, ns per lane (median of %d, 1 thread, 256-lane calls)\n", runs);
   std::printf("  sin, hash arguments (|x| < 9e4), distinct   %6.2f\n", vmath_ns_per_lane(st::vm::sin, hash, runs));
@@ -185,9 +187,25 @@ int vmath_report(int runs) {
   std::printf("  exp, [-10, 10)                              %6.2f\n", vmath_ns_per_lane(st::vm::exp, exp_arg, runs));
   std::printf("  pow, (0, 10] ^ specular exponents           %6.2f\n",
               vmath_ns_per_lane(st::vm::pow, log_positive, gloss, runs));
+  std::printf("  pow, max(dot, 0) (40%% +0) ^ 4 ... 64         %6.2f\n",
+              vmath_ns_per_lane(st::vm::pow, specular, gloss, runs));
+  std::printf("  pow, (0, 10] ^ non-integral [0.5, 3)        %6.2f\n",
+              vmath_ns_per_lane(st::vm::pow, log_positive, fractional, runs));
   std::printf("  atan2, [-10, 10) / (0, 10]                  %6.2f\n",
               vmath_ns_per_lane(st::vm::atan2, exp_arg, log_positive, runs));
   // Cache-resident lanes, as the executor's slots are (1M lanes would time the memory).
+  {
+    const size_t hot = 16384;
+    auto head = [&](const std::vector<float>& v) { return std::vector<float>(v.begin(), v.begin() + hot); };
+    const std::vector<float> hx = head(log_positive), hs = head(specular), hg = head(gloss), hf = head(fractional),
+                             ha = head(exp_arg);
+    std::printf("  L2-hot pow, (0, 10] ^ 4 ... 64              %6.2f\n", vmath_ns_per_lane(st::vm::pow, hx, hg, 50 * runs));
+    std::printf("  L2-hot pow, max(dot, 0) ^ 4 ... 64          %6.2f\n", vmath_ns_per_lane(st::vm::pow, hs, hg, 50 * runs));
+    std::printf("  L2-hot pow, (0, 10] ^ non-integral          %6.2f\n", vmath_ns_per_lane(st::vm::pow, hx, hf, 50 * runs));
+    std::printf("  L2-hot atan2                                %6.2f\n", vmath_ns_per_lane(st::vm::atan2, ha, hx, 50 * runs));
+    std::printf("  L2-hot log2, positive                       %6.2f\n", vmath_ns_per_lane(st::vm::log2, hx, 50 * runs));
+    std::printf("  L2-hot exp                                  %6.2f\n", vmath_ns_per_lane(st::vm::exp, ha, 50 * runs));
+  }
   std::vector<float> ints(16384);
   for (size_t i = 0; i < ints.size(); ++i) ints[i] = std::bit_cast<float>(int32_t(i % 1000) - 500);
   std::printf("  executor i32 x %% 3 (broadcast), L2-hot       %6.2f\n", vmath_ns_per_lane(imod_by_broadcast, ints, 50 * runs));

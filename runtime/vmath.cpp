@@ -50,6 +50,18 @@ ST_INLINE V8d vcopysign(V8d mag, V8d sign) {
   return (V8d)(((V8l)mag & 0x7fffffffffffffffLL) | ((V8l)sign & (int64_t)0x8000000000000000ULL));
 }
 ST_INLINE V8d vmin(V8d a, double b) { return vsel(a > b, splat(b), a); }  // NaN stays NaN
+// z clamped to [-limit, limit], one vminpd and one vmaxpd (a NaN z gives +limit: only in
+// lanes the kernels recompute with the C library).
+ST_INLINE V8d vclamp(V8d z, double limit) {
+#if defined(__AVX512F__)
+  // maskz: no "undefined" source operand, which GCC 12 warns about
+  return (V8d)_mm512_maskz_max_pd(0xff, _mm512_maskz_min_pd(0xff, (__m512d)z, (__m512d)splat(limit)),
+                                  (__m512d)splat(-limit));
+#else
+  z = vsel(z < limit, z, splat(limit));
+  return vsel(z > -limit, z, splat(-limit));
+#endif
+}
 // Round to nearest integer for |x| < 2^51 (exact under round-to-nearest).
 ST_INLINE V8d vrint(V8d x) { return (x + 0x1.8p52) - 0x1.8p52; }
 ST_INLINE V8d pow2i(V8d k) {  // 2^k for integral k in the normal double range
@@ -598,7 +610,7 @@ void exp(const float* x, float* out, size_t n) {
       x, out, n,
       [](V8f xf) {
         V8d z = widen(xf);
-        z = vsel(z > 300.0, splat(300.0), vsel(z < -300.0, splat(-300.0), z));
+        z = vclamp(z, 300.0);
         return narrow(exp_core(z));
       },
       [](V8f xf) { return not_below(xf, kInf); }, [](float v) { return std::exp(v); });
@@ -609,7 +621,7 @@ void exp2(const float* x, float* out, size_t n) {
       x, out, n,
       [](V8f xf) {
         V8d z = widen(xf);
-        z = vsel(z > 400.0, splat(400.0), vsel(z < -400.0, splat(-400.0), z));
+        z = vclamp(z, 400.0);
         // 2^z = 2^(k/16) e^((z - k/16) ln2): z - k/16 is exact (z is a float, |z - k/16| <=
         // 1/32), so the only error of the reduction is the product's rounding.
         const V8d shifted = shift_round(z * 16.0);
@@ -654,15 +666,15 @@ void pow(const float* x, const float* y, float* out, size_t n) {
       x, y, out, n,
       [](V8f xf, V8f yf) {
         V8d z = widen(yf) * log_core(widen(xf));
-        z = vsel(z > 300.0, splat(300.0), vsel(z < -300.0, splat(-300.0), z));
+        z = vclamp(z, 300.0);
         const V8f r = narrow(exp_core(z));
         // x = +0 (pow(max(dot(n, h), 0), gloss) gives many): +0 for y > 0, +Inf for y < 0,
         // 1 for y = 0, as the C library (NaN y goes to it).
         const V8f at_zero = yf > 0.0f ? V8f{} : (yf < 0.0f ? V8f{} + kInf : V8f{} + 1.0f);
         return (V8i)xf == 0 ? at_zero : r;
       },
-      [](V8f xf, V8f yf) {
-        return ((!((xf > 0.0f) & (xf < kInf))) & ((V8i)xf != 0)) | not_below(yf, kInf);
+      [](V8f xf, V8f yf) {  // x not in [+0, inf), y not finite: two unsigned compares
+        return (V8i)(((V8ui)xf > 0x7f7fffffu) | (((V8ui)yf & 0x7fffffffu) > 0x7f7fffffu));
       },
       [](float a, float b) { return std::pow(a, b); });
 }
