@@ -1,6 +1,7 @@
 #include "runtime/render.h"
 
 #include <algorithm>
+#include <cstring>
 #include <bit>
 #include <cmath>
 #include <map>
@@ -300,19 +301,16 @@ void Renderer::render_into(const RenderRequest& r, Frame& f) const {
     const int th = std::min(kTile, count_rows - tr * kTile), tw = std::min(kTile, w - tc * kTile);
     return size_t(tr) * kTile * w + size_t(tc) * kTile * th + size_t(ry - tr * kTile) * tw + size_t(rx - tc * kTile);
   };
-  // dst_plane(p)[row-major pixel] = value(p, lane) over the pass, for result planes p < planes;
-  // a tile's row is a run of consecutive lanes.
-  auto untile = [&](int count_rows, size_t planes, auto&& dst_plane, auto&& value) {
+  // Result planes p < planes back in row order: a tile's row is a run of consecutive lanes,
+  // and copy_run(p, lane, d, run) writes the values of lanes [lane, lane + run) of plane p
+  // to d (a whole run per call: a per-value callback did not vectorise, 7% of sdf_raymarch).
+  auto untile = [&](int count_rows, size_t planes, auto&& dst_plane, auto&& copy_run) {
     tbb::parallel_for(tbb::blocked_range<int>(0, count_rows), [&](const tbb::blocked_range<int>& range) {
       for (size_t p = 0; p < planes; ++p) {
         float* dst = dst_plane(p);
         for (int ry = range.begin(); ry != range.end(); ++ry)
-          for (int x0 = 0; x0 < w; x0 += kTile) {
-            const size_t lane = lane_of(x0, ry, count_rows);
-            float* d = dst + size_t(ry) * w + x0;
-            const int run = std::min(kTile, w - x0);
-            for (int i = 0; i < run; ++i) d[i] = value(p, lane + size_t(i));
-          }
+          for (int x0 = 0; x0 < w; x0 += kTile)
+            copy_run(p, lane_of(x0, ry, count_rows), dst + size_t(ry) * w + x0, std::min(kTile, w - x0));
       }
     });
   };
@@ -402,11 +400,14 @@ void Renderer::render_into(const RenderRequest& r, Frame& f) const {
         return p < 3 ? f.color.data() + p * n + offset : f.aux.data() + (p - 3) * n + offset;
       };
       if (!single) {
-        untile(count_rows, result_planes, frame_plane,
-               [&](size_t p, size_t lane) { return float(sums[p * max_pass + lane] / r.spp); });
+        untile(count_rows, result_planes, frame_plane, [&](size_t p, size_t lane, float* d, int run) {
+          const double* src = sums.data() + p * max_pass + lane;
+          for (int i = 0; i < run; ++i) d[i] = float(src[i] / r.spp);
+        });
       } else if (tiled) {
-        untile(count_rows, result_planes, frame_plane,
-               [&](size_t p, size_t lane) { return scratch[p * max_pass + lane]; });
+        untile(count_rows, result_planes, frame_plane, [&](size_t p, size_t lane, float* d, int run) {
+          std::memcpy(d, scratch.data() + p * max_pass + lane, size_t(run) * sizeof(float));
+        });
       }
     }
   };
