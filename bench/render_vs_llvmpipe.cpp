@@ -190,10 +190,11 @@ int main(int argc, char** argv) {
   std::printf("frames: %s; scaling: shadec without trace, 1 thread / %d threads\n",
               g_fresh_frames ? "a new Frame per render (Renderer::render)" : "one Frame reused (Renderer::render_into)",
               threads);
-  if (!plain_only)
+  if (!plain_only) {
     std::printf("streaming-store write bandwidth, %d threads: %.1f GB/s (for the store bound)\n", threads, bandwidth);
-  std::printf("%-24s %10s %12s %8s %14s %7s %12s %12s %10s %8s\n", "shader", "llvmpipe", "shadec", "/mesa",
-              "shadec+trace", "N", "trace/none", "store bound", "shadec 1T", "scaling");
+    std::printf("%-24s %10s %12s %8s %14s %7s %12s %12s %10s %8s\n", "shader", "llvmpipe", "shadec", "/mesa",
+                "shadec+trace", "N", "trace/none", "store bound", "shadec 1T", "scaling");
+  }
   std::vector<double> ratio_mesa, ratio_trace, scaling;
   for (const std::string& shader : shaders) {
     const std::string name = fs::path(shader).stem().string();
