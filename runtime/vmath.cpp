@@ -796,9 +796,39 @@ void atanh(const float* x, float* out, size_t n) {
       [](V8f xf) { return not_below(xf, 1.0f); }, [](float v) { return std::atanh(v); });
 }
 
+#if defined(__AVX512F__)
+// sqrt of 16 floats without the square-root unit, bit-equal to vsqrtps for x in
+// [2^-100, inf): from vrsqrt14ps (2^-14), one Newton step in Goldschmidt form takes
+// g ~ sqrt x and h ~ 1/(2 sqrt x) to about an ulp; then g + (x - g^2) h, whose residual
+// x - g^2 is exact in one fma, rounds correctly (Markstein's final correction). Checked for
+// every float by vmath_test's DISABLED_SqrtNewtonHalfIsExactForEveryFloat (every 97th by
+// default). Below 2^-100 the residual would underflow: those lanes, zeros, negatives, Inf
+// and NaN take vsqrtps (the `ok` mask).
+ST_INLINE __m512 sqrt_newton(__m512 x) {
+  const __m512 y = _mm512_maskz_rsqrt14_ps(0xffff, x);  // maskz: no "undefined" source
+  __m512 g = _mm512_mul_ps(x, y), h = _mm512_mul_ps(_mm512_set1_ps(0.5f), y);
+  const __m512 r = _mm512_fnmadd_ps(g, h, _mm512_set1_ps(0.5f));
+  g = _mm512_fmadd_ps(g, r, g);
+  h = _mm512_fmadd_ps(h, r, h);
+  const __m512 d = _mm512_fnmadd_ps(g, g, x);
+  const __m512 fast = _mm512_fmadd_ps(d, h, g);
+  const __m512i lo = _mm512_set1_epi32(0x0d800000);  // 2^-100
+  const __mmask16 ok = _mm512_cmplt_epu32_mask(_mm512_sub_epi32(_mm512_castps_si512(x), lo),
+                                               _mm512_sub_epi32(_mm512_set1_epi32(0x7f800000), lo));
+  return ok == 0xffff ? fast : _mm512_mask_sqrt_ps(fast, ~ok, x);
+}
+#endif
+
 void sqrt(const float* x, float* out, size_t n) {
   size_t i = 0;
 #if defined(__AVX512F__)
+  // Of each 32 lanes, 16 through sqrt_newton on the FMA ports and 16 through vsqrtps, whose
+  // unit works beside them: about twice the lanes per cycle of vsqrtps alone.
+  for (; i + 32 <= n; i += 32) {
+    const __m512 a = _mm512_loadu_ps(x + i), b = _mm512_loadu_ps(x + i + 16);
+    _mm512_storeu_ps(out + i, sqrt_newton(a));
+    _mm512_storeu_ps(out + i + 16, _mm512_maskz_sqrt_ps(0xffff, b));
+  }
   for (; i + 16 <= n; i += 16) _mm512_storeu_ps(out + i, _mm512_maskz_sqrt_ps(0xffff, _mm512_loadu_ps(x + i)));
 #endif
   for (; i < n; ++i) out[i] = std::sqrt(x[i]);

@@ -157,6 +157,29 @@ TEST(VmathTest, SqrtAndInverseSqrtAreExact) {
   }
 }
 
+// vm::sqrt computes half of each 32 lanes by Newton steps (sqrt_newton in vmath.cpp), the
+// other half with vsqrtps: both halves must equal sqrtf. Every `stride`-th float from `first`
+// on goes through each half (the kernel runs on the array as is and shifted by 16 lanes).
+size_t sqrt_mismatches(uint64_t stride) {
+  constexpr size_t kBlock = 4096;
+  std::vector<float> xs(kBlock + 16), out(kBlock + 16);
+  size_t bad = 0;
+  for (uint64_t first = 0; first <= 0xffffffffull; first += kBlock * stride) {
+    for (size_t i = 0; i < kBlock; ++i) xs[i + 16] = std::bit_cast<float>(uint32_t(first + i * stride));
+    for (size_t shift : {size_t(0), size_t(16)}) {
+      vm::sqrt(xs.data() + shift, out.data() + shift, kBlock + 16 - shift);
+      for (size_t i = 0; i < kBlock; ++i)
+        if (ulp_distance(out[i + 16], std::sqrt(xs[i + 16])) != 0 && bad++ < 5)
+          ADD_FAILURE() << "sqrt(" << std::hexfloat << xs[i + 16] << ") = " << out[i + 16];
+    }
+  }
+  return bad;
+}
+TEST(VmathTest, SqrtNewtonHalfIsExactOnEvery97thFloat) { EXPECT_EQ(sqrt_mismatches(97), 0u); }
+// Every float through both halves (a few seconds): after touching vm::sqrt, or on another CPU
+// (vrsqrt14ps' values are the implementation's, within 2^-14).
+TEST(VmathTest, DISABLED_SqrtNewtonHalfIsExactForEveryFloat) { EXPECT_EQ(sqrt_mismatches(1), 0u); }
+
 TEST(VmathTest, HugeAndSpecialArgumentsFollowTheCLibrary) {
   std::vector<float> xs = {1e30f, -1e30f, 3e38f, 1048576.0f, kInf, -kInf, kNaN};
   std::vector<float> out(xs.size());
