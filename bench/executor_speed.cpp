@@ -206,6 +206,8 @@ int vmath_report(int runs) {
     std::printf("  L2-hot log2, positive                       %6.2f\n", vmath_ns_per_lane(st::vm::log2, hx, 50 * runs));
     std::printf("  L2-hot exp                                  %6.2f\n", vmath_ns_per_lane(st::vm::exp, ha, 50 * runs));
     std::printf("  L2-hot sqrt, (0, 10]                        %6.2f\n", vmath_ns_per_lane(st::vm::sqrt, hx, 50 * runs));
+    std::printf("  L2-hot inversesqrt, (0, 10]                 %6.2f\n",
+                vmath_ns_per_lane(st::vm::inversesqrt, hx, 50 * runs));
   }
   std::vector<float> ints(16384);
   for (size_t i = 0; i < ints.size(); ++i) ints[i] = std::bit_cast<float>(int32_t(i % 1000) - 500);

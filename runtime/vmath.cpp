@@ -834,12 +834,40 @@ void sqrt(const float* x, float* out, size_t n) {
   for (; i < n; ++i) out[i] = std::sqrt(x[i]);
 }
 
+#if defined(__AVX512F__)
+// 1.0f / s for 16 floats without the divider, bit-equal to vdivps: from vrcp14ps (2^-14),
+// one Newton step y + y (1 - s y) to about an ulp, then the same correction again, whose
+// residual 1 - s y is exact in one fma, rounds correctly except where s's mantissa is all
+// ones (Markstein's exception: there the step lands on the power of two below). Those lanes,
+// s outside [2^-126, 2^126) (zeros, Inf, NaN, where 1/s or the residual leave the normal
+// range) and negatives take vdivps. Checked for every s = sqrtf(x) with x = s^2 (s^2 normal)
+// and its neighbour by vmath_test's DISABLED_ReciprocalNewtonIsExactForEveryFloat (every
+// 97th s by default, every all-ones mantissa always).
+ST_INLINE __m512 reciprocal_newton(__m512 s) {
+  const __m512 one = _mm512_set1_ps(1.0f);
+  __m512 y = _mm512_maskz_rcp14_ps(0xffff, s);  // maskz: no "undefined" source
+  y = _mm512_fmadd_ps(y, _mm512_fnmadd_ps(s, y, one), y);
+  y = _mm512_fmadd_ps(y, _mm512_fnmadd_ps(s, y, one), y);
+  const __m512i bits = _mm512_castps_si512(s), lo = _mm512_set1_epi32(0x00800000);  // 2^-126
+  const __mmask16 ok =
+      _mm512_cmplt_epu32_mask(_mm512_sub_epi32(bits, lo), _mm512_sub_epi32(_mm512_set1_epi32(0x7f000000), lo)) &
+      _mm512_cmpneq_epi32_mask(_mm512_and_si512(bits, _mm512_set1_epi32(0x7fffff)), _mm512_set1_epi32(0x7fffff));
+  return ok == 0xffff ? y : _mm512_mask_div_ps(y, ~ok, one, s);
+}
+#endif
+
 void inversesqrt(const float* x, float* out, size_t n) {
   size_t i = 0;
 #if defined(__AVX512F__)
-  const __m512 one = _mm512_set1_ps(1.0f);
+  // The reciprocal on the FMA ports (the divider would serve both otherwise), and of each 32
+  // lanes 16 square roots there too (sqrt_newton), 16 by vsqrtps beside them.
+  for (; i + 32 <= n; i += 32) {
+    const __m512 a = _mm512_loadu_ps(x + i), b = _mm512_loadu_ps(x + i + 16);
+    _mm512_storeu_ps(out + i, reciprocal_newton(sqrt_newton(a)));
+    _mm512_storeu_ps(out + i + 16, reciprocal_newton(_mm512_maskz_sqrt_ps(0xffff, b)));
+  }
   for (; i + 16 <= n; i += 16)
-    _mm512_storeu_ps(out + i, _mm512_div_ps(one, _mm512_maskz_sqrt_ps(0xffff, _mm512_loadu_ps(x + i))));
+    _mm512_storeu_ps(out + i, reciprocal_newton(_mm512_maskz_sqrt_ps(0xffff, _mm512_loadu_ps(x + i))));
 #endif
   for (; i < n; ++i) out[i] = 1.0f / std::sqrt(x[i]);
 }

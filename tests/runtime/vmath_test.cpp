@@ -180,6 +180,46 @@ TEST(VmathTest, SqrtNewtonHalfIsExactOnEvery97thFloat) { EXPECT_EQ(sqrt_mismatch
 // (vrsqrt14ps' values are the implementation's, within 2^-14).
 TEST(VmathTest, DISABLED_SqrtNewtonHalfIsExactForEveryFloat) { EXPECT_EQ(sqrt_mismatches(1), 0u); }
 
+// vm::inversesqrt takes 1/s by Newton steps (reciprocal_newton in vmath.cpp): x = s^2 and the
+// float above it, for every `stride`-th float s >= 0, must give 1.0f / sqrtf(x). (sqrtf(s^2)
+// is s where s^2 is normal, so the reciprocal sees every s a square root gives.)
+size_t inversesqrt_mismatches(uint64_t stride) {
+  std::vector<float> xs, out;
+  size_t bad = 0;
+  auto flush = [&] {
+    out.resize(xs.size());
+    vm::inversesqrt(xs.data(), out.data(), xs.size());
+    for (size_t i = 0; i < xs.size(); ++i)
+      if (ulp_distance(out[i], 1.0f / std::sqrt(xs[i])) != 0 && bad++ < 5)
+        ADD_FAILURE() << "inversesqrt(" << std::hexfloat << xs[i] << ") = " << out[i];
+    xs.clear();
+  };
+  for (uint64_t b = 0; b < 0x7f800000ull; b += stride) {
+    const float s = std::bit_cast<float>(uint32_t(b));
+    const float x = s * s;  // sqrtf(x) is s, or a neighbour of s where s * s rounded
+    xs.push_back(x);
+    xs.push_back(std::nextafter(x, kInf));
+    if (xs.size() >= 8192) flush();
+  }
+  for (float v : {0.0f, -0.0f, -1.0f, kInf, -kInf, kNaN, 1e-45f, 3.4028235e38f}) xs.push_back(v);
+  flush();
+  return bad;
+}
+// Every s with an all-ones mantissa (Markstein's exception), then a stride.
+TEST(VmathTest, ReciprocalNewtonIsExactOnAllOnesMantissasAndEvery97thFloat) {
+  std::vector<float> xs, out;
+  for (uint32_t e = 0; e < 255; ++e) {
+    const float s = std::bit_cast<float>((e << 23) | 0x7fffffu);
+    for (float x : {s * s, std::nextafter(s * s, kInf), std::nextafter(s * s, 0.0f)}) xs.push_back(x);
+  }
+  out.resize(xs.size());
+  vm::inversesqrt(xs.data(), out.data(), xs.size());
+  for (size_t i = 0; i < xs.size(); ++i)
+    ASSERT_EQ(ulp_distance(out[i], 1.0f / std::sqrt(xs[i])), 0) << std::hexfloat << xs[i];
+  EXPECT_EQ(inversesqrt_mismatches(97), 0u);
+}
+TEST(VmathTest, DISABLED_ReciprocalNewtonIsExactForEveryFloat) { EXPECT_EQ(inversesqrt_mismatches(1), 0u); }
+
 TEST(VmathTest, HugeAndSpecialArgumentsFollowTheCLibrary) {
   std::vector<float> xs = {1e30f, -1e30f, 3e38f, 1048576.0f, kInf, -kInf, kNaN};
   std::vector<float> out(xs.size());
