@@ -643,7 +643,9 @@ ST_INLINE V8f log_domain(V8f xf) {  // the argument the core sees: 1 where speci
   const V8i ok = (xf > 0.0f) & (xf < kInf);
   return ok ? xf : V8f{} + 1.0f;
 }
-ST_INLINE V8i no_lanes(V8f xf) { return (V8i)xf & 0; }
+// No lane needs the C library. A lambda, not a function: map1 got a function pointer and
+// called it for every block.
+constexpr auto no_lanes = [](V8f) { return V8i{}; };
 
 void log(const float* x, float* out, size_t n) {
   map1(

@@ -2,7 +2,11 @@
 //
 // Accuracy contract (checked by tests/runtime/vmath_test.cpp over dense sweeps):
 // - Exact ops (floor ceil trunc round roundEven fract sqrt inversesqrt, see the inline
-//   element functions below) are bit-equal to the C library / to scalar_ops.cpp.
+//   element functions below) are bit-equal to the C library / to scalar_ops.cpp. (In the
+//   AVX-512 build sqrt and inversesqrt take part of their lanes through Newton steps from
+//   vrsqrt14/vrcp14 with a correctly rounding last step: checked for every float by
+//   vmath_test's DISABLED_...ForEveryFloat, to rerun on another CPU, whose estimates may
+//   differ within their 2^-14.)
 // - Transcendental ops evaluate in double precision (argument reduction and series with
 //   truncation error below 3e-13 relative; sin/cos see below) and round once to float, so
 //   the result is within 0.5 ulp + 2^-17 ulp of the exact value: in practice the
