@@ -330,8 +330,14 @@ ST_INLINE void map1(const float* x, float* out, size_t n, Fast fast, Special spe
     V8f r = fast(xf);
     V8i sp = special(xf);
     if (any(sp)) [[unlikely]] {
+      // Lanes from memory (src), not from xf: indexing xf kept it on the stack in every block.
+      float res[8];
+      int32_t m[8];
+      std::memcpy(res, &r, sizeof res);
+      std::memcpy(m, &sp, sizeof m);
       for (int k = 0; k < 8; ++k)
-        if (sp[k]) r[k] = libm(xf[k]);
+        if (m[k]) res[k] = libm(src[k]);
+      std::memcpy(&r, res, sizeof r);
     }
     std::memcpy(dst, &r, sizeof r);
   };
@@ -355,8 +361,13 @@ ST_INLINE void map2(const float* a, const float* b, float* out, size_t n, Fast f
     V8f r = fast(af, bf);
     V8i sp = special(af, bf);
     if (any(sp)) [[unlikely]] {
+      float res[8];  // lanes from memory, as in map1
+      int32_t m[8];
+      std::memcpy(res, &r, sizeof res);
+      std::memcpy(m, &sp, sizeof m);
       for (int k = 0; k < 8; ++k)
-        if (sp[k]) r[k] = libm(af[k], bf[k]);
+        if (m[k]) res[k] = libm(sa[k], sb[k]);
+      std::memcpy(&r, res, sizeof r);
     }
     std::memcpy(dst, &r, sizeof r);
   };
