@@ -205,6 +205,11 @@ int vmath_report(int runs) {
     std::printf("  L2-hot atan2                                %6.2f\n", vmath_ns_per_lane(st::vm::atan2, ha, hx, 50 * runs));
     std::printf("  L2-hot log2, positive                       %6.2f\n", vmath_ns_per_lane(st::vm::log2, hx, 50 * runs));
     std::printf("  L2-hot exp                                  %6.2f\n", vmath_ns_per_lane(st::vm::exp, ha, 50 * runs));
+    std::vector<float> unit(hot);
+    for (size_t i = 0; i < hot; ++i) unit[i] = float(i % 1999) * (2.0f / 2000.0f) - 0.999f;  // (-1, 1)
+    std::printf("  L2-hot atan, [-10, 10)                      %6.2f\n", vmath_ns_per_lane(st::vm::atan, ha, 50 * runs));
+    std::printf("  L2-hot asin, (-1, 1)                        %6.2f\n", vmath_ns_per_lane(st::vm::asin, unit, 50 * runs));
+    std::printf("  L2-hot acos, (-1, 1)                        %6.2f\n", vmath_ns_per_lane(st::vm::acos, unit, 50 * runs));
     std::printf("  L2-hot sqrt, (0, 10]                        %6.2f\n", vmath_ns_per_lane(st::vm::sqrt, hx, 50 * runs));
     std::printf("  L2-hot inversesqrt, (0, 10]                 %6.2f\n",
                 vmath_ns_per_lane(st::vm::inversesqrt, hx, 50 * runs));

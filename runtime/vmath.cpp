@@ -106,18 +106,11 @@ constexpr auto kAtanh = make_table<15>([](int k) { return 1.0 / (2 * k + 1); });
 // atan t = t sum (-1)^k t^2k / (2k+1), k <= 4: truncation < 1.2e-16 relative for
 // |t| <= 0.0323 (the reduced argument of atan2).
 constexpr auto kAtanSmall = make_table<5>([](int k) { return (k % 2 ? -1.0 : 1.0) / (2 * k + 1); });
-// atan t = t sum (-1)^k t^2k / (2k+1), k <= 10: truncation < 1.2e-14 relative for
-// |t| <= tan(pi/12) (2^-22 ulp of a float).
-constexpr auto kAtan = make_table<11>([](int k) { return (k % 2 ? -1.0 : 1.0) / (2 * k + 1); });
 // sinh a = a sum a^2k / (2k+1)!, k <= 8, used for |a| < 0.5.
 constexpr auto kSinh = make_table<9>([](int k) { return inv_factorial(2 * k + 1); });
 
 constexpr double kPi = 3.141592653589793238;
 constexpr double kPi2 = 1.570796326794896619;
-constexpr double kPi6 = 0.523598775598298873;
-constexpr double kTanPi12 = 0.267949192431122706;
-constexpr double kSqrt3 = 1.732050807568877294;
-constexpr double kSqrt2 = 1.414213562373095049;
 constexpr double kTwoOverPi = 0.636619772367581343;
 constexpr double kLog2e = 1.442695040888963407;
 constexpr double kLn2 = 0.693147180559945309;
@@ -248,17 +241,6 @@ ST_INLINE V8d log_core(V8d y) {
 // log(1 + u) for 0 <= u <= 0.66.
 ST_INLINE V8d log1p_small(V8d u) { return 2.0 * atanh_series(u / (2.0 + u)); }
 
-// atan of a >= 0 (or NaN); a = +inf gives pi/2.
-ST_INLINE V8d atan_core(V8d a) {
-  V8l inv = a > 1.0;
-  V8d t = vsel(inv, 1.0 / a, a);
-  V8l shift = t > kTanPi12;
-  t = vsel(shift, (t * kSqrt3 - 1.0) / (t + kSqrt3), t);
-  V8d r = t * horner(t * t, kAtan.c);
-  r = vsel(shift, r + kPi6, r);
-  return vsel(inv, kPi2 - r, r);
-}
-
 // ~1/d for d > 0: to 2^-14 relative (vrcp14pd; the generic build divides).
 ST_INLINE V8d vrcp_approx(V8d d) {
 #if defined(__AVX512F__)
@@ -295,6 +277,14 @@ ST_INLINE V8d atan_ratio(V8d n, V8d d) {
   const V8d c = (shifted - kShift) * 0.0625;
   const V8d t = div_newton(vfma(-c, d, n), vfma(c, n, d));
   return lookup(kAtanSixteenths, (V8l)shifted) + t * horner(t * t, kAtanSmall.c);
+}
+
+// atan(n / d) in [0, pi/2] for finite n, d >= 0, not both zero: atan2 in the first
+// quadrant, atan_ratio on the smaller over the larger.
+ST_INLINE V8d atan_quotient(V8d n, V8d d) {
+  const V8l swap = n > d;
+  const V8d r = atan_ratio(vsel(swap, d, n), vsel(swap, n, d));
+  return vsel(swap, kPi2 - r, r);
 }
 
 ST_INLINE V8d sinh_small(V8d a) { return a * horner(a * a, kSinh.c); }
@@ -696,8 +686,9 @@ void atan(const float* x, float* out, size_t n) {
   map1(
       x, out, n,
       [](V8f xf) {
+        // |x| >= 2^60 has atan pi/2 to double precision (and keeps Inf out of the quotient).
         V8d xd = widen(xf);
-        return narrow(vcopysign(atan_core(vabs(xd)), xd));
+        return narrow(vcopysign(atan_quotient(vmin(vabs(xd), 0x1p60), splat(1.0)), xd));
       },
       [](V8f xf) { return is_nan(xf); }, [](float v) { return std::atan(v); });
 }
@@ -707,10 +698,7 @@ void atan2(const float* y, const float* x, float* out, size_t n) {
       y, x, out, n,
       [](V8f yf, V8f xf) {
         V8d yd = widen(yf), xd = widen(xf);
-        V8d ay = vabs(yd), ax = vabs(xd);
-        V8l swap = ay > ax;
-        V8d r = atan_ratio(vsel(swap, ax, ay), vsel(swap, ay, ax));
-        r = vsel(swap, kPi2 - r, r);
+        V8d r = atan_quotient(vabs(yd), vabs(xd));
         r = vsel((V8l)xd < 0, kPi - r, r);  // sign bit of x (also -0)
         return narrow(vcopysign(r, yd));
       },
@@ -722,9 +710,9 @@ void asin(const float* x, float* out, size_t n) {
   map1(
       x, out, n,
       [](V8f xf) {
+        // asin a = atan(a / sqrt(1 - a^2)), both factors of 1 - a^2 exact.
         V8d xd = widen(xf), a = vabs(xd);
-        V8d q = a / vsqrt((1.0 - a) * (1.0 + a));
-        return narrow(vcopysign(atan_core(q), xd));
+        return narrow(vcopysign(atan_quotient(a, vsqrt((1.0 - a) * (1.0 + a))), xd));
       },
       [](V8f xf) { return not_below(xf, 1.0f); }, [](float v) { return std::asin(v); });
 }
@@ -733,8 +721,10 @@ void acos(const float* x, float* out, size_t n) {
   map1(
       x, out, n,
       [](V8f xf) {
+        // acos x = atan2(sqrt(1 - x^2), x): near x = 1 the root keeps its relative accuracy.
         V8d xd = widen(xf);
-        return narrow(2.0 * atan_core(vsqrt((1.0 - xd) / (1.0 + xd))));
+        const V8d r = atan_quotient(vsqrt((1.0 - xd) * (1.0 + xd)), vabs(xd));
+        return narrow(vsel((V8l)xd < 0, kPi - r, r));  // sign bit: acos(-0) is pi/2 too
       },
       [](V8f xf) { return not_below(xf, 1.0f); }, [](float v) { return std::acos(v); });
 }
