@@ -64,10 +64,6 @@ ST_INLINE V8d vclamp(V8d z, double limit) {
 }
 // Round to nearest integer for |x| < 2^51 (exact under round-to-nearest).
 ST_INLINE V8d vrint(V8d x) { return (x + 0x1.8p52) - 0x1.8p52; }
-ST_INLINE V8d pow2i(V8d k) {  // 2^k for integral k in the normal double range
-  V8l ki = __builtin_convertvector(k, V8l);
-  return (V8d)((ki + 1023) << 52);
-}
 
 // Horner evaluation of sum c[i] * u^i.
 template <size_t N>
@@ -97,9 +93,10 @@ constexpr auto kCos = make_table<7>([](int k) { return (k % 2 ? -1.0 : 1.0) * in
 // (the reduced argument of exp_core).
 constexpr auto kExp = make_table<7>([](int n) { return inv_factorial(n); });
 // log1p r = r + r^2 sum_m (-1)^(m+1) r^m / (m+2), m <= 8 (degree 10): the first omitted
-// term r^11/11 is below 3.6e-17 |r| for |r| <= 0.0288 (the reduced argument of
-// log_reduce). For pow, whose y log x reaches |z| = 104 before the float result
-// overflows, that is 5e-15 of absolute error in z, far below the 3e-13 budget.
+// term r^11/11 is below 6.6e-17 |r| for |r| <= 0.0306 (the reduced argument of
+// log_reduce), below 9e-17 of log y itself. For pow, whose y log x reaches |z| = 104
+// before the float result overflows, that is below 1e-14 of absolute error in z, far
+// below the 3e-13 budget.
 constexpr auto kLog1p = make_table<9>([](int m) { return (m % 2 ? 1.0 : -1.0) / (m + 2); });
 // atanh s = s sum s^2k / (2k+1), k <= 14: truncation < 1e-18 for |s| <= 0.25.
 constexpr auto kAtanh = make_table<15>([](int k) { return 1.0 / (2 * k + 1); });
@@ -197,9 +194,10 @@ ST_INLINE V8d atanh_series(V8d s) { return s * horner(s * s, kAtanh.c); }
 // --- log: y = 2^k z, log y = k ln2 + log c + log1p(z / c - 1) ------------------------
 // y's bits minus those of kLogOff split y into k (the exponent field) and z in
 // [0.69921875, 1.3984375) whose 4 bits after the offset pick a bin i (glibc's layout).
-// 1/c is the reciprocal of the bin's harmonic mean, which centres r = z/c - 1 in the bin
-// (|r| <= 0.0288, the widest bin being [1.0234375, 1.0859375)); the bin around 1 has
-// c = 1 exactly, so log y near 1 is log1p(r) alone and keeps its relative accuracy.
+// 1/c is the mean of 1/lo and 1/hi over the bin [lo, hi), so r = z/c - 1 spans
+// [(lo - hi)/2hi, (hi - lo)/2lo]: |r| <= 0.0306 in the widest bin, [1.0234375, 1.0859375).
+// The bin around 1 has c = 1 exactly, so log y near 1 is log1p(r) alone and keeps its
+// relative accuracy; in every other bin |log z| >= 0.0197 > |r| / 1.6.
 // r = fma(z, 1/c, -1) has one rounding and no division; log c is -log of the double 1/c.
 constexpr int64_t kLogOff = 0x3fe6600000000000;  // 0.69921875
 constexpr int kLogBinOfOne = int((0x3ff0000000000000 - kLogOff) >> 48);
