@@ -83,8 +83,9 @@ double time_render(const st::Renderer& renderer, st::RenderRequest request, int 
 }
 
 // A full 960x640 frame at 1 spp, colour only.
-st::RenderRequest colour_only_request(float time, int threads, size_t chunk) {
+st::RenderRequest colour_only_request(float time, int threads, size_t chunk, float sigma) {
   st::RenderRequest request;
+  request.sigma = sigma;
   request.image_width = request.width = kWidth;
   request.image_height = request.height = kHeight;
   request.time = time;
@@ -152,7 +153,7 @@ std::string default_mesa_render() {
 
 int main(int argc, char** argv) {
   int runs = 5, rounds = 3, threads = 2;
-  float time = 1.7f;
+  float time = 1.7f, sigma = 0.3f;
   std::string shader_dir = "shaders/conformance";
   std::string mesa_render = default_mesa_render();
   CLI::App app{"Render time per conformance shader: Mesa llvmpipe vs shadec (no trace, full trace)"};
@@ -161,6 +162,8 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(1, 50));
   app.add_option("--threads", threads, "threads for llvmpipe (LP_NUM_THREADS) and shadec")->check(CLI::Range(1, 256));
   app.add_option("--time", time, "iTime");
+  app.add_option("--sigma", sigma,
+                 "shadec's sample jitter in pixels (0: pixel centres, as llvmpipe renders, and no random draws)");
   app.add_option("--shaders", shader_dir, "folder of .glsl shaders");
   app.add_option("--mesa-render", mesa_render, "path of the mesa_render binary");
   bool plain_only = false;
@@ -184,9 +187,9 @@ int main(int argc, char** argv) {
   }
 
   const double bandwidth = plain_only ? 0.0 : write_bandwidth_gbs(threads, size_t(512) << 20);
-  std::printf("960x640, 1 spp, %d threads, median of %d renders x %d rounds (ms); llvmpipe: GALLIUM_DRIVER=llvmpipe "
-              "LP_NUM_THREADS=%d\n",
-              threads, runs, rounds, threads);
+  std::printf("960x640, 1 spp (shadec jitter sigma %.2f px), %d threads, median of %d renders x %d rounds (ms); "
+              "llvmpipe: GALLIUM_DRIVER=llvmpipe LP_NUM_THREADS=%d\n",
+              sigma, threads, runs, rounds, threads);
   std::printf("frames: %s; scaling: shadec without trace, 1 thread / %d threads\n",
               g_fresh_frames ? "a new Frame per render (Renderer::render)" : "one Frame reused (Renderer::render_into)",
               threads);
@@ -203,7 +206,7 @@ int main(int argc, char** argv) {
       std::printf("%-24s shadec cannot compile it:\n%s", name.c_str(), compiled.format_diagnostics().c_str());
       continue;
     }
-    st::RenderRequest request = colour_only_request(time, threads, chunk);
+    st::RenderRequest request = colour_only_request(time, threads, chunk, sigma);
     st::Renderer plain(*compiled.program, st::SceneSettings{});
     if (plain_only) {
       std::vector<double> wall, cpu, wall1, cpu1;

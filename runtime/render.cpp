@@ -321,7 +321,10 @@ void Renderer::render_into(const RenderRequest& r, Frame& f) const {
         const int y = r.y0 + row0 + ry;
         float* n1 = jitter_n1 ? jitter_n1 + size_t(ry) * w : row_n1.data();
         float* n2 = jitter_n2 ? jitter_n2 + size_t(ry) * w : row_n2.data();
-        sample_jitter_row(r.seed, r.frame, r.x0, y, w, k, n1, n2);
+        // sigma = 0 (pixel centres) without jitter planes: the draws would be multiplied by
+        // zero (fma(0, n, a) = a for these a, all nonzero or +0), so none are drawn; row_n1
+        // and row_n2 stay zero.
+        if (jitter_n1 || jitter_n2 || r.sigma != 0.0f) sample_jitter_row(r.seed, r.frame, r.x0, y, w, k, n1, n2);
         // fragCoord and the constant fields, run by run (a tile's row, or the whole row):
         // plain loops that vectorise. Explicit fma: the values are then the same whatever
         // the compiler contracts. GLSL convention: pixel centres at +0.5, y up (render.h).

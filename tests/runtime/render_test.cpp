@@ -196,6 +196,16 @@ TEST(Render, SigmaZeroPutsFragCoordAtPixelCentresYUp) {
   EXPECT_EQ(f.color[12 + 0], 2.5f);
   EXPECT_EQ(f.color[11], 3.5f);      // bottom-right: (3.5, 0.5)
   EXPECT_EQ(f.color[12 + 11], 0.5f);
+  // Without jitter planes no draws are made at sigma 0 (render.cpp): the same picture; with
+  // them, the planes still hold the sample's draws.
+  r.jitter_channels = false;
+  EXPECT_EQ(renderer.render(r).color, f.color);
+  r.jitter_channels = true;
+  const Frame with_planes = renderer.render(r);
+  EXPECT_EQ(with_planes.color, f.color);
+  ASSERT_EQ(with_planes.jitter.size(), 2u * 12);
+  EXPECT_EQ(with_planes.jitter[5], sample_jitter(r.seed, r.frame, pixel_index(1, 1), 0).n1);  // pixel (1, 1)
+  EXPECT_NE(with_planes.jitter[5], 0.0f);
 }
 
 // The sub-pixel offsets the shader sees: fragCoord minus the pixel centre over a 200x200
