@@ -14,10 +14,11 @@
 // medians of the per-round ratios (both sides of a ratio measured seconds apart).
 //
 // The trace planes are written at memory bandwidth, and on this machine a core does not
-// compute while its streaming stores drain (bw experiment in the issue 3 notes): "store
-// bound" is 1 + (trace bytes / measured write bandwidth) / shadec time, what trace/none
-// would be if the planes were written at the full streaming-store bandwidth and nothing
-// else were added.
+// compute while its streaming stores drain (bench_store_overlap: at the executor's 8 KiB
+// runs, arithmetic plus stores take the sum of the two): "store bound" is
+// 1 + (trace bytes / measured write bandwidth) / shadec time, what trace/none would be if
+// the planes were written at the full streaming-store bandwidth and nothing else were
+// added.
 // Run from the repository root:  build/bench/bench_render_vs_llvmpipe [--runs 5] [--rounds 3] [--fresh-frames]
 #include <algorithm>
 #include <chrono>
