@@ -367,7 +367,7 @@ void Executor::run(size_t count, std::span<const void* const> inputs, std::span<
     end_of_plane_writes();
   };
 
-  im.arena->execute([&] {
+  auto run_chunks = [&] {
     tbb::parallel_for(tbb::blocked_range<size_t>(0, num_chunks, 1), [&](const tbb::blocked_range<size_t>& r) {
       Workspace& ws = im.workspaces->local();
       for (size_t c = r.begin(); c != r.end(); ++c) {
@@ -375,7 +375,13 @@ void Executor::run(size_t count, std::span<const void* const> inputs, std::span<
         run_chunk(ws, start, std::min(chunk, count - start));
       }
     });
-  });
+  };
+  // Called from an arena of the same size (the renderer's, whose other phases run between
+  // these calls), the chunks run there: entering a second arena made its worker threads
+  // leave the first one on every call, and the renderer's next phase then ran on one
+  // thread while they came back.
+  if (tbb::this_task_arena::max_concurrency() == im.arena->max_concurrency()) run_chunks();
+  else im.arena->execute(run_chunks);
 }
 
 }  // namespace st

@@ -9,6 +9,7 @@
 #include <stdexcept>
 
 #include <tbb/blocked_range.h>
+#include <tbb/info.h>
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
 
@@ -110,6 +111,18 @@ struct Renderer::Impl {
 
   mutable std::mutex executors_mutex;
   mutable std::map<std::pair<int, size_t>, std::unique_ptr<Executor>> executors;
+
+  // One arena per thread count, kept: the executor runs its chunks in the caller's arena
+  // when the sizes match (executor.cpp), so input filling, execution and untiling share
+  // the same worker threads, and no render pays for an arena's start.
+  mutable std::mutex arenas_mutex;
+  mutable std::map<int, std::unique_ptr<tbb::task_arena>> arenas;
+  tbb::task_arena& arena(int threads) const {
+    std::lock_guard lock(arenas_mutex);
+    auto& a = arenas[threads];
+    if (!a) a = std::make_unique<tbb::task_arena>(std::min(threads, tbb::info::default_concurrency()));
+    return *a;
+  }
 
   Impl(const Program& p, const SceneSettings& s) : program(p), scene(s), geometry(s.geometry), textures(s.textures) {}
 
@@ -415,8 +428,7 @@ void Renderer::render_into(const RenderRequest& r, Frame& f) const {
     }
   };
   if (r.threads > 0) {
-    tbb::task_arena arena(r.threads);
-    arena.execute(work);
+    m.arena(r.threads).execute(work);
   } else {
     work();
   }
