@@ -2,9 +2,9 @@
 //
 // Per run, scalar values (constants, uniforms and ops over them) are computed once with
 // eval_op. Chunks of ExecutorOptions::chunk samples (trace_chunk with trace planes) are
-// handed to TBB workers inside a
-// task_arena of `threads` threads; each worker owns a workspace of lane buffers (one
-// per plan slot), kept from run to run with the plan's operands bound to its addresses.
+// handed to TBB workers inside a task_arena of `threads` threads (the caller's, when it
+// has that size); each worker owns a workspace of lane buffers (one per plan slot), kept
+// from run to run with the plan's operands bound to its addresses.
 // Within a chunk the instructions run in program order, each one kernel
 // call over all lanes; after a guard instruction we record whether any lane is true, and
 // an instruction whose guard is false everywhere (and whose value nobody can observe,

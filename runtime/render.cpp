@@ -1,9 +1,9 @@
 #include "runtime/render.h"
 
 #include <algorithm>
-#include <cstring>
 #include <bit>
 #include <cmath>
+#include <cstring>
 #include <map>
 #include <mutex>
 #include <stdexcept>
@@ -316,7 +316,7 @@ void Renderer::render_into(const RenderRequest& r, Frame& f) const {
   };
   // Result planes p < planes back in row order: a tile's row is a run of consecutive lanes,
   // and copy_run(p, lane, d, run) writes the values of lanes [lane, lane + run) of plane p
-  // to d (a whole run per call: a per-value callback did not vectorise, 7% of sdf_raymarch).
+  // to d (a whole run per call, so the single-sample case is one memcpy).
   auto untile = [&](int count_rows, size_t planes, auto&& dst_plane, auto&& copy_run) {
     tbb::parallel_for(tbb::blocked_range<int>(0, count_rows), [&](const tbb::blocked_range<int>& range) {
       for (size_t p = 0; p < planes; ++p) {
