@@ -100,8 +100,8 @@ inline PhiloxKey seed_key(uint64_t seed) { return {uint32_t(seed), uint32_t(seed
 // one for one (IEEE add, multiply, divide, sqrt and explicit fma round the same in either),
 // so the values are bit-identical to sample_jitter's. GCC's own vectorisation of the
 // scalar block loops took 3-4 ms per 960x640 frame on one core (bench_render_inputs),
-// 10-25% of a cheap shader's render; this about half that, shared evenly by the Philox
-// rounds and the transform (divide and sqrt are the dear parts of the latter).
+// 10-25% of a cheap shader's render; this about half that, and one Philox per pixel pair
+// (rng.h) halves the Philox part. Divide and sqrt are the dear parts of the transform.
 
 // The maskz forms with every lane set: the plain intrinsics pass GCC 12 an "undefined"
 // operand that it then warns about (-Wmaybe-uninitialized).
@@ -110,13 +110,13 @@ inline __m512i swap_halves(__m512i a) { return _mm512_maskz_shuffle_epi32(0xffff
 inline __m512i srli32(__m512i a, unsigned s) { return _mm512_maskz_srli_epi32(0xffff, a, s); }
 inline __m512 to_float(__m512i a) { return _mm512_maskz_cvtepi32_ps(0xffff, a); }
 
-// Philox rounds for 8 pixels, one per 64-bit lane, each counter word in the lane's low
-// half: vpmuludq reads only low halves, so a product's low word is in place and its high
-// word is a swap of the two halves away, and the garbage the high halves pick up never
-// reaches a result. The swap is a vpshufd, on another port than the multiplies (512-bit
-// shifts would share theirs). Words 0 and 1 out, in their low halves.
-inline void philox8(const uint32_t (&round_key0)[10], const uint32_t (&round_key1)[10], __m512i c0, __m512i c1,
-                    __m512i c2, __m512i c3, __m512i& a, __m512i& b) {
+// Philox rounds for 8 pixel pairs, one per 64-bit lane, each counter word in the lane's
+// low half: vpmuludq reads only low halves, so a product's low word is in place and its
+// high word is a swap of the two halves away, and the garbage the high halves pick up
+// never reaches a result. The swap is a vpshufd, on another port than the multiplies
+// (512-bit shifts would share theirs). The four words out, in their low halves.
+inline void philox8(const uint32_t (&round_key0)[10], const uint32_t (&round_key1)[10], __m512i& c0, __m512i& c1,
+                    __m512i& c2, __m512i& c3) {
   const __m512i mul0 = _mm512_set1_epi64(kMul0), mul1 = _mm512_set1_epi64(kMul1);
   for (int round = 0; round < 10; ++round) {
     const __m512i p0 = mul_epu32(c0, mul0), p1 = mul_epu32(c2, mul1);
@@ -126,14 +126,11 @@ inline void philox8(const uint32_t (&round_key0)[10], const uint32_t (&round_key
     c1 = p1;
     c3 = p0;
   }
-  a = c0;
-  b = c1;
 }
 
-// The low halves of two 8-lane registers as 16 32-bit lanes, in order.
-inline __m512i low_halves(__m512i lo8, __m512i hi8) {
-  return _mm512_maskz_inserti64x4(0xff, _mm512_castsi256_si512(_mm512_maskz_cvtepi64_epi32(0xff, lo8)),
-                                  _mm512_maskz_cvtepi64_epi32(0xff, hi8), 1);
+// 16 32-bit lanes: even lanes from the low halves of `even`, odd lanes from those of `odd`.
+inline __m512i interleave_low_halves(__m512i even, __m512i odd) {
+  return _mm512_mask_blend_epi32(0xAAAA, even, swap_halves(odd));
 }
 
 inline __m512 fma16(__m512 a, __m512 b, float c) { return _mm512_fmadd_ps(a, b, _mm512_set1_ps(c)); }
@@ -159,16 +156,15 @@ inline __m512 log_unit16(__m512 u) {
   return _mm512_fmadd_ps(to_float(e), _mm512_set1_ps(0.693147180559945f), two_s_p);
 }
 
+// Pixels x .. x + 15 of row y, x even: the 8 pairs' Philox words 0, 1 are the even
+// pixels' and words 2, 3 the odd pixels'.
 void jitter16(const uint32_t (&round_key0)[10], const uint32_t (&round_key1)[10], uint32_t sample, int x, int y,
               int frame, float* n1, float* n2) {
-  const __m512i c0 = _mm512_set1_epi64(sample), c2 = _mm512_set1_epi64(uint32_t(y)),
-                c3 = _mm512_set1_epi64(uint32_t(frame)), x8 = _mm512_set1_epi64(uint32_t(x));
-  __m512i a_lo, b_lo, a_hi, b_hi;
-  philox8(round_key0, round_key1, c0, _mm512_add_epi64(x8, _mm512_setr_epi64(0, 1, 2, 3, 4, 5, 6, 7)), c2, c3, a_lo,
-          b_lo);
-  philox8(round_key0, round_key1, c0, _mm512_add_epi64(x8, _mm512_setr_epi64(8, 9, 10, 11, 12, 13, 14, 15)), c2, c3,
-          a_hi, b_hi);
-  const __m512i a = low_halves(a_lo, a_hi), b = low_halves(b_lo, b_hi);
+  __m512i c0 = _mm512_set1_epi64(sample), c2 = _mm512_set1_epi64(uint32_t(y)),
+          c3 = _mm512_set1_epi64(uint32_t(frame));
+  __m512i c1 = _mm512_add_epi64(_mm512_set1_epi64(uint32_t(x >> 1)), _mm512_setr_epi64(0, 1, 2, 3, 4, 5, 6, 7));
+  philox8(round_key0, round_key1, c0, c1, c2, c3);
+  const __m512i a = interleave_low_halves(c0, c2), b = interleave_low_halves(c1, c3);
   // Radius: u1 = (a >> 9 + 1/2) 2^-23, r = sqrt(-2 ln u1).
   const __m512 u1 = _mm512_mul_ps(_mm512_add_ps(to_float(srli32(a, 9)), _mm512_set1_ps(0.5f)),
                                   _mm512_set1_ps(0x1p-23f));
@@ -213,12 +209,15 @@ void jitter16(const uint32_t (&round_key0)[10], const uint32_t (&round_key1)[10]
 
 PhiloxCounter philox4x32(PhiloxCounter counter, PhiloxKey key) { return philox_rounds(counter, key); }
 
-PhiloxCounter sample_random_bits(uint64_t seed, int frame, uint64_t p, uint32_t sample) {
-  return philox_rounds({sample, uint32_t(p), uint32_t(p >> 32), static_cast<uint32_t>(frame)}, seed_key(seed));
+SampleBits sample_random_bits(uint64_t seed, int frame, uint64_t pixel, uint32_t sample) {
+  const int x = static_cast<int>(uint32_t(pixel));
+  const PhiloxCounter r =
+      philox_rounds({sample, uint32_t(x >> 1), uint32_t(pixel >> 32), static_cast<uint32_t>(frame)}, seed_key(seed));
+  return (x & 1) ? SampleBits{r[2], r[3]} : SampleBits{r[0], r[1]};
 }
 
 NormalPair sample_jitter(uint64_t seed, int frame, uint64_t pixel, uint32_t sample) {
-  const PhiloxCounter r = sample_random_bits(seed, frame, pixel, sample);
+  const SampleBits r = sample_random_bits(seed, frame, pixel, sample);
   return box_muller(r[0], r[1]);
 }
 
@@ -230,6 +229,13 @@ void sample_jitter_row(uint64_t seed, int frame, int x0, int y, int count, uint3
     for (int round = 0; round < 10; ++round) {
       round_key0[round] = key[0] + uint32_t(round) * kWeyl0;
       round_key1[round] = key[1] + uint32_t(round) * kWeyl1;
+    }
+    if (count > 0 && (x0 & 1)) {  // the odd half of a pair first: the 16-lane groups start even
+      const NormalPair j = sample_jitter(seed, frame, pixel_index(x0, y), sample);
+      *n1++ = j.n1;
+      *n2++ = j.n2;
+      ++x0;
+      --count;
     }
     int done = 0;
     for (; done + 16 <= count; done += 16)
@@ -247,7 +253,8 @@ void sample_jitter_row(uint64_t seed, int frame, int x0, int y, int count, uint3
   for (int start = 0; start < count; start += kBlock) {
     const int n = count - start < kBlock ? count - start : kBlock;
     for (int i = 0; i < n; ++i) {
-      uint32_t c0 = sample, c1 = uint32_t(x0 + start + i), c2 = uint32_t(y), c3 = uint32_t(frame);
+      const int x = x0 + start + i;
+      uint32_t c0 = sample, c1 = uint32_t(x >> 1), c2 = uint32_t(y), c3 = uint32_t(frame);
       uint32_t k0 = key[0], k1 = key[1];
       for (int round = 0; round < 10; ++round) {
         const uint64_t p0 = uint64_t(kMul0) * c0, p1 = uint64_t(kMul1) * c2;
@@ -259,8 +266,8 @@ void sample_jitter_row(uint64_t seed, int frame, int x0, int y, int count, uint3
         k0 += kWeyl0;
         k1 += kWeyl1;
       }
-      a[i] = c0;
-      b[i] = c1;
+      a[i] = (x & 1) ? c2 : c0;
+      b[i] = (x & 1) ? c3 : c1;
     }
     float radius[kBlock];
     for (int i = 0; i < n; ++i) radius[i] = box_muller_radius2(a[i]);

@@ -73,7 +73,7 @@ TEST(Jitter, RowVersionIsBitIdenticalOverKeysAndWidths) {
 TEST(Jitter, NormalsAgreeWithLibmBoxMuller) {
   double worst = 0;
   for (uint32_t k = 0; k < 200000; ++k) {
-    const PhiloxCounter r = sample_random_bits(3, 0, pixel_index(int(k), 1), 0);
+    const SampleBits r = sample_random_bits(3, 0, pixel_index(int(k), 1), 0);
     const double u1 = (double(r[0] >> 9) + 0.5) * 0x1p-23, u2 = double(r[1] >> 8) * 0x1p-24;
     const double radius = std::sqrt(-2.0 * std::log(u1)), angle = 2.0 * 3.14159265358979323846 * u2;
     const NormalPair j = sample_jitter(3, 0, pixel_index(int(k), 1), 0);
@@ -82,6 +82,30 @@ TEST(Jitter, NormalsAgreeWithLibmBoxMuller) {
                       std::abs(j.n2 - radius * std::sin(angle)) / scale});
   }
   EXPECT_LT(worst, 1e-6);
+}
+
+// The two pixels of a pair take different words of one Philox block: their values are
+// those words' (not a copy), and neighbours are uncorrelated, in and across pairs and
+// across x = 0, where the arithmetic pair index goes from -1 to 0.
+TEST(Jitter, PixelPairsTakeTheirOwnWordsAndAreIndependent) {
+  const PhiloxCounter block = philox4x32({5, uint32_t(21 >> 1), 7, 2}, {9, 0});
+  EXPECT_EQ(sample_random_bits(9, 2, pixel_index(20, 7), 5), (SampleBits{block[0], block[1]}));
+  EXPECT_EQ(sample_random_bits(9, 2, pixel_index(21, 7), 5), (SampleBits{block[2], block[3]}));
+  const PhiloxCounter minus = philox4x32({5, ~0u, 7, 2}, {9, 0});  // pair -1: pixels -2, -1
+  EXPECT_EQ(sample_random_bits(9, 2, pixel_index(-2, 7), 5), (SampleBits{minus[0], minus[1]}));
+  EXPECT_EQ(sample_random_bits(9, 2, pixel_index(-1, 7), 5), (SampleBits{minus[2], minus[3]}));
+  double in_pair = 0, across = 0;
+  const int n = 200000;
+  for (int i = 0; i < n; ++i) {
+    const int x = 2 * (i % 1000) - 1000, y = i / 1000;
+    const float a = sample_jitter(3, 1, pixel_index(x, y), 0).n1, b = sample_jitter(3, 1, pixel_index(x + 1, y), 0).n1,
+                c = sample_jitter(3, 1, pixel_index(x + 2, y), 0).n1;
+    ASSERT_NE(a, b) << x << " " << y;
+    in_pair += double(a) * b;
+    across += double(b) * c;
+  }
+  EXPECT_NEAR(in_pair / n, 0.0, 0.015);  // standard error 1 / sqrt(n) = 0.0022
+  EXPECT_NEAR(across / n, 0.0, 0.015);
 }
 
 TEST(Jitter, PixelIndexIsInjectiveAcrossRowsAndMargins) {
