@@ -481,32 +481,71 @@ ST_INLINE __m256 glibc_sinf(__m256 xf, bool want_cos) {
   return res;
 }
 
-// out[i] = glibc sinf/cosf of x[i], 8 lanes at a time. A block whose 8 arguments are all,
-// bit for bit, the previous block's last argument gets that lane's value: sine hashes take
-// one argument per lattice cell, so blocks inside a cell wider than 8 lanes repeat
-// (fbm's coarse octaves: most blocks).
-ST_INLINE void glibc_sinf_array(const float* x, float* out, size_t n, bool want_cos) {
-  __m256i last_arg = _mm256_setzero_si256();
-  __m256 last = _mm256_setzero_ps();
-  bool have_last = false;
+// out[i] = glibc sinf/cosf of x[i], 8 lanes at a time.
+ST_INLINE void glibc_sinf_blocks(const float* x, float* out, size_t n, bool want_cos) {
   size_t i = 0;
-  for (; i + 8 <= n; i += 8) {
-    const __m256 v = _mm256_loadu_ps(x + i);
-    __m256 r;
-    if (have_last && _mm256_cmpeq_epi32_mask(_mm256_castps_si256(v), last_arg) == 0xff) {
-      r = last;
-    } else {
-      r = glibc_sinf(v, want_cos);
-      last_arg = _mm256_permutexvar_epi32(_mm256_set1_epi32(7), _mm256_castps_si256(v));
-      last = _mm256_permutexvar_ps(_mm256_set1_epi32(7), r);
-      have_last = true;
-    }
-    _mm256_storeu_ps(out + i, r);
-  }
+  for (; i + 8 <= n; i += 8) _mm256_storeu_ps(out + i, glibc_sinf(_mm256_loadu_ps(x + i), want_cos));
   if (i < n) {
     const __mmask8 tail = __mmask8((1u << (n - i)) - 1);
     _mm256_mask_storeu_ps(out + i, tail, glibc_sinf(_mm256_maskz_loadu_ps(tail, x + i), want_cos));
   }
+}
+
+// Sine hashes take one argument per lattice cell, so neighbouring lanes repeat it in runs
+// (in fbm's octaves, runs of 5 to 160 pixels). Each run's value is computed once: the run
+// heads (lanes whose bits differ from the previous lane's) are compressed into a dense
+// array, evaluated, and expanded back, every lane taking its run head's value. The
+// results are the same bits, sin being a function of its argument alone. Where most lanes
+// are heads the piece is evaluated directly (the compression costs a few percent).
+constexpr size_t kRunPiece = 256;
+
+ST_INLINE void glibc_sinf_runs(const float* x, float* out, size_t n, bool want_cos) {
+  alignas(64) float heads[kRunPiece + 16], values[kRunPiece];
+  __mmask16 head_masks[kRunPiece / 16];
+  const size_t blocks = (n + 15) / 16;
+  size_t m = 0;
+  uint32_t first;
+  std::memcpy(&first, x, 4);
+  __m512i prev = _mm512_set1_epi32(int(~first));  // lane 0 is a head
+  for (size_t b = 0; b < blocks; ++b) {
+    const size_t i = b * 16;
+    const __mmask16 valid = i + 16 <= n ? __mmask16(0xffff) : __mmask16((1u << (n - i)) - 1);
+    const __m512i v = _mm512_maskz_loadu_epi32(valid, x + i);
+    const __mmask16 h = _mm512_mask_cmpneq_epi32_mask(valid, v, _mm512_alignr_epi32(v, prev, 15));
+    _mm512_storeu_si512(heads + m, _mm512_maskz_compress_epi32(h, v));
+    m += size_t(__builtin_popcount(h));
+    head_masks[b] = h;
+    prev = v;
+  }
+  if (4 * m > 3 * n) return glibc_sinf_blocks(x, out, n, want_cos);
+  glibc_sinf_blocks(heads, values, m, want_cos);
+  const __m512i lane = _mm512_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15);
+  const __m512i none = _mm512_set1_epi32(-1);
+  __m512 carry = _mm512_setzero_ps();  // the previous block's last value
+  size_t pos = 0;
+  for (size_t b = 0; b < blocks; ++b) {
+    const size_t i = b * 16;
+    const __mmask16 h = head_masks[b];
+    const unsigned count = unsigned(__builtin_popcount(h));
+    const __m512 e = _mm512_maskz_expand_ps(h, _mm512_maskz_loadu_ps(__mmask16((1u << count) - 1), values + pos));
+    pos += count;
+    // src[k]: the last head lane at or before k (-1: none in this block), by a prefix max.
+    __m512i src = _mm512_mask_mov_epi32(none, h, lane);
+    src = _mm512_max_epi32(src, _mm512_alignr_epi32(src, none, 15));
+    src = _mm512_max_epi32(src, _mm512_alignr_epi32(src, none, 14));
+    src = _mm512_max_epi32(src, _mm512_alignr_epi32(src, none, 12));
+    src = _mm512_max_epi32(src, _mm512_alignr_epi32(src, none, 8));
+    __m512 r = _mm512_permutexvar_ps(src, e);
+    r = _mm512_mask_mov_ps(r, _mm512_cmplt_epi32_mask(src, _mm512_setzero_si512()), carry);
+    const __mmask16 valid = i + 16 <= n ? __mmask16(0xffff) : __mmask16((1u << (n - i)) - 1);
+    _mm512_mask_storeu_ps(out + i, valid, r);
+    carry = _mm512_permutexvar_ps(_mm512_set1_epi32(15), r);
+  }
+}
+
+ST_INLINE void glibc_sinf_array(const float* x, float* out, size_t n, bool want_cos) {
+  for (size_t start = 0; start < n; start += kRunPiece)
+    glibc_sinf_runs(x + start, out + start, std::min(kRunPiece, n - start), want_cos);
 }
 #pragma GCC diagnostic pop
 #else

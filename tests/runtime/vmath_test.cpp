@@ -113,17 +113,45 @@ TEST(VmathTest, SinAndCosEqualGlibcOverHashSizedArguments) {
   for (int i = 0; i <= 1000000; ++i) xs.push_back(-1e5f + 2e5f * float(i) / 1000000.0f);
   for (int cx = -150; cx <= 150; ++cx)
     for (int cy = -150; cy <= 150; ++cy) xs.push_back(float(cx) * 127.1f + float(cy) * 311.7f);
-  // Runs of one argument, as lattice cells give them (the kernels reuse repeated blocks).
+  // Runs of one argument, as lattice cells give them (the kernels evaluate a run once).
   for (int cell = 0; cell < 20000; ++cell)
     for (int k = 0; k <= cell % 29; ++k) xs.push_back(float(cell - 10000) * 127.1f + float(cell % 7) * 311.7f);
   for (float v : {-0.0f, 0.0f, -0.0f, 1e-40f, -1e-40f})
-    for (int k = 0; k < 24; ++k) xs.push_back(v);  // repeated blocks keep signed zeros
+    for (int k = 0; k < 24; ++k) xs.push_back(v);  // runs keep signed zeros
   std::vector<float> s(xs.size()), c(xs.size());
   vm::sin(xs.data(), s.data(), xs.size());
   vm::cos(xs.data(), c.data(), xs.size());
   for (size_t i = 0; i < xs.size(); ++i) {
     ASSERT_EQ(std::bit_cast<uint32_t>(s[i]), std::bit_cast<uint32_t>(std::sin(xs[i]))) << std::hexfloat << xs[i];
     ASSERT_EQ(std::bit_cast<uint32_t>(c[i]), std::bit_cast<uint32_t>(std::cos(xs[i]))) << std::hexfloat << xs[i];
+  }
+}
+
+// The run compression (each run of equal arguments evaluated once) against glibc for every
+// array length up to 600: runs of 1 to 40 lanes, so pieces of 256 lanes, 16-lane blocks
+// and tails split runs everywhere, mixed with stretches of distinct arguments (the direct
+// path), NaNs and signed zeros.
+TEST(VmathTest, SinAndCosOfRunsEqualGlibcForEveryLength) {
+  uint32_t state = 12345;
+  auto next = [&] { return state = state * 1664525u + 1013904223u; };
+  for (size_t n = 1; n <= 600; ++n) {
+    std::vector<float> xs;
+    while (xs.size() < n) {
+      const uint32_t kind = next() % 8;
+      const float v = kind == 0 ? kNaN : kind == 1 ? ((next() & 1) ? 0.0f : -0.0f) : float(int(next() % 20000) - 10000) * 127.1f;
+      const size_t run = kind == 7 ? 1 : 1 + next() % 40;
+      for (size_t k = 0; k < run && xs.size() < n; ++k) xs.push_back(kind == 7 ? float(next() % 100000) * 0.37f : v);
+    }
+    std::vector<float> s(n), c(n);
+    vm::sin(xs.data(), s.data(), n);
+    vm::cos(xs.data(), c.data(), n);
+    for (size_t i = 0; i < n; ++i) {
+      ASSERT_EQ(ulp_distance(s[i], std::sin(xs[i])), 0) << n << " " << i << " " << std::hexfloat << xs[i];
+      ASSERT_EQ(ulp_distance(c[i], std::cos(xs[i])), 0) << n << " " << i << " " << std::hexfloat << xs[i];
+      if (!std::isnan(xs[i])) {
+        ASSERT_EQ(std::bit_cast<uint32_t>(s[i]), std::bit_cast<uint32_t>(std::sin(xs[i])));
+      }
+    }
   }
 }
 
