@@ -166,7 +166,7 @@ void imod_by_broadcast(const float* x, float* out, size_t n) {
 
 int vmath_report(int runs) {
   const size_t n = size_t(1) << 20;
-  std::vector<float> hash(n), hash_cells(n), angle(n), log_mixed(n), log_positive(n), gloss(n), exp_arg(n), specular(n), fractional(n);
+  std::vector<float> hash(n), hash_cells(n), hash_runs(n), angle(n), log_mixed(n), log_positive(n), gloss(n), exp_arg(n), specular(n), fractional(n);
   for (size_t i = 0; i < n; ++i) {
     hash[i] = float(i % 5003) * 17.3f;              // sine-hash sized arguments, all distinct
     hash_cells[i] = float((i / 16) % 5003) * 17.3f;  // ... repeated per 16 lanes (a lattice cell)
@@ -178,9 +178,13 @@ int vmath_report(int runs) {
     specular[i] = std::max(float(i % 997) * (1.0f / 598.0f) - 2.0f / 3.0f, 0.0f);  // max(dot(n, h), 0)
     fractional[i] = float(i % 2500) * 0.001f + 0.5f + 1.0f / 1024.0f;
   }
+  // ... in runs of 1 to 16 lanes (mean 8.5: 12% of lanes start a run, as in fbm_warp).
+  for (size_t i = 0, cell = 0; i < n; ++cell)
+    for (size_t k = 0, len = 1 + (cell * 2654435761u >> 7) % 16; k < len && i < n; ++k) hash_runs[i++] = float(cell % 5003) * 17.3f;
   std::printf("vmath kernels, ns per lane (median of %d, 1 thread, 256-lane calls)\n", runs);
   std::printf("  sin, hash arguments (|x| < 9e4), distinct   %6.2f\n", vmath_ns_per_lane(st::vm::sin, hash, runs));
   std::printf("  sin, hash arguments, 16-lane repeats        %6.2f\n", vmath_ns_per_lane(st::vm::sin, hash_cells, runs));
+  std::printf("  sin, hash arguments, runs of 1-16 lanes     %6.2f\n", vmath_ns_per_lane(st::vm::sin, hash_runs, runs));
   std::printf("  cos, angles in [-3.2, 3.1]                  %6.2f\n", vmath_ns_per_lane(st::vm::cos, angle, runs));
   std::printf("  log2, 30%% of lanes negative                 %6.2f\n", vmath_ns_per_lane(st::vm::log2, log_mixed, runs));
   std::printf("  log2, positive                              %6.2f\n", vmath_ns_per_lane(st::vm::log2, log_positive, runs));

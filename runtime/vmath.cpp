@@ -494,13 +494,16 @@ ST_INLINE void glibc_sinf_blocks(const float* x, float* out, size_t n, bool want
 // Sine hashes take one argument per lattice cell, so neighbouring lanes repeat it in runs
 // (in fbm's octaves, runs of 5 to 160 pixels). Each run's value is computed once: the run
 // heads (lanes whose bits differ from the previous lane's) are compressed into a dense
-// array, evaluated, and expanded back, every lane taking its run head's value. The
-// results are the same bits, sin being a function of its argument alone. Where most lanes
-// are heads the piece is evaluated directly (the compression costs a few percent).
+// array (vpcompressd), evaluated, and read back by rank, every lane taking its run head's
+// value. The results are the same bits, sin being a function of its argument alone. A
+// piece where most lanes are heads is evaluated directly (the compression costs a few
+// percent). vpopcntd, for the ranks, is in AVX-512 CPUs from Ice Lake on; others take the
+// direct path. fbm_warp (12% heads) renders a third faster on one core.
+#if defined(__AVX512VPOPCNTDQ__)
 constexpr size_t kRunPiece = 256;
 
 ST_INLINE void glibc_sinf_runs(const float* x, float* out, size_t n, bool want_cos) {
-  alignas(64) float heads[kRunPiece + 16], values[kRunPiece];
+  alignas(64) float heads[kRunPiece + 16], values[kRunPiece + 32];
   __mmask16 head_masks[kRunPiece / 16];
   const size_t blocks = (n + 15) / 16;
   size_t m = 0;
@@ -518,34 +521,35 @@ ST_INLINE void glibc_sinf_runs(const float* x, float* out, size_t n, bool want_c
     prev = v;
   }
   if (4 * m > 3 * n) return glibc_sinf_blocks(x, out, n, want_cos);
-  glibc_sinf_blocks(heads, values, m, want_cos);
-  const __m512i lane = _mm512_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15);
-  const __m512i none = _mm512_set1_epi32(-1);
-  __m512 carry = _mm512_setzero_ps();  // the previous block's last value
+  glibc_sinf_blocks(heads, values + 1, m, want_cos);
+  // Lane k of block b takes value[pos + (heads among lanes 0..k) - 1], pos counting the
+  // heads of the blocks before: a lane before the block's first head takes value[pos - 1],
+  // the last run of the previous block. (The second load may read past the m values; the
+  // ranks never select those lanes.)
+  const __m512i upto = _mm512_setr_epi32(1, 3, 7, 15, 31, 63, 127, 255, 511, 1023, 2047, 4095, 8191, 16383, 32767,
+                                         65535);  // lanes 0..k
+  float* const value = values + 1;
+  values[0] = 0.0f;
   size_t pos = 0;
   for (size_t b = 0; b < blocks; ++b) {
     const size_t i = b * 16;
     const __mmask16 h = head_masks[b];
-    const unsigned count = unsigned(__builtin_popcount(h));
-    const __m512 e = _mm512_maskz_expand_ps(h, _mm512_maskz_loadu_ps(__mmask16((1u << count) - 1), values + pos));
-    pos += count;
-    // src[k]: the last head lane at or before k (-1: none in this block), by a prefix max.
-    __m512i src = _mm512_mask_mov_epi32(none, h, lane);
-    src = _mm512_max_epi32(src, _mm512_alignr_epi32(src, none, 15));
-    src = _mm512_max_epi32(src, _mm512_alignr_epi32(src, none, 14));
-    src = _mm512_max_epi32(src, _mm512_alignr_epi32(src, none, 12));
-    src = _mm512_max_epi32(src, _mm512_alignr_epi32(src, none, 8));
-    __m512 r = _mm512_permutexvar_ps(src, e);
-    r = _mm512_mask_mov_ps(r, _mm512_cmplt_epi32_mask(src, _mm512_setzero_si512()), carry);
+    const __m512i rank = _mm512_popcnt_epi32(_mm512_and_si512(_mm512_set1_epi32(h), upto));
+    const __m512 r = _mm512_permutex2var_ps(_mm512_loadu_ps(value + pos - 1), rank, _mm512_loadu_ps(value + pos + 15));
     const __mmask16 valid = i + 16 <= n ? __mmask16(0xffff) : __mmask16((1u << (n - i)) - 1);
     _mm512_mask_storeu_ps(out + i, valid, r);
-    carry = _mm512_permutexvar_ps(_mm512_set1_epi32(15), r);
+    pos += size_t(__builtin_popcount(h));
   }
 }
+#endif
 
 ST_INLINE void glibc_sinf_array(const float* x, float* out, size_t n, bool want_cos) {
+#if defined(__AVX512VPOPCNTDQ__)
   for (size_t start = 0; start < n; start += kRunPiece)
     glibc_sinf_runs(x + start, out + start, std::min(kRunPiece, n - start), want_cos);
+#else
+  glibc_sinf_blocks(x, out, n, want_cos);
+#endif
 }
 #pragma GCC diagnostic pop
 #else
