@@ -207,6 +207,9 @@ int vmath_report(int runs) {
     std::printf("  L2-hot pow, max(dot, 0) ^ 4 ... 64          %6.2f\n", vmath_ns_per_lane(st::vm::pow, hs, hg, 50 * runs));
     std::printf("  L2-hot pow, (0, 10] ^ non-integral          %6.2f\n", vmath_ns_per_lane(st::vm::pow, hx, hf, 50 * runs));
     std::printf("  L2-hot atan2                                %6.2f\n", vmath_ns_per_lane(st::vm::atan2, ha, hx, 50 * runs));
+    const std::vector<float> hh = head(hash), hr = head(hash_runs);
+    std::printf("  L2-hot sin, hash arguments, distinct        %6.2f\n", vmath_ns_per_lane(st::vm::sin, hh, 50 * runs));
+    std::printf("  L2-hot sin, hash arguments, runs of 1-16    %6.2f\n", vmath_ns_per_lane(st::vm::sin, hr, 50 * runs));
     std::printf("  L2-hot log2, positive                       %6.2f\n", vmath_ns_per_lane(st::vm::log2, hx, 50 * runs));
     std::printf("  L2-hot exp                                  %6.2f\n", vmath_ns_per_lane(st::vm::exp, ha, 50 * runs));
     std::vector<float> unit(hot);
