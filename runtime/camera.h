@@ -2,6 +2,8 @@
 // field-of-view mode for user shaders.
 #pragma once
 
+#include <cstddef>
+
 #include <glm/glm.hpp>
 
 namespace st {
@@ -25,6 +27,10 @@ struct Camera {
   glm::vec3 ray_direction(float x, float y, int width, int height) const;
   // The same with rotation() computed once by the caller (renderers call this per sample).
   glm::vec3 ray_direction(float x, float y, int width, int height, const glm::mat3& rotation) const;
+  // ray_direction for samples (x[i], y[i]), i < count, into (dx[i], dy[i], dz[i]): the same
+  // values bit for bit, in loops that vectorise (the renderer's per-row path).
+  void ray_directions(const float* x, const float* y, size_t count, int width, int height,
+                      const glm::mat3& rotation, float* dx, float* dy, float* dz) const;
 };
 
 }  // namespace st

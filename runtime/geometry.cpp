@@ -1,5 +1,6 @@
 #include "runtime/geometry.h"
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <limits>
@@ -195,6 +196,57 @@ RayHit SceneGeometry::intersect(const glm::vec3& origin, const glm::vec3& dir) c
     h.uv = (1 - u - v) * mesh_.texcoords[tt.x] + u * mesh_.texcoords[tt.y] + v * mesh_.texcoords[tt.z];
   }
   return h;
+}
+
+void SceneGeometry::intersect_rays(const glm::vec3& origin, const float* dx, const float* dy, const float* dz,
+                                   size_t count, const HitPlanes& out) const {
+  auto put = [](float* plane, size_t i, float v) {
+    if (plane) plane[i] = v;
+  };
+  if (settings_.kind != GeometryKind::Plane) {
+    for (size_t i = 0; i < count; ++i) {
+      const RayHit h = intersect(origin, {dx[i], dy[i], dz[i]});
+      put(out.mask, i, h.hit ? 1.0f : 0.0f);
+      for (int c = 0; c < 3; ++c) {
+        put(out.position[c], i, h.position[c]);
+        put(out.normal[c], i, h.normal[c]);
+      }
+      put(out.uv[0], i, h.uv.x);
+      put(out.uv[1], i, h.uv.y);
+      put(out.distance, i, h.distance);
+    }
+    return;
+  }
+  // intersect()'s plane case in blocks, field by field (plain loops that vectorise); a
+  // miss is 0 in every field, as in RayHit{}.
+  const glm::vec3 n = settings_.plane_normal, tu = plane_tangent_, tv = plane_bitangent_;
+  const float numerator = settings_.plane_offset - glm::dot(n, origin);
+  constexpr size_t kBlock = 256;
+  float t[kBlock], hit[kBlock], p[3][kBlock];
+  const float* d[3] = {dx, dy, dz};
+  for (size_t start = 0; start < count; start += kBlock) {
+    const size_t m = std::min(kBlock, count - start);
+    for (size_t i = 0; i < m; ++i) {
+      const size_t k = start + i;
+      const float tk = numerator / (n.x * dx[k] + n.y * dy[k] + n.z * dz[k]);
+      hit[i] = tk >= 0 && tk <= std::numeric_limits<float>::max() ? 1.0f : 0.0f;  // not: t < 0, Inf, NaN
+      t[i] = hit[i] != 0 ? tk : 0.0f;
+    }
+    for (int c = 0; c < 3; ++c)
+      for (size_t i = 0; i < m; ++i) p[c][i] = hit[i] != 0 ? origin[c] + t[i] * d[c][start + i] : 0.0f;
+    auto store = [&](float* plane, auto&& value) {
+      if (plane)
+        for (size_t i = 0; i < m; ++i) plane[start + i] = value(i);
+    };
+    store(out.mask, [&](size_t i) { return hit[i]; });
+    for (int c = 0; c < 3; ++c) {
+      store(out.position[c], [&](size_t i) { return p[c][i]; });
+      store(out.normal[c], [&](size_t i) { return hit[i] != 0 ? n[c] : 0.0f; });
+    }
+    store(out.uv[0], [&](size_t i) { return hit[i] != 0 ? p[0][i] * tu.x + p[1][i] * tu.y + p[2][i] * tu.z : 0.0f; });
+    store(out.uv[1], [&](size_t i) { return hit[i] != 0 ? p[0][i] * tv.x + p[1][i] * tv.y + p[2][i] * tv.z : 0.0f; });
+    store(out.distance, [&](size_t i) { return t[i]; });
+  }
 }
 
 }  // namespace st

@@ -51,6 +51,19 @@ class SceneGeometry {
   // Mesh: uv interpolated from `vt` when present, else the barycentric (u, v).
   RayHit intersect(const glm::vec3& origin, const glm::vec3& dir) const;
 
+  // The per-pixel hit inputs of `count` rays from one origin, directions (dx, dy, dz)[i],
+  // into the planes of `out` (each null where not wanted): intersect()'s values bit for
+  // bit (0 where a ray misses). The plane in loops that vectorise; Embree ray by ray.
+  struct HitPlanes {
+    float* mask = nullptr;
+    float* position[3] = {};
+    float* normal[3] = {};
+    float* uv[2] = {};
+    float* distance = nullptr;
+  };
+  void intersect_rays(const glm::vec3& origin, const float* dx, const float* dy, const float* dz, size_t count,
+                      const HitPlanes& out) const;
+
  private:
   GeometrySettings settings_;
   glm::vec3 plane_tangent_{1, 0, 0}, plane_bitangent_{0, 1, 0};

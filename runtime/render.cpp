@@ -330,6 +330,7 @@ void Renderer::render_into(const RenderRequest& r, Frame& f) const {
   auto fill_inputs = [&](int row0, int count_rows, uint32_t k, float* jitter_n1, float* jitter_n2) {
     tbb::parallel_for(tbb::blocked_range<int>(0, count_rows), [&](const tbb::blocked_range<int>& range) {
       std::vector<float> row_n1(static_cast<size_t>(w)), row_n2(static_cast<size_t>(w));
+      std::vector<float> row_rays(need_rays ? 5 * static_cast<size_t>(w) : 0);  // sx, sy, direction
       for (int ry = range.begin(); ry != range.end(); ++ry) {
         const int y = r.y0 + row0 + ry;
         float* n1 = jitter_n1 ? jitter_n1 + size_t(ry) * w : row_n1.data();
@@ -360,23 +361,34 @@ void Renderer::render_into(const RenderRequest& r, Frame& f) const {
           x0 += run;
         }
         if (!need_rays) continue;
-        size_t lane_base = 0;  // lane of (rx, ry) minus rx, constant along a tile's row
+        // Rays (and hits) of the whole row in batches, then into the lanes run by run.
+        float* sx = row_rays.data() + 0 * size_t(w);
+        float* sy = row_rays.data() + 1 * size_t(w);
+        float* dir[3] = {row_rays.data() + 2 * size_t(w), row_rays.data() + 3 * size_t(w), row_rays.data() + 4 * size_t(w)};
         for (int rx = 0; rx < w; ++rx) {
-          const int x = r.x0 + rx;
-          if (rx % kTile == 0) lane_base = lane_of(rx, ry, count_rows) - size_t(rx);
-          const size_t i = lane_base + size_t(rx);
-          const float sx = std::fma(r.sigma, n1[rx], float(x)), sy = std::fma(r.sigma, n2[rx], float(y));
-          const glm::vec3 dir = r.camera.ray_direction(sx, sy, r.image_width, r.image_height, rotation);
+          sx[rx] = std::fma(r.sigma, n1[rx], float(r.x0 + rx));
+          sy[rx] = std::fma(r.sigma, n2[rx], float(y));
+        }
+        r.camera.ray_directions(sx, sy, size_t(w), r.image_width, r.image_height, rotation, dir[0], dir[1], dir[2]);
+        for (int x0 = 0; x0 < w;) {
+          const int run = tiled ? std::min(kTile, w - x0) : w;
+          const size_t base = lane_of(x0, ry, count_rows);
+          auto plane = [&](int fld) { return field_used[fld] ? field_plane(fld) + base : nullptr; };
           for (int c = 0; c < 3; ++c)
-            if (field_used[kDirX + c]) field_plane(kDirX + c)[i] = dir[c];
-          if (!m.needs_hits) continue;
-          const RayHit hit = m.geometry.intersect(r.camera.position, dir);
-          const float values[kFieldCount] = {0, 0, 0, 0, 0, 0, 0, 0, hit.hit ? 1.0f : 0.0f,
-                                             hit.position.x, hit.position.y, hit.position.z,
-                                             hit.normal.x, hit.normal.y, hit.normal.z,
-                                             hit.uv.x, hit.uv.y, hit.distance};
-          for (int fld = kHitMask; fld <= kDistance; ++fld)
-            if (field_used[fld]) field_plane(fld)[i] = values[fld];
+            if (float* d = plane(kDirX + c)) std::copy_n(dir[c] + x0, run, d);
+          if (m.needs_hits) {
+            SceneGeometry::HitPlanes hits;
+            hits.mask = plane(kHitMask);
+            for (int c = 0; c < 3; ++c) {
+              hits.position[c] = plane(kPosX + c);
+              hits.normal[c] = plane(kNormalX + c);
+            }
+            hits.uv[0] = plane(kU);
+            hits.uv[1] = plane(kV);
+            hits.distance = plane(kDistance);
+            m.geometry.intersect_rays(r.camera.position, dir[0] + x0, dir[1] + x0, dir[2] + x0, size_t(run), hits);
+          }
+          x0 += run;
         }
       }
     });
