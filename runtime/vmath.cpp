@@ -496,9 +496,10 @@ ST_INLINE void glibc_sinf_blocks(const float* x, float* out, size_t n, bool want
 // heads (lanes whose bits differ from the previous lane's) are compressed into a dense
 // array (vpcompressd), evaluated, and read back by rank, every lane taking its run head's
 // value. The results are the same bits, sin being a function of its argument alone. A
-// piece where most lanes are heads is evaluated directly (the compression costs a few
-// percent). vpopcntd, for the ranks, is in AVX-512 CPUs from Ice Lake on; others take the
-// direct path. fbm_warp (12% heads) renders a third faster on one core.
+// piece where most lanes are heads is evaluated directly, and one whose first 64 lanes
+// are mostly heads stops compressing there (a full compression pass cost distinct
+// arguments a fifth). vpopcntd, for the ranks, is in AVX-512 CPUs from Ice Lake on;
+// others take the direct path. fbm_warp (12% heads) renders a third faster on one core.
 #if defined(__AVX512VPOPCNTDQ__)
 constexpr size_t kRunPiece = 256;
 
@@ -519,6 +520,7 @@ ST_INLINE void glibc_sinf_runs(const float* x, float* out, size_t n, bool want_c
     m += size_t(__builtin_popcount(h));
     head_masks[b] = h;
     prev = v;
+    if (b == 3 && m > 48) return glibc_sinf_blocks(x, out, n, want_cos);  // distinct arguments: stop early
   }
   if (4 * m > 3 * n) return glibc_sinf_blocks(x, out, n, want_cos);
   glibc_sinf_blocks(heads, values + 1, m, want_cos);
