@@ -352,7 +352,9 @@ Plan build_plan(const Program& program, bool with_trace) {
     if (skippable[id]) {
       in.skip_flag = flag_of[guard[id]];
       ++plan.skippable;
-    } else if (in_place && select_skips[id]) {
+    } else if (in_place && select_skips[id] && flag_of[id] == kUnused) {
+      // (Not when the select is itself a guard with a flag: skipped, it would leave its
+      // flag as the previous chunk had it, while its value here is x's.)
       in.skip_flag = flag_of[nd.arg(0)];
       guard[id] = nd.arg(0);  // for the skip chains below: a no-op where c is false
     }
@@ -389,6 +391,11 @@ Plan build_plan(const Program& program, bool with_trace) {
     }
     in.skip_to = static_cast<uint32_t>(k);
   }
+  // A skipped instruction sets no flag, so none that sets one may be skipped (its flag
+  // would keep the previous chunk's value).
+  for (const Instruction& in : plan.instructions)
+    if (in.skip_flag >= 0 && in.sets_flag >= 0)
+      throw std::logic_error("Executor: node " + std::to_string(in.node) + " is a guard and may be skipped");
   plan.skips.resize(m);
   for (size_t j = 0; j < m; ++j) plan.skips[j] = {plan.instructions[j].skip_flag, plan.instructions[j].skip_to};
 

@@ -359,6 +359,41 @@ void mainImage(out vec4 fragColor, in vec2 fragCoord) {
   expect_frames_identical(mean, renderer.render(multi));
 }
 
+// A loop-carried bool that is itself a guard: found' = select(c, true, found) is computed
+// in place, and a chunk where c is false everywhere used to skip it and leave its flag as
+// the previous chunk had it, so `if (found)` work was skipped where found was true.
+TEST(Render, AGuardComputedByAnInPlaceSelectIsNeverSkipped) {
+  const char* source = R"(
+void mainImage(out vec4 fragColor, in vec2 fragCoord) {
+  bool found = false;
+  float acc = 0.0;
+  for (int i = 0; i < 12; i++) {
+    if (fragCoord.x > float(i) * 4.0) found = true;
+    if (found) acc += sin(float(i) + fragCoord.y);
+  }
+  fragColor = vec4(acc, 0.0, 0.0, 1.0);
+}
+)";
+  CompileResult compiled = compile_source(source, "found.glsl");
+  ASSERT_TRUE(compiled.ok()) << compiled.format_diagnostics();
+  Program p = *compiled.program;
+  p.trace.clear();
+  Renderer renderer(p, SceneSettings{});
+  RenderRequest r;
+  r.image_width = 48, r.image_height = 8;
+  r.x0 = 0, r.y0 = 0, r.width = 48, r.height = 8;
+  r.sigma = 0;
+  r.trace = false;
+  r.threads = 1;
+  for (size_t chunk : {size_t(8), size_t(16), size_t(0)}) {
+    RenderRequest q = r;
+    q.chunk = chunk;
+    q.rows_per_pass = 1;
+    const Frame f = renderer.render(q);
+    expect_matches_interpreter(p, SceneSettings{}, q, f);
+  }
+}
+
 std::string file_bytes(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   return {std::istreambuf_iterator<char>(in), {}};
