@@ -391,6 +391,32 @@ Plan build_plan(const Program& program, bool with_trace) {
     }
     in.skip_to = static_cast<uint32_t>(k);
   }
+  // An And whose zero_flag is false is all zero; where each instruction reading it is
+  // skipped or zeroed when the And's own flag is false (which it then is), the zeros are
+  // never read, and need not be stored (the guards of unrolled loops after the loop ends:
+  // sdf_raymarch has some 500 per chunk).
+  {
+    std::vector<uint8_t> gated(m, 1);
+    for (size_t k = 0; k < m; ++k) {
+      const Instruction& reader = plan.instructions[k];
+      const NodeId u = reader.node;
+      NodeId args[3];
+      int num_args = 0;
+      if (absorbs[u] != kNoNode) num_args = fused_args(u, absorbs[u], args);
+      else
+        for (int a = 0; a < g[u].num_args; ++a) args[num_args++] = g[u].arg(a);
+      for (int a = 0; a < num_args; ++a) {
+        if (instr_of[args[a]] == kUnused) continue;
+        const size_t j = static_cast<size_t>(instr_of[args[a]]);
+        const int32_t f = plan.instructions[j].sets_flag;
+        if (f < 0 || (reader.skip_flag != f && reader.zero_flag != f)) gated[j] = 0;
+      }
+    }
+    for (size_t j = 0; j < m; ++j) {
+      Instruction& in = plan.instructions[j];
+      in.zero_unread = in.zero_flag >= 0 && in.sets_flag >= 0 && !observed[in.node] && gated[j];
+    }
+  }
   // A skipped instruction sets no flag, so none that sets one may be skipped (its flag
   // would keep the previous chunk's value).
   for (const Instruction& in : plan.instructions)

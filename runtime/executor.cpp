@@ -58,6 +58,7 @@ struct BoundInstruction {
   exec::Kernel kernel = nullptr;
   int32_t sets_flag = -1;
   int32_t zero_flag = -1;
+  bool zero_unread = false;
   uint32_t first_write = 0, num_writes = 0;
 };
 
@@ -98,6 +99,7 @@ void bind(BoundPlan& b, const exec::Plan& plan, Workspace& ws, size_t stride) {
     bi.kernel = in.kernel;
     bi.sets_flag = in.sets_flag;
     bi.zero_flag = in.zero_flag;
+    bi.zero_unread = in.zero_unread;
     bi.first_write = in.first_write;
     bi.num_writes = in.num_writes;
     bi.k.imm = in.imm;
@@ -352,7 +354,7 @@ void Executor::run(size_t count, std::span<const void* const> inputs, std::span<
       const BoundInstruction& bi = bound[pos];
       const uint32_t* dst = static_cast<const uint32_t*>(bi.k.dst);
       if (bi.zero_flag >= 0 && !flags[bi.zero_flag]) {  // And with an all-false operand
-        std::memset(bi.k.dst, 0, n * sizeof(uint32_t));
+        if (!bi.zero_unread) std::memset(bi.k.dst, 0, n * sizeof(uint32_t));
         if (bi.sets_flag >= 0) flags[bi.sets_flag] = 0;
       } else {
         bi.kernel(bi.k);
