@@ -394,6 +394,104 @@ void mainImage(out vec4 fragColor, in vec2 fragCoord) {
   }
 }
 
+// Random loop shaders: loop-carried floats and bools that guard later work, breaks,
+// continues and ternaries, with conditions on fragCoord and on the carried values, so
+// that within a chunk lanes leave and enter guarded regions at different iterations.
+// Each against the interpreter at several chunk sizes and pass heights (chunks with a
+// guard false on every lane, true on every lane, and mixed), the pattern behind the
+// stale-flag bug above.
+std::string random_loop_shader(uint32_t seed) {
+  uint32_t state = seed * 2654435761u + 12345u;
+  auto next = [&](uint32_t n) {
+    state = state * 1664525u + 1013904223u;
+    return (state >> 8) % n;
+  };
+  auto fvar = [&] { return "a" + std::to_string(next(3)); };
+  auto bvar = [&] { return "b" + std::to_string(next(2)); };
+  auto constant = [&] { return std::to_string(int(next(40)) - 10) + ".25"; };
+  auto condition = [&]() -> std::string {
+    switch (next(5)) {
+      case 0: return "fragCoord.x > " + constant() + " + float(i) * 2.0";
+      case 1: return "fragCoord.y < " + constant() + " - float(i)";
+      case 2: return fvar() + " > " + constant();
+      case 3: return "sin(" + fvar() + " + float(i)) > 0.3";
+      default: return bvar() + " && " + fvar() + " < " + constant();
+    }
+  };
+  auto value = [&]() -> std::string {
+    switch (next(4)) {
+      case 0: return "sin(" + fvar() + " * 0.7 + float(i))";
+      case 1: return fvar() + " * 0.5 + " + constant();
+      case 2: return "sqrt(abs(" + fvar() + ")) - fragCoord.y * 0.1";
+      default: return "floor(fragCoord.x * 0.3) - " + fvar();
+    }
+  };
+  std::string body;
+  const uint32_t statements = 2 + next(5);
+  for (uint32_t k = 0; k < statements; ++k) {
+    switch (next(7)) {
+      case 0: body += "    if (" + condition() + ") " + bvar() + " = true;\n"; break;
+      case 1: body += "    if (" + bvar() + ") " + fvar() + " += " + value() + ";\n"; break;
+      case 2: body += "    if (" + condition() + ") break;\n"; break;
+      case 3: body += "    if (" + condition() + ") continue;\n"; break;
+      case 4: body += "    " + fvar() + " = " + condition() + " ? " + value() + " : " + fvar() + ";\n"; break;
+      case 5: body += "    " + bvar() + " = " + bvar() + " || " + condition() + ";\n"; break;
+      default: body += "    if (" + bvar() + " && " + condition() + ") { " + fvar() + " = " + value() + "; }\n"; break;
+    }
+  }
+  return "void mainImage(out vec4 fragColor, in vec2 fragCoord) {\n"
+         "  float a0 = fragCoord.x * 0.1, a1 = fragCoord.y * 0.2, a2 = 0.0;\n"
+         "  bool b0 = false, b1 = fragCoord.x > 20.0;\n"
+         "  for (int i = 0; i < " + std::to_string(3 + next(10)) + "; i++) {\n" + body +
+         "  }\n"
+         "  fragColor = vec4(a0, a1, a2 + (b0 ? 1.0 : 0.0), b1 ? 1.0 : 0.5);\n"
+         "}\n";
+}
+
+TEST(Render, RandomLoopShadersAgreeWithTheInterpreterAtAnyChunking) {
+  size_t programs = 0, skippable = 0;
+  for (uint32_t seed = 0; seed < 60; ++seed) {
+    const std::string source = random_loop_shader(seed);
+    CompileResult compiled = compile_source(source, "random_loop.glsl");
+    ASSERT_TRUE(compiled.ok()) << compiled.format_diagnostics() << "\n" << source;
+    Program p = *compiled.program;
+    p.trace.clear();
+    skippable += Executor(p).skippable_share() > 0;
+    Renderer renderer(p, SceneSettings{});
+    RenderRequest r;
+    r.image_width = 40, r.image_height = 24;
+    r.x0 = 0, r.y0 = 0, r.width = 40, r.height = 24;
+    r.sigma = 0;
+    r.trace = false;
+    r.jitter_channels = false;
+    for (size_t chunk : {size_t(8), size_t(16), size_t(0)})
+      for (int rows : {1, 0}) {
+        RenderRequest q = r;
+        q.chunk = chunk, q.rows_per_pass = rows, q.threads = 1;
+        const Frame f = renderer.render(q);
+        const size_t n = size_t(f.width) * f.height;
+        size_t wrong = 0;
+        std::string first;
+        for (int y = 0; y < f.height; ++y)
+          for (int x = 0; x < f.width; ++x) {
+            const auto vals = interpret(p.graph, documented_inputs(p, SceneSettings{}, SceneGeometry(GeometrySettings{}), q, x, y, 0, nullptr));
+            for (size_t c = 0; c < 3; ++c) {
+              const float want = as_float(p, p.outputs[0].components[c], vals), got = f.color[c * n + size_t(y) * f.width + x];
+              if (std::memcmp(&want, &got, 4) != 0 && !(want != want && got != got)) {
+                if (wrong++ == 0)
+                  first = "pixel (" + std::to_string(x) + ", " + std::to_string(y) + ") channel " + std::to_string(c) +
+                          ": " + std::to_string(got) + ", interpreter " + std::to_string(want);
+              }
+            }
+          }
+        ASSERT_EQ(wrong, 0u) << "seed " << seed << " chunk " << chunk << " rows " << rows << ": " << first << "\n" << source;
+      }
+    ++programs;
+  }
+  EXPECT_EQ(programs, 60u);
+  EXPECT_GT(skippable, 30u);  // most programs have guarded work the executor may skip
+}
+
 std::string file_bytes(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   return {std::istreambuf_iterator<char>(in), {}};
