@@ -359,6 +359,17 @@ void mainImage(out vec4 fragColor, in vec2 fragCoord) {
   expect_frames_identical(mean, renderer.render(multi));
 }
 
+// A w x h frame at pixel centres without trace, on one thread (the loop tests below).
+RenderRequest centred_request(int w, int h) {
+  RenderRequest r;
+  r.image_width = w, r.image_height = h;
+  r.x0 = 0, r.y0 = 0, r.width = w, r.height = h;
+  r.sigma = 0;
+  r.trace = false;
+  r.threads = 1;
+  return r;
+}
+
 // A loop-carried bool that is itself a guard: found' = select(c, true, found) is computed
 // in place, and a chunk where c is false everywhere used to skip it and leave its flag as
 // the previous chunk had it, so `if (found)` work was skipped where found was true.
@@ -379,12 +390,7 @@ void mainImage(out vec4 fragColor, in vec2 fragCoord) {
   Program p = *compiled.program;
   p.trace.clear();
   Renderer renderer(p, SceneSettings{});
-  RenderRequest r;
-  r.image_width = 48, r.image_height = 8;
-  r.x0 = 0, r.y0 = 0, r.width = 48, r.height = 8;
-  r.sigma = 0;
-  r.trace = false;
-  r.threads = 1;
+  const RenderRequest r = centred_request(48, 8);
   for (size_t chunk : {size_t(8), size_t(16), size_t(0)}) {
     RenderRequest q = r;
     q.chunk = chunk;
@@ -450,6 +456,7 @@ std::string random_loop_shader(uint32_t seed) {
 
 TEST(Render, RandomLoopShadersAgreeWithTheInterpreterAtAnyChunking) {
   size_t programs = 0, skippable = 0;
+  const SceneGeometry no_geometry{GeometrySettings{}};
   for (uint32_t seed = 0; seed < 60; ++seed) {
     const std::string source = random_loop_shader(seed);
     CompileResult compiled = compile_source(source, "random_loop.glsl");
@@ -458,23 +465,19 @@ TEST(Render, RandomLoopShadersAgreeWithTheInterpreterAtAnyChunking) {
     p.trace.clear();
     skippable += Executor(p).skippable_share() > 0;
     Renderer renderer(p, SceneSettings{});
-    RenderRequest r;
-    r.image_width = 40, r.image_height = 24;
-    r.x0 = 0, r.y0 = 0, r.width = 40, r.height = 24;
-    r.sigma = 0;
-    r.trace = false;
+    RenderRequest r = centred_request(40, 24);
     r.jitter_channels = false;
     for (size_t chunk : {size_t(8), size_t(16), size_t(0)})
       for (int rows : {1, 0}) {
         RenderRequest q = r;
-        q.chunk = chunk, q.rows_per_pass = rows, q.threads = 1;
+        q.chunk = chunk, q.rows_per_pass = rows;
         const Frame f = renderer.render(q);
         const size_t n = size_t(f.width) * f.height;
         size_t wrong = 0;
         std::string first;
         for (int y = 0; y < f.height; ++y)
           for (int x = 0; x < f.width; ++x) {
-            const auto vals = interpret(p.graph, documented_inputs(p, SceneSettings{}, SceneGeometry(GeometrySettings{}), q, x, y, 0, nullptr));
+            const auto vals = interpret(p.graph, documented_inputs(p, SceneSettings{}, no_geometry, q, x, y, 0, nullptr));
             for (size_t c = 0; c < 3; ++c) {
               const float want = as_float(p, p.outputs[0].components[c], vals), got = f.color[c * n + size_t(y) * f.width + x];
               if (std::memcmp(&want, &got, 4) != 0 && !(want != want && got != got)) {
