@@ -42,7 +42,9 @@ void print_errors(const char* name, const st::ImageErrors& e, const std::string&
   std::printf("  %-22s PSNR %6.2f dB  SSIM %.4f  FLIP %.4f%s\n", name, e.psnr, e.ssim, e.flip, extra.c_str());
 }
 
-nlohmann::json errors_json(const st::ImageErrors& e) { return {{"psnr", e.psnr}, {"ssim", e.ssim}, {"flip", e.flip}}; }
+nlohmann::json errors_json(const st::ImageErrors& e) {
+  return {{"psnr", e.psnr}, {"ssim", e.ssim}, {"flip", e.flip}, {"mse", e.mse}};
+}
 
 }  // namespace
 
@@ -91,7 +93,7 @@ int main(int argc, char** argv) {
       view = views[size_t(index)];
       view_id = uint64_t(index) + (test_set == "similar" ? 0 : test_set == "closer" ? 1000 : 2000);
     }
-    const auto result = denoiser.denoise(view, st::derive_seed(denoiser.config().seed, "test-input", view_id));
+    const auto result = denoiser.denoise(view, st::derive_seed(denoiser.config().data_seed, "test-input", view_id));
     st::write_exr(out, colour_frame(result.output, W, H), {}, false);
     if (!png.empty()) st::write_png_srgb(png, result.output.data(), W, H);
     std::printf("%s: %s model, %dx%d", out.c_str(), st::feature_set_name(denoiser.config().features), W, H);
@@ -127,7 +129,7 @@ int main(int argc, char** argv) {
       key.height = H;
       key.spp = denoiser.config().test_reference_spp > 0 ? denoiser.config().test_reference_spp : scene.reference_spp;
       key.sigma = scene.reference_sigma;
-      key.seed = st::derive_seed(denoiser.config().seed, "test-reference", view_id);
+      key.seed = st::derive_seed(denoiser.config().data_seed, "test-reference", view_id);
       st::ReferenceCache cache(ref_cache);
       bool rendered = false;
       reference = cache.get(key, *scene.renderer, threads, &rendered);
@@ -142,7 +144,7 @@ int main(int argc, char** argv) {
       report["input"] = errors_json(input);
       if (!no_supersampling) {
         const auto ss = st::equal_time_supersampling(scene, view, window, result.total_seconds(),
-                                                     st::derive_seed(denoiser.config().seed, "supersampling", view_id),
+                                                     st::derive_seed(denoiser.config().data_seed, "supersampling", view_id),
                                                      threads);
         const st::ImageErrors sse = st::image_errors(reference, ss.colour, W, H);
         char extra[96];
@@ -166,11 +168,14 @@ int main(int argc, char** argv) {
     if (!metrics_csv.empty()) {
       if (!report.contains("ours")) throw std::runtime_error("--metrics-csv needs a reference (--ref or --ref-cache)");
       auto get = [&](const char* group, const char* key) {
-        return report.contains(group) ? std::to_string(report[group][key].get<double>()) : std::string("nan");
+        if (!report.contains(group)) return std::string("nan");
+        char text[32];
+        std::snprintf(text, sizeof text, "%.9g", report[group][key].get<double>());
+        return std::string(text);
       };
       const std::string header =
           "features,view,ours_psnr,ours_ssim,ours_flip,input_psnr,input_ssim,input_flip,ss_psnr,ss_ssim,ss_flip,ss_spp,"
-          "render_s,whiten_s,network_s\n";
+          "render_s,whiten_s,network_s,ours_mse,input_mse,ss_mse\n";
       const std::string row = std::string(st::feature_set_name(denoiser.config().features)) + "," +
                               (test_set.empty() ? "seed" + std::to_string(camera_seed) : test_set + std::to_string(index)) +
                               "," + get("ours", "psnr") + "," + get("ours", "ssim") + "," + get("ours", "flip") + "," +
@@ -178,7 +183,8 @@ int main(int argc, char** argv) {
                               get("supersampling", "psnr") + "," + get("supersampling", "ssim") + "," +
                               get("supersampling", "flip") + "," + get("supersampling", "spp") + "," +
                               std::to_string(result.render_seconds) + "," + std::to_string(result.whiten_seconds) + "," +
-                              std::to_string(result.network_seconds) + "\n";
+                              std::to_string(result.network_seconds) + "," + get("ours", "mse") + "," +
+                              get("input", "mse") + "," + get("supersampling", "mse") + "\n";
       st::write_file_atomic(metrics_csv, header + row);
     }
   } catch (const std::exception& e) {

@@ -2,6 +2,7 @@
 //   train --shader shaders/mandelbrot.glsl --task denoise --features trace --preset quick --out runs/m
 #include <CLI/CLI.hpp>
 #include <iostream>
+#include <nlohmann/json.hpp>
 
 #include "apps/lib/denoise_config.h"
 #include "apps/lib/training.h"
@@ -9,15 +10,20 @@
 int main(int argc, char** argv) {
   CLI::App app{"Train a denoiser that learns from shader program traces."};
   std::string shader, task = "denoise", features = "trace", preset = "quick", out, loss, cache;
+  std::string trace, trace_order, lr_schedule;
+  int trace_length = 0, warmup = -1;
+  bool show_config = false;
   int epochs = 0, images = 0, tiles = 0, tile_size = 0, batch = 0, threads = 0, spp = 0, test_spp = 0;
   int test_window = -1;
   double lr = 0, uniform_tiles = -1;
-  long seed = -1, stop_after_steps = -1;
+  long seed = -1, data_seed = -1, stop_after_steps = -1;
   app.add_option("--shader", shader, "the shader, shaders/X.glsl (settings: shaders/X.json)")->required()->check(CLI::ExistingFile);
   app.add_option("--task", task, "what to learn")->check(CLI::IsMember({"denoise"}));
   app.add_option("--features", features, "network input")->check(CLI::IsMember({"trace", "rgbx", "rgb"}));
-  app.add_option("--preset", preset, "protocol: paper or a small quick one")->check(CLI::IsMember({"quick", "paper"}));
-  app.add_option("--out", out, "model directory (created; rerun with the same arguments to resume)")->required();
+  app.add_option("--preset", preset, "protocol (apps/lib/denoise_config.h): quick (minutes), cpu (about an hour), paper")
+      ->check(CLI::IsMember({"quick", "cpu", "paper"}));
+  app.add_option("--out", out, "model directory (created; rerun with the same arguments to resume)");
+  app.add_flag("--show-config", show_config, "print every number of the resolved protocol as JSON and exit");
   app.add_option("--epochs", epochs, "override the preset's epoch count")->check(CLI::PositiveNumber);
   app.add_option("--images", images, "override the number of training images (validation: a quarter)")
       ->check(CLI::PositiveNumber);
@@ -30,9 +36,21 @@ int main(int argc, char** argv) {
   app.add_option("--test-window", test_window, "side of the centred square scored per test image (0 = whole image)")
       ->check(CLI::NonNegativeNumber);
   app.add_option("--uniform-tiles", uniform_tiles, "share of the training tiles drawn uniformly")->check(CLI::Range(0.0, 1.0));
-  app.add_option("--seed", seed, "run seed (cameras, tiles, jitter)")->check(CLI::NonNegativeNumber);
+  app.add_option("--seed", seed, "training seed (weights, tile order, input jitter)")->check(CLI::NonNegativeNumber);
+  app.add_option("--data-seed", data_seed, "data seed (cameras, tiles, references, test set)")
+      ->check(CLI::NonNegativeNumber);
   app.add_option("--threads", threads, "worker threads (0 = all cores)")->check(CLI::NonNegativeNumber);
   app.add_option("--loss", loss, "training loss")->check(CLI::IsMember({"l2", "l2+ssim"}));
+  app.add_option("--lr-schedule", lr_schedule, "learning-rate schedule after the warm-up")
+      ->check(CLI::IsMember({"constant", "cosine", "step"}));
+  app.add_option("--warmup", warmup, "linear learning-rate warm-up steps")->check(CLI::NonNegativeNumber);
+  app.add_option("--trace", trace,
+                 "trace subsampling: shader (the settings' released choice), full, uniform, stratified[:K], loop[:K], "
+                 "first, last, first_last, mean_var, cluster, ranked:FILE, ranked_low:FILE");
+  app.add_option("--trace-length", trace_length, "target trace length of the subsampling strategies")
+      ->check(CLI::PositiveNumber);
+  app.add_option("--trace-order", trace_order, "trace order before subsampling")
+      ->check(CLI::IsMember({"program", "depth_first"}));
   app.add_option("--cache", cache, "reference cache directory (default OUT/references)");
   app.add_option("--stop-after-steps", stop_after_steps, "test hook: exit abruptly after this many steps")
       ->group("");
@@ -59,7 +77,18 @@ int main(int argc, char** argv) {
     if (test_window >= 0) config.test_window = test_window;
     if (uniform_tiles >= 0) config.uniform_tile_fraction = uniform_tiles;
     if (seed >= 0) config.seed = uint64_t(seed);
+    if (data_seed >= 0) config.data_seed = uint64_t(data_seed);
     if (!loss.empty()) config.loss = loss;
+    if (!lr_schedule.empty()) config.lr_schedule = lr_schedule;
+    if (warmup >= 0) config.warmup_steps = warmup;
+    if (!trace.empty()) config.trace_strategy = trace;
+    if (trace_length) config.trace_target = trace_length;
+    if (!trace_order.empty()) config.trace_order = trace_order;
+    if (show_config) {
+      std::cout << st::to_json(config).dump(1) << "\n";
+      return 0;
+    }
+    if (out.empty()) throw std::invalid_argument("--out is required");
     st::TrainRunOptions options;
     options.threads = threads;
     options.cache_dir = cache;

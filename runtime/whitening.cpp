@@ -52,7 +52,10 @@ ChannelWhitening channel_parameters(const ChannelState& s, const WhiteningOption
     const double width = p1 - p0;
     lo = p0 - o.gamma * width;
     hi = p1 + o.gamma * width;
-    if (o.clip_to_observed) lo = std::max(lo, double(s.min)), hi = std::min(hi, double(s.max));
+    if (o.clip_to_observed) {
+      lo = std::max(lo, double(s.min)), hi = std::min(hi, double(s.max));
+      if (width == 0) lo = s.min, hi = s.max;  // equal percentiles: the observed range
+    }
   }
   w.lo = static_cast<float>(lo);
   w.hi = static_cast<float>(hi);
@@ -60,6 +63,11 @@ ChannelWhitening channel_parameters(const ChannelState& s, const WhiteningOption
   if (range > 0 && std::isfinite(range) && 2.0 / range > 0) {
     w.scale = static_cast<float>(2.0 / range);
     w.bias = static_cast<float>(-1.0 - lo * (2.0 / range));
+  } else if (o.clip_to_observed) {
+    // As released, z = 2·(x − lo)·1 − 1: a constant channel maps to −1 (behind a bias-free
+    // first layer it is that layer's bias).
+    w.scale = 2.0f;
+    w.bias = static_cast<float>(-1.0 - 2.0 * lo);
   } else {
     // A constant (or numerically empty) range: keep unit scale, the value maps to 0.
     w.scale = 1.0f;

@@ -6,13 +6,18 @@
 //   - at most `discrete_limit` distinct finite values: no clamping, range [min, max];
 //   - otherwise P0, P1 = the p-th and (100−p)-th percentiles (nearest rank on the sorted
 //     sample, index ⌊q(n−1)⌋), range [P0 − γ(P1 − P0), P1 + γ(P1 − P0)];
-//     when P0 = P1 the channel is treated as constant at P0.
+//     when P0 = P1 the channel is treated as constant at P0 (but see the variants below).
 //   - scale and bias map the range to [−1, 1]; a constant channel (empty range) gets
-//     scale 1 and maps its value to 0.
+//     scale 1 and maps its value to 0 (−1 in the reference variant).
 // Applying: z = clamp(scale·x + bias, −2, 2); ±Inf saturate at ±2; NaN becomes −1 (the low
 // end of the clamping range, the paper) or 0 with `nan_to_zero` (REFERENCE_IMPL §4.1).
-// With `clip_to_observed` the range never extends past the observed min/max (the
-// reference implementation's variant).
+// Two variants:
+//   - the paper's (default): as above;
+//   - the reference implementation's (`clip_to_observed`, REFERENCE_IMPL §4.1, what
+//     `train` uses): the range never extends past the observed [min, max]; a non-discrete
+//     channel whose two percentiles are equal uses [min, max] instead of being squashed to
+//     a constant; a constant channel maps to −1 instead of 0 (behind a bias-free first
+//     layer it then acts as that layer's bias).
 //
 // Callers whiten every network input channel the same way: the trace planes followed by
 // the two sub-pixel jitter planes (REFERENCE_IMPL §1.10) are simply N + 2 channels.

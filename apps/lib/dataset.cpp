@@ -32,7 +32,7 @@ RenderRequest base_request(const DenoiseScene& scene, const CameraSample& view, 
 
 std::vector<TileSpec> select_split(const DenoiseScene& scene, const DenoiseConfig& config, const std::string& split,
                                    int images, int budget, int threads, std::ostream* log) {
-  const std::vector<CameraSample> views = scene.views(split, images, config.seed);
+  const std::vector<CameraSample> views = scene.views(split, images, config.data_seed);
   const int T = config.tile_size;
   const int columns = scene.image_width / T, rows = scene.image_height / T;
   if (columns < 1 || rows < 1)
@@ -43,7 +43,7 @@ std::vector<TileSpec> select_split(const DenoiseScene& scene, const DenoiseConfi
   for (size_t i = 0; i < views.size(); ++i) {
     RenderRequest r = base_request(scene, views[i], threads);
     r.sigma = scene.reference_sigma;  // the reference scores 1-spp renders at sigma 0.5
-    r.seed = derive_seed(config.seed, "candidate/" + split, i);
+    r.seed = derive_seed(config.data_seed, "candidate/" + split, i);
     r.trace = false;
     r.jitter_channels = false;
     const Frame frame = scene.renderer->render(r);
@@ -58,7 +58,7 @@ std::vector<TileSpec> select_split(const DenoiseScene& scene, const DenoiseConfi
              i + 1 == views.size());
   }
   const std::vector<size_t> picked =
-      select_tiles(scores, {budget, 0.05, derive_seed(config.seed, "select/" + split), config.uniform_tile_fraction});
+      select_tiles(scores, {budget, 0.05, derive_seed(config.data_seed, "select/" + split), config.uniform_tile_fraction});
   std::vector<TileSpec> tiles;
   for (size_t i : picked) tiles.push_back(candidates[i]);
   if (tiles.empty()) throw std::runtime_error("no " + split + " tile has any detail: the shader renders nothing");
@@ -134,7 +134,7 @@ ReferenceKey DenoiseDataset::key(const TileSpec& tile, bool validation, size_t i
   k.width = k.height = config_.tile_size;
   k.spp = spp_;
   k.sigma = scene_.reference_sigma;
-  k.seed = derive_seed(config_.seed, validation ? "reference/validation" : "reference/train", index);
+  k.seed = derive_seed(config_.data_seed, validation ? "reference/validation" : "reference/train", index);
   return k;
 }
 

@@ -1,6 +1,8 @@
 #include "apps/lib/denoise_config.h"
 
 #include <nlohmann/json.hpp>
+#include <algorithm>
+#include <cmath>
 #include <stdexcept>
 
 namespace st {
@@ -25,16 +27,49 @@ DenoiseConfig preset_config(const std::string& preset) {
     c.test_similar = 20;
     c.test_closer = 5;
     c.test_farther = 5;
+    c.trace_strategy = "shader";
     return c;
   }
-  throw std::invalid_argument("unknown preset '" + preset + "' (expected quick or paper)");
+  if (preset == "cpu") {
+    // See the header: the paper's protocol scaled to one session of these 2 cores.
+    c.train_images = 400;
+    c.validation_images = 40;
+    c.train_tiles = 1200;
+    c.validation_tiles = 120;
+    c.tile_size = 128;
+    c.uniform_tile_fraction = 0;
+    c.reference_spp = 0;
+    c.test_reference_spp = 0;
+    c.test_window = 0;
+    c.epochs = 24;
+    c.batch = 6;
+    c.learning_rate = 2e-4;
+    c.lr_schedule = "cosine";
+    c.warmup_steps = 200;
+    c.trace_strategy = "shader";
+    c.test_similar = 20;
+    c.test_closer = 5;
+    c.test_farther = 5;
+    return c;
+  }
+  throw std::invalid_argument("unknown preset '" + preset + "' (expected quick, cpu or paper)");
+}
+
+double scheduled_learning_rate(const DenoiseConfig& c, long step, long total_steps) {
+  if (c.warmup_steps > 0 && step < c.warmup_steps) return c.learning_rate * double(step + 1) / double(c.warmup_steps);
+  const long span = std::max(1L, total_steps - c.warmup_steps);
+  const double t = std::clamp(double(step - c.warmup_steps) / double(span), 0.0, 1.0);
+  if (c.lr_schedule == "constant") return c.learning_rate;
+  if (c.lr_schedule == "cosine") return c.learning_rate * 0.5 * (1 + std::cos(3.14159265358979323846 * t));
+  if (c.lr_schedule == "step") return c.learning_rate * (t < 0.5 ? 1.0 : t < 0.75 ? 0.1 : 0.01);
+  throw std::invalid_argument("unknown learning-rate schedule '" + c.lr_schedule + "' (expected constant, cosine or step)");
 }
 
 std::string DenoiseConfig::dataset_key() const {
   return "shader=" + shader + " images=" + std::to_string(train_images) + "/" + std::to_string(validation_images) +
          " tiles=" + std::to_string(train_tiles) + "/" + std::to_string(validation_tiles) + " size=" +
          std::to_string(tile_size) + " uniform=" + std::to_string(uniform_tile_fraction) +
-         " spp=" + std::to_string(reference_spp) + " seed=" + std::to_string(seed) +
+         " spp=" + std::to_string(reference_spp) + " seed=" + std::to_string(data_seed) +
          " target=" + std::to_string(trace_target);
 }
 
@@ -56,8 +91,13 @@ nlohmann::json to_json(const DenoiseConfig& c) {
           {"batch", c.batch},
           {"learning_rate", c.learning_rate},
           {"seed", c.seed},
+          {"data_seed", c.data_seed},
           {"loss", c.loss},
+          {"lr_schedule", c.lr_schedule},
+          {"warmup_steps", c.warmup_steps},
+          {"trace_strategy", c.trace_strategy},
           {"trace_target", c.trace_target},
+          {"trace_order", c.trace_order},
           {"test_similar", c.test_similar},
           {"test_closer", c.test_closer},
           {"test_farther", c.test_farther}};
@@ -83,8 +123,13 @@ DenoiseConfig denoise_config_from_json(const nlohmann::json& j) {
   c.batch = j.at("batch");
   c.learning_rate = j.at("learning_rate");
   c.seed = j.at("seed");
+  c.data_seed = j.value("data_seed", c.seed);  // runs made before the split used one seed for both
   c.loss = j.at("loss");
   c.trace_target = j.at("trace_target");
+  c.lr_schedule = j.value("lr_schedule", std::string("constant"));
+  c.warmup_steps = j.value("warmup_steps", 0);
+  c.trace_strategy = j.value("trace_strategy", std::string("uniform"));
+  c.trace_order = j.value("trace_order", std::string("program"));
   c.test_similar = j.at("test_similar");
   c.test_closer = j.at("test_closer");
   c.test_farther = j.at("test_farther");

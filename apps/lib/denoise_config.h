@@ -19,6 +19,7 @@
 #include <nlohmann/json_fwd.hpp>
 
 #include "apps/lib/features.h"
+#include "apps/lib/shader_setup.h"
 
 namespace st {
 
@@ -36,15 +37,30 @@ struct DenoiseConfig {
   int test_window = 320;           // side of the centred square evaluated per test image; 0 = all
   int epochs = 10, batch = 4;
   double learning_rate = 5e-4;
+  // data_seed: the data (cameras of every split, tiles, references, test inputs), shared by
+  // every model of a shader; seed: the training (weights, tile order, input jitter), varied
+  // to measure run-to-run spread on the same data.
+  uint64_t data_seed = 1;
   uint64_t seed = 1;
   std::string loss = "l2";         // l2 | l2+ssim
+  // Learning-rate schedule over all steps: constant, cosine (to 0 at the last step) or step
+  // (×0.1 at 50% and 75%), after a linear warm-up from 0 over `warmup_steps`.
+  std::string lr_schedule = "constant";
+  int warmup_steps = 0;
+  // The trace (shader_setup.h TraceChoice): "shader" = the settings' released subsampling.
+  std::string trace_strategy = "uniform";
   int trace_target = 200;
+  std::string trace_order = "program";
   int test_similar = 2, test_closer = 1, test_farther = 1;
 
   // What the dataset depends on (tiles, references, whitening): models with equal keys and
   // different feature sets share their tiles.
   std::string dataset_key() const;
+  TraceChoice trace_choice() const { return {trace_strategy, trace_target, trace_order}; }
 };
+
+// The learning rate at 0-based step `step` of `total_steps`.
+double scheduled_learning_rate(const DenoiseConfig& config, long step, long total_steps);
 
 // The preset's values; throws std::invalid_argument for an unknown preset.
 DenoiseConfig preset_config(const std::string& preset);

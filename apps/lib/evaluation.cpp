@@ -46,7 +46,7 @@ ImageWindow evaluation_window(const DenoiseScene& scene, const DenoiseConfig& co
 ImageErrors image_errors(const std::vector<float>& reference, const std::vector<float>& test, int width, int height) {
   const std::vector<float> r8 = quantize_8bit(reference), t8 = quantize_8bit(test);
   const RgbView r{r8, width, height}, t{t8, width, height};
-  return {psnr(r, t), ssim(r, t), flip_ldr(r, t).mean};
+  return {psnr(r, t), ssim(r, t), flip_ldr(r, t).mean, mean_squared_error(r, t)};
 }
 
 LoadedDenoiser::LoadedDenoiser(const std::string& model_dir, const std::string& shader_override, int threads)
@@ -62,7 +62,7 @@ LoadedDenoiser::LoadedDenoiser(const std::string& model_dir, const std::string& 
     throw std::runtime_error(config_path + ": not a valid run configuration (" + e.what() + ")");
   }
   const std::string shader = shader_override.empty() ? config_.shader : shader_override;
-  scene_ = load_denoise_scene(shader, config_.trace_target);
+  scene_ = load_denoise_scene(shader, config_.trace_choice());
   if (scene_.scene_hash != stored.at("scene_hash").get<std::string>())
     throw std::runtime_error(shader + ": this shader (or its settings or textures) differs from the one the model in " +
                              model_dir + " was trained on (" + config_.shader + ")");
@@ -127,7 +127,7 @@ std::vector<CameraSample> test_views(const DenoiseScene& scene, const DenoiseCon
                     : group == "farther" ? config.test_farther
                                          : -1;
   if (count < 0) throw std::invalid_argument("unknown test set '" + group + "' (expected similar, closer or farther)");
-  return scene.views("test_" + group, count, config.seed);
+  return scene.views("test_" + group, count, config.data_seed);
 }
 
 SupersamplingResult equal_time_supersampling(const DenoiseScene& scene, const CameraSample& view,

@@ -18,7 +18,7 @@
 namespace st {
 
 struct ImageErrors {
-  double psnr = 0, ssim = 0, flip = 0;
+  double psnr = 0, ssim = 0, flip = 0, mse = 0;
 };
 // On 8-bit quantised images, as the paper evaluates its PNGs; SSIM with data_range 1.
 ImageErrors image_errors(const std::vector<float>& reference, const std::vector<float>& test, int width, int height);

@@ -22,6 +22,36 @@ const char* feature_set_name(FeatureSet set) {
   return "?";
 }
 
+namespace {
+
+// The aux planes of `frame_aux_names` that the settings' RGBx list selects, in plane order.
+// Throws when a listed feature is not an output of the shader.
+std::vector<int> selected_aux_planes(const std::vector<std::string>& frame_aux_names,
+                                     const std::vector<std::string>& selected_aux) {
+  auto base = [](const std::string& n) { return n.substr(0, n.find('.')); };
+  for (const std::string& wanted : selected_aux)
+    if (std::none_of(frame_aux_names.begin(), frame_aux_names.end(),
+                     [&](const std::string& n) { return base(n) == wanted; }))
+      throw std::runtime_error("RGBx feature '" + wanted + "' is not an output of the shader");
+  std::vector<int> planes;
+  for (size_t i = 0; i < frame_aux_names.size(); ++i)
+    if (selected_aux.empty() ||
+        std::find(selected_aux.begin(), selected_aux.end(), base(frame_aux_names[i])) != selected_aux.end())
+      planes.push_back(int(i));
+  return planes;
+}
+
+// The graph node behind each aux plane: the components of outputs[1..] in order (the
+// renderer's plane order).
+std::vector<NodeId> aux_plane_nodes(const Program& program) {
+  std::vector<NodeId> nodes;
+  for (size_t o = 1; o < program.outputs.size(); ++o)
+    nodes.insert(nodes.end(), program.outputs[o].components.begin(), program.outputs[o].components.end());
+  return nodes;
+}
+
+}  // namespace
+
 FeatureLayout make_feature_layout(const Program& program, FeatureSet set,
                                   const std::vector<std::string>& frame_aux_names,
                                   const std::vector<std::string>& selected_aux) {
@@ -32,39 +62,36 @@ FeatureLayout make_feature_layout(const Program& program, FeatureSet set,
     layout.channels.push_back({kind, index});
     layout.names.push_back(std::move(name));
   };
+  const std::vector<int> aux_planes =
+      set == FeatureSet::Rgb ? std::vector<int>{} : selected_aux_planes(frame_aux_names, selected_aux);
   if (set == FeatureSet::Trace) {
+    auto in_trace = [&](NodeId id) { return std::find(program.trace.begin(), program.trace.end(), id) - program.trace.begin(); };
     for (size_t i = 0; i < program.trace.size(); ++i) add(FeatureSource::Kind::Trace, int(i), "trace." + std::to_string(i));
     add(FeatureSource::Kind::Jitter, 0, "jitter.n1");
     add(FeatureSource::Kind::Jitter, 1, "jitter.n2");
     layout.colour_inputs.assign(3, -1);
     if (!program.outputs.empty())
       for (int c = 0; c < 3 && c < int(program.outputs[0].components.size()); ++c) {
-        const auto it = std::find(program.trace.begin(), program.trace.end(), program.outputs[0].components[c]);
-        if (it != program.trace.end()) layout.colour_inputs[c] = int(it - program.trace.begin());
+        const ptrdiff_t at = in_trace(program.outputs[0].components[c]);
+        if (at < ptrdiff_t(program.trace.size())) layout.colour_inputs[c] = int(at);
       }
     for (int c = 0; c < 3; ++c)
       if (layout.colour_inputs[c] < 0) {
         layout.colour_inputs[c] = layout.size();
         add(FeatureSource::Kind::Colour, c, kColourNames[c]);
       }
+    // Ours sees everything RGBx sees: an aux feature the trace does not hold is appended.
+    const std::vector<NodeId> nodes = aux_plane_nodes(program);
+    for (int plane : aux_planes)
+      if (size_t(plane) >= nodes.size() || in_trace(nodes[size_t(plane)]) == ptrdiff_t(program.trace.size()))
+        add(FeatureSource::Kind::Aux, plane, "aux." + frame_aux_names[size_t(plane)]);
     return layout;
   }
   for (int c = 0; c < 3; ++c) {
     layout.colour_inputs.push_back(c);
     add(FeatureSource::Kind::Colour, c, kColourNames[c]);
   }
-  if (set == FeatureSet::Rgb) return layout;
-  for (const std::string& wanted : selected_aux) {
-    const bool present = std::any_of(frame_aux_names.begin(), frame_aux_names.end(), [&](const std::string& n) {
-      return n.substr(0, n.find('.')) == wanted;
-    });
-    if (!present) throw std::runtime_error("RGBx feature '" + wanted + "' is not an output of the shader");
-  }
-  for (size_t i = 0; i < frame_aux_names.size(); ++i) {
-    const std::string base = frame_aux_names[i].substr(0, frame_aux_names[i].find('.'));
-    if (selected_aux.empty() || std::find(selected_aux.begin(), selected_aux.end(), base) != selected_aux.end())
-      add(FeatureSource::Kind::Aux, int(i), "aux." + frame_aux_names[i]);
-  }
+  for (int plane : aux_planes) add(FeatureSource::Kind::Aux, plane, "aux." + frame_aux_names[size_t(plane)]);
   return layout;
 }
 

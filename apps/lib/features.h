@@ -1,6 +1,7 @@
 // The network inputs of each feature set (paper §5, REFERENCE_IMPL.md §1.10):
 //   trace: every trace plane of the (subsampled) Program::trace, then the two jitter values
-//          (n1, n2) of the pixel, then any output colour component not already in the trace;
+//          (n1, n2) of the pixel, then any output colour component and any RGBx aux feature
+//          not already in the trace (so ours ⊇ RGBx, as the reference implementation);
 //   rgbx:  colour (R, G, B) plus the shader's hand-picked auxiliary outputs;
 //   rgb:   colour only.
 // A layout is a pure function of the program and the aux names; it tells which Frame planes

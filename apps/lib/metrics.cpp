@@ -85,14 +85,19 @@ std::vector<float> quantize_8bit(std::span<const float> planes) {
   return out;
 }
 
-double psnr(const RgbView& reference, const RgbView& test, double data_range) {
-  check_same_size(reference, test, "psnr");
+double mean_squared_error(const RgbView& reference, const RgbView& test) {
+  check_same_size(reference, test, "mse");
   double sum = 0;
   for (size_t i = 0; i < reference.data.size(); ++i) {
     const double d = double(reference.data[i]) - double(test.data[i]);
     sum += d * d;
   }
-  const double mse = sum / double(reference.data.size());
+  return sum / double(reference.data.size());
+}
+
+double psnr(const RgbView& reference, const RgbView& test, double data_range) {
+  check_same_size(reference, test, "psnr");
+  const double mse = mean_squared_error(reference, test);
   if (mse == 0) return std::numeric_limits<double>::infinity();
   return 10.0 * std::log10(data_range * data_range / mse);
 }

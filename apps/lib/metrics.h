@@ -19,6 +19,9 @@ struct RgbView {
 // which the paper evaluates (it scores 8-bit PNGs).
 std::vector<float> quantize_8bit(std::span<const float> planes);
 
+// The mean over all pixels and channels of the squared difference, in double precision.
+double mean_squared_error(const RgbView& reference, const RgbView& test);
+
 // 10 log10(range^2 / MSE), MSE over all pixels and channels in double precision
 // (skimage.metrics.peak_signal_noise_ratio with data_range=range). +inf when identical.
 double psnr(const RgbView& reference, const RgbView& test, double data_range = 1.0);

@@ -13,7 +13,7 @@ namespace {
 
 using Rgb = std::array<float, 3>;
 constexpr Rgb kBlue{0.12f, 0.35f, 0.80f}, kOrange{0.95f, 0.50f, 0.05f}, kGrey{0.85f, 0.85f, 0.85f},
-    kBlack{0.1f, 0.1f, 0.1f};
+    kBlack{0.1f, 0.1f, 0.1f}, kWhite{1, 1, 1};
 
 // 3x5 glyphs, rows top to bottom, 3 bits per row (MSB = left column).
 struct Glyph {
@@ -24,7 +24,12 @@ constexpr Glyph kFont[] = {
     {'0', {7, 5, 5, 5, 7}}, {'1', {2, 6, 2, 2, 7}}, {'2', {7, 1, 7, 4, 7}}, {'3', {7, 1, 7, 1, 7}},
     {'4', {5, 5, 7, 1, 1}}, {'5', {7, 4, 7, 1, 7}}, {'6', {7, 4, 7, 5, 7}}, {'7', {7, 1, 1, 1, 1}},
     {'8', {7, 5, 7, 5, 7}}, {'9', {7, 5, 7, 1, 7}}, {'.', {0, 0, 0, 0, 2}}, {'-', {0, 0, 7, 0, 0}},
-    {'e', {0, 7, 7, 4, 7}}, {'+', {0, 2, 7, 2, 0}}, {' ', {0, 0, 0, 0, 0}}};
+    {'e', {0, 7, 7, 4, 7}}, {'+', {0, 2, 7, 2, 0}}, {' ', {0, 0, 0, 0, 0}}, {'a', {0, 7, 1, 7, 7}},
+    {'B', {6, 5, 6, 5, 6}}, {'d', {1, 1, 7, 5, 7}}, {'G', {7, 4, 5, 5, 7}}, {'i', {2, 0, 2, 2, 2}},
+    {'l', {2, 2, 2, 2, 3}}, {'n', {0, 6, 5, 5, 5}}, {'o', {0, 7, 5, 5, 7}}, {'p', {0, 7, 5, 7, 4}},
+    {'r', {0, 7, 4, 4, 4}}, {'R', {6, 5, 6, 5, 5}}, {'s', {0, 3, 4, 1, 6}}, {'S', {3, 4, 2, 1, 6}},
+    {'t', {2, 7, 2, 2, 3}}, {'u', {0, 5, 5, 5, 7}}, {'v', {0, 5, 5, 5, 2}}, {'x', {0, 0, 5, 2, 5}},
+    {'X', {5, 5, 2, 5, 5}}, {'=', {0, 7, 0, 7, 0}}, {':', {0, 2, 0, 2, 0}}, {'/', {1, 1, 2, 4, 4}}};
 
 class Canvas {
  public:
@@ -70,22 +75,24 @@ std::string number(double v) {
 
 }  // namespace
 
-PlotImage plot_loss_curves(const LossCurves& curves, int width, int height) {
+PlotImage plot_series(const std::vector<PlotSeries>& series, int width, int height) {
   Canvas canvas(width, height);
   const int left = 70, right = width - 20, top = 20, bottom = height - 40;
-  double lo = std::numeric_limits<double>::infinity(), hi = -lo;
-  for (const auto* series : {&curves.train, &curves.validation})
-    for (double v : *series)
-      if (std::isfinite(v) && v > 0) {
-        lo = std::min(lo, std::log10(v));
-        hi = std::max(hi, std::log10(v));
+  double lo = std::numeric_limits<double>::infinity(), hi = -lo, x_lo = lo, x_hi = -lo;
+  for (const PlotSeries& s : series)
+    for (size_t i = 0; i < s.y.size() && i < s.x.size(); ++i)
+      if (std::isfinite(s.y[i]) && s.y[i] > 0 && std::isfinite(s.x[i])) {
+        lo = std::min(lo, std::log10(s.y[i]));
+        hi = std::max(hi, std::log10(s.y[i]));
+        x_lo = std::min(x_lo, s.x[i]);
+        x_hi = std::max(x_hi, s.x[i]);
       }
-  if (!std::isfinite(lo)) lo = -1, hi = 0;
+  if (!std::isfinite(lo)) lo = -1, hi = 0, x_lo = 0, x_hi = 1;
   if (hi - lo < 1e-3) lo -= 0.5, hi += 0.5;
+  if (x_hi - x_lo <= 0) x_lo -= 0.5, x_hi += 0.5;
   const double pad = 0.05 * (hi - lo);  // keep the extremes off the frame
   lo -= pad, hi += pad;
-  const size_t epochs = std::max(curves.train.size(), curves.validation.size());
-  auto px = [&](size_t i) { return left + (epochs > 1 ? double(i) / double(epochs - 1) : 0.5) * (right - left); };
+  auto px = [&](double x) { return left + (x - x_lo) / (x_hi - x_lo) * (right - left); };
   auto py = [&](double v) { return bottom - (std::log10(v) - lo) / (hi - lo) * (bottom - top); };
   for (int k = 0; k <= 4; ++k) {
     const int y = int(top + k * (bottom - top) / 4.0);
@@ -93,36 +100,59 @@ PlotImage plot_loss_curves(const LossCurves& curves, int width, int height) {
   }
   canvas.rect(left, top, left, bottom, kBlack);
   canvas.rect(left, bottom, right, bottom, kBlack);
-  for (const auto& [series, colour] : {std::pair{&curves.train, kBlue}, std::pair{&curves.validation, kOrange}}) {
+  for (const PlotSeries& s : series) {
+    const Rgb colour{s.r, s.g, s.b};
     bool have_previous = false;
     double x_prev = 0, y_prev = 0;
-    for (size_t i = 0; i < series->size(); ++i) {
-      const double v = (*series)[i];
-      if (!std::isfinite(v) || v <= 0) {
+    for (size_t i = 0; i < s.y.size() && i < s.x.size(); ++i) {
+      const double v = s.y[i];
+      if (!std::isfinite(v) || v <= 0 || !std::isfinite(s.x[i])) {
         have_previous = false;
         continue;
       }
-      const double x = px(i), y = py(v);
-      if (have_previous)
-        canvas.line(x_prev, y_prev, x, y, colour);
-      else
+      const double x = px(s.x[i]), y = py(v);
+      if (have_previous && !(s.dashed && i % 2 == 1))
+        canvas.line(x_prev, y_prev, x, y, colour, s.thickness);
+      else if (!have_previous)
         canvas.rect(int(x) - 1, int(y) - 1, int(x) + 1, int(y) + 1, colour);
       x_prev = x, y_prev = y, have_previous = true;
     }
   }
   canvas.text(4, top, number(std::pow(10.0, hi)), kBlack);
   canvas.text(4, bottom - 10, number(std::pow(10.0, lo)), kBlack);
-  canvas.text(left, bottom + 12, "1", kBlack);
-  canvas.text(right - 24, bottom + 12, number(double(epochs)), kBlack);
-  // Legend: a blue and an orange swatch (train, validation).
-  canvas.rect(right - 60, top + 4, right - 44, top + 10, kBlue);
-  canvas.rect(right - 30, top + 4, right - 14, top + 10, kOrange);
+  canvas.text(left, bottom + 12, number(x_lo), kBlack);
+  const std::string x_max = number(x_hi);
+  canvas.text(right - 8 * int(x_max.size()), bottom + 12, x_max, kBlack);
+  int legend_y = top + 4;
+  for (const PlotSeries& s : series) {
+    if (s.label.empty()) continue;
+    const int x0 = right - 8 * int(s.label.size()) - 34;
+    canvas.rect(x0, legend_y + 2, x0 + 20, legend_y + 2 + std::max(1, s.thickness) - 1, Rgb{s.r, s.g, s.b});
+    if (s.dashed) canvas.rect(x0 + 8, legend_y + 2, x0 + 12, legend_y + 2 + s.thickness, kWhite);
+    canvas.text(x0 + 26, legend_y - 2, s.label, kBlack);
+    legend_y += 16;
+  }
   return canvas.take();
 }
 
-void save_loss_plot(const std::string& path, const LossCurves& curves) {
-  const PlotImage image = plot_loss_curves(curves);
+PlotImage plot_loss_curves(const LossCurves& curves, int width, int height) {
+  std::vector<PlotSeries> series(2);
+  const Rgb colours[2] = {kBlue, kOrange};
+  const std::vector<double>* values[2] = {&curves.train, &curves.validation};
+  for (int k = 0; k < 2; ++k) {
+    series[k].y = *values[k];
+    for (size_t i = 0; i < values[k]->size(); ++i) series[k].x.push_back(double(i + 1));
+    series[k].r = colours[k][0], series[k].g = colours[k][1], series[k].b = colours[k][2];
+  }
+  series[0].label = "train";
+  series[1].label = "val";
+  return plot_series(series, width, height);
+}
+
+void save_plot(const std::string& path, const PlotImage& image) {
   write_png_srgb(path, image.rgb.data(), image.width, image.height);
 }
+
+void save_loss_plot(const std::string& path, const LossCurves& curves) { save_plot(path, plot_loss_curves(curves)); }
 
 }  // namespace st

@@ -1,5 +1,6 @@
-// Progress lines on stderr: redrawn in place on a terminal, and only the final line of each
-// stage in a log file (so logs stay readable).
+// Progress lines on stderr: redrawn in place on a terminal; in a log file the final line of
+// each stage and at most one line every 30 seconds (so logs stay readable and long stages
+// still show they are moving).
 #pragma once
 
 #include <iosfwd>

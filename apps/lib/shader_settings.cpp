@@ -187,7 +187,7 @@ ShaderSettings parse_shader_settings(std::string_view json_text, const std::stri
   }
   const ObjectReader top(json_path, "", doc);
   top.only({"shader", "simplified", "geometry", "light_dir", "textures", "camera", "time", "image", "reference",
-            "input_sigma", "aux", "rgbx_channels", "reference_trace_length"});
+            "input_sigma", "aux", "rgbx_channels", "reference_trace_length", "trace"});
 
   ShaderSettings s;
   s.json_path = json_path;
@@ -243,6 +243,13 @@ ShaderSettings parse_shader_settings(std::string_view json_text, const std::stri
     len.only({"full", "simplified"});
     s.reference_trace_length = len.integer("full", 0);
     s.reference_trace_length_simplified = len.integer("simplified", 0);
+  }
+  if (top.has("trace")) {
+    const ObjectReader trace = top.object("trace");
+    trace.only({"every_nth", "strategy"});
+    s.trace_every_nth = trace.integer("every_nth", 1);
+    if (s.trace_every_nth < 1) trace.fail(trace.key("every_nth"), "expected a positive integer");
+    if (trace.has("strategy")) s.trace_strategy = trace.string("strategy");
   }
   return s;
 }

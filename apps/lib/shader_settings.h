@@ -16,7 +16,10 @@
 //     "time": {"min": a, "max": b}, "image"?: {"width": 960, "height": 640},
 //     "reference"?: {"spp": 1000, "sigma": 0.5}, "input_sigma"?: 0.3,
 //     "aux": ["normal", "depth", ...], "rgbx_channels": N,
-//     "reference_trace_length"?: {"full": L, "simplified": L} }
+//     "reference_trace_length"?: {"full": L, "simplified": L},
+//     "trace"?: {"every_nth"?: n, "strategy"?: "stratified:K"|"full"|...} }
+// "trace" is how the reference implementation subsampled this shader's trace for its
+// released models (REFERENCE_IMPL.md §1.11); presets that follow it use these values.
 // Every split must be present and carry the ranges its mode reads; unknown keys are errors.
 #pragma once
 
@@ -44,6 +47,8 @@ struct ShaderSettings {
   int rgbx_channels = 0;         // RGB + aux components (the reference's RGBx width M)
   int reference_trace_length = 0;             // §1.12 compiler log length L, 0 if unknown
   int reference_trace_length_simplified = 0;  // same for the simplified variant
+  int trace_every_nth = 1;                    // keep every n-th trace candidate first
+  std::string trace_strategy = "full";        // the released subsampling of the trace
 };
 
 // Throws std::runtime_error "<file>: <key>: <what was expected>" on a missing file,

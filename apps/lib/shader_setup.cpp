@@ -1,5 +1,6 @@
 #include "apps/lib/shader_setup.h"
 
+#include <filesystem>
 #include <stdexcept>
 
 #include "apps/lib/hashing.h"
@@ -31,7 +32,7 @@ void drop_nodeless_carried_values(Program& program) {
 
 }  // namespace
 
-DenoiseScene load_denoise_scene(const std::string& shader_path, int trace_target) {
+DenoiseScene load_denoise_scene(const std::string& shader_path, const TraceChoice& trace) {
   DenoiseScene s;
   s.shader_path = shader_path;
   s.settings_path = settings_path_for_shader(shader_path);
@@ -40,15 +41,23 @@ DenoiseScene load_denoise_scene(const std::string& shader_path, int trace_target
   if (!compiled.ok()) throw std::runtime_error(compiled.format_diagnostics());
 
   drop_nodeless_carried_values(*compiled.program);
+  // The settings' trace block describes the full shader, not its simplified variant.
+  const bool settings_trace = trace.strategy == "shader";
+  const bool is_main_shader = std::filesystem::equivalent(settings.shader_path, shader_path);
+  s.trace_strategy = settings_trace ? (is_main_shader ? settings.trace_strategy : "full") : trace.strategy;
+  s.trace_every_nth = settings_trace && is_main_shader ? settings.trace_every_nth : 1;
+  TracePipelineOptions options;
+  options.target = trace.target;
+  options.trace_order = trace.order;
+  options.every_nth = s.trace_every_nth;
   Program full = *compiled.program;
-  TracePipelineOptions full_options;
+  TracePipelineOptions full_options = options;
   full_options.strategy = "full";
   run_trace_passes(full, full_options);
   s.full_trace_length = full.trace.size();
 
   s.program = std::move(*compiled.program);
-  TracePipelineOptions options;
-  options.target = trace_target;
+  options.strategy = s.trace_strategy;
   run_trace_passes(s.program, options);
 
   s.trace_hash = Fnv1a().add(format_manifest(trace_manifest(s.program))).hex();

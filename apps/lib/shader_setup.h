@@ -1,4 +1,4 @@
-// One shader made ready for the denoising task: compiled, trace passes run (target 200),
+// One shader made ready for the denoising task: compiled, trace passes run (as TraceChoice says),
 // its settings loaded, a Renderer built, and a hash of everything that determines its
 // images (shader source, settings file, bound textures) for cache keys.
 #pragma once
@@ -14,10 +14,21 @@
 
 namespace st {
 
+// How the trace is selected. Strategy "shader" takes the shader settings' "trace" block (the
+// reference implementation's per-shader subsampling, every_nth included); any other value
+// is a strategy of compiler/passes/subsample.h with every_nth 1.
+struct TraceChoice {
+  std::string strategy = "uniform";
+  int target = 200;
+  std::string order = "program";  // program | depth_first
+};
+
 struct DenoiseScene {
   std::string shader_path, settings_path;
   Program program;                        // after run_trace_passes
-  size_t full_trace_length = 0;           // trace length with strategy "full" (for the RGBx width)
+  size_t full_trace_length = 0;           // trace length with strategy "full" after every_nth (the RGBx width)
+  std::string trace_strategy;             // the strategy that ran (after resolving "shader")
+  int trace_every_nth = 1;
   std::unique_ptr<Renderer> renderer;
   std::string scene_hash;                 // shader + settings + textures
   std::string trace_hash;                 // the trace manifest: which values the trace passes kept
@@ -37,6 +48,6 @@ struct DenoiseScene {
 
 // `shader_path`: shaders/X.glsl, settings beside it as shaders/X.json. Throws
 // std::runtime_error with the compiler's diagnostics or the settings error.
-DenoiseScene load_denoise_scene(const std::string& shader_path, int trace_target = 200);
+DenoiseScene load_denoise_scene(const std::string& shader_path, const TraceChoice& trace = {});
 
 }  // namespace st

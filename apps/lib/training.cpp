@@ -16,6 +16,7 @@
 #include "apps/lib/atomic_file.h"
 #include "apps/lib/dataset.h"
 #include "apps/lib/denoise_model.h"
+#include "apps/lib/hashing.h"
 #include "apps/lib/plot.h"
 #include "apps/lib/progress.h"
 #include "nn/adam.h"
@@ -40,16 +41,28 @@ std::string duration_text(double s) {
   return buf;
 }
 
+// Where an epoch's wall time went.
+struct EpochTimes {
+  double render = 0, whiten = 0, network = 0, validation = 0, checkpoint = 0;
+};
+
 struct EpochRecord {
   int epoch;
   double train_loss, validation_loss, seconds;
+  long step = 0;                // Adam steps so far
+  double learning_rate = 0;     // at the epoch's last step
+  EpochTimes times;
 };
 
 std::string history_csv(const std::vector<EpochRecord>& history) {
   std::ostringstream s;
-  s << "epoch,train_loss,validation_loss,seconds\n" << std::setprecision(9);
+  s << "epoch,train_loss,validation_loss,seconds,step,learning_rate,render_s,whiten_s,network_s,validation_s,"
+       "checkpoint_s\n"
+    << std::setprecision(9);
   for (const EpochRecord& r : history)
-    s << r.epoch << "," << r.train_loss << "," << r.validation_loss << "," << r.seconds << "\n";
+    s << r.epoch << "," << r.train_loss << "," << r.validation_loss << "," << r.seconds << "," << r.step << ","
+      << r.learning_rate << "," << r.times.render << "," << r.times.whiten << "," << r.times.network << ","
+      << r.times.validation << "," << r.times.checkpoint << "\n";
   return s.str();
 }
 
@@ -61,8 +74,12 @@ std::vector<EpochRecord> parse_history(const std::string& csv) {
   while (std::getline(in, line)) {
     if (line.empty()) continue;
     EpochRecord r{};
-    if (std::sscanf(line.c_str(), "%d,%lf,%lf,%lf", &r.epoch, &r.train_loss, &r.validation_loss, &r.seconds) != 4)
-      throw std::runtime_error("corrupt loss history in the checkpoint");
+    EpochTimes& t = r.times;
+    // Histories written before the step and timing columns existed have only the first four.
+    const int n = std::sscanf(line.c_str(), "%d,%lf,%lf,%lf,%ld,%lf,%lf,%lf,%lf,%lf,%lf", &r.epoch, &r.train_loss,
+                              &r.validation_loss, &r.seconds, &r.step, &r.learning_rate, &t.render, &t.whiten,
+                              &t.network, &t.validation, &t.checkpoint);
+    if (n != 4 && n != 11) throw std::runtime_error("corrupt loss history in the checkpoint");
     out.push_back(r);
   }
   return out;
@@ -138,15 +155,21 @@ void train_denoiser(const DenoiseConfig& config, const std::string& out_dir, con
     } catch (const nlohmann::json::exception& e) {
       throw std::runtime_error(config_path + ": not a valid run configuration (" + e.what() + ")");
     }
-    check_same_run(stored.at("config"), requested, config_path);
+    nlohmann::json stored_config;
+    try {
+      stored_config = to_json(denoise_config_from_json(stored.at("config")));
+    } catch (const nlohmann::json::exception& e) {
+      throw std::runtime_error(config_path + ": not a valid run configuration (" + e.what() + ")");
+    }
+    check_same_run(stored_config, requested, config_path);
   }
 
   if (log) *log << "loading " << config.shader << "\n";
-  const DenoiseScene scene = load_denoise_scene(config.shader, config.trace_target);
+  const DenoiseScene scene = load_denoise_scene(config.shader, config.trace_choice());
   const ModelShape shape = model_shape(scene, config);
   if (log)
     *log << "  trace " << scene.program.trace.size() << " channels (full " << scene.full_trace_length
-         << "); features " << feature_set_name(config.features) << ": N = " << shape.layout.size()
+         << ", strategy " << scene.trace_strategy << ", every_nth " << scene.trace_every_nth << "); features " << feature_set_name(config.features) << ": N = " << shape.layout.size()
          << ", K = " << shape.net.first_width << "\n";
   if (fs::exists(config_path)) {
     // The compiler may have changed since: a model trained on other trace channels cannot resume.
@@ -163,18 +186,38 @@ void train_denoiser(const DenoiseConfig& config, const std::string& out_dir, con
                                                 {"channel_names", shape.layout.names}}
                                      .dump(1) + "\n");
 
-  // Tiles: selected once, then read back.
+  // A finished run has nothing to do: return before the (possibly long) data preparation.
+  const std::string last_path = out_dir + "/last.ckpt", best_path = out_dir + "/best.ckpt";
+  if (fs::exists(last_path)) {
+    const CheckpointInfo info = read_checkpoint_info(last_path);
+    if (const auto it = info.metadata.find("epoch"); it != info.metadata.end() && std::stoi(it->second) >= config.epochs) {
+      if (log) *log << out_dir << ": already trained for " << it->second << " epochs; nothing to do\n";
+      return;
+    }
+  }
+
+  // Tiles: selected once, then read back. Models with the same dataset key (other feature
+  // sets, other training seeds) find the selection in the shared cache.
+  const std::string cache_dir = options.cache_dir.empty() ? out_dir + "/references" : options.cache_dir;
   const std::string tiles_path = out_dir + "/tiles.json";
+  const std::string shared_tiles_path =
+      cache_dir + "/tiles-" + Fnv1a().add(scene.scene_hash).add(config.dataset_key()).hex() + ".json";
   TileSet tiles;
   if (fs::exists(tiles_path)) {
     tiles = tiles_from_json(nlohmann::json::parse(read_file(tiles_path)));
   } else {
-    if (log) *log << "selecting tiles\n";
-    tiles = select_dataset_tiles(scene, config, options.threads, log);
+    if (fs::exists(shared_tiles_path)) {
+      if (log) *log << "tiles from " << shared_tiles_path << "\n";
+      tiles = tiles_from_json(nlohmann::json::parse(read_file(shared_tiles_path)));
+    } else {
+      if (log) *log << "selecting tiles\n";
+      tiles = select_dataset_tiles(scene, config, options.threads, log);
+      fs::create_directories(cache_dir);
+      write_file_atomic(shared_tiles_path, tiles_to_json(tiles).dump(1) + "\n");
+    }
     write_file_atomic(tiles_path, tiles_to_json(tiles).dump(1) + "\n");
   }
-  DenoiseDataset data(scene, config, tiles, options.cache_dir.empty() ? out_dir + "/references" : options.cache_dir,
-                      options.threads);
+  DenoiseDataset data(scene, config, tiles, cache_dir, options.threads);
   data.prepare_references(log);
 
   const std::string whitening_path = out_dir + "/whitening.txt";
@@ -190,8 +233,17 @@ void train_denoiser(const DenoiseConfig& config, const std::string& out_dir, con
   }
 
   DenoiseNet net(shape.net);
+  const int T = config.tile_size, window = T + 2 * config.margin;
+  const size_t n_train = tiles.train.size();
+  const int batch = std::max(1, std::min(config.batch, int(n_train)));
+  const int steps_per_epoch = int(n_train / size_t(batch));
+  const long total_steps = long(steps_per_epoch) * config.epochs;
+  scheduled_learning_rate(config, 0, total_steps);  // an unknown schedule fails before any work
   AdamOptions adam_options;
   adam_options.learning_rate = config.learning_rate;
+  adam_options.schedule = [config, total_steps](int64_t t, double) {
+    return scheduled_learning_rate(config, long(t) - 1, total_steps);
+  };
   Adam adam(net.parameters(), adam_options);
   std::unique_ptr<PerceptualLoss> perceptual;
   if (config.loss == "l2+ssim")
@@ -199,7 +251,6 @@ void train_denoiser(const DenoiseConfig& config, const std::string& out_dir, con
   else if (config.loss != "l2")
     throw std::runtime_error("unknown loss '" + config.loss + "' (expected l2 or l2+ssim)");
 
-  const std::string last_path = out_dir + "/last.ckpt", best_path = out_dir + "/best.ckpt";
   int start_epoch = 0;
   double best_validation = std::numeric_limits<double>::infinity();
   std::vector<EpochRecord> history;
@@ -211,10 +262,6 @@ void train_denoiser(const DenoiseConfig& config, const std::string& out_dir, con
     if (log) *log << "resuming from " << last_path << " after epoch " << start_epoch << "\n";
   }
 
-  const int T = config.tile_size, window = T + 2 * config.margin;
-  const size_t n_train = tiles.train.size();
-  const int batch = std::max(1, std::min(config.batch, int(n_train)));
-  const int steps_per_epoch = int(n_train / size_t(batch));
   const bool with_trace = config.features == FeatureSet::Trace;
   long steps_this_process = 0;
   double measured_step_seconds = 0;
@@ -225,24 +272,28 @@ void train_denoiser(const DenoiseConfig& config, const std::string& out_dir, con
   for (int epoch = start_epoch; epoch < config.epochs; ++epoch) {
     const auto epoch_start = Clock::now();
     const std::vector<size_t> order = epoch_order(n_train, config.seed, epoch);
-    double loss_sum = 0, render_seconds = 0, net_seconds = 0;
+    double loss_sum = 0;
+    EpochTimes times;
+    Tensor input(batch, shape.layout.size(), window, window), target(batch, 3, T, T);
     for (int step = 0; step < steps_per_epoch; ++step) {
       const auto step_start = Clock::now();
-      Tensor input(batch, shape.layout.size(), window, window), target(batch, 3, T, T);
       for (int b = 0; b < batch; ++b) {
         const size_t tile = order[size_t(step) * batch + b];
+        const auto render_start = Clock::now();
         data.render_input(tiles.train[tile], derive_seed(config.seed, "input", epoch, step, b), with_trace, frame);
+        const auto whiten_start = Clock::now();
+        times.render += std::chrono::duration<double>(whiten_start - render_start).count();
         fill_whitened(frame, shape.layout, stats, input, b);
         copy_reference(data.reference(false, tile), target, b);
+        times.whiten += seconds_since(whiten_start);
       }
       const auto net_start = Clock::now();
-      render_seconds += std::chrono::duration<double>(net_start - step_start).count();
       const Tensor prediction = net.forward(input);
       const LossResult loss = basic_loss(prediction, target, perceptual.get());
       net.backward(loss.grad);
       adam.step();
       adam.zero_grad();
-      net_seconds += seconds_since(net_start);
+      times.network += seconds_since(net_start);
       loss_sum += loss.value;
       ++steps_this_process;
       measured_step_seconds += seconds_since(step_start);
@@ -254,8 +305,10 @@ void train_denoiser(const DenoiseConfig& config, const std::string& out_dir, con
         const double remaining = per_step * (double(config.epochs - epoch) * steps_per_epoch - step - 1);
         *log << "epoch " << (epoch + 1) << "/" << config.epochs << " step " << (step + 1) << "/" << steps_per_epoch
              << " (" << adam.step_count() << " total) loss " << std::setprecision(5) << loss.value << " | "
-             << std::setprecision(3) << batch / per_step << " tiles/s (render " << int(100 * render_seconds / (render_seconds + net_seconds))
-             << "%) | ETA " << duration_text(remaining) << "\n";
+             << std::setprecision(3) << batch / per_step << " tiles/s (render "
+             << int(100 * (times.render + times.whiten) / (times.render + times.whiten + times.network))
+             << "%) | lr " << std::setprecision(3) << adam.current_learning_rate() << " | ETA "
+             << duration_text(remaining) << "\n";
       }
       if (options.stop_after_steps >= 0 && steps_this_process >= options.stop_after_steps) {
         if (log) *log << "stopping abruptly after " << steps_this_process << " steps (test hook)" << std::endl;
@@ -264,6 +317,7 @@ void train_denoiser(const DenoiseConfig& config, const std::string& out_dir, con
     }
 
     // Validation: fixed inputs per tile, so epochs are comparable.
+    const auto validation_start = Clock::now();
     double validation_sum = 0;
     for (size_t i = 0; i < tiles.validation.size(); ++i) {
       Tensor input(1, shape.layout.size(), window, window), target(1, 3, T, T);
@@ -274,7 +328,10 @@ void train_denoiser(const DenoiseConfig& config, const std::string& out_dir, con
     }
     const double validation_loss = validation_sum / double(std::max<size_t>(1, tiles.validation.size()));
     const double train_loss = loss_sum / std::max(1, steps_per_epoch);
-    history.push_back({epoch + 1, train_loss, validation_loss, seconds_since(epoch_start)});
+    times.validation = seconds_since(validation_start);
+    const auto checkpoint_start = Clock::now();
+    history.push_back({epoch + 1, train_loss, validation_loss, seconds_since(epoch_start), long(adam.step_count()),
+                       scheduled_learning_rate(config, long(adam.step_count()) - 1, total_steps), times});
     const bool improved = validation_loss < best_validation;
     if (improved) best_validation = validation_loss;
 
@@ -286,16 +343,24 @@ void train_denoiser(const DenoiseConfig& config, const std::string& out_dir, con
                             {"validation_loss", std::to_string(validation_loss)}};
     if (improved) save_checkpoint(best_path, net, nullptr, meta);
     save_checkpoint(last_path, net, &adam, meta);
-    write_file_atomic(out_dir + "/log.csv", history_csv(history));
     LossCurves curves;
     for (const EpochRecord& r : history) {
       curves.train.push_back(r.train_loss);
       curves.validation.push_back(r.validation_loss);
     }
     save_loss_plot(out_dir + "/loss.png", curves);
-    if (log)
+    // Known only after the checkpoints are written, so their copy of the history lacks it.
+    history.back().times.checkpoint = seconds_since(checkpoint_start);
+    history.back().seconds = seconds_since(epoch_start);
+    write_file_atomic(out_dir + "/log.csv", history_csv(history));
+    if (log) {
+      const EpochTimes& t = history.back().times;
       *log << "epoch " << (epoch + 1) << " done: train " << std::setprecision(5) << train_loss << ", validation "
-           << validation_loss << (improved ? " (best)" : "") << ", " << duration_text(history.back().seconds) << "\n";
+           << validation_loss << (improved ? " (best)" : "") << ", " << duration_text(history.back().seconds)
+           << std::fixed << std::setprecision(1) << " (render " << t.render << " s, whiten " << t.whiten
+           << " s, network " << t.network << " s, validation " << t.validation << " s, checkpoint " << t.checkpoint
+           << " s)" << std::defaultfloat << "\n";
+    }
   }
   if (log) *log << "training finished in " << duration_text(seconds_since(run_start)) << "; best validation loss "
                 << best_validation << "\n";

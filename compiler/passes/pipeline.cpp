@@ -28,12 +28,21 @@ struct TracePass {
   std::function<PassOutcome(Program&, const TracePipelineOptions&)> run;
 };
 
-// The pipeline, in order. Black boxes go before affine neighbours because an affine node
+// The pipeline, in order. every_nth thins the candidates before anything else, as the
+// reference implementation's compile-time `every_nth` (REFERENCE_IMPL.md §1.11). Black boxes go before affine neighbours because an affine node
 // whose operand is hidden in a black box must stay (it is then the only witness); loop
 // classes go before subsampling so that strategies see iterative loops already reduced;
 // emulation goes last so that only the final channels are wrapped.
 const std::vector<TracePass>& trace_passes() {
   static const std::vector<TracePass> passes = {
+      {"every_nth",
+       [](Program& p, const TracePipelineOptions& o) {
+         if (o.every_nth <= 1) return PassOutcome{0, "off (every_nth 1)"};
+         size_t index = 0;
+         const size_t n = size_t(o.every_nth);
+         const size_t removed = filter_trace(p, [&](NodeId) { return index++ % n == 0; });
+         return PassOutcome{removed, "every " + std::to_string(n) + "th candidate"};
+       }},
       {"constants", [](Program& p, const TracePipelineOptions&) { return drop_constants(p); }},
       {"duplicates", [](Program& p, const TracePipelineOptions&) { return drop_duplicates(p); }},
       {"blackbox", [](Program& p, const TracePipelineOptions&) { return drop_blackbox_internals(p); }},
@@ -66,6 +75,7 @@ void check_names(const TracePipelineOptions& options) {
     throw std::invalid_argument("unknown trace pass '" + options.dump_after + "' for --dump-after (passes: " + list + ")");
   parse_subsample_strategy(options.strategy);  // fail before any work is done
   if (options.target < 1) throw std::invalid_argument("trace target length must be at least 1");
+  if (options.every_nth < 1) throw std::invalid_argument("every_nth must be at least 1");
 }
 
 }  // namespace

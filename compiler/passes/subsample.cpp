@@ -7,6 +7,8 @@
 #include <numeric>
 #include <sstream>
 #include <stdexcept>
+#include <unordered_map>
+#include <unordered_set>
 
 #include "compiler/passes/cluster_channels.h"
 #include "compiler/passes/loop_summaries.h"
@@ -15,6 +17,27 @@ namespace st {
 namespace {
 
 using Kind = SubsampleStrategy::Kind;
+
+// A fully specified generator, so that a stratified selection is the same on every platform.
+uint64_t splitmix64(uint64_t& state) {
+  uint64_t z = (state += 0x9e3779b97f4a7c15ull);
+  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
+  z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
+  return z ^ (z >> 31);
+}
+
+int parse_positive(const std::string& k, const std::string& strategy) {
+  size_t used = 0;
+  int value = 0;
+  try {
+    value = std::stoi(k, &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  if (used != k.size() || k.empty() || value < 1)
+    throw std::invalid_argument("strategy '" + strategy + ":" + k + "': K must be a positive integer");
+  return value;
+}
 
 // True if `id` survives a per-iteration rule in every plain loop around it.
 template <typename KeepIteration>
@@ -86,18 +109,14 @@ SubsampleStrategy parse_subsample_strategy(const std::string& text) {
   auto after_colon = [&](size_t prefix) { return text.substr(prefix); };
   if (text == "full") s.kind = Kind::Full;
   else if (text == "uniform") s.kind = Kind::Uniform;
-  else if (text == "loop") s.kind = Kind::Loop;
+  else if (text == "stratified") s.kind = Kind::Stratified;
+  else if (text.rfind("stratified:", 0) == 0) {
+    s.kind = Kind::Stratified;
+    s.k = parse_positive(text.substr(11), "stratified");
+  } else if (text == "loop") s.kind = Kind::Loop;
   else if (text.rfind("loop:", 0) == 0) {
     s.kind = Kind::Loop;
-    const std::string k = after_colon(5);
-    size_t used = 0;
-    try {
-      s.k = std::stoi(k, &used);
-    } catch (const std::exception&) {
-      used = 0;
-    }
-    if (used != k.size() || k.empty() || s.k < 1)
-      throw std::invalid_argument("strategy 'loop:" + k + "': K must be a positive integer");
+    s.k = parse_positive(after_colon(5), "loop");
   } else if (text == "first") s.kind = Kind::First;
   else if (text == "last") s.kind = Kind::Last;
   else if (text == "first_last") s.kind = Kind::FirstLast;
@@ -110,10 +129,30 @@ SubsampleStrategy parse_subsample_strategy(const std::string& text) {
     if (s.file.empty()) throw std::invalid_argument("strategy '" + text + "': missing importance file name");
   } else {
     throw std::invalid_argument("unknown trace strategy '" + text +
-                                "' (expected uniform, loop[:K], first, last, first_last, mean_var, cluster, "
+                                "' (expected uniform, stratified[:K], loop[:K], first, last, first_last, mean_var, cluster, "
                                 "ranked:FILE, ranked_low:FILE or full)");
   }
   return s;
+}
+
+size_t uniform_stride(size_t length, size_t target) {
+  if (target == 0 || length <= target) return 1;
+  // The two integer strides around length/target; ties go to the longer trace.
+  auto kept = [&](size_t n) { return (length + n - 1) / n; };
+  auto diff = [&](size_t n) { return kept(n) > target ? kept(n) - target : target - kept(n); };
+  const size_t lo = std::max<size_t>(1, length / target), hi = lo + 1;
+  return diff(lo) <= diff(hi) ? lo : hi;
+}
+
+std::vector<size_t> stratified_positions(size_t length, size_t k, uint64_t seed) {
+  std::vector<size_t> positions;
+  if (k == 0) return positions;
+  uint64_t state = seed;
+  for (size_t start = 0; start < length; start += k) {
+    const size_t block = std::min(k, length - start);
+    positions.push_back(start + size_t(splitmix64(state) % block));
+  }
+  return positions;
 }
 
 std::vector<size_t> uniform_positions(size_t length, size_t target) {
@@ -124,12 +163,9 @@ std::vector<size_t> uniform_positions(size_t length, size_t target) {
     std::iota(positions.begin(), positions.end(), size_t{0});
     return positions;
   }
-  // The two integer strides around length/target; ties go to the longer trace.
-  auto kept = [&](size_t n) { return (length + n - 1) / n; };
-  auto diff = [&](size_t n) { return kept(n) > target ? kept(n) - target : target - kept(n); };
-  const size_t lo = std::max<size_t>(1, length / target), hi = lo + 1;
-  const size_t n = diff(lo) <= diff(hi) ? lo : hi;
-  if (static_cast<double>(diff(n)) <= 0.05 * static_cast<double>(target)) {
+  const size_t n = uniform_stride(length, target);
+  const size_t kept = (length + n - 1) / n;
+  if (static_cast<double>(kept > target ? kept - target : target - kept) <= 0.05 * static_cast<double>(target)) {
     for (size_t p = 0; p < length; p += n) positions.push_back(p);
     return positions;
   }
@@ -182,9 +218,11 @@ std::vector<double> read_importance_file(const std::string& path, size_t channel
   return scores;
 }
 
-PassOutcome subsample_trace(Program& program, const SubsampleStrategy& strategy, int target_length) {
-  const size_t target = static_cast<size_t>(std::max(0, target_length));
-  const size_t before = program.trace.size();
+namespace {
+
+// `scores`: for the ranked strategies, one importance score per channel of program.trace.
+PassOutcome apply_strategy(Program& program, const SubsampleStrategy& strategy, size_t target,
+                           const std::vector<double>& scores) {
   PassOutcome out;
   switch (strategy.kind) {
     case Kind::Full:
@@ -192,6 +230,12 @@ PassOutcome subsample_trace(Program& program, const SubsampleStrategy& strategy,
     case Kind::Uniform:
       uniform_to_target(program, target);
       break;
+    case Kind::Stratified: {
+      const size_t k = strategy.k > 0 ? size_t(strategy.k) : uniform_stride(program.trace.size(), target);
+      keep_positions(program, stratified_positions(program.trace.size(), k, strategy.seed));
+      out.note = "one random channel in every block of " + std::to_string(k);
+      break;
+    }
     case Kind::Loop: {
       const int k = strategy.k > 0 ? strategy.k : automatic_loop_stride(program, target);
       filter_trace(program, [&](NodeId id) {
@@ -223,11 +267,61 @@ PassOutcome subsample_trace(Program& program, const SubsampleStrategy& strategy,
       break;
     case Kind::Ranked:
     case Kind::RankedLow: {
-      const std::vector<double> scores = read_importance_file(strategy.file, program.trace.size());
       keep_positions(program, ranked_positions(scores, target, strategy.kind == Kind::Ranked));
       break;
     }
   }
+  return out;
+}
+
+// Puts the protected channels back among the strategy's result, each where it stood in the
+// trace order before: a result channel with an original position p is preceded by every
+// protected channel from before p. Channels a strategy added (no position) stay in place.
+std::vector<NodeId> merge_protected(const std::vector<NodeId>& result, const std::vector<NodeId>& protected_nodes,
+                                    const std::unordered_map<NodeId, size_t>& position) {
+  std::vector<NodeId> merged;
+  merged.reserve(result.size() + protected_nodes.size());
+  size_t next = 0;
+  for (NodeId id : result) {
+    if (const auto it = position.find(id); it != position.end())
+      while (next < protected_nodes.size() && position.at(protected_nodes[next]) < it->second)
+        merged.push_back(protected_nodes[next++]);
+    merged.push_back(id);
+  }
+  while (next < protected_nodes.size()) merged.push_back(protected_nodes[next++]);
+  return merged;
+}
+
+}  // namespace
+
+PassOutcome subsample_trace(Program& program, const SubsampleStrategy& strategy, int target_length) {
+  const size_t target = static_cast<size_t>(std::max(0, target_length));
+  const size_t before = program.trace.size();
+  if (strategy.kind == Kind::Full) return {};
+
+  // The outputs (colour and every aux feature) are always kept, and count against the
+  // target: "ours" then sees everything RGBx sees (REFERENCE_IMPL.md §1.10-1.11).
+  std::unordered_set<NodeId> outputs;
+  for (const Output& o : program.outputs) outputs.insert(o.components.begin(), o.components.end());
+  // An importance file scores the channels of the whole trace.
+  const bool ranked = strategy.kind == Kind::Ranked || strategy.kind == Kind::RankedLow;
+  const std::vector<double> all_scores = ranked ? read_importance_file(strategy.file, before) : std::vector<double>{};
+  std::unordered_map<NodeId, size_t> position;
+  std::vector<NodeId> protected_nodes, rest;
+  std::vector<double> rest_scores;
+  for (size_t i = 0; i < program.trace.size(); ++i) {
+    const NodeId id = program.trace[i];
+    position.emplace(id, i);
+    const bool is_output = outputs.count(id) > 0;
+    (is_output ? protected_nodes : rest).push_back(id);
+    if (ranked && !is_output) rest_scores.push_back(all_scores[i]);
+  }
+  program.trace = std::move(rest);
+  const size_t rest_target = target > protected_nodes.size() ? target - protected_nodes.size() : 0;
+  PassOutcome out = apply_strategy(program, strategy, rest_target, rest_scores);
+  program.trace = merge_protected(program.trace, protected_nodes, position);
+  if (!protected_nodes.empty())
+    out.note += (out.note.empty() ? "" : "; ") + std::to_string(protected_nodes.size()) + " output channels kept";
   // mean_var may add channels; report the net change.
   out.removed = before > program.trace.size() ? before - program.trace.size() : 0;
   return out;

@@ -5,6 +5,9 @@
 //   uniform      every n-th channel in trace order, n chosen so the length is closest to the
 //                target; when no integer n lands within 5% of the target, evenly spaced
 //                positions with a fractional stride (exactly `target` channels)
+//   stratified[:K]  one channel drawn uniformly at random (fixed seed) from every block of
+//                K consecutive channels, K chosen as uniform's stride when not given: the
+//                reference implementation's "uniform" (REFERENCE_IMPL.md §1.11)
 //   loop:K       in every plain loop keep every K-th iteration (0, K, 2K, ...); `loop`
 //                alone picks the largest K that still leaves at least the target
 //   first, last, first_last
@@ -17,8 +20,14 @@
 //   ranked_low:FILE  the lowest (Opponent)
 // Loops classified iterative already hold one iteration and are left alone. Loop-based
 // strategies finish with `uniform` when still longer than the target.
+//
+// Every strategy but `full` keeps the program's outputs (colour and aux features) and
+// counts them against the target: the strategy chooses target − |outputs| channels from the
+// rest, and the outputs go back where they stood. So a trace model sees every value the
+// RGBx baseline sees.
 #pragma once
 
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -27,14 +36,21 @@
 namespace st {
 
 struct SubsampleStrategy {
-  enum class Kind { Full, Uniform, Loop, First, Last, FirstLast, MeanVar, Cluster, Ranked, RankedLow };
+  enum class Kind { Full, Uniform, Stratified, Loop, First, Last, FirstLast, MeanVar, Cluster, Ranked, RankedLow };
   Kind kind = Kind::Uniform;
-  int k = 0;          // Loop: the stride in iterations, 0 = automatic
+  int k = 0;          // Loop: the stride in iterations; Stratified: the block size; 0 = automatic
+  uint64_t seed = 0x5eed5;  // Stratified
   std::string file;   // Ranked, RankedLow: importance file
 };
 
 // Throws std::invalid_argument naming the strategy and the accepted forms.
 SubsampleStrategy parse_subsample_strategy(const std::string& text);
+
+// The integer stride n whose every-n-th selection of `length` channels is closest to `target`.
+size_t uniform_stride(size_t length, size_t target);
+
+// One position drawn from every block of k consecutive positions of [0, length).
+std::vector<size_t> stratified_positions(size_t length, size_t k, uint64_t seed);
 
 // Positions (into a list of `length`) that uniform subsampling keeps for `target`.
 std::vector<size_t> uniform_positions(size_t length, size_t target);

@@ -1,20 +1,25 @@
 #!/usr/bin/env bash
-# The denoising experiment (paper §5.1, Tables 1 and 3) at a stated scale: for every shader,
-# train a `trace` ("ours") and an `rgbx` model, evaluate both on the test set (similar,
-# closer, farther) against references, with equal-time supersampling, and write
-# experiments/denoise/RESULTS.md.
+# The denoising experiment (paper §5.1, Tables 1 and 3) at a stated scale: for every shader
+# and seed, train an `rgbx` and a `trace` ("ours") model on the same data, score both on the
+# test set (similar, closer, farther) against references, with equal-time supersampling for
+# ours, and update this preset's section of experiments/denoise/RESULTS.md in place.
 #
-#   experiments/denoise/run.sh --preset quick [--shaders "mandelbrot bricks"] [--build build]
-#                              [--epochs N --tiles N ...]   (any further train overrides)
+#   experiments/denoise/run.sh --preset cpu [--shaders "mandelbrot mandelbulb"] [--seeds "1 2"]
+#                              [--build build] [--threads N] [any further train overrides]
 #
-# Runs live in out/denoise/<preset>/<shader>/{trace,rgbx}; rerunning resumes unfinished
-# training and reuses every cached reference. Errors are the means over the test images of
-# 8-bit images: PSNR (dB), SSIM (scikit-image defaults, data range 1), FLIP (LDR, 67 ppd).
+# Small files, meant to be committed, so that an experiment longer than a session goes on in
+# the next one: experiments/denoise/runs/<preset>/<shader>/<features>-s<seed>/ (config.json,
+# tiles.json, whitening.txt, best.ckpt, last.ckpt, log.csv, loss.png, tests/<image>.csv) and
+# runs/<preset>/<shader>/curves.png. Large files, regenerated from their keys when missing:
+# out/denoise/<preset>/<shader>/ (references, test references, denoised images).
+# A finished model is not trained again, an interrupted one resumes from its last epoch, and
+# an image already scored is not scored again.
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 
 preset=quick
 shaders="bricks gear mandelbrot mandelbulb oceanic trippy_heart venice"
+seeds=1
 build=build
 threads=0
 extra=()
@@ -22,85 +27,74 @@ while (($#)); do
   case "$1" in
     --preset) preset=$2; shift 2 ;;
     --shaders) shaders=$2; shift 2 ;;
+    --seeds) seeds=$2; shift 2 ;;
     --build) build=$2; shift 2 ;;
     --threads) threads=$2; shift 2 ;;
     *) extra+=("$1"); shift ;;
   esac
 done
-train="$build/apps/train"
-infer="$build/apps/infer"
-for tool in "$train" "$infer"; do
-  [[ -x "$tool" ]] || { echo "run.sh: $tool not built (bash scripts/setup.sh)" >&2; exit 1; }
+for tool in train infer denoise_report; do
+  [[ -x "$build/apps/$tool" ]] || { echo "run.sh: $build/apps/$tool is not built (bash scripts/setup.sh)" >&2; exit 1; }
 done
 
-root="out/denoise/$preset"
-mkdir -p "$root"
-for shader in $shaders; do
-  dir="$root/$shader"
-  mkdir -p "$dir"
-  shader_start=$(date +%s)
-  for features in rgbx trace; do
-    echo "== $shader: training $features" >&2
-    "$train" --shader "shaders/$shader.glsl" --task denoise --features "$features" --preset "$preset" \
-      --out "$dir/$features" --cache "$dir/references" --threads "$threads" "${extra[@]}" 2> "$dir/$features.train.log" ||
-      { echo "run.sh: training $shader/$features failed, see $dir/$features.train.log" >&2; tail -3 "$dir/$features.train.log" >&2; continue 2; }
-    tail -1 "$dir/$features.train.log" >&2
-  done
-  for features in rgbx trace; do
-    for group in similar closer farther; do
-      count=$(grep -o "\"test_$group\": [0-9]*" "$dir/$features/config.json" | grep -o '[0-9]*$')
-      # Equal-time supersampling is measured against ours (the trace model) only.
-      ss=(); [[ $features == trace ]] || ss=(--no-supersampling)
-      for ((i = 0; i < count; i++)); do
-        [[ -s "$dir/$features/test_${group}_$i.csv" ]] && continue  # evaluated by an earlier run
-        "$infer" --model "$dir/$features" --test-set "$group" --index "$i" -o "$dir/$features/test_${group}_$i.exr" \
-          --png "$dir/$features/test_${group}_$i.png" --ref-cache "$dir/test_references" --threads "$threads" \
-          --metrics-csv "$dir/$features/test_${group}_$i.csv" "${ss[@]}" > "$dir/$features/test_${group}_$i.txt"
-      done
+runs="experiments/denoise/runs/$preset"
+scratch="out/denoise/$preset"
+results=experiments/denoise/RESULTS.md
+
+update_results() {
+  local all="" section
+  for d in "$runs"/*/; do [[ -d "$d" ]] && all+=" $(basename "$d")"; done
+  section=$("$build/apps/denoise_report" --runs "$runs" --preset "$preset" --shaders "$all")
+  local begin="<!-- results:$preset -->" end="<!-- /results:$preset -->"
+  [[ -f "$results" ]] || printf '# Denoising results\n' > "$results"
+  if ! grep -qF "$begin" "$results"; then
+    printf '\n## %s preset\n\n%s\n%s\n' "$preset" "$begin" "$end" >> "$results"
+  fi
+  # Replace what stands between this preset's markers, leave the rest of the file alone.
+  awk -v begin="$begin" -v end="$end" -v body="$section" -v cmd="experiments/denoise/run.sh --preset $preset${extra[*]:+ ${extra[*]}}" \
+      -v date="$(date -u +%Y-%m-%d)" '
+    $0 == begin { print; print "Updated " date " by `" cmd "`."; print ""; print body; skip = 1; next }
+    $0 == end { skip = 0 }
+    !skip { print }' "$results" > "$results.tmp"
+  mv "$results.tmp" "$results"
+}
+
+train_model() {  # shader features seed
+  local model="$runs/$1/$2-s$3" log="$scratch/$1/$2-s$3.train.log"
+  mkdir -p "$model" "$scratch/$1"
+  echo "== $1: training $2 (seed $3), log $log" >&2
+  "$build/apps/train" --shader "shaders/$1.glsl" --task denoise --features "$2" --preset "$preset" --seed "$3" \
+    --out "$model" --cache "$scratch/$1/references" --threads "$threads" "${extra[@]}" 2> "$log" ||
+    { echo "run.sh: training $1/$2-s$3 failed, see $log" >&2; tail -3 "$log" >&2; return 1; }
+  tail -1 "$log" >&2
+}
+
+score_model() {  # shader features seed
+  local model="$runs/$1/$2-s$3" images="$scratch/$1/$2-s$3"
+  mkdir -p "$model/tests" "$images"
+  for group in similar closer farther; do
+    local count
+    count=$(grep -o "\"test_$group\": [0-9]*" "$model/config.json" | grep -o '[0-9]*$')
+    # Equal-time supersampling is measured against ours (the trace model) only.
+    local ss=(); [[ $2 == trace ]] || ss=(--no-supersampling)
+    for ((i = 0; i < count; i++)); do
+      [[ -s "$model/tests/$group$i.csv" ]] && continue
+      echo "== $1: scoring $2-s$3 on $group $i" >&2
+      "$build/apps/infer" --model "$model" --test-set "$group" --index "$i" -o "$images/$group$i.exr" \
+        --png "$images/$group$i.png" --ref-cache "$scratch/$1/test_references" --threads "$threads" \
+        --metrics-csv "$model/tests/$group$i.csv" "${ss[@]}" > "$images/$group$i.txt"
     done
   done
-  # Wall time spent on this shader, summed over runs (a rerun that resumes adds its part).
-  echo $(( $(cat "$dir/wall_seconds" 2>/dev/null || echo 0) + $(date +%s) - shader_start )) > "$dir/wall_seconds"
-done
-total=0
-for shader in $shaders; do total=$(( total + $(cat "$root/$shader/wall_seconds" 2>/dev/null || echo 0) )); done
-
-# Means over the test images, per shader and model (CSV columns as infer --metrics-csv writes).
-mean_of() {  # dir features column
-  tail -q -n +2 "$1/$2"/test_*.csv 2>/dev/null | awk -F, -v c="$3" '{ s += $c; n++ } END { if (n) printf "%.4f", s / n; else printf "n/a" }'
 }
-results=experiments/denoise/RESULTS.md
-{
-  echo "# Denoising results ($preset preset)"
-  echo
-  echo "Produced by \`experiments/denoise/run.sh --preset $preset${extra[*]:+ ${extra[*]}}\` on $(date -u +%Y-%m-%d),"
-  echo "$(nproc) cores (shared with other work while it ran: wall times are upper bounds);"
-  echo "total wall time $((total / 60)) min. Means over the test images (similar, closer, farther; the evaluated"
-  echo "window of each is the preset's test_window) of 8-bit images, each cell PSNR in dB / SSIM / FLIP (FLIP: lower"
-  echo "is better). Equal-time supersampling uses as many"
-  echo "samples per pixel as fit in the time of ours (shader with trace + whitening + network)."
-  echo
-  echo "| shader | 1 spp input | RGBx | ours | equal-time supersampling (spp) | ours FLIP / RGBx FLIP | wall |"
-  echo "|---|---|---|---|---|---|---|"
-  ratios=""
-  for shader in $shaders; do
-    dir="$root/$shader"
-    if ! ls "$dir"/trace/test_*.csv > /dev/null 2>&1 || ! ls "$dir"/rgbx/test_*.csv > /dev/null 2>&1; then
-      echo "| $shader | failed (see $dir/*.train.log) | | | | | |"
-      continue
-    fi
-    rf=$(mean_of "$dir" rgbx 5); of=$(mean_of "$dir" trace 5)
-    ratio=$(awk -v a="$of" -v b="$rf" 'BEGIN { if (b > 0) printf "%.0f%%", 100 * a / b; else print "n/a" }')
-    ratios+=" ${ratio%\%}"
-    echo "| $shader | $(mean_of "$dir" trace 6) / $(mean_of "$dir" trace 7) / $(mean_of "$dir" trace 8)" \
-         "| $(mean_of "$dir" rgbx 3) / $(mean_of "$dir" rgbx 4) / $rf" \
-         "| $(mean_of "$dir" trace 3) / $(mean_of "$dir" trace 4) / $of" \
-         "| $(mean_of "$dir" trace 9) / $(mean_of "$dir" trace 10) / $(mean_of "$dir" trace 11) ($(mean_of "$dir" trace 12 | cut -d. -f1))" \
-         "| $ratio | $(( $(cat "$dir/wall_seconds" 2>/dev/null || echo 0) / 60 )) min |"
+
+for shader in $shaders; do
+  for seed in $seeds; do
+    ok=1
+    for features in rgbx trace; do train_model "$shader" "$features" "$seed" || ok=0; done
+    ((ok)) || continue
+    for features in rgbx trace; do score_model "$shader" "$features" "$seed"; done
+    update_results
   done
-  # The paper's summary figure: the mean over shaders of ours/RGBx (its Table 1: 67%).
-  mean_ratio=$(echo "$ratios" | awk '{ for (i = 1; i <= NF; i++) if ($i != "n/a") { s += $i; n++ } } END { if (n) printf "%.0f%% (%d shaders)", s / n, n; else print "n/a" }')
-  echo "| mean | | | | | $mean_ratio | $((total / 60)) min |"
-  [[ -f experiments/denoise/NOTES.md ]] && { echo; cat experiments/denoise/NOTES.md; }
-} > "$results"
-cat "$results"
+done
+update_results
+echo "run.sh: $results updated (section '$preset')" >&2

@@ -131,7 +131,8 @@ TEST(PassesPipelineTest, DisabledPassesDumpsAndTimings) {
   o.time_passes = true;
   std::ostringstream log;
   const std::vector<PassReport> r = run_trace_passes(t.program, o, &log);
-  EXPECT_EQ(r[0].note, "disabled");
+  ASSERT_EQ(r[1].pass, "constants");
+  EXPECT_EQ(r[1].note, "disabled");
   EXPECT_EQ(t.program.trace.size(), start);
   const std::string text = log.str();
   EXPECT_NE(text.find("# trace after pass 'blackbox' (" + std::to_string(start) + " channels)"), std::string::npos) << text;

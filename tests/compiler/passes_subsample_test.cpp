@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <set>
 
 #include "compiler/passes/cluster_channels.h"
 #include "compiler/passes/subsample.h"
@@ -92,6 +93,36 @@ TEST(PassesSubsampleTest, EveryStrategyHitsItsTarget) {
   expect_hits_target("cluster", 25, true);
 }
 
+TEST(PassesSubsampleTest, StratifiedKeepsOneRandomChannelPerBlock) {
+  const std::vector<size_t> p = stratified_positions(103, 4, 7);
+  ASSERT_EQ(p.size(), 26u);  // 25 full blocks and a short one
+  std::set<size_t> offsets;
+  for (size_t b = 0; b < p.size(); ++b) {
+    EXPECT_GE(p[b], 4 * b);
+    EXPECT_LT(p[b], std::min<size_t>(4 * b + 4, 103));
+    offsets.insert(p[b] - 4 * b);
+  }
+  EXPECT_GT(offsets.size(), 1u);                         // random within the block, not a stride
+  EXPECT_EQ(stratified_positions(103, 4, 7), p);         // deterministic in the seed
+  EXPECT_NE(stratified_positions(103, 4, 8), p);
+  // "stratified" alone picks uniform's stride: 599 other channels at target 199 -> blocks of 3.
+  TestProgram t;
+  build(t);
+  subsample_trace(t.program, parse_subsample_strategy("stratified"), 200);
+  EXPECT_EQ(t.program.trace.size(), 201u);  // ceil(599 / 3) + the output
+  EXPECT_THROW(parse_subsample_strategy("stratified:0"), std::invalid_argument);
+}
+
+TEST(PassesSubsampleTest, EveryStrategyKeepsTheOutputs) {
+  for (const char* strategy : {"uniform", "stratified:5", "loop:5", "first", "last", "mean_var", "cluster"}) {
+    TestProgram t;
+    build(t);
+    subsample_trace(t.program, parse_subsample_strategy(strategy), 30);
+    const NodeId output = t.program.outputs[0].components[0];
+    EXPECT_EQ(std::count(t.program.trace.begin(), t.program.trace.end(), output), 1) << strategy;
+  }
+}
+
 TEST(PassesSubsampleTest, FullKeepsEverything) {
   TestProgram t;
   build(t);
@@ -106,7 +137,9 @@ TEST(PassesSubsampleTest, LoopStrategiesKeepTheRightIterations) {
     build(t);
     subsample_trace(t.program, parse_subsample_strategy(strategy), 100000);  // no uniform step
     std::vector<int> its;
+    const NodeId output = t.program.outputs[0].components[0];  // always kept (last iteration)
     for (NodeId id : t.program.trace) {
+      if (id == output) continue;
       const LoopContext c = t.program.graph[id].loop;
       if (c.loop >= 0 && (its.empty() || its.back() != c.iteration)) its.push_back(c.iteration);
     }
@@ -132,7 +165,9 @@ TEST(PassesSubsampleTest, MeanVarAddsCorrectSummaryNodes) {
   build(t);
   const CarriedValue s = t.program.loops[0].carried[0];
   subsample_trace(t.program, parse_subsample_strategy("mean_var"), 100000);
-  ASSERT_EQ(t.program.trace.size(), static_cast<size_t>(kOutsideNodes + 2));
+  // The channels outside the loop, the two summaries, and the output (always kept).
+  ASSERT_EQ(t.program.trace.size(), static_cast<size_t>(kOutsideNodes + 3));
+  EXPECT_EQ(t.program.trace.back(), t.program.outputs[0].components[0]);
   const NodeId mean = t.program.trace[kOutsideNodes], var = t.program.trace[kOutsideNodes + 1];
   EXPECT_EQ(t.program.graph.name_of(mean), "mean(s)");
   EXPECT_EQ(t.program.graph.name_of(var), "var(s)");
@@ -169,10 +204,12 @@ TEST(PassesSubsampleTest, RankedPicksHighestOrLowestScores) {
     for (size_t i = 0; i < t.program.trace.size(); ++i) f << i << ' ' << (i % 7 == 0 ? 10.0 + i : 1.0 / (1 + i)) << '\n';
   }
   const std::vector<NodeId> all = t.program.trace;
-  subsample_trace(t.program, parse_subsample_strategy("ranked:" + path), 20);
-  ASSERT_EQ(t.program.trace.size(), 20u);
-  // The 20 largest scores are the last 20 multiples of 7 below 600.
+  subsample_trace(t.program, parse_subsample_strategy("ranked:" + path), 21);
+  // The output (channel 599, always kept, counted in the target) and the 20 largest scores:
+  // the last 20 multiples of 7 below 599.
+  ASSERT_EQ(t.program.trace.size(), 21u);
   for (size_t k = 0; k < 20; ++k) EXPECT_EQ(t.program.trace[k], all[7 * (85 - 19 + k)]) << k;
+  EXPECT_EQ(t.program.trace[20], all[599]);
 
   t.program.trace = all;
   subsample_trace(t.program, parse_subsample_strategy("ranked_low:" + path), 3);

@@ -80,6 +80,29 @@ TEST(WhiteningTest, ReferenceVariantsClipToObservedAndMapNanToZero) {
   EXPECT_FLOAT_EQ(t.channels[0].hi, 90.0f);
 }
 
+TEST(WhiteningTest, ReferenceVariantEdgeCases) {
+  WhiteningOptions o;
+  o.clip_to_observed = true;
+  o.nan_to_zero = true;
+  // A constant channel maps to -1 (the paper's variant: 0), with the released unit slope.
+  const WhiteningStats c = stats_of({3.5f, 3.5f, 3.5f, kInf}, o);
+  EXPECT_EQ(c.apply(0, 3.5f), -1.0f);
+  EXPECT_FLOAT_EQ(c.apply(0, 4.0f), 0.0f);
+  EXPECT_EQ(stats_of({3.5f, 3.5f}).apply(0, 3.5f), 0.0f);
+  // Mostly constant with thin tails: equal percentiles, so the observed [min, max] is the
+  // range instead of a constant squashing everything but 7 to the clamp.
+  std::vector<float> v(200, 7.0f);
+  for (int i = 0; i < 9; ++i) v[static_cast<size_t>(i)] = static_cast<float>(-1 - i);
+  for (int i = 0; i < 10; ++i) v[static_cast<size_t>(100 + i)] = static_cast<float>(100 + i);
+  const WhiteningStats t = stats_of(v, o);
+  EXPECT_FALSE(t.channels[0].discrete);
+  EXPECT_FLOAT_EQ(t.channels[0].lo, -9.0f);
+  EXPECT_FLOAT_EQ(t.channels[0].hi, 109.0f);
+  EXPECT_FLOAT_EQ(t.apply(0, -9.0f), -1.0f);
+  EXPECT_FLOAT_EQ(t.apply(0, 109.0f), 1.0f);
+  EXPECT_GT(t.apply(0, 100.0f), t.apply(0, 7.0f));  // the tails stay distinguishable
+}
+
 TEST(WhiteningTest, DiscreteChannelsAreNotClamped) {
   // 10 distinct values, one of them rare and far away: kept in range, no clamping.
   std::vector<float> v;

@@ -1,0 +1,55 @@
+// The results of a denoising experiment, read back from its run directories and written as
+// Markdown tables and learning-curve plots (experiments/denoise/run.sh).
+//
+// Layout: RUNS/<shader>/<features>-s<seed>/ holds a model (config.json, log.csv) and its
+// scores, tests/<group><index>.csv as written by `infer --metrics-csv`.
+#pragma once
+
+#include <map>
+#include <string>
+#include <vector>
+
+namespace st {
+
+// One test image's scores (the infer CSV columns).
+struct TestScore {
+  std::string group;  // similar | closer | farther
+  int index = 0;
+  double psnr = 0, ssim = 0, flip = 0, mse = 0;                 // the model's output
+  double input_psnr = 0, input_ssim = 0, input_flip = 0, input_mse = 0;
+  double ss_psnr = 0, ss_ssim = 0, ss_flip = 0, ss_mse = 0, ss_spp = 0;  // NaN when not measured
+};
+
+struct EpochRow {
+  int epoch = 0;
+  long step = 0;
+  double train_loss = 0, validation_loss = 0, seconds = 0;
+};
+
+struct ModelRun {
+  std::string dir, features;  // features: trace | rgbx | rgb
+  int seed = 0;
+  int epochs_planned = 0;
+  std::vector<EpochRow> log;
+  std::vector<TestScore> tests;
+  bool finished() const { return !log.empty() && log.back().epoch >= epochs_planned; }
+};
+
+// Every model directory under RUNS/<shader>/ (directories not named <features>-s<seed> are
+// skipped). Throws std::runtime_error naming the file on a malformed config, log or CSV.
+std::vector<ModelRun> read_shader_runs(const std::string& shader_dir);
+
+// Parses one `infer --metrics-csv` file (header + one row); columns are found by name.
+TestScore parse_test_csv(const std::string& text, const std::string& path);
+
+// Validation (solid) and training (thin) loss against step, ours orange, RGBx blue, seed 2
+// and later dashed.
+void save_learning_curves(const std::vector<ModelRun>& runs, const std::string& png_path);
+
+// The Markdown section of one preset: per shader and seed the means over the test images,
+// the MSE and FLIP ratios ours / RGBx, per-group rows and the mean FLIP ratio over shaders.
+// `shaders` in the order to list them; each maps to its runs.
+std::string results_markdown(const std::vector<std::pair<std::string, std::vector<ModelRun>>>& shaders,
+                             const std::string& preset);
+
+}  // namespace st

@@ -1,0 +1,205 @@
+// The denoising protocol's inputs as the released implementation builds them: ours ⊇ RGBx,
+// the per-shader trace settings (every_nth, stratified subsampling), the learning-rate
+// schedule, the data / training seed split, the presets; and the experiment report.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "apps/lib/atomic_file.h"
+#include "apps/lib/denoise_config.h"
+#include "apps/lib/denoise_model.h"
+#include "apps/lib/denoise_report.h"
+#include "apps/lib/evaluation.h"
+#include "apps/lib/shader_settings.h"
+
+namespace st {
+namespace {
+
+namespace fs = std::filesystem;
+
+const std::string kData = std::string(SHADETRACE_SOURCE_DIR) + "/tests/apps/data";
+const std::string kShader = kData + "/tiny_stripes.glsl";
+const std::string kSuite = std::string(SHADETRACE_SOURCE_DIR) + "/shaders";
+
+std::string fresh_dir(const std::string& name) {
+  const fs::path dir = fs::temp_directory_path() / ("shadetrace_protocol_" + name + "_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  return dir.string();
+}
+
+// Every RGBx input of `scene` is also an input of ours: as a trace channel holding the same
+// node, or as the same aux plane appended.
+void expect_ours_covers_rgbx(const DenoiseScene& scene) {
+  const FeatureLayout ours = make_feature_layout(scene.program, FeatureSet::Trace, scene.aux_names, scene.rgbx_aux);
+  const FeatureLayout rgbx = make_feature_layout(scene.program, FeatureSet::Rgbx, scene.aux_names, scene.rgbx_aux);
+  std::vector<NodeId> aux_nodes;
+  for (size_t o = 1; o < scene.program.outputs.size(); ++o)
+    for (NodeId id : scene.program.outputs[o].components) aux_nodes.push_back(id);
+  for (int c = 0; c < rgbx.size(); ++c) {
+    const FeatureSource& s = rgbx.channels[size_t(c)];
+    const NodeId node = s.kind == FeatureSource::Kind::Colour ? scene.program.outputs[0].components[size_t(s.index)]
+                                                              : aux_nodes[size_t(s.index)];
+    bool covered = false;
+    for (const FeatureSource& t : ours.channels)
+      covered |= (t.kind == FeatureSource::Kind::Trace && scene.program.trace[size_t(t.index)] == node) ||
+                 (t.kind == s.kind && t.index == s.index);
+    EXPECT_TRUE(covered) << scene.shader_path << ": RGBx input " << rgbx.names[size_t(c)] << " is not an input of ours";
+  }
+}
+
+TEST(DenoiseProtocolTest, OursSeesEveryRgbxFeatureEvenWhenTheTraceIsTiny) {
+  for (int target : {200, 3, 1}) {
+    const DenoiseScene scene = load_denoise_scene(kShader, {"uniform", target});
+    expect_ours_covers_rgbx(scene);
+  }
+  // With target 1 the outputs alone are kept: colour (4 components) and depth.
+  const DenoiseScene tiny = load_denoise_scene(kShader, {"uniform", 1});
+  EXPECT_LE(tiny.program.trace.size(), 5u);
+}
+
+TEST(DenoiseProtocolTest, TheSuiteAtThePresetsKeepsColourAndAux) {
+  for (const char* name : {"mandelbrot", "trippy_heart", "venice", "bricks"}) {
+    const DenoiseScene scene = load_denoise_scene(kSuite + "/" + name + ".glsl", preset_config("cpu").trace_choice());
+    expect_ours_covers_rgbx(scene);
+  }
+}
+
+TEST(DenoiseProtocolTest, ShaderTraceSettingsApplyEveryNthBeforeTheStride) {
+  const std::string dir = fresh_dir("every_nth");
+  fs::copy_file(kShader, dir + "/tiny_stripes.glsl");
+  nlohmann::json settings = nlohmann::json::parse(read_file(kData + "/tiny_stripes.json"));
+  settings["trace"] = {{"every_nth", 2}, {"strategy", "stratified:2"}};
+  write_file_atomic(dir + "/tiny_stripes.json", settings.dump());
+
+  const DenoiseScene plain = load_denoise_scene(dir + "/tiny_stripes.glsl", {"full", 200});
+  const DenoiseScene released = load_denoise_scene(dir + "/tiny_stripes.glsl", {"shader", 200});
+  EXPECT_EQ(plain.trace_every_nth, 1);
+  EXPECT_EQ(released.trace_every_nth, 2);
+  EXPECT_EQ(released.trace_strategy, "stratified:2");
+  // The RGBx width follows the thinned full trace, as the released widths do.
+  EXPECT_LT(released.full_trace_length, plain.full_trace_length);
+  EXPECT_LT(released.program.trace.size(), released.full_trace_length);
+  expect_ours_covers_rgbx(released);
+
+  settings["trace"] = {{"every_nth", 0}};
+  write_file_atomic(dir + "/tiny_stripes.json", settings.dump());
+  EXPECT_THROW(load_denoise_scene(dir + "/tiny_stripes.glsl", {"shader", 200}), std::runtime_error);
+  settings["trace"] = {{"stride", 2}};
+  write_file_atomic(dir + "/tiny_stripes.json", settings.dump());
+  EXPECT_THROW(load_denoise_scene(dir + "/tiny_stripes.glsl", {"shader", 200}), std::runtime_error);
+  fs::remove_all(dir);
+}
+
+TEST(DenoiseProtocolTest, LearningRateSchedules) {
+  DenoiseConfig c;
+  c.learning_rate = 1e-3;
+  c.warmup_steps = 10;
+  c.lr_schedule = "cosine";
+  EXPECT_DOUBLE_EQ(scheduled_learning_rate(c, 0, 110), 1e-4);   // warm-up: (step + 1) / 10
+  EXPECT_DOUBLE_EQ(scheduled_learning_rate(c, 9, 110), 1e-3);
+  EXPECT_DOUBLE_EQ(scheduled_learning_rate(c, 10, 110), 1e-3);  // cosine from the top
+  EXPECT_NEAR(scheduled_learning_rate(c, 60, 110), 5e-4, 1e-12);
+  EXPECT_NEAR(scheduled_learning_rate(c, 110, 110), 0.0, 1e-12);
+  c.lr_schedule = "step";
+  EXPECT_DOUBLE_EQ(scheduled_learning_rate(c, 50, 110), 1e-3);
+  EXPECT_DOUBLE_EQ(scheduled_learning_rate(c, 70, 110), 1e-4);
+  EXPECT_DOUBLE_EQ(scheduled_learning_rate(c, 100, 110), 1e-5);
+  c.lr_schedule = "constant";
+  EXPECT_DOUBLE_EQ(scheduled_learning_rate(c, 100, 110), 1e-3);
+  c.lr_schedule = "linear";
+  EXPECT_THROW(scheduled_learning_rate(c, 100, 110), std::invalid_argument);
+}
+
+TEST(DenoiseProtocolTest, TrainingSeedsShareTheDataAndTheTestSet) {
+  DenoiseConfig a = preset_config("quick"), b = a;
+  a.shader = b.shader = kShader;
+  b.seed = 2;
+  EXPECT_EQ(a.dataset_key(), b.dataset_key());
+  const DenoiseScene scene = load_denoise_scene(kShader);
+  const auto va = test_views(scene, a, "similar"), vb = test_views(scene, b, "similar");
+  ASSERT_EQ(va.size(), vb.size());
+  for (size_t i = 0; i < va.size(); ++i) EXPECT_EQ(va[i].time, vb[i].time);
+  b.data_seed = 3;
+  EXPECT_NE(a.dataset_key(), b.dataset_key());
+  EXPECT_NE(test_views(scene, b, "similar")[0].time, va[0].time);
+  // A stored run from before the split: its one seed was both.
+  nlohmann::json old = to_json(a);
+  old.erase("data_seed");
+  old["seed"] = 5;
+  EXPECT_EQ(denoise_config_from_json(old).data_seed, 5u);
+}
+
+TEST(DenoiseProtocolTest, PresetsStateEveryNumber) {
+  const DenoiseConfig cpu = preset_config("cpu");
+  EXPECT_EQ(cpu.tile_size, 128);
+  EXPECT_EQ(cpu.train_tiles, 1200);
+  EXPECT_EQ(cpu.batch, 6);
+  EXPECT_EQ(cpu.trace_strategy, "shader");
+  EXPECT_EQ(cpu.test_similar + cpu.test_closer + cpu.test_farther, 30);
+  EXPECT_EQ(preset_config("paper").trace_strategy, "shader");
+  EXPECT_EQ(preset_config("quick").trace_strategy, "uniform");
+  EXPECT_THROW(preset_config("huge"), std::invalid_argument);
+  // The JSON round trip keeps every field.
+  DenoiseConfig c = cpu;
+  c.shader = "x.glsl";
+  EXPECT_EQ(to_json(denoise_config_from_json(to_json(c))), to_json(c));
+}
+
+const char* kCsvHeader =
+    "features,view,ours_psnr,ours_ssim,ours_flip,input_psnr,input_ssim,input_flip,ss_psnr,ss_ssim,ss_flip,ss_spp,"
+    "render_s,whiten_s,network_s,ours_mse,input_mse,ss_mse\n";
+
+std::string csv_row(const std::string& features, const std::string& view, double mse, double flip) {
+  char row[256];
+  std::snprintf(row, sizeof row, "%s,%s,%.6f,0.9,%.4f,20,0.5,0.2,nan,nan,nan,nan,0.1,0.01,0.5,%.9g,0.01,nan\n",
+                features.c_str(), view.c_str(), -10 * std::log10(mse), flip, mse);
+  return row;
+}
+
+TEST(DenoiseReportTest, ParsesScoresAndComputesRatiosAndWins) {
+  const TestScore t = parse_test_csv(std::string(kCsvHeader) + csv_row("trace", "closer3", 0.002, 0.1), "x.csv");
+  EXPECT_EQ(t.group, "closer");
+  EXPECT_EQ(t.index, 3);
+  EXPECT_DOUBLE_EQ(t.mse, 0.002);
+  EXPECT_TRUE(std::isnan(t.ss_psnr));
+  // A CSV from before the MSE column: recovered from the PSNR.
+  const TestScore old = parse_test_csv(
+      "features,view,ours_psnr,ours_ssim,ours_flip,input_psnr,input_ssim,input_flip,ss_psnr,ss_ssim,ss_flip,ss_spp\n"
+      "rgbx,similar0,30,0.9,0.1,20,0.5,0.2,31,0.9,0.05,40\n",
+      "old.csv");
+  EXPECT_NEAR(old.mse, 1e-3, 1e-12);
+  EXPECT_THROW(parse_test_csv("features,view\nrgbx,elsewhere1\n", "bad.csv"), std::runtime_error);
+  EXPECT_THROW(parse_test_csv(std::string(kCsvHeader), "short.csv"), std::runtime_error);
+
+  // Two models on the same three images: ours halves the MSE on two, loses on one.
+  const std::string runs = fresh_dir("report");
+  for (const char* features : {"trace", "rgbx"}) {
+    const std::string dir = runs + "/tiny/" + features + "-s1";
+    fs::create_directories(dir + "/tests");
+    write_file_atomic(dir + "/config.json", nlohmann::json{{"config", {{"epochs", 2}}}}.dump());
+    write_file_atomic(dir + "/log.csv", "epoch,train_loss,validation_loss,seconds,step\n1,0.1,0.2,5,10\n2,0.05,0.1,5,20\n");
+    const bool ours = std::string(features) == "trace";
+    const double mse[3] = {ours ? 0.001 : 0.002, ours ? 0.001 : 0.002, ours ? 0.004 : 0.002};
+    const char* views[3] = {"similar0", "similar1", "farther0"};
+    for (int i = 0; i < 3; ++i)
+      write_file_atomic(dir + "/tests/" + views[i] + ".csv",
+                        std::string(kCsvHeader) + csv_row(features, views[i], mse[i], ours ? 0.08 : 0.1));
+  }
+  const std::vector<ModelRun> read = read_shader_runs(runs + "/tiny");
+  ASSERT_EQ(read.size(), 2u);
+  EXPECT_TRUE(read[0].finished());
+  const std::string md = results_markdown({{"tiny", read}}, "test");
+  EXPECT_NE(md.find("| 100% | 80% | 2/3 |"), std::string::npos) << md;  // (1+1+4)/(2+2+2), 0.08/0.1
+  EXPECT_NE(md.find("| tiny | 1 | farther | 1 |"), std::string::npos) << md;
+  EXPECT_NE(md.find("Mean ꟻLIP ours/RGBx over 1 shader(s) (seeds averaged first): **80%**"), std::string::npos) << md;
+  save_learning_curves(read, runs + "/curves.png");
+  EXPECT_TRUE(fs::exists(runs + "/curves.png"));
+  fs::remove_all(runs);
+}
+
+}  // namespace
+}  // namespace st
