@@ -12,7 +12,7 @@ int main(int argc, char** argv) {
   std::string shader, task = "denoise", features = "trace", preset = "quick", out, loss, cache;
   std::string trace, trace_order, lr_schedule;
   int trace_length = 0, warmup = -1;
-  bool show_config = false;
+  bool show_config = false, no_rgbx_in_trace = false, paper_whitening_edges = false;
   int epochs = 0, images = 0, tiles = 0, tile_size = 0, batch = 0, threads = 0, spp = 0, test_spp = 0;
   int test_window = -1;
   double lr = 0, uniform_tiles = -1;
@@ -23,6 +23,10 @@ int main(int argc, char** argv) {
   app.add_option("--preset", preset, "protocol (apps/lib/denoise_config.h): quick (minutes), cpu (about an hour), paper")
       ->check(CLI::IsMember({"quick", "cpu", "paper"}));
   app.add_option("--out", out, "model directory (created; rerun with the same arguments to resume)");
+  app.add_flag("--ablate-rgbx-in-trace", no_rgbx_in_trace,
+               "ablation: subsampling may drop colour and aux, ours does not get the RGBx inputs appended");
+  app.add_flag("--ablate-whitening-edges", paper_whitening_edges,
+               "ablation: whitening squashes equal-percentile channels and maps constants to 0");
   app.add_flag("--show-config", show_config, "print every number of the resolved protocol as JSON and exit");
   app.add_option("--epochs", epochs, "override the preset's epoch count")->check(CLI::PositiveNumber);
   app.add_option("--images", images, "override the number of training images (validation: a quarter)")
@@ -84,6 +88,8 @@ int main(int argc, char** argv) {
     if (!trace.empty()) config.trace_strategy = trace;
     if (trace_length) config.trace_target = trace_length;
     if (!trace_order.empty()) config.trace_order = trace_order;
+    if (no_rgbx_in_trace) config.ours_includes_rgbx = false;
+    if (paper_whitening_edges) config.released_whitening_edge_cases = false;
     if (show_config) {
       std::cout << st::to_json(config).dump(1) << "\n";
       return 0;

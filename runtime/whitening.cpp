@@ -54,7 +54,7 @@ ChannelWhitening channel_parameters(const ChannelState& s, const WhiteningOption
     hi = p1 + o.gamma * width;
     if (o.clip_to_observed) {
       lo = std::max(lo, double(s.min)), hi = std::min(hi, double(s.max));
-      if (width == 0) lo = s.min, hi = s.max;  // equal percentiles: the observed range
+      if (width == 0 && o.released_edge_cases) lo = s.min, hi = s.max;  // equal percentiles: the observed range
     }
   }
   w.lo = static_cast<float>(lo);
@@ -63,7 +63,7 @@ ChannelWhitening channel_parameters(const ChannelState& s, const WhiteningOption
   if (range > 0 && std::isfinite(range) && 2.0 / range > 0) {
     w.scale = static_cast<float>(2.0 / range);
     w.bias = static_cast<float>(-1.0 - lo * (2.0 / range));
-  } else if (o.clip_to_observed) {
+  } else if (o.clip_to_observed && o.released_edge_cases) {
     // As released, z = 2·(x − lo)·1 − 1: a constant channel maps to −1 (behind a bias-free
     // first layer it is that layer's bias).
     w.scale = 2.0f;
@@ -78,13 +78,13 @@ ChannelWhitening channel_parameters(const ChannelState& s, const WhiteningOption
 
 // One thread's block of the in-place mapping; written as plain selects so that GCC
 // vectorises it (no -ffast-math: the NaN test must stay).
-void whiten_range(float* p, size_t n, float scale, float bias, float nan_value, float c) {
+void whiten_range(const float* in, float* out, size_t n, float scale, float bias, float nan_value, float c) {
   for (size_t i = 0; i < n; ++i) {
-    const float x = p[i];
+    const float x = in[i];
     float z = x * scale + bias;
     z = z < -c ? -c : z;
     z = z > c ? c : z;
-    p[i] = x != x ? nan_value : z;
+    out[i] = x != x ? nan_value : z;
   }
 }
 
@@ -131,24 +131,32 @@ std::string hex_float(float v) {
 float WhiteningStats::apply(size_t channel, float x) const {
   const ChannelWhitening& w = channels.at(channel);
   float v = x;
-  whiten_range(&v, 1, w.scale, w.bias, w.nan_value, options.output_clamp);
+  whiten_range(&v, &v, 1, w.scale, w.bias, w.nan_value, options.output_clamp);
   return v;
 }
 
 void whiten_planes(const WhiteningStats& stats, std::span<float* const> planes, size_t count) {
-  if (planes.size() != stats.size())
+  std::vector<const float*> sources(planes.begin(), planes.end());
+  whiten_planes_into(stats, sources, planes, count);
+}
+
+void whiten_planes_into(const WhiteningStats& stats, std::span<const float* const> sources,
+                        std::span<float* const> destinations, size_t count) {
+  if (sources.size() != stats.size() || destinations.size() != stats.size())
     throw std::invalid_argument("whitening statistics have " + std::to_string(stats.size()) + " channels, got " +
-                                std::to_string(planes.size()) + " planes");
+                                std::to_string(sources.size()) + " source and " + std::to_string(destinations.size()) +
+                                " destination planes");
   // Blocks of 16K floats (64 KB) keep a block in L2 and give TBB enough pieces to balance.
   constexpr size_t kBlock = 16384;
   const size_t blocks_per_plane = (count + kBlock - 1) / kBlock;
   const float c = stats.options.output_clamp;
-  tbb::parallel_for(tbb::blocked_range<size_t>(0, planes.size() * blocks_per_plane), [&](const tbb::blocked_range<size_t>& r) {
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, sources.size() * blocks_per_plane), [&](const tbb::blocked_range<size_t>& r) {
     for (size_t b = r.begin(); b != r.end(); ++b) {
       const size_t plane = b / blocks_per_plane, start = (b % blocks_per_plane) * kBlock;
-      if (!planes[plane]) continue;
+      if (!sources[plane] || !destinations[plane]) continue;
       const ChannelWhitening& w = stats.channels[plane];
-      whiten_range(planes[plane] + start, std::min(kBlock, count - start), w.scale, w.bias, w.nan_value, c);
+      whiten_range(sources[plane] + start, destinations[plane] + start, std::min(kBlock, count - start), w.scale,
+                   w.bias, w.nan_value, c);
     }
   });
 }

@@ -39,6 +39,7 @@ struct WhiteningOptions {
   float output_clamp = 2;         // apply time: results clamped to [−c, c]
   bool clip_to_observed = false;  // reference variant: range within the observed [min, max]
   bool nan_to_zero = false;       // reference variant: NaN → 0 instead of the low end (−1)
+  bool released_edge_cases = true;  // with clip_to_observed: the edge cases below (not saved)
   size_t reservoir_size = 16384;  // values kept per channel; statistics are exact below this
   uint64_t seed = 0x5eed;         // reservoir sampling
 };
@@ -97,5 +98,10 @@ WhiteningStats compute_whitening(const std::vector<const float*>& channel_planes
 // Whitens planes[c] (count values each) in place with channel c's parameters; vectorised
 // and multithreaded (TBB). Throws std::invalid_argument when the plane count differs.
 void whiten_planes(const WhiteningStats& stats, std::span<float* const> planes, size_t count);
+
+// The same mapping from source planes into destination planes (count values each) in one
+// pass: what a network input is built with, reading each trace value once.
+void whiten_planes_into(const WhiteningStats& stats, std::span<const float* const> sources,
+                        std::span<float* const> destinations, size_t count);
 
 }  // namespace st

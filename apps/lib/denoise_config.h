@@ -1,8 +1,22 @@
-// The denoising protocol: every number that determines a training run, with the two presets.
+// The denoising protocol: every number that determines a training run, with the presets.
+// `train --show-config` prints them for a preset and its overrides; each model's
+// config.json records them.
 //
-// paper: the reference implementation's protocol (REFERENCE_IMPL.md §2, §4.2, §5.2): 800/80
-//        train/validation images, 1200/120 tiles of 320^2 (a quarter of all 6-per-image tiles),
-//        batch 6, 400 epochs, Adam 1e-4, 1000-sample references (sigma 0.5), input sigma 0.3.
+// paper: the reference implementation's protocol (paper §4, Appendix C): 800/80 train /
+//        validation images, 1200/120 tiles of 320^2, batch 6, 400 epochs (80,000 steps), Adam
+//        1e-4, 1000-sample references (sigma 0.5), input sigma 0.3, the released per-shader
+//        trace subsampling, 30 full test frames. About two days per model on 2 cores.
+// cpu:   the paper's protocol scaled to one model per 40 minutes of these 2 cores (a session
+//        is 180 minutes). Deviations, each with its reason:
+//        - tiles of 128^2 instead of 320^2 (1200/120 of them, as the paper): a step of 6
+//          tiles costs 6x less, and 128^2 still holds the 64-pixel receptive field;
+//        - 400/40 images instead of 800/80: the tiles are 6x smaller, so 400 images still
+//          offer 35 candidates each (14,000) for 1200 picks;
+//        - 24 epochs (4,800 steps) instead of 400: the step budget of a session; Adam at 2e-4
+//          (twice the paper's) with a 200-step warm-up and cosine decay to 0, so that the
+//          short run ends annealed instead of at the noisy constant-rate plateau;
+//        - no uniform quarter of tiles (as the paper); references at the settings' 1000
+//          samples, test frames as the paper (20 similar, 5 closer, 5 farther, full 960x640).
 // quick: a stated small protocol for this 2-core machine: 48/8 images, 256/32 tiles of 64^2
 //        (+16-pixel margin; a quarter of them drawn uniformly, the rest by the paper's rule),
 //        batch 4, 10 epochs (640 steps), Adam 5e-4 (a larger step than the paper's because
@@ -10,7 +24,7 @@
 //        against unbiased noisy targets learns the same mean; more tiles beat cleaner ones at
 //        this budget) and 128-sample test references over the centred 320x320 window of each
 //        test image; the test set keeps the paper's groups with fewer images (2 similar,
-//        1 closer, 1 farther).
+//        1 closer, 1 farther); uniform subsampling to 200 channels.
 #pragma once
 
 #include <cstdint>
@@ -51,12 +65,16 @@ struct DenoiseConfig {
   std::string trace_strategy = "uniform";
   int trace_target = 200;
   std::string trace_order = "program";
+  // Ablation switches (both true is the released behaviour): ours sees every RGBx input;
+  // whitening uses the released edge cases (runtime/whitening.h).
+  bool ours_includes_rgbx = true;
+  bool released_whitening_edge_cases = true;
   int test_similar = 2, test_closer = 1, test_farther = 1;
 
   // What the dataset depends on (tiles, references, whitening): models with equal keys and
   // different feature sets share their tiles.
   std::string dataset_key() const;
-  TraceChoice trace_choice() const { return {trace_strategy, trace_target, trace_order}; }
+  TraceChoice trace_choice() const { return {trace_strategy, trace_target, trace_order, ours_includes_rgbx}; }
 };
 
 // The learning rate at 0-based step `step` of `total_steps`.

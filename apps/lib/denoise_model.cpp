@@ -1,5 +1,6 @@
 #include "apps/lib/denoise_model.h"
 
+#include <stdexcept>
 #include <vector>
 
 #include "apps/lib/hashing.h"
@@ -8,7 +9,8 @@ namespace st {
 
 ModelShape model_shape(const DenoiseScene& scene, const DenoiseConfig& config) {
   ModelShape shape;
-  shape.layout = make_feature_layout(scene.program, config.features, scene.aux_names, scene.rgbx_aux);
+  shape.layout = make_feature_layout(scene.program, config.features, scene.aux_names, scene.rgbx_aux,
+                                     config.ours_includes_rgbx);
   shape.net.input_channels = shape.layout.size();
   shape.net.colour_inputs = shape.layout.colour_inputs;
   shape.net.padding = Padding::Valid;
@@ -30,8 +32,9 @@ std::string whitening_tag(const DenoiseScene& scene, const FeatureLayout& layout
          std::to_string(layout.size()) + " names " + names.hex();
 }
 
-WhiteningOptions denoise_whitening_options() {
+WhiteningOptions denoise_whitening_options(const DenoiseConfig& config) {
   WhiteningOptions o;
+  o.released_edge_cases = config.released_whitening_edge_cases;
   o.clip_to_observed = true;
   o.nan_to_zero = true;
   return o;
@@ -51,10 +54,13 @@ void fix_colour_channels(WhiteningStats& stats, const FeatureLayout& layout) {
 
 void fill_whitened(const Frame& frame, const FeatureLayout& layout, const WhiteningStats& stats, Tensor& input,
                    int b) {
-  gather_features(frame, layout, input, b);
+  if (input.c() != layout.size() || input.h() != frame.height || input.w() != frame.width || b < 0 || b >= input.n())
+    throw std::invalid_argument("fill_whitened: input tensor " + input.shape_string() + " does not fit a " +
+                                std::to_string(layout.size()) + "-channel " + std::to_string(frame.width) + "x" +
+                                std::to_string(frame.height) + " frame");
   std::vector<float*> planes(size_t(layout.size()));
   for (int c = 0; c < layout.size(); ++c) planes[size_t(c)] = input.plane(b, c);
-  whiten_planes(stats, planes, input.plane_size());
+  whiten_planes_into(stats, feature_planes(frame, layout), planes, input.plane_size());
 }
 
 }  // namespace st

@@ -32,7 +32,7 @@ std::string whitening_tag(const DenoiseScene& scene, const FeatureLayout& layout
 
 // The reference implementation's variant (REFERENCE_IMPL.md §4.1): NaN -> 0, range within
 // the observed extremes; colour channels fixed to z = 2c - 1.
-WhiteningOptions denoise_whitening_options();
+WhiteningOptions denoise_whitening_options(const DenoiseConfig& config);
 void fix_colour_channels(WhiteningStats& stats, const FeatureLayout& layout);
 
 // Fills image `b` of `input` from `frame` and whitens it in place.

@@ -20,6 +20,8 @@ namespace {
 using Clock = std::chrono::steady_clock;
 double seconds_since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
 
+}  // namespace
+
 RenderRequest window_request(const DenoiseScene& scene, const CameraSample& view, const ImageWindow& window,
                              int threads) {
   RenderRequest r;
@@ -35,7 +37,6 @@ RenderRequest window_request(const DenoiseScene& scene, const CameraSample& view
   return r;
 }
 
-}  // namespace
 
 ImageWindow evaluation_window(const DenoiseScene& scene, const DenoiseConfig& config) {
   if (config.test_window <= 0) return {0, 0, scene.image_width, scene.image_height};
@@ -100,7 +101,7 @@ LoadedDenoiser::Result LoadedDenoiser::denoise(const CameraSample& view, uint64_
   result.render_seconds = seconds_since(t0);
 
   t0 = Clock::now();
-  Tensor input(1, shape_.layout.size(), r.height, r.width);
+  Tensor input = Tensor::uninitialized(1, shape_.layout.size(), r.height, r.width);  // every value is written
   fill_whitened(frame, shape_.layout, stats_, input, 0);
   result.whiten_seconds = seconds_since(t0);
 

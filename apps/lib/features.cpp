@@ -54,7 +54,7 @@ std::vector<NodeId> aux_plane_nodes(const Program& program) {
 
 FeatureLayout make_feature_layout(const Program& program, FeatureSet set,
                                   const std::vector<std::string>& frame_aux_names,
-                                  const std::vector<std::string>& selected_aux) {
+                                  const std::vector<std::string>& selected_aux, bool ours_includes_rgbx) {
   FeatureLayout layout;
   layout.set = set;
   static const char* kColourNames[3] = {"R", "G", "B"};
@@ -82,7 +82,7 @@ FeatureLayout make_feature_layout(const Program& program, FeatureSet set,
       }
     // Ours sees everything RGBx sees: an aux feature the trace does not hold is appended.
     const std::vector<NodeId> nodes = aux_plane_nodes(program);
-    for (int plane : aux_planes)
+    for (int plane : ours_includes_rgbx ? aux_planes : std::vector<int>{})
       if (size_t(plane) >= nodes.size() || in_trace(nodes[size_t(plane)]) == ptrdiff_t(program.trace.size()))
         add(FeatureSource::Kind::Aux, plane, "aux." + frame_aux_names[size_t(plane)]);
     return layout;
@@ -95,15 +95,11 @@ FeatureLayout make_feature_layout(const Program& program, FeatureSet set,
   return layout;
 }
 
-void gather_features(const Frame& frame, const FeatureLayout& layout, Tensor& input, int batch_index) {
-  if (input.c() != layout.size() || input.h() != frame.height || input.w() != frame.width ||
-      batch_index < 0 || batch_index >= input.n())
-    throw std::invalid_argument("gather_features: input tensor " + input.shape_string() + " does not fit a " +
-                                std::to_string(layout.size()) + "-channel " + std::to_string(frame.width) + "x" +
-                                std::to_string(frame.height) + " frame");
+std::vector<const float*> feature_planes(const Frame& frame, const FeatureLayout& layout) {
   const size_t plane = size_t(frame.width) * frame.height;
+  std::vector<const float*> planes(size_t(layout.size()));
   for (int c = 0; c < layout.size(); ++c) {
-    const FeatureSource& s = layout.channels[c];
+    const FeatureSource& s = layout.channels[size_t(c)];
     const std::vector<float>* source = nullptr;
     switch (s.kind) {
       case FeatureSource::Kind::Trace: source = &frame.trace; break;
@@ -112,9 +108,22 @@ void gather_features(const Frame& frame, const FeatureLayout& layout, Tensor& in
       case FeatureSource::Kind::Aux: source = &frame.aux; break;
     }
     if (source->size() < (size_t(s.index) + 1) * plane)
-      throw std::invalid_argument("gather_features: the frame lacks " + layout.names[c]);
-    std::memcpy(input.plane(batch_index, c), source->data() + size_t(s.index) * plane, plane * sizeof(float));
+      throw std::invalid_argument("the frame lacks input channel " + layout.names[size_t(c)]);
+    planes[size_t(c)] = source->data() + size_t(s.index) * plane;
   }
+  return planes;
+}
+
+void gather_features(const Frame& frame, const FeatureLayout& layout, Tensor& input, int batch_index) {
+  if (input.c() != layout.size() || input.h() != frame.height || input.w() != frame.width ||
+      batch_index < 0 || batch_index >= input.n())
+    throw std::invalid_argument("gather_features: input tensor " + input.shape_string() + " does not fit a " +
+                                std::to_string(layout.size()) + "-channel " + std::to_string(frame.width) + "x" +
+                                std::to_string(frame.height) + " frame");
+  const std::vector<const float*> planes = feature_planes(frame, layout);
+  const size_t plane = size_t(frame.width) * frame.height;
+  for (int c = 0; c < layout.size(); ++c)
+    std::memcpy(input.plane(batch_index, c), planes[size_t(c)], plane * sizeof(float));
 }
 
 }  // namespace st

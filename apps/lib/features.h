@@ -41,7 +41,11 @@ struct FeatureLayout {
 // std::runtime_error when a listed aux output is not among `frame_aux_names`.
 FeatureLayout make_feature_layout(const Program& program, FeatureSet set,
                                   const std::vector<std::string>& frame_aux_names,
-                                  const std::vector<std::string>& selected_aux);
+                                  const std::vector<std::string>& selected_aux, bool ours_includes_rgbx = true);
+
+// The frame plane behind each input channel. Throws std::invalid_argument when the frame
+// lacks one.
+std::vector<const float*> feature_planes(const Frame& frame, const FeatureLayout& layout);
 
 // Copies frame planes into image `batch_index` of `input` (shape (B, layout.size(), H, W),
 // H x W = the frame's window). NaN and infinities are kept (whitening maps them).

@@ -50,6 +50,8 @@ DenoiseScene load_denoise_scene(const std::string& shader_path, const TraceChoic
   options.target = trace.target;
   options.trace_order = trace.order;
   options.every_nth = s.trace_every_nth;
+  options.keep_outputs = trace.ours_includes_rgbx;
+  s.ours_includes_rgbx = trace.ours_includes_rgbx;
   Program full = *compiled.program;
   TracePipelineOptions full_options = options;
   full_options.strategy = "full";

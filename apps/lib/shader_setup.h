@@ -21,6 +21,7 @@ struct TraceChoice {
   std::string strategy = "uniform";
   int target = 200;
   std::string order = "program";  // program | depth_first
+  bool ours_includes_rgbx = true;  // subsampling keeps colour and aux; false only for the ablation
 };
 
 struct DenoiseScene {
@@ -29,6 +30,7 @@ struct DenoiseScene {
   size_t full_trace_length = 0;           // trace length with strategy "full" after every_nth (the RGBx width)
   std::string trace_strategy;             // the strategy that ran (after resolving "shader")
   int trace_every_nth = 1;
+  bool ours_includes_rgbx = true;         // TraceChoice's
   std::unique_ptr<Renderer> renderer;
   std::string scene_hash;                 // shader + settings + textures
   std::string trace_hash;                 // the trace manifest: which values the trace passes kept

@@ -120,7 +120,7 @@ void copy_reference(const std::vector<float>& ref, Tensor& target, int b) {
 
 WhiteningStats compute_statistics(const DenoiseDataset& data, const FeatureLayout& layout, const DenoiseConfig& config,
                                   std::ostream* log) {
-  WhiteningAccumulator acc(size_t(layout.size()), denoise_whitening_options());
+  WhiteningAccumulator acc(size_t(layout.size()), denoise_whitening_options(config));
   const auto& tiles = data.tiles().train;
   const int T = config.tile_size;
   Tensor buffer(1, layout.size(), T, T);

@@ -51,7 +51,9 @@ const std::vector<TracePass>& trace_passes() {
       {"order", [](Program& p, const TracePipelineOptions& o) { return order_trace(p, o.trace_order); }},
       {"subsample",
        [](Program& p, const TracePipelineOptions& o) {
-         PassOutcome r = subsample_trace(p, parse_subsample_strategy(o.strategy), o.target);
+         SubsampleStrategy strategy = parse_subsample_strategy(o.strategy);
+         strategy.keep_outputs = o.keep_outputs;
+         PassOutcome r = subsample_trace(p, strategy, o.target);
          r.note = o.strategy + " to " + std::to_string(o.target) + (r.note.empty() ? "" : ": " + r.note);
          return r;
        }},

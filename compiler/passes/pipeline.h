@@ -20,6 +20,7 @@ struct TracePipelineOptions {
   std::string strategy = "uniform";          // uniform|stratified[:K]|loop:K|first|last|first_last|mean_var|cluster|ranked:FILE|full
   int target = 200;                          // target trace length
   int every_nth = 1;                         // keep every n-th candidate before de-duplication
+  bool keep_outputs = true;                  // subsampling keeps colour and aux (subsample.h)
   bool emulate_branches = false;             // Appendix G: zero values of branches not taken / finished loops
   std::string dump_after;                    // pass name, prints graph text after it
   bool time_passes = false;

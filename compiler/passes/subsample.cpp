@@ -302,7 +302,8 @@ PassOutcome subsample_trace(Program& program, const SubsampleStrategy& strategy,
   // The outputs (colour and every aux feature) are always kept, and count against the
   // target: "ours" then sees everything RGBx sees (REFERENCE_IMPL.md §1.10-1.11).
   std::unordered_set<NodeId> outputs;
-  for (const Output& o : program.outputs) outputs.insert(o.components.begin(), o.components.end());
+  if (strategy.keep_outputs)
+    for (const Output& o : program.outputs) outputs.insert(o.components.begin(), o.components.end());
   // An importance file scores the channels of the whole trace.
   const bool ranked = strategy.kind == Kind::Ranked || strategy.kind == Kind::RankedLow;
   const std::vector<double> all_scores = ranked ? read_importance_file(strategy.file, before) : std::vector<double>{};

@@ -40,6 +40,7 @@ struct SubsampleStrategy {
   Kind kind = Kind::Uniform;
   int k = 0;          // Loop: the stride in iterations; Stratified: the block size; 0 = automatic
   uint64_t seed = 0x5eed5;  // Stratified
+  bool keep_outputs = true; // false: outputs are channels like any other (an ablation)
   std::string file;   // Ranked, RankedLow: importance file
 };
 

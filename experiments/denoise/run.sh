@@ -5,7 +5,12 @@
 # ours, and update this preset's section of experiments/denoise/RESULTS.md in place.
 #
 #   experiments/denoise/run.sh --preset cpu [--shaders "mandelbrot mandelbulb"] [--seeds "1 2"]
-#                              [--build build] [--threads N] [any further train overrides]
+#                              [--build build] [--threads N] [--features "rgbx trace"]
+#                              [--score-only] [--variant NAME] [any further train overrides]
+#
+# --variant NAME keeps an ablation apart: its runs go to runs/<preset>-NAME/ and its table
+# to the section "<preset>-NAME" of RESULTS.md, e.g.
+#   run.sh --preset quick --shaders mandelbrot --seeds "1 2" --variant no_rgbx_in_trace --ablate-rgbx-in-trace
 #
 # Small files, meant to be committed, so that an experiment longer than a session goes on in
 # the next one: experiments/denoise/runs/<preset>/<shader>/<features>-s<seed>/ (config.json,
@@ -22,6 +27,9 @@ shaders="bricks gear mandelbrot mandelbulb oceanic trippy_heart venice"
 seeds=1
 build=build
 threads=0
+feature_sets="rgbx trace"
+score_only=0
+variant=""
 extra=()
 while (($#)); do
   case "$1" in
@@ -30,6 +38,9 @@ while (($#)); do
     --seeds) seeds=$2; shift 2 ;;
     --build) build=$2; shift 2 ;;
     --threads) threads=$2; shift 2 ;;
+    --features) feature_sets=$2; shift 2 ;;
+    --score-only) score_only=1; shift ;;  # score the finished models, train nothing
+    --variant) variant=$2; shift 2 ;;
     *) extra+=("$1"); shift ;;
   esac
 done
@@ -37,21 +48,22 @@ for tool in train infer denoise_report; do
   [[ -x "$build/apps/$tool" ]] || { echo "run.sh: $build/apps/$tool is not built (bash scripts/setup.sh)" >&2; exit 1; }
 done
 
-runs="experiments/denoise/runs/$preset"
-scratch="out/denoise/$preset"
+label=$preset${variant:+-$variant}
+runs="experiments/denoise/runs/$label"
+scratch="out/denoise/$label"
 results=experiments/denoise/RESULTS.md
 
 update_results() {
   local all="" section
   for d in "$runs"/*/; do [[ -d "$d" ]] && all+=" $(basename "$d")"; done
-  section=$("$build/apps/denoise_report" --runs "$runs" --preset "$preset" --shaders "$all")
-  local begin="<!-- results:$preset -->" end="<!-- /results:$preset -->"
+  section=$("$build/apps/denoise_report" --runs "$runs" --preset "$label" --shaders "$all")
+  local begin="<!-- results:$label -->" end="<!-- /results:$label -->"
   [[ -f "$results" ]] || printf '# Denoising results\n' > "$results"
   if ! grep -qF "$begin" "$results"; then
-    printf '\n## %s preset\n\n%s\n%s\n' "$preset" "$begin" "$end" >> "$results"
+    printf '\n## %s\n\n%s\n%s\n' "$label" "$begin" "$end" >> "$results"
   fi
   # Replace what stands between this preset's markers, leave the rest of the file alone.
-  awk -v begin="$begin" -v end="$end" -v body="$section" -v cmd="experiments/denoise/run.sh --preset $preset${extra[*]:+ ${extra[*]}}" \
+  awk -v begin="$begin" -v end="$end" -v body="$section" -v cmd="experiments/denoise/run.sh --preset $preset${variant:+ --variant $variant}${extra[*]:+ ${extra[*]}}" \
       -v date="$(date -u +%Y-%m-%d)" '
     $0 == begin { print; print "Updated " date " by `" cmd "`."; print ""; print body; skip = 1; next }
     $0 == end { skip = 0 }
@@ -67,6 +79,14 @@ train_model() {  # shader features seed
     --out "$model" --cache "$scratch/$1/references" --threads "$threads" "${extra[@]}" 2> "$log" ||
     { echo "run.sh: training $1/$2-s$3 failed, see $log" >&2; tail -3 "$log" >&2; return 1; }
   tail -1 "$log" >&2
+}
+
+trained() {  # model directory: true when every planned epoch is in its log
+  local dir=$1 planned done_epochs
+  [[ -f "$dir/config.json" && -f "$dir/log.csv" ]] || return 1
+  planned=$(grep -o '"epochs": [0-9]*' "$dir/config.json" | grep -o '[0-9]*$')
+  done_epochs=$(($(grep -c . "$dir/log.csv") - 1))
+  ((done_epochs >= planned))
 }
 
 score_model() {  # shader features seed
@@ -90,11 +110,15 @@ score_model() {  # shader features seed
 for shader in $shaders; do
   for seed in $seeds; do
     ok=1
-    for features in rgbx trace; do train_model "$shader" "$features" "$seed" || ok=0; done
+    if ((!score_only)); then
+      for features in $feature_sets; do train_model "$shader" "$features" "$seed" || ok=0; done
+    fi
     ((ok)) || continue
-    for features in rgbx trace; do score_model "$shader" "$features" "$seed"; done
+    for features in $feature_sets; do
+      if trained "$runs/$shader/$features-s$seed"; then score_model "$shader" "$features" "$seed"; fi
+    done
     update_results
   done
 done
 update_results
-echo "run.sh: $results updated (section '$preset')" >&2
+echo "run.sh: $results updated (section '$label')" >&2

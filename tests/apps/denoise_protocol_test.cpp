@@ -59,6 +59,12 @@ TEST(DenoiseProtocolTest, OursSeesEveryRgbxFeatureEvenWhenTheTraceIsTiny) {
   // With target 1 the outputs alone are kept: colour (4 components) and depth.
   const DenoiseScene tiny = load_denoise_scene(kShader, {"uniform", 1});
   EXPECT_LE(tiny.program.trace.size(), 5u);
+  // The ablation switch: one channel, and no aux appended.
+  const DenoiseScene ablated = load_denoise_scene(kShader, {"uniform", 1, "program", false});
+  EXPECT_EQ(ablated.program.trace.size(), 1u);
+  const FeatureLayout layout =
+      make_feature_layout(ablated.program, FeatureSet::Trace, ablated.aux_names, ablated.rgbx_aux, false);
+  for (const std::string& name : layout.names) EXPECT_NE(name, "aux.depth");
 }
 
 TEST(DenoiseProtocolTest, TheSuiteAtThePresetsKeepsColourAndAux) {
