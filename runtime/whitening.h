@@ -13,8 +13,7 @@
 // end of the clamping range, the paper) or 0 with `nan_to_zero` (REFERENCE_IMPL §4.1).
 // Two variants:
 //   - the paper's (default): as above;
-//   - the reference implementation's (`clip_to_observed`, REFERENCE_IMPL §4.1, what
-//     `train` uses): the range never extends past the observed [min, max]; a non-discrete
+//   - the released implementation's (`clip_to_observed`, what `train` uses): the range never extends past the observed [min, max]; a non-discrete
 //     channel whose two percentiles are equal uses [min, max] instead of being squashed to
 //     a constant; a constant channel maps to −1 instead of 0 (behind a bias-free first
 //     layer it then acts as that layer's bias).

@@ -21,6 +21,7 @@
 #include "compiler/graph_text.h"
 #include "compiler/passes/loop_classes.h"
 #include "compiler/passes/pipeline.h"
+#include "compiler/passes/subsample.h"
 #include "compiler/trace_manifest.h"
 
 namespace st {
@@ -104,7 +105,7 @@ struct TraceInfoOptions {
 
 void add_trace_options(CLI::App& app, TraceInfoOptions& t) {
   app.add_option("--trace", t.trace,
-                 "trace strategy STRATEGY[:TARGET]: uniform, loop[:K], first, last, first_last, mean_var, cluster, "
+                 "trace strategy STRATEGY[:TARGET]: uniform, stratified[:K], loop[:K], first, last, first_last, mean_var, cluster, "
                  "ranked:FILE, ranked_low:FILE, full (default uniform)");
   app.add_option("--trace-target", t.target, "target trace length (default 200)");
   app.add_option("--disable-pass", t.disabled_passes, "switch a trace pass off (repeatable)");
@@ -119,17 +120,7 @@ void add_trace_options(CLI::App& app, TraceInfoOptions& t) {
 TracePipelineOptions pipeline_options(const TraceInfoOptions& t) {
   TracePipelineOptions o;
   o.target = t.target;
-  o.strategy = t.trace;
-  // STRATEGY:TARGET, where a trailing number after the strategy's own parameter is the target
-  // ("uniform:300", "loop:4:300", "ranked:FILE:300"); "loop:4" alone is a stride.
-  const size_t colon = t.trace.rfind(':');
-  if (colon != std::string::npos) {
-    const std::string tail = t.trace.substr(colon + 1), head = t.trace.substr(0, colon);
-    char* end = nullptr;
-    const long n = std::strtol(tail.c_str(), &end, 10);
-    const bool numeric = !tail.empty() && end && *end == 0 && n > 0;
-    if (numeric && (head != "loop" || head.find(':') != std::string::npos)) o.strategy = head, o.target = static_cast<int>(n);
-  }
+  o.strategy = split_strategy_and_target(t.trace, &o.target);
   o.disabled_passes = t.disabled_passes;
   o.dump_after = t.dump_after;
   o.time_passes = t.time_passes;
@@ -160,7 +151,7 @@ void print_trace_passes(const Program& p, const TraceInfoOptions& t) {
     std::printf("  %-14s %10zu %10zu %10.2f  %s\n", r.pass.c_str(), r.trace_length_after, r.removed, r.millis,
                 r.note.c_str());
 
-  std::vector<std::string> strategies = {"full", "uniform", "loop", "first", "last", "first_last", "mean_var", "cluster"};
+  std::vector<std::string> strategies = {"full", "uniform", "stratified", "loop", "first", "last", "first_last", "mean_var", "cluster"};
   if (!t.importance.empty()) {
     strategies.push_back("ranked:" + t.importance);
     strategies.push_back("ranked_low:" + t.importance);

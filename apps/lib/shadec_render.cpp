@@ -25,6 +25,7 @@
 #include "apps/lib/shader_settings.h"
 #include "compiler/compile.h"
 #include "compiler/passes/pipeline.h"
+#include "compiler/passes/subsample.h"
 #include "compiler/trace_manifest.h"
 #include "runtime/camera_sampler.h"
 #include "runtime/exr_io.h"
@@ -91,24 +92,13 @@ FovMode parse_fov(const std::string& text, float& degrees) {
   throw UserError("unknown field of view '" + text + "' (expected small, regular, small_separable or degrees)");
 }
 
-// "uniform", "uniform:300", "loop:4", "loop:4:300", "ranked:FILE", "ranked:FILE:300".
+// STRATEGY[:TARGET] (compiler/passes/subsample.h).
 void parse_trace_option(const std::string& text, TracePipelineOptions& options) {
-  std::string strategy = text;
-  const bool has_parameter = text.rfind("loop:", 0) == 0 || text.rfind("ranked:", 0) == 0;
-  const size_t colon = text.rfind(':');
-  const size_t first_colon = text.find(':');
-  if (colon != std::string::npos && (!has_parameter || colon != first_colon)) {
-    const std::string target = text.substr(colon + 1);
-    char* end = nullptr;
-    const long t = std::strtol(target.c_str(), &end, 10);
-    if (!target.empty() && end && *end == 0 && t > 0 && t < (1L << 24)) {
-      options.target = int(t);
-      strategy = text.substr(0, colon);
-    } else if (!has_parameter) {
-      throw UserError("--trace '" + text + "': expected STRATEGY or STRATEGY:TARGET with a positive TARGET");
-    }
+  try {
+    options.strategy = split_strategy_and_target(text, &options.target);
+  } catch (const std::invalid_argument& e) {
+    throw UserError(std::string("--trace: ") + e.what());
   }
-  options.strategy = strategy;
 }
 
 size_t physical_memory_bytes() {

@@ -18,8 +18,8 @@
 //     "aux": ["normal", "depth", ...], "rgbx_channels": N,
 //     "reference_trace_length"?: {"full": L, "simplified": L},
 //     "trace"?: {"every_nth"?: n, "strategy"?: "stratified:K"|"full"|...} }
-// "trace" is how the reference implementation subsampled this shader's trace for its
-// released models (REFERENCE_IMPL.md §1.11); presets that follow it use these values.
+// "trace" is how the paper's released implementation subsampled this shader's trace for its
+// released models; presets that follow it use these values.
 // Every split must be present and carry the ranges its mode reads; unknown keys are errors.
 #pragma once
 

@@ -11,6 +11,7 @@
 #include "compiler/passes/drop_constants.h"
 #include "compiler/passes/drop_duplicates.h"
 #include "compiler/passes/emulate_branches.h"
+#include "compiler/passes/every_nth.h"
 #include "compiler/passes/loop_classes.h"
 #include "compiler/passes/subsample.h"
 #include "compiler/passes/trace_order.h"
@@ -28,21 +29,14 @@ struct TracePass {
   std::function<PassOutcome(Program&, const TracePipelineOptions&)> run;
 };
 
-// The pipeline, in order. every_nth thins the candidates before anything else, as the
-// reference implementation's compile-time `every_nth` (REFERENCE_IMPL.md §1.11). Black boxes go before affine neighbours because an affine node
-// whose operand is hidden in a black box must stay (it is then the only witness); loop
-// classes go before subsampling so that strategies see iterative loops already reduced;
-// emulation goes last so that only the final channels are wrapped.
+// The pipeline, in order. every_nth thins the raw candidates, as the released
+// implementation did before its de-duplication. Black boxes go before affine neighbours
+// because an affine node whose operand is hidden in a black box must stay (it is then the
+// only witness); loop classes go before subsampling so that strategies see iterative loops
+// already reduced; emulation goes last so that only the final channels are wrapped.
 const std::vector<TracePass>& trace_passes() {
   static const std::vector<TracePass> passes = {
-      {"every_nth",
-       [](Program& p, const TracePipelineOptions& o) {
-         if (o.every_nth <= 1) return PassOutcome{0, "off (every_nth 1)"};
-         size_t index = 0;
-         const size_t n = size_t(o.every_nth);
-         const size_t removed = filter_trace(p, [&](NodeId) { return index++ % n == 0; });
-         return PassOutcome{removed, "every " + std::to_string(n) + "th candidate"};
-       }},
+      {"every_nth", [](Program& p, const TracePipelineOptions& o) { return keep_every_nth(p, o.every_nth); }},
       {"constants", [](Program& p, const TracePipelineOptions&) { return drop_constants(p); }},
       {"duplicates", [](Program& p, const TracePipelineOptions&) { return drop_duplicates(p); }},
       {"blackbox", [](Program& p, const TracePipelineOptions&) { return drop_blackbox_internals(p); }},

@@ -1,6 +1,7 @@
 #include "compiler/passes/subsample.h"
 
 #include <algorithm>
+#include <cstdlib>
 #include <cmath>
 #include <fstream>
 #include <limits>
@@ -133,6 +134,26 @@ SubsampleStrategy parse_subsample_strategy(const std::string& text) {
                                 "ranked:FILE, ranked_low:FILE or full)");
   }
   return s;
+}
+
+std::string split_strategy_and_target(const std::string& text, int* target) {
+  std::string strategy = text;
+  const size_t first = text.find(':'), last = text.rfind(':');
+  const std::string head = text.substr(0, first);
+  const bool has_parameter = head == "loop" || head == "stratified" || head == "ranked" || head == "ranked_low";
+  if (last != std::string::npos && (!has_parameter || last != first)) {
+    const std::string tail = text.substr(last + 1);
+    char* end = nullptr;
+    const long n = std::strtol(tail.c_str(), &end, 10);
+    if (!tail.empty() && end && *end == 0 && n > 0 && n < (1L << 24)) {
+      if (target) *target = int(n);
+      strategy = text.substr(0, last);
+    } else if (!has_parameter) {
+      throw std::invalid_argument("trace strategy '" + text + "': expected STRATEGY or STRATEGY:TARGET with a positive TARGET");
+    }
+  }
+  parse_subsample_strategy(strategy);  // throws naming the accepted forms
+  return strategy;
 }
 
 size_t uniform_stride(size_t length, size_t target) {
@@ -300,7 +321,7 @@ PassOutcome subsample_trace(Program& program, const SubsampleStrategy& strategy,
   if (strategy.kind == Kind::Full) return {};
 
   // The outputs (colour and every aux feature) are always kept, and count against the
-  // target: "ours" then sees everything RGBx sees (REFERENCE_IMPL.md §1.10-1.11).
+  // target: "ours" then sees everything RGBx sees, as in the released implementation.
   std::unordered_set<NodeId> outputs;
   if (strategy.keep_outputs)
     for (const Output& o : program.outputs) outputs.insert(o.components.begin(), o.components.end());

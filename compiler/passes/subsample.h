@@ -7,7 +7,7 @@
 //                positions with a fractional stride (exactly `target` channels)
 //   stratified[:K]  one channel drawn uniformly at random (fixed seed) from every block of
 //                K consecutive channels, K chosen as uniform's stride when not given: the
-//                reference implementation's "uniform" (REFERENCE_IMPL.md §1.11)
+//                "uniform" subsampling of the paper's released implementation
 //   loop:K       in every plain loop keep every K-th iteration (0, K, 2K, ...); `loop`
 //                alone picks the largest K that still leaves at least the target
 //   first, last, first_last
@@ -46,6 +46,13 @@ struct SubsampleStrategy {
 
 // Throws std::invalid_argument naming the strategy and the accepted forms.
 SubsampleStrategy parse_subsample_strategy(const std::string& text);
+
+// The command-line form STRATEGY[:TARGET] ("uniform:300", "loop:4", "loop:4:300",
+// "stratified:2", "stratified:2:150", "ranked:FILE:300"): a strategy that takes a parameter
+// (loop, stratified, ranked, ranked_low) reads the first field after it as that parameter;
+// a last field that is a positive integer after that is the target. Sets *target only when
+// one is given. Throws std::invalid_argument when the strategy is not valid.
+std::string split_strategy_and_target(const std::string& text, int* target);
 
 // The integer stride n whose every-n-th selection of `length` channels is closest to `target`.
 size_t uniform_stride(size_t length, size_t target);

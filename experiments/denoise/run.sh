@@ -71,12 +71,25 @@ update_results() {
   mv "$results.tmp" "$results"
 }
 
+# The cpu preset's references are the settings' 1000 samples where a shader is cheap. For the
+# expensive ones that would take 4-12 hours per shader on 2 cores (1-spp render times in
+# experiments/gallery/table.md are 18-55x mandelbrot's), so they train against 64-sample
+# references (an L2 loss against unbiased noisy targets has the same minimiser) and are
+# scored against 256-sample ones; the figures then include that reference's noise.
+preset_overrides() {  # shader
+  [[ $preset == cpu ]] || return 0
+  case $1 in
+    bricks|gear|mandelbulb|oceanic|venice) echo "--spp 64 --test-spp 256" ;;
+  esac
+}
+
 train_model() {  # shader features seed
   local model="$runs/$1/$2-s$3" log="$scratch/$1/$2-s$3.train.log"
   mkdir -p "$model" "$scratch/$1"
   echo "== $1: training $2 (seed $3), log $log" >&2
+  # shellcheck disable=SC2046  # the overrides are words
   "$build/apps/train" --shader "shaders/$1.glsl" --task denoise --features "$2" --preset "$preset" --seed "$3" \
-    --out "$model" --cache "$scratch/$1/references" --threads "$threads" "${extra[@]}" 2> "$log" ||
+    --out "$model" --cache "$scratch/$1/references" --threads "$threads" $(preset_overrides "$1") "${extra[@]}" 2> "$log" ||
     { echo "run.sh: training $1/$2-s$3 failed, see $log" >&2; tail -3 "$log" >&2; return 1; }
   tail -1 "$log" >&2
 }

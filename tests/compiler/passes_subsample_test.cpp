@@ -113,6 +113,24 @@ TEST(PassesSubsampleTest, StratifiedKeepsOneRandomChannelPerBlock) {
   EXPECT_THROW(parse_subsample_strategy("stratified:0"), std::invalid_argument);
 }
 
+TEST(PassesSubsampleTest, StrategyAndTargetSplitAtTheRightColon) {
+  int target = 0;
+  EXPECT_EQ(split_strategy_and_target("uniform", &target), "uniform");
+  EXPECT_EQ(target, 0);  // untouched
+  EXPECT_EQ(split_strategy_and_target("uniform:300", &target), "uniform");
+  EXPECT_EQ(target, 300);
+  target = 0;
+  EXPECT_EQ(split_strategy_and_target("stratified:2", &target), "stratified:2");  // a block size
+  EXPECT_EQ(target, 0);
+  EXPECT_EQ(split_strategy_and_target("stratified:2:150", &target), "stratified:2");
+  EXPECT_EQ(target, 150);
+  EXPECT_EQ(split_strategy_and_target("loop:4", &target), "loop:4");
+  EXPECT_EQ(split_strategy_and_target("ranked_low:x.txt:20", &target), "ranked_low:x.txt");
+  EXPECT_EQ(target, 20);
+  EXPECT_THROW(split_strategy_and_target("uniform:many", &target), std::invalid_argument);
+  EXPECT_THROW(split_strategy_and_target("nonsense", &target), std::invalid_argument);
+}
+
 TEST(PassesSubsampleTest, EveryStrategyKeepsTheOutputs) {
   for (const char* strategy : {"uniform", "stratified:5", "loop:5", "first", "last", "mean_var", "cluster"}) {
     TestProgram t;
