@@ -7,7 +7,8 @@
 // backward, Adam) with same padding on 1x200x128x128 and 4x200x96x96, the same with N = 20, and
 // the peak memory of a training step on 1x200x320x320 (measured first, in a fresh process state).
 // GFLOP/s counts 2 flops per multiply-add; a training step is forward + weight gradients + input
-// gradients (all layers but the first). Peak = 2 x 16-lane FMA per cycle per core, measured below.
+// gradients (all layers but the first). Peak = 2 FMAs per cycle per core on vectors of the
+// kernels in use (16 lanes for AVX-512, 8 for the generic kernels on AVX2), measured below.
 // When python3 imports torch, the same cases run in PyTorch (best configuration, same threads)
 // in the same process run, and the table adds its medians and our/PyTorch ratio.
 // ST_NN_LAYERS=1 adds a per-layer forward breakdown of the inference case; ST_NN_TRAIN_LAYERS=1
@@ -31,6 +32,7 @@
 #include "nn/loss.h"
 #include "nn/model.h"
 #include "nn/parallel.h"
+#include "nn/simd.h"
 
 namespace {
 
@@ -43,27 +45,36 @@ double median(std::vector<double> v) {
   return v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
 }
 
-// 12 independent accumulator chains of 16-lane FMAs: enough to cover the FMA latency on two
-// ports. Named variables, not an array: GCC keeps an array of vectors in memory.
-double fma_loop(long iterations) {
-  __m512 a0 = _mm512_set1_ps(0.f), a1 = _mm512_set1_ps(1e-3f), a2 = _mm512_set1_ps(2e-3f), a3 = _mm512_set1_ps(3e-3f),
-         a4 = _mm512_set1_ps(4e-3f), a5 = _mm512_set1_ps(5e-3f), a6 = _mm512_set1_ps(6e-3f), a7 = _mm512_set1_ps(7e-3f),
-         a8 = _mm512_set1_ps(8e-3f), a9 = _mm512_set1_ps(9e-3f), a10 = _mm512_set1_ps(1e-2f), a11 = _mm512_set1_ps(1.1e-2f);
-  const __m512 m = _mm512_set1_ps(0.999999f), b = _mm512_set1_ps(1e-7f);
-  for (long it = 0; it < iterations; ++it) {
-    a0 = _mm512_fmadd_ps(a0, m, b); a1 = _mm512_fmadd_ps(a1, m, b); a2 = _mm512_fmadd_ps(a2, m, b);
-    a3 = _mm512_fmadd_ps(a3, m, b); a4 = _mm512_fmadd_ps(a4, m, b); a5 = _mm512_fmadd_ps(a5, m, b);
-    a6 = _mm512_fmadd_ps(a6, m, b); a7 = _mm512_fmadd_ps(a7, m, b); a8 = _mm512_fmadd_ps(a8, m, b);
-    a9 = _mm512_fmadd_ps(a9, m, b); a10 = _mm512_fmadd_ps(a10, m, b); a11 = _mm512_fmadd_ps(a11, m, b);
-  }
-  const __m512 s = _mm512_add_ps(_mm512_add_ps(_mm512_add_ps(a0, a1), _mm512_add_ps(a2, a3)),
-                                 _mm512_add_ps(_mm512_add_ps(_mm512_add_ps(a4, a5), _mm512_add_ps(a6, a7)),
-                                               _mm512_add_ps(_mm512_add_ps(a8, a9), _mm512_add_ps(a10, a11))));
-  alignas(64) float lanes[16];
-  _mm512_store_ps(lanes, s);
-  double total = 0;
-  for (float v : lanes) total += v;
+// 12 independent accumulator chains of FMAs on vectors of L lanes: enough to cover the FMA
+// latency on two ports. Named variables, not an array: GCC keeps an array of vectors in memory.
+// Compiled for the ISA of the kernels that run (nn/simd.h), so the peak is theirs.
+#define ST_FMA_LOOP(V, SET1, FMA, ADD, STORE)                                                           \
+  V a0 = SET1(0.f), a1 = SET1(1e-3f), a2 = SET1(2e-3f), a3 = SET1(3e-3f), a4 = SET1(4e-3f), a5 = SET1(5e-3f), \
+    a6 = SET1(6e-3f), a7 = SET1(7e-3f), a8 = SET1(8e-3f), a9 = SET1(9e-3f), a10 = SET1(1e-2f), a11 = SET1(1.1e-2f); \
+  const V m = SET1(0.999999f), b = SET1(1e-7f);                                                           \
+  for (long it = 0; it < iterations; ++it) {                                                              \
+    a0 = FMA(a0, m, b); a1 = FMA(a1, m, b); a2 = FMA(a2, m, b); a3 = FMA(a3, m, b);                       \
+    a4 = FMA(a4, m, b); a5 = FMA(a5, m, b); a6 = FMA(a6, m, b); a7 = FMA(a7, m, b);                       \
+    a8 = FMA(a8, m, b); a9 = FMA(a9, m, b); a10 = FMA(a10, m, b); a11 = FMA(a11, m, b);                   \
+  }                                                                                                       \
+  const V s = ADD(ADD(ADD(a0, a1), ADD(a2, a3)), ADD(ADD(ADD(a4, a5), ADD(a6, a7)), ADD(ADD(a8, a9), ADD(a10, a11)))); \
+  alignas(64) float lanes[sizeof(V) / 4];                                                                 \
+  STORE(lanes, s);                                                                                        \
+  double total = 0;                                                                                       \
+  for (float v : lanes) total += v;                                                                       \
   return total;
+
+__attribute__((target("avx512f"))) double fma_loop_avx512(long iterations) {
+  ST_FMA_LOOP(__m512, _mm512_set1_ps, _mm512_fmadd_ps, _mm512_add_ps, _mm512_store_ps)
+}
+__attribute__((target("avx2,fma"))) double fma_loop_avx2(long iterations) {
+  ST_FMA_LOOP(__m256, _mm256_set1_ps, _mm256_fmadd_ps, _mm256_add_ps, _mm256_store_ps)
+}
+#undef ST_FMA_LOOP
+
+int fma_lanes() { return st::kernel::active_isa() == st::kernel::Isa::Avx512 ? 16 : 8; }
+double fma_loop(long iterations) {
+  return fma_lanes() == 16 ? fma_loop_avx512(iterations) : fma_loop_avx2(iterations);
 }
 
 // Peak GFLOP/s with `threads` threads running the FMA loop at once (median of 3).
@@ -77,7 +88,7 @@ double measure_peak(int threads) {
     for (int t = 0; t < threads; ++t) pool.emplace_back([&] { sink.store(fma_loop(iterations)); });
     for (auto& t : pool) t.join();
     const double s = seconds_since(t0);
-    runs.push_back(double(threads) * iterations * 12 * 16 * 2 / s / 1e9);
+    runs.push_back(double(threads) * iterations * 12 * fma_lanes() * 2 / s / 1e9);
   }
   return median(runs);
 }
@@ -362,6 +373,8 @@ int main(int argc, char** argv) {
 
   if (std::getenv("ST_NN_LAYERS")) layer_breakdown(reps);
   const double peak = measure_peak(threads);
+  std::printf("kernels: %s (SHADETRACE_SIMD=generic forces the generic ones)\n",
+              st::kernel::isa_name(st::kernel::active_isa()));
   std::vector<Row> rows;
   rows.push_back(inference_case("inference 1x200x672x992 valid -> 640x960", 200, reps));
   rows.push_back(inference_case("inference 1x20x672x992 valid -> 640x960", 20, reps));

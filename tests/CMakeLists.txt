@@ -17,6 +17,10 @@ endfunction()
 shadetrace_test_folder(compiler shadetrace_compiler)
 shadetrace_test_folder(runtime shadetrace_runtime)
 shadetrace_test_folder(nn shadetrace_nn)
+# The nn suite once more with the generic kernels forced (nn/simd.h): on a CPU with AVX-512 the
+# default run takes the AVX-512 path, and this one keeps the portable path tested too.
+gtest_discover_tests(nn_tests WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} TEST_PREFIX "generic_kernels."
+  DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600 ENVIRONMENT SHADETRACE_SIMD=generic)
 shadetrace_test_folder(apps shadetrace_apps)
 
 # Helper programs the tests drive (e.g. the Mesa reference renderer).

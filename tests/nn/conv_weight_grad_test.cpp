@@ -1,8 +1,8 @@
 // SPDX-License-Identifier: MIT
-// kernel::weight_grad_rows against a double-precision reference, on shapes that reach both
-// kernels (channel lanes for >= 16 output channels, pixel lanes below) and their
-// edges: partial channel vectors and column tiles, rows longer than one 128-pixel segment,
-// padded row pitches.
+// kernel::weight_grad_rows against a double-precision reference, on every kernel path the CPU
+// can run (nn/simd.h), on shapes that reach the channel-lane and pixel-lane kernels of each
+// and their edges: partial channel vectors and column tiles, rows longer than one 128-pixel
+// segment, padded row pitches.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -10,6 +10,7 @@
 
 #include "nn/conv_kernel.h"
 #include "nn/init.h"
+#include "test_util.h"
 
 namespace st {
 namespace {
@@ -47,6 +48,9 @@ TEST_P(WeightGradKernelTest, MatchesDoubleReference) {
   a.out_channels = k.out_channels;
   a.width = k.width;
   const int k_total = k.in_channels * a.tap_count;
+  for (kernel::Isa isa : test::runnable_isas()) {
+  SCOPED_TRACE(kernel::isa_name(isa));
+  const test::IsaScope scope(isa);
   std::vector<float> dw(size_t(k.out_channels) * k_total, -1.0f);
   kernel::weight_grad_rows(a, 0, k.rows, dw.data());
 
@@ -63,6 +67,7 @@ TEST_P(WeightGradKernelTest, MatchesDoubleReference) {
         }
       ASSERT_NEAR(dw[size_t(co) * k_total + kk], ref, 1e-5 * mag + 1e-6) << "co " << co << " column " << kk;
     }
+  }
 }
 
 const WeightGradCase kWeightGradCases[] = {

@@ -10,9 +10,11 @@
 #include <cstdlib>
 #include <functional>
 #include <string>
+#include <vector>
 
 #include "nn/init.h"
 #include "nn/layer.h"
+#include "nn/simd.h"
 #include "nn/tensor.h"
 
 namespace st::test {
@@ -101,5 +103,24 @@ inline void check_layer_gradients(Layer& layer, Tensor x, uint64_t seed, const G
   for (Parameter* p : layer.parameters())
     expect_gradient(layer.describe() + " " + p->name, p->value.data(), p->grad.data(), p->value.size(), loss, o);
 }
+
+// The kernel paths this CPU can run (nn/simd.h): always the generic one, AVX-512 where present.
+inline std::vector<kernel::Isa> runnable_isas() {
+  std::vector<kernel::Isa> isas{kernel::Isa::Generic};
+  if (kernel::cpu_has_avx512()) isas.push_back(kernel::Isa::Avx512);
+  return isas;
+}
+
+// Runs the kernels of one path while in scope, then restores the previous choice.
+class IsaScope {
+ public:
+  explicit IsaScope(kernel::Isa isa) : saved_(kernel::active_isa()) { kernel::set_isa(isa); }
+  ~IsaScope() { kernel::set_isa(saved_); }
+  IsaScope(const IsaScope&) = delete;
+  IsaScope& operator=(const IsaScope&) = delete;
+
+ private:
+  kernel::Isa saved_;
+};
 
 }  // namespace st::test

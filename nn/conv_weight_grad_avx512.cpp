@@ -14,12 +14,19 @@
 //   the 1x1 layers (gradient from the one-pass backward's buffer) training steps 1.01-1.025x.
 // - pixel lanes (Cout < 16: the output layer, the discriminator's logits): 4 output channels x
 //   6 columns of 16-pixel partial sums, summed across lanes at the end.
+// Compiled for AVX-512 whatever the build's target, and run only where the CPU has it
+// (nn/simd.h); the generic kernel is in conv_kernel_generic.cpp.
+#if defined(__x86_64__) || defined(__i386__)
 #include <immintrin.h>
 
 #include <algorithm>
 #include <vector>
 
-#include "nn/conv_kernel.h"
+#include "nn/conv_kernel_paths.h"
+
+// After the includes: only this file's own functions are compiled for AVX-512.
+#pragma GCC push_options
+#pragma GCC target("avx512f,avx512vl,avx512bw,avx512dq,fma")
 
 namespace st::kernel {
 
@@ -307,7 +314,7 @@ void weight_grad_pixel_lanes(const WeightGrad& a, int row0, int row1, float* dw)
 
 }  // namespace
 
-void weight_grad_rows(const WeightGrad& a, int row0, int row1, float* dw) {
+void weight_grad_rows_avx512(const WeightGrad& a, int row0, int row1, float* dw) {
   if (a.out_channels >= 16)
     weight_grad_channel_lanes(a, row0, row1, dw);
   else
@@ -315,3 +322,6 @@ void weight_grad_rows(const WeightGrad& a, int row0, int row1, float* dw) {
 }
 
 }  // namespace st::kernel
+
+#pragma GCC pop_options
+#endif

@@ -1,0 +1,22 @@
+// SPDX-License-Identifier: MIT
+// The two implementations behind conv_kernel.h's dispatching entry points (nn/simd.h picks
+// one at run time). Internal to nn: callers use conv_kernel.h.
+#pragma once
+
+#include <cstddef>
+
+#include "nn/conv_kernel.h"
+
+namespace st::kernel {
+
+constexpr int kPackedBlock = 8;  // output channels per block of pack_weights()
+
+void direct_conv_rows_avx512(const DirectConv& c, int row0, int row1);
+void weight_grad_rows_avx512(const WeightGrad& a, int row0, int row1, float* dw);
+void leaky_backward_avx512(const float* g, const float* y, float slope, size_t n, float* out);
+
+void direct_conv_rows_generic(const DirectConv& c, int row0, int row1);
+void weight_grad_rows_generic(const WeightGrad& a, int row0, int row1, float* dw);
+void leaky_backward_generic(const float* g, const float* y, float slope, size_t n, float* out);
+
+}  // namespace st::kernel
