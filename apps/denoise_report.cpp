@@ -1,6 +1,7 @@
 // denoise_report: the results of a denoising experiment as Markdown (stdout) and one
 // learning-curve PNG per shader (apps/lib/denoise_report.h).
 //   denoise_report --runs experiments/denoise/runs/cpu --preset cpu --shaders "mandelbrot gear"
+//   denoise_report --ablation-base runs/quick-base/mandelbrot --ablation "uniform trace=runs/quick-uniform/mandelbrot"
 #include <CLI/CLI.hpp>
 #include <iostream>
 #include <sstream>
@@ -9,16 +10,31 @@
 
 int main(int argc, char** argv) {
   CLI::App app{"Summarise a denoising experiment: tables of scores and learning curves."};
-  std::string runs, preset, shaders;
+  std::string runs, preset, shaders, ablation_base;
+  std::vector<std::string> ablations;
   bool no_curves = false;
   app.add_option("--runs", runs, "the experiment's run directory: RUNS/<shader>/<features>-s<seed>/")
-      ->required()
       ->check(CLI::ExistingDirectory);
-  app.add_option("--preset", preset, "the preset's name, for the text")->required();
-  app.add_option("--shaders", shaders, "shaders to list, in order (space-separated)")->required();
+  app.add_option("--preset", preset, "the preset's name, for the text");
+  app.add_option("--shaders", shaders, "shaders to list, in order (space-separated)");
   app.add_flag("--no-curves", no_curves, "do not write RUNS/<shader>/curves.png");
+  app.add_option("--ablation-base", ablation_base, "instead of the results: an ablation table against this "
+                 "RUNS/<shader> directory (every item on)")->check(CLI::ExistingDirectory);
+  app.add_option("--ablation", ablations, "ITEM=RUNS/<shader>: a variant with ITEM turned off (repeatable)");
   CLI11_PARSE(app, argc, argv);
   try {
+    if (!ablation_base.empty()) {
+      std::vector<st::AblationVariant> variants;
+      for (const std::string& a : ablations) {
+        const size_t eq = a.find('=');
+        if (eq == std::string::npos || eq == 0) throw std::invalid_argument("--ablation '" + a + "': expected ITEM=DIR");
+        variants.push_back({a.substr(0, eq), a.substr(eq + 1)});
+      }
+      std::cout << st::ablation_markdown(ablation_base, variants);
+      return 0;
+    }
+    if (runs.empty() || preset.empty() || shaders.empty())
+      throw std::invalid_argument("--runs, --preset and --shaders are required (or --ablation-base)");
     std::vector<std::pair<std::string, std::vector<st::ModelRun>>> table;
     std::istringstream names(shaders);
     for (std::string shader; names >> shader;) {

@@ -45,4 +45,4 @@ echo "demo: denoising test view 'similar $index' of shaders/mandelbrot.glsl (960
   --ref-cache "$out/test_references" --baseline "$out/rgbx.exr" --side-by-side "$out/mandelbrot_side_by_side.png" \
   --metrics-json "$out/metrics.json" | sed 's/^/  ours: /'
 echo "demo: done in $(( $(date +%s) - start )) s; the picture is $out/mandelbrot_side_by_side.png"
-echo "demo: over all 30 test views and 2 training seeds, see experiments/denoise/RESULTS.md (cpu preset)"
+echo "demo: the scores over all 30 test views and every trained seed are in experiments/denoise/RESULTS.md (cpu preset)"

@@ -127,6 +127,32 @@ std::pair<int, int> wins(const ModelRun& ours, const ModelRun& rgbx, const std::
   return {won, paired};
 }
 
+double best_validation(const ModelRun& r) {
+  double best = kNaN;
+  for (const EpochRow& e : r.log)
+    if (!(e.validation_loss >= best)) best = e.validation_loss;
+  return best;
+}
+
+struct Ratios {
+  double mse = kNaN, flip = kNaN, validation = kNaN;
+};
+
+// ours/RGBx of one seed; RGBx from `fallback` when `runs` has none. NaN where not finished.
+Ratios ratios(const std::vector<ModelRun>& runs, const std::vector<ModelRun>& fallback, int seed) {
+  const ModelRun* ours = find_run(runs, "trace", seed);
+  const ModelRun* rgbx = find_run(runs, "rgbx", seed);
+  if (!rgbx) rgbx = find_run(fallback, "rgbx", seed);
+  Ratios r;
+  if (!ours || !rgbx || !ours->finished() || !rgbx->finished()) return r;
+  r.validation = best_validation(*ours) / best_validation(*rgbx);
+  if (ours->tests.empty() || ours->tests.size() != rgbx->tests.size()) return r;
+  const Means o = means_of(ours->tests, ""), b = means_of(rgbx->tests, "");
+  r.mse = o.mse / b.mse;
+  r.flip = o.flip / b.flip;
+  return r;
+}
+
 }  // namespace
 
 TestScore parse_test_csv(const std::string& text, const std::string& path) {
@@ -289,6 +315,36 @@ std::string results_markdown(const std::vector<std::pair<std::string, std::vecto
   }
   out << "Per test group (similar: the training distribution; closer, farther: outside it):\n\n" << groups.str();
   return out.str();
+}
+
+std::string ablation_markdown(const std::string& base_shader_dir, const std::vector<AblationVariant>& variants) {
+  const std::vector<ModelRun> base = read_shader_runs(base_shader_dir);
+  std::vector<int> seeds;
+  for (const ModelRun& r : base)
+    if (std::find(seeds.begin(), seeds.end(), r.seed) == seeds.end()) seeds.push_back(r.seed);
+  std::sort(seeds.begin(), seeds.end());
+  auto arrow = [](double without, double with) { return percent(without) + " → " + percent(with); };
+  std::ostringstream md;
+  md << "| item turned off | seed | test MSE ours/RGBx (off → on) | test ꟻLIP ours/RGBx (off → on) | "
+        "best validation loss ours/RGBx (off → on) |\n|---|---|---|---|---|\n";
+  for (const AblationVariant& v : variants) {
+    const std::vector<ModelRun> runs = read_shader_runs(v.shader_dir);
+    Ratios off_sum{0, 0, 0}, on_sum{0, 0, 0};
+    for (int seed : seeds) {
+      const Ratios off = ratios(runs, base, seed), on = ratios(base, base, seed);
+      md << "| " << v.item << " | " << seed << " | " << arrow(off.mse, on.mse) << " | " << arrow(off.flip, on.flip)
+         << " | " << arrow(off.validation, on.validation) << " |\n";
+      off_sum.mse += off.mse, off_sum.flip += off.flip, off_sum.validation += off.validation;
+      on_sum.mse += on.mse, on_sum.flip += on.flip, on_sum.validation += on.validation;
+    }
+    if (seeds.size() > 1) {
+      const double n = double(seeds.size());
+      md << "| " << v.item << " | mean | " << arrow(off_sum.mse / n, on_sum.mse / n) << " | "
+         << arrow(off_sum.flip / n, on_sum.flip / n) << " | " << arrow(off_sum.validation / n, on_sum.validation / n)
+         << " |\n";
+    }
+  }
+  return md.str();
 }
 
 }  // namespace st

@@ -52,4 +52,14 @@ void save_learning_curves(const std::vector<ModelRun>& runs, const std::string& 
 std::string results_markdown(const std::vector<std::pair<std::string, std::vector<ModelRun>>>& shaders,
                              const std::string& preset);
 
+// An ablation: the released protocol ("base": every item on) against variants that each turn
+// one item off. For each variant and seed, the ours/RGBx ratios of test MSE, test ꟻLIP and best
+// validation loss without the item and with it, and their means over seeds. A variant that
+// trained only ours (the item does not change RGBx's input) is compared with the base's RGBx.
+struct AblationVariant {
+  std::string item;       // what the variant turns off, for the table
+  std::string shader_dir; // RUNS/<shader> of the variant
+};
+std::string ablation_markdown(const std::string& base_shader_dir, const std::vector<AblationVariant>& variants);
+
 }  // namespace st

@@ -16,7 +16,8 @@
 # the next one: experiments/denoise/runs/<preset>/<shader>/<features>-s<seed>/ (config.json,
 # tiles.json, whitening.txt, best.ckpt, last.ckpt, log.csv, loss.png, tests/<image>.csv) and
 # runs/<preset>/<shader>/curves.png. Large files, regenerated from their keys when missing:
-# out/denoise/<preset>/<shader>/ (references, test references, denoised images).
+# out/denoise/<preset>/<shader>/ (references and test references, shared by the variants) and
+# out/denoise/<preset>-<variant>/<shader>/ (denoised images, logs).
 # A finished model is not trained again, an interrupted one resumes from its last epoch, and
 # an image already scored is not scored again.
 set -euo pipefail
@@ -51,6 +52,8 @@ done
 label=$preset${variant:+-$variant}
 runs="experiments/denoise/runs/$label"
 scratch="out/denoise/$label"
+# References are cached under keys of what they depend on, so every variant of a preset shares them.
+references="out/denoise/$preset"
 results=experiments/denoise/RESULTS.md
 
 update_results() {
@@ -89,7 +92,7 @@ train_model() {  # shader features seed
   echo "== $1: training $2 (seed $3), log $log" >&2
   # shellcheck disable=SC2046  # the overrides are words
   "$build/apps/train" --shader "shaders/$1.glsl" --task denoise --features "$2" --preset "$preset" --seed "$3" \
-    --out "$model" --cache "$scratch/$1/references" --threads "$threads" $(preset_overrides "$1") "${extra[@]}" 2> "$log" ||
+    --out "$model" --cache "$references/$1/references" --threads "$threads" $(preset_overrides "$1") "${extra[@]}" 2> "$log" ||
     { echo "run.sh: training $1/$2-s$3 failed, see $log" >&2; tail -3 "$log" >&2; return 1; }
   tail -1 "$log" >&2
 }
@@ -114,7 +117,7 @@ score_model() {  # shader features seed
       [[ -s "$model/tests/$group$i.csv" ]] && continue
       echo "== $1: scoring $2-s$3 on $group $i" >&2
       "$build/apps/infer" --model "$model" --test-set "$group" --index "$i" -o "$images/$group$i.exr" \
-        --png "$images/$group$i.png" --ref-cache "$scratch/$1/test_references" --threads "$threads" \
+        --png "$images/$group$i.png" --ref-cache "$references/$1/test_references" --threads "$threads" \
         --metrics-csv "$model/tests/$group$i.csv" "${ss[@]}" > "$images/$group$i.txt"
     done
   done

@@ -166,6 +166,19 @@ std::string csv_row(const std::string& features, const std::string& view, double
   return row;
 }
 
+// A finished two-epoch model directory scored on similar0, similar1 and farther0.
+void write_finished_run(const std::string& dir, const std::string& features, const std::vector<double>& mse,
+                        double flip, double best_validation) {
+  fs::create_directories(dir + "/tests");
+  write_file_atomic(dir + "/config.json", nlohmann::json{{"config", {{"epochs", 2}}}}.dump());
+  write_file_atomic(dir + "/log.csv", "epoch,train_loss,validation_loss,seconds,step\n1,0.1," +
+                                          std::to_string(2 * best_validation) + ",5,10\n2,0.05," +
+                                          std::to_string(best_validation) + ",5,20\n");
+  const char* views[3] = {"similar0", "similar1", "farther0"};
+  for (size_t i = 0; i < 3; ++i)
+    write_file_atomic(dir + "/tests/" + views[i] + ".csv", std::string(kCsvHeader) + csv_row(features, views[i], mse[i], flip));
+}
+
 TEST(DenoiseReportTest, ParsesScoresAndComputesRatiosAndWins) {
   const TestScore t = parse_test_csv(std::string(kCsvHeader) + csv_row("trace", "closer3", 0.002, 0.1), "x.csv");
   EXPECT_EQ(t.group, "closer");
@@ -183,18 +196,8 @@ TEST(DenoiseReportTest, ParsesScoresAndComputesRatiosAndWins) {
 
   // Two models on the same three images: ours halves the MSE on two, loses on one.
   const std::string runs = fresh_dir("report");
-  for (const char* features : {"trace", "rgbx"}) {
-    const std::string dir = runs + "/tiny/" + features + "-s1";
-    fs::create_directories(dir + "/tests");
-    write_file_atomic(dir + "/config.json", nlohmann::json{{"config", {{"epochs", 2}}}}.dump());
-    write_file_atomic(dir + "/log.csv", "epoch,train_loss,validation_loss,seconds,step\n1,0.1,0.2,5,10\n2,0.05,0.1,5,20\n");
-    const bool ours = std::string(features) == "trace";
-    const double mse[3] = {ours ? 0.001 : 0.002, ours ? 0.001 : 0.002, ours ? 0.004 : 0.002};
-    const char* views[3] = {"similar0", "similar1", "farther0"};
-    for (int i = 0; i < 3; ++i)
-      write_file_atomic(dir + "/tests/" + views[i] + ".csv",
-                        std::string(kCsvHeader) + csv_row(features, views[i], mse[i], ours ? 0.08 : 0.1));
-  }
+  write_finished_run(runs + "/tiny/trace-s1", "trace", {0.001, 0.001, 0.004}, 0.08, 0.1);
+  write_finished_run(runs + "/tiny/rgbx-s1", "rgbx", {0.002, 0.002, 0.002}, 0.1, 0.1);
   const std::vector<ModelRun> read = read_shader_runs(runs + "/tiny");
   ASSERT_EQ(read.size(), 2u);
   EXPECT_TRUE(read[0].finished());
@@ -204,6 +207,30 @@ TEST(DenoiseReportTest, ParsesScoresAndComputesRatiosAndWins) {
   EXPECT_NE(md.find("Mean ꟻLIP ours/RGBx over 1 shader(s) (seeds averaged first): **80%**"), std::string::npos) << md;
   save_learning_curves(read, runs + "/curves.png");
   EXPECT_TRUE(fs::exists(runs + "/curves.png"));
+  fs::remove_all(runs);
+}
+
+// The ablation table: a variant that trained only ours borrows the base's RGBx of the same
+// seed; ratios are per seed, then averaged.
+TEST(DenoiseReportTest, AblationTableComparesEachVariantWithTheBase) {
+  const std::string runs = fresh_dir("ablation");
+  for (int seed : {1, 2}) {
+    const std::string s = "-s" + std::to_string(seed);
+    write_finished_run(runs + "/base/tiny/trace" + s, "trace", {0.001, 0.001, 0.001}, 0.08, 0.05);
+    write_finished_run(runs + "/base/tiny/rgbx" + s, "rgbx", {0.002, 0.002, 0.002}, 0.1, 0.1);
+    // Without the item ours only matches RGBx in seed 1 and is 1.5x it in seed 2.
+    write_finished_run(runs + "/off/tiny/trace" + s, "trace", std::vector<double>(3, seed == 1 ? 0.002 : 0.003),
+                       seed == 1 ? 0.1 : 0.15, 0.1);
+  }
+  const std::string md = ablation_markdown(runs + "/base/tiny", {{"the item", runs + "/off/tiny"}});
+  EXPECT_NE(md.find("| the item | 1 | 100% → 50% | 100% → 80% | 100% → 50% |"), std::string::npos) << md;
+  EXPECT_NE(md.find("| the item | 2 | 150% → 50% | 150% → 80% | 100% → 50% |"), std::string::npos) << md;
+  EXPECT_NE(md.find("| the item | mean | 125% → 50% | 125% → 80% | 100% → 50% |"), std::string::npos) << md;
+  // A variant with no finished model says so instead of inventing a ratio.
+  fs::create_directories(runs + "/empty/tiny");
+  const std::string none = ablation_markdown(runs + "/base/tiny", {{"nothing", runs + "/empty/tiny"}});
+  EXPECT_NE(none.find("| nothing | 1 | – → 50% | – → 80% | – → 50% |"), std::string::npos) << none;
+  EXPECT_NE(none.find("| nothing | mean | – → 50% | – → 80% | – → 50% |"), std::string::npos) << none;
   fs::remove_all(runs);
 }
 
