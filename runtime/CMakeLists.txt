@@ -12,3 +12,7 @@ add_library(shadetrace_runtime STATIC ${SHADETRACE_RUNTIME_SOURCES})
 target_link_libraries(shadetrace_runtime
   PUBLIC shadetrace_compiler shadetrace_options TBB::tbb glm::glm
   PRIVATE embree PkgConfig::OIIO OpenEXR::OpenEXR)
+# Value-preserving: nothing here reads errno or the floating-point exception flags. Without
+# them GCC keeps std::sqrt and every `c ? x - 1 : x` on a float scalar (a trap could be
+# observed), which leaves most lane loops unvectorised on a CPU without AVX-512's masks.
+target_compile_options(shadetrace_runtime PRIVATE -fno-math-errno -fno-trapping-math)

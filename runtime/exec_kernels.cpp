@@ -6,7 +6,7 @@
 #include <limits>
 #include <type_traits>
 
-#if defined(__AVX512F__)
+#if defined(__AVX2__)
 #include <immintrin.h>
 #endif
 
@@ -102,6 +102,16 @@ void select_into(const KernelArgs& k) {
     const __m512i cv = _mm512_loadu_si512(c + i);
     const __mmask16 m = _mm512_test_epi32_mask(cv, cv);  // no branch on m: mixed chunks
     _mm512_mask_storeu_epi32(d + i, m, k.scalar[1] ? av : _mm512_maskz_loadu_epi32(m, a + i));
+  }
+#elif defined(__AVX2__)
+  // Without mask registers: a blend into the destination's own lanes (its 'false' values).
+  const __m256i av = _mm256_set1_epi32(int(a[0]));
+  for (; i + 8 <= n; i += 8) {
+    const __m256i cv = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(c + i));
+    const __m256i keep = _mm256_cmpeq_epi32(cv, _mm256_setzero_si256());
+    const __m256i take = k.scalar[1] ? av : _mm256_loadu_si256(reinterpret_cast<const __m256i*>(a + i));
+    const __m256i old = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(d + i));
+    _mm256_storeu_si256(reinterpret_cast<__m256i*>(d + i), _mm256_blendv_epi8(take, old, keep));
   }
 #endif
   for (; i < n; ++i)

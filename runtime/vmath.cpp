@@ -27,9 +27,19 @@ typedef int32_t V8i __attribute__((vector_size(32)));
 
 ST_INLINE V8d splat(double v) { return V8d{} + v; }
 ST_INLINE V8d vsel(V8l m, V8d a, V8d b) { return m ? a : b; }
+#if !defined(__AVX512F__) && defined(__AVX__)
+// Halves of 4 lanes, for the 256-bit instructions GCC's generic code does not reach.
+typedef double V4d __attribute__((vector_size(32)));
+ST_INLINE V4d low4(V8d a) { return __builtin_shufflevector(a, a, 0, 1, 2, 3); }
+ST_INLINE V4d high4(V8d a) { return __builtin_shufflevector(a, a, 4, 5, 6, 7); }
+ST_INLINE V8d join4(V4d l, V4d h) { return __builtin_shufflevector(l, h, 0, 1, 2, 3, 4, 5, 6, 7); }
+#endif
 ST_INLINE V8d vfma(V8d a, V8d b, V8d c) {
 #if defined(__AVX512F__)
   return (V8d)_mm512_fmadd_pd((__m512d)a, (__m512d)b, (__m512d)c);
+#elif defined(__FMA__)
+  return join4((V4d)_mm256_fmadd_pd((__m256d)low4(a), (__m256d)low4(b), (__m256d)low4(c)),
+               (V4d)_mm256_fmadd_pd((__m256d)high4(a), (__m256d)high4(b), (__m256d)high4(c)));
 #else
   V8d r;
   for (int i = 0; i < 8; ++i) r[i] = std::fma(a[i], b[i], c[i]);
@@ -39,6 +49,8 @@ ST_INLINE V8d vfma(V8d a, V8d b, V8d c) {
 ST_INLINE V8d vsqrt(V8d x) {
 #if defined(__AVX512F__)
   return (V8d)_mm512_maskz_sqrt_pd(0xff, (__m512d)x);  // maskz: no "undefined" source operand
+#elif defined(__AVX__)
+  return join4((V4d)_mm256_sqrt_pd((__m256d)low4(x)), (V4d)_mm256_sqrt_pd((__m256d)high4(x)));
 #else
   V8d r;
   for (int i = 0; i < 8; ++i) r[i] = std::sqrt(x[i]);
@@ -555,6 +567,21 @@ ST_INLINE void glibc_sinf_array(const float* x, float* out, size_t n, bool want_
 }
 #pragma GCC diagnostic pop
 #else
+// Without AVX-512 DQ there is no vector conversion between int64 and double, and GCC's
+// generic one goes lane by lane through the scalar unit. These two are exact for integers
+// below 2^51 in magnitude: adding 1.5 * 2^52 leaves a value's integer part in the low mantissa
+// bits. (int64) y, truncating toward zero as the C cast does:
+ST_INLINE V8l trunc_to_int_small(V8d y) {
+  const V8d magic = splat(0x1.8p52);
+  V8d r = (y + magic) - magic;  // nearest, ties to even
+  r = vsel(vabs(r) > vabs(y), r - vcopysign(splat(1.0), y), r);
+  return (V8l)(r + magic) - (V8l)magic;
+}
+ST_INLINE V8d int_to_double_small(V8l n) {
+  const V8d magic = splat(0x1.8p52);
+  return (V8d)(n + (V8l)magic) - magic;
+}
+
 // kInvPio4[idx + offset] per lane, idx in [0, 16).
 template <int Offset>
 ST_INLINE V8u inv_pio4_at(V8u idx) {
@@ -581,9 +608,11 @@ ST_INLINE V8f glibc_sinf(V8f xf, bool want_cos) {
   const V8d x = widen(xf);
   // |x| < 120: n = x * 2/pi rounded (via the scaled truncation glibc uses), r = x - n pi/2.
   // Below 0.75 (glibc's "|x| < pi/4" test) this gives n = 0 and r = x, its other branch.
-  const V8l t = __builtin_convertvector(vsel(medium, x, splat(0.0)) * glibc::kHalfPiInvScaled, V8l);
-  V8l n = (t + 0x800000) >> 24;
-  V8d r = vfma(-__builtin_convertvector(n, V8d), splat(glibc::kHalfPi), x);
+  const V8l t = trunc_to_int_small(vsel(medium, x, splat(0.0)) * glibc::kHalfPiInvScaled);
+  // (t + 0x800000) >> 24, arithmetic, as a logical shift of a value made positive (AVX2 has
+  // no 64-bit arithmetic shift): |t| < 2^31.
+  V8l n = (V8l)((V8u)(t + (0x800000 + (int64_t(1) << 40))) >> 24) - (int64_t(1) << 16);
+  V8d r = vfma(-int_to_double_small(n), splat(glibc::kHalfPi), x);
   V8l q = n;  // quadrant for the signs; n's parity picks the polynomial
   const V8l large = ~medium & __builtin_convertvector(top < 0x7f8, V8l);  // finite, |x| >= 120
   if (any((V8i)__builtin_convertvector(large, V8i))) {
@@ -622,12 +651,18 @@ ST_INLINE V8f glibc_sinf(V8f xf, bool want_cos) {
 }
 
 ST_INLINE void glibc_sinf_array(const float* x, float* out, size_t n, bool want_cos) {
-  for (size_t i = 0; i < n; i += 8) {
-    V8f v{};
-    const size_t m = std::min<size_t>(8, n - i);
-    std::memcpy(&v, x + i, m * sizeof(float));
+  size_t i = 0;
+  for (; i + 8 <= n; i += 8) {  // whole vectors: fixed-size copies are plain vector moves
+    V8f v;
+    std::memcpy(&v, x + i, sizeof v);
     v = glibc_sinf(v, want_cos);
-    std::memcpy(out + i, &v, m * sizeof(float));
+    std::memcpy(out + i, &v, sizeof v);
+  }
+  if (i < n) {
+    V8f v{};
+    std::memcpy(&v, x + i, (n - i) * sizeof(float));
+    v = glibc_sinf(v, want_cos);
+    std::memcpy(out + i, &v, (n - i) * sizeof(float));
   }
 }
 #endif
