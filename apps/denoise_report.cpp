@@ -12,12 +12,14 @@ int main(int argc, char** argv) {
   CLI::App app{"Summarise a denoising experiment: tables of scores and learning curves."};
   std::string runs, preset, shaders, ablation_base;
   std::vector<std::string> ablations;
-  bool no_curves = false;
+  bool no_curves = false, include_unfinished = false;
   app.add_option("--runs", runs, "the experiment's run directory: RUNS/<shader>/<features>-s<seed>/")
       ->check(CLI::ExistingDirectory);
   app.add_option("--preset", preset, "the preset's name, for the text");
   app.add_option("--shaders", shaders, "shaders to list, in order (space-separated)");
   app.add_flag("--no-curves", no_curves, "do not write RUNS/<shader>/curves.png");
+  app.add_flag("--include-unfinished", include_unfinished,
+               "also tabulate models scored before their last epoch (marked with the epochs run)");
   app.add_option("--ablation-base", ablation_base, "instead of the results: an ablation table against this "
                  "RUNS/<shader> directory (every item on)")->check(CLI::ExistingDirectory);
   app.add_option("--ablation", ablations, "ITEM=RUNS/<shader>: a variant with ITEM turned off (repeatable)");
@@ -43,7 +45,7 @@ int main(int argc, char** argv) {
       if (!no_curves && !shader_runs.empty()) st::save_learning_curves(shader_runs, dir + "/curves.png");
       table.emplace_back(shader, std::move(shader_runs));
     }
-    std::cout << st::results_markdown(table, preset);
+    std::cout << st::results_markdown(table, preset, include_unfinished);
   } catch (const std::exception& e) {
     std::cerr << "denoise_report: error: " << e.what() << "\n";
     return 1;

@@ -142,6 +142,16 @@ int main(int argc, char** argv) {
       print_errors("1 spp input", input);
       report["ours"] = errors_json(ours);
       report["input"] = errors_json(input);
+      // Pixels whose ray misses the geometry see 0 in every hit field: a kind of input apart.
+      const std::vector<float> hits = scene.renderer->pixel_hits(st::window_request(scene, view, window, threads));
+      if (!hits.empty()) {
+        const st::HitSplitErrors split = st::hit_split_errors(reference, result.output, hits, W, H);
+        std::printf("  ours MSE where the rays hit the geometry %.6f, where they miss it %.6f (%.1f%% of pixels)\n",
+                    split.mse_hit, split.mse_miss, 100 * (1 - split.hit_fraction));
+        report["hit_fraction"] = split.hit_fraction;
+        report["ours"]["mse_hit"] = split.mse_hit;
+        report["ours"]["mse_miss"] = split.mse_miss;
+      }
       if (!no_supersampling) {
         const auto ss = st::equal_time_supersampling(scene, view, window, result.total_seconds(),
                                                      st::derive_seed(denoiser.config().data_seed, "supersampling", view_id),
@@ -168,14 +178,15 @@ int main(int argc, char** argv) {
     if (!metrics_csv.empty()) {
       if (!report.contains("ours")) throw std::runtime_error("--metrics-csv needs a reference (--ref or --ref-cache)");
       auto get = [&](const char* group, const char* key) {
-        if (!report.contains(group)) return std::string("nan");
+        if (!report.contains(group) || !report[group].contains(key) || report[group][key].is_null())
+          return std::string("nan");
         char text[32];
         std::snprintf(text, sizeof text, "%.9g", report[group][key].get<double>());
         return std::string(text);
       };
       const std::string header =
           "features,view,ours_psnr,ours_ssim,ours_flip,input_psnr,input_ssim,input_flip,ss_psnr,ss_ssim,ss_flip,ss_spp,"
-          "render_s,whiten_s,network_s,ours_mse,input_mse,ss_mse\n";
+          "render_s,whiten_s,network_s,ours_mse,input_mse,ss_mse,hit_fraction,ours_mse_hit,ours_mse_miss\n";
       const std::string row = std::string(st::feature_set_name(denoiser.config().features)) + "," +
                               (test_set.empty() ? "seed" + std::to_string(camera_seed) : test_set + std::to_string(index)) +
                               "," + get("ours", "psnr") + "," + get("ours", "ssim") + "," + get("ours", "flip") + "," +
@@ -184,7 +195,10 @@ int main(int argc, char** argv) {
                               get("supersampling", "flip") + "," + get("supersampling", "spp") + "," +
                               std::to_string(result.render_seconds) + "," + std::to_string(result.whiten_seconds) + "," +
                               std::to_string(result.network_seconds) + "," + get("ours", "mse") + "," +
-                              get("input", "mse") + "," + get("supersampling", "mse") + "\n";
+                              get("input", "mse") + "," + get("supersampling", "mse") + "," +
+                              (report.contains("hit_fraction") ? std::to_string(report["hit_fraction"].get<double>())
+                                                               : std::string("nan")) +
+                              "," + get("ours", "mse_hit") + "," + get("ours", "mse_miss") + "\n";
       st::write_file_atomic(metrics_csv, header + row);
     }
   } catch (const std::exception& e) {

@@ -222,6 +222,26 @@ Renderer::Renderer(const Program& program, const SceneSettings& scene)
 
 Renderer::~Renderer() = default;
 
+std::vector<float> Renderer::pixel_hits(const RenderRequest& r) const {
+  const Impl& m = *impl_;
+  if (!m.needs_hits) return {};
+  const int w = r.width, h = r.height;
+  std::vector<float> hits(size_t(w) * h);
+  const glm::mat3 rotation = r.camera.rotation();
+  tbb::parallel_for(tbb::blocked_range<int>(0, h), [&](const tbb::blocked_range<int>& range) {
+    std::vector<float> sx(static_cast<size_t>(w)), sy(static_cast<size_t>(w)), dir(3 * static_cast<size_t>(w));
+    for (int ry = range.begin(); ry != range.end(); ++ry) {
+      for (int rx = 0; rx < w; ++rx) sx[size_t(rx)] = float(r.x0 + rx), sy[size_t(rx)] = float(r.y0 + ry);
+      float* d[3] = {dir.data(), dir.data() + w, dir.data() + 2 * size_t(w)};
+      r.camera.ray_directions(sx.data(), sy.data(), size_t(w), r.image_width, r.image_height, rotation, d[0], d[1], d[2]);
+      SceneGeometry::HitPlanes planes;
+      planes.mask = hits.data() + size_t(ry) * w;
+      m.geometry.intersect_rays(r.camera.position, d[0], d[1], d[2], size_t(w), planes);
+    }
+  });
+  return hits;
+}
+
 size_t Renderer::estimated_frame_bytes(const RenderRequest& r) const {
   const size_t n = size_t(std::max(0, r.width)) * size_t(std::max(0, r.height));
   const size_t results = 3 + impl_->aux_names.size();

@@ -98,6 +98,12 @@ class Renderer {  // compiled once per (program, scene), reused for many frames/
   // benchmarks) pays for the trace memory once. Same results as render().
   void render_into(const RenderRequest& request, Frame& frame) const;
 
+  // Per pixel of the request's window (row-major), 1 where the ray through the pixel's
+  // centre hits the scene's geometry and 0 where it misses it (the shader then reads 0 in
+  // every hit field); empty when the shader reads no hit field. Only the window, image size
+  // and camera of the request are used. For scores split by the two kinds of pixel.
+  std::vector<float> pixel_hits(const RenderRequest& request) const;
+
   // Bytes render(request) will allocate for its result planes (for refusing absurd sizes).
   size_t estimated_frame_bytes(const RenderRequest& request) const;
 

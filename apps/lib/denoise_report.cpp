@@ -75,7 +75,18 @@ struct Means {
   double input_psnr = 0, input_ssim = 0, input_flip = 0;
   double ss_psnr = 0, ss_ssim = 0, ss_flip = 0, ss_spp = 0;
   int count = 0;
+  // Over the images that have them (NaN when none).
+  double miss_fraction = kNaN, mse_hit = kNaN, mse_miss = kNaN;
 };
+
+// Mean of the finite values of `field` over `tests`; NaN when there are none.
+double finite_mean(const std::vector<TestScore>& tests, const std::string& group, double TestScore::*field) {
+  double sum = 0;
+  int count = 0;
+  for (const TestScore& t : tests)
+    if ((group.empty() || t.group == group) && std::isfinite(t.*field)) sum += t.*field, ++count;
+  return count ? sum / count : kNaN;
+}
 
 Means means_of(const std::vector<TestScore>& tests, const std::string& group) {
   Means m;
@@ -87,6 +98,9 @@ Means means_of(const std::vector<TestScore>& tests, const std::string& group) {
     ++m.count;
   }
   if (m.count == 0) return m;
+  m.miss_fraction = 1 - finite_mean(tests, group, &TestScore::hit_fraction);
+  m.mse_hit = finite_mean(tests, group, &TestScore::mse_hit);
+  m.mse_miss = finite_mean(tests, group, &TestScore::mse_miss);
   for (double* v : {&m.psnr, &m.ssim, &m.flip, &m.mse, &m.input_psnr, &m.input_ssim, &m.input_flip, &m.ss_psnr,
                     &m.ss_ssim, &m.ss_flip, &m.ss_spp})
     *v /= m.count;
@@ -187,6 +201,9 @@ TestScore parse_test_csv(const std::string& text, const std::string& path) {
   if (std::isnan(t.mse)) t.mse = std::pow(10.0, -t.psnr / 10);
   t.input_mse = get("input_mse", false);
   t.ss_mse = get("ss_mse", false);
+  t.hit_fraction = get("hit_fraction", false);
+  t.mse_hit = get("ours_mse_hit", false);
+  t.mse_miss = get("ours_mse_miss", false);
   return t;
 }
 
@@ -249,13 +266,17 @@ void save_learning_curves(const std::vector<ModelRun>& runs, const std::string& 
 }
 
 std::string results_markdown(const std::vector<std::pair<std::string, std::vector<ModelRun>>>& shaders,
-                             const std::string& preset) {
+                             const std::string& preset, bool include_unfinished) {
   std::ostringstream md;
   md << "| shader | seed | images | 1 spp input | RGBx | ours | equal-time supersampling (spp) | MSE ours/RGBx | "
         "ꟻLIP ours/RGBx | ours lower MSE |\n|---|---|---|---|---|---|---|---|---|---|\n";
   std::ostringstream groups;
   groups << "| shader | seed | group | images | RGBx | ours | MSE ours/RGBx | ꟻLIP ours/RGBx | ours lower MSE |\n"
             "|---|---|---|---|---|---|---|---|---|\n";
+  std::ostringstream split;
+  split << "| shader | seed | pixels whose ray misses the geometry | MSE ours/RGBx where the rays hit | "
+           "MSE ours/RGBx where they miss |\n|---|---|---|---|---|\n";
+  bool any_split = false;
   std::vector<double> shader_flip_ratios;
   for (const auto& [shader, runs] : shaders) {
     std::vector<int> seeds;
@@ -266,9 +287,9 @@ std::string results_markdown(const std::vector<std::pair<std::string, std::vecto
     for (int seed : seeds) {
       const ModelRun* ours = find_run(runs, "trace", seed);
       const ModelRun* rgbx = find_run(runs, "rgbx", seed);
-      auto status = [](const ModelRun* r) -> std::string {
+      auto status = [&](const ModelRun* r) -> std::string {
         if (!r) return "not run";
-        if (!r->finished())
+        if (!r->finished() && !(include_unfinished && !r->tests.empty()))
           return "training (" + std::to_string(r->log.empty() ? 0 : r->log.back().epoch) + "/" +
                  std::to_string(r->epochs_planned) + " epochs)";
         return r->tests.empty() ? "trained, not evaluated" : "";
@@ -283,7 +304,17 @@ std::string results_markdown(const std::vector<std::pair<std::string, std::vecto
       const auto [won, paired] = wins(*ours, *rgbx, "");
       char ss[96];
       std::snprintf(ss, sizeof ss, "%s (%.0f)", cell(o.ss_psnr, o.ss_ssim, o.ss_flip).c_str(), o.ss_spp);
-      md << "| " << shader << " | " << seed << " | " << o.count << " | "
+      std::string label = shader;
+      for (const ModelRun* r : {rgbx, ours})
+        if (!r->finished())
+          label += " (" + std::string(r == ours ? "ours" : "RGBx") + " at epoch " + std::to_string(r->log.back().epoch) +
+                   "/" + std::to_string(r->epochs_planned) + ")";
+      if (std::isfinite(o.mse_hit) && std::isfinite(b.mse_hit)) {
+        any_split = true;
+        split << "| " << label << " | " << seed << " | " << percent(o.miss_fraction) << " | "
+              << percent(o.mse_hit / b.mse_hit) << " | " << percent(o.mse_miss / b.mse_miss) << " |\n";
+      }
+      md << "| " << label << " | " << seed << " | " << o.count << " | "
          << cell(o.input_psnr, o.input_ssim, o.input_flip) << " | " << cell(b.psnr, b.ssim, b.flip) << " | "
          << cell(o.psnr, o.ssim, o.flip) << " | " << (std::isnan(o.ss_psnr) ? std::string("–") : std::string(ss))
          << " | " << percent(o.mse / b.mse) << " | " << percent(o.flip / b.flip) << " | " << won << "/" << paired
@@ -294,7 +325,7 @@ std::string results_markdown(const std::vector<std::pair<std::string, std::vecto
         const Means og = means_of(ours->tests, group), bg = means_of(rgbx->tests, group);
         if (og.count == 0 || bg.count == 0) continue;
         const auto [gw, gp] = wins(*ours, *rgbx, group);
-        groups << "| " << shader << " | " << seed << " | " << group << " | " << og.count << " | "
+        groups << "| " << label << " | " << seed << " | " << group << " | " << og.count << " | "
                << cell(bg.psnr, bg.ssim, bg.flip) << " | " << cell(og.psnr, og.ssim, og.flip) << " | "
                << percent(og.mse / bg.mse) << " | " << percent(og.flip / bg.flip) << " | " << gw << "/" << gp
                << " |\n";
@@ -314,6 +345,10 @@ std::string results_markdown(const std::vector<std::pair<std::string, std::vecto
         << percent(sum / double(shader_flip_ratios.size())) << "** (the paper's Table 1, LPIPS: 67%).\n\n";
   }
   out << "Per test group (similar: the training distribution; closer, farther: outside it):\n\n" << groups.str();
+  if (any_split)
+    out << "\nApart where the rays through the pixel centres hit the scene's geometry and where they miss it "
+        << "(there the shader reads 0 in every hit field); means over the test images of each part's MSE:\n\n"
+        << split.str();
   return out.str();
 }
 

@@ -18,6 +18,9 @@ struct TestScore {
   double psnr = 0, ssim = 0, flip = 0, mse = 0;                 // the model's output
   double input_psnr = 0, input_ssim = 0, input_flip = 0, input_mse = 0;
   double ss_psnr = 0, ss_ssim = 0, ss_flip = 0, ss_mse = 0, ss_spp = 0;  // NaN when not measured
+  // Apart over the pixels whose ray hits the geometry and those whose ray misses it; NaN
+  // when the shader reads no hit field, the CSV predates the columns, or a part is empty.
+  double hit_fraction = 0, mse_hit = 0, mse_miss = 0;
 };
 
 struct EpochRow {
@@ -47,10 +50,12 @@ TestScore parse_test_csv(const std::string& text, const std::string& path);
 void save_learning_curves(const std::vector<ModelRun>& runs, const std::string& png_path);
 
 // The Markdown section of one preset: per shader and seed the means over the test images,
-// the MSE and FLIP ratios ours / RGBx, per-group rows and the mean FLIP ratio over shaders.
-// `shaders` in the order to list them; each maps to its runs.
+// the MSE and FLIP ratios ours / RGBx, per-group rows, the MSE ratios apart where the rays hit
+// and miss the geometry, and the mean FLIP ratio over shaders. `shaders` in the order to list
+// them; each maps to its runs. With `include_unfinished`, a model scored before its last epoch
+// (its best epoch so far) is tabulated too, marked with the epochs it has run.
 std::string results_markdown(const std::vector<std::pair<std::string, std::vector<ModelRun>>>& shaders,
-                             const std::string& preset);
+                             const std::string& preset, bool include_unfinished = false);
 
 // An ablation: the released protocol ("base": every item on) against variants that each turn
 // one item off. For each variant and seed, the ours/RGBx ratios of test MSE, test ꟻLIP and best

@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <filesystem>
+#include <limits>
 #include <nlohmann/json.hpp>
 #include <stdexcept>
 
@@ -48,6 +49,27 @@ ImageErrors image_errors(const std::vector<float>& reference, const std::vector<
   const std::vector<float> r8 = quantize_8bit(reference), t8 = quantize_8bit(test);
   const RgbView r{r8, width, height}, t{t8, width, height};
   return {psnr(r, t), ssim(r, t), flip_ldr(r, t).mean, mean_squared_error(r, t)};
+}
+
+HitSplitErrors hit_split_errors(const std::vector<float>& reference, const std::vector<float>& test,
+                                const std::vector<float>& hits, int width, int height) {
+  const size_t n = size_t(width) * height;
+  if (reference.size() != 3 * n || test.size() != 3 * n || hits.size() != n)
+    throw std::invalid_argument("hit_split_errors: images and hit mask of different sizes");
+  const std::vector<float> r8 = quantize_8bit(reference), t8 = quantize_8bit(test);
+  double sum[2] = {0, 0};
+  size_t count[2] = {0, 0};
+  for (size_t i = 0; i < n; ++i) {
+    const int hit = hits[i] > 0.5f ? 1 : 0;
+    for (size_t c = 0; c < 3; ++c) {
+      const double d = double(r8[c * n + i]) - t8[c * n + i];
+      sum[hit] += d * d;
+    }
+    ++count[hit];
+  }
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  auto mean = [&](int k) { return count[k] ? sum[k] / (3.0 * double(count[k])) : nan; };
+  return {double(count[1]) / double(n), mean(1), mean(0)};
 }
 
 LoadedDenoiser::LoadedDenoiser(const std::string& model_dir, const std::string& shader_override, int threads)

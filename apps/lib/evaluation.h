@@ -23,6 +23,15 @@ struct ImageErrors {
 // On 8-bit quantised images, as the paper evaluates its PNGs; SSIM with data_range 1.
 ImageErrors image_errors(const std::vector<float>& reference, const std::vector<float>& test, int width, int height);
 
+// MSE as image_errors computes it (8-bit images), apart over the pixels whose ray hits the
+// geometry and those whose ray misses it (`hits`: Renderer::pixel_hits of the window). A
+// part without pixels is NaN.
+struct HitSplitErrors {
+  double hit_fraction = 0, mse_hit = 0, mse_miss = 0;
+};
+HitSplitErrors hit_split_errors(const std::vector<float>& reference, const std::vector<float>& test,
+                                const std::vector<float>& hits, int width, int height);
+
 // The part of a test image that is evaluated: a window in image pixels.
 struct ImageWindow {
   int x0 = 0, y0 = 0, width = 0, height = 0;

@@ -187,13 +187,25 @@ void train_denoiser(const DenoiseConfig& config, const std::string& out_dir, con
                                      .dump(1) + "\n");
 
   // A finished run has nothing to do: return before the (possibly long) data preparation.
+  // Its last.ckpt (weights and optimiser state, only needed to go on) may have been removed
+  // to keep a committed run small: then its log says it finished, and best.ckpt stays.
   const std::string last_path = out_dir + "/last.ckpt", best_path = out_dir + "/best.ckpt";
+  const std::string log_path = out_dir + "/log.csv";
   if (fs::exists(last_path)) {
     const CheckpointInfo info = read_checkpoint_info(last_path);
     if (const auto it = info.metadata.find("epoch"); it != info.metadata.end() && std::stoi(it->second) >= config.epochs) {
       if (log) *log << out_dir << ": already trained for " << it->second << " epochs; nothing to do\n";
       return;
     }
+  } else if (fs::exists(best_path) && fs::exists(log_path)) {
+    const size_t epochs_logged = parse_history(read_file(log_path)).size();
+    if (epochs_logged >= size_t(config.epochs)) {
+      if (log) *log << out_dir << ": already trained for " << epochs_logged << " epochs (log.csv); nothing to do\n";
+      return;
+    }
+    throw std::runtime_error(out_dir + ": best.ckpt and " + std::to_string(epochs_logged) + " of " +
+                             std::to_string(config.epochs) + " epochs in log.csv but no last.ckpt to go on from; "
+                             "train into another --out");
   }
 
   // Tiles: selected once, then read back. Models with the same dataset key (other feature

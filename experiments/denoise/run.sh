@@ -14,12 +14,15 @@
 #
 # Small files, meant to be committed, so that an experiment longer than a session goes on in
 # the next one: experiments/denoise/runs/<preset>/<shader>/<features>-s<seed>/ (config.json,
-# tiles.json, whitening.txt, best.ckpt, last.ckpt, log.csv, loss.png, tests/<image>.csv) and
+# tiles.json, whitening.txt, best.ckpt, log.csv, loss.png, tests/<image>.csv; last.ckpt until the
+# model has finished) and
 # runs/<preset>/<shader>/curves.png. Large files, regenerated from their keys when missing:
 # out/denoise/<preset>/<shader>/ (references and test references, shared by the variants) and
 # out/denoise/<preset>-<variant>/<shader>/ (denoised images, logs).
 # A finished model is not trained again, an interrupted one resumes from its last epoch, and
-# an image already scored is not scored again.
+# an image already scored is not scored again. --score-only also scores a model that has not
+# finished (its best epoch so far); the tables mark it with its epochs, and its scores are
+# taken again when it finishes.
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 
@@ -40,7 +43,7 @@ while (($#)); do
     --build) build=$2; shift 2 ;;
     --threads) threads=$2; shift 2 ;;
     --features) feature_sets=$2; shift 2 ;;
-    --score-only) score_only=1; shift ;;  # score the finished models, train nothing
+    --score-only) score_only=1; shift ;;  # score the models as they stand (best epoch so far), train nothing
     --variant) variant=$2; shift 2 ;;
     *) extra+=("$1"); shift ;;
   esac
@@ -59,7 +62,7 @@ results=experiments/denoise/RESULTS.md
 update_results() {
   local all="" section
   for d in "$runs"/*/; do [[ -d "$d" ]] && all+=" $(basename "$d")"; done
-  section=$("$build/apps/denoise_report" --runs "$runs" --preset "$label" --shaders "$all")
+  section=$("$build/apps/denoise_report" --runs "$runs" --preset "$label" --shaders "$all" --include-unfinished)
   local begin="<!-- results:$label -->" end="<!-- /results:$label -->"
   [[ -f "$results" ]] || printf '# Denoising results\n' > "$results"
   if ! grep -qF "$begin" "$results"; then
@@ -127,11 +130,24 @@ for shader in $shaders; do
   for seed in $seeds; do
     ok=1
     if ((!score_only)); then
-      for features in $feature_sets; do train_model "$shader" "$features" "$seed" || ok=0; done
+      for features in $feature_sets; do
+        model="$runs/$shader/$features-s$seed"
+        was_trained=0; trained "$model" && was_trained=1
+        train_model "$shader" "$features" "$seed" || ok=0
+        # Scores of a model taken before it finished (by hand, of its best epoch so far) are
+        # not its scores: a model that finishes now is scored again.
+        if ((!was_trained)) && trained "$model"; then rm -f "$model"/tests/*.csv; fi
+        # A finished model needs only best.ckpt; its last.ckpt (with the optimiser state) would
+        # triple what is committed.
+        if trained "$model"; then rm -f "$model/last.ckpt"; fi
+      done
     fi
     ((ok)) || continue
     for features in $feature_sets; do
-      if trained "$runs/$shader/$features-s$seed"; then score_model "$shader" "$features" "$seed"; fi
+      model="$runs/$shader/$features-s$seed"
+      if trained "$model" || { ((score_only)) && [[ -f "$model/best.ckpt" ]]; }; then
+        score_model "$shader" "$features" "$seed"
+      fi
     done
     update_results
   done

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -207,6 +208,52 @@ TEST(DenoiseReportTest, ParsesScoresAndComputesRatiosAndWins) {
   EXPECT_NE(md.find("Mean ꟻLIP ours/RGBx over 1 shader(s) (seeds averaged first): **80%**"), std::string::npos) << md;
   save_learning_curves(read, runs + "/curves.png");
   EXPECT_TRUE(fs::exists(runs + "/curves.png"));
+  fs::remove_all(runs);
+}
+
+// MSE of 8-bit images apart where the rays hit and miss; a part without pixels is NaN.
+TEST(DenoiseReportTest, HitSplitErrorsAverageEachKindOfPixelApart) {
+  // 2x2 planar RGB: pixels 0 and 1 hit, 2 and 3 miss. Errors of 51/255 = 0.2 in every
+  // channel of pixel 0 and of 102/255 = 0.4 in channel 1 of pixel 3.
+  const std::vector<float> reference(12, 0.0f);
+  std::vector<float> test(12, 0.0f);
+  for (int c = 0; c < 3; ++c) test[size_t(c) * 4 + 0] = 0.2f;
+  test[1 * 4 + 3] = 0.4f;
+  const HitSplitErrors e = hit_split_errors(reference, test, {1, 1, 0, 0}, 2, 2);
+  EXPECT_DOUBLE_EQ(e.hit_fraction, 0.5);
+  EXPECT_NEAR(e.mse_hit, 3 * 0.04 / 6, 1e-7);
+  EXPECT_NEAR(e.mse_miss, 0.16 / 6, 1e-7);
+  // Their pixel-weighted mean is the whole image's MSE.
+  EXPECT_NEAR(0.5 * e.mse_hit + 0.5 * e.mse_miss, (3 * 0.04 + 0.16) / 12, 1e-7);
+  EXPECT_TRUE(std::isnan(hit_split_errors(reference, test, {1, 1, 1, 1}, 2, 2).mse_miss));
+  EXPECT_THROW(hit_split_errors(reference, test, {1, 1, 0}, 2, 2), std::invalid_argument);
+}
+
+// Scores with the hit / miss columns give the split table; a model scored before its last
+// epoch is tabulated only when asked, and labelled with the epochs it ran.
+TEST(DenoiseReportTest, SplitTableAndUnfinishedModels) {
+  const std::string runs = fresh_dir("split");
+  const std::string header = std::string(kCsvHeader, std::strlen(kCsvHeader) - 1) + ",hit_fraction,ours_mse_hit,ours_mse_miss\n";
+  for (const char* features : {"trace", "rgbx"}) {
+    const std::string dir = runs + "/tiny/" + features + "-s1";
+    const bool ours = std::string(features) == "trace";
+    write_finished_run(dir, features, {0.002, 0.002, 0.002}, 0.1, 0.1);
+    for (const char* view : {"similar0", "similar1", "farther0"}) {
+      std::string row = csv_row(features, view, 0.002, 0.1);
+      row.pop_back();
+      row += ours ? ",0.75,0.001,0.005\n" : ",0.75,0.002,0.002\n";
+      write_file_atomic(dir + "/tests/" + view + ".csv", header + row);
+    }
+  }
+  const std::string md = results_markdown({{"tiny", read_shader_runs(runs + "/tiny")}}, "test");
+  EXPECT_NE(md.find("| tiny | 1 | 25% | 50% | 250% |"), std::string::npos) << md;
+
+  // RGBx stopped after epoch 1 of 2 but scored: hidden by default, labelled when included.
+  write_file_atomic(runs + "/tiny/rgbx-s1/log.csv", "epoch,train_loss,validation_loss,seconds,step\n1,0.1,0.2,5,10\n");
+  const std::vector<ModelRun> read = read_shader_runs(runs + "/tiny");
+  EXPECT_NE(results_markdown({{"tiny", read}}, "test").find("training (1/2 epochs)"), std::string::npos);
+  const std::string with = results_markdown({{"tiny", read}}, "test", true);
+  EXPECT_NE(with.find("| tiny (RGBx at epoch 1/2) | 1 | 3 |"), std::string::npos) << with;
   fs::remove_all(runs);
 }
 

@@ -124,6 +124,24 @@ TEST(TrainSmokeTest, ADifferentRunInTheSameDirectoryIsRefused) {
   fs::remove_all(dir);
 }
 
+// A finished run committed without its last.ckpt is finished (its log says so): training
+// it again changes nothing. Without last.ckpt an unfinished run cannot go on: refused.
+TEST(TrainSmokeTest, AFinishedRunWithoutLastCheckpointIsNotTrainedAgain) {
+  const std::string dir = fresh_dir("no_last");
+  DenoiseConfig config = tiny_config(FeatureSet::Rgb);
+  train_denoiser(config, dir, one_thread());
+  fs::remove(dir + "/last.ckpt");
+  const std::string best = read_file(dir + "/best.ckpt"), history = read_file(dir + "/log.csv");
+  train_denoiser(config, dir, one_thread());
+  EXPECT_FALSE(fs::exists(dir + "/last.ckpt"));
+  EXPECT_EQ(read_file(dir + "/best.ckpt"), best);
+  EXPECT_EQ(read_file(dir + "/log.csv"), history);
+  config.epochs = 2;
+  EXPECT_THROW(train_denoiser(config, dir, one_thread()), std::runtime_error);
+  EXPECT_EQ(read_file(dir + "/best.ckpt"), best);
+  fs::remove_all(dir);
+}
+
 TEST(TrainResumeTest, KilledMidEpochResumesAndMatchesAnUninterruptedRun) {
   ASSERT_TRUE(fs::exists(kTrain)) << kTrain << " not built";
   const std::string killed = fresh_dir("killed"), straight = fresh_dir("straight"), cache = fresh_dir("cache");

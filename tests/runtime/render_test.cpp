@@ -255,6 +255,31 @@ TEST(Render, PlaneGeometryInputsMatchTheInterpreter) {
   EXPECT_LT(hits, 40 * 30);
 }
 
+// pixel_hits is the hitMask the shader reads at the pixel centres (sigma 0); a shader that
+// reads no hit field has none.
+TEST(Render, PixelHitsAreTheHitMaskAtThePixelCentres) {
+  const Program p = geometry_program();
+  SceneSettings scene;
+  scene.geometry.kind = GeometryKind::Plane;
+  RenderRequest r = small_request();
+  r.camera.position = {1, 2, 10};
+  r.camera.angles = {1.87f, 0.0f, 0.3f};  // the horizon crosses the image
+  r.x0 = 3, r.y0 = 2, r.width = 40, r.height = 30;
+  r.sigma = 0;
+  Renderer renderer(p, scene);
+  const Frame f = renderer.render(r);
+  const std::vector<float> hits = renderer.pixel_hits(r);
+  ASSERT_EQ(hits.size(), size_t(40 * 30));
+  size_t hit_count = 0;
+  for (size_t i = 0; i < hits.size(); ++i) {
+    ASSERT_EQ(hits[i], f.trace[i]) << "pixel " << i;  // trace entry 0 is hitMask
+    hit_count += hits[i] == 1.0f;
+  }
+  EXPECT_GT(hit_count, 0u);
+  EXPECT_LT(hit_count, hits.size());
+  EXPECT_TRUE(Renderer(screen_program(), SceneSettings{}).pixel_hits(r).empty());
+}
+
 TEST(Render, SphereGeometryInputsMatchTheInterpreter) {
   const Program p = geometry_program();
   SceneSettings scene;
