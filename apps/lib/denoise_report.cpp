@@ -274,8 +274,8 @@ std::string results_markdown(const std::vector<std::pair<std::string, std::vecto
   groups << "| shader | seed | group | images | RGBx | ours | MSE ours/RGBx | ꟻLIP ours/RGBx | ours lower MSE |\n"
             "|---|---|---|---|---|---|---|---|---|\n";
   std::ostringstream split;
-  split << "| shader | seed | pixels whose ray misses the geometry | MSE ours/RGBx where the rays hit | "
-           "MSE ours/RGBx where they miss |\n|---|---|---|---|---|\n";
+  split << "| shader | seed | pixels whose ray misses the geometry | MSE where the rays hit: RGBx, ours (ours/RGBx) | "
+           "MSE where they miss: RGBx, ours |\n|---|---|---|---|---|\n";
   bool any_split = false;
   std::vector<double> shader_flip_ratios;
   for (const auto& [shader, runs] : shaders) {
@@ -311,8 +311,11 @@ std::string results_markdown(const std::vector<std::pair<std::string, std::vecto
                    "/" + std::to_string(r->epochs_planned) + ")";
       if (std::isfinite(o.mse_hit) && std::isfinite(b.mse_hit)) {
         any_split = true;
-        split << "| " << label << " | " << seed << " | " << percent(o.miss_fraction) << " | "
-              << percent(o.mse_hit / b.mse_hit) << " | " << percent(o.mse_miss / b.mse_miss) << " |\n";
+        // No ratio where they miss: RGBx's error there can be exactly 0 (a black background).
+        char parts[160];
+        std::snprintf(parts, sizeof parts, "%.6f, %.6f (%s) | %.6f, %.6f", b.mse_hit, o.mse_hit,
+                      percent(o.mse_hit / b.mse_hit).c_str(), b.mse_miss, o.mse_miss);
+        split << "| " << label << " | " << seed << " | " << percent(o.miss_fraction) << " | " << parts << " |\n";
       }
       md << "| " << label << " | " << seed << " | " << o.count << " | "
          << cell(o.input_psnr, o.input_ssim, o.input_flip) << " | " << cell(b.psnr, b.ssim, b.flip) << " | "

@@ -50,7 +50,7 @@ TestScore parse_test_csv(const std::string& text, const std::string& path);
 void save_learning_curves(const std::vector<ModelRun>& runs, const std::string& png_path);
 
 // The Markdown section of one preset: per shader and seed the means over the test images,
-// the MSE and FLIP ratios ours / RGBx, per-group rows, the MSE ratios apart where the rays hit
+// the MSE and FLIP ratios ours / RGBx, per-group rows, the MSE of both apart where the rays hit
 // and miss the geometry, and the mean FLIP ratio over shaders. `shaders` in the order to list
 // them; each maps to its runs. With `include_unfinished`, a model scored before its last epoch
 // (its best epoch so far) is tabulated too, marked with the epochs it has run.

@@ -246,7 +246,7 @@ TEST(DenoiseReportTest, SplitTableAndUnfinishedModels) {
     }
   }
   const std::string md = results_markdown({{"tiny", read_shader_runs(runs + "/tiny")}}, "test");
-  EXPECT_NE(md.find("| tiny | 1 | 25% | 50% | 250% |"), std::string::npos) << md;
+  EXPECT_NE(md.find("| tiny | 1 | 25% | 0.002000, 0.001000 (50%) | 0.002000, 0.005000 |"), std::string::npos) << md;
 
   // RGBx stopped after epoch 1 of 2 but scored: hidden by default, labelled when included.
   write_file_atomic(runs + "/tiny/rgbx-s1/log.csv", "epoch,train_loss,validation_loss,seconds,step\n1,0.1,0.2,5,10\n");
