@@ -6,13 +6,15 @@
 # (1 spp | RGBx | ours | 1000-spp reference) with PSNR / SSIM / FLIP of each and the
 # equal-time supersampling line.
 #
-#   bash experiments/demo.sh [--index N]   # test view 'similar N' (0-19; default 0)
+#   bash experiments/demo.sh [--index N]   # test view 'similar N' (0-19; default 1: of the 20
+#                                          # similar views, the one with the median MSE ratio
+#                                          # ours/RGBx in experiments/denoise/RESULTS.md)
 #   bash experiments/demo.sh --train       # retrain both models first (cpu preset, about
 #                                          # 40 min each on an idle 2-core machine)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 build=${BUILD:-build}
-index=0
+index=1
 train=0
 while (($#)); do
   case "$1" in
@@ -21,7 +23,7 @@ while (($#)); do
     *) echo "demo: unknown argument '$1' (expected --index N or --train)" >&2; exit 2 ;;
   esac
 done
-for tool in train infer; do
+for tool in train infer denoise_report; do
   [[ -x "$build/apps/$tool" ]] || { echo "demo: $build/apps/$tool is not built; run: bash scripts/setup.sh" >&2; exit 1; }
 done
 out=out/demo
@@ -45,4 +47,9 @@ echo "demo: denoising test view 'similar $index' of shaders/mandelbrot.glsl (960
   --ref-cache "$out/test_references" --baseline "$out/rgbx.exr" --side-by-side "$out/mandelbrot_side_by_side.png" \
   --metrics-json "$out/metrics.json" | sed 's/^/  ours: /'
 echo "demo: done in $(( $(date +%s) - start )) s; the picture is $out/mandelbrot_side_by_side.png"
-echo "demo: the scores over all 30 test views and every trained seed are in experiments/denoise/RESULTS.md (cpu preset)"
+if ((!train)); then
+  echo "demo: these models over all 30 test views (experiments/denoise/runs/cpu/mandelbrot, seed 1):"
+  "$build/apps/denoise_report" --runs experiments/denoise/runs/cpu --preset cpu --shaders mandelbrot \
+    --include-unfinished --no-curves | grep -A2 -m1 '^| shader | seed | images' | sed 's/^/  /'
+fi
+echo "demo: every trained seed and the per-group and hit/miss tables: experiments/denoise/RESULTS.md (cpu preset)"
