@@ -3,6 +3,7 @@
 //   denoise_report --runs experiments/denoise/runs/cpu --preset cpu --shaders "mandelbrot gear"
 //   denoise_report --ablation-base runs/quick-base/mandelbrot --ablation "uniform trace=runs/quick-uniform/mandelbrot"
 #include <CLI/CLI.hpp>
+#include <filesystem>
 #include <iostream>
 #include <sstream>
 
@@ -28,9 +29,13 @@ int main(int argc, char** argv) {
     if (!ablation_base.empty()) {
       std::vector<st::AblationVariant> variants;
       for (const std::string& a : ablations) {
-        const size_t eq = a.find('=');
+        // The item is prose and may hold '=' ("k = 2"); the directory is what follows the last.
+        const size_t eq = a.rfind('=');
         if (eq == std::string::npos || eq == 0) throw std::invalid_argument("--ablation '" + a + "': expected ITEM=DIR");
-        variants.push_back({a.substr(0, eq), a.substr(eq + 1)});
+        const std::string dir = a.substr(eq + 1);
+        if (!std::filesystem::is_directory(dir))
+          throw std::invalid_argument("--ablation '" + a + "': no directory '" + dir + "'");
+        variants.push_back({a.substr(0, eq), dir});
       }
       std::cout << st::ablation_markdown(ablation_base, variants);
       return 0;
