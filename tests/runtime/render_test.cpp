@@ -238,14 +238,20 @@ TEST(Render, JitterOfFragCoordHasMeanZeroAndSigmaPointThree) {
   EXPECT_NEAR(sxy / n / 0.09, 0.0, 0.03);
 }
 
+// The whole 40x30 image of a plane, looking slightly down: the horizon crosses the image.
+RenderRequest horizon_request() {
+  RenderRequest r = small_request();
+  r.camera.position = {1, 2, 10};
+  r.camera.angles = {1.87f, 0.0f, 0.3f};
+  r.x0 = 0, r.y0 = 0, r.width = 40, r.height = 30;
+  return r;
+}
+
 TEST(Render, PlaneGeometryInputsMatchTheInterpreter) {
   const Program p = geometry_program();
   SceneSettings scene;
   scene.geometry.kind = GeometryKind::Plane;
-  RenderRequest r = small_request();
-  r.camera.position = {1, 2, 10};
-  r.camera.angles = {1.87f, 0.0f, 0.3f};  // slightly down: the horizon crosses the image
-  r.x0 = 0, r.y0 = 0, r.width = 40, r.height = 30;
+  const RenderRequest r = horizon_request();
   Renderer renderer(p, scene);
   const Frame f = renderer.render(r);
   expect_matches_interpreter(p, scene, r, f);
@@ -261,10 +267,8 @@ TEST(Render, PixelHitsAreTheHitMaskAtThePixelCentres) {
   const Program p = geometry_program();
   SceneSettings scene;
   scene.geometry.kind = GeometryKind::Plane;
-  RenderRequest r = small_request();
-  r.camera.position = {1, 2, 10};
-  r.camera.angles = {1.87f, 0.0f, 0.3f};  // the horizon crosses the image
-  r.x0 = 3, r.y0 = 2, r.width = 40, r.height = 30;
+  RenderRequest r = horizon_request();
+  r.x0 = 3, r.y0 = 2;  // a window that is not the image
   r.sigma = 0;
   Renderer renderer(p, scene);
   const Frame f = renderer.render(r);
