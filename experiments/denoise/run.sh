@@ -134,7 +134,7 @@ for shader in $shaders; do
         model="$runs/$shader/$features-s$seed"
         was_trained=0; trained "$model" && was_trained=1
         train_model "$shader" "$features" "$seed" || ok=0
-        # Scores of a model taken before it finished (by hand, of its best epoch so far) are
+        # Scores of a model taken before it finished (--score-only: its best epoch so far) are
         # not its scores: a model that finishes now is scored again.
         if ((!was_trained)) && trained "$model"; then rm -f "$model"/tests/*.csv; fi
         # A finished model needs only best.ckpt; its last.ckpt (with the optimiser state) would
