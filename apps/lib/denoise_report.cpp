@@ -121,6 +121,8 @@ std::string percent(double ratio) {
   return buf;
 }
 
+int epochs_run(const ModelRun& r) { return r.log.empty() ? 0 : r.log.back().epoch; }
+
 const ModelRun* find_run(const std::vector<ModelRun>& runs, const std::string& features, int seed) {
   for (const ModelRun& r : runs)
     if (r.features == features && r.seed == seed) return &r;
@@ -290,7 +292,7 @@ std::string results_markdown(const std::vector<std::pair<std::string, std::vecto
       auto status = [&](const ModelRun* r) -> std::string {
         if (!r) return "not run";
         if (!r->finished() && !(include_unfinished && !r->tests.empty()))
-          return "training (" + std::to_string(r->log.empty() ? 0 : r->log.back().epoch) + "/" +
+          return "training (" + std::to_string(epochs_run(*r)) + "/" +
                  std::to_string(r->epochs_planned) + " epochs)";
         return r->tests.empty() ? "trained, not evaluated" : "";
       };
@@ -307,7 +309,7 @@ std::string results_markdown(const std::vector<std::pair<std::string, std::vecto
       std::string label = shader;
       for (const ModelRun* r : {rgbx, ours})
         if (!r->finished())
-          label += " (" + std::string(r == ours ? "ours" : "RGBx") + " at epoch " + std::to_string(r->log.back().epoch) +
+          label += " (" + std::string(r == ours ? "ours" : "RGBx") + " at epoch " + std::to_string(epochs_run(*r)) +
                    "/" + std::to_string(r->epochs_planned) + ")";
       if (std::isfinite(o.mse_hit) && std::isfinite(b.mse_hit)) {
         any_split = true;
