@@ -11,3 +11,17 @@ foreach(app shadec train infer texgen gallery denoise_report)
     target_link_libraries(${app} PRIVATE shadetrace_apps)
   endif()
 endforeach()
+
+# The suite's large textures (shaders/README.md) are made here rather than committed. They
+# depend on the generator's source, not on texgen's binary, so relinking texgen after an
+# unrelated change does not remake them.
+set(SUITE_BUILT_TEXTURES brick_normal.png venice_noise.png venice_material.png venice_light.png)
+list(TRANSFORM SUITE_BUILT_TEXTURES PREPEND ${PROJECT_SOURCE_DIR}/shaders/textures/)
+add_custom_command(
+  OUTPUT ${SUITE_BUILT_TEXTURES}
+  COMMAND texgen --only built --out ${PROJECT_SOURCE_DIR}/shaders/textures
+  DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/lib/texture_gen.cpp ${CMAKE_CURRENT_SOURCE_DIR}/lib/texture_gen.h
+  COMMENT "Generating the shader suite's large textures (texgen --only built)"
+  VERBATIM)
+add_custom_target(suite_textures ALL DEPENDS ${SUITE_BUILT_TEXTURES})
+add_dependencies(suite_textures texgen)

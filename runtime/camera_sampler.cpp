@@ -75,8 +75,8 @@ Camera draw_camera(const CameraDistribution& dist, const CameraSplitRanges& r, D
       }
       return cam;
     }
-    case CameraMode::TrippyTopDown:
-      cam.position = {0.0f, 0.0f, float(rng.inverse_uniform(r.z))};
+    case CameraMode::TrippyTopDown:  // its own sampler: uniform in z, unlike the plane sampler
+      cam.position = {0.0f, 0.0f, float(rng.uniform(r.z))};
       cam.angles = {float(kTwoPi / 2), 0.0f, float(rng.angle())};
       return cam;
     case CameraMode::MandelbulbBox: {

@@ -17,7 +17,7 @@ namespace st {
 
 enum class CameraMode {
   PlaneRandom,    // x, y ~ U; z uniform in 1/z; Euler angles ~ U[0, 2pi) until the centre ray points down
-  TrippyTopDown,  // (0, 0, z), z uniform in 1/z, looking straight down, random roll
+  TrippyTopDown,  // (0, 0, z), z uniform in z, looking straight down, random roll
   MandelbulbBox,  // uniform in a box outside a sphere, looking at the origin + jitter, random roll
   Gear,           // uniform in a box, |x| and y bounded below, looking at a jittered point, no roll
   Oceanic,        // uniform in a box; angles rejected by the reference's three tests (typo kept)

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "nn/parallel.h"
 #include "runtime/image_io.h"
 
 namespace st {
@@ -62,17 +63,58 @@ TextureImage blank(int width, int height, int channels) {
   return image;
 }
 
-// Height of the brick wall at world (u, v) inside one 60 x 60 tile, before bumps: 1 on a
-// brick's face, a bevel towards its edges, 0 in the mortar. The layout is bricks.glsl's.
-double brick_height(double u, double v) {
+// One SplitMix64 round over a lattice point: cheap enough for the 4096^2 rock map.
+double lattice01(uint64_t seed, int64_t a, int64_t b) {
+  return double(mix64(seed + uint64_t(a) * 0x9e3779b97f4a7c15ull + uint64_t(b) * 0xc2b2ae3d27d4eb4full) >> 11) *
+         (1.0 / 9007199254740992.0);
+}
+
+// Like tileable_noise, with the cheaper lattice hash.
+double rock_noise(uint64_t seed, int64_t period, double x, double y) {
+  const double fx = x * double(period), fy = y * double(period);
+  const int64_t ix = int64_t(std::floor(fx)), iy = int64_t(std::floor(fy));
+  const double tx = smooth(fx - double(ix)), ty = smooth(fy - double(iy));
+  auto v = [&](int64_t i, int64_t j) { return lattice01(seed, wrap(i, period), wrap(j, period)); };
+  const double a = v(ix, iy), b = v(ix + 1, iy), c = v(ix, iy + 1), d = v(ix + 1, iy + 1);
+  return (a + (b - a) * tx) + ((c + (d - c) * tx) - (a + (b - a) * tx)) * ty;
+}
+
+// Brownian (1/f) rock relief: octaves from `base_period` lattice cells per tile down to one
+// cell per texel, each with half the amplitude of the one before. Halving the amplitude as
+// the frequency doubles gives every octave the same slope, so the normals carry detail at
+// every scale down to the texel, as a photographed stone wall's do. Zero mean, in world units
+// of height for amplitude 1 at the first octave.
+double rock_relief(uint64_t seed, int base_period, int texels, double x, double y) {
+  double sum = 0, amplitude = 1;
+  for (int64_t period = base_period; period <= texels; period *= 2, amplitude *= 0.5)
+    sum += amplitude * (rock_noise(seed + uint64_t(period), period, x, y) - 0.5);
+  return sum;
+}
+
+// Height of the brick wall at texel (i, j) of a `size`^2 map of one 60 x 60 tile. The layout
+// is bricks.glsl's (15 x 5 bricks, rows shifted by 7.5, origin 0.28, 0.5-wide mortar on the
+// far sides); each brick's face is tilted a little, its edges chipped by noise, its surface
+// rough at every scale; the mortar sits lower and is grainy.
+double brick_wall_height(int size, int64_t i, int64_t j) {
+  const double texel = 60.0 / size;
+  const double u = (double(wrap(i, size)) + 0.5) * texel, v = (double(wrap(j, size)) + 0.5) * texel;
   const double x = u - 0.28, y = v - 0.28;
   auto fmod_pos = [](double a, double m) { return a - m * std::floor(a / m); };
   const double x_abs = fmod_pos(x, 15), y_abs = fmod_pos(y, 5);
   const bool even = fmod_pos(y, 10) < 5;
   const double x_sel = even ? x_abs : fmod_pos(x_abs + 7.5, 15);
-  if (y_abs > 4.5 || x_sel > 14.5) return 0.0;  // mortar (bricks.glsl: 0.5 wide, far sides)
+  const int64_t brick_x = int64_t(std::floor((x - x_sel) / 15)), brick_y = int64_t(std::floor(y / 5));
+  const double tu = u / 60.0, tv = v / 60.0;
+  // Distance into the brick from its nearest edge, made ragged (chips up to ~0.4 units deep).
   const double edge = std::min({y_abs, 4.5 - y_abs, x_sel, 14.5 - x_sel});
-  return 0.35 + 0.65 * smooth(std::clamp(edge / 0.45, 0.0, 1.0));
+  const double chipped = edge - 0.45 * rock_noise(31, 64, tu, tv) - 0.15 * rock_noise(37, 256, tu, tv);
+  const double grain = rock_relief(41, 256, size, tu, tv);
+  if (chipped <= 0) return 0.04 * grain;  // mortar
+  const uint64_t id = uint64_t(brick_y) * 1000003ull + uint64_t(brick_x + 1000);
+  const double tilt_x = 0.04 * (lattice01(53, int64_t(id), 0) - 0.5), tilt_y = 0.04 * (lattice01(53, int64_t(id), 1) - 0.5);
+  const double face = 0.5 + tilt_x * (x_sel - 7.25) + tilt_y * (y_abs - 2.25);
+  const double bevel = smooth(std::clamp(chipped / 0.35, 0.0, 1.0));
+  return face * (0.4 + 0.6 * bevel) + 0.4 * rock_relief(43 + id, 8, size, tu, tv) + 0.03 * grain;
 }
 
 }  // namespace
@@ -101,28 +143,37 @@ TextureImage generate_permutation_table() {
   return image;
 }
 
+namespace {
+
+// Normal from the heights of the four neighbours (central differences, world units).
+std::array<double, 3> normal_from_heights(int size, double left, double right, double down, double up) {
+  const double texel = 60.0 / size;
+  const double dx = (right - left) / (2 * texel), dy = (up - down) / (2 * texel);
+  const double len = std::sqrt(dx * dx + dy * dy + 1);
+  return {-dx / len, -dy / len, 1 / len};
+}
+
+}  // namespace
+
+std::array<double, 3> brick_normal_at(int size, int i, int j) {
+  return normal_from_heights(size, brick_wall_height(size, i - 1, j), brick_wall_height(size, i + 1, j),
+                             brick_wall_height(size, i, j - 1), brick_wall_height(size, i, j + 1));
+}
+
 TextureImage generate_brick_normal_map(int size) {
   TextureImage image = blank(size, size, 3);
-  const double texel = 60.0 / size;  // world units per texel
-  // Height field with rocky bumps (period 60 -> tiles), then normals by central differences.
   std::vector<double> h(size_t(size) * size);
-  for (int j = 0; j < size; ++j)
-    for (int i = 0; i < size; ++i) {
-      const double u = (i + 0.5) * texel, v = (j + 0.5) * texel;
-      const double bumps = tileable_fbm(17, 16, 4, u / 60.0, v / 60.0);
-      const double base = brick_height(u, v);
-      h[size_t(j) * size + i] = base + (base > 0 ? 0.35 : 0.12) * (bumps - 0.5);
-    }
+  parallel_for(size_t(size), [&](size_t j) {
+    for (int i = 0; i < size; ++i) h[j * size + size_t(i)] = brick_wall_height(size, i, int64_t(j));
+  });
   auto H = [&](int i, int j) { return h[size_t(wrap(j, size)) * size + size_t(wrap(i, size))]; };
-  const double strength = 0.6;  // world-unit height of a brick face above the mortar
-  for (int j = 0; j < size; ++j)
+  parallel_for(size_t(size), [&](size_t row) {
+    const int j = int(row);
     for (int i = 0; i < size; ++i) {
-      const double dx = (H(i + 1, j) - H(i - 1, j)) / (2 * texel) * strength;
-      const double dy = (H(i, j + 1) - H(i, j - 1)) / (2 * texel) * strength;
-      const double len = std::sqrt(dx * dx + dy * dy + 1);
-      const double n[3] = {-dx / len, -dy / len, 1 / len};
-      for (int c = 0; c < 3; ++c) image.at(i, j, c) = to_byte(0.5 * (n[c] + 1));
+      const std::array<double, 3> n = normal_from_heights(size, H(i - 1, j), H(i + 1, j), H(i, j - 1), H(i, j + 1));
+      for (int c = 0; c < 3; ++c) image.at(i, j, c) = to_byte(0.5 * (n[size_t(c)] + 1));
     }
+  });
   return image;
 }
 
@@ -135,11 +186,13 @@ TextureImage generate_grey_noise(int size, uint64_t seed) {
 
 TextureImage generate_venice_material(int size, uint64_t seed) {
   TextureImage image = blank(size, size, 3);
+  int grain_octaves = 1;  // lattice periods 64, 128, ... down to two texels
+  while ((64 << grain_octaves) <= size / 2) ++grain_octaves;
   for (int j = 0; j < size; ++j)
     for (int i = 0; i < size; ++i) {
       const double x = (i + 0.5) / size, y = (j + 0.5) / size;
       const double broad = tileable_fbm(seed, 4, 3, x, y);       // stains and patches
-      const double grain = tileable_fbm(seed + 1, 64, 2, x, y);  // stone grain
+      const double grain = tileable_fbm(seed + 1, 64, grain_octaves, x, y);  // stone grain
       const double tint = tileable_noise(seed + 2, 8, x, y);     // warm vs grey plaster
       const double value = 0.35 + 0.45 * broad + 0.2 * (grain - 0.5);
       const double warm[3] = {0.95, 0.78, 0.6}, grey[3] = {0.8, 0.8, 0.78};
@@ -197,21 +250,22 @@ void write_png(const std::string& path, const TextureImage& image) {
 }
 
 const std::vector<TextureRecipe>& suite_texture_recipes() {
+  // The two large ones (the reference's resolutions) are made by the build, not committed.
   static const std::vector<TextureRecipe> recipes = {
-      {"brick_normal.png", "bricks: brick-wall normal map, 60 world units per tile, RGB = (n+1)/2",
-       [] { return generate_brick_normal_map(256); }},
+      {"brick_normal.png", "bricks: stone brick-wall normal map, 4096^2, 60 world units per tile, RGB = (n+1)/2",
+       [] { return generate_brick_normal_map(4096); }, TextureStorage::Built},
       {"perm256.png", "bricks: Perlin's permutation table, 256x1 grey, texel i = perm[i]",
-       [] { return generate_permutation_table(); }},
-      {"venice_noise.png", "venice channel 0: per-texel white grey noise",
-       [] { return generate_grey_noise(256, 101); }},
-      {"venice_material.png", "venice channels 1-3: mottled stone/plaster colour, tileable",
-       [] { return generate_venice_material(256, 202); }},
-      {"venice_light.png", "venice channels 4-6: blocks of warm window/lamp colours",
-       [] { return generate_venice_light(128, 4, 303); }},
+       [] { return generate_permutation_table(); }, TextureStorage::Committed},
+      {"venice_noise.png", "venice channel 0: per-texel white grey noise, 1024^2",
+       [] { return generate_grey_noise(1024, 101); }, TextureStorage::Built},
+      {"venice_material.png", "venice channels 1-3: mottled stone/plaster colour, tileable, 1024^2",
+       [] { return generate_venice_material(1024, 202); }, TextureStorage::Built},
+      {"venice_light.png", "venice channels 4-6: blocks of warm window/lamp colours, 1024^2",
+       [] { return generate_venice_light(1024, 32, 303); }, TextureStorage::Built},
       {"tiles.png", "texture_maps hit branch: coloured floor tiles with grout",
-       [] { return generate_tiles(128, 4, 404); }},
+       [] { return generate_tiles(128, 4, 404); }, TextureStorage::Committed},
       {"clouds.png", "texture_maps miss branch: tileable white clouds on blue",
-       [] { return generate_clouds(128, 505); }},
+       [] { return generate_clouds(128, 505); }, TextureStorage::Committed},
   };
   return recipes;
 }

@@ -5,6 +5,7 @@
 // which depend on the PNG library's compressor.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <functional>
 #include <string>
@@ -24,9 +25,13 @@ struct TextureImage {
 
 // Brick-wall normal map matching bricks.glsl's layout: 60 x 60 world units per tile
 // (4 bricks of 15 x 5 per row, 12 rows, every other row shifted by 7.5, origin offset
-// 0.28), bevelled bricks with rocky bumps, sunken mortar on the brick's far sides.
+// 0.28), stone bricks with tilted faces, chipped edges and a Brownian rock relief whose
+// detail reaches the texel at any size, sunken grainy mortar on the brick's far sides.
 // RGB = (n + 1) / 2 in world axes (x = u, y = v, z up).
 TextureImage generate_brick_normal_map(int size);
+// The unit normal generate_brick_normal_map(size) stores at texel (i, j), before 8-bit
+// quantisation (computed alone, so a test can check texels of a map too large to remake).
+std::array<double, 3> brick_normal_at(int size, int i, int j);
 // Ken Perlin's permutation of 0..255 as a 256 x 1 grey image (texel i = perm[i]).
 TextureImage generate_permutation_table();
 const std::vector<int>& perlin_permutation();
@@ -45,11 +50,16 @@ TextureImage generate_clouds(int size, uint64_t seed);
 // std::runtime_error naming the path on failure.
 void write_png(const std::string& path, const TextureImage& image);
 
+// Small textures are committed; large ones (tens of MB) are written by the build into
+// shaders/textures/ (git-ignored), from these same recipes.
+enum class TextureStorage { Committed, Built };
+
 // The suite's textures: file name under shaders/textures/ and how to make it.
 struct TextureRecipe {
   std::string file;
   std::string description;
   std::function<TextureImage()> generate;
+  TextureStorage storage;
 };
 const std::vector<TextureRecipe>& suite_texture_recipes();
 

@@ -1,8 +1,10 @@
 // Camera and time draws of every mode of REFERENCE_IMPL.md §2.5, checked against the stated
 // ranges and rejection rules through the Camera itself (independent of the sampler's code),
 // on the distributions the suite's settings files define.
+#include <algorithm>
 #include <cmath>
 #include <string>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -117,6 +119,49 @@ TEST(CameraSamplerTest, PlaneDepthIsUniformInInverseZ) {
   EXPECT_NEAR(mean_inv, 0.5 * (a + b), 0.025 * (b - a));
   // E[z] = ln(b/a)/(b-a), well below the midpoint of [z_min, z_max] (140 for mandelbrot).
   EXPECT_NEAR(mean_z, std::log(b / a) / (b - a), 3.0);
+}
+
+// Trippy Heart's own sampler draws the height uniformly in z (median 138 over [26, 250]),
+// not in 1/z as the plane sampler does (median 47 there): views three times farther.
+TEST(CameraSamplerTest, TrippyHeightIsUniformInZ) {
+  const ShaderSettings s = load_shader_settings(settings_file("trippy_heart"));
+  for (std::string_view split : kCameraSplits) {
+    SCOPED_TRACE(std::string(split));
+    const ValueRange z = s.camera.splits.at(std::string(split)).z;
+    const auto draws = sample_cameras(s.camera, std::string(split), 4000, 5);
+    std::vector<double> heights;
+    for (const CameraSample& d : draws) heights.push_back(d.camera.position.z);
+    std::sort(heights.begin(), heights.end());
+    double mean = 0;
+    for (double h : heights) mean += h / double(heights.size());
+    // U[lo, hi]: mean and median (lo+hi)/2, std (hi-lo)/sqrt(12); 5 sigma of the mean of 4000.
+    const double mid = 0.5 * (z.min + z.max), tol = 5 * (z.max - z.min) / std::sqrt(12.0 * 4000);
+    EXPECT_NEAR(mean, mid, tol);
+    EXPECT_NEAR(heights[heights.size() / 2], mid, 2 * tol);
+    // Quartiles of a uniform draw sit at a quarter and three quarters of the range.
+    EXPECT_NEAR(heights[heights.size() / 4], z.min + 0.25 * (z.max - z.min), 2 * tol);
+    EXPECT_NEAR(heights[3 * heights.size() / 4], z.min + 0.75 * (z.max - z.min), 2 * tol);
+  }
+}
+
+// The released test boxes of Mandel-bulb extend one axis past the training box and keep the
+// other two at [-4, 4]: closer x in [3.5, 4] with y over all of [-4, 4], farther y in
+// [3.5, 4] with x over all of [-4, 4]. So a part of each test split lies outside training
+// in two axes at once.
+TEST(CameraSamplerTest, MandelbulbTestBoxesKeepTheOtherAxesWhole) {
+  const ShaderSettings s = load_shader_settings(settings_file("mandelbulb"));
+  auto fraction_above = [&](const std::string& split, int axis) {
+    const auto draws = sample_cameras(s.camera, split, 4000, 11);
+    int n = 0;
+    for (const CameraSample& d : draws) n += d.camera.position[axis] > 3.5f;
+    return double(n) / double(draws.size());
+  };
+  EXPECT_EQ(fraction_above("test_closer", 0), 1.0);
+  EXPECT_NEAR(fraction_above("test_closer", 1), 0.5 / 8.0, 0.02);
+  EXPECT_EQ(fraction_above("test_farther", 1), 1.0);
+  EXPECT_NEAR(fraction_above("test_farther", 0), 0.5 / 8.0, 0.02);
+  EXPECT_EQ(fraction_above("train", 0), 0.0);
+  EXPECT_EQ(fraction_above("train", 1), 0.0);
 }
 
 TEST(CameraSamplerTest, RegularFovRuleIsTheCentreRowPointingDown) {

@@ -3,6 +3,8 @@
 // counts of REFERENCE_IMPL.md §3), its loops carry the reference's trace classes, the
 // texture generator is deterministic and reproduces the committed textures, and bad
 // settings give clear errors naming the file and the key.
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -204,8 +206,25 @@ TEST(ShaderSuiteGlslangTest, GlslangValidatorAcceptsEveryShader) {
   EXPECT_EQ(std::system(cmd.c_str()), 0) << "run shaders/check_glslang.sh for details";
 }
 
+// How many texels of `file` (decoded) differ from `texels`; fails the test on a size mismatch.
+size_t texel_mismatches(const std::string& path, const TextureImage& expected) {
+  const Image file = read_image(path);
+  EXPECT_EQ(file.width, expected.width);
+  EXPECT_EQ(file.height, expected.height);
+  EXPECT_EQ(file.channels, expected.channels);
+  if (file.width != expected.width || file.height != expected.height || file.channels != expected.channels)
+    return size_t(-1);
+  const size_t n = size_t(expected.width) * expected.height;
+  size_t mismatches = 0;
+  for (size_t i = 0; i < n; ++i)
+    for (int c = 0; c < expected.channels; ++c)
+      mismatches += std::lround(file.plane(c)[i] * 255.0f) != expected.texels[i * size_t(expected.channels) + size_t(c)];
+  return mismatches;
+}
+
 TEST(TextureGenTest, SameTexelsTwiceAndEqualToTheCommittedFiles) {
   for (const TextureRecipe& recipe : suite_texture_recipes()) {
+    if (recipe.storage != TextureStorage::Committed) continue;
     SCOPED_TRACE(recipe.file);
     const TextureImage a = recipe.generate();
     const TextureImage b = recipe.generate();
@@ -213,18 +232,85 @@ TEST(TextureGenTest, SameTexelsTwiceAndEqualToTheCommittedFiles) {
     // The committed file must hold exactly these texels (its bytes depend on the PNG
     // library's compressor, so compare what it decodes to).
     const std::string path = kShaders + "textures/" + recipe.file;
-    const Image committed = read_image(path);
-    ASSERT_EQ(committed.width, a.width);
-    ASSERT_EQ(committed.height, a.height);
-    ASSERT_EQ(committed.channels, a.channels);
-    const size_t n = size_t(a.width) * a.height;
-    size_t mismatches = 0;
-    for (size_t i = 0; i < n; ++i)
-      for (int c = 0; c < a.channels; ++c)
-        mismatches += std::lround(committed.plane(c)[i] * 255.0f) != a.texels[i * size_t(a.channels) + size_t(c)];
-    EXPECT_EQ(mismatches, 0u) << "regenerate with: build/apps/texgen";
+    EXPECT_EQ(texel_mismatches(path, a), 0u) << "regenerate with: build/apps/texgen --only committed";
     EXPECT_LT(std::filesystem::file_size(path), 200u * 1000u) << "textures are committed, keep them small";
   }
+}
+
+// The build wrote the large textures from the same recipes (suite_textures target).
+TEST(TextureGenTest, BuiltTexturesHoldTheirRecipesTexels) {
+  for (const TextureRecipe& recipe : suite_texture_recipes()) {
+    if (recipe.storage != TextureStorage::Built) continue;
+    SCOPED_TRACE(recipe.file);
+    const std::string path = kShaders + "textures/" + recipe.file;
+    ASSERT_TRUE(std::filesystem::exists(path)) << "the build makes it: cmake --build build --target suite_textures";
+    if (recipe.file != "brick_normal.png") {
+      EXPECT_EQ(texel_mismatches(path, recipe.generate()), 0u);
+      continue;
+    }
+    // The 4096^2 map is too slow to remake here: check texels drawn at random.
+    const Image file = read_image(path);
+    ASSERT_EQ(file.width, 4096);
+    ASSERT_EQ(file.height, 4096);
+    ASSERT_EQ(file.channels, 3);
+    uint64_t state = 12345;
+    for (int k = 0; k < 2000; ++k) {
+      state = state * 6364136223846793005ull + 1442695040888963407ull;
+      const int i = int((state >> 20) % 4096), j = int((state >> 40) % 4096);
+      const std::array<double, 3> n = brick_normal_at(4096, i, j);
+      const size_t at = size_t(4095 - j) * 4096 + size_t(i);  // file row 0 is the top
+      for (int c = 0; c < 3; ++c)
+        ASSERT_EQ(std::lround(file.plane(c)[at] * 255.0f), std::lround(std::clamp(0.5 * (n[size_t(c)] + 1), 0.0, 1.0) * 255.0))
+            << "texel " << i << ", " << j << " channel " << c;
+    }
+  }
+}
+
+// venice.glsl addresses its textures in texels of a 1024^2 tile (as the reference's stack);
+// bound maps of another size would make its texels larger or smaller than the reference's.
+TEST(TextureGenTest, VeniceTexturesAreTheTileSizeItsLookupsAssume) {
+  const ShaderSettings s = load_shader_settings(kShaders + "venice.json");
+  for (int channel = 0; channel < 3; ++channel) {
+    SCOPED_TRACE(s.scene.textures[size_t(channel)]);
+    const Image image = read_image(s.scene.textures[size_t(channel)]);
+    EXPECT_EQ(image.width, 1024);
+    EXPECT_EQ(image.height, 1024);
+  }
+}
+
+// The reference's brick map is a photographed stone wall at 0.015 world units per texel, whose
+// shading aliases at a pixel's footprint; ours must have detail down to the texel too, on
+// the bricks' faces and not just at their edges, and still read as bricks and mortar.
+TEST(TextureGenTest, BrickNormalMapHasStoneDetailDownToTheTexel) {
+  const int size = 4096;
+  uint64_t state = 99;
+  std::vector<double> neighbour_angles;
+  int mortar = 0, steep = 0;
+  const int draws = 3000;
+  for (int k = 0; k < draws; ++k) {
+    state = state * 6364136223846793005ull + 1442695040888963407ull;
+    const int i = int((state >> 20) % size), j = int((state >> 40) % size);
+    const std::array<double, 3> n = brick_normal_at(size, i, j), e = brick_normal_at(size, i + 1, j);
+    ASSERT_NEAR(n[0] * n[0] + n[1] * n[1] + n[2] * n[2], 1.0, 1e-9);
+    ASSERT_GT(n[2], 0.0) << "facing up";
+    neighbour_angles.push_back(std::acos(std::min(1.0, n[0] * e[0] + n[1] * e[1] + n[2] * e[2])) * 180 / M_PI);
+    steep += n[2] < std::cos(30 * M_PI / 180);
+    // Mortar: the 0.5-wide lines on each brick's far sides (bricks.glsl's layout).
+    const double u = (i + 0.5) * 60.0 / size - 0.28, v = (j + 0.5) * 60.0 / size - 0.28;
+    const double y_abs = v - 5 * std::floor(v / 5), x_abs = u - 15 * std::floor(u / 15);
+    const bool even = v - 10 * std::floor(v / 10) < 5;
+    const double x_sel = even ? x_abs : std::fmod(x_abs + 7.5, 15.0);
+    mortar += y_abs > 4.5 || x_sel > 14.5;
+  }
+  std::sort(neighbour_angles.begin(), neighbour_angles.end());
+  const double median = neighbour_angles[neighbour_angles.size() / 2];
+  std::printf("brick map: median angle between neighbouring texels %.2f deg, steeper than 30 deg %.1f%%\n", median,
+              100.0 * steep / draws);
+  EXPECT_GT(median, 1.0) << "texel-scale detail on most texels";
+  EXPECT_LT(median, 20.0) << "not white noise";
+  EXPECT_GT(steep, draws / 100) << "chipped edges and rough stone tilt some texels strongly";
+  EXPECT_LT(steep, draws / 5);
+  EXPECT_NEAR(double(mortar) / draws, 0.5 / 5 + 0.5 / 15 - 0.25 / 75, 0.03) << "the mortar lines' share of the wall";
 }
 
 TEST(TextureGenTest, PngRoundTripsThroughOpenImageIO) {
@@ -242,22 +328,26 @@ TEST(TextureGenTest, PngRoundTripsThroughOpenImageIO) {
   std::remove(path.c_str());
 }
 
-TEST(TextureGenTest, PermutationAndNormalMapAreWellFormed) {
+TEST(TextureGenTest, PermutationTableHoldsEachValueOnce) {
   std::vector<int> seen(256, 0);
   for (int v : perlin_permutation()) ++seen[size_t(v)];
   EXPECT_EQ(perlin_permutation().size(), 256u);
   for (int i = 0; i < 256; ++i) EXPECT_EQ(seen[size_t(i)], 1) << i;
+}
 
-  const TextureImage n = generate_brick_normal_map(64);
-  int flat = 0;
-  for (size_t i = 0; i < n.texels.size(); i += 3) {
-    const float x = 2 * n.texels[i] / 255.0f - 1, y = 2 * n.texels[i + 1] / 255.0f - 1, z = 2 * n.texels[i + 2] / 255.0f - 1;
-    ASSERT_NEAR(x * x + y * y + z * z, 1.0f, 0.03f) << "unit normals";
-    ASSERT_GT(z, 0.0f) << "facing up";
-    flat += z > 0.99f;
-  }
-  EXPECT_GT(flat, 0) << "brick faces are mostly flat";
-  EXPECT_LT(flat, int(n.texels.size() / 3)) << "bevels and mortar tilt the normal";
+// The whole-map generator (heights once, then differences) stores brick_normal_at's normals,
+// wrapping at the tile's edges.
+TEST(TextureGenTest, BrickMapStoresThePointwiseNormals) {
+  const int size = 96;
+  const TextureImage map = generate_brick_normal_map(size);
+  for (int j = 0; j < size; ++j)
+    for (int i = 0; i < size; ++i) {
+      const std::array<double, 3> n = brick_normal_at(size, i, j);
+      for (int c = 0; c < 3; ++c)
+        ASSERT_EQ(map.texels[(size_t(size - 1 - j) * size + size_t(i)) * 3 + size_t(c)],
+                  std::lround(std::clamp(0.5 * (n[size_t(c)] + 1), 0.0, 1.0) * 255.0))
+            << i << ", " << j;
+    }
 }
 
 // bricks.glsl's permute(i) = floor(textureLod(perm, ((i + 0.5) / 256, 0.5), 0) * 255 + 0.5)

@@ -29,8 +29,12 @@ TEST(Geometry, DefaultPlaneIsTheReferenceFormula) {
   EXPECT_EQ(h.uv, glm::vec2(h.position.x, h.position.y));
   EXPECT_EQ(h.normal, glm::vec3(0, 0, 1));
   EXPECT_NEAR(h.position.z, 0.0f, 1e-5f);
-  EXPECT_FALSE(g.intersect(o, -d).hit);                      // t < 0
-  EXPECT_FALSE(g.intersect(o, glm::vec3(1, 0, 0)).hit);      // parallel
+  // Misses report distance 0, not the raw t (shaders/README.md says why).
+  const RayHit behind = g.intersect(o, -d), parallel = g.intersect(o, glm::vec3(1, 0, 0));
+  EXPECT_FALSE(behind.hit);  // t < 0
+  EXPECT_EQ(behind.distance, 0.0f);
+  EXPECT_FALSE(parallel.hit);
+  EXPECT_EQ(parallel.distance, 0.0f);
 }
 
 TEST(Geometry, TiltedPlane) {
