@@ -191,12 +191,8 @@ int sheet(const Options& o) {
             sheet_planes[(size_t(ch) * H + size_t(oy + y)) * W + size_t(ox + x)] =
                 cell.rgb[(size_t(ch) * cell.h + y) * cell.w + x];
     }
-  // The shaders output display values (their own gamma, as the reference stored 8-bit
-  // PNGs of them); write_png_srgb encodes linear values, so undo its transfer first.
-  for (float& v : sheet_planes)
-    v = v <= 0.04045f ? v / 12.92f : std::pow((v + 0.055f) / 1.055f, 2.4f);
   std::filesystem::create_directories(std::filesystem::path(o.out).parent_path());
-  write_png_srgb(o.out, sheet_planes.data(), W, H);
+  write_display_png(o.out, sheet_planes.data(), W, H);
   std::printf("wrote %s (%dx%d): columns 1 spp | %d spp reference | aux features | simplified 1 spp\n",
               o.out.c_str(), W, H, o.ref_spp);
   return 0;

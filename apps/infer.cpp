@@ -61,7 +61,7 @@ int main(int argc, char** argv) {
   seed_opt->excludes(set_opt);
   app.add_option("--index", index, "image of the test set")->check(CLI::NonNegativeNumber);
   app.add_option("-o,--output", out, "denoised image (EXR)")->required();
-  app.add_option("--png", png, "also write an 8-bit sRGB PNG");
+  app.add_option("--png", png, "also write the colour as an 8-bit PNG (display values as they are)");
   app.add_option("--ref", ref, "reference EXR to score against")->check(CLI::ExistingFile);
   app.add_option("--ref-cache", ref_cache, "render the reference (model's sample count) into / reuse it from this cache");
   app.add_option("--metrics-json", metrics_json, "write the figures as JSON");
@@ -95,7 +95,7 @@ int main(int argc, char** argv) {
     }
     const auto result = denoiser.denoise(view, st::derive_seed(denoiser.config().data_seed, "test-input", view_id));
     st::write_exr(out, colour_frame(result.output, W, H), {}, false);
-    if (!png.empty()) st::write_png_srgb(png, result.output.data(), W, H);
+    if (!png.empty()) st::write_display_png(png, result.output.data(), W, H);
     std::printf("%s: %s model, %dx%d", out.c_str(), st::feature_set_name(denoiser.config().features), W, H);
     if (W != scene.image_width || H != scene.image_height)
       std::printf(" (window at %d,%d of the %dx%d image)", window.x0, window.y0, scene.image_width, scene.image_height);
@@ -171,7 +171,7 @@ int main(int argc, char** argv) {
       const st::Frame b = st::read_exr(baseline);
       if (b.width != W || b.height != H) throw std::runtime_error(baseline + ": not a " + std::to_string(W) + "x" + std::to_string(H) + " image");
       const auto strip = side_by_side({&result.input_colour, &b.color, &result.output, &reference}, W, H);
-      st::write_png_srgb(side_png, strip.data(), 4 * W, H);
+      st::write_display_png(side_png, strip.data(), 4 * W, H);
       std::printf("  side by side (1 spp | baseline | ours | reference): %s\n", side_png.c_str());
     }
     if (!metrics_json.empty()) st::write_file_atomic(metrics_json, report.dump(1) + "\n");

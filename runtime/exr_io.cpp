@@ -20,6 +20,12 @@ namespace {
 
 constexpr const char* kManifestAttribute = "shadetrace.manifest";
 constexpr const char* kAuxAttribute = "shadetrace.aux";
+// The colour convention of runtime/image_io.h, said in every file: R, G, B hold display
+// values. OpenImageIO reads oiio:ColorSpace back from the header, so tools built on it do
+// not take them for linear light (its default for EXR).
+constexpr const char* kColourAttribute = "shadetrace.colour";
+constexpr const char* kColourConvention =
+    "R, G, B are display values (fragColor as Shadertoy shows it: sRGB-encoded, not linear light)";
 using half_t = Imath::half;
 
 struct NamedPlane {
@@ -81,6 +87,8 @@ void write_exr(const std::string& path, const Frame& frame, const std::vector<Tr
     std::string aux_list;
     for (const std::string& a : frame.aux_names) aux_list += a + "\n";
     header.insert(kAuxAttribute, Imf::StringAttribute(aux_list));
+    header.insert(kColourAttribute, Imf::StringAttribute(kColourConvention));
+    header.insert("oiio:ColorSpace", Imf::StringAttribute("sRGB"));
     for (const auto& [key, value] : attributes) header.insert(key, Imf::StringAttribute(value));
     const std::vector<NamedPlane> planes = frame_planes(frame);
     for (const NamedPlane& p : planes) header.channels().insert(p.name, Imf::Channel(half ? Imf::HALF : Imf::FLOAT));

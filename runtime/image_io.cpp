@@ -1,5 +1,6 @@
 #include "runtime/image_io.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <filesystem>
@@ -40,12 +41,14 @@ void write_image_u8(const std::string& path, const uint8_t* pixels, int width, i
   }
 }
 
-void write_png_srgb(const std::string& path, const float* rgb, int width, int height) {
+void write_display_png(const std::string& path, const float* rgb, int width, int height) {
   const size_t n = size_t(width) * height;
   std::vector<uint8_t> pixels(n * 3);
   for (size_t i = 0; i < n; ++i)
-    for (size_t c = 0; c < 3; ++c)
-      pixels[i * 3 + c] = uint8_t(std::lround(255.0f * linear_to_srgb(rgb[c * n + i])));
+    for (size_t c = 0; c < 3; ++c) {
+      const float v = rgb[c * n + i];
+      pixels[i * 3 + c] = v > 0.0f ? uint8_t(std::lround(255.0f * std::min(v, 1.0f))) : 0;  // NaN as 0
+    }
   write_image_u8(path, pixels.data(), width, height, 3, "sRGB");
 }
 

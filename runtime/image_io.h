@@ -1,5 +1,10 @@
-// Plain image files through OpenImageIO: 8-bit images (an sRGB PNG preview of linear
-// colour, or texels stored as they are), and a generic reader for any format OIIO knows.
+// Plain image files through OpenImageIO: 8-bit images (PNG previews of display values, or
+// texels stored as they are), and a generic reader for any format OIIO knows.
+//
+// Colour convention: a shader's fragColor holds display values, already sRGB-encoded, as
+// Shadertoy shows them and as the paper's released code saved them (clipped, to 8-bit PNG).
+// Renders, references, metrics and previews all keep those values; nothing converts them
+// to or from linear light (FLIP alone decodes them, as its definition asks).
 #pragma once
 
 #include <cstdint>
@@ -8,13 +13,16 @@
 
 namespace st {
 
-// The sRGB transfer function (IEC 61966-2-1) of a linear value clamped to [0, 1].
+// The sRGB transfer function (IEC 61966-2-1) of a linear value clamped to [0, 1]: for
+// pictures drawn in linear colour (plots) before write_display_png.
 float linear_to_srgb(float linear);
 
-// Writes 3 channel-major planes (R, G, B, width*height floats each, row 0 at the top) as an
-// 8-bit sRGB PNG (NaN as 0). Atomic: written to a temporary name, then renamed. Throws
-// std::runtime_error naming the path on failure.
-void write_png_srgb(const std::string& path, const float* rgb_planes, int width, int height);
+// Writes 3 channel-major planes (R, G, B, width*height floats each, row 0 at the top) of
+// display values as an 8-bit PNG: round(255 clamp(v, 0, 1)), NaN as 0, no transfer curve
+// applied (what a GL RGBA8 framebuffer stores for fragColor = v); tagged sRGB, which these
+// values are. Atomic: written to a temporary name, then renamed. Throws std::runtime_error
+// naming the path on failure.
+void write_display_png(const std::string& path, const float* rgb_planes, int width, int height);
 
 // Writes interleaved 8-bit pixels (row 0 at the top) unchanged, in the format the file
 // name's extension says (PNG for textures), tagged with color_space when given ("sRGB").

@@ -150,7 +150,10 @@ PlotImage plot_loss_curves(const LossCurves& curves, int width, int height) {
 }
 
 void save_plot(const std::string& path, const PlotImage& image) {
-  write_png_srgb(path, image.rgb.data(), image.width, image.height);
+  // Plots are drawn (and anti-aliased) in linear colour.
+  std::vector<float> display(image.rgb.size());
+  for (size_t i = 0; i < display.size(); ++i) display[i] = linear_to_srgb(image.rgb[i]);
+  write_display_png(path, display.data(), image.width, image.height);
 }
 
 void save_loss_plot(const std::string& path, const LossCurves& curves) { save_plot(path, plot_loss_curves(curves)); }

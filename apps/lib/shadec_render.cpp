@@ -277,7 +277,7 @@ int run(const Options& o, const std::vector<std::string>& given) {
   };
   try {
     write_exr(o.output, frame, manifest, o.half, attributes);
-    if (!o.png.empty()) write_png_srgb(o.png, frame.color.data(), frame.width, frame.height);
+    if (!o.png.empty()) write_display_png(o.png, frame.color.data(), frame.width, frame.height);
   } catch (const std::exception& e) {
     std::error_code ec;
     if (!o.png.empty()) fs::remove(o.output, ec);  // all or nothing
@@ -318,7 +318,7 @@ int shadec_render(int argc, char** argv) {
   app.add_flag("--no-trace", o.no_trace, "write colour and aux only");
   app.add_flag("--emulate-branches", o.emulate_branches, "zero the trace values of branches not taken");
   app.add_flag("--half", o.half, "16-bit float channels");
-  app.add_option("--png", o.png, "also write an sRGB PNG preview of the colour");
+  app.add_option("--png", o.png, "also write the colour as an 8-bit PNG (display values as they are)");
   app.add_option("--threads", o.threads, "worker threads (0: all cores)");
   try {
     app.parse(argc, argv);

@@ -10,6 +10,9 @@
 #include <gtest/gtest.h>
 
 #include "runtime/exr_io.h"
+#include "runtime/image_io.h"
+#include "tests/tools/mesa_oracle.h"
+#include "tests/tools/conformance_suite.h"
 
 namespace st {
 namespace {
@@ -150,6 +153,44 @@ TEST_F(ShadecRender, CompileErrorsPrintTheDiagnostics) {
   EXPECT_NE(err_.find("broken.glsl:2:"), std::string::npos) << err_;
   EXPECT_NE(err_.find("error:"), std::string::npos) << err_;
   EXPECT_EQ(files_left(), 0u);
+}
+
+// The colour convention of runtime/image_io.h: --png stores fragColor as a GL RGBA8
+// framebuffer does, so it matches Mesa's PNG of the same shader (mid-tones included: an
+// sRGB curve applied on top would turn 0.5 into 188/255).
+TEST_F(ShadecRender, PngPreviewIsWhatMesaDisplays) {
+  const std::string shader = out("ramp.glsl");
+  std::ofstream(shader) << "void mainImage(out vec4 fragColor, in vec2 fragCoord) {\n"
+                           "  vec2 uv = fragCoord / iResolution.xy;\n"
+                           "  fragColor = vec4(uv.x, uv.y, 0.25 + 0.5 * uv.x * uv.y, 1.0);\n"
+                           "}\n";
+  const std::string mesa = tools::mesa_render_binary();
+  if (!fs::exists(mesa)) GTEST_SKIP() << "mesa_render not built";
+  const std::string mesa_cmd = "GALLIUM_DRIVER=llvmpipe " + tools::shell_quote(mesa) + " " + tools::shell_quote(shader) +
+                               " --width 96 --height 64 --stride-x 1 --stride-y 1 --out " + out("mesa.raw") +
+                               " --png " + out("mesa.png") + " > /dev/null 2>&1";
+  const int mesa_status = std::system(mesa_cmd.c_str());
+  if (WIFEXITED(mesa_status) && WEXITSTATUS(mesa_status) == 3) GTEST_SKIP() << "no GL context from Mesa";
+  ASSERT_EQ(mesa_status, 0) << mesa_cmd;
+  ASSERT_EQ(render(shader + " --no-settings --width 96 --height 64 --sigma 0 --no-trace -o " + out("ours.exr") +
+                   " --png " + out("ours.png")),
+            0)
+      << err_;
+  const Image ours = read_image(out("ours.png")), theirs = read_image(out("mesa.png"));
+  ASSERT_EQ(ours.width, 96);
+  ASSERT_EQ(ours.height, 64);
+  ASSERT_EQ(theirs.width, 96);
+  ASSERT_EQ(theirs.height, 64);
+  size_t equal = 0, mid_tones = 0;
+  const size_t n = size_t(96) * 64;
+  for (int c = 0; c < 3; ++c)
+    for (size_t i = 0; i < n; ++i) {
+      const float a = ours.plane(c)[i], b = theirs.plane(c)[i];
+      equal += std::abs(a - b) <= 1.0f / 255.0f + 1e-6f;
+      mid_tones += a > 0.4f && a < 0.6f;
+    }
+  EXPECT_EQ(equal, 3 * n) << "texels differing from Mesa's by more than one step";
+  EXPECT_GT(mid_tones, n / 10) << "the ramp has mid-tones, where a transfer curve would show";
 }
 
 }  // namespace

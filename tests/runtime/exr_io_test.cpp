@@ -153,20 +153,21 @@ TEST(ExrIo, ReaderRejectsNonExrAndMissingFiles) {
   EXPECT_THROW(read_exr(dir.file("missing.exr")), std::runtime_error);
 }
 
-TEST(ImageIo, SrgbPngPreviewRoundTrip) {
+TEST(ImageIo, DisplayPngStoresTheValuesAsTheyAre) {
   TempDir dir;
-  // 2x1: linear 0.5 grey (sRGB 188/255) and a NaN/over-range pixel clamped to black/white.
+  // 2x1: display grey 0.5 (stored 128, not the 188 of encoding it again as if it were
+  // linear) and a NaN/over-range pixel clamped to black/white.
   const float rgb[] = {0.5f, NAN, 0.5f, 2.0f, 0.5f, -1.0f};
-  write_png_srgb(dir.file("p.png"), rgb, 2, 1);
+  write_display_png(dir.file("p.png"), rgb, 2, 1);
   EXPECT_EQ(dir.entries(), 1u);
   const Image img = read_image(dir.file("p.png"));
   ASSERT_EQ(img.width, 2);
   ASSERT_EQ(img.channels, 3);
-  EXPECT_NEAR(img.plane(0)[0], 188.0f / 255.0f, 1e-6f);
+  EXPECT_NEAR(img.plane(0)[0], 128.0f / 255.0f, 1e-6f);
   EXPECT_EQ(img.plane(0)[1], 0.0f);
   EXPECT_EQ(img.plane(1)[1], 1.0f);
   EXPECT_EQ(img.plane(2)[1], 0.0f);
-  EXPECT_THROW(write_png_srgb(dir.file("no_dir/p.png"), rgb, 2, 1), std::runtime_error);
+  EXPECT_THROW(write_display_png(dir.file("no_dir/p.png"), rgb, 2, 1), std::runtime_error);
   EXPECT_THROW(read_image(dir.file("missing.png")), std::runtime_error);
 }
 

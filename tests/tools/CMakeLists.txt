@@ -17,7 +17,7 @@ target_link_libraries(mesa_render PRIVATE shadetrace_options PkgConfig::OSMESA
 set_target_properties(mesa_render PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
 
 # Building a test binary that drives mesa_render builds mesa_render too.
-foreach(consumer compiler_tests runtime_tests)
+foreach(consumer compiler_tests runtime_tests apps_tests)
   if(TARGET ${consumer})
     add_dependencies(${consumer} mesa_render)
   endif()
