@@ -21,6 +21,20 @@ if(SHADETRACE_NATIVE)
 endif()
 target_include_directories(shadetrace_options INTERFACE ${PROJECT_SOURCE_DIR})
 
+# libFuzzer harnesses (fuzz/README.md). Every library is then built with ASan + UBSan and
+# the fuzzer's coverage instrumentation, so a report in any of them stops the run; use a
+# build folder of its own (scripts/fuzz.sh uses build-fuzz/).
+option(SHADETRACE_FUZZ "build the libFuzzer harnesses in fuzz/ (clang only)" OFF)
+if(SHADETRACE_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "SHADETRACE_FUZZ needs clang (libFuzzer): configure with CC=clang-14 CXX=clang++-14")
+  endif()
+  # -fno-sanitize-recover: a UBSan report must end the run as a crash, not scroll past.
+  target_compile_options(shadetrace_options INTERFACE -fsanitize=address,undefined -fsanitize=fuzzer-no-link
+    -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
+  target_link_options(shadetrace_options INTERFACE -fsanitize=address,undefined)
+endif()
+
 find_package(Threads REQUIRED)
 
 add_subdirectory(compiler)
@@ -35,3 +49,6 @@ if(BUILD_TESTING)
   add_subdirectory(tests)
 endif()
 add_subdirectory(bench)
+if(SHADETRACE_FUZZ)
+  add_subdirectory(fuzz)
+endif()

@@ -3,7 +3,8 @@
 // Limits (each ends in one clear error, never a crash): CompileOptions::node_budget graph
 // nodes; kMaxNestingDepth nested blocks/expressions/parentheses; kMaxLoopIterations unrolled
 // iterations of one loop and kMaxTotalIterations over the whole program; kMaxInlineDepth
-// nested function calls; kMaxMacroExpansion tokens produced by the preprocessor.
+// nested function calls and kMaxInlinedCalls calls inlined in all; kMaxMacroExpansion tokens
+// produced by the preprocessor; kMaxIdentifierLength characters in a name.
 #pragma once
 
 #include <cstddef>
@@ -21,7 +22,9 @@ inline constexpr int kMaxNestingDepth = 1000;  // parser levels: blocks, operato
 inline constexpr int kMaxLoopIterations = 65536;
 inline constexpr long kMaxTotalIterations = 1L << 18;
 inline constexpr int kMaxInlineDepth = 64;
+inline constexpr long kMaxInlinedCalls = 1L << 18;  // as kMaxTotalIterations: a call per iteration
 inline constexpr size_t kMaxMacroExpansion = 1'000'000;
+inline constexpr size_t kMaxIdentifierLength = 1024;
 
 struct Diagnostic {
   enum class Severity { Error, Warning, Note } severity = Severity::Error;

@@ -1,6 +1,7 @@
 #include "compiler/diagnostics.h"
 
 #include <algorithm>
+#include <cstdlib>
 
 namespace st {
 
@@ -78,6 +79,8 @@ std::string closest_name(std::string_view name, const std::vector<std::string>& 
   int best_d = limit + 1;
   for (const std::string& c : candidates) {
     if (c == name || c.empty()) continue;
+    // The distance is at least the difference in length: skip the quadratic work.
+    if (std::abs(int(c.size()) - int(name.size())) > limit) continue;
     int d = edit_distance(name, c);
     if (d < best_d || (d == best_d && c < best)) {
       best_d = d;

@@ -2,6 +2,8 @@
 
 #include <cctype>
 
+#include "compiler/compile.h"
+
 namespace st {
 namespace {
 
@@ -34,6 +36,12 @@ class Lexer {
         size_t b = pos_;
         while (pos_ < src_.size() && ident_char(peek())) advance();
         t.kind = Tok::Ident;
+        if (pos_ - b > kMaxIdentifierLength) {
+          // GLSL ES 3.00 section 3.7; also keeps the "did you mean" search short.
+          diags_.error(t.loc, "identifier of " + std::to_string(pos_ - b) + " characters: GLSL ES allows at most " +
+                                  std::to_string(kMaxIdentifierLength));
+          continue;
+        }
         t.text = std::string(src_.substr(b, pos_ - b));
       } else if (digit(c) || (c == '.' && pos_ + 1 < src_.size() && digit(src_[pos_ + 1]))) {
         lex_number(t);

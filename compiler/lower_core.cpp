@@ -673,7 +673,44 @@ RValue Lowerer::call_user(const Expr& call, std::vector<FunctionSig*>& candidate
     out_args[i] = lvs[i];
     if (q == Qualifier::InOut) in_args[i] = load(lvs[i]);
   }
-  return inline_call(*sig, in_args, out_args, call.loc);
+  return call_pure_or_inline(*sig, in_args, out_args, call.loc);
+}
+
+std::vector<NodeId> Lowerer::global_slots() const {
+  std::vector<NodeId> slots;
+  for (const Variable& v : vars_) {
+    if (v.scope != 0) break;  // scope 0 holds the globals, declared before everything else
+    if (v.kind != VarKind::Input)  // inputs are read-only; their nodes appear on first read
+      slots.insert(slots.end(), v.slots.begin(), v.slots.end());
+  }
+  return slots;
+}
+
+RValue Lowerer::call_pure_or_inline(FunctionSig& sig, std::vector<RValue>& in_args, std::vector<LValue>& out_args,
+                                    SourceLoc loc) {
+  const FunctionDecl& fn = *sig.decl;
+  bool candidate = !impure_functions_.count(sig.index) && !blackbox_names_.count(fn.name);
+  for (const Param& p : fn.params) candidate &= p.qualifier == Qualifier::In;
+  if (!candidate) return inline_call(sig, in_args, out_args, loc);
+  const std::vector<NodeId> globals = global_slots();
+  std::vector<NodeId> key = {NodeId(sig.index), mask_};
+  for (const RValue& a : in_args) {
+    key.insert(key.end(), a.s.begin(), a.s.end());
+    key.push_back(kNoNode);  // separates the arguments
+  }
+  key.insert(key.end(), globals.begin(), globals.end());
+  if (auto it = call_memo_.find(key); it != call_memo_.end()) {
+    if (it->second.jumped) ++jumps_;
+    return it->second.result;
+  }
+  const size_t blackboxes = program_.blackbox_calls.size();
+  const long jumps = jumps_;
+  RValue result = inline_call(sig, in_args, out_args, loc);
+  if (global_slots() != globals || program_.blackbox_calls.size() != blackboxes)
+    impure_functions_.insert(sig.index);
+  else
+    call_memo_.emplace(std::move(key), CallMemo{result, jumps_ != jumps});
+  return result;
 }
 
 RValue Lowerer::inline_call(FunctionSig& sig, std::vector<RValue>& in_args, std::vector<LValue>& out_args,
@@ -690,6 +727,10 @@ RValue Lowerer::inline_call(FunctionSig& sig, std::vector<RValue>& in_args, std:
     }
   if (frames_.size() >= size_t(kMaxInlineDepth))
     diags_.fatal(loc, std::string("function calls nested more than ") + std::to_string(kMaxInlineDepth) + " deep");
+  if (++inlined_calls_ > kMaxInlinedCalls)
+    diags_.fatal(loc, "more than " + std::to_string(kMaxInlinedCalls) +
+                          " function calls inlined: the shader's calls multiply (each function calling the next "
+                          "several times?)");
   used_[sig.index] = true;
 
   int32_t saved_bb = builder_.blackbox;

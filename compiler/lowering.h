@@ -9,6 +9,7 @@
 // lower_builtins.cpp (GLSL built-in functions).
 #pragma once
 
+#include <map>
 #include <optional>
 #include <string>
 #include <unordered_map>
@@ -128,6 +129,9 @@ class Lowerer {
     bool ok = true;
   };
   RValue call_user(const Expr& call, std::vector<FunctionSig*>& candidates);
+  RValue call_pure_or_inline(FunctionSig& sig, std::vector<RValue>& in_args, std::vector<LValue>& out_args,
+                             SourceLoc loc);
+  std::vector<NodeId> global_slots() const;
   RValue inline_call(FunctionSig& sig, std::vector<RValue>& in_args, std::vector<LValue>& out_args, SourceLoc loc);
   std::string signature_text(const std::string& name, const std::vector<TypeDesc>& args) const;
 
@@ -208,6 +212,17 @@ class Lowerer {
     NodeId returned = kNoNode;
   };
   std::vector<Frame> frames_;
+  // Calls already lowered, by (function, mask, arguments, non-input globals). A function
+  // with only `in` parameters that writes no global and holds no black box lowers to the
+  // same hash-consed nodes every time it meets the same key, so the first result is
+  // reused: a chain f_i(x) = f_{i-1}(x) + f_{i-1}(x) then costs linear, not exponential, time.
+  struct CallMemo {
+    RValue result;
+    bool jumped = false;  // its body lowered a jump statement (callers refresh their masks)
+  };
+  std::map<std::vector<NodeId>, CallMemo> call_memo_;
+  std::unordered_set<size_t> impure_functions_;  // FunctionSig::index of those that failed the test
+  long inlined_calls_ = 0;
   struct Breakable {
     bool is_loop = true;
     NodeId broken = kNoNode;

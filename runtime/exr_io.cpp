@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <filesystem>
+#include <fstream>
+#include <functional>
 #include <stdexcept>
 #include <thread>
 
@@ -57,6 +59,54 @@ void check_frame_shape(const std::string& path, const Frame& f, size_t manifest_
   if (f.trace.size() % n) bad("trace is not a whole number of planes");
   if (manifest_size && manifest_size != f.trace.size() / n) bad("manifest size differs from the trace plane count");
   if (!f.jitter.empty() && f.jitter.size() != 2 * n) bad("jitter must be 2 planes");
+}
+
+
+// OpenEXR trusts each header attribute's stated size and allocates (and zeroes) that much
+// before reading it, so one corrupt size costs gigabytes and seconds. Every size is checked
+// against what the file holds first. Layout (OpenEXR file format): magic, version, then per
+// part the attributes as name\0 type\0 int32 size, value, ended by an empty name; multi-part
+// files end with one more empty name.
+void check_header_sizes(const std::string& path, const std::function<std::runtime_error(const std::string&)>& bad) {
+  std::ifstream in(path, std::ios::binary);
+  std::error_code ec;
+  const uintmax_t file_size = std::filesystem::file_size(path, ec);
+  unsigned char start[8];
+  if (!in || ec || !in.read(reinterpret_cast<char*>(start), 8)) throw bad("not an OpenEXR file (too short)");
+  if (start[0] != 0x76 || start[1] != 0x2f || start[2] != 0x31 || start[3] != 0x01)
+    throw bad("not an OpenEXR file (no magic number)");
+  const bool multipart = start[5] & 0x10;  // version flag bit 12
+  uintmax_t pos = 8;
+  auto read_name = [&]() {
+    std::string name;
+    for (char c; in.get(c) && c != '\0';)
+      if (name.size() < 256) name += c;
+      else throw bad("header name longer than 255 characters");
+    if (!in) throw bad("header truncated");
+    pos += name.size() + 1;
+    return name;
+  };
+  for (bool first_part = true;; first_part = false) {
+    std::string name = read_name();
+    if (name.empty()) {
+      if (first_part) throw bad("empty header");
+      break;  // the multi-part terminator
+    }
+    for (; !name.empty(); name = read_name()) {
+      read_name();  // the type
+      unsigned char size_bytes[4];
+      if (!in.read(reinterpret_cast<char*>(size_bytes), 4)) throw bad("header truncated");
+      pos += 4;
+      const int32_t size = int32_t(uint32_t(size_bytes[0]) | uint32_t(size_bytes[1]) << 8 |
+                                   uint32_t(size_bytes[2]) << 16 | uint32_t(size_bytes[3]) << 24);
+      if (size < 0 || uintmax_t(size) > file_size - pos)
+        throw bad("header attribute '" + name + "' claims " + std::to_string(size) + " bytes, the file has " +
+                  std::to_string(file_size - pos) + " left");
+      in.seekg(size, std::ios::cur);
+      pos += uintmax_t(size);
+    }
+    if (!multipart) break;
+  }
 }
 
 }  // namespace
@@ -142,6 +192,7 @@ Frame read_exr(const std::string& path, std::vector<TraceChannel>* manifest_out,
     return std::runtime_error(path + ": invalid shadetrace EXR: " + what);
   };
   if (!std::filesystem::exists(path)) throw std::runtime_error(path + ": cannot read EXR: no such file");
+  check_header_sizes(path, bad);
   try {
     const int threads = int(std::max(1u, std::thread::hardware_concurrency()));
     Imf::InputFile file(path.c_str(), threads);

@@ -10,6 +10,8 @@
 
 #include <embree3/rtcore.h>
 
+#include "runtime/input_file.h"
+
 namespace st {
 
 namespace {
@@ -30,6 +32,7 @@ uint32_t resolve_obj_index(long index, size_t count, const std::string& path, in
 }  // namespace
 
 TriangleMesh load_obj(const std::string& path) {
+  require_input_file(path, "mesh", uintmax_t(1) << 30);
   std::ifstream in(path);
   if (!in) throw std::runtime_error(path + ": error: cannot open mesh file");
   TriangleMesh mesh;

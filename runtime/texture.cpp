@@ -3,12 +3,18 @@
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
+#include <string>
 
 #include <OpenImageIO/imageio.h>
+
+#include "runtime/input_file.h"
 
 namespace st {
 
 namespace {
+
+constexpr uintmax_t kMaxTextureFileBytes = uintmax_t(1) << 30;
+constexpr int kMaxTextureSide = 16384;
 
 // Halves a level with a 2x2 box filter (odd sizes: the last row/column is reused).
 TextureLevel downsample(const TextureLevel& src) {
@@ -43,11 +49,17 @@ Texture::Texture(int width, int height, std::vector<float> rgba) {
 }
 
 Texture Texture::load(const std::string& path) {
+  require_input_file(path, "texture", kMaxTextureFileBytes);
   auto in = OIIO::ImageInput::open(path);
   if (!in) throw std::runtime_error("cannot read texture '" + path + "': " + OIIO::geterror());
   const OIIO::ImageSpec& spec = in->spec();
   const int w = spec.width, h = spec.height, nc = spec.nchannels;
   if (w <= 0 || h <= 0 || nc <= 0) throw std::runtime_error("texture '" + path + "' has no pixels");
+  // A header can claim any size; the float copy and its mips must fit in memory.
+  if (w > kMaxTextureSide || h > kMaxTextureSide || nc > 4)
+    throw std::runtime_error("texture '" + path + "' is " + std::to_string(w) + "x" + std::to_string(h) + " with " +
+                             std::to_string(nc) + " channels: at most " + std::to_string(kMaxTextureSide) +
+                             " on a side and 4 channels");
   std::vector<float> pixels(size_t(w) * h * nc);
   if (!in->read_image(0, 0, 0, nc, OIIO::TypeDesc::FLOAT, pixels.data()))
     throw std::runtime_error("cannot read texture '" + path + "': " + in->geterror());

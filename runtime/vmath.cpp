@@ -174,10 +174,16 @@ ST_INLINE V8d shift_round(V8d x) { return x + kShift; }
 // --- exp: e^z = 2^(k/16) e^r, k = round(z 16/ln2), r = z - k ln2/16 ------------------
 // Entry j: the bits of 2^(j/16) minus j << 48, so that adding k << 48 (k = 16 e + j, mod
 // 2^64) gives the bits of 2^e 2^(j/16) in one integer add (the trick of glibc's exp).
+// 2^(j/16), correctly rounded, as literals: std::exp2 is not constexpr in every compiler.
+constexpr double kExp2Sixteenths[16] = {
+    0x1p+0,              0x1.0b5586cf9890fp+0, 0x1.172b83c7d517bp+0, 0x1.2387a6e756238p+0,
+    0x1.306fe0a31b715p+0, 0x1.3dea64c123422p+0, 0x1.4bfdad5362a27p+0, 0x1.5ab07dd485429p+0,
+    0x1.6a09e667f3bcdp+0, 0x1.7a11473eb0187p+0, 0x1.8ace5422aa0dbp+0, 0x1.9c49182a3f09p+0,
+    0x1.ae89f995ad3adp+0, 0x1.c199bdd85529cp+0, 0x1.d5818dcfba487p+0, 0x1.ea4afa2a490dap+0};
 constexpr Table16 kExp2Frac = [] {
   Table16 t{};
   for (int j = 0; j < 16; ++j)
-    t.v[j] = std::bit_cast<double>(std::bit_cast<int64_t>(std::exp2(j / 16.0)) - (int64_t(j) << 48));
+    t.v[j] = std::bit_cast<double>(std::bit_cast<int64_t>(kExp2Sixteenths[j]) - (int64_t(j) << 48));
   return t;
 }();
 static_assert(std::bit_cast<int64_t>(kExp2Frac.v[8]) + (int64_t(8) << 48) ==

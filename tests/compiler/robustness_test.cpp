@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <random>
@@ -156,6 +157,79 @@ TEST(Robustness, DeepCallChainIsAnError) {
     src += "float f" + std::to_string(i) + "(float x) { return f" + std::to_string(i - 1) + "(x) * 0.5; }\n";
   EXPECT_NE(first_error(src + shader("fragColor = vec4(f99(fragCoord.x));")).find("function calls nested more than"),
             std::string::npos);
+}
+
+double seconds_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+// f_i(x) = f_{i-1}(x) + f_{i-1}(x): 2^40 inlined calls if each call were lowered anew.
+std::string doubling_chain(int levels, const std::string& f0_body) {
+  std::string src = "float g = 0.0;\nfloat f0(float x) { " + f0_body + " }\n";
+  for (int i = 1; i <= levels; ++i)
+    src += "float f" + std::to_string(i) + "(float x) { return f" + std::to_string(i - 1) + "(x) + f" +
+           std::to_string(i - 1) + "(x); }\n";
+  return src + shader("fragColor = vec4(f" + std::to_string(levels) + "(fragCoord.x * iTime), g, 0.0, 1.0);");
+}
+
+TEST(Robustness, MultiplyingCallChainOfPureFunctionsIsLinear) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const Program p = compile_ok(doubling_chain(40, "return x * 1.5 + 0.25;"));
+  EXPECT_LT(seconds_since(t0), 1.0);
+  EXPECT_LT(p.graph.size(), 200u);
+  const std::vector<float> c = run_output(p, {{"fragCoord", {2.0f, 0.0f}}, {"iTime", {0.5f}}});
+  ASSERT_EQ(c.size(), 4u);
+  EXPECT_FLOAT_EQ(c[0], std::ldexp(1.75f, 40));
+}
+
+TEST(Robustness, MultiplyingCallChainThatWritesAGlobalStopsAtTheInlineLimit) {
+  // A global written by every call makes each call's lowering differ: nothing is reused.
+  const auto t0 = std::chrono::steady_clock::now();
+  EXPECT_NE(first_error(doubling_chain(40, "g += 1.0; return x;")).find("function calls inlined"), std::string::npos);
+  EXPECT_LT(seconds_since(t0), 2.0);
+}
+
+// Reusing a call's lowering must not change what any call computes: not across different
+// masks (a call in one branch and the same call in another), not for a function that writes a
+// global (each call's write happens), not when the globals it reads have changed in between.
+TEST(Robustness, ReusedCallsKeepTheirMeaning) {
+  const std::string src =
+      "float g = 1.0;\n"
+      "float pick(float x) { if (x > 0.5) return 10.0 * g; return 20.0 * g; }\n"
+      "float bump(float x) { g += 1.0; return x; }\n" +
+      shader(
+          "float x = fragCoord.x;\n"
+          "float a = 0.0, b = 0.0;\n"
+          "if (fragCoord.y > 0.5) a = pick(x); else b = pick(x);\n"
+          "float before = pick(x);\n"
+          "bump(x); bump(x);\n"
+          "float after = pick(x);\n"
+          "fragColor = vec4(a + b, before, after, g);");
+  const Program p = compile_ok(src);
+  for (float x : {0.0f, 1.0f})
+    for (float y : {0.0f, 1.0f}) {
+      SCOPED_TRACE("x " + std::to_string(x) + " y " + std::to_string(y));
+      const std::vector<float> c = run_output(p, {{"fragCoord", {x, y}}});
+      ASSERT_EQ(c.size(), 4u);
+      const float picked = x > 0.5f ? 10.0f : 20.0f;
+      EXPECT_EQ(c[0], picked);
+      EXPECT_EQ(c[1], picked);
+      EXPECT_EQ(c[2], 3.0f * picked);
+      EXPECT_EQ(c[3], 3.0f);
+    }
+}
+
+TEST(Robustness, OverlongIdentifiersAreOneErrorAndQuick) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const std::string huge(1'000'000, 'a');
+  EXPECT_NE(first_error(shader("fragColor = vec4(" + huge + ");")).find("GLSL ES allows at most 1024"), std::string::npos);
+  // At the limit a name is fine, and a near-miss of a long declared name is still suggested
+  // (the suggestion search skips candidates whose length alone rules them out).
+  const std::string longest(1024, 'b');
+  const std::string near = std::string(1023, 'b') + "c";
+  const std::string err = first_error(shader("float " + longest + " = 1.0; fragColor = vec4(" + near + ");"));
+  EXPECT_NE(err.find("did you mean '" + longest + "'"), std::string::npos) << err.substr(0, 200);
+  EXPECT_LT(seconds_since(t0), 1.0);
 }
 
 TEST(Robustness, EmptyAndBinaryInput) {

@@ -1,9 +1,10 @@
 // EXR round trips of every channel kind and the manifest; atomic writes; validation.
 #include "runtime/exr_io.h"
 
+#include <chrono>
 #include <cmath>
-#include <filesystem>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 
 #include <gtest/gtest.h>
@@ -151,6 +152,20 @@ TEST(ExrIo, ReaderRejectsNonExrAndMissingFiles) {
     EXPECT_NE(std::string(e.what()).find("junk.exr"), std::string::npos) << e.what();
   }
   EXPECT_THROW(read_exr(dir.file("missing.exr")), std::runtime_error);
+}
+
+// Found by fuzz/exr_fuzzer: a header attribute claiming a huge size made OpenEXR allocate
+// and zero it before anything failed. Now a clear error, before OpenEXR reads the file.
+TEST(ExrIo, HeaderAttributeLargerThanTheFileIsRefusedAtOnce) {
+  const std::string path = std::string(SHADETRACE_SOURCE_DIR) + "/fuzz/regressions/exr/openexr-huge-string-attribute";
+  const auto t0 = std::chrono::steady_clock::now();
+  try {
+    read_exr(path);
+    FAIL() << "expected an error";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("bytes, the file has"), std::string::npos) << e.what();
+  }
+  EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 0.5);
 }
 
 TEST(ImageIo, DisplayPngStoresTheValuesAsTheyAre) {

@@ -153,6 +153,13 @@ TEST(Geometry, ObjErrorsNameFileAndLine) {
     EXPECT_NE(std::string(e.what()).find("bad_index.obj:4:"), std::string::npos) << e.what();
   }
   EXPECT_THROW(load_obj(kData + "no_such_mesh.obj"), std::runtime_error);
+  // /dev/zero would be read without end (its "lines" never end); refused before reading.
+  try {
+    load_obj("/dev/zero");
+    FAIL() << "expected an error";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("must be a regular file"), std::string::npos) << e.what();
+  }
   GeometrySettings s;
   s.kind = GeometryKind::Sphere;
   s.sphere_radius = 0;

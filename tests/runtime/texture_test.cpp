@@ -85,5 +85,17 @@ TEST(Texture, MissingFileIsAClearError) {
   }
 }
 
+// A device or a directory would hang the reader or feed it without end (issue 21).
+TEST(Texture, DevicesAndDirectoriesAreRefusedAtOnce) {
+  for (const char* path : {"/dev/zero", "/tmp"}) {
+    try {
+      Texture::load(path);
+      FAIL() << "expected an error for " << path;
+    } catch (const std::runtime_error& e) {
+      EXPECT_NE(std::string(e.what()).find("must be a regular file"), std::string::npos) << e.what();
+    }
+  }
+}
+
 }  // namespace
 }  // namespace st
