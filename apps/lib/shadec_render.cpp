@@ -21,6 +21,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "apps/lib/output_paths.h"
 #include "apps/lib/shadec_commands.h"
 #include "apps/lib/shader_settings.h"
 #include "compiler/compile.h"
@@ -53,7 +54,7 @@ struct Options {
   int width = 0, height = 0, spp = 1, frame = 0, threads = 0, margin = 0, trace_target = 200;
   uint64_t seed = 0;
   int64_t camera_seed = -1;
-  float time = NAN, sigma = NAN;
+  std::optional<float> time, sigma;  // unset: the settings' or the camera draw's
   bool no_trace = false, half = false, emulate_branches = false, no_settings = false;
 };
 
@@ -107,15 +108,6 @@ size_t physical_memory_bytes() {
 }
 
 // Fails early (before a long render) when the output cannot be created.
-void check_writable(const std::string& path, const char* what) {
-  const fs::path p(path);
-  const fs::path dir = p.parent_path().empty() ? fs::path(".") : p.parent_path();
-  if (fs::is_directory(p)) throw UserError(std::string(what) + " '" + path + "' is a directory");
-  if (!fs::is_directory(dir)) throw UserError(std::string(what) + " '" + path + "': no such directory");
-  if (access(dir.c_str(), W_OK) != 0) throw UserError(std::string(what) + " '" + path + "': directory not writable");
-  if (fs::exists(p) && access(p.c_str(), W_OK) != 0) throw UserError(std::string(what) + " '" + path + "': not writable");
-}
-
 std::string gib(double bytes) {
   char buf[32];
   std::snprintf(buf, sizeof buf, "%.1f GiB", bytes / double(1ull << 30));
@@ -179,8 +171,9 @@ int run(const Options& o, const std::vector<std::string>& given) {
   request.trace = !o.no_trace && o.spp == 1;
   if (!o.no_trace && o.spp > 1 && was_given("--trace"))
     throw UserError("--trace needs --spp 1 (a multi-sample reference has no trace)");
-  request.sigma = std::isfinite(o.sigma) ? o.sigma : settings ? (o.spp > 1 ? settings->reference_sigma : settings->input_sigma) : 0.3f;
-  if (!(request.sigma >= 0) || request.sigma > 100) throw UserError("--sigma must be between 0 and 100 pixels");
+  if (o.sigma && !(*o.sigma >= 0 && *o.sigma <= 100)) throw UserError("--sigma must be between 0 and 100 pixels");
+  if (o.time && !std::isfinite(*o.time)) throw UserError("--time must be a finite number");
+  request.sigma = o.sigma ? *o.sigma : settings ? (o.spp > 1 ? settings->reference_sigma : settings->input_sigma) : 0.3f;
   request.seed = o.seed;
   request.frame = o.frame;
   request.threads = o.threads;
@@ -205,7 +198,7 @@ int run(const Options& o, const std::vector<std::string>& given) {
   if (!o.camera_pos.empty()) request.camera.position = parse_vec3(o.camera_pos, "--camera-pos");
   if (!o.camera_angles.empty()) request.camera.angles = parse_vec3(o.camera_angles, "--camera-angles");
   if (!o.fov.empty()) request.camera.fov_mode = parse_fov(o.fov, request.camera.fov_degrees);
-  if (std::isfinite(o.time)) request.time = o.time;
+  if (o.time) request.time = *o.time;
 
   SceneSettings scene = settings ? settings->scene : SceneSettings{};
   if (!o.geometry.empty()) scene.geometry = parse_geometry(o.geometry, fs::path(o.shader).parent_path());
@@ -218,8 +211,15 @@ int run(const Options& o, const std::vector<std::string>& given) {
     scene.textures[size_t(channel[0] - '0')] = t.substr(eq + 1);
   }
 
-  check_writable(o.output, "output");
-  if (!o.png.empty()) check_writable(o.png, "preview");
+  std::vector<std::string> inputs = {o.shader};
+  if (settings) inputs.push_back(settings_path);
+  for (const std::string& t : scene.textures) inputs.push_back(t);
+  if (scene.geometry.kind == GeometryKind::Mesh) inputs.push_back(scene.geometry.mesh_path);
+  try {
+    check_output_files({{"-o", o.output, ".exr"}, {"--png", o.png, ".png"}}, inputs);
+  } catch (const std::exception& e) {
+    throw UserError(e.what());
+  }
 
   CompileResult compiled = compile_file(o.shader);
   if (!compiled.ok()) {

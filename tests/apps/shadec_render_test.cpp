@@ -148,6 +148,31 @@ TEST_F(ShadecRender, BadInputGivesOneLineAndNoOutput) {
   expect_clean_failure(kGradient + " -o " + out("x.exr") + " --trace no_such_strategy", "no_such_strategy");
 }
 
+// Issue 21: outputs that would clobber an input or each other, or carry the wrong format
+// under their name, are refused before any work; non-finite values are not "unset".
+TEST_F(ShadecRender, OutputsNeverOverwriteInputsOrEachOther) {
+  const std::string shader = out("s.glsl");
+  fs::copy_file(kGradient, shader);
+  fs::create_symlink(shader, out("link.exr"));
+  const std::string before = read_text(shader);
+  auto refused = [&](const std::string& args, const std::string& needle) {
+    SCOPED_TRACE(args);
+    EXPECT_NE(render(shader + " --width 8 --height 8 " + args), 0);
+    EXPECT_NE(err_.find(needle), std::string::npos) << err_;
+    EXPECT_EQ(files_left(), 2u) << "only the shader and the link";
+    EXPECT_EQ(read_text(shader), before) << "the shader was overwritten";
+  };
+  refused("-o " + shader, "name it *.exr");
+  refused("-o " + out("link.exr"), "is an input of this command");
+  refused("-o " + out("x.exr") + " --png " + out("x.exr"), "name it *.png");
+  refused("-o " + out("x.exr") + " --png " + out("link.png") + " --texture iChannel0=" + out("link.png"),
+          "is an input of this command");
+  refused("-o " + out("x.png"), "name it *.exr");
+  refused("-o " + out("x.exr") + " --sigma nan", "--sigma must be");
+  refused("-o " + out("x.exr") + " --time inf", "--time must be a finite number");
+  refused("-o " + out("x.exr") + " --time 1e400", "--time must be a finite number");
+}
+
 TEST_F(ShadecRender, CompileErrorsPrintTheDiagnostics) {
   EXPECT_NE(render(kData + "broken.glsl -o " + out("x.exr")), 0);
   EXPECT_NE(err_.find("broken.glsl:2:"), std::string::npos) << err_;
