@@ -12,6 +12,7 @@
 #include "apps/lib/atomic_file.h"
 #include "apps/lib/dataset.h"
 #include "apps/lib/evaluation.h"
+#include "apps/lib/output_paths.h"
 #include "apps/lib/reference_cache.h"
 #include "runtime/exr_io.h"
 #include "runtime/image_io.h"
@@ -75,11 +76,44 @@ int main(int argc, char** argv) {
     std::cerr << "infer: error: give --camera-seed N or --test-set similar|closer|farther\n";
     return 1;
   }
+  // Everything that can be refused is refused before the work; every file is written after it.
+  const bool has_reference = !ref.empty() || !ref_cache.empty();
+  if (!side_png.empty() && (baseline.empty() || !has_reference)) {
+    std::cerr << "infer: error: --side-by-side needs --baseline and a reference (--ref or --ref-cache)\n";
+    return 1;
+  }
+  if (!metrics_csv.empty() && !has_reference) {
+    std::cerr << "infer: error: --metrics-csv needs a reference (--ref or --ref-cache)\n";
+    return 1;
+  }
   try {
+    // The model's files are inputs too: infer never writes into the model.
+    std::vector<std::string> inputs = {shader, ref, baseline};
+    std::error_code ec;
+    for (const auto& entry : std::filesystem::directory_iterator(model, ec)) inputs.push_back(entry.path().string());
+    st::check_output_files({{"-o", out, ".exr"},
+                            {"--png", png, ".png"},
+                            {"--side-by-side", side_png, ".png"},
+                            {"--metrics-json", metrics_json, ".json"},
+                            {"--metrics-csv", metrics_csv, ".csv"}},
+                           inputs);
     const st::LoadedDenoiser denoiser(model, shader, threads);
     const st::DenoiseScene& scene = denoiser.scene();
     const st::ImageWindow& window = denoiser.window();
     const int W = window.width, H = window.height;
+    auto read_same_size = [&](const std::string& path, const char* what) {
+      const st::Frame f = st::read_exr(path);
+      if (f.width != W || f.height != H)
+        throw std::runtime_error(path + ": " + what + " is " + std::to_string(f.width) + "x" + std::to_string(f.height) +
+                                 ", expected " + std::to_string(W) + "x" + std::to_string(H));
+      return f.color;
+    };
+    std::vector<float> reference, baseline_colour;
+    if (!ref.empty()) {
+      reference = read_same_size(ref, "reference");
+      for (float& v : reference) v = std::isnan(v) ? 0.0f : std::clamp(v, 0.0f, 1.0f);
+    }
+    if (!baseline.empty()) baseline_colour = read_same_size(baseline, "baseline");
     st::CameraSample view;
     uint64_t view_id = 0;
     if (camera_seed >= 0) {
@@ -94,8 +128,6 @@ int main(int argc, char** argv) {
       view_id = uint64_t(index) + (test_set == "similar" ? 0 : test_set == "closer" ? 1000 : 2000);
     }
     const auto result = denoiser.denoise(view, st::derive_seed(denoiser.config().data_seed, "test-input", view_id));
-    st::write_exr(out, colour_frame(result.output, W, H), {}, false);
-    if (!png.empty()) st::write_display_png(png, result.output.data(), W, H);
     std::printf("%s: %s model, %dx%d", out.c_str(), st::feature_set_name(denoiser.config().features), W, H);
     if (W != scene.image_width || H != scene.image_height)
       std::printf(" (window at %d,%d of the %dx%d image)", window.x0, window.y0, scene.image_width, scene.image_height);
@@ -108,15 +140,7 @@ int main(int argc, char** argv) {
                           {"whiten_seconds", result.whiten_seconds},
                           {"network_seconds", result.network_seconds}};
 
-    std::vector<float> reference;
-    if (!ref.empty()) {
-      const st::Frame f = st::read_exr(ref);
-      if (f.width != W || f.height != H)
-        throw std::runtime_error(ref + ": reference is " + std::to_string(f.width) + "x" + std::to_string(f.height) +
-                                 ", expected " + std::to_string(W) + "x" + std::to_string(H));
-      reference = f.color;
-      for (float& v : reference) v = std::isnan(v) ? 0.0f : std::clamp(v, 0.0f, 1.0f);
-    } else if (!ref_cache.empty()) {
+    if (ref.empty() && !ref_cache.empty()) {
       st::ReferenceKey key;
       key.scene_hash = scene.scene_hash;
       key.camera = view.camera;
@@ -165,18 +189,16 @@ int main(int argc, char** argv) {
         report["supersampling"]["seconds"] = ss.seconds;
       }
     }
+    // The outputs, last: a failure above leaves none of them.
+    st::write_exr(out, colour_frame(result.output, W, H), {}, false);
+    if (!png.empty()) st::write_display_png(png, result.output.data(), W, H);
     if (!side_png.empty()) {
-      if (baseline.empty() || reference.empty())
-        throw std::runtime_error("--side-by-side needs --baseline and a reference (--ref or --ref-cache)");
-      const st::Frame b = st::read_exr(baseline);
-      if (b.width != W || b.height != H) throw std::runtime_error(baseline + ": not a " + std::to_string(W) + "x" + std::to_string(H) + " image");
-      const auto strip = side_by_side({&result.input_colour, &b.color, &result.output, &reference}, W, H);
+      const auto strip = side_by_side({&result.input_colour, &baseline_colour, &result.output, &reference}, W, H);
       st::write_display_png(side_png, strip.data(), 4 * W, H);
       std::printf("  side by side (1 spp | baseline | ours | reference): %s\n", side_png.c_str());
     }
     if (!metrics_json.empty()) st::write_file_atomic(metrics_json, report.dump(1) + "\n");
     if (!metrics_csv.empty()) {
-      if (!report.contains("ours")) throw std::runtime_error("--metrics-csv needs a reference (--ref or --ref-cache)");
       auto get = [&](const char* group, const char* key) {
         if (!report.contains(group) || !report[group].contains(key) || report[group][key].is_null())
           return std::string("nan");

@@ -18,6 +18,7 @@
 #include "apps/lib/training.h"
 #include "nn/checkpoint.h"
 #include "nn/model.h"
+#include "runtime/exr_io.h"
 
 namespace st {
 namespace {
@@ -140,6 +141,34 @@ TEST(TrainSmokeTest, AFinishedRunWithoutLastCheckpointIsNotTrainedAgain) {
   EXPECT_THROW(train_denoiser(config, dir, one_thread()), std::runtime_error);
   EXPECT_EQ(read_file(dir + "/best.ckpt"), best);
   fs::remove_all(dir);
+}
+
+// infer validates everything before the work and writes its files last: a refused or
+// failed run leaves no output behind (issue 21).
+TEST(InferTest, RefusedRunsLeaveNoOutput) {
+  const std::string dir = fresh_dir("infer_refusals"), outs = dir + "_out";
+  train_denoiser(tiny_config(FeatureSet::Rgb), dir, one_thread());
+  fs::create_directories(outs);
+  Frame small;
+  small.width = small.height = 2;
+  small.color.assign(12, 0.5f);
+  write_exr(outs + "/small_ref.exr", small, {}, false);
+  const std::string infer = std::string(SHADETRACE_BINARY_DIR) + "/apps/infer --model " + dir +
+                            " --test-set similar --threads 1 --no-supersampling -o " + outs + "/d.exr";
+  for (const std::string& extra :
+       {std::string(" --side-by-side ") + outs + "/s.png", " --metrics-csv " + outs + "/m.csv",
+        " --png " + outs + "/d.exr", " --ref " + outs + "/small_ref.exr",
+        " --ref " + outs + "/small_ref.exr --baseline " + outs + "/small_ref.exr --side-by-side " + outs + "/s.png",
+        " --metrics-json " + outs + "/no_dir/m.json", " --png " + dir + "/loss.png"}) {
+    SCOPED_TRACE(extra);
+    EXPECT_NE(run(infer + extra + " > /dev/null 2>&1"), 0);
+    EXPECT_FALSE(fs::exists(outs + "/d.exr"));
+    EXPECT_FALSE(fs::exists(outs + "/s.png"));
+  }
+  EXPECT_EQ(run(infer + " > /dev/null 2>&1"), 0);
+  EXPECT_TRUE(fs::exists(outs + "/d.exr"));
+  fs::remove_all(dir);
+  fs::remove_all(outs);
 }
 
 TEST(TrainResumeTest, KilledMidEpochResumesAndMatchesAnUninterruptedRun) {
