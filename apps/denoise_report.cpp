@@ -7,6 +7,7 @@
 #include <iostream>
 #include <sstream>
 
+#include "apps/lib/cli.h"
 #include "apps/lib/denoise_report.h"
 
 int main(int argc, char** argv) {
@@ -24,7 +25,7 @@ int main(int argc, char** argv) {
   app.add_option("--ablation-base", ablation_base, "instead of the results: an ablation table against this "
                  "RUNS/<shader> directory (every item on)")->check(CLI::ExistingDirectory);
   app.add_option("--ablation", ablations, "ITEM=RUNS/<shader>: a variant with ITEM turned off (repeatable)");
-  CLI11_PARSE(app, argc, argv);
+  if (const auto code = st::parse_command_line(app, argc, argv)) return *code;
   try {
     if (!ablation_base.empty()) {
       std::vector<st::AblationVariant> variants;

@@ -20,6 +20,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "apps/lib/cli.h"
 #include "apps/lib/shader_settings.h"
 #include "compiler/compile.h"
 #include "compiler/passes/pipeline.h"
@@ -289,7 +290,7 @@ int main(int argc, char** argv) {
   CLI::App* table_cmd = app.add_subcommand("table", "print the Markdown measurement table");
   common(table_cmd);
   table_cmd->add_option("--repeats", o.repeats, "renders per timing (median)")->check(CLI::PositiveNumber);
-  CLI11_PARSE(app, argc, argv);
+  if (const auto code = st::parse_command_line(app, argc, argv)) return *code;
   try {
     return sheet_cmd->parsed() ? st::sheet(o) : st::table(o);
   } catch (const std::exception& e) {

@@ -10,6 +10,7 @@
 #include <nlohmann/json.hpp>
 
 #include "apps/lib/atomic_file.h"
+#include "apps/lib/cli.h"
 #include "apps/lib/dataset.h"
 #include "apps/lib/evaluation.h"
 #include "apps/lib/output_paths.h"
@@ -71,7 +72,7 @@ int main(int argc, char** argv) {
   app.add_option("--side-by-side", side_png, "PNG: 1 spp | baseline | ours | reference");
   app.add_flag("--no-supersampling", no_supersampling, "skip the equal-time supersampling baseline");
   app.add_option("--threads", threads, "worker threads (0 = all cores)")->check(CLI::NonNegativeNumber);
-  CLI11_PARSE(app, argc, argv);
+  if (const auto code = st::parse_command_line(app, argc, argv)) return *code;
   if (camera_seed < 0 && test_set.empty()) {
     std::cerr << "infer: error: give --camera-seed N or --test-set similar|closer|farther\n";
     return 1;

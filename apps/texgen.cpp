@@ -10,6 +10,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "apps/lib/cli.h"
 #include "apps/lib/texture_gen.h"
 
 int main(int argc, char** argv) {
@@ -23,7 +24,7 @@ int main(int argc, char** argv) {
           std::map<std::string, st::TextureStorage>{{"committed", st::TextureStorage::Committed},
                                                     {"built", st::TextureStorage::Built}}));
   app.add_flag("--list", list, "print the textures and what they are, write nothing");
-  CLI11_PARSE(app, argc, argv);
+  if (const auto code = st::parse_command_line(app, argc, argv)) return *code;
   try {
     for (const st::TextureRecipe& recipe : st::suite_texture_recipes()) {
       if (only && recipe.storage != *only) continue;

@@ -1,9 +1,12 @@
 // train: fits the denoising network of one shader (apps/lib/training.h).
 //   train --shader shaders/mandelbrot.glsl --task denoise --features trace --preset quick --out runs/m
 #include <CLI/CLI.hpp>
+#include <cmath>
 #include <iostream>
+#include <optional>
 #include <nlohmann/json.hpp>
 
+#include "apps/lib/cli.h"
 #include "apps/lib/denoise_config.h"
 #include "apps/lib/training.h"
 
@@ -15,7 +18,7 @@ int main(int argc, char** argv) {
   bool show_config = false, no_rgbx_in_trace = false, paper_whitening_edges = false;
   int epochs = 0, images = 0, tiles = 0, tile_size = 0, batch = 0, threads = 0, spp = 0, test_spp = 0;
   int test_window = -1;
-  double lr = 0, uniform_tiles = -1;
+  std::optional<double> lr, uniform_tiles;
   long seed = -1, data_seed = -1, stop_after_steps = -1;
   app.add_option("--shader", shader, "the shader, shaders/X.glsl (settings: shaders/X.json)")->required()->check(CLI::ExistingFile);
   app.add_option("--task", task, "what to learn")->check(CLI::IsMember({"denoise"}));
@@ -34,12 +37,12 @@ int main(int argc, char** argv) {
   app.add_option("--tiles", tiles, "override the number of training tiles")->check(CLI::PositiveNumber);
   app.add_option("--tile-size", tile_size, "override the tile size in pixels")->check(CLI::PositiveNumber);
   app.add_option("--batch", batch, "override the batch size")->check(CLI::PositiveNumber);
-  app.add_option("--lr", lr, "override the Adam learning rate")->check(CLI::PositiveNumber);
+  app.add_option("--lr", lr, "override the Adam learning rate");
   app.add_option("--spp", spp, "override the sample count of the training references")->check(CLI::PositiveNumber);
   app.add_option("--test-spp", test_spp, "override the sample count of the test references")->check(CLI::PositiveNumber);
   app.add_option("--test-window", test_window, "side of the centred square scored per test image (0 = whole image)")
       ->check(CLI::NonNegativeNumber);
-  app.add_option("--uniform-tiles", uniform_tiles, "share of the training tiles drawn uniformly")->check(CLI::Range(0.0, 1.0));
+  app.add_option("--uniform-tiles", uniform_tiles, "share of the training tiles drawn uniformly");
   app.add_option("--seed", seed, "training seed (weights, tile order, input jitter)")->check(CLI::NonNegativeNumber);
   app.add_option("--data-seed", data_seed, "data seed (cameras, tiles, references, test set)")
       ->check(CLI::NonNegativeNumber);
@@ -58,8 +61,17 @@ int main(int argc, char** argv) {
   app.add_option("--cache", cache, "reference cache directory (default OUT/references)");
   app.add_option("--stop-after-steps", stop_after_steps, "test hook: exit abruptly after this many steps")
       ->group("");
-  CLI11_PARSE(app, argc, argv);
+  if (const auto code = st::parse_command_line(app, argc, argv)) return *code;
 
+  // CLI11's range checks let NaN through (every comparison with it is false).
+  if (lr && !(std::isfinite(*lr) && *lr > 0)) {
+    std::cerr << "train: error: --lr must be a positive number\n";
+    return 2;
+  }
+  if (uniform_tiles && !(*uniform_tiles >= 0 && *uniform_tiles <= 1)) {
+    std::cerr << "train: error: --uniform-tiles must be between 0 and 1\n";
+    return 2;
+  }
   try {
     st::DenoiseConfig config = st::preset_config(preset);
     config.shader = shader;
@@ -75,11 +87,11 @@ int main(int argc, char** argv) {
     }
     if (tile_size) config.tile_size = tile_size;
     if (batch) config.batch = batch;
-    if (lr > 0) config.learning_rate = lr;
+    if (lr) config.learning_rate = *lr;
     if (spp) config.reference_spp = spp;
     if (test_spp) config.test_reference_spp = test_spp;
     if (test_window >= 0) config.test_window = test_window;
-    if (uniform_tiles >= 0) config.uniform_tile_fraction = uniform_tiles;
+    if (uniform_tiles) config.uniform_tile_fraction = *uniform_tiles;
     if (seed >= 0) config.seed = uint64_t(seed);
     if (data_seed >= 0) config.data_seed = uint64_t(data_seed);
     if (!loss.empty()) config.loss = loss;

@@ -161,7 +161,16 @@ void train_denoiser(const DenoiseConfig& config, const std::string& out_dir, con
     } catch (const nlohmann::json::exception& e) {
       throw std::runtime_error(config_path + ": not a valid run configuration (" + e.what() + ")");
     }
-    check_same_run(stored_config, requested, config_path);
+    // A run that failed before its first checkpoint (a tile size too large for the image, a
+    // bad learning rate) trained nothing: its corrected rerun replaces it, with the files
+    // prepared from the old arguments.
+    const bool trained = fs::exists(out_dir + "/last.ckpt") || fs::exists(out_dir + "/best.ckpt");
+    if (!trained && stored_config != requested) {
+      if (log) *log << out_dir << ": replacing the arguments of a run that never trained\n";
+      for (const char* prepared : {"/tiles.json", "/whitening.txt", "/log.csv"}) fs::remove(out_dir + prepared);
+    } else {
+      check_same_run(stored_config, requested, config_path);
+    }
   }
 
   if (log) *log << "loading " << config.shader << "\n";
@@ -171,7 +180,7 @@ void train_denoiser(const DenoiseConfig& config, const std::string& out_dir, con
     *log << "  trace " << scene.program.trace.size() << " channels (full " << scene.full_trace_length
          << ", strategy " << scene.trace_strategy << ", every_nth " << scene.trace_every_nth << "); features " << feature_set_name(config.features) << ": N = " << shape.layout.size()
          << ", K = " << shape.net.first_width << "\n";
-  if (fs::exists(config_path)) {
+  if (fs::exists(config_path) && (fs::exists(out_dir + "/last.ckpt") || fs::exists(out_dir + "/best.ckpt"))) {
     // The compiler may have changed since: a model trained on other trace channels cannot resume.
     const nlohmann::json stored = nlohmann::json::parse(read_file(config_path));
     if (stored.contains("trace_hash") && stored["trace_hash"] != scene.trace_hash)

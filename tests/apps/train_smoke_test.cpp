@@ -143,6 +143,21 @@ TEST(TrainSmokeTest, AFinishedRunWithoutLastCheckpointIsNotTrainedAgain) {
   fs::remove_all(dir);
 }
 
+// A run that failed before training anything (here: tiles larger than the image) does not
+// hold the directory: the corrected rerun replaces its arguments and trains (issue 21).
+TEST(TrainSmokeTest, AFailedRunDoesNotBlockItsCorrectedRerun) {
+  const std::string dir = fresh_dir("failed_first");
+  DenoiseConfig bad = tiny_config(FeatureSet::Rgb);
+  bad.tile_size = 100000;
+  EXPECT_THROW(train_denoiser(bad, dir, one_thread()), std::exception);
+  const DenoiseConfig good = tiny_config(FeatureSet::Rgb);
+  EXPECT_NO_THROW(train_denoiser(good, dir, one_thread()));
+  EXPECT_TRUE(fs::exists(dir + "/best.ckpt"));
+  // Once it has trained, other arguments are another run again.
+  EXPECT_THROW(train_denoiser(bad, dir, one_thread()), std::runtime_error);
+  fs::remove_all(dir);
+}
+
 // infer validates everything before the work and writes its files last: a refused or
 // failed run leaves no output behind (issue 21).
 TEST(InferTest, RefusedRunsLeaveNoOutput) {
