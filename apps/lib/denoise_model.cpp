@@ -32,6 +32,20 @@ std::string whitening_tag(const DenoiseScene& scene, const FeatureLayout& layout
          std::to_string(layout.size()) + " names " + names.hex();
 }
 
+CheckpointMetadata checkpoint_identity(const DenoiseScene& scene, FeatureSet features) {
+  return {{"features", feature_set_name(features)}, {"scene_hash", scene.scene_hash}, {"trace_hash", scene.trace_hash}};
+}
+
+void require_own_checkpoint(const std::string& path, const DenoiseScene& scene, FeatureSet features) {
+  const CheckpointMetadata stored = read_checkpoint_info(path).metadata;
+  for (const auto& [key, expected] : checkpoint_identity(scene, features)) {
+    const auto it = stored.find(key);
+    if (it != stored.end() && it->second != expected)
+      throw std::runtime_error(path + ": a checkpoint of another model (" + key + " " + it->second + ", this model's " +
+                               expected + "); was it copied from another model directory?");
+  }
+}
+
 WhiteningOptions denoise_whitening_options(const DenoiseConfig& config) {
   WhiteningOptions o;
   o.released_edge_cases = config.released_whitening_edge_cases;

@@ -12,6 +12,7 @@
 #include "apps/lib/denoise_config.h"
 #include "apps/lib/features.h"
 #include "apps/lib/shader_setup.h"
+#include "nn/checkpoint.h"
 #include "nn/model.h"
 #include "nn/tensor.h"
 #include "runtime/whitening.h"
@@ -34,6 +35,14 @@ std::string whitening_tag(const DenoiseScene& scene, const FeatureLayout& layout
 // the observed extremes; colour channels fixed to z = 2c - 1.
 WhiteningOptions denoise_whitening_options(const DenoiseConfig& config);
 void fix_colour_channels(WhiteningStats& stats, const FeatureLayout& layout);
+
+// What train writes into every checkpoint to name the model it belongs to (features, scene
+// hash, trace hash), and the check made before a checkpoint is loaded: one copied from
+// another model of the same architecture (another shader, trace or feature set) would load
+// without complaint and give a wrong picture. Keys a checkpoint lacks (older ones have no
+// trace hash) are not checked. Throws std::runtime_error naming the path.
+CheckpointMetadata checkpoint_identity(const DenoiseScene& scene, FeatureSet features);
+void require_own_checkpoint(const std::string& path, const DenoiseScene& scene, FeatureSet features);
 
 // Fills image `b` of `input` from `frame` and whitens it in place.
 void fill_whitened(const Frame& frame, const FeatureLayout& layout, const WhiteningStats& stats, Tensor& input,

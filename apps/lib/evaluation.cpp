@@ -102,6 +102,7 @@ LoadedDenoiser::LoadedDenoiser(const std::string& model_dir, const std::string& 
   const std::string checkpoint = std::filesystem::exists(best) ? best : last;
   if (!std::filesystem::exists(checkpoint))
     throw std::runtime_error(model_dir + ": no checkpoint yet (best.ckpt / last.ckpt)");
+  require_own_checkpoint(checkpoint, scene_, config_.features);
   load_checkpoint(checkpoint, *net_);
   if (threads > 0) set_nn_threads(threads);
 }

@@ -276,6 +276,7 @@ void train_denoiser(const DenoiseConfig& config, const std::string& out_dir, con
   double best_validation = std::numeric_limits<double>::infinity();
   std::vector<EpochRecord> history;
   if (fs::exists(last_path)) {
+    require_own_checkpoint(last_path, scene, config.features);
     const CheckpointMetadata meta = load_checkpoint(last_path, net, &adam);
     start_epoch = std::stoi(meta.at("epoch"));
     best_validation = std::stod(meta.at("best_validation"));
@@ -356,12 +357,11 @@ void train_denoiser(const DenoiseConfig& config, const std::string& out_dir, con
     const bool improved = validation_loss < best_validation;
     if (improved) best_validation = validation_loss;
 
-    CheckpointMetadata meta{{"epoch", std::to_string(epoch + 1)},
-                            {"best_validation", std::to_string(best_validation)},
-                            {"history", history_csv(history)},
-                            {"features", feature_set_name(config.features)},
-                            {"scene_hash", scene.scene_hash},
-                            {"validation_loss", std::to_string(validation_loss)}};
+    CheckpointMetadata meta = checkpoint_identity(scene, config.features);
+    meta.insert({{"epoch", std::to_string(epoch + 1)},
+                 {"best_validation", std::to_string(best_validation)},
+                 {"history", history_csv(history)},
+                 {"validation_loss", std::to_string(validation_loss)}});
     if (improved) save_checkpoint(best_path, net, nullptr, meta);
     save_checkpoint(last_path, net, &adam, meta);
     LossCurves curves;

@@ -158,6 +158,31 @@ TEST(TrainSmokeTest, AFailedRunDoesNotBlockItsCorrectedRerun) {
   fs::remove_all(dir);
 }
 
+// A checkpoint of another model with the same architecture (here: the model's own weights
+// relabelled as another shader's) is refused by infer and by a resumed train (issue 21).
+TEST(TrainSmokeTest, ACheckpointOfAnotherModelIsRefused) {
+  const std::string dir = fresh_dir("foreign_ckpt");
+  DenoiseConfig config = tiny_config(FeatureSet::Rgb);
+  train_denoiser(config, dir, one_thread());
+  ASSERT_NO_THROW(LoadedDenoiser(dir, "", 1));
+  const CheckpointInfo info = read_checkpoint_info(dir + "/best.ckpt");
+  DenoiseNet net(parse_denoise_net_description(info.architecture));
+  load_checkpoint(dir + "/best.ckpt", net);
+  CheckpointMetadata foreign = info.metadata;
+  foreign["scene_hash"] = "0123456789abcdef";
+  save_checkpoint(dir + "/best.ckpt", net, nullptr, foreign);
+  try {
+    LoadedDenoiser loaded(dir, "", 1);
+    FAIL() << "expected an error";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("a checkpoint of another model"), std::string::npos) << e.what();
+  }
+  save_checkpoint(dir + "/last.ckpt", net, nullptr, foreign);
+  config.epochs = 2;
+  EXPECT_THROW(train_denoiser(config, dir, one_thread()), std::runtime_error);
+  fs::remove_all(dir);
+}
+
 // infer validates everything before the work and writes its files last: a refused or
 // failed run leaves no output behind (issue 21).
 TEST(InferTest, RefusedRunsLeaveNoOutput) {
