@@ -71,13 +71,17 @@ int main(int argc, char** argv) {
   app.add_option("--baseline", baseline, "another model's output EXR (e.g. RGBx) for --side-by-side")->check(CLI::ExistingFile);
   app.add_option("--side-by-side", side_png, "PNG: 1 spp | baseline | ours | reference");
   app.add_flag("--no-supersampling", no_supersampling, "skip the equal-time supersampling baseline");
-  app.add_option("--threads", threads, "worker threads (0 = all cores)")->check(CLI::NonNegativeNumber);
+  app.add_option("--threads", threads, "worker threads (0 = all cores)")->check(CLI::Range(0, 1024));
   if (const auto code = st::parse_command_line(app, argc, argv)) return *code;
   if (camera_seed < 0 && test_set.empty()) {
     std::cerr << "infer: error: give --camera-seed N or --test-set similar|closer|farther\n";
     return 1;
   }
   // Everything that can be refused is refused before the work; every file is written after it.
+  if (out.empty()) {
+    std::cerr << "infer: error: -o needs a file name\n";
+    return 2;
+  }
   const bool has_reference = !ref.empty() || !ref_cache.empty();
   if (!side_png.empty() && (baseline.empty() || !has_reference)) {
     std::cerr << "infer: error: --side-by-side needs --baseline and a reference (--ref or --ref-cache)\n";

@@ -46,7 +46,7 @@ int main(int argc, char** argv) {
   app.add_option("--seed", seed, "training seed (weights, tile order, input jitter)")->check(CLI::NonNegativeNumber);
   app.add_option("--data-seed", data_seed, "data seed (cameras, tiles, references, test set)")
       ->check(CLI::NonNegativeNumber);
-  app.add_option("--threads", threads, "worker threads (0 = all cores)")->check(CLI::NonNegativeNumber);
+  app.add_option("--threads", threads, "worker threads (0 = all cores)")->check(CLI::Range(0, 1024));
   app.add_option("--loss", loss, "training loss")->check(CLI::IsMember({"l2", "l2+ssim"}));
   app.add_option("--lr-schedule", lr_schedule, "learning-rate schedule after the warm-up")
       ->check(CLI::IsMember({"constant", "cosine", "step"}));

@@ -1,5 +1,6 @@
 #include "compiler/compile.h"
 
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 
@@ -40,8 +41,26 @@ std::string CompileResult::format_diagnostics() const {
   return out;
 }
 
-CompileResult compile_source(std::string_view source, std::string_view file_name,
+namespace {
+
+// GLSL accepts CR, LF and CR LF as line ends (GLSL ES 3.00 section 3.1); the front end
+// counts lines by LF only.
+std::string with_lf_line_ends(std::string_view source) {
+  std::string out;
+  out.reserve(source.size());
+  for (size_t i = 0; i < source.size(); ++i) {
+    if (source[i] != '\r') out += source[i];
+    else if (i + 1 >= source.size() || source[i + 1] != '\n') out += '\n';
+  }
+  return out;
+}
+
+}  // namespace
+
+CompileResult compile_source(std::string_view raw_source, std::string_view file_name,
                              const CompileOptions& options) {
+  const std::string normalized = with_lf_line_ends(raw_source);
+  const std::string_view source = normalized;
   CompileResult result;
   DiagnosticSink sink(std::string(file_name), source, options.max_errors);
   Program program;
@@ -78,15 +97,23 @@ CompileResult compile_source(std::string_view source, std::string_view file_name
 }
 
 CompileResult compile_file(const std::string& path, const CompileOptions& options) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) {
+  auto failure = [&](const std::string& message) {
     CompileResult r;
     Diagnostic d;
     d.file = path;
-    d.message = "cannot open shader file '" + path + "'";
+    d.message = message;
     r.diagnostics.push_back(std::move(d));
     return r;
-  }
+  };
+  std::error_code ec;
+  const auto status = std::filesystem::status(path, ec);
+  if (ec || !std::filesystem::exists(status)) return failure("cannot open shader file '" + path + "': no such file");
+  if (!std::filesystem::is_regular_file(status))
+    return failure("shader '" + path + "' is not a regular file (a directory or a device?)");
+  if (std::filesystem::file_size(path, ec) > kMaxSourceBytes)
+    return failure("shader '" + path + "' is larger than " + std::to_string(kMaxSourceBytes >> 20) + " MiB");
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return failure("cannot open shader file '" + path + "'");
   std::ostringstream ss;
   ss << in.rdbuf();
   return compile_source(ss.str(), path, options);

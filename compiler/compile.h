@@ -8,6 +8,7 @@
 #pragma once
 
 #include <cstddef>
+#include <cstdint>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -25,6 +26,7 @@ inline constexpr int kMaxInlineDepth = 64;
 inline constexpr long kMaxInlinedCalls = 1L << 18;  // as kMaxTotalIterations: a call per iteration
 inline constexpr size_t kMaxMacroExpansion = 1'000'000;
 inline constexpr size_t kMaxIdentifierLength = 1024;
+inline constexpr uintmax_t kMaxSourceBytes = uintmax_t(4) << 20;  // compile_file
 
 struct Diagnostic {
   enum class Severity { Error, Warning, Note } severity = Severity::Error;

@@ -63,8 +63,9 @@ class Preprocessor {
 
   void emit(Token t) {
     if (out_.size() >= kMaxMacroExpansion)
-      diags_.fatal(t.loc, std::string("macro expansion produces more than ") + std::to_string(kMaxMacroExpansion) +
-                              " tokens");
+      diags_.fatal(t.loc, "the shader is more than " + std::to_string(kMaxMacroExpansion) +
+                              " tokens long after preprocessing (macro expansion produces more than that, or the "
+                              "source itself is that long)");
     out_.push_back(std::move(t));
   }
 

@@ -17,6 +17,7 @@ add_library(shadetrace_fuzz_readers STATIC
   ${PROJECT_SOURCE_DIR}/runtime/texture.cpp
   ${PROJECT_SOURCE_DIR}/runtime/image_io.cpp
   ${PROJECT_SOURCE_DIR}/runtime/input_file.cpp
+  ${PROJECT_SOURCE_DIR}/runtime/temp_file.cpp
   ${PROJECT_SOURCE_DIR}/runtime/camera_sampler.cpp
   ${PROJECT_SOURCE_DIR}/apps/lib/shader_settings.cpp
   ${PROJECT_SOURCE_DIR}/compiler/trace_manifest.cpp

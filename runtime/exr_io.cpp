@@ -14,7 +14,8 @@
 #include <OpenEXR/ImfOutputFile.h>
 #include <OpenEXR/ImfStringAttribute.h>
 #include <Imath/half.h>
-#include <unistd.h>
+
+#include "runtime/temp_file.h"
 
 namespace st {
 
@@ -123,13 +124,7 @@ std::string trace_channel_name(size_t index, size_t count) {
 void write_exr(const std::string& path, const Frame& frame, const std::vector<TraceChannel>& manifest, bool half,
                const std::map<std::string, std::string>& attributes) {
   check_frame_shape(path, frame, manifest.size());
-  const std::filesystem::path target(path);
-  // Appending piecewise (not a + chain) also avoids a GCC 12 -Wrestrict false positive.
-  std::string tmp_name = ".";
-  tmp_name += target.filename().string();
-  tmp_name += ".tmp";
-  tmp_name += std::to_string(getpid());
-  const std::filesystem::path tmp = target.parent_path() / tmp_name;
+  const std::filesystem::path tmp = temporary_sibling(path);
   try {
     Imf::Header header(frame.width, frame.height);
     header.compression() = Imf::ZIP_COMPRESSION;
@@ -179,7 +174,7 @@ void write_exr(const std::string& path, const Frame& frame, const std::vector<Tr
     throw std::runtime_error(path + ": cannot write EXR: " + e.what());
   }
   std::error_code ec;
-  std::filesystem::rename(tmp, target, ec);
+  std::filesystem::rename(tmp, path, ec);
   if (ec) {
     std::filesystem::remove(tmp, ec);
     throw std::runtime_error(path + ": cannot write EXR: " + ec.message());

@@ -7,7 +7,8 @@
 #include <stdexcept>
 
 #include <OpenImageIO/imageio.h>
-#include <unistd.h>
+
+#include "runtime/temp_file.h"
 
 namespace st {
 
@@ -19,10 +20,8 @@ float linear_to_srgb(float x) {
 
 void write_image_u8(const std::string& path, const uint8_t* pixels, int width, int height, int channels,
                     const char* color_space) {
-  // Keep the real extension on the temporary name: OIIO picks the format from it.
   const std::filesystem::path target(path);
-  const std::filesystem::path tmp =
-      target.parent_path() / (".tmp" + std::to_string(getpid()) + "." + target.filename().string());
+  const std::filesystem::path tmp = temporary_sibling(target);  // keeps the extension OIIO reads
   auto out = OIIO::ImageOutput::create(tmp.string());
   if (!out) throw std::runtime_error(path + ": cannot write image: " + OIIO::geterror());
   OIIO::ImageSpec spec(width, height, channels, OIIO::TypeDesc::UINT8);

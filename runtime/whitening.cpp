@@ -13,6 +13,8 @@
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
+#include "runtime/temp_file.h"
+
 namespace st {
 namespace {
 
@@ -286,7 +288,7 @@ void WhiteningStats::save(const std::string& path) const {
   std::snprintf(sum, sizeof sum, "checksum %016llx\n", static_cast<unsigned long long>(fnv1a(body)));
   body += sum;
 
-  const std::string tmp = path + ".tmp";
+  const std::string tmp = temporary_sibling(path).string();
   {
     std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
     if (!out) throw std::runtime_error(path + ": cannot write whitening statistics");

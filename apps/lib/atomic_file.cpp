@@ -5,12 +5,13 @@
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
-#include <unistd.h>
+
+#include "runtime/temp_file.h"
 
 namespace st {
 
 void write_file_atomic(const std::string& path, const std::string& contents) {
-  const std::string tmp = path + ".tmp" + std::to_string(::getpid());
+  const std::string tmp = temporary_sibling(path).string();
   {
     std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
     out.write(contents.data(), std::streamsize(contents.size()));

@@ -137,6 +137,20 @@ DenoiseConfig denoise_config_from_json(const nlohmann::json& j) {
   c.test_similar = j.at("test_similar");
   c.test_closer = j.at("test_closer");
   c.test_farther = j.at("test_farther");
+  // A hand-edited or damaged file must fail here, naming the field, not deep in a layer.
+  auto require = [](bool ok, const char* what) {
+    if (!ok) throw std::invalid_argument(std::string("config: ") + what);
+  };
+  require(c.train_images > 0 && c.validation_images > 0, "image counts must be positive");
+  require(c.train_tiles > 0 && c.validation_tiles > 0, "tile counts must be positive");
+  require(c.tile_size > 0 && c.margin >= 0, "tile_size must be positive and margin >= 0");
+  require(c.reference_spp >= 0 && c.test_reference_spp >= 0, "sample counts must be >= 0 (0: the settings' count)");
+  require(c.test_window >= 0, "test_window must be >= 0");
+  require(c.epochs > 0 && c.batch > 0, "epochs and batch must be positive");
+  require(std::isfinite(c.learning_rate) && c.learning_rate > 0, "learning_rate must be a positive number");
+  require(c.uniform_tile_fraction >= 0 && c.uniform_tile_fraction <= 1, "uniform_tile_fraction must be in [0, 1]");
+  require(c.trace_target > 0 && c.warmup_steps >= 0, "trace_target must be positive and warmup_steps >= 0");
+  require(c.test_similar >= 0 && c.test_closer >= 0 && c.test_farther >= 0, "test counts must be >= 0");
   return c;
 }
 

@@ -81,7 +81,7 @@ LoadedDenoiser::LoadedDenoiser(const std::string& model_dir, const std::string& 
   try {
     stored = nlohmann::json::parse(read_file(config_path));
     config_ = denoise_config_from_json(stored.at("config"));
-  } catch (const nlohmann::json::exception& e) {
+  } catch (const std::exception& e) {
     throw std::runtime_error(config_path + ": not a valid run configuration (" + e.what() + ")");
   }
   const std::string shader = shader_override.empty() ? config_.shader : shader_override;

@@ -140,7 +140,10 @@ class ProgressBar {
 
 int run(const Options& o, const std::vector<std::string>& given) {
   auto was_given = [&](const std::string& flag) { return std::find(given.begin(), given.end(), flag) != given.end(); };
-  if (!fs::is_regular_file(o.shader)) throw UserError("cannot open shader '" + o.shader + "'");
+  if (o.output.empty()) throw UserError("-o needs a file name");
+  if (!fs::exists(o.shader)) throw UserError("cannot open shader '" + o.shader + "': no such file");
+  if (!fs::is_regular_file(o.shader))
+    throw UserError("shader '" + o.shader + "' is not a regular file (a directory or a device?)");
 
   // Per-shader settings beside the shader (or named), unless --no-settings.
   std::optional<ShaderSettings> settings;
@@ -177,7 +180,7 @@ int run(const Options& o, const std::vector<std::string>& given) {
   request.seed = o.seed;
   request.frame = o.frame;
   request.threads = o.threads;
-  if (o.threads < 0) throw UserError("--threads must be >= 0");
+  if (o.threads < 0 || o.threads > 1024) throw UserError("--threads must be between 0 and 1024");
 
   // Camera: a draw of the shader's distribution, or explicit, or the default pinhole.
   if (o.camera_seed >= 0) {

@@ -158,7 +158,7 @@ void train_denoiser(const DenoiseConfig& config, const std::string& out_dir, con
     nlohmann::json stored_config;
     try {
       stored_config = to_json(denoise_config_from_json(stored.at("config")));
-    } catch (const nlohmann::json::exception& e) {
+    } catch (const std::exception& e) {
       throw std::runtime_error(config_path + ": not a valid run configuration (" + e.what() + ")");
     }
     // A run that failed before its first checkpoint (a tile size too large for the image, a
@@ -224,12 +224,19 @@ void train_denoiser(const DenoiseConfig& config, const std::string& out_dir, con
   const std::string shared_tiles_path =
       cache_dir + "/tiles-" + Fnv1a().add(scene.scene_hash).add(config.dataset_key()).hex() + ".json";
   TileSet tiles;
+  auto read_tiles = [](const std::string& path) {
+    try {
+      return tiles_from_json(nlohmann::json::parse(read_file(path)));
+    } catch (const nlohmann::json::exception& e) {
+      throw std::runtime_error(path + ": not a valid tile list (" + e.what() + "); remove it to select the tiles again");
+    }
+  };
   if (fs::exists(tiles_path)) {
-    tiles = tiles_from_json(nlohmann::json::parse(read_file(tiles_path)));
+    tiles = read_tiles(tiles_path);
   } else {
     if (fs::exists(shared_tiles_path)) {
       if (log) *log << "tiles from " << shared_tiles_path << "\n";
-      tiles = tiles_from_json(nlohmann::json::parse(read_file(shared_tiles_path)));
+      tiles = read_tiles(shared_tiles_path);
     } else {
       if (log) *log << "selecting tiles\n";
       tiles = select_dataset_tiles(scene, config, options.threads, log);

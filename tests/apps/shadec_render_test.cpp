@@ -135,6 +135,9 @@ TEST_F(ShadecRender, TexturesBoundOnTheCommandLine) {
 
 TEST_F(ShadecRender, BadInputGivesOneLineAndNoOutput) {
   expect_clean_failure(kData + "no_such_shader.glsl -o " + out("x.exr"), "cannot open shader");
+  expect_clean_failure("/dev/null -o " + out("x.exr"), "not a regular file");
+  expect_clean_failure(kGradient + " -o ''", "-o needs a file name");
+  expect_clean_failure(kGradient + " -o " + out("x.exr") + " --threads 100000", "--threads must be between");
   expect_clean_failure(kGradient + " -o " + out("x.exr") + " --geometry cube", "unknown geometry 'cube'");
   expect_clean_failure(kGradient + " -o " + out("x.exr") + " --width 0", "size must be positive");
   expect_clean_failure(kGradient + " -o " + out("x.exr") + " --width 70000 --height 10", "absurd");

@@ -183,6 +183,37 @@ TEST(TrainSmokeTest, ACheckpointOfAnotherModelIsRefused) {
   fs::remove_all(dir);
 }
 
+// Damaged model files fail with the file's name and what is wrong, not deep in a layer.
+TEST(TrainSmokeTest, DamagedConfigAndTileListNameTheFile) {
+  const std::string dir = fresh_dir("damaged");
+  const DenoiseConfig config = tiny_config(FeatureSet::Rgb);
+  train_denoiser(config, dir, one_thread());
+  const std::string original = read_file(dir + "/config.json");
+  nlohmann::json edited = nlohmann::json::parse(original);
+  edited["config"]["margin"] = -16;
+  write_file_atomic(dir + "/config.json", edited.dump());
+  try {
+    LoadedDenoiser loaded(dir, "", 1);
+    FAIL() << "expected an error";
+  } catch (const std::runtime_error& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("config.json"), std::string::npos) << what;
+    EXPECT_NE(what.find("margin"), std::string::npos) << what;
+  }
+  write_file_atomic(dir + "/config.json", original);
+  const std::string tiles = read_file(dir + "/tiles.json");
+  write_file_atomic(dir + "/tiles.json", tiles.substr(0, tiles.size() / 2));
+  fs::remove(dir + "/last.ckpt");
+  fs::remove(dir + "/best.ckpt");
+  try {
+    train_denoiser(config, dir, one_thread());
+    FAIL() << "expected an error";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("tiles.json: not a valid tile list"), std::string::npos) << e.what();
+  }
+  fs::remove_all(dir);
+}
+
 // infer validates everything before the work and writes its files last: a refused or
 // failed run leaves no output behind (issue 21).
 TEST(InferTest, RefusedRunsLeaveNoOutput) {

@@ -232,6 +232,30 @@ TEST(Robustness, OverlongIdentifiersAreOneErrorAndQuick) {
   EXPECT_LT(seconds_since(t0), 1.0);
 }
 
+// GLSL allows CR, LF and CR LF line ends; with CR alone a // comment used to swallow the rest
+// of the file ("no entry point").
+TEST(Robustness, EveryKindOfLineEndCompiles) {
+  const std::string lf = "// a comment\nfloat k = 0.5; // another\n" + shader("fragColor = vec4(k);");
+  for (const std::string& end : {std::string("\r"), std::string("\r\n")}) {
+    std::string src;
+    for (char c : lf) src += c == '\n' ? end : std::string(1, c);
+    const CompileResult r = compile_source(src, "test.glsl");
+    EXPECT_TRUE(r.ok()) << r.format_diagnostics();
+  }
+  // Line numbers count CR-only lines too.
+  const CompileResult bad = compile_source("float a = 1.0;\rfloat b = ;\r" + shader("fragColor = vec4(a);"), "t.glsl");
+  ASSERT_FALSE(bad.ok());
+  EXPECT_NE(bad.format_diagnostics().find("t.glsl:2:"), std::string::npos) << bad.format_diagnostics();
+}
+
+TEST(Robustness, ShaderPathsThatAreNotFiles) {
+  for (const char* path : {"/tmp", "/dev/null"}) {
+    const CompileResult r = compile_file(path);
+    ASSERT_FALSE(r.ok());
+    EXPECT_NE(r.format_diagnostics().find("not a regular file"), std::string::npos) << r.format_diagnostics();
+  }
+}
+
 TEST(Robustness, EmptyAndBinaryInput) {
   EXPECT_NE(first_error("").find("no entry point"), std::string::npos);
   std::string binary;

@@ -154,6 +154,24 @@ TEST(ExrIo, ReaderRejectsNonExrAndMissingFiles) {
   EXPECT_THROW(read_exr(dir.file("missing.exr")), std::runtime_error);
 }
 
+// A killed writer leaves its temporary; the next write of the same target removes it when
+// its process is gone, and leaves those of running processes alone (issue 21).
+TEST(ExrIo, StaleTemporariesOfDeadWritersAreRemoved) {
+  TempDir dir;
+  const std::string dead = dir.file(".f.exr.tmp999999999.exr");  // above any pid_max
+  const std::string alive = dir.file(".f.exr.tmp1.exr");          // init runs
+  const std::string other = dir.file(".g.exr.tmp999999999.exr");  // another target
+  for (const std::string& p : {dead, alive, other}) std::ofstream(p) << "partial";
+  Frame f;
+  f.width = f.height = 1;
+  f.color = {0.1f, 0.2f, 0.3f};
+  write_exr(dir.file("f.exr"), f, {}, false);
+  EXPECT_FALSE(fs::exists(dead));
+  EXPECT_TRUE(fs::exists(alive));
+  EXPECT_TRUE(fs::exists(other));
+  EXPECT_TRUE(fs::exists(dir.file("f.exr")));
+}
+
 // Found by fuzz/exr_fuzzer: a header attribute claiming a huge size made OpenEXR allocate
 // and zero it before anything failed. Now a clear error, before OpenEXR reads the file.
 TEST(ExrIo, HeaderAttributeLargerThanTheFileIsRefusedAtOnce) {
