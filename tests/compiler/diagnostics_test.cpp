@@ -374,7 +374,7 @@ TEST(DiagnosticsCap, ErrorInsideUnrolledLoopReportedOnce) {
 TEST(DiagnosticsCap, MissingFileIsOneDiagnostic) {
   CompileResult r = compile_file("/nonexistent/dir/shader.glsl");
   ASSERT_EQ(r.diagnostics.size(), 1u);
-  EXPECT_EQ(r.format_diagnostics(), "/nonexistent/dir/shader.glsl: error: cannot open shader file '/nonexistent/dir/shader.glsl'\n");
+  EXPECT_EQ(r.format_diagnostics(), "/nonexistent/dir/shader.glsl: error: cannot open shader file '/nonexistent/dir/shader.glsl': no such file\n");
 }
 
 TEST(DidYouMean, SuggestsOnlyCloseNames) {
