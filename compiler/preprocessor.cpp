@@ -1,6 +1,7 @@
 #include "compiler/preprocessor.h"
 
 #include <algorithm>
+#include <cctype>
 #include <cstdlib>
 #include <limits>
 #include <unordered_map>
@@ -565,7 +566,13 @@ std::vector<Token> preprocess(const std::vector<Token>& tokens,
   pp.define_text("GL_ES", "1");
   pp.define_text("__VERSION__", "300");
   pp.define_text("GL_FRAGMENT_PRECISION_HIGH", "1");
-  for (const auto& [name, value] : defines) pp.define_text(name, value.empty() ? "1" : value);
+  for (const auto& [name, value] : defines) {
+    // -D NAME[=VALUE] from a command line: NAME must be an identifier (-D '=1' names nothing).
+    bool identifier = !name.empty() && !std::isdigit(static_cast<unsigned char>(name[0]));
+    for (char c : name) identifier = identifier && (std::isalnum(static_cast<unsigned char>(c)) || c == '_');
+    if (!identifier) diags.fatal({0, 0, 0}, "-D '" + name + "': a macro name must be an identifier");
+    pp.define_text(name, value.empty() ? "1" : value);
+  }
   return pp.run();
 }
 

@@ -96,7 +96,10 @@ FovMode parse_fov(const std::string& text, float& degrees) {
 // STRATEGY[:TARGET] (compiler/passes/subsample.h).
 void parse_trace_option(const std::string& text, TracePipelineOptions& options) {
   try {
+    const int given_target = options.target;
     options.strategy = split_strategy_and_target(text, &options.target);
+    if (options.strategy == "full" && options.target != given_target)
+      throw UserError("--trace '" + text + "': full keeps every channel and takes no target");
   } catch (const std::invalid_argument& e) {
     throw UserError(std::string("--trace: ") + e.what());
   }
@@ -107,7 +110,6 @@ size_t physical_memory_bytes() {
   return pages > 0 && page > 0 ? size_t(pages) * size_t(page) : 0;
 }
 
-// Fails early (before a long render) when the output cannot be created.
 std::string gib(double bytes) {
   char buf[32];
   std::snprintf(buf, sizeof buf, "%.1f GiB", bytes / double(1ull << 30));
@@ -185,7 +187,7 @@ int run(const Options& o, const std::vector<std::string>& given) {
   // Camera: a draw of the shader's distribution, or explicit, or the default pinhole.
   if (o.camera_seed >= 0) {
     if (!settings) throw UserError("--camera-seed needs the shader's settings file (" + settings_path + ")");
-    if (!o.camera_pos.empty() || !o.camera_angles.empty())
+    if (was_given("--camera-pos") || was_given("--camera-angles"))
       throw UserError("--camera-seed and --camera-pos/--camera-angles are exclusive");
     std::vector<CameraSample> draw;
     try {
@@ -198,8 +200,8 @@ int run(const Options& o, const std::vector<std::string>& given) {
   } else if (settings) {
     request.camera.fov_mode = settings->camera.fov;
   }
-  if (!o.camera_pos.empty()) request.camera.position = parse_vec3(o.camera_pos, "--camera-pos");
-  if (!o.camera_angles.empty()) request.camera.angles = parse_vec3(o.camera_angles, "--camera-angles");
+  if (was_given("--camera-pos")) request.camera.position = parse_vec3(o.camera_pos, "--camera-pos");
+  if (was_given("--camera-angles")) request.camera.angles = parse_vec3(o.camera_angles, "--camera-angles");
   if (!o.fov.empty()) request.camera.fov_mode = parse_fov(o.fov, request.camera.fov_degrees);
   if (o.time) request.time = *o.time;
 
@@ -302,7 +304,10 @@ int shadec_render(int argc, char** argv) {
   app.add_option("--height", o.height, "image height (default: settings, else 640)");
   app.add_option("--margin", o.margin, "also evaluate M pixels outside each border");
   app.add_option("--spp", o.spp, "samples per pixel (> 1: streaming mean, no trace)");
-  app.add_option("--seed", o.seed, "jitter seed");
+  // CLI11 reads "-1" into an unsigned value by wrapping it round.
+  const CLI::Validator unsigned_integer(
+      [](std::string& text) { return text.empty() || text[0] == '-' ? "must be a non-negative integer" : ""; }, "UINT");
+  app.add_option("--seed", o.seed, "jitter seed")->check(unsigned_integer);
   app.add_option("--frame", o.frame, "iFrame, also part of the jitter key");
   app.add_option("--time", o.time, "iTime (default: the --camera-seed draw's, else 0)");
   app.add_option("--sigma", o.sigma, "jitter std dev in pixels (default: settings, else 0.3)");

@@ -138,6 +138,8 @@ TEST_F(ShadecRender, BadInputGivesOneLineAndNoOutput) {
   expect_clean_failure("/dev/null -o " + out("x.exr"), "not a regular file");
   expect_clean_failure(kGradient + " -o ''", "-o needs a file name");
   expect_clean_failure(kGradient + " -o " + out("x.exr") + " --threads 100000", "--threads must be between");
+  expect_clean_failure(kGradient + " -o " + out("x.exr") + " --camera-pos ''", "expected three numbers");
+  expect_clean_failure(kGradient + " -o " + out("x.exr") + " --trace full:3", "takes no target");
   expect_clean_failure(kGradient + " -o " + out("x.exr") + " --geometry cube", "unknown geometry 'cube'");
   expect_clean_failure(kGradient + " -o " + out("x.exr") + " --width 0", "size must be positive");
   expect_clean_failure(kGradient + " -o " + out("x.exr") + " --width 70000 --height 10", "absurd");
@@ -149,6 +151,10 @@ TEST_F(ShadecRender, BadInputGivesOneLineAndNoOutput) {
   expect_clean_failure(kGradient + " -o " + out("x.exr") + " --geometry mesh:" + out("missing.obj"), "missing.obj");
   expect_clean_failure(kGradient + " -o " + out("x.exr") + " --spp 4 --trace uniform", "--trace needs --spp 1");
   expect_clean_failure(kGradient + " -o " + out("x.exr") + " --trace no_such_strategy", "no_such_strategy");
+  // A usage error: exit 2, CLI11's message (with its "Run with --help" line).
+  EXPECT_EQ(render(kGradient + " -o " + out("x.exr") + " --seed -1"), 2);
+  EXPECT_NE(err_.find("--seed: must be a non-negative integer"), std::string::npos) << err_;
+  EXPECT_EQ(files_left(), 0u);
 }
 
 // Issue 21: outputs that would clobber an input or each other, or carry the wrong format

@@ -97,6 +97,10 @@ TEST(Preprocessor, Errors) {
   EXPECT_NE(d.find("#else without #if"), std::string::npos);
   pp("#if 1\n#else\n#else\n#endif\n", &d);
   EXPECT_NE(d.find("#else after #else"), std::string::npos);
+  for (const char* name : {"", "1X", "A-B"}) {
+    pp("float x;\n", &d, {{name, "1"}});
+    EXPECT_NE(d.find("a macro name must be an identifier"), std::string::npos) << name;
+  }
 }
 
 TEST(Preprocessor, MacroHeavyShaderRuns) {
