@@ -69,6 +69,7 @@ void check_frame_shape(const std::string& path, const Frame& f, size_t manifest_
 // part the attributes as name\0 type\0 int32 size, value, ended by an empty name; multi-part
 // files end with one more empty name.
 void check_header_sizes(const std::string& path, const std::function<std::runtime_error(const std::string&)>& bad) {
+  constexpr int64_t kMaxSide = 1 << 16;  // as the renderer's largest image
   std::ifstream in(path, std::ios::binary);
   std::error_code ec;
   const uintmax_t file_size = std::filesystem::file_size(path, ec);
@@ -93,16 +94,42 @@ void check_header_sizes(const std::string& path, const std::function<std::runtim
       if (first_part) throw bad("empty header");
       break;  // the multi-part terminator
     }
-    for (; !name.empty(); name = read_name()) {
-      read_name();  // the type
-      unsigned char size_bytes[4];
-      if (!in.read(reinterpret_cast<char*>(size_bytes), 4)) throw bad("header truncated");
+    auto read_int32 = [&]() {
+      unsigned char b[4];
+      if (!in.read(reinterpret_cast<char*>(b), 4)) throw bad("header truncated");
       pos += 4;
-      const int32_t size = int32_t(uint32_t(size_bytes[0]) | uint32_t(size_bytes[1]) << 8 |
-                                   uint32_t(size_bytes[2]) << 16 | uint32_t(size_bytes[3]) << 24);
+      return int32_t(uint32_t(b[0]) | uint32_t(b[1]) << 8 | uint32_t(b[2]) << 16 | uint32_t(b[3]) << 24);
+    };
+    for (; !name.empty(); name = read_name()) {
+      const std::string type = read_name();
+      const int32_t size = read_int32();
       if (size < 0 || uintmax_t(size) > file_size - pos)
         throw bad("header attribute '" + name + "' claims " + std::to_string(size) + " bytes, the file has " +
                   std::to_string(file_size - pos) + " left");
+      if (type == "chlist") {
+        // OpenEXR reads a channel list up to its empty name, whatever its stated size: follow it.
+        for (std::string channel = read_name(); !channel.empty(); channel = read_name()) {
+          in.seekg(16, std::ios::cur);  // pixel type, pLinear + 3 reserved, x and y sampling
+          pos += 16;
+        }
+        continue;
+      }
+      if (name == "dataWindow" && type == "box2i" && size == 16) {
+        // OpenEXR sizes its line buffers from it before reading a pixel.
+        const int64_t x0 = read_int32(), y0 = read_int32(), x1 = read_int32(), y1 = read_int32();
+        if (x1 < x0 || y1 < y0 || x1 - x0 >= kMaxSide || y1 - y0 >= kMaxSide)
+          throw bad("data window " + std::to_string(x0) + "," + std::to_string(y0) + " to " + std::to_string(x1) + "," +
+                    std::to_string(y1) + ": at most " + std::to_string(kMaxSide) + " pixels a side");
+        continue;
+      }
+      if (type == "preview" && size >= 8) {
+        // Its pixels are allocated from the width and height it states.
+        const uint32_t w = uint32_t(read_int32()), h = uint32_t(read_int32());
+        if (uint64_t(w) * h * 4 > uint64_t(size) - 8) throw bad("header preview image larger than its attribute");
+        in.seekg(size - 8, std::ios::cur);
+        pos += uintmax_t(size) - 8;
+        continue;
+      }
       in.seekg(size, std::ios::cur);
       pos += uintmax_t(size);
     }

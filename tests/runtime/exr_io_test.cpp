@@ -172,18 +172,26 @@ TEST(ExrIo, StaleTemporariesOfDeadWritersAreRemoved) {
   EXPECT_TRUE(fs::exists(dir.file("f.exr")));
 }
 
-// Found by fuzz/exr_fuzzer: a header attribute claiming a huge size made OpenEXR allocate
-// and zero it before anything failed. Now a clear error, before OpenEXR reads the file.
-TEST(ExrIo, HeaderAttributeLargerThanTheFileIsRefusedAtOnce) {
-  const std::string path = std::string(SHADETRACE_SOURCE_DIR) + "/fuzz/regressions/exr/openexr-huge-string-attribute";
-  const auto t0 = std::chrono::steady_clock::now();
-  try {
-    read_exr(path);
-    FAIL() << "expected an error";
-  } catch (const std::runtime_error& e) {
-    EXPECT_NE(std::string(e.what()).find("bytes, the file has"), std::string::npos) << e.what();
+// Found by fuzz/exr_fuzzer (fuzz/regressions/exr/): a header attribute claiming a huge size
+// (directly, or after a channel list OpenEXR reads past its stated size), or a huge data
+// window, made OpenEXR allocate and zero gigabytes before anything failed. Now a clear
+// error, before OpenEXR reads the file.
+TEST(ExrIo, HeaderAttributesLargerThanTheFileAreRefusedAtOnce) {
+  const fs::path dir = fs::path(SHADETRACE_SOURCE_DIR) / "fuzz/regressions/exr";
+  int files = 0;
+  for (const auto& entry : fs::directory_iterator(dir)) {
+    SCOPED_TRACE(entry.path().string());
+    ++files;
+    const auto t0 = std::chrono::steady_clock::now();
+    try {
+      read_exr(entry.path().string());
+      FAIL() << "expected an error";
+    } catch (const std::runtime_error& e) {
+      EXPECT_NE(std::string(e.what()).find("invalid shadetrace EXR: "), std::string::npos) << e.what();
+    }
+    EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 0.5);
   }
-  EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 0.5);
+  EXPECT_GE(files, 3);
 }
 
 TEST(ImageIo, DisplayPngStoresTheValuesAsTheyAre) {
