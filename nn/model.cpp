@@ -230,8 +230,18 @@ DenoiseNetConfig parse_denoise_net_description(const std::string& text) {
   } catch (const std::invalid_argument& e) {
     throw std::runtime_error(std::string("DenoiseNet description: ") + e.what());
   }
-  DenoiseNet check(c);  // validates the sizes
-  if (check.describe() != text) throw std::runtime_error("not a DenoiseNet architecture description: '" + text + "'");
+  // The text comes from a file: bound the sizes before building anything from them (a damaged
+  // or hostile checkpoint must not allocate gigabytes), and report bad sizes as bad files.
+  constexpr int kMaxChannels = 1 << 16, kMaxWidth = 4096;
+  if (c.input_channels < 1 || c.input_channels > kMaxChannels || c.first_width < 1 || c.first_width > kMaxWidth ||
+      c.width < 1 || c.width > kMaxWidth || c.output_channels < 1 || c.output_channels > kMaxWidth)
+    throw std::runtime_error("DenoiseNet description with sizes out of range: '" + text + "'");
+  try {
+    DenoiseNet check(c);  // validates the sizes
+    if (check.describe() != text) throw std::runtime_error("not a DenoiseNet architecture description: '" + text + "'");
+  } catch (const std::invalid_argument& e) {
+    throw std::runtime_error(std::string("DenoiseNet description: ") + e.what());
+  }
   return c;
 }
 

@@ -234,6 +234,11 @@ TEST(DenoiseNet, DescriptionRoundTrips) {
   EXPECT_EQ(back.width, 3);
   EXPECT_EQ(back.padding, Padding::Same);
   EXPECT_THROW(parse_denoise_net_description("PatchGan(...)"), std::runtime_error);
+  // Sizes from a damaged or hostile checkpoint: refused before anything is allocated, as a
+  // bad file (std::runtime_error), also for a zero size.
+  EXPECT_THROW(parse_denoise_net_description("DenoiseNet(N=5,K=4,width=2000000000,out=3,padding=same)"),
+               std::runtime_error);
+  EXPECT_THROW(parse_denoise_net_description("DenoiseNet(N=0,K=4,width=3,out=3,padding=same)"), std::runtime_error);
 }
 
 }  // namespace
