@@ -30,14 +30,19 @@ int64_t wrap(int64_t i, int64_t n) { return ((i % n) + n) % n; }
 double smooth(double t) { return t * t * (3 - 2 * t); }
 
 // Value noise over a lattice of `period` cells per unit square, repeating exactly (so a
-// texture made of it tiles). x, y in [0, 1).
-double tileable_noise(uint64_t seed, int period, double x, double y) {
-  const double fx = x * period, fy = y * period;
+// texture made of it tiles), with lattice values lattice(i, j) in [0, 1). x, y in [0, 1).
+template <class Lattice>
+double periodic_value_noise(const Lattice& lattice, int64_t period, double x, double y) {
+  const double fx = x * double(period), fy = y * double(period);
   const int64_t ix = int64_t(std::floor(fx)), iy = int64_t(std::floor(fy));
   const double tx = smooth(fx - double(ix)), ty = smooth(fy - double(iy));
-  auto v = [&](int64_t i, int64_t j) { return hash01(seed, wrap(i, period), wrap(j, period)); };
+  auto v = [&](int64_t i, int64_t j) { return lattice(wrap(i, period), wrap(j, period)); };
   const double a = v(ix, iy), b = v(ix + 1, iy), c = v(ix, iy + 1), d = v(ix + 1, iy + 1);
   return (a + (b - a) * tx) + ((c + (d - c) * tx) - (a + (b - a) * tx)) * ty;
+}
+
+double tileable_noise(uint64_t seed, int period, double x, double y) {
+  return periodic_value_noise([seed](int64_t i, int64_t j) { return hash01(seed, i, j); }, period, x, y);
 }
 
 // Sum of octaves with doubling lattice periods, normalised to [0, 1].
@@ -69,14 +74,9 @@ double lattice01(uint64_t seed, int64_t a, int64_t b) {
          (1.0 / 9007199254740992.0);
 }
 
-// Like tileable_noise, with the cheaper lattice hash.
+// tileable_noise with the cheaper lattice hash.
 double rock_noise(uint64_t seed, int64_t period, double x, double y) {
-  const double fx = x * double(period), fy = y * double(period);
-  const int64_t ix = int64_t(std::floor(fx)), iy = int64_t(std::floor(fy));
-  const double tx = smooth(fx - double(ix)), ty = smooth(fy - double(iy));
-  auto v = [&](int64_t i, int64_t j) { return lattice01(seed, wrap(i, period), wrap(j, period)); };
-  const double a = v(ix, iy), b = v(ix + 1, iy), c = v(ix, iy + 1), d = v(ix + 1, iy + 1);
-  return (a + (b - a) * tx) + ((c + (d - c) * tx) - (a + (b - a) * tx)) * ty;
+  return periodic_value_noise([seed](int64_t i, int64_t j) { return lattice01(seed, i, j); }, period, x, y);
 }
 
 // Brownian (1/f) rock relief: octaves from `base_period` lattice cells per tile down to one
