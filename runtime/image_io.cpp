@@ -3,7 +3,9 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <filesystem>
+#include <fstream>
 #include <stdexcept>
 
 #include <OpenImageIO/imageio.h>
@@ -51,7 +53,30 @@ void write_display_png(const std::string& path, const float* rgb, int width, int
   write_image_u8(path, pixels.data(), width, height, 3, "sRGB");
 }
 
+void check_png_chunk_sizes(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::error_code ec;
+  const uintmax_t size = std::filesystem::file_size(path, ec);
+  unsigned char signature[8];
+  static const unsigned char kPng[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
+  if (ec || !in.read(reinterpret_cast<char*>(signature), 8) || std::memcmp(signature, kPng, 8) != 0) return;
+  // Chunks: u32 big-endian length, 4-byte type, data, 4-byte CRC, up to IEND.
+  for (uintmax_t pos = 8;;) {
+    unsigned char head[8];
+    if (!in.read(reinterpret_cast<char*>(head), 8)) return;  // truncated: libpng says so
+    pos += 8;
+    const uint32_t length = uint32_t(head[0]) << 24 | uint32_t(head[1]) << 16 | uint32_t(head[2]) << 8 | head[3];
+    if (uintmax_t(length) + 4 > size - pos)
+      throw std::runtime_error("cannot read image '" + path + "': a PNG chunk states " + std::to_string(length) +
+                               " bytes, the file has " + std::to_string(size - pos) + " left");
+    if (std::memcmp(head + 4, "IEND", 4) == 0) return;
+    in.seekg(std::streamoff(length) + 4, std::ios::cur);
+    pos += uintmax_t(length) + 4;
+  }
+}
+
 Image read_image(const std::string& path) {
+  check_png_chunk_sizes(path);
   auto in = OIIO::ImageInput::open(path);
   if (!in) throw std::runtime_error("cannot read image '" + path + "': " + OIIO::geterror());
   const OIIO::ImageSpec& spec = in->spec();

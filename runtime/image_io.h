@@ -39,4 +39,9 @@ struct Image {
 };
 Image read_image(const std::string& path);  // throws std::runtime_error naming the path
 
+// libpng allocates (and zeroes) each chunk's stated length before reading it, so one corrupt
+// length costs gigabytes: a PNG whose chunks state more than the file holds is refused here
+// first. Files that are not PNG pass. Throws std::runtime_error naming the path.
+void check_png_chunk_sizes(const std::string& path);
+
 }  // namespace st

@@ -7,6 +7,7 @@
 
 #include <OpenImageIO/imageio.h>
 
+#include "runtime/image_io.h"
 #include "runtime/input_file.h"
 
 namespace st {
@@ -50,6 +51,7 @@ Texture::Texture(int width, int height, std::vector<float> rgba) {
 
 Texture Texture::load(const std::string& path) {
   require_input_file(path, "texture", kMaxTextureFileBytes);
+  check_png_chunk_sizes(path);
   auto in = OIIO::ImageInput::open(path);
   if (!in) throw std::runtime_error("cannot read texture '" + path + "': " + OIIO::geterror());
   const OIIO::ImageSpec& spec = in->spec();

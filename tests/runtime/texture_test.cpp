@@ -2,7 +2,10 @@
 // row convention of files, mip levels for textureLod, and clear errors for missing files.
 #include "runtime/texture.h"
 
+#include <chrono>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 
 #include <OpenImageIO/imageio.h>
 #include <gtest/gtest.h>
@@ -94,6 +97,28 @@ TEST(Texture, DevicesAndDirectoriesAreRefusedAtOnce) {
     } catch (const std::runtime_error& e) {
       EXPECT_NE(std::string(e.what()).find("must be a regular file"), std::string::npos) << e.what();
     }
+  }
+}
+
+// Found by fuzz/texture_fuzzer (fuzz/regressions/texture/, a switch byte before the PNG): a
+// chunk stating a huge length made libpng allocate and zero it. Refused before libpng reads.
+TEST(Texture, PngChunkLongerThanTheFileIsRefusedAtOnce) {
+  const std::filesystem::path dir = std::filesystem::path(SHADETRACE_SOURCE_DIR) / "fuzz/regressions/texture";
+  for (const auto& entry : std::filesystem::directory_iterator(dir)) {
+    SCOPED_TRACE(entry.path().string());
+    std::ifstream in(entry.path(), std::ios::binary);
+    const std::string bytes((std::istreambuf_iterator<char>(in)), {});
+    const std::string png = (std::filesystem::temp_directory_path() / "shadetrace_chunk_test.png").string();
+    std::ofstream(png, std::ios::binary) << bytes.substr(1);
+    const auto t0 = std::chrono::steady_clock::now();
+    try {
+      Texture::load(png);
+      FAIL() << "expected an error";
+    } catch (const std::runtime_error& e) {
+      EXPECT_NE(std::string(e.what()).find("a PNG chunk states"), std::string::npos) << e.what();
+    }
+    EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 0.5);
+    std::filesystem::remove(png);
   }
 }
 
