@@ -75,7 +75,7 @@ int main(int argc, char** argv) {
   if (const auto code = st::parse_command_line(app, argc, argv)) return *code;
   if (camera_seed < 0 && test_set.empty()) {
     std::cerr << "infer: error: give --camera-seed N or --test-set similar|closer|farther\n";
-    return 1;
+    return 2;  // a usage error
   }
   // Everything that can be refused is refused before the work; every file is written after it.
   if (out.empty()) {
@@ -85,11 +85,11 @@ int main(int argc, char** argv) {
   const bool has_reference = !ref.empty() || !ref_cache.empty();
   if (!side_png.empty() && (baseline.empty() || !has_reference)) {
     std::cerr << "infer: error: --side-by-side needs --baseline and a reference (--ref or --ref-cache)\n";
-    return 1;
+    return 2;  // a usage error
   }
   if (!metrics_csv.empty() && !has_reference) {
     std::cerr << "infer: error: --metrics-csv needs a reference (--ref or --ref-cache)\n";
-    return 1;
+    return 2;  // a usage error
   }
   try {
     // The model's files are inputs too: infer never writes into the model.
