@@ -63,8 +63,14 @@ Texture Texture::load(const std::string& path) {
                              std::to_string(nc) + " channels: at most " + std::to_string(kMaxTextureSide) +
                              " on a side and 4 channels");
   std::vector<float> pixels(size_t(w) * h * nc);
-  if (!in->read_image(0, 0, 0, nc, OIIO::TypeDesc::FLOAT, pixels.data()))
-    throw std::runtime_error("cannot read texture '" + path + "': " + in->geterror());
+  if (!in->read_image(0, 0, 0, nc, OIIO::TypeDesc::FLOAT, pixels.data())) {
+    // Collect every pending message (OIIO prints those left unread when the reader goes).
+    std::string message = in->geterror();
+    in->close();
+    in->geterror();
+    OIIO::geterror();
+    throw std::runtime_error("cannot read texture '" + path + "': " + message);
+  }
   in->close();
   std::vector<float> rgba(size_t(w) * h * 4);
   for (int y = 0; y < h; ++y) {
