@@ -304,7 +304,13 @@ void Lowerer::lower_loop(const Stmt& s) {
     run = and_(active, not_(or_(breakables_[breakable_index].broken, returned)));
     set_mask(run);
     scope_mask_[loop_scope] = run;
-    if (s.step) lower(*s.step);
+    if (s.step) {
+      const int errors = diags_.error_count();
+      lower(*s.step);
+      // A step that does not compile never advances the loop: unrolling it to the limit
+      // would only repeat the error's consequences (and take seconds).
+      if (diags_.error_count() != errors) break;
+    }
     // Record the carried variables' values at the end of this iteration.
     for (size_t v = 0; v < nvars; ++v) {
       if (before[v].empty()) continue;

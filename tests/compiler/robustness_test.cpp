@@ -256,6 +256,18 @@ TEST(Robustness, ShaderPathsThatAreNotFiles) {
   }
 }
 
+// Found by fuzz/frontend_fuzzer (fuzz/regressions/frontend/): a loop whose step does not
+// compile never advanced, so it was unrolled to the 65536-iteration limit (seconds under the
+// sanitizers) before failing with a second, misleading error.
+TEST(Robustness, LoopStepThatDoesNotCompileStopsTheUnrolling) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const std::string err = diagnostics_of(shader(
+      "float t = 0.0;\nfor (int i = 0; i < 3; iif++) { t += fragCoord.x; if (t > iTime) break; }\nfragColor = vec4(t);"));
+  EXPECT_NE(err.find("undeclared identifier 'iif'"), std::string::npos) << err;
+  EXPECT_EQ(err.find("iterations"), std::string::npos) << err;
+  EXPECT_LT(seconds_since(t0), 0.5);
+}
+
 TEST(Robustness, EmptyAndBinaryInput) {
   EXPECT_NE(first_error("").find("no entry point"), std::string::npos);
   std::string binary;
