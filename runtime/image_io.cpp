@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <fstream>
 #include <stdexcept>
+#include <string>
 
 #include <OpenImageIO/imageio.h>
 
@@ -75,18 +76,40 @@ void check_png_chunk_sizes(const std::string& path) {
   }
 }
 
-Image read_image(const std::string& path) {
+Image read_image(const std::string& path, int max_side) {
   check_png_chunk_sizes(path);
-  auto in = OIIO::ImageInput::open(path);
-  if (!in) throw std::runtime_error("cannot read image '" + path + "': " + OIIO::geterror());
+  // The reader of the name's extension alone: given the file name, OpenImageIO would sniff the
+  // content and hand it to any format that claims it.
+  const std::string extension = std::filesystem::path(path).extension().string();
+  auto in = extension.size() > 1 ? OIIO::ImageInput::create(extension.substr(1)) : nullptr;
+  if (!in) throw std::runtime_error("cannot read image '" + path + "': no image format for its extension");
+  OIIO::ImageSpec opened;
+  if (!in->open(path, opened)) {
+    const std::string message = in->geterror();
+    OIIO::geterror();
+    throw std::runtime_error("cannot read image '" + path + "': " + message);
+  }
   const OIIO::ImageSpec& spec = in->spec();
   Image img;
   img.width = spec.width, img.height = spec.height, img.channels = spec.nchannels;
   img.channel_names = spec.channelnames;
+  // A header can claim any size: refuse before allocating for it.
+  if (img.width <= 0 || img.height <= 0 || img.channels <= 0)
+    throw std::runtime_error("cannot read image '" + path + "': it has no pixels");
+  if (img.width > max_side || img.height > max_side || img.channels > 64)
+    throw std::runtime_error("cannot read image '" + path + "': it is " + std::to_string(img.width) + "x" +
+                             std::to_string(img.height) + " with " + std::to_string(img.channels) +
+                             " channels; at most " + std::to_string(max_side) + " a side and 64 channels are read");
   const size_t n = size_t(img.width) * img.height;
   std::vector<float> interleaved(n * size_t(img.channels));
-  if (!in->read_image(0, 0, 0, img.channels, OIIO::TypeDesc::FLOAT, interleaved.data()))
-    throw std::runtime_error("cannot read image '" + path + "': " + in->geterror());
+  if (!in->read_image(0, 0, 0, img.channels, OIIO::TypeDesc::FLOAT, interleaved.data())) {
+    // Collect every pending message (OIIO prints those left unread when the reader goes).
+    const std::string message = in->geterror();
+    in->close();
+    in->geterror();
+    OIIO::geterror();
+    throw std::runtime_error("cannot read image '" + path + "': " + message);
+  }
   img.planes.resize(interleaved.size());
   for (size_t i = 0; i < n; ++i)
     for (size_t c = 0; c < size_t(img.channels); ++c) img.planes[c * n + i] = interleaved[i * img.channels + c];

@@ -37,7 +37,11 @@ struct Image {
   std::vector<float> planes;  // channels planes of width*height
   const float* plane(int c) const { return planes.data() + size_t(c) * width * height; }
 };
-Image read_image(const std::string& path);  // throws std::runtime_error naming the path
+// Reads the file in the format its name says (OpenImageIO would otherwise try every format
+// on a file that fails, and a few bytes can pass for a huge image of another kind). Refuses,
+// before allocating, images of more than max_side pixels a side or more than 64 channels.
+// Throws std::runtime_error naming the path.
+Image read_image(const std::string& path, int max_side = 1 << 16);
 
 // libpng allocates (and zeroes) each chunk's stated length before reading it, so one corrupt
 // length costs gigabytes: a PNG whose chunks state more than the file holds is refused here

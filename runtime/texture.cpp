@@ -5,8 +5,6 @@
 #include <stdexcept>
 #include <string>
 
-#include <OpenImageIO/imageio.h>
-
 #include "runtime/image_io.h"
 #include "runtime/input_file.h"
 
@@ -51,38 +49,21 @@ Texture::Texture(int width, int height, std::vector<float> rgba) {
 
 Texture Texture::load(const std::string& path) {
   require_input_file(path, "texture", kMaxTextureFileBytes);
-  check_png_chunk_sizes(path);
-  auto in = OIIO::ImageInput::open(path);
-  if (!in) throw std::runtime_error("cannot read texture '" + path + "': " + OIIO::geterror());
-  const OIIO::ImageSpec& spec = in->spec();
-  const int w = spec.width, h = spec.height, nc = spec.nchannels;
-  if (w <= 0 || h <= 0 || nc <= 0) throw std::runtime_error("texture '" + path + "' has no pixels");
-  // A header can claim any size; the float copy and its mips must fit in memory.
-  if (w > kMaxTextureSide || h > kMaxTextureSide || nc > 4)
-    throw std::runtime_error("texture '" + path + "' is " + std::to_string(w) + "x" + std::to_string(h) + " with " +
-                             std::to_string(nc) + " channels: at most " + std::to_string(kMaxTextureSide) +
-                             " on a side and 4 channels");
-  std::vector<float> pixels(size_t(w) * h * nc);
-  if (!in->read_image(0, 0, 0, nc, OIIO::TypeDesc::FLOAT, pixels.data())) {
-    // Collect every pending message (OIIO prints those left unread when the reader goes).
-    std::string message = in->geterror();
-    in->close();
-    in->geterror();
-    OIIO::geterror();
-    throw std::runtime_error("cannot read texture '" + path + "': " + message);
-  }
-  in->close();
+  const Image image = read_image(path, kMaxTextureSide);  // the float copy and its mips must fit
+  const int w = image.width, h = image.height, nc = image.channels;
+  if (nc > 4)
+    throw std::runtime_error("texture '" + path + "' has " + std::to_string(nc) + " channels; at most 4 are bound");
   std::vector<float> rgba(size_t(w) * h * 4);
+  const bool grey = nc <= 2;
   for (int y = 0; y < h; ++y) {
-    const float* src_row = pixels.data() + size_t(h - 1 - y) * w * nc;  // flip: row 0 = bottom
+    const size_t src = size_t(h - 1 - y) * w;  // flip: row 0 = bottom
     for (int x = 0; x < w; ++x) {
-      const float* p = src_row + size_t(x) * nc;
+      auto channel = [&](int c) { return image.plane(c)[src + size_t(x)]; };
       float* q = rgba.data() + (size_t(y) * w + x) * 4;
-      const bool grey = nc <= 2;
-      q[0] = p[0];
-      q[1] = grey ? p[0] : p[1];
-      q[2] = grey ? p[0] : p[2];
-      q[3] = nc == 2 ? p[1] : nc >= 4 ? p[3] : 1.0f;
+      q[0] = channel(0);
+      q[1] = grey ? channel(0) : channel(1);
+      q[2] = grey ? channel(0) : channel(2);
+      q[3] = nc == 2 ? channel(1) : nc >= 4 ? channel(3) : 1.0f;
     }
   }
   return Texture(w, h, std::move(rgba));

@@ -100,9 +100,11 @@ TEST(Texture, DevicesAndDirectoriesAreRefusedAtOnce) {
   }
 }
 
-// Found by fuzz/texture_fuzzer (fuzz/regressions/texture/, a switch byte before the PNG): a
-// chunk stating a huge length made libpng allocate and zero it. Refused before libpng reads.
-TEST(Texture, PngChunkLongerThanTheFileIsRefusedAtOnce) {
+// Found by fuzz/texture_fuzzer (fuzz/regressions/texture/, a switch byte before the file): a
+// PNG chunk stating a huge length made libpng allocate and zero it; a few bytes that are not
+// a PNG made OpenImageIO try its other formats until one (WebP) decoded a huge image. Both
+// are refused at once now, with one error.
+TEST(Texture, HostilePngNamedFilesAreRefusedAtOnce) {
   const std::filesystem::path dir = std::filesystem::path(SHADETRACE_SOURCE_DIR) / "fuzz/regressions/texture";
   for (const auto& entry : std::filesystem::directory_iterator(dir)) {
     SCOPED_TRACE(entry.path().string());
@@ -115,7 +117,7 @@ TEST(Texture, PngChunkLongerThanTheFileIsRefusedAtOnce) {
       Texture::load(png);
       FAIL() << "expected an error";
     } catch (const std::runtime_error& e) {
-      EXPECT_NE(std::string(e.what()).find("a PNG chunk states"), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find("cannot read image"), std::string::npos) << e.what();
     }
     EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 0.5);
     std::filesystem::remove(png);
