@@ -39,7 +39,8 @@ struct Image {
 };
 // Reads the file in the format its name says (OpenImageIO would otherwise try every format
 // on a file that fails, and a few bytes can pass for a huge image of another kind). Refuses,
-// before allocating, images of more than max_side pixels a side or more than 64 channels.
+// before allocating, images of more than max_side pixels a side, more than 64 channels or
+// more than 2^28 values in all (a header can claim any size).
 // Throws std::runtime_error naming the path.
 Image read_image(const std::string& path, int max_side = 1 << 16);
 

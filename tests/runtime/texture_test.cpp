@@ -2,6 +2,8 @@
 // row convention of files, mip levels for textureLod, and clear errors for missing files.
 #include "runtime/texture.h"
 
+#include "runtime/image_io.h"
+
 #include <chrono>
 #include <filesystem>
 #include <fstream>
@@ -9,6 +11,8 @@
 
 #include <OpenImageIO/imageio.h>
 #include <gtest/gtest.h>
+
+#include "runtime/image_io.h"
 
 namespace st {
 namespace {
@@ -102,8 +106,8 @@ TEST(Texture, DevicesAndDirectoriesAreRefusedAtOnce) {
 
 // Found by fuzz/texture_fuzzer (fuzz/regressions/texture/, a switch byte before the file): a
 // PNG chunk stating a huge length made libpng allocate and zero it; a few bytes that are not
-// a PNG made OpenImageIO try its other formats until one (WebP) decoded a huge image. Both
-// are refused at once now, with one error.
+// a PNG made OpenImageIO try its other formats until one (WebP) decoded a huge image; a header
+// claiming billions of pixels made read_image allocate for them. All are refused at once now.
 TEST(Texture, HostilePngNamedFilesAreRefusedAtOnce) {
   const std::filesystem::path dir = std::filesystem::path(SHADETRACE_SOURCE_DIR) / "fuzz/regressions/texture";
   for (const auto& entry : std::filesystem::directory_iterator(dir)) {
@@ -113,13 +117,17 @@ TEST(Texture, HostilePngNamedFilesAreRefusedAtOnce) {
     const std::string png = (std::filesystem::temp_directory_path() / "shadetrace_chunk_test.png").string();
     std::ofstream(png, std::ios::binary) << bytes.substr(1);
     const auto t0 = std::chrono::steady_clock::now();
-    try {
-      Texture::load(png);
-      FAIL() << "expected an error";
-    } catch (const std::runtime_error& e) {
-      EXPECT_NE(std::string(e.what()).find("cannot read image"), std::string::npos) << e.what();
+    // Both readers the harness drives: the texture loader and the plain image reader.
+    for (int reader = 0; reader < 2; ++reader) {
+      try {
+        if (reader == 0) Texture::load(png);
+        else read_image(png);
+        FAIL() << "expected an error from reader " << reader;
+      } catch (const std::runtime_error& e) {
+        EXPECT_NE(std::string(e.what()).find("cannot read image"), std::string::npos) << e.what();
+      }
     }
-    EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 0.5);
+    EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 1.0);
     std::filesystem::remove(png);
   }
 }
