@@ -2,8 +2,6 @@
 // row convention of files, mip levels for textureLod, and clear errors for missing files.
 #include "runtime/texture.h"
 
-#include "runtime/image_io.h"
-
 #include <chrono>
 #include <filesystem>
 #include <fstream>
