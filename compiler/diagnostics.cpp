@@ -19,6 +19,7 @@ DiagnosticSink::DiagnosticSink(std::string file, std::string_view source, int ma
 }
 
 void DiagnosticSink::add(Diagnostic::Severity sev, SourceLoc loc, std::string message) {
+  if (sev == Diagnostic::Severity::Error) ++errors_raised_;
   for (const Diagnostic& d : diags_)
     if (d.severity == sev && d.line == int(loc.line) && d.col == int(loc.col) && d.message == message)
       return;

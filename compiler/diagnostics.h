@@ -24,6 +24,8 @@ class DiagnosticSink {
   void warning(SourceLoc loc, std::string message);
   [[noreturn]] void fatal(SourceLoc loc, std::string message);  // records, then aborts
   int error_count() const { return errors_; }
+  // Errors raised, repeats of an already reported one included (those are not listed again).
+  long errors_raised() const { return errors_raised_; }
   std::vector<Diagnostic> take() { return std::move(diags_); }
   const std::string& file() const { return file_; }
 
@@ -34,6 +36,7 @@ class DiagnosticSink {
   std::vector<Diagnostic> diags_;
   int max_errors_;
   int errors_ = 0;
+  long errors_raised_ = 0;
 };
 
 // Edit distance, for "did you mean" suggestions.

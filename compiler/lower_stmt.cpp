@@ -251,6 +251,7 @@ void Lowerer::lower_loop(const Stmt& s) {
   NodeId run = entry;
   std::unordered_set<NodeId> truths;  // nodes true wherever the loop still runs
   for (int k = 0;; ++k) {
+    const long errors_before_iteration = diags_.errors_raised();
     current_loop_ = loop_id;
     current_iteration_ = k;
     builder_.loop = {loop_id, k};
@@ -304,13 +305,11 @@ void Lowerer::lower_loop(const Stmt& s) {
     run = and_(active, not_(or_(breakables_[breakable_index].broken, returned)));
     set_mask(run);
     scope_mask_[loop_scope] = run;
-    if (s.step) {
-      const int errors = diags_.error_count();
-      lower(*s.step);
-      // A step that does not compile never advances the loop: unrolling it to the limit
-      // would only repeat the error's consequences (and take seconds).
-      if (diags_.error_count() != errors) break;
-    }
+    if (s.step) lower(*s.step);
+    // An iteration that did not compile (its condition, body or step) is not unrolled again:
+    // the errors are reported once, and a step that does not compile never ends the loop,
+    // which would otherwise be unrolled to the limit (seconds) only to repeat them.
+    if (diags_.errors_raised() != errors_before_iteration) break;
     // Record the carried variables' values at the end of this iteration.
     for (size_t v = 0; v < nvars; ++v) {
       if (before[v].empty()) continue;

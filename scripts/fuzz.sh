@@ -87,8 +87,10 @@ while IFS= read -r f; do prefixed whitening "$f" 0 1; done \
 
 # --- regressions, then fuzzing -----------------------------------------------------------
 # OpenImageIO 2.4 keeps the error text of each failed read (ImageInput::geterror) for good:
-# a leak in the library, not ours, that would stop every texture run at once.
+# a leak in the library, not ours, that would stop every texture run at once (per input with
+# libFuzzer's -detect_leaks, and at exit with LeakSanitizer's own detect_leaks).
 declare -A extra=([texture]=-detect_leaks=0)
+declare -A asan_extra=([texture]=:detect_leaks=0)
 declare -A max_len=([frontend]=4096 [settings]=8192 [checkpoint]=16384 [whitening]=8192 [exr]=16384 [texture]=65536)
 export ASAN_OPTIONS=${ASAN_OPTIONS:-allocator_may_return_null=1:detect_stack_use_after_return=0}
 export UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1}
@@ -106,7 +108,7 @@ for h in "${harnesses[@]}"; do
   regressions=$root/fuzz/regressions/$h
   reg_note="no regressions"
   if compgen -G "$regressions/*" > /dev/null; then
-    if "$bin" ${extra[$h]:-} -timeout=2 -rss_limit_mb=2048 "$regressions"/* > "$logs/$h-regressions.log" 2>&1; then
+    if ASAN_OPTIONS="$ASAN_OPTIONS${asan_extra[$h]:-}" "$bin" ${extra[$h]:-} -timeout=2 -rss_limit_mb=2048 "$regressions"/* > "$logs/$h-regressions.log" 2>&1; then
       reg_note="regressions pass"
     else
       reg_note="REGRESSION FAILS (see $logs/$h-regressions.log)"
@@ -125,6 +127,7 @@ for h in "${harnesses[@]}"; do
   echo "== $h: ${limit[*]} ${mode[*]}"
   start=$(date +%s)
   set +e
+  ASAN_OPTIONS="$ASAN_OPTIONS${asan_extra[$h]:-}" \
   "$bin" "${mode[@]}" "${limit[@]}" ${extra[$h]:-} -timeout=2 -rss_limit_mb=2048 -max_len="${max_len[$h]}" \
     -print_final_stats=1 -artifact_prefix="$art/" "$corpus" "$seeds/$h" > "$logs/$h.log" 2>&1
   set -e

@@ -268,6 +268,24 @@ TEST(Robustness, LoopStepThatDoesNotCompileStopsTheUnrolling) {
   EXPECT_LT(seconds_since(t0), 0.5);
 }
 
+// Every input the front-end fuzzer found slow (fuzz/regressions/frontend/) now ends, with
+// errors or a program, well inside the fuzzer's 2 s under the sanitizers.
+TEST(Robustness, FuzzRegressionsEndQuickly) {
+  const fs::path dir = fs::path(SHADETRACE_SOURCE_DIR) / "fuzz/regressions/frontend";
+  int files = 0;
+  for (const auto& entry : fs::directory_iterator(dir)) {
+    SCOPED_TRACE(entry.path().string());
+    ++files;
+    std::ifstream in(entry.path(), std::ios::binary);
+    std::ostringstream text;
+    text << in.rdbuf();
+    const auto t0 = std::chrono::steady_clock::now();
+    expect_coherent(compile_source(text.str(), entry.path().filename().string()), text.str());
+    EXPECT_LT(seconds_since(t0), 0.5);
+  }
+  EXPECT_GE(files, 2);
+}
+
 TEST(Robustness, EmptyAndBinaryInput) {
   EXPECT_NE(first_error("").find("no entry point"), std::string::npos);
   std::string binary;
