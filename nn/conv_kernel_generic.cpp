@@ -9,6 +9,7 @@
 // gradient sums in another order and agrees to rounding.
 #include <algorithm>
 #include <cstring>
+#include <iterator>
 #include <vector>
 
 #include "nn/conv_kernel_paths.h"
@@ -33,61 +34,61 @@ inline float activate(const DirectConv& c, float acc, int co) {
 }
 
 // ---------------------------------------------------------------------------------------------
-// Forward: 8 output channels x V vectors of 8 pixels of one output row per register tile.
+// Forward: kRows output channels x kVectors vectors of 8 pixels of one output row per register
+// tile, sized so that the accumulators, the tile's input vectors and one broadcast weight fit
+// the target's vector registers (a spilled accumulator turns every FMA on it into a load, an
+// FMA and a store). A packed block of 8 channels is one tile where there are 32 registers
+// (AVX-512, NEON), two tiles of 4 channels x 3 vectors where there are 16 (AVX2).
 
-#define ST_ACC_ROW(j) v8f a##j##0 = {}, a##j##1 = {};
-#define ST_FMA_ROW(j)                    \
-  {                                      \
-    a##j##0 += w[j] * b0;                \
-    if (V > 1) a##j##1 += w[j] * b1;     \
-  }
-#define ST_STORE_ROW(j)                                                \
-  if (j < rows) {                                                      \
-    float* o = out + size_t(co0 + j) * c.out_plane;                    \
-    const float bias = c.bias ? c.bias[co0 + j] : 0.0f;                \
-    v8f y0 = a##j##0 + bias;                                           \
-    if (c.leaky) y0 = y0 > 0.0f ? y0 : y0 * c.slope;                   \
-    store(o, y0);                                                      \
-    if (V > 1) {                                                       \
-      v8f y1 = a##j##1 + bias;                                         \
-      if (c.leaky) y1 = y1 > 0.0f ? y1 : y1 * c.slope;                 \
-      store(o + kLanes, y1);                                           \
-    }                                                                  \
-  }
+#if defined(__AVX512F__) || defined(__aarch64__)
+constexpr int kRows = 8, kVectors = 2;
+#else
+constexpr int kRows = 4, kVectors = 3;
+#endif
+static_assert(kPackedBlock % kRows == 0);
 
+// Rows [0, rows) of a tile of V vectors: w points at the tile's first channel in its packed
+// block, out at that channel's output row.
 template <int V>
-void tile(const DirectConv& c, const float* in, const float* packed_block, float* out, int co0) {
-  ST_ACC_ROW(0) ST_ACC_ROW(1) ST_ACC_ROW(2) ST_ACC_ROW(3) ST_ACC_ROW(4) ST_ACC_ROW(5) ST_ACC_ROW(6) ST_ACC_ROW(7)
-  const float* w = packed_block;
+void tile(const DirectConv& c, const float* in, const float* w, float* out, int co0, int rows) {
+  v8f acc[kRows][V] = {};
   for (int ci = 0; ci < c.in_channels; ++ci) {
     const float* base = in + size_t(ci) * c.in_plane;
     for (int t = 0; t < c.tap_count; ++t, w += kPackedBlock) {
       const float* p = base + c.taps[t];
-      const v8f b0 = load(p), b1 = V > 1 ? load(p + kLanes) : b0;
-      ST_FMA_ROW(0) ST_FMA_ROW(1) ST_FMA_ROW(2) ST_FMA_ROW(3) ST_FMA_ROW(4) ST_FMA_ROW(5) ST_FMA_ROW(6) ST_FMA_ROW(7)
+      v8f x[V];
+#pragma GCC unroll 4
+      for (int v = 0; v < V; ++v) x[v] = load(p + kLanes * v);
+#pragma GCC unroll 8
+      for (int j = 0; j < kRows; ++j) {
+        const float wj = w[j];
+#pragma GCC unroll 4
+        for (int v = 0; v < V; ++v) acc[j][v] += wj * x[v];
+      }
     }
   }
-  const int rows = std::min(kPackedBlock, c.out_channels - co0);
-  ST_STORE_ROW(0) ST_STORE_ROW(1) ST_STORE_ROW(2) ST_STORE_ROW(3)
-  ST_STORE_ROW(4) ST_STORE_ROW(5) ST_STORE_ROW(6) ST_STORE_ROW(7)
+  for (int j = 0; j < rows; ++j) {
+    float* o = out + size_t(j) * c.out_plane;
+    const float bias = c.bias ? c.bias[co0 + j] : 0.0f;
+    for (int v = 0; v < V; ++v) {
+      v8f y = acc[j][v] + bias;
+      if (c.leaky) y = y > 0.0f ? y : y * c.slope;
+      store(o + kLanes * v, y);
+    }
+  }
 }
 
-#undef ST_ACC_ROW
-#undef ST_FMA_ROW
-#undef ST_STORE_ROW
-
-// Pixels [first, last) of a tile, one at a time, in the same order of summation.
-void tail(const DirectConv& c, const float* in, const float* packed_block, float* out, int co0, int first, int last) {
-  const int rows = std::min(kPackedBlock, c.out_channels - co0);
-  for (int x = first; x < last; ++x)
+// The n < 8 pixels of a row narrower than a vector, one at a time, in the same order of summation.
+void tail(const DirectConv& c, const float* in, const float* w0, float* out, int co0, int rows, int n) {
+  for (int x = 0; x < n; ++x)
     for (int j = 0; j < rows; ++j) {
       float acc = 0.0f;
-      const float* w = packed_block + j;
+      const float* w = w0 + j;
       for (int ci = 0; ci < c.in_channels; ++ci) {
         const float* base = in + size_t(ci) * c.in_plane + x;
         for (int t = 0; t < c.tap_count; ++t, w += kPackedBlock) acc += *w * base[c.taps[t]];
       }
-      out[size_t(co0 + j) * c.out_plane + x] = activate(c, acc, co0 + j);
+      out[size_t(j) * c.out_plane + x] = activate(c, acc, co0 + j);
     }
 }
 
@@ -189,28 +190,41 @@ void weight_grad_pixel_lanes(const WeightGrad& a, int row0, int row1, float* dw)
 }  // namespace
 
 void direct_conv_rows_generic(const DirectConv& c, int row0, int row1) {
+  using Tile = void (*)(const DirectConv&, const float*, const float*, float*, int, int);
+  static constexpr Tile kTiles[] = {tile<1>, tile<2>, tile<3>};
+  static_assert(kVectors <= int(std::size(kTiles)));
   const int blocks = (c.out_channels + kPackedBlock - 1) / kPackedBlock;
   const size_t block_stride = size_t(c.in_channels) * c.tap_count * kPackedBlock;
   const int step = std::max(1, c.row_step);
-  constexpr int kTile = 2 * kLanes;
+  constexpr int kTile = kVectors * kLanes;
   for (int phase = 0; phase < step; ++phase)
     for (int r = row0 + phase; r < row1; r += step) {
       const float* in_row = c.input + size_t(r) * c.in_row;
       float* out_row = c.output + size_t(r) * c.out_row;
-      for (int x = 0; x < c.width; x += kTile) {
-        const int n = std::min(kTile, c.width - x);
-        for (int b = 0; b < blocks; ++b) {
-          const float* pk = c.packed + b * block_stride;
-          const int co0 = b * kPackedBlock;
-          if (n == kTile) {
-            tile<2>(c, in_row + x, pk, out_row + x, co0);
-          } else if (n >= kLanes) {
-            tile<1>(c, in_row + x, pk, out_row + x, co0);
-            tail(c, in_row + x, pk, out_row + x, co0, kLanes, n);
-          } else {
-            tail(c, in_row + x, pk, out_row + x, co0, 0, n);
+      for (int x0 = 0; x0 < c.width; x0 += kTile) {
+        // A row's last tile ends at the row's end: where the width is no multiple of 8 its
+        // vectors start earlier and recompute a few pixels of the tile before it (the same sums
+        // in the same order, so the same bits) rather than leave them to the scalar tail.
+        const int n = std::min(kTile, c.width - x0), full = n / kLanes, rest = n % kLanes;
+        const bool shift = rest > 0 && c.width >= (full + 1) * kLanes;
+        for (int b = 0; b < blocks; ++b)
+          for (int j0 = 0; j0 < kPackedBlock; j0 += kRows) {
+            const int co0 = b * kPackedBlock + j0, rows = std::min(kRows, c.out_channels - co0);
+            if (rows <= 0) break;
+            const float* w = c.packed + b * block_stride + j0;
+            float* o = out_row + size_t(co0) * c.out_plane;
+            if (shift) {
+              const int x = c.width - (full + 1) * kLanes;
+              kTiles[full](c, in_row + x, w, o + x, co0, rows);
+              continue;
+            }
+            if (full > 0) kTiles[full - 1](c, in_row + x0, w, o + x0, co0, rows);
+            if (rest == 0) continue;
+            if (c.width >= kLanes)
+              kTiles[0](c, in_row + c.width - kLanes, w, o + c.width - kLanes, co0, rows);
+            else
+              tail(c, in_row + x0, w, o + x0, co0, rows, n);
           }
-        }
       }
     }
 }

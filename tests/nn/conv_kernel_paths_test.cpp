@@ -2,8 +2,10 @@
 // The forward direct convolution and the leaky-ReLU backward on every kernel path the CPU can
 // run (nn/simd.h): each against a double-precision reference, and, where the CPU has AVX-512,
 // the generic forward against the AVX-512 one bit for bit (both sum over input channels then
-// taps with fused multiply-adds). Shapes reach full 16-pixel tiles, 8-pixel and single-pixel
-// tails, partial channel blocks, dilation and row pitches wider than the rows.
+// taps with fused multiply-adds), and every path against that order itself, one std::fmaf at a
+// time. Shapes reach full tiles, rows whose last tile is shifted back to end at the row's end,
+// rows narrower than a vector, partial channel blocks, dilation and row pitches wider than the
+// rows.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -101,6 +103,33 @@ TEST_P(ForwardKernelTest, EveryPathMatchesTheDoubleReference) {
   }
 }
 
+// The bits every kernel path promises, where the CPU has FMA: per output, one fused
+// multiply-add per (input channel, tap) in that order, then the bias, then the activation.
+TEST_P(ForwardKernelTest, EveryPathSumsInTheStatedOrder) {
+  if (!__builtin_cpu_supports("fma")) GTEST_SKIP() << "this CPU has no FMA";
+  const ForwardCase k = GetParam();
+  ForwardData d = make_forward(k);
+  for (kernel::Isa isa : test::runnable_isas()) {
+    SCOPED_TRACE(kernel::isa_name(isa));
+    const test::IsaScope scope(isa);
+    const std::vector<float> out = run_forward(d, k.rows);
+    for (int co = 0; co < k.out_channels; ++co)
+      for (int r = 0; r < k.rows; ++r)
+        for (int x = 0; x < k.width; ++x) {
+          float acc = 0.0f;
+          for (int ci = 0; ci < k.in_channels; ++ci)
+            for (int t = 0; t < d.conv.tap_count; ++t)
+              acc = std::fmaf(d.weights[(size_t(co) * k.in_channels + ci) * d.conv.tap_count + t],
+                              d.input[size_t(ci) * d.conv.in_plane + size_t(r) * d.conv.in_row + x + d.taps[size_t(t)]],
+                              acc);
+          float y = acc + (k.bias ? d.bias[size_t(co)] : 0.0f);
+          if (k.leaky && !(y > 0)) y *= d.conv.slope;
+          ASSERT_EQ(out[size_t(co) * d.conv.out_plane + size_t(r) * d.conv.out_row + x], y)
+              << "co " << co << " row " << r << " x " << x;
+        }
+  }
+}
+
 TEST_P(ForwardKernelTest, GenericGivesTheAvx512Bits) {
   if (!kernel::cpu_has_avx512()) GTEST_SKIP() << "this CPU has no AVX-512: only the generic path runs";
   const ForwardCase k = GetParam();
@@ -120,8 +149,11 @@ TEST_P(ForwardKernelTest, GenericGivesTheAvx512Bits) {
 const ForwardCase kForwardCases[] = {
     {48, 48, 3, 2, 3, 128, true, true},   // a hidden 3x3 layer on a training row
     {48, 200, 1, 1, 2, 96, true, false},  // the first layer: 1x1 over a long trace, no bias
-    {20, 5, 3, 1, 4, 37, false, false},   // partial channel block; 16 + 16 + 5-pixel tail
-    {9, 3, 3, 8, 3, 25, true, true},      // dilation 8; a 16-pixel tile, then 8 + 1
+    {48, 48, 3, 1, 2, 158, true, true},   // a training row 2 pixels narrower than its input: 6 over a vector
+    {20, 5, 3, 1, 4, 37, false, false},   // partial channel block; a 5-pixel remainder
+    {9, 3, 3, 8, 3, 25, true, true},      // dilation 8; a 1-pixel remainder
+    {8, 4, 3, 1, 2, 12, true, true},      // one vector and 4 more, on a row of 12
+    {8, 4, 3, 1, 2, 20, true, false},     // two vectors and 4 more, on a row of 20
     {3, 48, 1, 1, 2, 7, false, true},     // the output layer on a row narrower than a vector
 };
 
