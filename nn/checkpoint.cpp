@@ -1,7 +1,10 @@
 // SPDX-License-Identifier: MIT
 #include "nn/checkpoint.h"
 
+#include <fcntl.h>
 #include <unistd.h>
+
+#include <cerrno>
 
 #include <cstdio>
 #include <cstring>
@@ -189,6 +192,53 @@ ParsedCheckpoint parse(const std::string& path) {
   return pc;
 }
 
+bool write_all(int fd, const uint8_t* data, size_t size) {
+  while (size > 0) {
+    const ssize_t n = ::write(fd, data, size);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) return false;
+    data += n, size -= size_t(n);
+  }
+  return true;
+}
+
+// Writes `bytes` to `path` whole or not at all. The bytes go into a file with no name (O_TMPFILE
+// in the target's folder) that is named only once complete and then renamed over the target,
+// so a process killed while writing a checkpoint of a hundred megabytes leaves nothing behind.
+// File systems without O_TMPFILE get a named temporary instead.
+void write_whole_file(const std::string& path, const std::vector<uint8_t>& bytes) {
+  const std::string where = "checkpoint '" + path + "': ";
+  const std::string tmp = path + ".tmp." + std::to_string(::getpid());
+  std::filesystem::path folder = std::filesystem::path(path).parent_path();
+  if (folder.empty()) folder = ".";
+  int fd = ::open(folder.c_str(), O_TMPFILE | O_WRONLY | O_CLOEXEC, 0644);
+  const bool unnamed = fd >= 0;
+  if (!unnamed) fd = ::open(tmp.c_str(), O_CREAT | O_TRUNC | O_WRONLY | O_CLOEXEC, 0644);
+  if (fd < 0) throw std::runtime_error(where + "cannot create a file in '" + folder.string() + "': " + std::strerror(errno));
+  const auto fail = [&](const std::string& what) {
+    const int error = errno;
+    ::close(fd);
+    ::unlink(tmp.c_str());
+    throw std::runtime_error(where + what + ": " + std::strerror(error));
+  };
+  if (!write_all(fd, bytes.data(), bytes.size())) fail("write failed (disk full?)");
+  if (unnamed) {
+    ::unlink(tmp.c_str());  // a leftover of a process with our PID
+    const std::string self = "/proc/self/fd/" + std::to_string(fd);
+    if (::linkat(AT_FDCWD, self.c_str(), AT_FDCWD, tmp.c_str(), AT_SYMLINK_FOLLOW) != 0) fail("cannot name the file");
+  }
+  if (::close(fd) != 0) {
+    const int error = errno;
+    ::unlink(tmp.c_str());
+    throw std::runtime_error(where + "write failed: " + std::strerror(error));
+  }
+  if (::rename(tmp.c_str(), path.c_str()) != 0) {
+    const int error = errno;
+    ::unlink(tmp.c_str());
+    throw std::runtime_error(where + "cannot rename temporary file: " + std::strerror(error));
+  }
+}
+
 }  // namespace
 
 void save_checkpoint(const std::string& path, Module& model, const Adam* optimizer, const CheckpointMetadata& metadata) {
@@ -223,24 +273,7 @@ void save_checkpoint(const std::string& path, Module& model, const Adam* optimiz
   file.bytes.insert(file.bytes.end(), w.bytes.begin(), w.bytes.end());
   file.pod<uint64_t>(fnv1a(w.bytes.data(), w.bytes.size()));
 
-  const std::string tmp = path + ".tmp." + std::to_string(::getpid());
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) throw std::runtime_error("checkpoint '" + path + "': cannot create '" + tmp + "'");
-    out.write(reinterpret_cast<const char*>(file.bytes.data()), std::streamsize(file.bytes.size()));
-    out.flush();
-    if (!out) {
-      out.close();
-      std::remove(tmp.c_str());
-      throw std::runtime_error("checkpoint '" + path + "': write failed (disk full?)");
-    }
-  }
-  std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) {
-    std::remove(tmp.c_str());
-    throw std::runtime_error("checkpoint '" + path + "': cannot rename temporary file: " + ec.message());
-  }
+  write_whole_file(path, file.bytes);
 }
 
 CheckpointMetadata load_checkpoint(const std::string& path, Module& model, Adam* optimizer) {

@@ -46,7 +46,8 @@ Image read_image(const std::string& path, int max_side = 1 << 16);
 
 // libpng allocates (and zeroes) each chunk's stated length before reading it, so one corrupt
 // length costs gigabytes: a PNG whose chunks state more than the file holds is refused here
-// first. Files that are not PNG pass. Throws std::runtime_error naming the path.
-void check_png_chunk_sizes(const std::string& path);
+// first, and so is a chunk that fails its CRC (a damaged file, said in one line rather than in
+// libpng's). Files that are not PNG pass. Throws std::runtime_error naming the path.
+void check_png_chunks(const std::string& path);
 
 }  // namespace st

@@ -2,6 +2,10 @@
 #include "nn/checkpoint.h"
 
 #include <gtest/gtest.h>
+#include <sys/resource.h>
+#include <sys/wait.h>
+
+#include <csignal>
 
 #include <cstring>
 #include <filesystem>
@@ -181,6 +185,32 @@ TEST_F(CheckpointTest, ArchitectureMismatchIsRejected) {
   DenoiseNet net(wider);
   save_checkpoint(path("w.ckpt"), net, nullptr, {});
   expect_load_error(path("w.ckpt"), "architecture mismatch");
+}
+
+// A process killed while it writes a checkpoint (here by the file size limit: SIGXFSZ, at a
+// deterministic point of the write) leaves the previous checkpoint as it was and nothing else.
+TEST_F(CheckpointTest, AKilledWriteLeavesNothingBehind) {
+  DenoiseNet net(config_);
+  save_checkpoint(path("k.ckpt"), net, nullptr, {{"which", "first"}});
+  const auto before = std::filesystem::file_size(path("k.ckpt"));
+  const pid_t child = fork();
+  ASSERT_GE(child, 0);
+  if (child == 0) {
+    const rlimit limit{4096, 4096};
+    setrlimit(RLIMIT_FSIZE, &limit);
+    DenoiseNet other(config_);
+    save_checkpoint(path("k.ckpt"), other, nullptr, {{"which", "second"}});
+    _exit(0);  // not reached: the write passes the limit
+  }
+  int status = 0;
+  ASSERT_EQ(waitpid(child, &status, 0), child);
+  ASSERT_TRUE(WIFSIGNALED(status) && WTERMSIG(status) == SIGXFSZ) << status;
+  std::vector<std::string> names;
+  for (const auto& e : std::filesystem::directory_iterator(std::filesystem::path(path("k.ckpt")).parent_path()))
+    names.push_back(e.path().filename().string());
+  EXPECT_EQ(names, std::vector<std::string>{"k.ckpt"});
+  EXPECT_EQ(std::filesystem::file_size(path("k.ckpt")), before);
+  EXPECT_EQ(read_checkpoint_info(path("k.ckpt")).metadata.at("which"), "first");
 }
 
 TEST_F(CheckpointTest, UnwritablePathIsAClearError) {

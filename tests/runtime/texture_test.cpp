@@ -8,6 +8,7 @@
 #include <iterator>
 
 #include <OpenImageIO/imageio.h>
+#include <zlib.h>
 #include <gtest/gtest.h>
 
 #include "runtime/image_io.h"
@@ -126,6 +127,47 @@ TEST(Texture, HostilePngNamedFilesAreRefusedAtOnce) {
       }
     }
     EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 1.0);
+    std::filesystem::remove(png);
+  }
+}
+
+// A damaged PNG, as a disk or a download leaves it: one line naming the file and what is wrong,
+// and nothing of libpng's own on stderr. The first copy fails a chunk's CRC (caught before
+// libpng sees it); the second has its CRC made right again, so that libpng's inflate meets the
+// damage and the message is theirs, joined into one line.
+TEST(Texture, DamagedPngIsOneLineAndNothingOnStderr) {
+  std::ifstream in(std::filesystem::path(SHADETRACE_SOURCE_DIR) / "shaders/textures/clouds.png", std::ios::binary);
+  const std::string good((std::istreambuf_iterator<char>(in)), {});
+  const auto be32 = [&](size_t at) {
+    return uint32_t(uint8_t(good[at])) << 24 | uint32_t(uint8_t(good[at + 1])) << 16 |
+           uint32_t(uint8_t(good[at + 2])) << 8 | uint8_t(good[at + 3]);
+  };
+  size_t idat = 8;
+  while (good.compare(idat + 4, 4, "IDAT") != 0) idat += 12 + be32(idat);
+  const uint32_t length = be32(idat);
+  ASSERT_GT(length, 600u);
+  for (const bool crc_repaired : {false, true}) {
+    SCOPED_TRACE(crc_repaired ? "CRC repaired" : "CRC left wrong");
+    std::string bad = good;
+    bad.replace(idat + 8 + 500, 4, "\xff\xff\xff\xff");
+    if (crc_repaired) {
+      const uint32_t crc = uint32_t(crc32(0L, reinterpret_cast<const Bytef*>(bad.data() + idat + 4), length + 4));
+      for (int b = 0; b < 4; ++b) bad[idat + 8 + length + b] = char(crc >> (24 - 8 * b));
+    }
+    const std::string png = (std::filesystem::temp_directory_path() / "shadetrace_damaged_test.png").string();
+    std::ofstream(png, std::ios::binary) << bad;
+    testing::internal::CaptureStderr();
+    std::string what;
+    try {
+      Texture::load(png);
+    } catch (const std::runtime_error& e) {
+      what = e.what();
+    }
+    const std::string printed = testing::internal::GetCapturedStderr();
+    EXPECT_NE(what.find("cannot read image '" + png + "'"), std::string::npos) << what;
+    EXPECT_NE(what.find(crc_repaired ? "IDAT" : "fails its CRC check"), std::string::npos) << what;
+    EXPECT_EQ(what.find('\n'), std::string::npos) << what;
+    EXPECT_EQ(printed, "");
     std::filesystem::remove(png);
   }
 }
