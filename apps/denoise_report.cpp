@@ -26,23 +26,23 @@ int main(int argc, char** argv) {
                  "RUNS/<shader> directory (every item on)")->check(CLI::ExistingDirectory);
   app.add_option("--ablation", ablations, "ITEM=RUNS/<shader>: a variant with ITEM turned off (repeatable)");
   if (const auto code = st::parse_command_line(app, argc, argv)) return *code;
-  try {
+  return st::run_command("denoise_report", [&] {
     if (!ablation_base.empty()) {
       std::vector<st::AblationVariant> variants;
       for (const std::string& a : ablations) {
         // The item is prose and may hold '=' ("k = 2"); the directory is what follows the last.
         const size_t eq = a.rfind('=');
-        if (eq == std::string::npos || eq == 0) throw std::invalid_argument("--ablation '" + a + "': expected ITEM=DIR");
+        if (eq == std::string::npos || eq == 0) throw st::UsageError("--ablation '" + a + "': expected ITEM=DIR");
         const std::string dir = a.substr(eq + 1);
         if (!std::filesystem::is_directory(dir))
-          throw std::invalid_argument("--ablation '" + a + "': no directory '" + dir + "'");
+          throw st::UsageError("--ablation '" + a + "': no directory '" + dir + "'");
         variants.push_back({a.substr(0, eq), dir});
       }
       std::cout << st::ablation_markdown(ablation_base, variants);
       return 0;
     }
     if (runs.empty() || preset.empty() || shaders.empty())
-      throw std::invalid_argument("--runs, --preset and --shaders are required (or --ablation-base)");
+      throw st::UsageError("--runs, --preset and --shaders are required (or --ablation-base)");
     std::vector<std::pair<std::string, std::vector<st::ModelRun>>> table;
     std::istringstream names(shaders);
     for (std::string shader; names >> shader;) {
@@ -52,9 +52,6 @@ int main(int argc, char** argv) {
       table.emplace_back(shader, std::move(shader_runs));
     }
     std::cout << st::results_markdown(table, preset, include_unfinished);
-  } catch (const std::exception& e) {
-    std::cerr << "denoise_report: error: " << e.what() << "\n";
-    return 1;
-  }
-  return 0;
+    return 0;
+  });
 }

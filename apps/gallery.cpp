@@ -50,7 +50,7 @@ struct Options {
 
 Program compile_or_throw(const std::string& path) {
   CompileResult r = compile_file(path);
-  if (!r.ok()) throw std::runtime_error(r.format_diagnostics());
+  if (!r.ok()) throw_compile_failure(r);
   return std::move(*r.program);
 }
 
@@ -291,10 +291,5 @@ int main(int argc, char** argv) {
   common(table_cmd);
   table_cmd->add_option("--repeats", o.repeats, "renders per timing (median)")->check(CLI::PositiveNumber);
   if (const auto code = st::parse_command_line(app, argc, argv)) return *code;
-  try {
-    return sheet_cmd->parsed() ? st::sheet(o) : st::table(o);
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "gallery: error: %s\n", e.what());
-    return 1;
-  }
+  return st::run_command("gallery", [&] { return sheet_cmd->parsed() ? st::sheet(o) : st::table(o); });
 }

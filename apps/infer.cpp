@@ -73,25 +73,14 @@ int main(int argc, char** argv) {
   app.add_flag("--no-supersampling", no_supersampling, "skip the equal-time supersampling baseline");
   app.add_option("--threads", threads, "worker threads (0 = all cores)")->check(CLI::Range(0, 1024));
   if (const auto code = st::parse_command_line(app, argc, argv)) return *code;
-  if (camera_seed < 0 && test_set.empty()) {
-    std::cerr << "infer: error: give --camera-seed N or --test-set similar|closer|farther\n";
-    return 2;  // a usage error
-  }
-  // Everything that can be refused is refused before the work; every file is written after it.
-  if (out.empty()) {
-    std::cerr << "infer: error: -o needs a file name\n";
-    return 2;
-  }
-  const bool has_reference = !ref.empty() || !ref_cache.empty();
-  if (!side_png.empty() && (baseline.empty() || !has_reference)) {
-    std::cerr << "infer: error: --side-by-side needs --baseline and a reference (--ref or --ref-cache)\n";
-    return 2;  // a usage error
-  }
-  if (!metrics_csv.empty() && !has_reference) {
-    std::cerr << "infer: error: --metrics-csv needs a reference (--ref or --ref-cache)\n";
-    return 2;  // a usage error
-  }
-  try {
+  return st::run_command("infer", [&] {
+    if (camera_seed < 0 && test_set.empty()) throw st::UsageError("give --camera-seed N or --test-set similar|closer|farther");
+    // Everything that can be refused is refused before the work; every file is written after it.
+    if (out.empty()) throw st::UsageError("-o needs a file name");
+    const bool has_reference = !ref.empty() || !ref_cache.empty();
+    if (!side_png.empty() && (baseline.empty() || !has_reference))
+      throw st::UsageError("--side-by-side needs --baseline and a reference (--ref or --ref-cache)");
+    if (!metrics_csv.empty() && !has_reference) throw st::UsageError("--metrics-csv needs a reference (--ref or --ref-cache)");
     // The model's files are inputs too: infer never writes into the model.
     std::vector<std::string> inputs = {shader, ref, baseline};
     std::error_code ec;
@@ -228,9 +217,6 @@ int main(int argc, char** argv) {
                               "," + get("ours", "mse_hit") + "," + get("ours", "mse_miss") + "\n";
       st::write_file_atomic(metrics_csv, header + row);
     }
-  } catch (const std::exception& e) {
-    std::cerr << "infer: error: " << e.what() << "\n";
-    return 1;
-  }
-  return 0;
+    return 0;
+  });
 }

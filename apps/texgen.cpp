@@ -25,7 +25,7 @@ int main(int argc, char** argv) {
                                                     {"built", st::TextureStorage::Built}}));
   app.add_flag("--list", list, "print the textures and what they are, write nothing");
   if (const auto code = st::parse_command_line(app, argc, argv)) return *code;
-  try {
+  return st::run_command("texgen", [&] {
     for (const st::TextureRecipe& recipe : st::suite_texture_recipes()) {
       if (only && recipe.storage != *only) continue;
       if (list) {
@@ -40,9 +40,6 @@ int main(int argc, char** argv) {
       std::printf("wrote %s (%dx%d, %d channel%s)\n", path.c_str(), image.width, image.height, image.channels,
                   image.channels == 1 ? "" : "s");
     }
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "texgen: error: %s\n", e.what());
-    return 1;
-  }
-  return 0;
+    return 0;
+  });
 }

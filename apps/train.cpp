@@ -64,15 +64,10 @@ int main(int argc, char** argv) {
   if (const auto code = st::parse_command_line(app, argc, argv)) return *code;
 
   // CLI11's range checks let NaN through (every comparison with it is false).
-  if (lr && !(std::isfinite(*lr) && *lr > 0)) {
-    std::cerr << "train: error: --lr must be a positive number\n";
-    return 2;
-  }
-  if (uniform_tiles && !(*uniform_tiles >= 0 && *uniform_tiles <= 1)) {
-    std::cerr << "train: error: --uniform-tiles must be between 0 and 1\n";
-    return 2;
-  }
-  try {
+  return st::run_command("train", [&] {
+    if (lr && !(std::isfinite(*lr) && *lr > 0)) throw st::UsageError("--lr must be a positive number");
+    if (uniform_tiles && !(*uniform_tiles >= 0 && *uniform_tiles <= 1))
+      throw st::UsageError("--uniform-tiles must be between 0 and 1");
     st::DenoiseConfig config = st::preset_config(preset);
     config.shader = shader;
     config.features = st::parse_feature_set(features);
@@ -106,16 +101,13 @@ int main(int argc, char** argv) {
       std::cout << st::to_json(config).dump(1) << "\n";
       return 0;
     }
-    if (out.empty()) throw std::invalid_argument("--out is required");
+    if (out.empty()) throw st::UsageError("--out is required");
     st::TrainRunOptions options;
     options.threads = threads;
     options.cache_dir = cache;
     options.stop_after_steps = stop_after_steps;
     options.log = &std::cerr;
     st::train_denoiser(config, out, options);
-  } catch (const std::exception& e) {
-    std::cerr << "train: error: " << e.what() << "\n";
-    return 1;
-  }
-  return 0;
+    return 0;
+  });
 }

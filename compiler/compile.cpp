@@ -99,6 +99,7 @@ CompileResult compile_source(std::string_view raw_source, std::string_view file_
 CompileResult compile_file(const std::string& path, const CompileOptions& options) {
   auto failure = [&](const std::string& message) {
     CompileResult r;
+    r.unreadable = true;
     Diagnostic d;
     d.file = path;
     d.message = message;

@@ -45,6 +45,7 @@ struct CompileOptions {
 struct CompileResult {
   std::optional<Program> program;  // set iff no errors
   std::vector<Diagnostic> diagnostics;
+  bool unreadable = false;  // compile_file could not read the file: nothing was compiled
   bool ok() const;
   // "file:line:col: error: msg\n  <source line>\n  ^\n" for each diagnostic.
   std::string format_diagnostics() const;

@@ -7,6 +7,8 @@
 #include <filesystem>
 #include <stdexcept>
 
+#include "apps/lib/cli.h"
+
 namespace st {
 
 namespace fs = std::filesystem;
@@ -44,14 +46,13 @@ void check_output_files(const std::vector<OutputFile>& outputs, const std::vecto
     if (o.path.empty()) continue;
     const std::string who = o.flag + " '" + o.path + "'";
     if (!has_extension(o.path, o.extension))
-      throw std::runtime_error(who + ": this output is written as " + o.extension.substr(1) + "; name it *" +
-                               o.extension);
+      throw UsageError(who + ": this output is written as " + o.extension.substr(1) + "; name it *" + o.extension);
     for (const std::string& in : inputs)
       if (!in.empty() && same_file(o.path, in))
-        throw std::runtime_error(who + " is an input of this command ('" + in + "'); refusing to overwrite it");
+        throw UsageError(who + " is an input of this command ('" + in + "'); refusing to overwrite it");
     for (size_t j = 0; j < i; ++j)
       if (!outputs[j].path.empty() && same_file(o.path, outputs[j].path))
-        throw std::runtime_error(who + " is also the file of " + outputs[j].flag + "; give each output its own name");
+        throw UsageError(who + " is also the file of " + outputs[j].flag + "; give each output its own name");
     check_writable(o);
   }
 }

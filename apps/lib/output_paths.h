@@ -16,7 +16,9 @@ struct OutputFile {
   std::string extension;  // ".exr", ".png", ".json", ".csv" (compared case-insensitively)
 };
 
-// Throws std::runtime_error "FLAG 'PATH': ..." for the first problem found.
+// Throws "FLAG 'PATH': ..." for the first problem found: UsageError (apps/lib/cli.h) for a
+// name the command line should not give (wrong extension, an input, another output's),
+// std::runtime_error for a place that cannot be written.
 void check_output_files(const std::vector<OutputFile>& outputs, const std::vector<std::string>& inputs);
 
 // Whether a and b are the same file: the same inode when both exist, else the same path

@@ -1,5 +1,5 @@
-// shadec check FILE...: compile each shader and print its diagnostics; exit 0 when all
-// compile cleanly, 1 when any has an error, 2 on bad usage.
+// shadec check FILE...: compile each shader and print its diagnostics. Exit 0 when all
+// compile cleanly, 3 when one has errors, 1 when one could not be read, 2 on bad usage.
 #include <cstdio>
 #include <string>
 #include <utility>
@@ -7,6 +7,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "apps/lib/cli.h"
 #include "apps/lib/shadec_commands.h"
 #include "compiler/compile.h"
 
@@ -20,27 +21,19 @@ int shadec_check(int argc, char** argv) {
   app.add_option("files", files, "shader files (.glsl)")->required();
   app.add_option("-D,--define", defines, "preprocessor definition NAME or NAME=VALUE");
   app.add_flag("-q,--quiet", quiet, "print nothing for shaders that compile cleanly");
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    return app.exit(e) == 0 ? 0 : 2;
-  }
-  CompileOptions options;
-  for (const std::string& d : defines) {
-    size_t eq = d.find('=');
-    options.defines.emplace_back(d.substr(0, eq), eq == std::string::npos ? "1" : d.substr(eq + 1));
-  }
-  int failed = 0;
+  if (const auto code = parse_command_line(app, argc, argv)) return *code;
+  const CompileOptions options = compile_options_from_defines(defines);
+  bool unreadable = false, errors = false;
   for (const std::string& f : files) {
     CompileResult r = compile_file(f, options);
     std::fputs(r.format_diagnostics().c_str(), stderr);
     if (!r.ok()) {
-      ++failed;
+      (r.unreadable ? unreadable : errors) = true;
     } else if (!quiet) {
       std::printf("%s: ok (%zu nodes)\n", f.c_str(), r.program->graph.size());
     }
   }
-  return failed ? 1 : 0;
+  return unreadable ? kExitFailed : errors ? kExitShaderError : kExitDone;
 }
 
 }  // namespace st

@@ -16,6 +16,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "apps/lib/cli.h"
 #include "apps/lib/shadec_commands.h"
 #include "compiler/compile.h"
 #include "compiler/graph_text.h"
@@ -216,19 +217,10 @@ int shadec_info(int argc, char** argv) {
   app.add_flag("--dot", opt.dot, "print the SSA graph as Graphviz dot");
   TraceInfoOptions trace_opt;
   add_trace_options(app, trace_opt);
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    return app.exit(e) == 0 ? 0 : 2;
-  }
-  CompileOptions options;
-  for (const std::string& d : opt.defines) {
-    size_t eq = d.find('=');
-    options.defines.emplace_back(d.substr(0, eq), eq == std::string::npos ? "1" : d.substr(eq + 1));
-  }
-  CompileResult r = compile_file(opt.file, options);
+  if (const auto code = parse_command_line(app, argc, argv)) return *code;
+  CompileResult r = compile_file(opt.file, compile_options_from_defines(opt.defines));
   std::fputs(r.format_diagnostics().c_str(), stderr);
-  if (!r.ok()) return 1;
+  if (!r.ok()) return r.unreadable ? kExitFailed : kExitShaderError;
   const Program& p = *r.program;
   if (opt.dot) {
     std::fputs(graph_to_dot(p).c_str(), stdout);
@@ -245,14 +237,11 @@ int shadec_info(int argc, char** argv) {
   print_loops(p, opt.file);
   print_blackboxes(p);
   print_trace(p);
-  try {
+  return run_command("shadec info", [&] {
     if (trace_opt.manifest) print_trace_manifest(p, trace_opt);
     else print_loop_classes(p, opt.file), print_trace_passes(p, trace_opt);
-  } catch (const std::exception& e) {  // bad strategy, pass name or importance file
-    std::fprintf(stderr, "shadec info: error: %s\n", e.what());
-    return 1;
-  }
-  return 0;
+    return 0;
+  });
 }
 
 }  // namespace st

@@ -21,6 +21,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "apps/lib/cli.h"
 #include "apps/lib/output_paths.h"
 #include "apps/lib/shadec_commands.h"
 #include "apps/lib/shader_settings.h"
@@ -43,10 +44,6 @@ namespace fs = std::filesystem;
 // multiply without overflow.
 constexpr int kMaxImageSide = 1 << 16;
 
-struct UserError : std::runtime_error {
-  using std::runtime_error::runtime_error;
-};
-
 struct Options {
   std::string shader, output, png, geometry, settings, trace = "uniform", split = "train";
   std::string camera_pos, camera_angles, fov;
@@ -64,7 +61,7 @@ glm::vec3 parse_vec3(const std::string& text, const char* what) {
   std::istringstream is(text);
   if (!(is >> v.x >> c1 >> v.y >> c2 >> v.z) || c1 != ',' || c2 != ',' || !is.eof() || !std::isfinite(v.x) ||
       !std::isfinite(v.y) || !std::isfinite(v.z))
-    throw UserError(std::string(what) + " '" + text + "': expected three numbers X,Y,Z");
+    throw UsageError(std::string(what) + " '" + text + "': expected three numbers X,Y,Z");
   return v;
 }
 
@@ -78,7 +75,7 @@ GeometrySettings parse_geometry(const std::string& text, const fs::path& base) {
     g.mesh_path = text.substr(5);
     if (!fs::exists(g.mesh_path) && fs::exists(base / g.mesh_path)) g.mesh_path = (base / g.mesh_path).string();
   } else {
-    throw UserError("unknown geometry '" + text + "' (expected none, plane, sphere or mesh:FILE.obj)");
+    throw UsageError("unknown geometry '" + text + "' (expected none, plane, sphere or mesh:FILE.obj)");
   }
   return g;
 }
@@ -90,7 +87,7 @@ FovMode parse_fov(const std::string& text, float& degrees) {
   char* end = nullptr;
   degrees = std::strtof(text.c_str(), &end);
   if (end && *end == 0 && degrees > 0 && degrees < 180) return FovMode::Degrees;
-  throw UserError("unknown field of view '" + text + "' (expected small, regular, small_separable or degrees)");
+  throw UsageError("unknown field of view '" + text + "' (expected small, regular, small_separable or degrees)");
 }
 
 // STRATEGY[:TARGET] (compiler/passes/subsample.h).
@@ -99,9 +96,9 @@ void parse_trace_option(const std::string& text, TracePipelineOptions& options) 
     const int given_target = options.target;
     options.strategy = split_strategy_and_target(text, &options.target);
     if (options.strategy == "full" && options.target != given_target)
-      throw UserError("--trace '" + text + "': full keeps every channel and takes no target");
+      throw UsageError("--trace '" + text + "': full keeps every channel and takes no target");
   } catch (const std::invalid_argument& e) {
-    throw UserError(std::string("--trace: ") + e.what());
+    throw UsageError(std::string("--trace: ") + e.what());
   }
 }
 
@@ -142,58 +139,53 @@ class ProgressBar {
 
 int run(const Options& o, const std::vector<std::string>& given) {
   auto was_given = [&](const std::string& flag) { return std::find(given.begin(), given.end(), flag) != given.end(); };
-  if (o.output.empty()) throw UserError("-o needs a file name");
-  if (!fs::exists(o.shader)) throw UserError("cannot open shader '" + o.shader + "': no such file");
+  if (o.output.empty()) throw UsageError("-o needs a file name");
+  if (!fs::exists(o.shader)) throw std::runtime_error("cannot open shader '" + o.shader + "': no such file");
   if (!fs::is_regular_file(o.shader))
-    throw UserError("shader '" + o.shader + "' is not a regular file (a directory or a device?)");
+    throw std::runtime_error("shader '" + o.shader + "' is not a regular file (a directory or a device?)");
 
   // Per-shader settings beside the shader (or named), unless --no-settings.
   std::optional<ShaderSettings> settings;
   const std::string settings_path = !o.settings.empty() ? o.settings : settings_path_for_shader(o.shader);
-  if (!o.no_settings && (!o.settings.empty() || fs::exists(settings_path))) {
-    try {
-      settings = load_shader_settings(settings_path);
-    } catch (const std::exception& e) {
-      throw UserError(e.what());
-    }
-  }
+  if (!o.no_settings && (!o.settings.empty() || fs::exists(settings_path)))
+    settings = load_shader_settings(settings_path);
 
   RenderRequest request;
   request.image_width = o.width > 0 ? o.width : settings ? settings->image_width : 960;
   request.image_height = o.height > 0 ? o.height : settings ? settings->image_height : 640;
   if ((was_given("--width") && o.width <= 0) || (was_given("--height") && o.height <= 0) ||
       request.image_width <= 0 || request.image_height <= 0)
-    throw UserError("image size must be positive");
+    throw UsageError("image size must be positive");
   if (request.image_width > kMaxImageSide || request.image_height > kMaxImageSide)
-    throw UserError("image size " + std::to_string(request.image_width) + "x" + std::to_string(request.image_height) +
+    throw UsageError("image size " + std::to_string(request.image_width) + "x" + std::to_string(request.image_height) +
                     " is absurd (at most " + std::to_string(kMaxImageSide) + " per side)");
-  if (o.margin < 0 || o.margin > kMaxImageSide) throw UserError("--margin must be between 0 and 65536");
+  if (o.margin < 0 || o.margin > kMaxImageSide) throw UsageError("--margin must be between 0 and 65536");
   request.x0 = request.y0 = -o.margin;
   request.width = request.image_width + 2 * o.margin;
   request.height = request.image_height + 2 * o.margin;
-  if (o.spp < 1 || o.spp > 1'000'000) throw UserError("--spp must be between 1 and 1000000");
+  if (o.spp < 1 || o.spp > 1'000'000) throw UsageError("--spp must be between 1 and 1000000");
   request.spp = o.spp;
   request.trace = !o.no_trace && o.spp == 1;
   if (!o.no_trace && o.spp > 1 && was_given("--trace"))
-    throw UserError("--trace needs --spp 1 (a multi-sample reference has no trace)");
-  if (o.sigma && !(*o.sigma >= 0 && *o.sigma <= 100)) throw UserError("--sigma must be between 0 and 100 pixels");
-  if (o.time && !std::isfinite(*o.time)) throw UserError("--time must be a finite number");
+    throw UsageError("--trace needs --spp 1 (a multi-sample reference has no trace)");
+  if (o.sigma && !(*o.sigma >= 0 && *o.sigma <= 100)) throw UsageError("--sigma must be between 0 and 100 pixels");
+  if (o.time && !std::isfinite(*o.time)) throw UsageError("--time must be a finite number");
   request.sigma = o.sigma ? *o.sigma : settings ? (o.spp > 1 ? settings->reference_sigma : settings->input_sigma) : 0.3f;
   request.seed = o.seed;
   request.frame = o.frame;
   request.threads = o.threads;
-  if (o.threads < 0 || o.threads > 1024) throw UserError("--threads must be between 0 and 1024");
+  if (o.threads < 0 || o.threads > 1024) throw UsageError("--threads must be between 0 and 1024");
 
   // Camera: a draw of the shader's distribution, or explicit, or the default pinhole.
   if (o.camera_seed >= 0) {
-    if (!settings) throw UserError("--camera-seed needs the shader's settings file (" + settings_path + ")");
+    if (!settings) throw UsageError("--camera-seed needs the shader's settings file (" + settings_path + ")");
     if (was_given("--camera-pos") || was_given("--camera-angles"))
-      throw UserError("--camera-seed and --camera-pos/--camera-angles are exclusive");
+      throw UsageError("--camera-seed and --camera-pos/--camera-angles are exclusive");
     std::vector<CameraSample> draw;
     try {
       draw = sample_cameras(settings->camera, o.split, 1, uint64_t(o.camera_seed));
     } catch (const std::exception& e) {
-      throw UserError(std::string("camera sampling: ") + e.what());
+      throw UsageError(std::string("camera sampling: ") + e.what());
     }
     request.camera = draw.at(0).camera;
     request.time = draw[0].time;
@@ -212,7 +204,7 @@ int run(const Options& o, const std::vector<std::string>& given) {
     std::string channel = eq == std::string::npos ? "" : t.substr(0, eq);
     if (channel.rfind("iChannel", 0) == 0) channel = channel.substr(8);
     if (channel.size() != 1 || channel[0] < '0' || channel[0] > '3' || eq + 1 >= t.size())
-      throw UserError("--texture '" + t + "': expected iChannelN=FILE with N in 0..3");
+      throw UsageError("--texture '" + t + "': expected iChannelN=FILE with N in 0..3");
     scene.textures[size_t(channel[0] - '0')] = t.substr(eq + 1);
   }
 
@@ -220,17 +212,10 @@ int run(const Options& o, const std::vector<std::string>& given) {
   if (settings) inputs.push_back(settings_path);
   for (const std::string& t : scene.textures) inputs.push_back(t);
   if (scene.geometry.kind == GeometryKind::Mesh) inputs.push_back(scene.geometry.mesh_path);
-  try {
-    check_output_files({{"-o", o.output, ".exr"}, {"--png", o.png, ".png"}}, inputs);
-  } catch (const std::exception& e) {
-    throw UserError(e.what());
-  }
+  check_output_files({{"-o", o.output, ".exr"}, {"--png", o.png, ".png"}}, inputs);
 
   CompileResult compiled = compile_file(o.shader);
-  if (!compiled.ok()) {
-    std::fputs(compiled.format_diagnostics().c_str(), stderr);
-    return 1;
-  }
+  if (!compiled.ok()) throw_compile_failure(compiled);
   Program& program = *compiled.program;
   if (request.trace) {
     TracePipelineOptions trace_options;
@@ -240,21 +225,16 @@ int run(const Options& o, const std::vector<std::string>& given) {
     try {
       run_trace_passes(program, trace_options);
     } catch (const std::exception& e) {
-      throw UserError(std::string("--trace: ") + e.what());
+      throw UsageError(std::string("--trace: ") + e.what());
     }
   }
 
-  std::unique_ptr<Renderer> renderer;
-  try {
-    renderer = std::make_unique<Renderer>(program, scene);
-  } catch (const std::exception& e) {
-    throw UserError(e.what());
-  }
+  const auto renderer = std::make_unique<Renderer>(program, scene);
   // Refuse before allocating: the frame plus a margin for inputs and the executor.
   const size_t needed = renderer->estimated_frame_bytes(request);
   const size_t physical = physical_memory_bytes();
   if (physical && needed > physical / 10 * 8)
-    throw UserError("this render needs about " + gib(double(needed)) + " (" + std::to_string(program.trace.size()) +
+    throw std::runtime_error("this render needs about " + gib(double(needed)) + " (" + std::to_string(program.trace.size()) +
                     " trace planes of " + std::to_string(request.width) + "x" + std::to_string(request.height) +
                     ") but the machine has " + gib(double(physical)) +
                     "; use --no-trace, a smaller --trace target or a smaller image");
@@ -286,7 +266,7 @@ int run(const Options& o, const std::vector<std::string>& given) {
   } catch (const std::exception& e) {
     std::error_code ec;
     if (!o.png.empty()) fs::remove(o.output, ec);  // all or nothing
-    throw UserError(e.what());
+    throw;
   }
   return 0;
 }
@@ -328,27 +308,11 @@ int shadec_render(int argc, char** argv) {
   app.add_flag("--half", o.half, "16-bit float channels");
   app.add_option("--png", o.png, "also write the colour as an 8-bit PNG (display values as they are)");
   app.add_option("--threads", o.threads, "worker threads (0: all cores)");
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    return app.exit(e) == 0 ? 0 : 2;
-  }
+  if (const auto code = parse_command_line(app, argc, argv)) return *code;
   std::vector<std::string> given;
   for (const CLI::Option* opt : app.get_options())
     if (opt->count() > 0) given.push_back(opt->get_name());
-  try {
-    return run(o, given);
-  } catch (const UserError& e) {
-    // Messages that already say "file:line: error: ..." are printed as they are.
-    const std::string what = e.what();
-    if (what.find(": error: ") != std::string::npos) std::fprintf(stderr, "%s\n", what.c_str());
-    else std::fprintf(stderr, "shadec render: error: %s\n", what.c_str());
-  } catch (const std::bad_alloc&) {
-    std::fprintf(stderr, "shadec render: error: out of memory\n");
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "shadec render: error: %s\n", e.what());
-  }
-  return 1;
+  return run_command("shadec render", [&] { return run(o, given); });
 }
 
 }  // namespace st

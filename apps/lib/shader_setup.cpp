@@ -3,6 +3,7 @@
 #include <filesystem>
 #include <stdexcept>
 
+#include "apps/lib/cli.h"
 #include "apps/lib/hashing.h"
 #include "apps/lib/shader_settings.h"
 #include "compiler/compile.h"
@@ -38,7 +39,7 @@ DenoiseScene load_denoise_scene(const std::string& shader_path, const TraceChoic
   s.settings_path = settings_path_for_shader(shader_path);
   const ShaderSettings settings = load_shader_settings(s.settings_path);
   CompileResult compiled = compile_file(shader_path);
-  if (!compiled.ok()) throw std::runtime_error(compiled.format_diagnostics());
+  if (!compiled.ok()) throw_compile_failure(compiled);
 
   drop_nodeless_carried_values(*compiled.program);
   // The settings' trace block describes the full shader, not its simplified variant.

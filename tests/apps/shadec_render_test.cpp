@@ -50,10 +50,11 @@ class ShadecRender : public testing::Test {
   std::string out(const std::string& name) const { return (dir_ / name).string(); }
   size_t files_left() const { return size_t(std::distance(fs::directory_iterator(dir_), fs::directory_iterator())); }
 
-  // One line "shadec render: error: ..." mentioning `needle`, and nothing written.
-  void expect_clean_failure(const std::string& args, const std::string& needle) {
+  // One line "shadec render: error: ..." mentioning `needle`, the exit status of its kind
+  // (1: the work failed, 2: usage; apps/lib/cli.h), and nothing written.
+  void expect_clean_failure(const std::string& args, const std::string& needle, int status) {
     SCOPED_TRACE(args);
-    EXPECT_NE(render(args), 0);
+    EXPECT_EQ(render(args), status);
     EXPECT_NE(err_.find(needle), std::string::npos) << err_;
     EXPECT_EQ(std::count(err_.begin(), err_.end(), '\n'), 1) << err_;
     EXPECT_EQ(files_left(), 0u) << "output left behind";
@@ -129,28 +130,28 @@ TEST_F(ShadecRender, TexturesBoundOnTheCommandLine) {
   for (float v : f.color) sum += v;
   EXPECT_GT(sum, 0.0f);
   fs::remove(out("t.exr"));
-  expect_clean_failure(shader, "no texture is bound");
-  expect_clean_failure(shader + " --texture iChannel7=x.png", "iChannelN=FILE");
+  expect_clean_failure(shader, "no texture is bound", 1);
+  expect_clean_failure(shader + " --texture iChannel7=x.png", "iChannelN=FILE", 2);
 }
 
 TEST_F(ShadecRender, BadInputGivesOneLineAndNoOutput) {
-  expect_clean_failure(kData + "no_such_shader.glsl -o " + out("x.exr"), "cannot open shader");
-  expect_clean_failure("/dev/null -o " + out("x.exr"), "not a regular file");
-  expect_clean_failure(kGradient + " -o ''", "-o needs a file name");
-  expect_clean_failure(kGradient + " -o " + out("x.exr") + " --threads 100000", "--threads must be between");
-  expect_clean_failure(kGradient + " -o " + out("x.exr") + " --camera-pos ''", "expected three numbers");
-  expect_clean_failure(kGradient + " -o " + out("x.exr") + " --trace full:3", "takes no target");
-  expect_clean_failure(kGradient + " -o " + out("x.exr") + " --geometry cube", "unknown geometry 'cube'");
-  expect_clean_failure(kGradient + " -o " + out("x.exr") + " --width 0", "size must be positive");
-  expect_clean_failure(kGradient + " -o " + out("x.exr") + " --width 70000 --height 10", "absurd");
+  expect_clean_failure(kData + "no_such_shader.glsl -o " + out("x.exr"), "cannot open shader", 1);
+  expect_clean_failure("/dev/null -o " + out("x.exr"), "not a regular file", 1);
+  expect_clean_failure(kGradient + " -o ''", "-o needs a file name", 2);
+  expect_clean_failure(kGradient + " -o " + out("x.exr") + " --threads 100000", "--threads must be between", 2);
+  expect_clean_failure(kGradient + " -o " + out("x.exr") + " --camera-pos ''", "expected three numbers", 2);
+  expect_clean_failure(kGradient + " -o " + out("x.exr") + " --trace full:3", "takes no target", 2);
+  expect_clean_failure(kGradient + " -o " + out("x.exr") + " --geometry cube", "unknown geometry 'cube'", 2);
+  expect_clean_failure(kGradient + " -o " + out("x.exr") + " --width 0", "size must be positive", 2);
+  expect_clean_failure(kGradient + " -o " + out("x.exr") + " --width 70000 --height 10", "absurd", 2);
   // Fits the side limit, but the trace planes alone would exceed physical memory.
-  expect_clean_failure(kGradient + " -o " + out("x.exr") + " --width 65536 --height 65536", "machine has");
-  expect_clean_failure(kGradient + " -o " + out("no_dir/x.exr"), "no such directory");
+  expect_clean_failure(kGradient + " -o " + out("x.exr") + " --width 65536 --height 65536", "machine has", 1);
+  expect_clean_failure(kGradient + " -o " + out("no_dir/x.exr"), "no such directory", 1);
   expect_clean_failure(kGradient + " -o " + out("x.exr") + " --texture iChannel0=" + out("missing.png"),
-                       "missing.png");
-  expect_clean_failure(kGradient + " -o " + out("x.exr") + " --geometry mesh:" + out("missing.obj"), "missing.obj");
-  expect_clean_failure(kGradient + " -o " + out("x.exr") + " --spp 4 --trace uniform", "--trace needs --spp 1");
-  expect_clean_failure(kGradient + " -o " + out("x.exr") + " --trace no_such_strategy", "no_such_strategy");
+                       "missing.png", 1);
+  expect_clean_failure(kGradient + " -o " + out("x.exr") + " --geometry mesh:" + out("missing.obj"), "missing.obj", 1);
+  expect_clean_failure(kGradient + " -o " + out("x.exr") + " --spp 4 --trace uniform", "--trace needs --spp 1", 2);
+  expect_clean_failure(kGradient + " -o " + out("x.exr") + " --trace no_such_strategy", "no_such_strategy", 2);
   // A usage error: exit 2, CLI11's message (with its "Run with --help" line).
   EXPECT_EQ(render(kGradient + " -o " + out("x.exr") + " --seed -1"), 2);
   EXPECT_NE(err_.find("--seed: must be a non-negative integer"), std::string::npos) << err_;
@@ -166,7 +167,7 @@ TEST_F(ShadecRender, OutputsNeverOverwriteInputsOrEachOther) {
   const std::string before = read_text(shader);
   auto refused = [&](const std::string& args, const std::string& needle) {
     SCOPED_TRACE(args);
-    EXPECT_NE(render(shader + " --width 8 --height 8 " + args), 0);
+    EXPECT_EQ(render(shader + " --width 8 --height 8 " + args), 2);
     EXPECT_NE(err_.find(needle), std::string::npos) << err_;
     EXPECT_EQ(files_left(), 2u) << "only the shader and the link";
     EXPECT_EQ(read_text(shader), before) << "the shader was overwritten";
@@ -183,7 +184,7 @@ TEST_F(ShadecRender, OutputsNeverOverwriteInputsOrEachOther) {
 }
 
 TEST_F(ShadecRender, CompileErrorsPrintTheDiagnostics) {
-  EXPECT_NE(render(kData + "broken.glsl -o " + out("x.exr")), 0);
+  EXPECT_EQ(render(kData + "broken.glsl -o " + out("x.exr")), 3);
   EXPECT_NE(err_.find("broken.glsl:2:"), std::string::npos) << err_;
   EXPECT_NE(err_.find("error:"), std::string::npos) << err_;
   EXPECT_EQ(files_left(), 0u);

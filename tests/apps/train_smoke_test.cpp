@@ -216,6 +216,23 @@ TEST(TrainSmokeTest, DamagedConfigAndTileListNameTheFile) {
 
 // infer validates everything before the work and writes its files last: a refused or
 // failed run leaves no output behind (issue 21).
+// The exit status says what kind of failure it was (apps/lib/cli.h): usage 2, a shader that
+// does not compile 3, a run that failed 1.
+TEST(TrainSmokeTest, ExitStatusByKindOfFailure) {
+  const std::string dir = fresh_dir("exit_status");
+  fs::create_directories(dir);
+  const std::string source = std::string(SHADETRACE_SOURCE_DIR) + "/shaders/mandelbrot";
+  fs::copy_file(source + ".json", dir + "/mandelbrot.json");
+  std::ofstream(dir + "/mandelbrot.glsl") << read_file(source + ".glsl") << "\nfloat broken(\n";
+  const std::string train = std::string(SHADETRACE_BINARY_DIR) + "/apps/train --preset quick --threads 1 --shader ";
+  EXPECT_EQ(run(train + source + ".glsl 2> /dev/null"), 2);  // no --out
+  EXPECT_EQ(run(train + source + ".glsl --out " + dir + "/a --lr nan 2> /dev/null"), 2);
+  EXPECT_EQ(run(train + source + ".glsl --out " + dir + "/b --no-such-flag 2> /dev/null"), 2);
+  EXPECT_EQ(run(train + dir + "/mandelbrot.glsl --out " + dir + "/c > /dev/null 2>&1"), 3);
+  EXPECT_EQ(run(train + source + ".glsl --out " + dir + "/d --tile-size 100000 > /dev/null 2>&1"), 1);
+  fs::remove_all(dir);
+}
+
 TEST(InferTest, RefusedRunsLeaveNoOutput) {
   const std::string dir = fresh_dir("infer_refusals"), outs = dir + "_out";
   train_denoiser(tiny_config(FeatureSet::Rgb), dir, one_thread());
@@ -226,13 +243,18 @@ TEST(InferTest, RefusedRunsLeaveNoOutput) {
   write_exr(outs + "/small_ref.exr", small, {}, false);
   const std::string infer = std::string(SHADETRACE_BINARY_DIR) + "/apps/infer --model " + dir +
                             " --test-set similar --threads 1 --no-supersampling -o " + outs + "/d.exr";
-  for (const std::string& extra :
-       {std::string(" --side-by-side ") + outs + "/s.png", " --metrics-csv " + outs + "/m.csv",
-        " --png " + outs + "/d.exr", " --ref " + outs + "/small_ref.exr",
-        " --ref " + outs + "/small_ref.exr --baseline " + outs + "/small_ref.exr --side-by-side " + outs + "/s.png",
-        " --metrics-json " + outs + "/no_dir/m.json", " --png " + dir + "/loss.png"}) {
+  // With the exit status of each kind (apps/lib/cli.h): 2 usage, 1 the work failed.
+  const std::pair<std::string, int> refusals[] = {
+      {" --side-by-side " + outs + "/s.png", 2},
+      {" --metrics-csv " + outs + "/m.csv", 2},
+      {" --png " + outs + "/d.exr", 2},
+      {" --ref " + outs + "/small_ref.exr", 1},
+      {" --ref " + outs + "/small_ref.exr --baseline " + outs + "/small_ref.exr --side-by-side " + outs + "/s.png", 1},
+      {" --metrics-json " + outs + "/no_dir/m.json", 1},
+      {" --png " + dir + "/loss.png", 2}};
+  for (const auto& [extra, status] : refusals) {
     SCOPED_TRACE(extra);
-    EXPECT_NE(run(infer + extra + " > /dev/null 2>&1"), 0);
+    EXPECT_EQ(run(infer + extra + " > /dev/null 2>&1"), status);
     EXPECT_FALSE(fs::exists(outs + "/d.exr"));
     EXPECT_FALSE(fs::exists(outs + "/s.png"));
   }

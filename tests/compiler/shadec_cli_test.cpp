@@ -62,17 +62,18 @@ TEST_F(ShadecCli, CheckExitCodes) {
   EXPECT_EQ(ok.status, 0) << ok.out;
   EXPECT_NE(ok.out.find(": ok ("), std::string::npos);
   CliRun fail = run("check " + good.string() + " " + bad.string());
-  EXPECT_EQ(fail.status, 1);
+  EXPECT_EQ(fail.status, 3);  // a shader with errors
   EXPECT_NE(fail.out.find(bad.string() + ":2:13: error: cannot initialize 'x' of type 'float'"), std::string::npos) << fail.out;
   CliRun usage = run("check");
   EXPECT_EQ(usage.status, 2);
   CliRun missing = run("check /nonexistent.glsl");
-  EXPECT_EQ(missing.status, 1);
+  EXPECT_EQ(missing.status, 1);  // a file that cannot be read
+  EXPECT_EQ(run("check " + bad.string() + " /nonexistent.glsl").status, 1);  // the failed read says more
   EXPECT_NE(missing.out.find("cannot open shader file '/nonexistent.glsl'"), std::string::npos);
   fs::path def = write_shader("def.glsl", "void mainImage(out vec4 c, in vec2 p) { c = vec4(float(STEPS)); }\n");
   CliRun defined = run("check -D STEPS=3 " + def.string());
   EXPECT_EQ(defined.status, 0) << defined.out;
-  EXPECT_EQ(run("check " + def.string()).status, 1);  // STEPS undefined without -D
+  EXPECT_EQ(run("check " + def.string()).status, 3);  // STEPS undefined without -D
   fs::remove(def);
   fs::remove(good);
   fs::remove(bad);
