@@ -48,6 +48,22 @@ NodeId Lowerer::cond_value(const Expr& e, const char* what) {
   return c.s[0];
 }
 
+NodeId Lowerer::loop_condition(const Expr& e, std::vector<const Expr*>& operands, std::vector<NodeId>& values) {
+  if (e.kind != ExprKind::Binary || e.op != "&&") {
+    operands.push_back(&e);
+    values.push_back(cond_value(e, "loop condition"));
+    return values.back();
+  }
+  // As lower_logical: the right side runs only where the left is true.
+  NodeId a = loop_condition(*e.kids[0], operands, values);
+  NodeId entry = mask_;
+  set_mask(and_(entry, a));
+  NodeId b = loop_condition(*e.kids[1], operands, values);
+  set_mask(entry);
+  at(e.loc);
+  return and_(a, b);
+}
+
 void Lowerer::lower_stmt(const Stmt& s) {
   at(s.loc);
   size_t saved_first = stmt_first_node_;
@@ -255,7 +271,17 @@ void Lowerer::lower_loop(const Stmt& s) {
     current_loop_ = loop_id;
     current_iteration_ = k;
     builder_.loop = {loop_id, k};
-    if (s.loop_max && k >= s.loop_max) break;
+    if (s.loop_max && k >= s.loop_max) {
+      // Capped: the lanes still running check the condition once more, as GLSL does before
+      // it leaves or goes on (its side effects, `++i`, happen); the check is the last
+      // iteration's.
+      if (s.expr && k > 0) {
+        builder_.loop = {loop_id, k - 1};
+        set_mask(run);
+        lower(*s.expr);
+      }
+      break;
+    }
     if (k >= kMaxLoopIterations) {
       diags_.error(s.loc, std::string("loop runs more than ") + std::to_string(kMaxLoopIterations) +
                               " iterations (the unroll limit); add '#pragma shadetrace loop_max N' to cap it");
@@ -274,19 +300,37 @@ void Lowerer::lower_loop(const Stmt& s) {
     }
     NodeId c = cb(true);
     if (s.expr && !(s.kind == StmtKind::DoWhile && k == 0)) {
-      c = cond_value(*s.expr, "loop condition");
+      std::vector<const Expr*> operands;
+      std::vector<NodeId> values;
+      bool counted = false;
+      c = loop_condition(*s.expr, operands, values);
       if (!is_const(c))
         if (std::optional<uint32_t> v = value_assuming(c, truths)) c = cb(*v != 0);
+      // A condition that mixes data with a counter (`n < 64 && dot(z, z) < 4.0`): where the
+      // loop still runs, an operand of its && chain that is a compile-time constant (the
+      // counter's test) bounds the loop, which ends once that operand is false. The others
+      // decide per lane which iterations run.
+      if (!is_const(c) && values.size() > 1) {
+        NodeId rest = cb(true);
+        for (size_t i = 0; i < values.size(); ++i) {
+          NodeId v = values[i];
+          if (!is_const(v))
+            if (std::optional<uint32_t> known = value_assuming(v, truths)) v = cb(*known != 0);
+          counted |= is_const(v) && operands[i]->kind != ExprKind::BoolLit;
+          rest = and_(rest, v);
+        }
+        c = rest;
+      }
       // A function checked on its own has placeholder arguments: a bound that comes from
       // a parameter is unknown there, so the body is checked once instead.
       if (!is_const(c) && !s.loop_max && check_only_) {
         if (k >= 1) break;
         c = cb(true);
       }
-      if (!is_const(c) && !s.loop_max) {
+      if (!is_const(c) && !s.loop_max && !counted) {
         diags_.error(s.expr->loc,
-                     "loop condition is not a compile-time constant; add '#pragma shadetrace loop_max N' before "
-                     "the loop to unroll it at most N times");
+                     "loop condition is not a compile-time constant and bounds no counter; add '#pragma shadetrace "
+                     "loop_max N' before the loop to unroll it at most N times");
         break;
       }
     }

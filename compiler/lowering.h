@@ -145,6 +145,9 @@ class Lowerer {
   void lower_jump(const Stmt& s);
   NodeId kill_mask();          // lanes that left the current block by a jump
   NodeId cond_value(const Expr& e, const char* what);
+  // A loop condition, lowered as any && chain, with the operands of its top-level && chain
+  // and their values, in order.
+  NodeId loop_condition(const Expr& e, std::vector<const Expr*>& operands, std::vector<NodeId>& values);
   // The value of bool/int node n on the lanes where every node of `truths` is true, when
   // that is a constant (e.g. a loop counter advanced under the loop's own mask).
   std::optional<uint32_t> value_assuming(NodeId n, const std::unordered_set<NodeId>& truths);

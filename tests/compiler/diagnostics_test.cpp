@@ -112,9 +112,20 @@ void mainImage(out vec4 fragColor, in vec2 fragCoord) {
   fragColor = vec4(t);
 }
 )glsl",
-     R"diag(test.glsl:3:12: error: loop condition is not a compile-time constant; add '#pragma shadetrace loop_max N' before the loop to unroll it at most N times
+     R"diag(test.glsl:3:12: error: loop condition is not a compile-time constant and bounds no counter; add '#pragma shadetrace loop_max N' before the loop to unroll it at most N times
     while (t < iTime) t += 0.5;
              ^
+)diag"},
+    {"literal_conjunct_bounds_nothing",
+     R"glsl(void mainImage(out vec4 fragColor, in vec2 fragCoord) {
+  float t = 0.0;
+  while (true && t < iTime) t += 0.5;
+  fragColor = vec4(t);
+}
+)glsl",
+     R"diag(test.glsl:3:15: error: loop condition is not a compile-time constant and bounds no counter; add '#pragma shadetrace loop_max N' before the loop to unroll it at most N times
+    while (true && t < iTime) t += 0.5;
+                ^
 )diag"},
     {"forever",
      R"glsl(void mainImage(out vec4 fragColor, in vec2 fragCoord) {

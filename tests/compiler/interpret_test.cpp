@@ -136,6 +136,42 @@ TEST(Interpret, WhileAndDoWhileWithLoopMaxPragma) {
   EXPECT_EQ(p.loops[0].iterations, 20);
 }
 
+// Conditions that mix data with a bounded counter unroll without a pragma, to the counter's
+// bound; the failing check's side effects (`++i`, `steps++`) happen as in GLSL, so a lane
+// that runs to the bound ends one past it. Values as Mesa's llvmpipe gives them
+// (shaders/conformance/data_loop_conditions.glsl compares whole pictures).
+TEST(Interpret, LoopConditionsThatMixDataWithACounter) {
+  const std::string body =
+      "vec2 c = iMouse.xy; const int max_iter = 16; int n = 0; vec2 z = vec2(0.0);\n"
+      "while (length(z) <= 2.0 && n < max_iter) { z = vec2(z.x * z.x - z.y * z.y, 2.0 * z.x * z.y) + c; n++; }\n"
+      "float i = 0.0; vec2 w = vec2(0.0);\n"
+      "for (; ++i <= 16.0 && dot(w, w) < 4.0;) w = vec2(w.x * w.x - w.y * w.y, 2.0 * w.x * w.y) + c;\n"
+      "float s = 1.0; int steps = 0;\n"
+      "for (int k = 0; s > iTime && steps++ < 10;) s *= 0.5;\n"
+      "fragColor = vec4(float(n), i, float(steps), s);";
+  Program p = compile_ok(shader(body));
+  ASSERT_EQ(p.loops.size(), 3u);
+  EXPECT_EQ(p.loops[0].iterations, 16);
+  EXPECT_EQ(p.loops[1].iterations, 16);
+  EXPECT_EQ(p.loops[2].iterations, 10);
+  // Inside the set (c = 0): both escape loops run to their bound; s halves 10 times, steps
+  // is incremented by the 11th check too.
+  expect_color(run_output(p, {{"iMouse", {0.0f, 0.0f, 0, 0}}, {"iTime", {0.0f}}}), {16, 17, 11, 1.0f / 1024});
+  // Outside (c = 3): z escapes after one step; ++i runs at the first check (1), again at the
+  // second (2) where dot(w, w) = 9 fails. s > 0.3 holds for 1, 0.5: the third check fails at
+  // its first operand and leaves steps at 2.
+  expect_color(run_output(p, {{"iMouse", {3.0f, 0.0f, 0, 0}}, {"iTime", {0.3f}}}), {1, 2, 2, 0.25f});
+}
+
+// A loop capped by its pragma still makes the final condition check of the lanes that run to
+// the cap, with its side effects.
+TEST(Interpret, LoopMaxCapStillChecksTheConditionOnce) {
+  Program p = compile_ok(shader("float i = 0.0;\n#pragma shadetrace loop_max 8\n"
+                                "for (; ++i <= iTime;) {}\nfragColor = vec4(i);"));
+  expect_color(run_output(p, {{"iTime", {100.0f}}}), {9, 9, 9, 9});  // 8 iterations, the 9th check
+  expect_color(run_output(p, {{"iTime", {3.0f}}}), {4, 4, 4, 4});     // left at the 4th check
+}
+
 TEST(Interpret, CommonBuiltinsMatchCMath) {
   float x = -1.25f;
   Program p = compile_ok(shader("float x = iTime;\n"
