@@ -44,8 +44,10 @@ std::string CompileResult::format_diagnostics() const {
 namespace {
 
 // GLSL accepts CR, LF and CR LF as line ends (GLSL ES 3.00 section 3.1); the front end
-// counts lines by LF only.
-std::string with_lf_line_ends(std::string_view source) {
+// counts lines by LF only. A UTF-8 byte-order mark, which editors on Windows put first and
+// GL drivers skip, goes too (columns then count from the character after it).
+std::string normalized_source(std::string_view source) {
+  if (source.substr(0, 3) == "\xef\xbb\xbf") source.remove_prefix(3);
   std::string out;
   out.reserve(source.size());
   for (size_t i = 0; i < source.size(); ++i) {
@@ -59,7 +61,7 @@ std::string with_lf_line_ends(std::string_view source) {
 
 CompileResult compile_source(std::string_view raw_source, std::string_view file_name,
                              const CompileOptions& options) {
-  const std::string normalized = with_lf_line_ends(raw_source);
+  const std::string normalized = normalized_source(raw_source);
   const std::string_view source = normalized;
   CompileResult result;
   DiagnosticSink sink(std::string(file_name), source, options.max_errors);

@@ -248,6 +248,19 @@ TEST(Robustness, EveryKindOfLineEndCompiles) {
   EXPECT_NE(bad.format_diagnostics().find("t.glsl:2:"), std::string::npos) << bad.format_diagnostics();
 }
 
+// Pasted from elsewhere: a UTF-8 byte-order mark, CR LF line ends, a #version line and
+// precision statements, as a Windows editor or a WebGL page leaves them.
+TEST(Robustness, PastedShaderWithByteOrderMarkVersionAndPrecision) {
+  const std::string pasted = "\xef\xbb\xbf#version 300 es\r\nprecision highp float;\r\nprecision mediump int;\r\n" +
+                             shader("fragColor = vec4(fragCoord.x);");
+  const CompileResult r = compile_source(pasted, "pasted.glsl");
+  EXPECT_TRUE(r.ok()) << r.format_diagnostics();
+  // Positions count from after the mark.
+  const CompileResult bad = compile_source("\xef\xbb\xbf" "float b = ;\n" + shader("fragColor = vec4(0.0);"), "t.glsl");
+  ASSERT_FALSE(bad.ok());
+  EXPECT_NE(bad.format_diagnostics().find("t.glsl:1:11:"), std::string::npos) << bad.format_diagnostics();
+}
+
 TEST(Robustness, ShaderPathsThatAreNotFiles) {
   for (const char* path : {"/tmp", "/dev/null"}) {
     const CompileResult r = compile_file(path);
