@@ -26,6 +26,7 @@ const char* kind_text(InputKind k) {
     case InputKind::Uniform: return "uniform";
     case InputKind::FragCoord: return "fragcoord";
     case InputKind::PerPixel: return "perpixel";
+    case InputKind::QuadParity: return "quadparity";
   }
   return "?";
 }

@@ -135,6 +135,9 @@ enum class InputKind : uint8_t {
   Uniform,     // the same for every pixel of a frame: iTime, iResolution, iMouse, ...
   FragCoord,   // mainImage's fragCoord (jittered sample position in pixels)
   PerPixel,    // a renderer-provided `in` global (rayDir, hitMask, ... see DESIGN.md)
+  QuadParity,  // "quadParity": the pixel's column (component 0) and row (1) in its 2x2 quad,
+               // 0 or 1: fragCoord's pixel index & 1 (x from the left, y from the bottom, as
+               // fragCoord counts). What dFdx, dFdy and fwidth read (compiler/LANGUAGE.md).
 };
 
 // One scalar input slot, e.g. "rayDir.y" (name "rayDir", component 1).

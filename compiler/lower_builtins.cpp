@@ -31,8 +31,9 @@ const std::unordered_set<std::string>& other_builtins() {
       "refract", "matrixCompMult", "outerProduct", "transpose", "determinant", "inverse", "lessThan",
       "lessThanEqual", "greaterThan", "greaterThanEqual", "equal", "notEqual", "any", "all", "not",
       "texture", "textureLod",
+      "dFdx", "dFdy", "fwidth",
       // recognised only to say they are not supported
-      "dFdx", "dFdy", "fwidth", "texelFetch", "textureSize", "textureGrad", "textureProj", "textureOffset",
+      "texelFetch", "textureSize", "textureGrad", "textureProj", "textureOffset",
       "texture2D", "modf", "frexp", "ldexp", "packUnorm2x16", "unpackUnorm2x16", "packHalf2x16",
       "unpackHalf2x16", "packSnorm2x16", "unpackSnorm2x16", "fma"};
   return s;
@@ -103,9 +104,9 @@ RValue Lowerer::texture_call(const std::string& name, std::vector<RValue>& args,
 std::optional<RValue> Lowerer::builtin_call(const std::string& name, std::vector<RValue>& args, SourceLoc loc) {
   if (!is_builtin_function(name)) return std::nullopt;
   if (name == "dFdx" || name == "dFdy" || name == "fwidth") {
-    diags_.error(loc, "'" + name + "' is not supported: derivatives need neighbouring pixels, and shadetrace "
-                                   "evaluates each pixel on its own");
-    return error_value();
+    if (args.size() != 1 || !args[0].type.is_scalar_or_vector() || args[0].type.base != Base::Float)
+      return builtin_error(name, args, loc);
+    return derivative(name, args[0], loc);
   }
   static const std::unordered_set<std::string> kUnsupported = {
       "texelFetch", "textureSize", "textureGrad", "textureProj", "textureOffset", "texture2D", "modf", "frexp",

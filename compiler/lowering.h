@@ -184,6 +184,12 @@ class Lowerer {
   NodeId determinant_nodes(const std::vector<NodeId>& m, int n);
   RValue texture_call(const std::string& name, std::vector<RValue>& args, SourceLoc loc);
 
+  // ---- derivatives (lower_derivatives.cpp) ----
+  RValue derivative(const std::string& name, const RValue& arg, SourceLoc loc);
+  NodeId quad_parity(int axis);
+  NodeId at_neighbour(NodeId root, int axis, NodeId step, std::unordered_map<NodeId, NodeId>& memo,
+                      std::string& per_pixel_input);
+
   const TranslationUnit& tu_;
   DiagnosticSink& diags_;
   const CompileOptions& options_;

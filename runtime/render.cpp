@@ -25,6 +25,7 @@ namespace {
 // The per-pixel values the renderer can supply, one plane each.
 enum Field : int {
   kFragX, kFragY,
+  kQuadX, kQuadY,  // the pixel's place in its 2x2 quad (compiler/ir.h, InputKind::QuadParity)
   kOriginX, kOriginY, kOriginZ,
   kDirX, kDirY, kDirZ,
   kHitMask,
@@ -177,6 +178,10 @@ Renderer::Renderer(const Program& program, const SceneSettings& scene)
       case InputKind::FragCoord:
         if (slot.component > 1) throw std::runtime_error("fragCoord has only components x and y");
         field = slot.component == 0 ? kFragX : kFragY;
+        break;
+      case InputKind::QuadParity:
+        if (slot.component > 1) throw std::runtime_error("quadParity has only components x and y");
+        field = slot.component == 0 ? kQuadX : kQuadY;
         break;
       case InputKind::PerPixel: {
         const PerPixelInput* known = nullptr;
@@ -374,6 +379,12 @@ void Renderer::render_into(const RenderRequest& r, Frame& f) const {
             float* dst = field_plane(kFragY) + base;
             for (int i = 0; i < run; ++i) dst[i] = std::fma(-r.sigma, n2[x0 + i], frag_y0);
           }
+          // Quads of the image, not of the window: a tile and the whole frame agree.
+          if (field_used[kQuadX]) {
+            float* dst = field_plane(kQuadX) + base;
+            for (int i = 0; i < run; ++i) dst[i] = float((r.x0 + x0 + i) & 1);
+          }
+          if (field_used[kQuadY]) std::fill_n(field_plane(kQuadY) + base, run, float((r.image_height - 1 - y) & 1));
           for (int c = 0; c < 3; ++c) {
             if (field_used[kOriginX + c]) std::fill_n(field_plane(kOriginX + c) + base, run, r.camera.position[c]);
             if (field_used[kLightX + c]) std::fill_n(field_plane(kLightX + c) + base, run, light[c]);

@@ -41,6 +41,7 @@ const char* input_kind_name(InputKind k) {
     case InputKind::Uniform: return "uniform";
     case InputKind::FragCoord: return "fragcoord";
     case InputKind::PerPixel: return "per-pixel";
+    case InputKind::QuadParity: return "quad parity";
   }
   return "?";
 }

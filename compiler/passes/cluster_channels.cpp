@@ -43,6 +43,7 @@ std::vector<Value> random_inputs(const Program& p, std::mt19937_64& rng, const s
     float v;
     if (s.kind == InputKind::Uniform) v = uniforms[i];
     else if (s.kind == InputKind::FragCoord) v = frag[std::min(c, 1)];
+    else if (s.kind == InputKind::QuadParity) v = std::floor(frag[std::min(c, 1)]) - 2 * std::floor(frag[std::min(c, 1)] / 2);
     else if (s.name == "rayDir") v = component(dir, c);
     else if (s.name == "rayOrigin") v = component(origin, c);
     else if (s.name == "hitMask") v = hit_mask ? 1.0f : 0.0f;

@@ -48,6 +48,17 @@ MesaSampling conformance_grid() {
   return s;
 }
 
+// A shader that takes derivatives needs its quad neighbours where Mesa has them: a 32x32
+// window of whole pixels at the image centre, at even pixel indices so that Mesa's 2x2
+// quads are the image's (compiler/ir.h, InputKind::QuadParity).
+MesaSampling derivative_window() {
+  MesaSampling s = conformance_grid();
+  s.stride_x = s.stride_y = 1;
+  s.x0 = 464;
+  s.y0 = 304;
+  return s;
+}
+
 // Values of Program::inputs for one pixel, with the uniforms mesa_render sets.
 std::vector<Value> shader_inputs(const Program& program, const MesaSampling& s,
                                  std::array<float, 2> frag_coord, std::string* unknown) {
@@ -56,6 +67,8 @@ std::vector<Value> shader_inputs(const Program& program, const MesaSampling& s,
     Value v = Value::f(0.0f);
     if (slot.kind == InputKind::FragCoord) {
       v = Value::f(frag_coord[size_t(slot.component)]);
+    } else if (slot.kind == InputKind::QuadParity) {
+      v = Value::f(float(int(std::floor(frag_coord[size_t(slot.component)])) & 1));
     } else if (slot.name == "iResolution") {
       float res[3] = {float(s.image_width), float(s.image_height), 1.0f};
       v = Value::f(res[slot.component]);
@@ -100,7 +113,7 @@ TEST_P(Conformance, InterpreterAgreesWithMesaAsWellAsSoftpipeDoes) {
   CompileResult compiled = compile_file(shader);
   ASSERT_TRUE(compiled.ok()) << "our compiler rejects " << shader << ":\n" << compiled.format_diagnostics();
 
-  MesaSampling grid = conformance_grid();
+  const MesaSampling grid = tools::takes_derivatives(*compiled.program) ? derivative_window() : conformance_grid();
   MesaResult llvmpipe = tools::run_mesa_render(mesa_render_binary(), shader, "llvmpipe", grid);
   if (llvmpipe.status == MesaResult::Status::NoContext)
     GTEST_SKIP() << "Mesa cannot create an OSMesa GL 3.3 context with llvmpipe here: " << llvmpipe.log;

@@ -85,14 +85,15 @@ void mainImage(out vec4 fragColor, in vec2 fragCoord) {
   float f(float x) { return x < 1.0 ? x : f(x - 1.0); }
                                           ^
 )diag"},
-    {"dfdx",
-     R"glsl(void mainImage(out vec4 fragColor, in vec2 fragCoord) {
-  float d = dFdx(fragCoord.x);
+    {"dfdx_of_a_ray",
+     R"glsl(in vec3 rayDir;
+void mainImage(out vec4 fragColor, in vec2 fragCoord) {
+  float d = dFdx(rayDir.x);
   fragColor = vec4(d);
 }
 )glsl",
-     R"diag(test.glsl:2:13: error: 'dFdx' is not supported: derivatives need neighbouring pixels, and shadetrace evaluates each pixel on its own
-    float d = dFdx(fragCoord.x);
+     R"diag(test.glsl:3:13: error: 'dFdx' of a value that depends on 'rayDir' is not supported: the renderer computes it for each pixel, and its value at the neighbouring pixel is not known to the shader
+    float d = dFdx(rayDir.x);
               ^
 )diag"},
     {"discard",

@@ -172,6 +172,29 @@ TEST(Interpret, LoopMaxCapStillChecksTheConditionOnce) {
   expect_color(run_output(p, {{"iTime", {3.0f}}}), {4, 4, 4, 4});     // left at the 4th check
 }
 
+// Derivatives as llvmpipe takes them (shaders/conformance/derivatives_aa.glsl compares whole
+// pictures): the difference between the two pixels of the quad along the pixel's own row
+// (dFdx) or column (dFdy), higher minus lower, the same for both pixels of the pair.
+TEST(Interpret, DerivativesTakeTheQuadNeighbour) {
+  Program p = compile_ok(shader("float q = fragCoord.x * fragCoord.x * fragCoord.y;\n"
+                                "fragColor = vec4(dFdx(q), dFdy(q), fwidth(-q), dFdx(iTime));"));
+  auto at = [&](float x, float y) {
+    const float px = std::floor(x), py = std::floor(y);
+    return run_output(p, {{"fragCoord", {x, y}}, {"quadParity", {std::fmod(px, 2.0f), std::fmod(py, 2.0f)}}});
+  };
+  // Pixel (10, 3) pairs with 11 along x and with 2 along y; pixel (11, 2) with 10 and 3.
+  const float dx = (11.5f * 11.5f - 10.5f * 10.5f) * 3.5f, dy = 10.5f * 10.5f * (3.5f - 2.5f);
+  expect_color(at(10.5f, 3.5f), {dx, dy, dx + dy, 0});
+  const float dx2 = (11.5f * 11.5f - 10.5f * 10.5f) * 2.5f, dy2 = 11.5f * 11.5f * (3.5f - 2.5f);
+  expect_color(at(11.5f, 2.5f), {dx2, dy2, dx2 + dy2, 0});
+}
+
+TEST(Interpret, DerivativeOfARendererInputIsRefused) {
+  const std::string err = diagnostics_of("in vec3 rayDir;\nvoid mainImage(out vec4 fragColor, in vec2 fragCoord) {\n"
+                                        "  fragColor = vec4(fwidth(rayDir.x * fragCoord.x));\n}\n");
+  EXPECT_NE(err.find("'fwidth' of a value that depends on 'rayDir' is not supported"), std::string::npos) << err;
+}
+
 TEST(Interpret, CommonBuiltinsMatchCMath) {
   float x = -1.25f;
   Program p = compile_ok(shader("float x = iTime;\n"

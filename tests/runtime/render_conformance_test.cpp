@@ -100,7 +100,14 @@ TEST_P(RenderConformance, RendererAgreesWithMesaAsWellAsSoftpipeDoes) {
   if (llvmpipe.status == MesaResult::Status::NoContext)
     GTEST_SKIP() << "Mesa cannot create an OSMesa GL 3.3 context with llvmpipe here: " << llvmpipe.log;
   ASSERT_EQ(llvmpipe.status, MesaResult::Status::Ok) << "Mesa rejects " << shader << ":\n" << llvmpipe.log;
-  const MesaSampling grid = sparse_grid();
+  // With derivatives softpipe renders a whole window of pixels instead, of as many pixels
+  // (at even indices: the image's quads).
+  MesaSampling grid = sparse_grid();
+  if (tools::takes_derivatives(*compiled.program)) {
+    grid.x0 = (kWidth - grid.columns) / 2 & ~1;
+    grid.y0 = (kHeight - grid.rows) / 2 & ~1;
+    grid.stride_x = grid.stride_y = 1;
+  }
   MesaResult softpipe = tools::run_mesa_render(mesa_render_binary(), shader, "softpipe", grid);
   if (softpipe.status == MesaResult::Status::NoContext)
     GTEST_SKIP() << "Mesa cannot create an OSMesa GL 3.3 context with softpipe here: " << softpipe.log;

@@ -8,6 +8,8 @@
 #include <string>
 #include <vector>
 
+#include "compiler/ir.h"
+
 namespace st::tools {
 
 inline constexpr float kConformanceTolerance = 2e-3f;     // per channel, against llvmpipe
@@ -15,6 +17,14 @@ inline constexpr double kConformanceBarWithoutSineHash = 0.99;
 inline constexpr float kConformanceTime = 1.7f;           // a non-trivial iTime, the same for Mesa and us
 
 inline std::string mesa_render_binary() { return std::string(SHADETRACE_BINARY_DIR) + "/tests/tools/mesa_render"; }
+
+// A shader that takes derivatives (it reads the quad parity, compiler/ir.h) is compared on
+// whole pixels only: Mesa's 2x2 quads of a strided grid are pixels far apart.
+inline bool takes_derivatives(const Program& program) {
+  for (const InputSlot& slot : program.inputs)
+    if (slot.kind == InputKind::QuadParity) return true;
+  return false;
+}
 
 inline std::vector<std::string> conformance_shaders() {
   std::vector<std::string> paths;
