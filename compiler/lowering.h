@@ -185,10 +185,14 @@ class Lowerer {
   RValue texture_call(const std::string& name, std::vector<RValue>& args, SourceLoc loc);
 
   // ---- derivatives (lower_derivatives.cpp) ----
+  struct Neighbour {
+    NodeId there = kNoNode;   // the node as the quad neighbour computes it
+    int renderer_input = -1;  // a renderer input (Program::inputs index) it depends on, or -1
+  };
   RValue derivative(const std::string& name, const RValue& arg, SourceLoc loc);
   NodeId quad_parity(int axis);
-  NodeId at_neighbour(NodeId root, int axis, NodeId step, std::unordered_map<NodeId, NodeId>& memo,
-                      std::string& per_pixel_input);
+  Neighbour at_neighbour(NodeId root, int axis, NodeId step);
+  std::unordered_map<NodeId, Neighbour> neighbour_memo_[2];  // by axis
 
   const TranslationUnit& tu_;
   DiagnosticSink& diags_;

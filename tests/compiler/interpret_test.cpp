@@ -189,6 +189,16 @@ TEST(Interpret, DerivativesTakeTheQuadNeighbour) {
   expect_color(at(11.5f, 2.5f), {dx2, dy2, dx2 + dy2, 0});
 }
 
+// A derivative is one value for both pixels of the pair, so its derivative along the same
+// axis is 0, as on a GPU; across the other axis it is the mixed difference of the quad.
+TEST(Interpret, DerivativesOfDerivatives) {
+  Program p = compile_ok(shader("float q = fragCoord.x * fragCoord.x * fragCoord.y;\n"
+                                "fragColor = vec4(dFdx(dFdx(q)), dFdy(dFdx(q)), dFdx(dFdy(q)), dFdy(dFdy(q)));"));
+  const std::vector<float> c = run_output(p, {{"fragCoord", {10.5f, 3.5f}}, {"quadParity", {0.0f, 1.0f}}});
+  const float mixed = (11.5f * 11.5f - 10.5f * 10.5f) * (3.5f - 2.5f);
+  expect_color(c, {0, mixed, mixed, 0});
+}
+
 TEST(Interpret, DerivativeOfARendererInputIsRefused) {
   const std::string err = diagnostics_of("in vec3 rayDir;\nvoid mainImage(out vec4 fragColor, in vec2 fragCoord) {\n"
                                         "  fragColor = vec4(fwidth(rayDir.x * fragCoord.x));\n}\n");
