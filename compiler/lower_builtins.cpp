@@ -31,10 +31,10 @@ const std::unordered_set<std::string>& other_builtins() {
       "refract", "matrixCompMult", "outerProduct", "transpose", "determinant", "inverse", "lessThan",
       "lessThanEqual", "greaterThan", "greaterThanEqual", "equal", "notEqual", "any", "all", "not",
       "texture", "textureLod",
-      "dFdx", "dFdy", "fwidth",
+      "dFdx", "dFdy", "fwidth", "modf",
       // recognised only to say they are not supported
       "texelFetch", "textureSize", "textureGrad", "textureProj", "textureOffset",
-      "texture2D", "modf", "frexp", "ldexp", "packUnorm2x16", "unpackUnorm2x16", "packHalf2x16",
+      "texture2D", "frexp", "ldexp", "packUnorm2x16", "unpackUnorm2x16", "packHalf2x16",
       "unpackHalf2x16", "packSnorm2x16", "unpackSnorm2x16", "fma"};
   return s;
 }
@@ -109,7 +109,7 @@ std::optional<RValue> Lowerer::builtin_call(const std::string& name, std::vector
     return derivative(name, args[0], loc);
   }
   static const std::unordered_set<std::string> kUnsupported = {
-      "texelFetch", "textureSize", "textureGrad", "textureProj", "textureOffset", "texture2D", "modf", "frexp",
+      "texelFetch", "textureSize", "textureGrad", "textureProj", "textureOffset", "texture2D", "frexp",
       "ldexp", "packUnorm2x16", "unpackUnorm2x16", "packHalf2x16", "unpackHalf2x16", "packSnorm2x16",
       "unpackSnorm2x16", "fma"};
   if (kUnsupported.count(name)) {

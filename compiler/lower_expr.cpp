@@ -676,7 +676,7 @@ RValue Lowerer::lower_call(const Expr& e) {
         "uintBitsToFloat", "length", "distance", "dot", "cross", "normalize", "faceforward", "reflect",
         "refract", "matrixCompMult", "outerProduct", "transpose", "determinant", "inverse", "lessThan",
         "lessThanEqual", "greaterThan", "greaterThanEqual", "equal", "notEqual", "any", "all", "not",
-        "texture", "textureLod"};
+        "texture", "textureLod", "dFdx", "dFdy", "fwidth", "modf"};
     for (const char* b : kBuiltins) names.push_back(b);
     std::string hint = closest_name(e.name, names);
     if (lookup(e.name) >= 0) {
@@ -688,6 +688,7 @@ RValue Lowerer::lower_call(const Expr& e) {
     for (const ExprPtr& k : e.kids) lower(*k);  // still report errors in the arguments
     return error_value();
   }
+  if (e.name == "modf") return lower_modf(e);
   std::vector<RValue> args;
   bool ok = true;
   for (const ExprPtr& k : e.kids) {
@@ -698,6 +699,31 @@ RValue Lowerer::lower_call(const Expr& e) {
   at(e.loc);
   std::optional<RValue> r = builtin_call(e.name, args, e.loc);
   return r ? *r : error_value();
+}
+
+// modf(x, out i): the one built-in with an out parameter. i = trunc(x), and the result is
+// x - trunc(x): both keep x's sign, as GLSL ES 3.00 §8.3 asks.
+RValue Lowerer::lower_modf(const Expr& e) {
+  if (e.kids.size() != 2) {
+    diags_.error(e.loc, "modf takes two arguments (x, out i), found " + std::to_string(e.kids.size()));
+    return error_value();
+  }
+  RValue x = lower(*e.kids[0]);
+  LValue whole = lower_lvalue(*e.kids[1], true);
+  if (!x.ok() || !whole.ok()) return error_value();
+  if (!x.type.is_scalar_or_vector() || x.type.base != Base::Float || !(whole.type == x.type)) {
+    diags_.error(e.loc, "modf needs (genType x, out genType i) of one float type, found '" + tname(x.type) + "' and '" +
+                            tname(whole.type) + "'");
+    return error_value();
+  }
+  at(e.loc);
+  RValue integer{x.type, {}}, fraction{x.type, {}};
+  for (NodeId v : x.s) {
+    integer.s.push_back(mk(Op::Trunc, Type::F32, {v}));
+    fraction.s.push_back(mk(Op::Sub, Type::F32, {v, integer.s.back()}));
+  }
+  store(whole, integer, e.loc);
+  return fraction;
 }
 
 }  // namespace st

@@ -173,6 +173,7 @@ class Lowerer {
   bool swizzle_indices(const TypeDesc& t, const std::string& field, SourceLoc loc, std::vector<int>& idx);
   RValue index_value(const RValue& base, const RValue& index, const Expr& index_expr, SourceLoc loc);
   RValue lower_call(const Expr& e);
+  RValue lower_modf(const Expr& e);
   int element_slots(const TypeDesc& t, TypeDesc& elem, int& count, SourceLoc loc);
 
   // ---- built-ins (lower_builtins.cpp) ----

@@ -199,6 +199,15 @@ TEST(Interpret, DerivativesOfDerivatives) {
   expect_color(c, {0, mixed, mixed, 0});
 }
 
+// modf's out parameter takes trunc(x), the result x - trunc(x): both with x's sign.
+TEST(Interpret, ModfSplitsWithTheSignOfX) {
+  expect_color(eval_color("float k; float f = modf(-2.75, k); vec2 i2; vec2 f2 = modf(vec2(3.5, -0.25), i2);\n"
+                          "fragColor = vec4(f, k, f2.x + i2.x, f2.y);"),
+               {-0.75f, -2.0f, 3.5f, -0.25f});
+  EXPECT_NE(diagnostics_of(shader("float k; fragColor = vec4(modf(vec2(1.5), k), 0.0, 0.0);")).find("modf needs"),
+            std::string::npos);
+}
+
 TEST(Interpret, DerivativeOfARendererInputIsRefused) {
   const std::string err = diagnostics_of("in vec3 rayDir;\nvoid mainImage(out vec4 fragColor, in vec2 fragCoord) {\n"
                                         "  fragColor = vec4(fwidth(rayDir.x * fragCoord.x));\n}\n");
