@@ -271,37 +271,45 @@ NodeId Lowerer::input_node(Variable& v, int slot) {
     name += std::string("[") + std::to_string(slot / per) + "]";
     comp = slot % per;
   }
-  std::string key = name + std::string("#") + std::to_string(comp);
+  const Type type = ir_type(types_.slot_base(v.type, slot));
+  const NodeId n = input_leaf(name, comp, v.input_kind, type,
+                              name + types_.slot_suffix(v.type.is_array() ? v.type.element() : v.type, comp));
+  v.slots[size_t(slot)] = n;
+  return n;
+}
+
+NodeId Lowerer::input_leaf(const std::string& name, int component, InputKind kind, Type type,
+                           const std::string& node_name) {
+  const std::string key = name + "#" + std::to_string(component);
   auto it = input_slots_.find(key);
   uint32_t index;
   if (it == input_slots_.end()) {
     index = uint32_t(program_.inputs.size());
     InputSlot is;
     is.name = name;
-    is.component = comp;
-    is.kind = v.input_kind;
-    is.type = ir_type(types_.slot_base(v.type, slot));
+    is.component = component;
+    is.kind = kind;
+    is.type = type;
     program_.inputs.push_back(is);
     input_slots_[key] = int(index);
   } else {
     index = uint32_t(it->second);
   }
   // Inputs belong to no branch, loop or black box.
-  NodeId saved_guard = builder_.guard;
-  LoopContext saved_loop = builder_.loop;
-  int32_t saved_bb = builder_.blackbox;
-  std::string saved_name = builder_.name;
+  const NodeId saved_guard = builder_.guard;
+  const LoopContext saved_loop = builder_.loop;
+  const int32_t saved_bb = builder_.blackbox;
+  const std::string saved_name = builder_.name;
   builder_.guard = kNoNode;
   builder_.loop = {};
   builder_.blackbox = -1;
-  builder_.name = name + types_.slot_suffix(v.type.is_array() ? v.type.element() : v.type, comp);
-  NodeId n = builder_.input(index, ir_type(types_.slot_base(v.type, slot)));
+  builder_.name = node_name;
+  const NodeId n = builder_.input(index, type);
   g()[n].guard = kNoNode;
   builder_.guard = saved_guard;
   builder_.loop = saved_loop;
   builder_.blackbox = saved_bb;
   builder_.name = saved_name;
-  v.slots[size_t(slot)] = n;
   return n;
 }
 

@@ -15,37 +15,7 @@
 namespace st {
 
 NodeId Lowerer::quad_parity(int axis) {
-  const std::string key = "quadParity#" + std::to_string(axis);
-  auto it = input_slots_.find(key);
-  uint32_t index;
-  if (it == input_slots_.end()) {
-    index = uint32_t(program_.inputs.size());
-    InputSlot slot;
-    slot.name = "quadParity";
-    slot.component = axis;
-    slot.kind = InputKind::QuadParity;
-    slot.type = Type::F32;
-    program_.inputs.push_back(slot);
-    input_slots_[key] = int(index);
-  } else {
-    index = uint32_t(it->second);
-  }
-  // Like every input: of no branch, loop or black box.
-  const NodeId saved_guard = builder_.guard;
-  const LoopContext saved_loop = builder_.loop;
-  const int32_t saved_bb = builder_.blackbox;
-  const std::string saved_name = builder_.name;
-  builder_.guard = kNoNode;
-  builder_.loop = {};
-  builder_.blackbox = -1;
-  builder_.name = axis == 0 ? "quadParity.x" : "quadParity.y";
-  const NodeId n = builder_.input(index, Type::F32);
-  g()[n].guard = kNoNode;
-  builder_.guard = saved_guard;
-  builder_.loop = saved_loop;
-  builder_.blackbox = saved_bb;
-  builder_.name = saved_name;
-  return n;
+  return input_leaf("quadParity", axis, InputKind::QuadParity, Type::F32, axis == 0 ? "quadParity.x" : "quadParity.y");
 }
 
 // root as the neighbour computes it: every node on a path from fragCoord's `axis` component

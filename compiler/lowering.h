@@ -111,6 +111,8 @@ class Lowerer {
   std::vector<std::string> visible_names() const;
   RValue read_var(int var);
   NodeId input_node(Variable& v, int slot);
+  // The Input node of one component of a named input, its Program::inputs slot made on first use.
+  NodeId input_leaf(const std::string& name, int component, InputKind kind, Type type, const std::string& node_name);
   void store(const LValue& lv, const RValue& value, SourceLoc loc);
   RValue load(const LValue& lv);
   std::string var_display_name(const LValue& lv, int slot_index) const;
