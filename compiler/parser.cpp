@@ -425,7 +425,7 @@ class Parser {
         if (t_[k].is("[")) ++depth;
         if (t_[k].is("]") && --depth == 0) break;
       }
-      return t_[k + 1].kind == Tok::Ident;
+      return t_[k].kind != Tok::End && t_[k + 1].kind == Tok::Ident;  // an unclosed `[` runs to the end
     }
     return false;
   }

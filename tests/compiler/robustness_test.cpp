@@ -281,8 +281,10 @@ TEST(Robustness, LoopStepThatDoesNotCompileStopsTheUnrolling) {
   EXPECT_LT(seconds_since(t0), 0.5);
 }
 
-// Every input the front-end fuzzer found slow (fuzz/regressions/frontend/) now ends, with
-// errors or a program, well inside the fuzzer's 2 s under the sanitizers.
+// Every input the front-end fuzzer found slow or reading out of bounds (fuzz/regressions/
+// frontend/; scripts/fuzz.sh replays them under AddressSanitizer) now ends, with errors or a
+// program, well inside the fuzzer's 2 s under the sanitizers. One of them: a type name and
+// an unclosed `[` at the end of the tokens made the parser look one token past the end.
 TEST(Robustness, FuzzRegressionsEndQuickly) {
   const fs::path dir = fs::path(SHADETRACE_SOURCE_DIR) / "fuzz/regressions/frontend";
   int files = 0;
@@ -296,7 +298,8 @@ TEST(Robustness, FuzzRegressionsEndQuickly) {
     expect_coherent(compile_source(text.str(), entry.path().filename().string()), text.str());
     EXPECT_LT(seconds_since(t0), 0.5);
   }
-  EXPECT_GE(files, 2);
+  EXPECT_GE(files, 3);
+  EXPECT_FALSE(compile_source("void mainImage(out vec4 c, in vec2 f) { float[", "t.glsl").ok());
 }
 
 TEST(Robustness, EmptyAndBinaryInput) {
