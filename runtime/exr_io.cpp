@@ -148,13 +148,30 @@ std::string trace_channel_name(size_t index, size_t count) {
   return "trace." + number;
 }
 
+std::optional<ExrCompression> parse_exr_compression(const std::string& name) {
+  static const std::map<std::string, ExrCompression> kNames = {{"none", ExrCompression::None},
+                                                                {"rle", ExrCompression::Rle},
+                                                                {"zips", ExrCompression::Zips},
+                                                                {"zip", ExrCompression::Zip},
+                                                                {"piz", ExrCompression::Piz}};
+  const auto it = kNames.find(name);
+  if (it == kNames.end()) return std::nullopt;
+  return it->second;
+}
+
 void write_exr(const std::string& path, const Frame& frame, const std::vector<TraceChannel>& manifest, bool half,
-               const std::map<std::string, std::string>& attributes) {
+               const std::map<std::string, std::string>& attributes, ExrCompression compression) {
   check_frame_shape(path, frame, manifest.size());
   const std::filesystem::path tmp = temporary_sibling(path);
   try {
     Imf::Header header(frame.width, frame.height);
-    header.compression() = Imf::ZIP_COMPRESSION;
+    switch (compression) {
+      case ExrCompression::None: header.compression() = Imf::NO_COMPRESSION; break;
+      case ExrCompression::Rle: header.compression() = Imf::RLE_COMPRESSION; break;
+      case ExrCompression::Zips: header.compression() = Imf::ZIPS_COMPRESSION; break;
+      case ExrCompression::Zip: header.compression() = Imf::ZIP_COMPRESSION; break;
+      case ExrCompression::Piz: header.compression() = Imf::PIZ_COMPRESSION; break;
+    }
     if (!manifest.empty()) header.insert(kManifestAttribute, Imf::StringAttribute(format_manifest(manifest)));
     std::string aux_list;
     for (const std::string& a : frame.aux_names) aux_list += a + "\n";

@@ -11,23 +11,44 @@
 #include <string>
 #include <vector>
 
+#include <dlfcn.h>
 #include <unistd.h>
 #include <zlib.h>
 
-#include <OpenImageIO/imageio.h>
-
+#include "runtime/oiio/image_module.h"
 #include "runtime/temp_file.h"
 
 namespace st {
 
 namespace {
 
-// OpenImageIO's messages can run over several lines ("PNG read error: ...\nPNG library error"):
-// one line, for an error message that is one line.
-std::string one_line(std::string message) {
-  while (!message.empty() && (message.back() == '\n' || message.back() == ' ')) message.pop_back();
-  for (size_t at; (at = message.find('\n')) != std::string::npos;) message.replace(at, 1, "; ");
-  return message;
+// Where the module lands in the build tree (and in an installation): ../lib beside the
+// executable's folder; the path the build gave it otherwise (a test binary elsewhere).
+std::string module_path_beside_executable() {
+  std::error_code ec;
+  const std::filesystem::path exe = std::filesystem::read_symlink("/proc/self/exe", ec);
+  if (ec) return "";
+  return (exe.parent_path().parent_path() / "lib" / "libshadetrace_oiio.so").string();
+}
+
+const ImageModule& image_module() {
+  static const ImageModule* module = [] {
+    std::string tried;
+    for (const std::string& path : {module_path_beside_executable(), std::string(SHADETRACE_OIIO_MODULE)}) {
+      if (path.empty()) continue;
+      void* handle = dlopen(path.c_str(), RTLD_NOW | RTLD_LOCAL);
+      if (!handle) {
+        tried += std::string(tried.empty() ? "" : "; ") + dlerror();
+        continue;
+      }
+      auto entry = reinterpret_cast<const ImageModule* (*)()>(dlsym(handle, "shadetrace_image_module"));
+      const ImageModule* m = entry ? entry() : nullptr;
+      if (m && m->abi == kImageModuleAbi) return m;
+      tried += std::string(tried.empty() ? "" : "; ") + path + ": not this build's image module";
+    }
+    throw std::runtime_error("the image module (OpenImageIO) cannot be loaded: " + tried);
+  }();
+  return *module;
 }
 
 }  // namespace
@@ -42,12 +63,8 @@ void write_image_u8(const std::string& path, const uint8_t* pixels, int width, i
                     const char* color_space) {
   const std::filesystem::path target(path);
   const std::filesystem::path tmp = temporary_sibling(target);  // keeps the extension OIIO reads
-  auto out = OIIO::ImageOutput::create(tmp.string());
-  if (!out) throw std::runtime_error(path + ": cannot write image: " + one_line(OIIO::geterror()));
-  OIIO::ImageSpec spec(width, height, channels, OIIO::TypeDesc::UINT8);
-  if (color_space) spec.attribute("oiio:ColorSpace", color_space);
-  if (!out->open(tmp.string(), spec) || !out->write_image(OIIO::TypeDesc::UINT8, pixels) || !out->close()) {
-    const std::string err = one_line(out->geterror());
+  const std::string err = image_module().write_u8(tmp.string(), pixels, width, height, channels, color_space);
+  if (!err.empty()) {
     std::error_code ec;
     std::filesystem::remove(tmp, ec);
     throw std::runtime_error(path + ": cannot write image: " + err);
@@ -149,48 +166,14 @@ class StderrHold {
 
 Image read_image(const std::string& path, int max_side) {
   check_png_chunks(path);
+  const ImageModule& module = image_module();
   StderrHold hold;
-  // The reader of the name's extension alone: given the file name, OpenImageIO would sniff the
-  // content and hand it to any format that claims it.
-  const std::string extension = std::filesystem::path(path).extension().string();
-  auto in = extension.size() > 1 ? OIIO::ImageInput::create(extension.substr(1)) : nullptr;
-  if (!in) throw std::runtime_error("cannot read image '" + path + "': no image format for its extension");
-  OIIO::ImageSpec opened;
-  if (!in->open(path, opened)) {
-    const std::string message = one_line(in->geterror());
-    OIIO::geterror();
-    hold.drop();
-    throw std::runtime_error("cannot read image '" + path + "': " + message);
-  }
-  const OIIO::ImageSpec& spec = in->spec();
   Image img;
-  img.width = spec.width, img.height = spec.height, img.channels = spec.nchannels;
-  img.channel_names = spec.channelnames;
-  // A header can claim any size: refuse before allocating for it.
-  if (img.width <= 0 || img.height <= 0 || img.channels <= 0)
-    throw std::runtime_error("cannot read image '" + path + "': it has no pixels");
-  constexpr uint64_t kMaxValues = uint64_t(1) << 28;  // 1 GiB of floats
-  if (img.width > max_side || img.height > max_side || img.channels > 64 ||
-      uint64_t(img.width) * uint64_t(img.height) * uint64_t(img.channels) > kMaxValues)
-    throw std::runtime_error("cannot read image '" + path + "': it is " + std::to_string(img.width) + "x" +
-                             std::to_string(img.height) + " with " + std::to_string(img.channels) +
-                             " channels; at most " + std::to_string(max_side) + " a side, 64 channels and 2^28 "
-                             "values are read");
-  const size_t n = size_t(img.width) * img.height;
-  std::vector<float> interleaved(n * size_t(img.channels));
-  if (!in->read_image(0, 0, 0, img.channels, OIIO::TypeDesc::FLOAT, interleaved.data())) {
-    // Collect every pending message (OIIO prints those left unread when the reader goes).
-    const std::string message = one_line(in->geterror());
-    in->close();
-    in->geterror();
-    in.reset();  // closing it can leave one more message, global this time
-    OIIO::geterror();
+  const std::string err = module.read(path, max_side, img);
+  if (!err.empty()) {
     hold.drop();
-    throw std::runtime_error("cannot read image '" + path + "': " + message);
+    throw std::runtime_error("cannot read image '" + path + "': " + err);
   }
-  img.planes.resize(interleaved.size());
-  for (size_t i = 0; i < n; ++i)
-    for (size_t c = 0; c < size_t(img.channels); ++c) img.planes[c * n + i] = interleaved[i * img.channels + c];
   return img;
 }
 

@@ -656,7 +656,7 @@ ST_INLINE V8f glibc_sinf(V8f xf, bool want_cos) {
   return finite ? res : xf - xf;
 }
 
-ST_INLINE void glibc_sinf_array(const float* x, float* out, size_t n, bool want_cos) {
+ST_INLINE void glibc_sinf_blocks(const float* x, float* out, size_t n, bool want_cos) {
   size_t i = 0;
   for (; i + 8 <= n; i += 8) {  // whole vectors: fixed-size copies are plain vector moves
     V8f v;
@@ -670,6 +670,39 @@ ST_INLINE void glibc_sinf_array(const float* x, float* out, size_t n, bool want_
     v = glibc_sinf(v, want_cos);
     std::memcpy(out + i, &v, (n - i) * sizeof(float));
   }
+}
+
+// The runs of repeated arguments that sine hashes give (see glibc_sinf_runs above), without
+// AVX-512's compress and popcount: a branch-free scalar pass writes each run head once and
+// each lane's rank, the heads are evaluated as a dense array, and each lane reads its run's
+// value back. Where that cost, an emulated double-precision sine costs several times more,
+// so it pays from a few lanes per run on; pieces of mostly distinct arguments go direct.
+constexpr size_t kRunPiece = 256;
+
+ST_INLINE void glibc_sinf_runs(const float* x, float* out, size_t n, bool want_cos) {
+  alignas(32) float heads[kRunPiece], values[kRunPiece];
+  uint16_t rank[kRunPiece];
+  uint32_t prev;
+  std::memcpy(&prev, x, 4);
+  prev = ~prev;  // lane 0 is a head
+  size_t m = 0;
+  for (size_t i = 0; i < n; ++i) {
+    uint32_t bits;
+    std::memcpy(&bits, x + i, 4);
+    heads[m] = x[i];  // a lane that is not a head writes the next free slot: harmless
+    m += bits != prev;
+    rank[i] = uint16_t(m - 1);
+    prev = bits;
+    if (i == 63 && m > 48) return glibc_sinf_blocks(x, out, n, want_cos);  // distinct arguments: stop early
+  }
+  if (4 * m > 3 * n) return glibc_sinf_blocks(x, out, n, want_cos);
+  glibc_sinf_blocks(heads, values, m, want_cos);
+  for (size_t i = 0; i < n; ++i) out[i] = values[rank[i]];
+}
+
+ST_INLINE void glibc_sinf_array(const float* x, float* out, size_t n, bool want_cos) {
+  for (size_t start = 0; start < n; start += kRunPiece)
+    glibc_sinf_runs(x + start, out + start, std::min(kRunPiece, n - start), want_cos);
 }
 #endif
 

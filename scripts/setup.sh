@@ -7,7 +7,7 @@ packages=(
   cmake ninja-build g++ pkg-config
   libgtest-dev libgmock-dev            # tests
   libtbb-dev libembree-dev libglm-dev  # runtime: tasks, ray tracing, vector math
-  libopenexr-dev libopenimageio-dev openimageio-tools zlib1g-dev  # image I/O (+ oiiotool for checks; zlib: PNG CRCs)
+  libopenexr-dev libopenimageio-dev openimageio-tools zlib1g-dev libpng-dev  # image I/O (+ oiiotool for checks; zlib: PNG CRCs; libpng: the oracle's previews)
   libeigen3-dev libcli11-dev nlohmann-json3-dev        # GEMM, command lines, settings files
   libosmesa6-dev libgl1-mesa-dri libegl-dev libgles-dev  # Mesa llvmpipe/softpipe: conformance oracle
   glslang-tools                        # shaders/check_glslang.sh: Khronos validator for the suite

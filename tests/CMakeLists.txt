@@ -14,14 +14,20 @@ function(shadetrace_test_folder folder)
     DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 endfunction()
 
+# Some tests write and read images with OpenImageIO directly, independently of the runtime
+# (which loads it as a module only when it needs it).
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(TEST_OIIO REQUIRED IMPORTED_TARGET OpenImageIO)
+find_package(OpenEXR REQUIRED)
+
 shadetrace_test_folder(compiler shadetrace_compiler)
-shadetrace_test_folder(runtime shadetrace_runtime)
+shadetrace_test_folder(runtime shadetrace_runtime PkgConfig::TEST_OIIO OpenEXR::OpenEXR)
 shadetrace_test_folder(nn shadetrace_nn)
 # The nn suite once more with the generic kernels forced (nn/simd.h): on a CPU with AVX-512 the
 # default run takes the AVX-512 path, and this one keeps the portable path tested too.
 gtest_discover_tests(nn_tests WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} TEST_PREFIX "generic_kernels."
   DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600 ENVIRONMENT SHADETRACE_SIMD=generic)
-shadetrace_test_folder(apps shadetrace_apps)
+shadetrace_test_folder(apps shadetrace_apps PkgConfig::TEST_OIIO OpenEXR::OpenEXR)
 
 # Helper programs the tests drive (e.g. the Mesa reference renderer).
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/tools/CMakeLists.txt)

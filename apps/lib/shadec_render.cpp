@@ -46,7 +46,7 @@ constexpr int kMaxImageSide = 1 << 16;
 
 struct Options {
   std::string shader, output, png, geometry, settings, trace = "uniform", split = "train";
-  std::string camera_pos, camera_angles, fov;
+  std::string camera_pos, camera_angles, fov, compression = "auto";
   std::vector<std::string> textures;  // "N=FILE" or "iChannelN=FILE"
   int width = 0, height = 0, spp = 1, frame = 0, threads = 0, margin = 0, trace_target = 200;
   uint64_t seed = 0;
@@ -140,6 +140,10 @@ class ProgressBar {
 int run(const Options& o, const std::vector<std::string>& given) {
   auto was_given = [&](const std::string& flag) { return std::find(given.begin(), given.end(), flag) != given.end(); };
   if (o.output.empty()) throw UsageError("-o needs a file name");
+  const std::optional<ExrCompression> chosen_compression =
+      o.compression == "auto" ? std::nullopt : parse_exr_compression(o.compression);
+  if (o.compression != "auto" && !chosen_compression)
+    throw UsageError("--compression '" + o.compression + "': expected auto, none, rle, zips, zip or piz");
   if (!fs::exists(o.shader)) throw std::runtime_error("cannot open shader '" + o.shader + "': no such file");
   if (!fs::is_regular_file(o.shader))
     throw std::runtime_error("shader '" + o.shader + "' is not a regular file (a directory or a device?)");
@@ -261,7 +265,13 @@ int run(const Options& o, const std::vector<std::string>& given) {
                                 std::to_string(request.image_width) + "x" + std::to_string(request.image_height)},
   };
   try {
-    write_exr(o.output, frame, manifest, o.half, attributes);
+    // auto: what bench_whole_process finds the best trade-off: PIZ for trace planes (nearly
+    // ZIP's size in a fraction of its time), none for colour and aux alone (1-sample colour
+    // and the jitter planes are noise to a lossless codec, so any of them costs many times
+    // the write for a few percent).
+    const ExrCompression compression =
+        chosen_compression.value_or(manifest.empty() ? ExrCompression::None : ExrCompression::Piz);
+    write_exr(o.output, frame, manifest, o.half, attributes, compression);
     if (!o.png.empty()) write_display_png(o.png, frame.color.data(), frame.width, frame.height);
   } catch (const std::exception& e) {
     std::error_code ec;
@@ -306,6 +316,8 @@ int shadec_render(int argc, char** argv) {
   app.add_flag("--no-trace", o.no_trace, "write colour and aux only");
   app.add_flag("--emulate-branches", o.emulate_branches, "zero the trace values of branches not taken");
   app.add_flag("--half", o.half, "16-bit float channels");
+  app.add_option("--compression", o.compression,
+                 "EXR codec: auto (piz with a trace, none without), none, rle, zips, zip, piz");
   app.add_option("--png", o.png, "also write the colour as an 8-bit PNG (display values as they are)");
   app.add_option("--threads", o.threads, "worker threads (0: all cores)");
   if (const auto code = parse_command_line(app, argc, argv)) return *code;

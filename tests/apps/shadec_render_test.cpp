@@ -8,6 +8,8 @@
 #include <string>
 
 #include <gtest/gtest.h>
+#include <OpenEXR/ImfHeader.h>
+#include <OpenEXR/ImfInputFile.h>
 
 #include "runtime/exr_io.h"
 #include "runtime/image_io.h"
@@ -78,6 +80,46 @@ TEST_F(ShadecRender, WritesColourAuxTraceJitterAndManifest) {
   EXPECT_EQ(f.jitter.size(), 2u * 32 * 24);
   EXPECT_TRUE(fs::exists(out("a.png")));
   EXPECT_EQ(files_left(), 2u);
+}
+
+Imf::Compression stored_codec(const std::string& path) {
+  return Imf::InputFile(path.c_str()).header().compression();
+}
+
+TEST_F(ShadecRender, CodecIsPizWithATraceNoneWithoutOrAsAsked) {
+  const std::string base = kGradient + " --width 16 --height 12";
+  ASSERT_EQ(render(base + " -o " + out("t.exr")), 0) << err_;
+  EXPECT_EQ(stored_codec(out("t.exr")), Imf::PIZ_COMPRESSION);
+  ASSERT_EQ(render(base + " --no-trace -o " + out("n.exr")), 0) << err_;
+  EXPECT_EQ(stored_codec(out("n.exr")), Imf::NO_COMPRESSION);
+  ASSERT_EQ(render(base + " --compression zip -o " + out("z.exr")), 0) << err_;
+  EXPECT_EQ(stored_codec(out("z.exr")), Imf::ZIP_COMPRESSION);
+  // The codec changes the bytes, never the values.
+  const Frame t = read_exr(out("t.exr")), z = read_exr(out("z.exr"));
+  EXPECT_EQ(t.trace, z.trace);
+  EXPECT_EQ(t.color, z.color);
+  fs::remove_all(dir_);
+  fs::create_directories(dir_);
+  expect_clean_failure(base + " --compression zip9 -o " + out("x.exr"), "--compression 'zip9'", 2);
+}
+
+// OpenImageIO, with the ~250 libraries it loads, costs a process its start-up time; it is
+// loaded only when an image file is read or written (runtime/oiio/image_module.h).
+TEST_F(ShadecRender, OpenImageIOIsLoadedOnlyForAPng) {
+  // The dynamic loader names every library it opens on stderr under LD_DEBUG=files.
+  auto libraries_opened = [&](const std::string& args) {
+    const std::string log = out("loader.txt");
+    const std::string cmd = "LD_DEBUG=files " + kShadec + " render " + kGradient + " --width 8 --height 6 --no-trace " +
+                            args + " > /dev/null 2> " + log;
+    EXPECT_EQ(std::system(cmd.c_str()), 0) << read_text(log);
+    const std::string text = read_text(log);
+    fs::remove(log);
+    return text;
+  };
+  EXPECT_EQ(libraries_opened("-o " + out("a.exr")).find("libOpenImageIO"), std::string::npos);
+  EXPECT_NE(libraries_opened("-o " + out("b.exr") + " --png " + out("b.png")).find("libOpenImageIO"),
+            std::string::npos);
+  EXPECT_TRUE(fs::exists(out("b.png")));
 }
 
 TEST_F(ShadecRender, SameSeedSameBytesForAnyThreadCount) {

@@ -8,6 +8,8 @@
 #include <fstream>
 
 #include <gtest/gtest.h>
+#include <OpenEXR/ImfHeader.h>
+#include <OpenEXR/ImfInputFile.h>
 
 #include "runtime/image_io.h"
 
@@ -95,6 +97,31 @@ TEST(ExrIo, FloatRoundTripOfEveryChannelAndTheManifest) {
     EXPECT_EQ(m2[i].loop_class, manifest[i].loop_class);
   }
   EXPECT_EQ(attrs["shadetrace.shader"], "x.glsl");
+}
+
+TEST(ExrIo, EveryCodecRoundTripsBitForBitAndNamesItself) {
+  TempDir dir;
+  const Frame f = sample_frame(4);
+  for (const char* name : {"none", "rle", "zips", "zip", "piz"}) {
+    const std::optional<ExrCompression> codec = parse_exr_compression(name);
+    ASSERT_TRUE(codec) << name;
+    const std::string path = dir.file(std::string(name) + ".exr");
+    write_exr(path, f, sample_manifest(4), false, {}, *codec);
+    const Frame g = read_exr(path);
+    expect_bitwise_equal(g.color, f.color);
+    expect_bitwise_equal(g.aux, f.aux);
+    expect_bitwise_equal(g.trace, f.trace);
+    expect_bitwise_equal(g.jitter, f.jitter);
+    // The codec is the one asked for (EXR readers see it in the header).
+    Imf::InputFile file(path.c_str());
+    const char* expected[] = {"none", "rle", "zips", "zip", "piz"};
+    const Imf::Compression stored[] = {Imf::NO_COMPRESSION, Imf::RLE_COMPRESSION, Imf::ZIPS_COMPRESSION,
+                                       Imf::ZIP_COMPRESSION, Imf::PIZ_COMPRESSION};
+    for (int k = 0; k < 5; ++k)
+      if (std::string(expected[k]) == name) EXPECT_EQ(file.header().compression(), stored[k]) << name;
+  }
+  EXPECT_FALSE(parse_exr_compression("zip:9"));
+  EXPECT_FALSE(parse_exr_compression("ZIP"));
 }
 
 TEST(ExrIo, HalfRoundTripWithinHalfPrecision) {

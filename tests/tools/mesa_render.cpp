@@ -26,7 +26,7 @@
 #include <vector>
 
 #include <CLI/CLI.hpp>
-#include <OpenImageIO/imageio.h>
+#include <png.h>
 
 #include "tests/tools/shadertoy_wrap.h"
 
@@ -168,13 +168,16 @@ void write_png(const std::string& path, const std::vector<float>& rgba, int w, i
             static_cast<unsigned char>(v == v ? v * 255.0f + 0.5f : 0.0f);
       }
   std::string tmp = path + ".tmp.png";
-  auto out = OIIO::ImageOutput::create(path);
-  if (!out) fail("cannot write PNG '" + path + "'");
-  OIIO::ImageSpec spec(w, h, 4, OIIO::TypeDesc::UINT8);
-  if (!out->open(tmp, spec) || !out->write_image(OIIO::TypeDesc::UINT8, pixels.data()) ||
-      !out->close()) {
+  // libpng's simplified API: OpenImageIO would add its start-up time to this process's,
+  // which bench_whole_process measures as Mesa's.
+  png_image image{};
+  image.version = PNG_IMAGE_VERSION;
+  image.width = static_cast<png_uint_32>(w);
+  image.height = static_cast<png_uint_32>(h);
+  image.format = PNG_FORMAT_RGBA;
+  if (!png_image_write_to_file(&image, tmp.c_str(), 0, pixels.data(), 0, nullptr)) {
     std::filesystem::remove(tmp);
-    fail("cannot write PNG '" + path + "'");
+    fail("cannot write PNG '" + path + "': " + image.message);
   }
   std::filesystem::rename(tmp, path);
 }

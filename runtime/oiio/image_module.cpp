@@ -1,0 +1,82 @@
+#include "runtime/oiio/image_module.h"
+
+#include <cstdint>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include <OpenImageIO/imageio.h>
+
+#include "runtime/image_io.h"
+
+namespace st {
+namespace {
+
+// OpenImageIO's messages can run over several lines ("PNG read error: ...\nPNG library error"):
+// one line, for an error message that is one line.
+std::string one_line(std::string message) {
+  while (!message.empty() && (message.back() == '\n' || message.back() == ' ')) message.pop_back();
+  for (size_t at; (at = message.find('\n')) != std::string::npos;) message.replace(at, 1, "; ");
+  return message.empty() ? "unknown OpenImageIO error" : message;
+}
+
+std::string write_u8(const std::string& path, const uint8_t* pixels, int width, int height, int channels,
+                     const char* color_space) {
+  auto out = OIIO::ImageOutput::create(path);
+  if (!out) return one_line(OIIO::geterror());
+  OIIO::ImageSpec spec(width, height, channels, OIIO::TypeDesc::UINT8);
+  if (color_space) spec.attribute("oiio:ColorSpace", color_space);
+  if (!out->open(path, spec) || !out->write_image(OIIO::TypeDesc::UINT8, pixels) || !out->close())
+    return one_line(out->geterror());
+  return "";
+}
+
+std::string read(const std::string& path, int max_side, Image& img) {
+  // The reader of the name's extension alone: given the file name, OpenImageIO would sniff the
+  // content and hand it to any format that claims it.
+  const std::string extension = std::filesystem::path(path).extension().string();
+  auto in = extension.size() > 1 ? OIIO::ImageInput::create(extension.substr(1)) : nullptr;
+  if (!in) {
+    OIIO::geterror();
+    return "no image format for its extension";
+  }
+  OIIO::ImageSpec opened;
+  if (!in->open(path, opened)) {
+    const std::string message = one_line(in->geterror());
+    OIIO::geterror();
+    return message;
+  }
+  const OIIO::ImageSpec& spec = in->spec();
+  img.width = spec.width, img.height = spec.height, img.channels = spec.nchannels;
+  img.channel_names = spec.channelnames;
+  // A header can claim any size: refuse before allocating for it.
+  if (img.width <= 0 || img.height <= 0 || img.channels <= 0) return "it has no pixels";
+  constexpr uint64_t kMaxValues = uint64_t(1) << 28;  // 1 GiB of floats
+  if (img.width > max_side || img.height > max_side || img.channels > 64 ||
+      uint64_t(img.width) * uint64_t(img.height) * uint64_t(img.channels) > kMaxValues)
+    return "it is " + std::to_string(img.width) + "x" + std::to_string(img.height) + " with " +
+           std::to_string(img.channels) + " channels; at most " + std::to_string(max_side) +
+           " a side, 64 channels and 2^28 values are read";
+  const size_t n = size_t(img.width) * img.height;
+  std::vector<float> interleaved(n * size_t(img.channels));
+  if (!in->read_image(0, 0, 0, img.channels, OIIO::TypeDesc::FLOAT, interleaved.data())) {
+    // Collect every pending message (OIIO prints those left unread when the reader goes).
+    const std::string message = one_line(in->geterror());
+    in->close();
+    in->geterror();
+    in.reset();  // closing it can leave one more message, global this time
+    OIIO::geterror();
+    return message;
+  }
+  img.planes.resize(interleaved.size());
+  for (size_t i = 0; i < n; ++i)
+    for (size_t c = 0; c < size_t(img.channels); ++c) img.planes[c * n + i] = interleaved[i * img.channels + c];
+  return "";
+}
+
+const ImageModule kModule = {kImageModuleAbi, write_u8, read};
+
+}  // namespace
+}  // namespace st
+
+extern "C" const st::ImageModule* shadetrace_image_module() { return &st::kModule; }
