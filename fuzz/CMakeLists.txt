@@ -6,8 +6,6 @@
 # the training code, which are most of the build time with sanitizers on. Of the compiler
 # they need only the trace manifest (EXR headers) and the op names and types it prints.
 find_package(TBB REQUIRED)
-find_package(PkgConfig REQUIRED)
-pkg_check_modules(OIIO REQUIRED IMPORTED_TARGET OpenImageIO)
 find_package(OpenEXR REQUIRED)
 find_package(glm REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
@@ -24,8 +22,11 @@ add_library(shadetrace_fuzz_readers STATIC
   ${PROJECT_SOURCE_DIR}/compiler/ir.cpp
   ${PROJECT_SOURCE_DIR}/compiler/scalar_ops.cpp)
 target_link_libraries(shadetrace_fuzz_readers
-  PUBLIC shadetrace_options TBB::tbb glm::glm
-  PRIVATE PkgConfig::OIIO OpenEXR::OpenEXR nlohmann_json::nlohmann_json)
+  PUBLIC shadetrace_options TBB::tbb glm::glm ${CMAKE_DL_LIBS}
+  PRIVATE OpenEXR::OpenEXR nlohmann_json::nlohmann_json)
+# image_io.cpp loads OpenImageIO through runtime/'s module, built here with the sanitizers.
+target_compile_definitions(shadetrace_fuzz_readers PRIVATE SHADETRACE_OIIO_MODULE="$<TARGET_FILE:shadetrace_oiio>")
+add_dependencies(shadetrace_fuzz_readers shadetrace_oiio)
 target_compile_options(shadetrace_fuzz_readers PRIVATE -fno-math-errno -fno-trapping-math)  # as runtime/
 
 # The checkpoint format and what it loads into; not the layers (seed_net.h).

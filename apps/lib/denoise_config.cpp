@@ -65,12 +65,11 @@ double scheduled_learning_rate(const DenoiseConfig& c, long step, long total_ste
   throw std::invalid_argument("unknown learning-rate schedule '" + c.lr_schedule + "' (expected constant, cosine or step)");
 }
 
-std::string DenoiseConfig::dataset_key() const {
+std::string DenoiseConfig::tile_selection_key() const {
   return "shader=" + shader + " images=" + std::to_string(train_images) + "/" + std::to_string(validation_images) +
          " tiles=" + std::to_string(train_tiles) + "/" + std::to_string(validation_tiles) + " size=" +
          std::to_string(tile_size) + " uniform=" + std::to_string(uniform_tile_fraction) +
-         " spp=" + std::to_string(reference_spp) + " seed=" + std::to_string(data_seed) +
-         " target=" + std::to_string(trace_target);
+         " seed=" + std::to_string(data_seed);
 }
 
 nlohmann::json to_json(const DenoiseConfig& c) {

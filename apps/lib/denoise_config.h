@@ -71,9 +71,10 @@ struct DenoiseConfig {
   bool released_whitening_edge_cases = true;
   int test_similar = 2, test_closer = 1, test_farther = 1;
 
-  // What the dataset depends on (tiles, references, whitening): models with equal keys and
-  // different feature sets share their tiles.
-  std::string dataset_key() const;
+  // What the tile selection depends on (the images, the tile grid and budget, the data seed;
+  // not the references' samples, which are rendered afterwards): models with equal keys share
+  // their tiles, whatever their feature sets, training seeds or reference samples.
+  std::string tile_selection_key() const;
   TraceChoice trace_choice() const { return {trace_strategy, trace_target, trace_order, ours_includes_rgbx}; }
 };
 

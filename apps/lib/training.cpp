@@ -217,12 +217,12 @@ void train_denoiser(const DenoiseConfig& config, const std::string& out_dir, con
                              "train into another --out");
   }
 
-  // Tiles: selected once, then read back. Models with the same dataset key (other feature
-  // sets, other training seeds) find the selection in the shared cache.
+  // Tiles: selected once, then read back. Models with the same selection key (other feature
+  // sets, training seeds or reference samples) find the selection in the shared cache.
   const std::string cache_dir = options.cache_dir.empty() ? out_dir + "/references" : options.cache_dir;
   const std::string tiles_path = out_dir + "/tiles.json";
   const std::string shared_tiles_path =
-      cache_dir + "/tiles-" + Fnv1a().add(scene.scene_hash).add(config.dataset_key()).hex() + ".json";
+      cache_dir + "/tiles-" + Fnv1a().add(scene.scene_hash).add(config.tile_selection_key()).hex() + ".json";
   TileSet tiles;
   auto read_tiles = [](const std::string& path) {
     try {

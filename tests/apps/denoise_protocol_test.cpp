@@ -125,13 +125,14 @@ TEST(DenoiseProtocolTest, TrainingSeedsShareTheDataAndTheTestSet) {
   DenoiseConfig a = preset_config("quick"), b = a;
   a.shader = b.shader = kShader;
   b.seed = 2;
-  EXPECT_EQ(a.dataset_key(), b.dataset_key());
+  b.reference_spp = 7;  // references are rendered after the selection: it does not depend on them
+  EXPECT_EQ(a.tile_selection_key(), b.tile_selection_key());
   const DenoiseScene scene = load_denoise_scene(kShader);
   const auto va = test_views(scene, a, "similar"), vb = test_views(scene, b, "similar");
   ASSERT_EQ(va.size(), vb.size());
   for (size_t i = 0; i < va.size(); ++i) EXPECT_EQ(va[i].time, vb[i].time);
   b.data_seed = 3;
-  EXPECT_NE(a.dataset_key(), b.dataset_key());
+  EXPECT_NE(a.tile_selection_key(), b.tile_selection_key());
   EXPECT_NE(test_views(scene, b, "similar")[0].time, va[0].time);
   // A stored run from before the split: its one seed was both.
   nlohmann::json old = to_json(a);
