@@ -108,12 +108,27 @@ std::optional<RValue> Lowerer::builtin_call(const std::string& name, std::vector
       return builtin_error(name, args, loc);
     return derivative(name, args[0], loc);
   }
-  static const std::unordered_set<std::string> kUnsupported = {
-      "texelFetch", "textureSize", "textureGrad", "textureProj", "textureOffset", "texture2D", "frexp",
-      "ldexp", "packUnorm2x16", "unpackUnorm2x16", "packHalf2x16", "unpackHalf2x16", "packSnorm2x16",
-      "unpackSnorm2x16", "fma"};
-  if (kUnsupported.count(name)) {
-    diags_.error(loc, "built-in '" + name + "' is not supported");
+  // Each refusal says why: not in the language Shadertoy compiles (WebGL 2's GLSL ES 3.00),
+  // or in it but not implemented here.
+  static const std::unordered_map<std::string, std::string> kUnsupported = {
+      {"fma", "is not in GLSL ES 3.00 (Shadertoy's WebGL 2 language; ES 3.20 added it)"},
+      {"frexp", "is not in GLSL ES 3.00 (Shadertoy's WebGL 2 language; ES 3.10 added it)"},
+      {"ldexp", "is not in GLSL ES 3.00 (Shadertoy's WebGL 2 language; ES 3.10 added it)"},
+      {"texture2D", "is GLSL ES 1.00's name; in GLSL ES 3.00 it is texture(sampler, uv)"},
+      {"texelFetch", "is not supported: of the texture functions only texture and textureLod are"},
+      {"textureSize", "is not supported: of the texture functions only texture and textureLod are; "
+                      "iChannelResolution[N].xy holds the size"},
+      {"textureGrad", "is not supported: of the texture functions only texture and textureLod are"},
+      {"textureProj", "is not supported: of the texture functions only texture and textureLod are"},
+      {"textureOffset", "is not supported: of the texture functions only texture and textureLod are"},
+      {"packUnorm2x16", "is not supported (no packing built-ins)"},
+      {"unpackUnorm2x16", "is not supported (no packing built-ins)"},
+      {"packSnorm2x16", "is not supported (no packing built-ins)"},
+      {"unpackSnorm2x16", "is not supported (no packing built-ins)"},
+      {"packHalf2x16", "is not supported (no packing built-ins)"},
+      {"unpackHalf2x16", "is not supported (no packing built-ins)"}};
+  if (const auto it = kUnsupported.find(name); it != kUnsupported.end()) {
+    diags_.error(loc, "built-in '" + name + "' " + it->second);
     return error_value();
   }
   const size_t n = args.size();

@@ -77,15 +77,22 @@ update_results() {
   mv "$results.tmp" "$results"
 }
 
-# The cpu preset's references are the settings' 1000 samples where a shader is cheap. For the
-# expensive ones that would take 4-12 hours per shader on 2 cores (1-spp render times in
-# experiments/gallery/table.md are 18-55x mandelbrot's), so they train against 64-sample
-# references (an L2 loss against unbiased noisy targets has the same minimiser) and are
-# scored against 256-sample ones; the figures then include that reference's noise.
+# The cpu preset as stated (1000-sample references, full test frames against 1000-sample
+# references) fits the cheap shaders. The others render 18-55x slower than mandelbrot at
+# 1 spp (experiments/gallery/table.md): on these 2 cores mandelbulb's 64-sample training
+# references alone would take 4-6 hours and 256-sample references of the 30 full test frames
+# far longer. They take a protocol scaled to sessions of this machine, both models of a
+# shader alike so that the comparison stays fair: 16-sample training references (an L2 loss
+# against unbiased noisy targets has the same minimiser), 12 epochs (2,400 steps, annealed by
+# the same cosine schedule; on mandelbrot the ours/RGBx ratio of the validation loss stays
+# within a few points of its final value from epoch 6 on, NOTES.md), and the 30 test frames
+# scored on their centred 320x320 window against 64-sample references, so their figures
+# include that reference's noise (it adds to both models' MSE alike and pulls the ratio
+# towards 1).
 preset_overrides() {  # shader
   [[ $preset == cpu ]] || return 0
   case $1 in
-    bricks|gear|mandelbulb|oceanic|venice) echo "--spp 64 --test-spp 256" ;;
+    bricks|gear|mandelbulb|oceanic|venice) echo "--spp 16 --epochs 12 --test-spp 64 --test-window 320" ;;
   esac
 }
 

@@ -96,6 +96,33 @@ void mainImage(out vec4 fragColor, in vec2 fragCoord) {
     float d = dFdx(rayDir.x);
               ^
 )diag"},
+    {"fma_is_not_es_300",
+     R"glsl(void mainImage(out vec4 fragColor, in vec2 fragCoord) {
+  fragColor = vec4(fma(fragCoord.x, 2.0, 1.0));
+}
+)glsl",
+     R"diag(test.glsl:2:20: error: built-in 'fma' is not in GLSL ES 3.00 (Shadertoy's WebGL 2 language; ES 3.20 added it)
+    fragColor = vec4(fma(fragCoord.x, 2.0, 1.0));
+                     ^
+)diag"},
+    {"texture2D_is_es_100",
+     R"glsl(void mainImage(out vec4 fragColor, in vec2 fragCoord) {
+  fragColor = texture2D(iChannel0, fragCoord);
+}
+)glsl",
+     R"diag(test.glsl:2:15: error: built-in 'texture2D' is GLSL ES 1.00's name; in GLSL ES 3.00 it is texture(sampler, uv)
+    fragColor = texture2D(iChannel0, fragCoord);
+                ^
+)diag"},
+    {"texel_fetch",
+     R"glsl(void mainImage(out vec4 fragColor, in vec2 fragCoord) {
+  fragColor = texelFetch(iChannel0, ivec2(fragCoord), 0);
+}
+)glsl",
+     R"diag(test.glsl:2:15: error: built-in 'texelFetch' is not supported: of the texture functions only texture and textureLod are
+    fragColor = texelFetch(iChannel0, ivec2(fragCoord), 0);
+                ^
+)diag"},
     {"discard",
      R"glsl(void mainImage(out vec4 fragColor, in vec2 fragCoord) {
   if (fragCoord.x > 1.0) discard;
