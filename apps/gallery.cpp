@@ -4,7 +4,7 @@
 //       prints the time each reference took.
 //   gallery table [--repeats 3] ...
 //       a Markdown table: trace length raw and after each trace pass, the reference
-//       implementation's length (REFERENCE_IMPL.md §1.12), median 1-spp render time with and
+//       implementation's length (docs/REPRODUCTION.md §8), median 1-spp render time with and
 //       without trace, RGBx channel count, simplified / full render-time ratio.
 #include <algorithm>
 #include <chrono>

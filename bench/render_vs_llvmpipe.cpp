@@ -8,14 +8,14 @@
 //
 // Also: the 1-thread time without trace and the 1 -> N thread scaling (target >= 1.8).
 //
-// This host's speed drifts by up to 2x over seconds (neighbouring VMs share its caches and
+// This host's speed drifts over seconds (neighbouring VMs share its caches and
 // memory), so each shader is measured in --rounds rounds of (llvmpipe, shadec, shadec 1T,
 // shadec + trace), --runs renders each: times are medians over all rounds, ratios the
 // medians of the per-round ratios (both sides of a ratio measured seconds apart).
 //
-// The trace planes are written at memory bandwidth, and on this machine a core does not
-// compute while its streaming stores drain (bench_store_overlap: at the executor's 8 KiB
-// runs, arithmetic plus stores take the sum of the two): "store bound" is
+// The trace planes are written at memory bandwidth, and a core may not compute while its
+// streaming stores drain (bench_store_overlap measures whether it does at the executor's
+// 8 KiB runs): "store bound" is
 // 1 + (trace bytes / measured write bandwidth) / shadec time, what trace/none would be if
 // the planes were written at the full streaming-store bandwidth and nothing else were
 // added.

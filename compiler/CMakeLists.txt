@@ -1,4 +1,4 @@
-# The compiler depends on nothing but the standard library (DESIGN.md).
+# The compiler depends on nothing but the standard library (docs/ARCHITECTURE.md §2).
 file(GLOB SHADETRACE_COMPILER_SOURCES CONFIGURE_DEPENDS *.cpp passes/*.cpp)
 add_library(shadetrace_compiler STATIC ${SHADETRACE_COMPILER_SOURCES})
 target_link_libraries(shadetrace_compiler PUBLIC shadetrace_options)

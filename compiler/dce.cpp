@@ -93,7 +93,7 @@ void eliminate_dead_nodes(Program& p) {
   for (NodeId id = 0; id < g.size(); ++id) {
     if (g[id].op != Op::Const) p.trace.push_back(id);
     if (g[id].op == Op::Texture) {
-      int ch = int(g[id].imm / 4);
+      int ch = texture_channel(g[id].imm);
       if (std::find(p.textures_used.begin(), p.textures_used.end(), ch) == p.textures_used.end())
         p.textures_used.push_back(ch);
     }

@@ -51,7 +51,9 @@ std::string node_to_text(const Graph& g, NodeId id) {
     s += std::string(" ") + std::to_string(n.imm);
   } else {
     for (int i = 0; i < n.num_args; ++i) s += (i ? ", " : " ") + ref(n.arg(i));
-    if (n.op == Op::Texture) s += std::string(" [ch ") + std::to_string(n.imm / 4) + "." + "rgba"[n.imm % 4] + "]";
+    if (n.op == Op::Texture)
+      s += std::string(texture_fetches(n.imm) ? " [fetch ch " : " [ch ") + std::to_string(texture_channel(n.imm)) + "." +
+           "rgba"[texture_component(n.imm)] + "]";
   }
   bool meta = n.name || n.loc.line || n.loop.loop >= 0 || n.guard != kNoNode || n.blackbox >= 0;
   if (meta && n.op != Op::Const) {

@@ -11,9 +11,9 @@ std::vector<Value> interpret(const Graph& graph, std::span<const Value> inputs,
       case Op::Const: values[id] = Value{n.imm}; break;
       case Op::Input: values[id] = n.imm < inputs.size() ? inputs[n.imm] : Value{}; break;
       case Op::Texture:
-        values[id] = texture ? Value::f(texture(static_cast<int>(n.imm / 4), static_cast<int>(n.imm % 4),
+        values[id] = texture ? Value::f(texture(texture_channel(n.imm), texture_component(n.imm),
                                                 values[n.arg(0)].as_f(), values[n.arg(1)].as_f(),
-                                                values[n.arg(2)].as_f()))
+                                                values[n.arg(2)].as_f(), texture_fetches(n.imm)))
                              : Value::f(0.0f);
         break;
       default: {

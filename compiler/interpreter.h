@@ -12,7 +12,8 @@
 namespace st {
 
 // Returns one component of iChannel<channel> at (u, v) for level of detail lod.
-using TextureLookup = std::function<float(int channel, int component, float u, float v, float lod)>;
+// fetch: texelFetch (u, v, lod are a texel and a level; ir.h, Op::Texture).
+using TextureLookup = std::function<float(int channel, int component, float u, float v, float lod, bool fetch)>;
 
 // Values of every node of `graph`; inputs[i] is the value of Program::inputs[i].
 // A graph with Texture nodes needs `texture` (otherwise those nodes read 0).

@@ -56,7 +56,9 @@ std::string_view type_name(Type t);
 //   Predicates (f32 -> bool)
 //     IsNan IsInf
 //   Texture     (u, v, lod: f32) -> f32; imm = channel * 4 + component. The runtime samples
-//               iChannel<channel> (bilinear, repeat wrap) and returns one component.
+//               iChannel<channel> (bilinear, repeat wrap) and returns one component. With
+//               kTexelFetch added to imm (texelFetch) u, v and lod are whole numbers: the
+//               texel (u, v) of level lod, exactly, and 0 outside the level or the chain.
 #define ST_FOR_EACH_OP(X)                                                                   \
   X(Const, 0) X(Input, 0)                                                                   \
   X(Add, 2) X(Sub, 2) X(Mul, 2) X(Div, 2) X(Neg, 1) X(Mod, 2) X(Min, 2) X(Max, 2)           \
@@ -78,6 +80,13 @@ enum class Op : uint8_t {
   ST_FOR_EACH_OP(ST_OP_ENUM)
 #undef ST_OP_ENUM
 };
+
+// Op::Texture's immediate: channel * 4 + component, plus kTexelFetch for texelFetch.
+inline constexpr uint32_t kTexelFetch = 16;
+inline int texture_channel(uint32_t imm) { return int(imm & 15) / 4; }
+inline int texture_component(uint32_t imm) { return int(imm & 3); }
+inline bool texture_fetches(uint32_t imm) { return (imm & kTexelFetch) != 0; }
+
 #define ST_OP_COUNT(name, arity) +1
 inline constexpr int kOpCount = 0 ST_FOR_EACH_OP(ST_OP_COUNT);
 #undef ST_OP_COUNT
@@ -134,7 +143,7 @@ struct Graph {
 enum class InputKind : uint8_t {
   Uniform,     // the same for every pixel of a frame: iTime, iResolution, iMouse, ...
   FragCoord,   // mainImage's fragCoord (jittered sample position in pixels)
-  PerPixel,    // a renderer-provided `in` global (rayDir, hitMask, ... see DESIGN.md)
+  PerPixel,    // a renderer-provided `in` global (rayDir, hitMask, ... see docs/ARCHITECTURE.md §3)
   QuadParity,  // "quadParity": the pixel's column (component 0) and row (1) in its 2x2 quad,
                // 0 or 1: fragCoord's pixel index & 1 (x from the left, y from the bottom, as
                // fragCoord counts). What dFdx, dFdy and fwidth read (compiler/LANGUAGE.md).

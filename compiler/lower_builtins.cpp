@@ -86,18 +86,63 @@ RValue Lowerer::texture_call(const std::string& name, std::vector<RValue>& args,
       return builtin_error(name, args, loc);
     return error_value();
   }
-  NodeId ch = args[0].s[0];
-  if (!is_const(ch)) {
-    diags_.error(loc, "the sampler must be one of iChannel0-3");
-    return error_value();
-  }
-  int channel = int(g()[ch].imm);
-  if (std::find(program_.textures_used.begin(), program_.textures_used.end(), channel) == program_.textures_used.end())
-    program_.textures_used.push_back(channel);
+  const int channel = sampler_channel(args[0], loc);
+  if (channel < 0) return error_value();
   NodeId level = lod ? args[2].s[0] : cf(0.0f);
   RValue r{TypeDesc::vec(Base::Float, 4), {}};
   for (int c = 0; c < 4; ++c)
     r.s.push_back(mk(Op::Texture, Type::F32, {args[1].s[0], args[1].s[1], level}, uint32_t(channel * 4 + c)));
+  return r;
+}
+
+// The sampler argument's channel (a constant: iChannel0-3, also through `in` parameters),
+// recorded in Program::textures_used; -1 after an error.
+int Lowerer::sampler_channel(const RValue& sampler, SourceLoc loc) {
+  NodeId ch = sampler.s[0];
+  if (!is_const(ch)) {
+    diags_.error(loc, "the sampler must be one of iChannel0-3");
+    return -1;
+  }
+  const int channel = int(g()[ch].imm);
+  if (std::find(program_.textures_used.begin(), program_.textures_used.end(), channel) == program_.textures_used.end())
+    program_.textures_used.push_back(channel);
+  return channel;
+}
+
+// texelFetch(sampler, ivec2 texel, int level): Op::Texture in its fetch form (ir.h).
+RValue Lowerer::texel_fetch(std::vector<RValue>& args, SourceLoc loc) {
+  if (args.size() != 3 || args[0].type.base != Base::Sampler || args[0].type.is_array() ||
+      !(args[1].type == TypeDesc::vec(Base::Int, 2)) || !(args[2].type == TypeDesc::scalar(Base::Int)))
+    return builtin_error("texelFetch", args, loc);
+  const int channel = sampler_channel(args[0], loc);
+  if (channel < 0) return error_value();
+  const NodeId x = mk(Op::Convert, Type::F32, {args[1].s[0]}), y = mk(Op::Convert, Type::F32, {args[1].s[1]});
+  const NodeId level = mk(Op::Convert, Type::F32, {args[2].s[0]});
+  RValue r{TypeDesc::vec(Base::Float, 4), {}};
+  for (int c = 0; c < 4; ++c)
+    r.s.push_back(mk(Op::Texture, Type::F32, {x, y, level}, uint32_t(channel * 4 + c) + kTexelFetch));
+  return r;
+}
+
+// textureSize(sampler, int level): the size the renderer gives iChannelResolution[N] (the
+// bound image's; 0 when none is), halved `level` times and at least 1, as GL's levels are.
+RValue Lowerer::texture_size(std::vector<RValue>& args, SourceLoc loc) {
+  if (args.size() != 2 || args[0].type.base != Base::Sampler || args[0].type.is_array() ||
+      !(args[1].type == TypeDesc::scalar(Base::Int)))
+    return builtin_error("textureSize", args, loc);
+  const int channel = sampler_channel(args[0], loc);
+  if (channel < 0) return error_value();
+  const int var = lookup("iChannelResolution");
+  if (var < 0 || vars_[size_t(var)].kind != VarKind::Input) {
+    diags_.error(loc, "textureSize needs the built-in iChannelResolution, which a declaration here hides");
+    return error_value();
+  }
+  RValue r{TypeDesc::vec(Base::Int, 2), {}};
+  for (int c = 0; c < 2; ++c) {
+    const NodeId extent = mk(Op::Convert, Type::I32, {input_node(vars_[size_t(var)], channel * 3 + c)});
+    const NodeId halved = mk(Op::Max, Type::I32, {mk(Op::Shr, Type::I32, {extent, args[1].s[0]}), ci(1)});
+    r.s.push_back(mk(Op::Min, Type::I32, {extent, halved}));  // an unbound channel stays 0
+  }
   return r;
 }
 
@@ -115,12 +160,12 @@ std::optional<RValue> Lowerer::builtin_call(const std::string& name, std::vector
       {"frexp", "is not in GLSL ES 3.00 (Shadertoy's WebGL 2 language; ES 3.10 added it)"},
       {"ldexp", "is not in GLSL ES 3.00 (Shadertoy's WebGL 2 language; ES 3.10 added it)"},
       {"texture2D", "is GLSL ES 1.00's name; in GLSL ES 3.00 it is texture(sampler, uv)"},
-      {"texelFetch", "is not supported: of the texture functions only texture and textureLod are"},
-      {"textureSize", "is not supported: of the texture functions only texture and textureLod are; "
-                      "iChannelResolution[N].xy holds the size"},
-      {"textureGrad", "is not supported: of the texture functions only texture and textureLod are"},
-      {"textureProj", "is not supported: of the texture functions only texture and textureLod are"},
-      {"textureOffset", "is not supported: of the texture functions only texture and textureLod are"},
+      {"textureGrad", "is not supported: of the texture functions only texture, textureLod, texelFetch and "
+                      "textureSize are"},
+      {"textureProj", "is not supported: of the texture functions only texture, textureLod, texelFetch and "
+                      "textureSize are"},
+      {"textureOffset", "is not supported: of the texture functions only texture, textureLod, texelFetch and "
+                        "textureSize are"},
       {"packUnorm2x16", "is not supported (no packing built-ins)"},
       {"unpackUnorm2x16", "is not supported (no packing built-ins)"},
       {"packSnorm2x16", "is not supported (no packing built-ins)"},
@@ -405,9 +450,10 @@ std::optional<RValue> Lowerer::builtin_call(const std::string& name, std::vector
     for (size_t k = 1; k < args[0].s.size(); ++k) acc = name == "any" ? or_(acc, args[0].s[k]) : and_(acc, args[0].s[k]);
     return RValue{TypeDesc::scalar(Base::Bool), {acc}};
   }
-  if (name == "texture" || name == "textureLod") {
+  if (name == "textureSize") return texture_size(args, loc);
+  if (name == "texture" || name == "textureLod" || name == "texelFetch") {
     if (n >= 1 && args[0].type.base == Base::Sampler) begin_bb();
-    RValue r = texture_call(name, args, loc);
+    RValue r = name == "texelFetch" ? texel_fetch(args, loc) : texture_call(name, args, loc);
     if (!r.ok()) {
       if (bb >= 0) {
         program_.blackbox_calls.pop_back();

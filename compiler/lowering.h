@@ -186,6 +186,9 @@ class Lowerer {
   RValue mat_mul(const RValue& a, const RValue& b);
   NodeId determinant_nodes(const std::vector<NodeId>& m, int n);
   RValue texture_call(const std::string& name, std::vector<RValue>& args, SourceLoc loc);
+  RValue texel_fetch(std::vector<RValue>& args, SourceLoc loc);
+  RValue texture_size(std::vector<RValue>& args, SourceLoc loc);
+  int sampler_channel(const RValue& sampler, SourceLoc loc);
 
   // ---- derivatives (lower_derivatives.cpp) ----
   struct Neighbour {

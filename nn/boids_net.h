@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: MIT
-// The boids network of Appendix E / REFERENCE_IMPL §5.5. Input: per boid a feature vector,
-// laid out as (B, N features, 1, boids); output (B, boids * 4 state, 1, 1), boid-major
+// The boids network of paper Appendix E / docs/REPRODUCTION.md §21. Input: per boid a feature
+// vector, laid out as (B, N features, 1, boids); output (B, boids * 4 state, 1, 1), boid-major
 // (boid b's state j at channel b*4 + j).
 //   kernel-1 conv1d N -> K (no bias, Xavier), three kernel-1 conv1d -> 48 + leaky (identity),
 //   flatten (48 * boids, channel-major), FC 256, 256, 256 and boids*4, each + leaky ReLU

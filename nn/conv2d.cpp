@@ -213,7 +213,7 @@ PaddedInput padded_input(const Conv2dConfig& c, const ConvGeometry& g, const Ten
   if (c.padding == Padding::Same && span > 1) {
     p.h = g.Ho + span - 1;
     // Row pitch rounded up to 16 floats (zero columns the kernels never read): rows then start
-    // on a cache line, so the kx = 0 taps load without line splits (measured 1.03-1.05x).
+    // on a cache line, so the kx = 0 taps load without line splits.
     p.w = (g.Wo + span - 1 + 15) / 16 * 16;
     p.storage = Tensor::uninitialized(x.n(), x.c(), p.h, p.w);  // pad_planes writes every element
     parallel_for(size_t(x.n()) * x.c(), [&](size_t plane) {

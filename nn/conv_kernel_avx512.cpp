@@ -23,7 +23,7 @@ constexpr int kBlock = kPackedBlock;  // output channels per register tile
 
 // One tile: 8 output channels x 3 vectors of 16 pixels, vector v enabled by mask m[v] (tails).
 // The 24 accumulators are named variables: GCC keeps an array of __m512 in memory and stores it
-// back on every iteration, which costs two thirds of the speed.
+// back on every iteration, which chains every FMA through a store and a reload.
 #define ST_ACC_ROW(j) __m512 a##j##0 = _mm512_setzero_ps(), a##j##1 = a##j##0, a##j##2 = a##j##0;
 #define ST_FMA_ROW(j)                                   \
   {                                                     \
@@ -95,11 +95,11 @@ void direct_conv_rows_avx512(const DirectConv& c, int row0, int row1) {
   // 1x1 with many input channels (layer 1's 200 trace channels): the tile's input (Cin x 48
   // pixels) is first gathered into a dense buffer. Otherwise its Cin lines, often a multiple of
   // 4 KB apart, share few L1 sets and are evicted before the next channel block reuses them
-  // (measured: 1.3x faster for 200 channels; slower for 48, whose lines survive).
+  // (the copy pays for 200 channels; for 48, whose lines survive, it would only cost).
   const bool gather = c.tap_count == 1 && c.in_channels > 64;
   // 3x3 on long rows (full-image inference): a band's input rows outgrow L2 and the loads wait
-  // on L3; prefetching two channels ahead measured 1.06-1.09x at 992 pixels wide, but 0.95x
-  // on 128-pixel training rows, whose input stays in L2.
+  // on L3; prefetching two channels ahead hides that wait, but only adds work on 128-pixel
+  // training rows, whose input stays in L2 (bench_nn_speed times both shapes).
   const bool prefetch = c.tap_count > 1 && c.width >= 512;
   struct alignas(64) Line { float v[16]; };  // makes the buffer 64-byte aligned
   thread_local std::vector<Line> dense;      // 3 lines per channel

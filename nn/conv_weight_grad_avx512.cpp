@@ -9,9 +9,9 @@
 //   pixel, 3 gradient loads and 8 broadcasts of input values feed 24 FMAs. The accumulators are
 //   the weight gradients themselves (no horizontal sums); they are parked in memory between
 //   segments. The pixel-lane kernel's 6 columns per tile streamed 24 KB of input from L2 per
-//   1536 FMAs (L2-bound). Measured on 48->48 3x3, one thread: 110 -> 170 GFLOP/s with the data
-//   in cache (best of 60), a training step's 3x3 backward 12.5 -> 10.5 ms (1x48x128x128); on
-//   the 1x1 layers (gradient from the one-pass backward's buffer) training steps 1.01-1.025x.
+//   1536 FMAs (L2-bound); this one, whose gradient operands stay in L1, is the faster on the
+//   3x3 layers and on the 1x1 layers (gradient from the one-pass backward's buffer) alike
+//   (bench_nn_speed times the training steps, per layer with ST_NN_TRAIN_LAYERS=1).
 // - pixel lanes (Cout < 16: the output layer, the discriminator's logits): 4 output channels x
 //   6 columns of 16-pixel partial sums, summed across lanes at the end.
 // Compiled for AVX-512 whatever the build's target, and run only where the CPU has it
@@ -154,7 +154,7 @@ void weight_grad_channel_lanes(const WeightGrad& a, int row0, int row1, float* d
   // The next segment's gradient and its input row under the kernel's last row (the only one
   // the previous segments have not brought in, when segments step down the rows) are
   // prefetched into L2 a few lines per tile (their data was just written by the passes before,
-  // and sits in L3): measured 1.04-1.05x on a training step's 3x3 backward, one thread.
+  // and sits in L3), so the next segment starts on data already in L2.
   const int last_tap = a.taps[a.tap_count - 1];
   const size_t last_row = a.in_row ? size_t(last_tap) / a.in_row * a.in_row : 0;
   const size_t last_extent = size_t(last_tap) - last_row;
@@ -281,7 +281,7 @@ void weight_grad_pixel_lanes(const WeightGrad& a, int row0, int row1, float* dw)
   // then stays in L1 while the tiles sweep all Cin*taps columns past it, instead of streaming
   // from L2 once per column group. The lane accumulators live in `acc` between chunks (exact
   // float round trips: the same bits as one pass) and are summed across lanes once at the end.
-  // Measured on 3x3 backward: 1.01-1.08x (512 and 2048 no better).
+  // Chunks of 512 or 2048 pixels did no better on the 3x3 backward.
   constexpr int kChunk = 1024;
   thread_local std::vector<Line> acc;
   acc.assign(size_t(co_blocks) * k_blocks * 24, Line{});

@@ -1,5 +1,6 @@
 // SPDX-License-Identifier: MIT
-// Conditional PatchGAN discriminator of the reference (REFERENCE_IMPL §5.2), receptive field 34:
+// Conditional PatchGAN discriminator of the reference, receptive field 34 (paper Appendix D,
+// docs/REPRODUCTION.md §19):
 //   4x4 stride 2 conv -> 32, leaky ReLU        (no norm)
 //   4x4 stride 2 conv -> 64, batch norm, leaky ReLU
 //   4x4 stride 1 conv -> 128, batch norm, leaky ReLU

@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: MIT
 // The paper's Figure-3 denoising network as the reference implementation builds it
-// (REFERENCE_IMPL.md §5.1):
+// (paper §4.1; docs/REPRODUCTION.md §17):
 //   1      1x1 conv N -> K, no bias, no activation ("feature reduction")
 //   2-4    1x1 conv -> 48, bias, leaky ReLU 0.2
 //   5-9    3x3 conv -> 48, dilation 1, 2, 4, 8, 1, bias, leaky ReLU
@@ -78,7 +78,7 @@ class DenoiseNet final : public Module {
 /// throws std::runtime_error when the text is not a DenoiseNet description.
 DenoiseNetConfig parse_denoise_net_description(const std::string& text);
 
-/// RGBx baseline width (REFERENCE_IMPL §5.4): round(48 (N_full + 49) / (M + 49)).
+/// RGBx baseline width (docs/REPRODUCTION.md §20): round(48 (N_full + 49) / (M + 49)).
 int width_for_baseline(int n_full, int m);
 
 }  // namespace st

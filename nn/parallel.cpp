@@ -18,9 +18,8 @@ namespace {
 
 // A job is a count plus a function; workers and the caller claim indices from one atomic
 // counter. Between jobs a worker spins on the job generation for a while before it sleeps on
-// the condition variable: a training step issues ~100 short jobs, and waking a sleeping thread
-// costs ~80 us on this VM (measured: parallel_for of two 46 us tasks took 125 us per call with
-// sleeping workers), most of a 1x1 layer's time.
+// the condition variable: a training step issues a stream of short jobs (several per layer), and
+// waking a sleeping thread takes longer than many of them run (a 1x1 layer's, say).
 class ThreadPool {
  public:
   ~ThreadPool() {

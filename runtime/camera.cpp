@@ -12,7 +12,7 @@ glm::mat3 Camera::rotation() const {
   const float s1 = std::sin(angles.x), c1 = std::cos(angles.x);
   const float s2 = std::sin(angles.y), c2 = std::cos(angles.y);
   const float s3 = std::sin(angles.z), c3 = std::cos(angles.z);
-  // Row-major as written in REFERENCE_IMPL.md §2.3; glm is column-major, so transpose.
+  // Row-major as written in docs/REPRODUCTION.md §11; glm is column-major, so transpose.
   glm::mat3 rows(c2 * c3, s1 * s2 * c3 - c1 * s3, c1 * s2 * c3 + s1 * s3,  //
                  c2 * s3, s1 * s2 * s3 + c1 * c3, c1 * s2 * s3 - s1 * c3,  //
                  -s2, s1 * c2, c1 * c2);

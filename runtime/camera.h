@@ -1,4 +1,4 @@
-// Pinhole camera of the reference implementation (REFERENCE_IMPL.md §2.3), plus a plain
+// Pinhole camera of the reference implementation (docs/REPRODUCTION.md §11), plus a plain
 // field-of-view mode for user shaders.
 #pragma once
 

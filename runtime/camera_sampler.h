@@ -1,5 +1,5 @@
 // Random cameras and times for datasets: every camera mode of the reference implementation
-// (REFERENCE_IMPL.md §2.5), per split, deterministic from a seed. The ranges come from
+// (docs/REPRODUCTION.md §13), per split, deterministic from a seed. The ranges come from
 // shaders/<name>.json (apps/lib/shader_settings.h parses them into a CameraDistribution).
 #pragma once
 

@@ -159,8 +159,11 @@ void texture(const KernelArgs& k) {
     std::memset(d, 0, k.n * sizeof(float));
     return;
   }
-  k.textures->sample(static_cast<int>(k.imm / 4), static_cast<int>(k.imm % 4), lanes(k, 0), lanes(k, 1),
-                     lanes(k, 2), k.n, d);
+  if (texture_fetches(k.imm))
+    k.textures->fetch(texture_channel(k.imm), texture_component(k.imm), lanes(k, 0), lanes(k, 1), lanes(k, 2), k.n, d);
+  else
+    k.textures->sample(texture_channel(k.imm), texture_component(k.imm), lanes(k, 0), lanes(k, 1), lanes(k, 2), k.n,
+                       d);
 }
 
 // --- lane functions (scalar semantics of scalar_ops.cpp) --------------------------------

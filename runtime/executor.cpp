@@ -160,8 +160,9 @@ inline __m512 plane_values16(const uint32_t* src) {
 }
 
 // Planes are far larger than the caches and not read back by the executor: streaming
-// (non-temporal) stores skip the read-for-ownership of every line, about 2.5x the write
-// bandwidth here. The caller fences once per chunk.
+// (non-temporal) stores skip the read-for-ownership of every line, so memory carries the
+// written data only, without first reading each line (bench_render_vs_llvmpipe prints the
+// streaming-store bandwidth). The caller fences once per chunk.
 template <Type T>
 void stream_plane(const uint32_t* src, float* dst, size_t n) {
   size_t i = 0;
@@ -204,7 +205,7 @@ std::string concat(std::initializer_list<std::string_view> parts) {
 
 // Whether a guard holds on some lane. Guards are mostly all true (early loop iterations)
 // or all false (late ones): 64 lanes at a time with an early exit, in 512-bit ORs on two
-// accumulators (GCC made it one 256-bit OR chain, a third of the dispatch loop's time in
+// accumulators (GCC made it one serial 256-bit OR chain, which showed in the dispatch loop of
 // loop-heavy programs).
 bool any_true(const uint32_t* lanes, size_t n) {
   size_t i = 0;

@@ -29,9 +29,9 @@ struct ExecutorOptions {
   int threads = 0;          // 0: all cores (TBB default arena)
   size_t chunk = 256;       // samples per work item (SoA lane count)
   // Samples per work item in runs given trace planes; 0: kTraceChunkFactor * chunk. Each
-  // traced value goes to its plane as one run of this many floats: runs of 1 KiB (256
-  // samples) left the streaming stores at about half the machine's write bandwidth, runs
-  // of 8 KiB write the same planes in 0.5-0.7x the time (bench_render_vs_llvmpipe --chunk).
+  // traced value goes to its plane as one run of this many floats: short runs (1 KiB, 256
+  // samples) keep the streaming stores well below the machine's write bandwidth, runs of
+  // 8 KiB come close to it (bench_render_vs_llvmpipe --chunk prints the times).
   size_t trace_chunk = 0;
 };
 inline constexpr size_t kTraceChunkFactor = 8;

@@ -19,7 +19,7 @@ namespace st {
 
 // The lossless codecs of OpenEXR that a writer may choose. Their trade-off depends on the
 // data (bench_whole_process measures it): ZIP gains most on smooth images (references),
-// PIZ is several times faster than ZIP on trace planes for nearly its size, and neither
+// PIZ is much faster than ZIP on trace planes for nearly its size, and neither
 // gains much on 1-sample colour with its jitter planes, which are noise.
 enum class ExrCompression { None, Rle, Zips, Zip, Piz };
 

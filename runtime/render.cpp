@@ -42,7 +42,7 @@ struct PerPixelInput {
   int first_field;
   int components;
 };
-// DESIGN.md, "Contracts between the layers".
+// docs/ARCHITECTURE.md §3, "Contracts between the layers".
 constexpr PerPixelInput kPerPixelInputs[] = {
     {"rayOrigin", kOriginX, 3},  {"rayDir", kDirX, 3},        {"hitMask", kHitMask, 1},
     {"hitPosition", kPosX, 3},   {"hitNormal", kNormalX, 3},  {"hitUV", kU, 2},
@@ -317,8 +317,8 @@ void Renderer::render_into(const RenderRequest& r, Frame& f) const {
   // order changes no value; the few result planes are put back in row order after each
   // pass. With a trace, lanes stay in row order: the trace planes are written in place;
   // and so they do for programs with little skippable work, which would only pay the
-  // reorder (measured with bench_render_vs_llvmpipe --plain-only: the conformance loops,
-  // 71% skippable, gain 10-30%; shaders at 2-9% lose 2-4 ms of 15-30).
+  // reorder (bench_render_vs_llvmpipe --plain-only prints both: the loop-heavy conformance
+  // shaders gain, those with little skippable work lose).
   const bool tiled = trace_count == 0 && m.executor(r.threads, r.chunk).skippable_share() >= kTiledSkippableShare;
   scratch.resize(single && !tiled ? 0 : result_planes * max_pass);  // written by the executor
   sums.resize(single ? 0 : result_planes * max_pass);     // cleared per pass below

@@ -8,7 +8,7 @@
 //   (margins included: negative and out-of-image pixels have their own keys, so a sample
 //   does not depend on the window). A 1-spp render uses k = 0; an S-spp reference uses
 //   k = 0..S-1, so use a different seed for an input and its reference.
-// - Camera rays use the reference implementation's convention (REFERENCE_IMPL §2.2/2.3):
+// - Camera rays use the reference implementation's convention (docs/REPRODUCTION.md §10, §11):
 //   image coordinates (x + sigma*n1, y + sigma*n2), no half-pixel offset.
 // - fragCoord follows GLSL/Mesa (gl_FragCoord at pixel centres, y up):
 //   fragCoord = (x + 0.5 + sigma*n1, image_height - y - 0.5 - sigma*n2). With sigma = 0 it is

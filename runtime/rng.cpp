@@ -99,9 +99,9 @@ inline PhiloxKey seed_key(uint64_t seed) { return {uint32_t(seed), uint32_t(seed
 // 16 pixels of sample_jitter_row at once, in AVX-512, with the scalar code's operations
 // one for one (IEEE add, multiply, divide, sqrt and explicit fma round the same in either),
 // so the values are bit-identical to sample_jitter's. GCC's own vectorisation of the
-// scalar block loops took 3-4 ms per 960x640 frame on one core (bench_render_inputs),
-// 10-25% of a cheap shader's render; this about half that, and one Philox per pixel pair
-// (rng.h) halves the Philox part. Divide and sqrt are the dear parts of the transform.
+// scalar block loops left the jitter a large part of a cheap shader's render; this path is
+// leaner, and one Philox per pixel pair (rng.h) halves the Philox part (bench_render_inputs
+// prints the jitter's cost per frame). Divide and sqrt are the dear parts of the transform.
 
 // The maskz forms with every lane set: the plain intrinsics pass GCC 12 an "undefined"
 // operand that it then warns about (-Wmaybe-uninitialized).

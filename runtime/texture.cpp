@@ -93,6 +93,14 @@ float Texture::sample(int component, float u, float v, float lod) const {
   return a + f * (b - a);
 }
 
+float Texture::fetch(int component, float x, float y, float level) const {
+  // Compared as floats: NaN and values beyond int's range fail the tests too.
+  if (component < 0 || component > 3 || !(level >= 0.0f && level < float(levels_.size()))) return 0.0f;
+  const TextureLevel& l = levels_[size_t(level)];
+  if (!(x >= 0.0f && x < float(l.width) && y >= 0.0f && y < float(l.height))) return 0.0f;
+  return l.rgba[(size_t(y) * size_t(l.width) + size_t(x)) * 4 + size_t(component)];
+}
+
 ImageTextureSampler::ImageTextureSampler(const std::array<std::string, 4>& paths) {
   for (size_t i = 0; i < paths.size(); ++i) {
     if (paths[i].empty()) continue;
@@ -112,6 +120,16 @@ void ImageTextureSampler::sample(int channel, int component, const float* u, con
   }
   const Texture& t = textures_[size_t(channel)];
   for (size_t k = 0; k < n; ++k) out[k] = t.sample(component, u[k], v[k], lod ? lod[k] : 0.0f);
+}
+
+void ImageTextureSampler::fetch(int channel, int component, const float* x, const float* y, const float* level,
+                                size_t n, float* out) const {
+  if (channel < 0 || channel > 3 || !bound(channel)) {
+    std::fill(out, out + n, 0.0f);
+    return;
+  }
+  const Texture& t = textures_[size_t(channel)];
+  for (size_t k = 0; k < n; ++k) out[k] = t.fetch(component, x[k], y[k], level[k]);
 }
 
 }  // namespace st

@@ -35,6 +35,8 @@ class Texture {
   const TextureLevel& level(int i) const { return levels_[size_t(i)]; }
   // Bilinear within a level, linear between the two nearest levels (lod clamped to the chain).
   float sample(int component, float u, float v, float lod) const;
+  // The texel (x, y) of `level`, exactly; 0 outside the level, the chain or the components.
+  float fetch(int component, float x, float y, float level) const;
 
  private:
   float sample_level(const TextureLevel& l, int component, float u, float v) const;
@@ -53,6 +55,8 @@ class ImageTextureSampler : public TextureSampler {
   // An unbound channel samples as 0.
   void sample(int channel, int component, const float* u, const float* v, const float* lod, size_t n,
               float* out) const override;
+  void fetch(int channel, int component, const float* x, const float* y, const float* level, size_t n,
+             float* out) const override;
 
  private:
   std::array<Texture, 4> textures_;

@@ -14,6 +14,10 @@ class TextureSampler {
   // detail lod[k], for k in [0, n). Must be thread-safe (called from worker threads).
   virtual void sample(int channel, int component, const float* u, const float* v, const float* lod,
                       size_t n, float* out) const = 0;
+  // texelFetch: out[k] = that component of the texel (x[k], y[k]) of level[k] (whole numbers),
+  // 0 outside the level or the mip chain.
+  virtual void fetch(int channel, int component, const float* x, const float* y, const float* level, size_t n,
+                     float* out) const = 0;
 };
 
 }  // namespace st

@@ -515,9 +515,10 @@ ST_INLINE void glibc_sinf_blocks(const float* x, float* out, size_t n, bool want
 // array (vpcompressd), evaluated, and read back by rank, every lane taking its run head's
 // value. The results are the same bits, sin being a function of its argument alone. A
 // piece where most lanes are heads is evaluated directly, and one whose first 64 lanes
-// are mostly heads stops compressing there (a full compression pass cost distinct
-// arguments a fifth). vpopcntd, for the ranks, is in AVX-512 CPUs from Ice Lake on;
-// others take the direct path. fbm_warp (12% heads) renders a third faster on one core.
+// are mostly heads stops compressing there (a full compression pass only slows distinct
+// arguments down). vpopcntd, for the ranks, is in AVX-512 CPUs from Ice Lake on;
+// others take the direct path. Shaders with long runs, such as the conformance shader
+// fbm_warp, gain the most (bench_executor_speed times them).
 #if defined(__AVX512VPOPCNTDQ__)
 constexpr size_t kRunPiece = 256;
 
@@ -942,8 +943,8 @@ ST_INLINE __m512 sqrt_newton(__m512 x) {
 void sqrt(const float* x, float* out, size_t n) {
   size_t i = 0;
 #if defined(__AVX512F__)
-  // Of each 32 lanes, 16 through sqrt_newton on the FMA ports and 16 through vsqrtps, whose
-  // unit works beside them: about twice the lanes per cycle of vsqrtps alone.
+  // Of each 32 lanes, 16 through sqrt_newton on the FMA ports and 16 through vsqrtps: the
+  // FMA ports and the sqrt unit work side by side.
   for (; i + 32 <= n; i += 32) {
     const __m512 a = _mm512_loadu_ps(x + i), b = _mm512_loadu_ps(x + i + 16);
     _mm512_storeu_ps(out + i, sqrt_newton(a));

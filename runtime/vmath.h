@@ -16,8 +16,8 @@
 //   transcribed op for op in vector form, with the fused multiply-adds of its FMA build
 //   (see glibc_sinf in vmath.cpp). Sine hashes (fract(sin(x) * 43758.5453)) then agree
 //   with the C library, and so with the reference interpreter, bit for bit. (Checked for
-//   all 2^32 floats against glibc 2.36 by vmath_test's DISABLED_...ForEveryFloat, 80 s;
-//   the default tests sweep densely.)
+//   all 2^32 floats against glibc 2.36 by vmath_test's DISABLED_...ForEveryFloat, a long
+//   run; the default tests sweep densely.)
 // - Lanes outside a kernel's fast domain are recomputed with the C library's float
 //   function, so NaN, ±Inf, poles and huge arguments behave exactly as glibc: e.g.
 //   tan(1e30f) is glibc's exactly reduced value, pow(-8, 1/3) is NaN, asin(2) is NaN.

@@ -10,7 +10,7 @@
 //   - scale and bias map the range to [−1, 1]; a constant channel (empty range) gets
 //     scale 1 and maps its value to 0 (−1 in the reference variant).
 // Applying: z = clamp(scale·x + bias, −2, 2); ±Inf saturate at ±2; NaN becomes −1 (the low
-// end of the clamping range, the paper) or 0 with `nan_to_zero` (REFERENCE_IMPL §4.1).
+// end of the clamping range, the paper) or 0 with `nan_to_zero` (docs/REPRODUCTION.md §15).
 // Two variants:
 //   - the paper's (default): as above;
 //   - the released implementation's (`clip_to_observed`, what `train` uses): the range never extends past the observed [min, max]; a non-discrete
@@ -19,7 +19,7 @@
 //     layer it then acts as that layer's bias).
 //
 // Callers whiten every network input channel the same way: the trace planes followed by
-// the two sub-pixel jitter planes (REFERENCE_IMPL §1.10) are simply N + 2 channels.
+// the two sub-pixel jitter planes (docs/REPRODUCTION.md §6) are simply N + 2 channels.
 #pragma once
 
 #include <cstdint>

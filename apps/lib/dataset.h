@@ -1,4 +1,4 @@
-// The denoising dataset of one shader (paper Appendix C, §4.3; REFERENCE_IMPL.md §2, §4):
+// The denoising dataset of one shader (paper Appendix C, §4.3; docs/REPRODUCTION.md §9-§13, §15-§16):
 //  - tiles: cameras/times of the train and validation images from the settings and the seed;
 //    each image rendered once at 1 spp (sigma = reference sigma) for scoring; tiles on a grid
 //    of tile_size chosen by apps/lib/tile_selection.h; the result stored as tiles.json;

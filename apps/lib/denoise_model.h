@@ -31,7 +31,7 @@ ModelShape model_shape(const DenoiseScene& scene, const DenoiseConfig& config);
 // another shader or trace cannot be used by mistake.
 std::string whitening_tag(const DenoiseScene& scene, const FeatureLayout& layout);
 
-// The reference implementation's variant (REFERENCE_IMPL.md §4.1): NaN -> 0, range within
+// The reference implementation's variant (docs/REPRODUCTION.md §15): NaN -> 0, range within
 // the observed extremes; colour channels fixed to z = 2c - 1.
 WhiteningOptions denoise_whitening_options(const DenoiseConfig& config);
 void fix_colour_channels(WhiteningStats& stats, const FeatureLayout& layout);

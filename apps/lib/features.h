@@ -1,4 +1,4 @@
-// The network inputs of each feature set (paper §5, REFERENCE_IMPL.md §1.10):
+// The network inputs of each feature set (paper §5, docs/REPRODUCTION.md §6):
 //   trace: every trace plane of the (subsampled) Program::trace, then the two jitter values
 //          (n1, n2) of the pixel, then any output colour component and any RGBx aux feature
 //          not already in the trace (so ours ⊇ RGBx, as the reference implementation);

@@ -1,4 +1,4 @@
-// Image-quality metrics of the evaluation (REFERENCE_IMPL.md §5.8): PSNR and SSIM computed
+// Image-quality metrics of the evaluation (docs/REPRODUCTION.md §22): PSNR and SSIM computed
 // exactly as scikit-image computes them, on planar RGB images (3 planes of width*height,
 // channel-major, the layout of Frame::color). ꟻLIP is in apps/lib/flip.h.
 #pragma once
@@ -32,7 +32,7 @@ struct SsimOptions {
   // map after cropping (win_size - 1) / 2 pixels from every side, averaged over channels.
   // That uniform-window variant is the paper's (skimage 0.16 compare_ssim, multichannel).
   // data_range = 1 is what our reports use; the paper's code passed a misspelt keyword and
-  // so ran with the float default range 2 (REFERENCE_IMPL.md §5.8): give 2.0 to match that.
+  // so ran with the float default range 2 (docs/REPRODUCTION.md §22): give 2.0 to match that.
   int window = 7;
   double data_range = 1.0;
   double k1 = 0.01, k2 = 0.03;

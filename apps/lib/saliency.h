@@ -1,6 +1,6 @@
 // A classical, non-learned saliency map for tile selection: the spectral residual of Hou &
 // Zhang, "Saliency Detection: A Spectral Residual Approach" (CVPR 2007). The paper's MLNet
-// needs trained weights that cannot be had here (REFERENCE_IMPL.md §4.2), so we use this:
+// needs trained weights that cannot be had here (docs/REPRODUCTION.md §16), so we use this:
 //   grey image, box-downsampled so its longer side is `map_size` pixels;
 //   F = DFT(grey); L = log |F|; R = L - mean3x3(L) (the "spectral residual");
 //   S = |IDFT(exp(R + i arg F))|^2, smoothed by a Gaussian of `blur_sigma` map pixels,

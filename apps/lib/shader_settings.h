@@ -41,11 +41,11 @@ struct ShaderSettings {
   CameraDistribution camera;    // includes the time range (camera.time) and image size
   int image_width = 960, image_height = 640;
   int reference_spp = 1000;
-  float reference_sigma = 0.5f;  // jitter of reference renders (REFERENCE_IMPL.md §2.2)
+  float reference_sigma = 0.5f;  // jitter of reference renders (docs/REPRODUCTION.md §10)
   float input_sigma = 0.3f;      // jitter of the network's 1-spp inputs
   std::vector<std::string> aux;  // names of the RGBx aux outputs, as the shader declares them
   int rgbx_channels = 0;         // RGB + aux components (the reference's RGBx width M)
-  int reference_trace_length = 0;             // §1.12 compiler log length L, 0 if unknown
+  int reference_trace_length = 0;             // compiler log length L (docs/REPRODUCTION.md §8), 0 if unknown
   int reference_trace_length_simplified = 0;  // same for the simplified variant
   int trace_every_nth = 1;                    // keep every n-th trace candidate first
   std::string trace_strategy = "full";        // the released subsampling of the trace

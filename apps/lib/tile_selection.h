@@ -1,4 +1,4 @@
-// Training-tile selection (paper Appendix C, REFERENCE_IMPL.md §4.2): candidate tiles of 1-spp
+// Training-tile selection (paper Appendix C, docs/REPRODUCTION.md §16): candidate tiles of 1-spp
 // renders are scored by a saliency map and by the mean |Laplacian| at pyramid levels 4, 2 and
 // 0; a quarter of the budget is drawn per score, in that order (saliency, L4, L2, L0), from the
 // top quarter of the non-zero scores with probability proportional to the normalised score

@@ -1,4 +1,4 @@
-// The training run of `train --task denoise` (paper §4, REFERENCE_IMPL.md §5.2): on-the-fly
+// The training run of `train --task denoise` (paper §4, docs/REPRODUCTION.md §18): on-the-fly
 // 1-spp inputs, Adam, an L2 (+ 0.04 SSIM) loss, a validation pass per epoch, the best and
 // last checkpoints, a CSV log and a loss plot.
 //

@@ -10,7 +10,7 @@
 namespace st {
 namespace {
 
-constexpr float kWidth = 960, kHeight = 640;  // the default image size (DESIGN.md)
+constexpr float kWidth = 960, kHeight = 640;  // the default image size (paper Appendix C)
 
 struct Vec3 { float x, y, z; };
 
@@ -25,7 +25,7 @@ Vec3 random_unit(std::mt19937_64& rng) {
 
 float component(const Vec3& v, int c) { return c == 0 ? v.x : c == 1 ? v.y : v.z; }
 
-// Plausible per-pixel values for one sample, by input name (DESIGN.md's table).
+// Plausible per-pixel values for one sample, by input name (the table of docs/ARCHITECTURE.md §3).
 // Uniforms keep the values in `uniforms` so that all samples share a frame.
 std::vector<Value> random_inputs(const Program& p, std::mt19937_64& rng, const std::vector<float>& uniforms) {
   std::uniform_real_distribution<float> u01(0.0f, 1.0f);
@@ -95,7 +95,7 @@ std::vector<float> sample_trace_values(const Program& program, const ClusterOpti
   const std::vector<float> uniforms = uniform_values(program, rng);
   // A smooth pattern stands in for textures: distinct per channel and component, so that
   // texture reads do not all look alike.
-  const TextureLookup texture = [](int channel, int comp, float u, float v, float) {
+  const TextureLookup texture = [](int channel, int comp, float u, float v, float, bool) {
     return 0.5f + 0.5f * std::sin(6.2831853f * (3.1f * u + 1.7f * v) + 1.3f * static_cast<float>(channel * 4 + comp));
   };
   const size_t n = program.trace.size(), s_count = static_cast<size_t>(std::max(1, options.samples));

@@ -26,7 +26,7 @@ struct TracePipelineOptions {
   bool time_passes = false;
   // Trace order before subsampling: "program" (node order, ours: a loop's iterations stay
   // together and channels follow the source, which is what a person reads in the manifest)
-  // or "depth_first" (the paper's: top-down from the outputs, REFERENCE_IMPL §1.5).
+  // or "depth_first" (the paper's, §3.2: top-down from the outputs, docs/REPRODUCTION.md §2).
   std::string trace_order = "program";
 };
 

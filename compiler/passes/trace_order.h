@@ -3,9 +3,10 @@
 //   program      node order (= source/execution order after unrolling). Ours, the default:
 //                a loop's iterations stay together in sequence and channel numbers follow
 //                the source, which is what a person reads in the manifest.
-//   depth_first  the paper's order (REFERENCE_IMPL §1.5): top-down from the outputs, a node
-//                numbers all its unnumbered operands in argument order before expanding them
-//                one after another; later loop iterations come before earlier ones.
+//   depth_first  the paper's order (paper §3.2, docs/REPRODUCTION.md §2): top-down from the
+//                outputs, a node numbers all its unnumbered operands in argument order before
+//                expanding them one after another; later loop iterations come before earlier
+//                ones.
 #pragma once
 
 #include <string>

@@ -1,4 +1,4 @@
-// Camera and time draws of every mode of REFERENCE_IMPL.md §2.5, checked against the stated
+// Camera and time draws of every mode of docs/REPRODUCTION.md §13, checked against the stated
 // ranges and rejection rules through the Camera itself (independent of the sampler's code),
 // on the distributions the suite's settings files define.
 #include <algorithm>
@@ -211,7 +211,7 @@ TEST(CameraSamplerTest, UnknownSplitAndImpossibleRangesAreErrors) {
 
 TEST(CameraSamplerTest, OceanicKeepsTheReferenceScore) {
   // The score's first term is L.x (s1 s3 + c1 + s2 + c3), a typo of the rotation's R[0][2]
-  // kept on purpose; this recomputes the three rules from the formulas of §2.5.
+  // kept on purpose; this recomputes the three rules from the formulas of docs/REPRODUCTION.md §13.
   const glm::vec3 sun{0.10644926f, 0.26612315f, 0.95804333f};
   // a1 = pi: rows point down and the camera looks straight down, but the score is -L.z.
   EXPECT_FALSE(oceanic_angles_accepted({kPi, 0.0f, 0.0f}, sun));

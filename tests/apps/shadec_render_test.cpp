@@ -103,7 +103,7 @@ TEST_F(ShadecRender, CodecIsPizWithATraceNoneWithoutOrAsAsked) {
   expect_clean_failure(base + " --compression zip9 -o " + out("x.exr"), "--compression 'zip9'", 2);
 }
 
-// OpenImageIO, with the ~250 libraries it loads, costs a process its start-up time; it is
+// OpenImageIO, with the many libraries it loads, costs a process its start-up time; it is
 // loaded only when an image file is read or written (runtime/oiio/image_module.h).
 TEST_F(ShadecRender, OpenImageIOIsLoadedOnlyForAPng) {
   // The dynamic loader names every library it opens on stderr under LD_DEBUG=files.

@@ -1,6 +1,6 @@
 // The shader suite: settings files parse and point at real files, every shader and
 // simplified variant compiles with the RGBx aux outputs its settings promise (channel
-// counts of REFERENCE_IMPL.md §3), its loops carry the reference's trace classes, the
+// counts of docs/REPRODUCTION.md §14), its loops carry the reference's trace classes, the
 // texture generator is deterministic and reproduces the committed textures, and bad
 // settings give clear errors naming the file and the key.
 #include <algorithm>
@@ -148,7 +148,8 @@ TEST_P(ShaderSuiteTest, RendersASmallFrame) {
 
 INSTANTIATE_TEST_SUITE_P(Suite, ShaderSuiteTest, ::testing::ValuesIn(kSuite));
 
-// The reference's loop flags (§1.8): which unrolled loops of which length are iterative.
+// The reference's loop flags (docs/REPRODUCTION.md §5): which unrolled loops of which length
+// are iterative.
 struct LoopExpectation {
   const char* file;
   int iterations;

@@ -112,6 +112,10 @@ TEST_P(Conformance, InterpreterAgreesWithMesaAsWellAsSoftpipeDoes) {
   // Our compiler first: its failure is a test failure even where Mesa is unavailable.
   CompileResult compiled = compile_file(shader);
   ASSERT_TRUE(compiled.ok()) << "our compiler rejects " << shader << ":\n" << compiled.format_diagnostics();
+  for (const std::string& texture : tools::declared_textures(shader))
+    if (!texture.empty())
+      GTEST_SKIP() << "reads textures, which this test cannot load (the compiler has no image reader): "
+                      "RenderConformance compares it through the renderer";
 
   const MesaSampling grid = tools::takes_derivatives(*compiled.program) ? derivative_window() : conformance_grid();
   MesaResult llvmpipe = tools::run_mesa_render(mesa_render_binary(), shader, "llvmpipe", grid);

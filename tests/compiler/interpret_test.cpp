@@ -55,6 +55,20 @@ TEST(Interpret, MatricesAreColumnMajorLikeGlm) {
                {(glm::vec2(1, 2) * r).x, (glm::vec2(1, 2) * r).y, p.x, p.y}, 1e-6f);
 }
 
+// textureSize is iChannelResolution[N] (what the renderer sets from the bound image) halved
+// per level, at least 1; an unbound channel (resolution 0) stays 0.
+TEST(Interpret, TextureSizeHalvesPerLevelFromTheChannelResolution) {
+  const InputValues sizes = {{"iChannelResolution[2]", {128, 48, 1}}};
+  expect_color(eval_color("ivec2 a = textureSize(iChannel2, 0), b = textureSize(iChannel2, 3);\n"
+                          "fragColor = vec4(a, b);",
+                          sizes),
+               {128, 48, 16, 6});
+  expect_color(eval_color("ivec2 a = textureSize(iChannel2, 7), b = textureSize(iChannel1, 0);\n"
+                          "fragColor = vec4(a, b);",
+                          sizes),
+               {1, 1, 0, 0});
+}
+
 TEST(Interpret, ConstantLoopWithBreakAndContinue) {
   expect_color(eval_color("float s = 0.0; for (int i = 0; i < 10; i++) { if (i == 8) break; if (i % 2 == 1) continue; s += float(i); }\n"
                           "fragColor = vec4(s);"),

@@ -151,7 +151,7 @@ TEST(DenoiseNet, OverfitsOneExample) {
     net.backward(loss.grad);
     adam.step();
   }
-  // Measured: 0.30 -> 2.5e-4 after 400 steps (6e-5 after 600).
+  // 400 steps bring the loss well below both bounds, and it keeps falling with more.
   EXPECT_LT(last, 5e-4);
   EXPECT_LT(last, first / 500);
 }

@@ -46,13 +46,18 @@ int64_t ulp_distance(float a, float b) {
 // the lanes it is asked for.
 class FormulaSampler : public TextureSampler {
  public:
-  static float at(int channel, int component, float u, float v, float lod) {
-    return float(channel) + 0.25f * float(component) + u * 0.5f - v * 0.125f + lod;
+  static float at(int channel, int component, float u, float v, float lod, bool fetch = false) {
+    return float(channel) + 0.25f * float(component) + u * 0.5f - v * 0.125f + lod + (fetch ? 100.0f : 0.0f);
   }
   void sample(int channel, int component, const float* u, const float* v, const float* lod, size_t n,
               float* out) const override {
     lanes_ += n;
     for (size_t i = 0; i < n; ++i) out[i] = at(channel, component, u[i], v[i], lod[i]);
+  }
+  void fetch(int channel, int component, const float* x, const float* y, const float* level, size_t n,
+             float* out) const override {
+    lanes_ += n;
+    for (size_t i = 0; i < n; ++i) out[i] = at(channel, component, x[i], y[i], level[i], true);
   }
   size_t lanes() const { return lanes_; }
 
@@ -322,8 +327,8 @@ std::vector<Value> interpret_lane(const Case& c, size_t lane) {
   std::vector<Value> in;
   for (size_t s = 0; s < c.input_values.size(); ++s)
     in.push_back(Value{c.input_values[s].size() == 1 ? c.input_values[s][0] : c.input_values[s][lane]});
-  return interpret(c.program.graph, in, [](int ch, int comp, float u, float v, float lod) {
-    return FormulaSampler::at(ch, comp, u, v, lod);
+  return interpret(c.program.graph, in, [](int ch, int comp, float u, float v, float lod, bool fetch) {
+    return FormulaSampler::at(ch, comp, u, v, lod, fetch);
   });
 }
 
@@ -468,6 +473,31 @@ TEST(ExecutorTest, GuardSkippingNeverChangesResults) {
     Result untraced = run(c, {2, 64}, &sampler, /*with_trace=*/false);  // skips the most
     untraced.trace = skipped.trace;
     EXPECT_TRUE(same_bits(skipped, untraced)) << "seed " << seed;
+  }
+}
+
+// One lookup of each form on the same lanes: the executor hands texelFetch (kTexelFetch in
+// the immediate) to the sampler's fetch and the rest to its sample, as the interpreter does.
+TEST(ExecutorTest, TexelFetchAndSampleReachTheirOwnSamplerCalls) {
+  Case c;
+  c.count = 100;
+  Program& p = c.program;
+  GraphBuilder b(p.graph);
+  p.inputs.push_back({"x", 0, InputKind::PerPixel, Type::F32});
+  std::vector<uint32_t> xs(c.count);
+  for (size_t i = 0; i < c.count; ++i) xs[i] = std::bit_cast<uint32_t>(float(i % 7));
+  c.input_values = {xs};
+  const NodeId x = b.input(0, Type::F32), level = b.constant_f32(0.0f);
+  const NodeId sampled = b.make(Op::Texture, Type::F32, {x, x, level}, 2 * 4 + 1);
+  const NodeId fetched = b.make(Op::Texture, Type::F32, {x, x, level}, 2 * 4 + 1 + kTexelFetch);
+  p.outputs.push_back({"fragColor", {sampled, fetched, x, x}, {}});
+  p.trace = {sampled, fetched};
+  FormulaSampler sampler;
+  const Result r = run(c, {2, 64}, &sampler);
+  expect_matches_interpreter(c, r);
+  for (size_t i = 0; i < c.count; ++i) {
+    EXPECT_EQ(r.trace[0][i], FormulaSampler::at(2, 1, float(i % 7), float(i % 7), 0.0f));
+    EXPECT_EQ(r.trace[1][i], FormulaSampler::at(2, 1, float(i % 7), float(i % 7), 0.0f, true));
   }
 }
 

@@ -24,7 +24,7 @@ TEST(Geometry, DefaultPlaneIsTheReferenceFormula) {
   const glm::vec3 o(1.5f, -2.0f, 10.0f), d = glm::normalize(glm::vec3(0.1f, 0.2f, -1.0f));
   const RayHit h = g.intersect(o, d);
   ASSERT_TRUE(h.hit);
-  EXPECT_EQ(h.distance, -o.z / d.z);  // REFERENCE_IMPL §2.4, bit for bit
+  EXPECT_EQ(h.distance, -o.z / d.z);  // docs/REPRODUCTION.md §12, bit for bit
   EXPECT_EQ(h.position, o + h.distance * d);
   EXPECT_EQ(h.uv, glm::vec2(h.position.x, h.position.y));
   EXPECT_EQ(h.normal, glm::vec3(0, 0, 1));

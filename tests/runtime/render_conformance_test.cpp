@@ -5,7 +5,7 @@
 // the share of pixels within 2e-3 of llvmpipe in R, G and B must be at least softpipe's
 // share against llvmpipe and at least 99% on shaders without sine-based hashes.
 //
-// softpipe needs 6-13 s for a full 960x640 frame of the heavier shaders, too slow for CI,
+// softpipe is far too slow for CI on a full 960x640 frame of the heavier shaders,
 // so the "at least softpipe" comparison is made on a matched sample: the 192x128 grid of
 // pixel centres at every 5th column and row (24576 pixels), where both softpipe's and
 // our share against llvmpipe are measured. The 99% bar is checked on the full frame.
@@ -86,7 +86,9 @@ TEST_P(RenderConformance, RendererAgreesWithMesaAsWellAsSoftpipeDoes) {
 
   CompileResult compiled = compile_file(shader);
   ASSERT_TRUE(compiled.ok()) << "our compiler rejects " << shader << ":\n" << compiled.format_diagnostics();
-  Renderer renderer(*compiled.program, SceneSettings{});
+  SceneSettings scene;
+  scene.textures = tools::declared_textures(shader);
+  Renderer renderer(*compiled.program, scene);
   RenderRequest request;
   request.image_width = request.width = kWidth;
   request.image_height = request.height = kHeight;
@@ -96,7 +98,8 @@ TEST_P(RenderConformance, RendererAgreesWithMesaAsWellAsSoftpipeDoes) {
   request.jitter_channels = false;
   std::vector<float> ours = to_mesa_layout(renderer.render(request));
 
-  MesaResult llvmpipe = tools::run_mesa_render(mesa_render_binary(), shader, "llvmpipe", full_frame());
+  MesaResult llvmpipe =
+      tools::run_mesa_render(mesa_render_binary(), shader, "llvmpipe", full_frame(), 0, 0, scene.textures);
   if (llvmpipe.status == MesaResult::Status::NoContext)
     GTEST_SKIP() << "Mesa cannot create an OSMesa GL 3.3 context with llvmpipe here: " << llvmpipe.log;
   ASSERT_EQ(llvmpipe.status, MesaResult::Status::Ok) << "Mesa rejects " << shader << ":\n" << llvmpipe.log;
@@ -108,7 +111,7 @@ TEST_P(RenderConformance, RendererAgreesWithMesaAsWellAsSoftpipeDoes) {
     grid.y0 = (kHeight - grid.rows) / 2 & ~1;
     grid.stride_x = grid.stride_y = 1;
   }
-  MesaResult softpipe = tools::run_mesa_render(mesa_render_binary(), shader, "softpipe", grid);
+  MesaResult softpipe = tools::run_mesa_render(mesa_render_binary(), shader, "softpipe", grid, 0, 0, scene.textures);
   if (softpipe.status == MesaResult::Status::NoContext)
     GTEST_SKIP() << "Mesa cannot create an OSMesa GL 3.3 context with softpipe here: " << softpipe.log;
   ASSERT_EQ(softpipe.status, MesaResult::Status::Ok) << softpipe.log;

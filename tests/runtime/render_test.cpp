@@ -61,7 +61,7 @@ Program screen_program() {
   return std::move(m.p);
 }
 
-// Reads every per-pixel input of DESIGN.md.
+// Reads every per-pixel input of docs/ARCHITECTURE.md §3.
 Program geometry_program() {
   ProgramMaker m;
   auto in = [&](const char* name, int c) { return m.input(name, c, InputKind::PerPixel); };
@@ -124,9 +124,10 @@ void expect_bitwise(float a, float b, const std::string& what) {
 void expect_matches_interpreter(const Program& p, const SceneSettings& scene, const RenderRequest& r, const Frame& f,
                                 const ImageTextureSampler* textures = nullptr) {
   const size_t n = size_t(f.width) * f.height;
-  TextureLookup lookup = [&](int ch, int comp, float u, float v, float lod) {
+  TextureLookup lookup = [&](int ch, int comp, float u, float v, float lod, bool fetch) {
     float o = 0;
-    textures->sample(ch, comp, &u, &v, &lod, 1, &o);
+    if (fetch) textures->fetch(ch, comp, &u, &v, &lod, 1, &o);
+    else textures->sample(ch, comp, &u, &v, &lod, 1, &o);
     return o;
   };
   const SceneGeometry geometry(scene.geometry);

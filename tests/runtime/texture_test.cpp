@@ -2,7 +2,9 @@
 // row convention of files, mip levels for textureLod, and clear errors for missing files.
 #include "runtime/texture.h"
 
+#include <array>
 #include <chrono>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
@@ -49,6 +51,28 @@ TEST(Texture, MipLevelsForTextureLod) {
   EXPECT_FLOAT_EQ(t.sample(0, 0.3f, 0.9f, 7), 2.5f);    // clamped to the last level
   EXPECT_FLOAT_EQ(t.sample(0, 0.25f, 0.25f, 0.5f), 0.5f * (1.0f + 2.5f));
   EXPECT_EQ(t.sample(0, 0.25f, 0.25f, -3), 1.0f);       // clamped to level 0
+}
+
+TEST(Texture, TexelFetchReadsExactTexelsAndZeroOutside) {
+  const Texture t = four_texels();
+  EXPECT_EQ(t.fetch(0, 0, 0, 0), 1.0f);
+  EXPECT_EQ(t.fetch(0, 1, 0, 0), 2.0f);
+  EXPECT_EQ(t.fetch(1, 0, 1, 0), 30.0f);
+  EXPECT_EQ(t.fetch(0, 0, 0, 1), 2.5f);  // the 1x1 level
+  // Outside the level, the chain or the components: 0, never a wrapped or clamped texel.
+  for (const auto& [x, y, level] : std::vector<std::array<float, 3>>{
+           {2, 0, 0}, {-1, 0, 0}, {0, 2, 0}, {1, 0, 1}, {0, 0, 2}, {0, 0, -1}, {NAN, 0, 0}, {3e9f, 0, 0}})
+    EXPECT_EQ(t.fetch(0, x, y, level), 0.0f) << x << "," << y << " level " << level;
+  EXPECT_EQ(t.fetch(4, 0, 0, 0), 0.0f);
+  ImageTextureSampler sampler;
+  sampler.set(2, four_texels());
+  const float x[] = {1, 0}, y[] = {1, 5}, level[] = {0, 0};
+  float out[2], unbound[2];
+  sampler.fetch(2, 0, x, y, level, 2, out);
+  sampler.fetch(0, 0, x, y, level, 2, unbound);
+  EXPECT_EQ(out[0], 4.0f);
+  EXPECT_EQ(out[1], 0.0f);
+  EXPECT_EQ(unbound[0], 0.0f);
 }
 
 TEST(Texture, FileRowsAreFlippedSoVZeroIsTheBottom) {

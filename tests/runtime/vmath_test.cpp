@@ -155,7 +155,7 @@ TEST(VmathTest, SinAndCosOfRunsEqualGlibcForEveryLength) {
   }
 }
 
-// Every float (about 80 s): the check behind vmath.h's "all 2^32 floats". Run with
+// Every float (a long run, so disabled): the check behind vmath.h's "all 2^32 floats". Run with
 // --gtest_also_run_disabled_tests --gtest_filter='*EveryFloat*' after touching sin/cos or
 // on another C library.
 TEST(VmathTest, DISABLED_SinAndCosEqualGlibcForEveryFloat) {
@@ -204,7 +204,7 @@ size_t sqrt_mismatches(uint64_t stride) {
   return bad;
 }
 TEST(VmathTest, SqrtNewtonHalfIsExactOnEvery97thFloat) { EXPECT_EQ(sqrt_mismatches(97), 0u); }
-// Every float through both halves (a few seconds): after touching vm::sqrt, or on another CPU
+// Every float through both halves (slow, so disabled): after touching vm::sqrt, or on another CPU
 // (vrsqrt14ps' values are the implementation's, within 2^-14).
 TEST(VmathTest, DISABLED_SqrtNewtonHalfIsExactForEveryFloat) { EXPECT_EQ(sqrt_mismatches(1), 0u); }
 

@@ -4,6 +4,9 @@
 #pragma once
 
 #include <algorithm>
+#include <array>
+#include <fstream>
+#include <sstream>
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -24,6 +27,24 @@ inline bool takes_derivatives(const Program& program) {
   for (const InputSlot& slot : program.inputs)
     if (slot.kind == InputKind::QuadParity) return true;
   return false;
+}
+
+// The textures a conformance shader reads, from its header comment's "Textures:" line, e.g.
+// "// Textures: iChannel0=shaders/textures/tiles.png" (paths from the repository root, one
+// binding per channel, separated by spaces): index N holds iChannelN's absolute path or "".
+inline std::array<std::string, 4> declared_textures(const std::string& shader_path) {
+  std::array<std::string, 4> textures;
+  std::ifstream in(shader_path);
+  std::string line;
+  for (int n = 0; n < 20 && std::getline(in, line); ++n) {
+    const size_t at = line.find("Textures:");
+    if (at == std::string::npos) continue;
+    std::istringstream words(line.substr(at + 9));
+    for (std::string w; words >> w;)
+      if (w.size() > 10 && w.rfind("iChannel", 0) == 0 && w[8] >= '0' && w[8] <= '3' && w[9] == '=')
+        textures[size_t(w[8] - '0')] = std::string(SHADETRACE_SOURCE_DIR) + "/" + w.substr(10);
+  }
+  return textures;
 }
 
 inline std::vector<std::string> conformance_shaders() {

@@ -53,10 +53,12 @@ inline std::string shell_quote(const std::string& s) {
 }
 
 // Runs `binary` (mesa_render) with GALLIUM_DRIVER=driver. threads > 0 sets LP_NUM_THREADS
-// (llvmpipe's rasteriser threads); repeat > 0 also times that many renders.
+// (llvmpipe's rasteriser threads); repeat > 0 also times that many renders. textures[N],
+// when not empty, is bound as iChannelN (an 8-bit PNG).
 inline MesaResult run_mesa_render(const std::string& binary, const std::string& shader,
                                   const std::string& driver, const MesaSampling& s,
-                                  int repeat = 0, int threads = 0) {
+                                  int repeat = 0, int threads = 0,
+                                  const std::array<std::string, 4>& textures = {}) {
   MesaResult result;
   if (!std::filesystem::exists(binary)) {
     result.status = MesaResult::Status::NoContext;
@@ -76,6 +78,8 @@ inline MesaResult run_mesa_render(const std::string& binary, const std::string& 
       << " --stride-y " << s.stride_y << " --time " << s.time << " --frame " << s.frame
       << " --out " << shell_quote(out.string());
   if (repeat > 0) cmd << " --repeat " << repeat;
+  for (size_t n = 0; n < textures.size(); ++n)
+    if (!textures[n].empty()) cmd << " --texture " << shell_quote(std::to_string(n) + "=" + textures[n]);
   cmd << " 2>&1";
   FILE* pipe = popen(cmd.str().c_str(), "r");
   if (!pipe) {

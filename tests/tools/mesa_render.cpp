@@ -42,6 +42,7 @@ struct Options {
   int frame = 0;
   std::vector<float> mouse{0, 0, 0, 0};
   std::string out, png;
+  std::vector<std::string> textures;  // "N=FILE": iChannelN
   int repeat = 0;
   bool verbose = false;
 };
@@ -136,6 +137,49 @@ void set_uniforms(GLuint program, const Options& o) {
   glUniform2f(loc("st_stride"), o.stride_x, o.stride_y);
 }
 
+// Binds each "N=FILE" (an 8-bit PNG) as iChannelN the way runtime/texture.h samples it:
+// values normalised to [0, 1] and stored as floats (so that filtering is done in float, as
+// ours is), the file's bottom row at v = 0, grey as RGB, missing alpha 1, bilinear with
+// repeat wrap and no mip levels (texture() and textureLod(..., 0.0) read level 0), and
+// iChannelResolution[N] set to its size. Texture unit N + 1 (unit 0 holds the framebuffer's).
+void bind_textures(GLuint program, const std::vector<std::string>& bindings) {
+  for (const std::string& binding : bindings) {
+    const size_t eq = binding.find('=');
+    if (eq != 1 || binding[0] < '0' || binding[0] > '3')
+      fail("--texture '" + binding + "': expected N=FILE with N in 0-3");
+    const int channel = binding[0] - '0';
+    const std::string path = binding.substr(2);
+    png_image image{};
+    image.version = PNG_IMAGE_VERSION;
+    if (!png_image_begin_read_from_file(&image, path.c_str())) fail("cannot read texture '" + path + "': " + image.message);
+    image.format = PNG_FORMAT_RGBA;
+    const int w = static_cast<int>(image.width), h = static_cast<int>(image.height);
+    std::vector<unsigned char> bytes(PNG_IMAGE_SIZE(image));
+    if (!png_image_finish_read(&image, nullptr, bytes.data(), 0, nullptr))
+      fail("cannot read texture '" + path + "': " + image.message);
+    std::vector<float> texels(bytes.size());
+    for (int y = 0; y < h; ++y)  // GL's first row is v = 0: the file's bottom row
+      for (size_t i = 0; i < static_cast<size_t>(w) * 4; ++i)
+        texels[static_cast<size_t>(y) * w * 4 + i] = bytes[static_cast<size_t>(h - 1 - y) * w * 4 + i] / 255.0f;
+    GLuint texture = 0;
+    glGenTextures(1, &texture);
+    glActiveTexture(GL_TEXTURE1 + channel);
+    glBindTexture(GL_TEXTURE_2D, texture);
+    glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
+    glTexImage2D(GL_TEXTURE_2D, 0, GL_RGBA32F, w, h, 0, GL_RGBA, GL_FLOAT, texels.data());
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_LINEAR);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_REPEAT);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_REPEAT);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAX_LEVEL, 0);
+    const std::string sampler = "iChannel" + std::to_string(channel);
+    const std::string resolution = "iChannelResolution[" + std::to_string(channel) + "]";
+    glUniform1i(glGetUniformLocation(program, sampler.c_str()), 1 + channel);
+    glUniform3f(glGetUniformLocation(program, resolution.c_str()), static_cast<float>(w), static_cast<float>(h), 1.0f);
+  }
+  glActiveTexture(GL_TEXTURE0);
+}
+
 void draw_and_finish() {
   glDrawArrays(GL_TRIANGLES, 0, 3);
   glFinish();
@@ -202,6 +246,7 @@ int main(int argc, char** argv) {
   app.add_option("--mouse", o.mouse, "iMouse (4 values)")->expected(4);
   app.add_option("--out", o.out, "raw float32 RGBA output file");
   app.add_option("--png", o.png, "8-bit PNG preview");
+  app.add_option("--texture", o.textures, "bind an 8-bit PNG as iChannelN: N=FILE (repeatable)");
   app.add_option("--repeat", o.repeat, "time N renders after a warm-up; print the median ms")
       ->check(CLI::Range(0, 100000));
   app.add_flag("--verbose", o.verbose, "print the GL renderer string to stderr");
@@ -241,6 +286,7 @@ int main(int argc, char** argv) {
   glViewport(0, 0, o.width, o.height);
   glDisable(GL_DITHER);
   set_uniforms(program, o);
+  bind_textures(program, o.textures);
 
   draw_and_finish();  // also the warm-up: llvmpipe JIT-compiles the shader on first draw
   if (o.repeat > 0) {
