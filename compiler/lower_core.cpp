@@ -5,20 +5,9 @@
 
 #include "compiler/lowering.h"
 #include "compiler/parser.h"
+#include "compiler/shader_inputs.h"
 
 namespace st {
-
-namespace {
-
-struct PerPixelInput {
-  const char* name;
-  int size;
-};
-constexpr PerPixelInput kPerPixelInputs[] = {{"rayOrigin", 3}, {"rayDir", 3},      {"hitMask", 1},
-                                             {"hitPosition", 3}, {"hitNormal", 3}, {"hitUV", 2},
-                                             {"hitDistance", 1}, {"lightDir", 3}};
-
-}  // namespace
 
 Lowerer::Lowerer(const TranslationUnit& tu, DiagnosticSink& diags, const CompileOptions& options, Program& program)
     : tu_(tu), diags_(diags), options_(options), program_(program), builder_(program.graph) {
@@ -450,21 +439,19 @@ void Lowerer::lower_global_variable(const Stmt& decl) {
       continue;
     }
     if (decl.qualifier == Qualifier::In) {
-      const PerPixelInput* known = nullptr;
-      for (const PerPixelInput& p : kPerPixelInputs)
-        if (d.name == p.name) known = &p;
+      const PerPixelInput* known = find_per_pixel_input(d.name);
       if (!known) {
         std::vector<std::string> names;
         for (const PerPixelInput& p : kPerPixelInputs) names.push_back(p.name);
         std::string hint = closest_name(d.name, names);
         diags_.error(d.loc, "unknown per-pixel input '" + d.name + "'" +
-                                (hint.empty() ? std::string("; the renderer provides rayOrigin, rayDir, hitMask, "
-                                                            "hitPosition, hitNormal, hitUV, hitDistance, lightDir")
+                                (hint.empty() ? "; the renderer provides " + per_pixel_input_names()
                                               : "; did you mean '" + hint + "'?"));
         declare_poisoned(d.name, d.loc);
         continue;
       }
-      TypeDesc want = known->size == 1 ? TypeDesc::scalar(Base::Float) : TypeDesc::vec(Base::Float, known->size);
+      TypeDesc want =
+          known->components == 1 ? TypeDesc::scalar(Base::Float) : TypeDesc::vec(Base::Float, known->components);
       if (!(t == want)) {
         diags_.error(d.loc, "per-pixel input '" + d.name + "' must have type '" + tname(want) + "'");
         continue;

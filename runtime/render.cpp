@@ -13,6 +13,7 @@
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
 
+#include "compiler/shader_inputs.h"
 #include "runtime/executor.h"
 #include "runtime/geometry.h"
 #include "runtime/rng.h"
@@ -37,17 +38,16 @@ enum Field : int {
   kFieldCount
 };
 
-struct PerPixelInput {
-  const char* name;
-  int first_field;
-  int components;
-};
-// docs/ARCHITECTURE.md §3, "Contracts between the layers".
-constexpr PerPixelInput kPerPixelInputs[] = {
-    {"rayOrigin", kOriginX, 3},  {"rayDir", kDirX, 3},        {"hitMask", kHitMask, 1},
-    {"hitPosition", kPosX, 3},   {"hitNormal", kNormalX, 3},  {"hitUV", kU, 2},
-    {"hitDistance", kDistance, 1}, {"lightDir", kLightX, 3},
-};
+// The shader inputs' planes follow compiler/shader_inputs.h's order, after the fragment
+// coordinate and the quad parity (docs/ARCHITECTURE.md §3).
+constexpr int kFirstInputField = kOriginX;
+constexpr int input_field(const char* name) { return kFirstInputField + per_pixel_input_offset(name); }
+static_assert(input_field("rayOrigin") == kOriginX && input_field("rayDir") == kDirX &&
+                  input_field("hitMask") == kHitMask && input_field("hitPosition") == kPosX &&
+                  input_field("hitNormal") == kNormalX && input_field("hitUV") == kU &&
+                  input_field("hitDistance") == kDistance && input_field("lightDir") == kLightX &&
+                  input_field("lightDir") + 3 == kFieldCount,
+              "Field must list compiler/shader_inputs.h's inputs in its order");
 
 bool is_hit_field(int f) { return f >= kHitMask && f <= kDistance; }
 
@@ -184,14 +184,11 @@ Renderer::Renderer(const Program& program, const SceneSettings& scene)
         field = slot.component == 0 ? kQuadX : kQuadY;
         break;
       case InputKind::PerPixel: {
-        const PerPixelInput* known = nullptr;
-        for (const PerPixelInput& p : kPerPixelInputs)
-          if (slot.name == p.name) known = &p;
+        const PerPixelInput* known = find_per_pixel_input(slot.name);
         if (!known || slot.component < 0 || slot.component >= known->components)
           throw std::runtime_error("shader declares per-pixel input '" + slot.name +
-                                   "', which the renderer does not provide (known: rayOrigin rayDir hitMask "
-                                   "hitPosition hitNormal hitUV hitDistance lightDir)");
-        field = known->first_field + slot.component;
+                                   "', which the renderer does not provide (known: " + per_pixel_input_names() + ")");
+        field = kFirstInputField + per_pixel_input_offset(slot.name) + slot.component;
         break;
       }
     }

@@ -63,7 +63,7 @@ struct DenoiseConfig {
   int warmup_steps = 0;
   // The trace (shader_setup.h TraceChoice): "shader" = the settings' released subsampling.
   std::string trace_strategy = "uniform";
-  int trace_target = 200;
+  int trace_target = kDefaultTraceLength;
   std::string trace_order = "program";
   // Ablation switches (both true is the released behaviour): ours sees every RGBx input;
   // whitening uses the released edge cases (runtime/whitening.h).

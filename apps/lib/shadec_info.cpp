@@ -98,7 +98,7 @@ void print_trace(const Program& p) { std::printf("candidate trace length: %zu\n"
 
 struct TraceInfoOptions {
   std::string trace = "uniform";  // STRATEGY[:TARGET]
-  int target = 200;
+  int target = kDefaultTraceLength;
   std::vector<std::string> disabled_passes;
   std::string dump_after, trace_order = "program";
   bool time_passes = false, emulate_branches = false, manifest = false;
@@ -109,7 +109,7 @@ void add_trace_options(CLI::App& app, TraceInfoOptions& t) {
   app.add_option("--trace", t.trace,
                  "trace strategy STRATEGY[:TARGET]: uniform, stratified[:K], loop[:K], first, last, first_last, mean_var, cluster, "
                  "ranked:FILE, ranked_low:FILE, full (default uniform)");
-  app.add_option("--trace-target", t.target, "target trace length (default 200)");
+  app.add_option("--trace-target", t.target, "target trace length")->capture_default_str();
   app.add_option("--disable-pass", t.disabled_passes, "switch a trace pass off (repeatable)");
   app.add_option("--dump-after", t.dump_after, "print the program and trace after this trace pass");
   app.add_flag("--time-passes", t.time_passes, "print the time each trace pass took");

@@ -48,7 +48,7 @@ struct Options {
   std::string shader, output, png, geometry, settings, trace = "uniform", split = "train";
   std::string camera_pos, camera_angles, fov, compression = "auto";
   std::vector<std::string> textures;  // "N=FILE" or "iChannelN=FILE"
-  int width = 0, height = 0, spp = 1, frame = 0, threads = 0, margin = 0, trace_target = 200;
+  int width = 0, height = 0, spp = 1, frame = 0, threads = 0, margin = 0, trace_target = kDefaultTraceLength;
   uint64_t seed = 0;
   int64_t camera_seed = -1;
   std::optional<float> time, sigma;  // unset: the settings' or the camera draw's
@@ -312,7 +312,7 @@ int shadec_render(int argc, char** argv) {
   app.add_flag("--no-settings", o.no_settings, "ignore the settings file beside the shader");
   app.add_option("--trace", o.trace, "trace strategy STRATEGY[:TARGET] (uniform, loop:K, first, last, "
                                       "first_last, mean_var, cluster, ranked:FILE, full)");
-  app.add_option("--trace-target", o.trace_target, "target trace length (default 200)");
+  app.add_option("--trace-target", o.trace_target, "target trace length")->capture_default_str();
   app.add_flag("--no-trace", o.no_trace, "write colour and aux only");
   app.add_flag("--emulate-branches", o.emulate_branches, "zero the trace values of branches not taken");
   app.add_flag("--half", o.half, "16-bit float channels");

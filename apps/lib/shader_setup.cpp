@@ -16,23 +16,6 @@ std::vector<CameraSample> DenoiseScene::views(const std::string& split, int coun
   return sample_cameras(cameras, split, count, seed);
 }
 
-namespace {
-
-// Workaround (reported to the lead): the front end records a loop-carried value that has no
-// node (e.g. a loop counter folded to constants) with kNoNode in CarriedValue::after, which
-// the loop-class pass dereferences. Such a value carries nothing to classify, so drop it
-// before the trace passes run.
-void drop_nodeless_carried_values(Program& program) {
-  for (LoopInfo& loop : program.loops)
-    std::erase_if(loop.carried, [](const CarriedValue& v) {
-      for (NodeId a : v.after)
-        if (a == kNoNode) return true;
-      return false;
-    });
-}
-
-}  // namespace
-
 DenoiseScene load_denoise_scene(const std::string& shader_path, const TraceChoice& trace) {
   DenoiseScene s;
   s.shader_path = shader_path;
@@ -41,7 +24,6 @@ DenoiseScene load_denoise_scene(const std::string& shader_path, const TraceChoic
   CompileResult compiled = compile_file(shader_path);
   if (!compiled.ok()) throw_compile_failure(compiled);
 
-  drop_nodeless_carried_values(*compiled.program);
   // The settings' trace block describes the full shader, not its simplified variant.
   const bool settings_trace = trace.strategy == "shader";
   const bool is_main_shader = std::filesystem::equivalent(settings.shader_path, shader_path);

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "compiler/ir.h"
+#include "compiler/passes/pipeline.h"
 #include "runtime/camera.h"
 #include "runtime/camera_sampler.h"
 #include "runtime/render.h"
@@ -19,7 +20,7 @@ namespace st {
 // is a strategy of compiler/passes/subsample.h with every_nth 1.
 struct TraceChoice {
   std::string strategy = "uniform";
-  int target = 200;
+  int target = kDefaultTraceLength;
   std::string order = "program";  // program | depth_first
   bool ours_includes_rgbx = true;  // subsampling keeps colour and aux; false only for the ablation
 };

@@ -6,6 +6,7 @@
 #include <string>
 
 #include "compiler/interpreter.h"
+#include "compiler/shader_inputs.h"
 
 namespace st {
 namespace {
@@ -44,15 +45,16 @@ std::vector<Value> random_inputs(const Program& p, std::mt19937_64& rng, const s
     if (s.kind == InputKind::Uniform) v = uniforms[i];
     else if (s.kind == InputKind::FragCoord) v = frag[std::min(c, 1)];
     else if (s.kind == InputKind::QuadParity) v = std::floor(frag[std::min(c, 1)]) - 2 * std::floor(frag[std::min(c, 1)] / 2);
+    else if (const PerPixelInput* in = find_per_pixel_input(s.name); in && in->from_hit && !hit_mask) v = 0.0f;
     else if (s.name == "rayDir") v = component(dir, c);
     else if (s.name == "rayOrigin") v = component(origin, c);
-    else if (s.name == "hitMask") v = hit_mask ? 1.0f : 0.0f;
-    else if (s.name == "hitPosition") v = hit_mask ? component(hit, c) : 0.0f;
-    else if (s.name == "hitNormal") v = hit_mask ? component(normal, c) : 0.0f;
-    else if (s.name == "hitUV") v = hit_mask ? uv[std::min(c, 1)] : 0.0f;
-    else if (s.name == "hitDistance") v = hit_mask ? distance : 0.0f;
+    else if (s.name == "hitMask") v = 1.0f;
+    else if (s.name == "hitPosition") v = component(hit, c);
+    else if (s.name == "hitNormal") v = component(normal, c);
+    else if (s.name == "hitUV") v = uv[std::min(c, 1)];
+    else if (s.name == "hitDistance") v = distance;
     else if (s.name == "lightDir") v = component(light, c);
-    else v = 2 * u01(rng) - 1;
+    else v = 2 * u01(rng) - 1;  // an input added to compiler/shader_inputs.h and not yet here
     switch (s.type) {
       case Type::F32: values[i] = Value::f(v); break;
       case Type::I32: values[i] = Value::i(static_cast<int32_t>(v)); break;

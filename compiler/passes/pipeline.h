@@ -15,10 +15,13 @@
 
 namespace st {
 
+// The target trace length of every tool unless told otherwise: the paper's (§3.2).
+inline constexpr int kDefaultTraceLength = 200;
+
 struct TracePipelineOptions {
   std::vector<std::string> disabled_passes;  // by pass name (see trace_pass_names())
   std::string strategy = "uniform";          // uniform|stratified[:K]|loop:K|first|last|first_last|mean_var|cluster|ranked:FILE|full
-  int target = 200;                          // target trace length
+  int target = kDefaultTraceLength;          // target trace length
   int every_nth = 1;                         // keep every n-th candidate before de-duplication
   bool keep_outputs = true;                  // subsampling keeps colour and aux (subsample.h)
   bool emulate_branches = false;             // Appendix G: zero values of branches not taken / finished loops

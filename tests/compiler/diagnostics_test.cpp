@@ -114,13 +114,13 @@ void mainImage(out vec4 fragColor, in vec2 fragCoord) {
     fragColor = texture2D(iChannel0, fragCoord);
                 ^
 )diag"},
-    {"texel_fetch",
+    {"texture_grad",
      R"glsl(void mainImage(out vec4 fragColor, in vec2 fragCoord) {
-  fragColor = texelFetch(iChannel0, ivec2(fragCoord), 0);
+  fragColor = textureGrad(iChannel0, fragCoord, vec2(1.0), vec2(1.0));
 }
 )glsl",
-     R"diag(test.glsl:2:15: error: built-in 'texelFetch' is not supported: of the texture functions only texture and textureLod are
-    fragColor = texelFetch(iChannel0, ivec2(fragCoord), 0);
+     R"diag(test.glsl:2:15: error: built-in 'textureGrad' is not supported: of the texture functions only texture, textureLod, texelFetch and textureSize are
+    fragColor = textureGrad(iChannel0, fragCoord, vec2(1.0), vec2(1.0));
                 ^
 )diag"},
     {"discard",
