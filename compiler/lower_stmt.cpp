@@ -290,6 +290,15 @@ void Lowerer::lower_loop(const Stmt& s) {
     if (++total_iterations_ > kMaxTotalIterations)
       diags_.fatal(s.loc, std::string("unrolled loops exceed ") + std::to_string(kMaxTotalIterations) +
                               " iterations in total (the unroll limit)");
+    // What this iteration starts from: an iteration whose condition is constant true and
+    // that leaves every variable and the run mask as it found them repeats forever.
+    const NodeId run_at_start = run;
+    std::vector<std::vector<NodeId>> slots_at_start;
+    if (!s.loop_max) {
+      slots_at_start.resize(nvars);
+      for (size_t v = 0; v < nvars; ++v)
+        if (!before[v].empty()) slots_at_start[v] = vars_[v].slots;
+    }
     set_mask(run);
     scope_mask_[loop_scope] = run;
     for (std::vector<NodeId> todo{run}; !todo.empty();) {
@@ -299,7 +308,8 @@ void Lowerer::lower_loop(const Stmt& s) {
       if (g()[t].op == Op::And) todo.insert(todo.end(), {g()[t].arg(0), g()[t].arg(1)});
     }
     NodeId c = cb(true);
-    if (s.expr && !(s.kind == StmtKind::DoWhile && k == 0)) {
+    const bool condition_checked = s.expr && !(s.kind == StmtKind::DoWhile && k == 0);
+    if (condition_checked) {
       std::vector<const Expr*> operands;
       std::vector<NodeId> values;
       bool counted = false;
@@ -354,6 +364,15 @@ void Lowerer::lower_loop(const Stmt& s) {
     // the errors are reported once, and a step that does not compile never ends the loop,
     // which would otherwise be unrolled to the limit (seconds) only to repeat them.
     if (diags_.errors_raised() != errors_before_iteration) break;
+    if (!s.loop_max && condition_checked && is_true(c) && run == run_at_start) {
+      bool changed = false;
+      for (size_t v = 0; v < nvars && !changed; ++v) changed = !before[v].empty() && vars_[v].slots != slots_at_start[v];
+      if (!changed) {
+        diags_.error(s.loc, "loop never ends: its condition is true in every iteration and an iteration changes "
+                            "nothing (a counter that is never stepped?)");
+        break;
+      }
+    }
     // Record the carried variables' values at the end of this iteration.
     for (size_t v = 0; v < nvars; ++v) {
       if (before[v].empty()) continue;

@@ -281,6 +281,24 @@ TEST(Robustness, LoopStepThatDoesNotCompileStopsTheUnrolling) {
   EXPECT_LT(seconds_since(t0), 0.5);
 }
 
+// Found by fuzz/frontend_fuzzer: `for (int i = 0; i < 2;);` never steps its counter, and was
+// unrolled to the iteration limit (over a second under the sanitizers) before its error. An
+// iteration that changes nothing under a condition that stays true is the error at once.
+TEST(Robustness, LoopThatChangesNothingIsCaughtAtItsFirstIteration) {
+  const auto t0 = std::chrono::steady_clock::now();
+  for (const char* body : {"for (int i = 0; i < 2;);\nfragColor = vec4(1.0);",
+                           "int i = 0; float s = 0.0;\nwhile (i < 2) { s = s; }\nfragColor = vec4(s);"}) {
+    const std::string err = diagnostics_of(shader(body));
+    EXPECT_NE(err.find("loop never ends"), std::string::npos) << err;
+    EXPECT_EQ(err.find("iterations"), std::string::npos) << err;
+  }
+  EXPECT_LT(seconds_since(t0), 0.5);
+  // A loop that changes something, or that a pragma caps, is no such loop.
+  compile_ok(shader("float s = 0.0; for (int i = 0; i < 2;) { s += 1.0; if (s > 3.0) break; }\nfragColor = vec4(s);"));
+  compile_ok(shader("int i = 0;\n#pragma shadetrace loop_max 4\nwhile (i < 2) { }\nfragColor = vec4(1.0);"));
+  compile_ok(shader("do { } while (false);\nfragColor = vec4(1.0);"));
+}
+
 // Every input the front-end fuzzer found slow or reading out of bounds (fuzz/regressions/
 // frontend/; scripts/fuzz.sh replays them under AddressSanitizer) now ends, with errors or a
 // program, well inside the fuzzer's 2 s under the sanitizers. One of them: a type name and
