@@ -16,6 +16,7 @@
 #include "compiler/passes/subsample.h"
 #include "compiler/passes/trace_order.h"
 #include "compiler/passes/trace_text.h"
+#include "compiler/validate.h"
 #if __has_include("compiler/graph_text.h")
 #include "compiler/graph_text.h"
 #define SHADETRACE_HAVE_GRAPH_TEXT 1
@@ -101,6 +102,10 @@ std::vector<PassReport> run_trace_passes(Program& program, const TracePipelineOp
       report.note = outcome.note;
     }
     reports.push_back(report);
+    if (options.validate_each_pass && !disabled)
+      if (const std::vector<std::string> problems = validate(program); !problems.empty())
+        throw std::logic_error("trace pass '" + pass.name + "' left the program invalid: " + problems.front() +
+                               (problems.size() > 1 ? " (and " + std::to_string(problems.size() - 1) + " more)" : ""));
     if (log && pass.name == options.dump_after) {
 #ifdef SHADETRACE_HAVE_GRAPH_TEXT
       *log << "# program after pass '" << pass.name << "'\n" << graph_to_text(program);

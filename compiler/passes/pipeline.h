@@ -27,6 +27,9 @@ struct TracePipelineOptions {
   bool emulate_branches = false;             // Appendix G: zero values of branches not taken / finished loops
   std::string dump_after;                    // pass name, prints graph text after it
   bool time_passes = false;
+  // Run compiler/validate.h after every pass and throw std::logic_error naming the pass
+  // that left the program invalid (the tests set it).
+  bool validate_each_pass = false;
   // Trace order before subsampling: "program" (node order, ours: a loop's iterations stay
   // together and channels follow the source, which is what a person reads in the manifest)
   // or "depth_first" (the paper's, §3.2: top-down from the outputs, docs/REPRODUCTION.md §2).
