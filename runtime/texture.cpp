@@ -112,24 +112,20 @@ ImageTextureSampler::ImageTextureSampler(const std::array<std::string, 4>& paths
   }
 }
 
+const Texture* ImageTextureSampler::bound_texture(int channel) const {
+  return channel >= 0 && channel <= 3 && bound(channel) ? &textures_[size_t(channel)] : nullptr;
+}
+
 void ImageTextureSampler::sample(int channel, int component, const float* u, const float* v, const float* lod,
                                  size_t n, float* out) const {
-  if (channel < 0 || channel > 3 || !bound(channel)) {
-    std::fill(out, out + n, 0.0f);
-    return;
-  }
-  const Texture& t = textures_[size_t(channel)];
-  for (size_t k = 0; k < n; ++k) out[k] = t.sample(component, u[k], v[k], lod ? lod[k] : 0.0f);
+  const Texture* t = bound_texture(channel);
+  for (size_t k = 0; k < n; ++k) out[k] = t ? t->sample(component, u[k], v[k], lod ? lod[k] : 0.0f) : 0.0f;
 }
 
 void ImageTextureSampler::fetch(int channel, int component, const float* x, const float* y, const float* level,
                                 size_t n, float* out) const {
-  if (channel < 0 || channel > 3 || !bound(channel)) {
-    std::fill(out, out + n, 0.0f);
-    return;
-  }
-  const Texture& t = textures_[size_t(channel)];
-  for (size_t k = 0; k < n; ++k) out[k] = t.fetch(component, x[k], y[k], level[k]);
+  const Texture* t = bound_texture(channel);
+  for (size_t k = 0; k < n; ++k) out[k] = t ? t->fetch(component, x[k], y[k], level[k]) : 0.0f;
 }
 
 }  // namespace st

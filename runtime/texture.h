@@ -59,6 +59,7 @@ class ImageTextureSampler : public TextureSampler {
              float* out) const override;
 
  private:
+  const Texture* bound_texture(int channel) const;  // nullptr: no such channel or nothing bound
   std::array<Texture, 4> textures_;
 };
 
