@@ -30,10 +30,10 @@ const std::unordered_set<std::string>& other_builtins() {
       "uintBitsToFloat", "length", "distance", "dot", "cross", "normalize", "faceforward", "reflect",
       "refract", "matrixCompMult", "outerProduct", "transpose", "determinant", "inverse", "lessThan",
       "lessThanEqual", "greaterThan", "greaterThanEqual", "equal", "notEqual", "any", "all", "not",
-      "texture", "textureLod",
+      "texture", "textureLod", "textureProj", "textureOffset",
       "dFdx", "dFdy", "fwidth", "modf",
       // recognised only to say they are not supported
-      "texelFetch", "textureSize", "textureGrad", "textureProj", "textureOffset",
+      "texelFetch", "textureSize", "textureGrad",
       "texture2D", "frexp", "ldexp", "packUnorm2x16", "unpackUnorm2x16", "packHalf2x16",
       "unpackHalf2x16", "packSnorm2x16", "unpackSnorm2x16", "fma"};
   return s;
@@ -75,24 +75,57 @@ NodeId Lowerer::determinant_nodes(const std::vector<NodeId>& m, int n) {
   return acc;
 }
 
+// texture(s, uv [, bias]), textureLod(s, uv, lod), textureProj(s, vec3 | vec4 [, bias]) and
+// textureOffset(s, uv, ivec2 [, bias]): one bilinear lookup at a level (texture reads level 0,
+// plus its bias; compiler/LANGUAGE.md).
 RValue Lowerer::texture_call(const std::string& name, std::vector<RValue>& args, SourceLoc loc) {
-  bool lod = name == "textureLod";
-  if (args.size() != (lod ? 3u : 2u) || args[0].type.base != Base::Sampler || args[0].type.is_array() ||
-      !(args[1].type == TypeDesc::vec(Base::Float, 2)) ||
-      (lod && !(args[2].type == TypeDesc::scalar(Base::Float)))) {
-    if (!lod && args.size() == 3)
-      diags_.error(loc, "texture() with a bias argument is not supported; use textureLod(sampler, uv, lod)");
-    else
-      return builtin_error(name, args, loc);
-    return error_value();
+  const TypeDesc f1 = TypeDesc::scalar(Base::Float), v2 = TypeDesc::vec(Base::Float, 2);
+  auto is = [&](size_t i, const TypeDesc& t) { return i < args.size() && args[i].type == t; };
+  bool ok = !args.empty() && args[0].type.base == Base::Sampler && !args[0].type.is_array();
+  size_t fixed = 2;  // the arguments before an optional bias
+  if (name == "textureLod") {
+    ok = ok && is(1, v2) && is(2, f1);
+    fixed = 3;
+  } else if (name == "textureOffset") {
+    ok = ok && is(1, v2) && is(2, TypeDesc::vec(Base::Int, 2));
+    fixed = 3;
+  } else if (name == "textureProj") {
+    ok = ok && (is(1, TypeDesc::vec(Base::Float, 3)) || is(1, TypeDesc::vec(Base::Float, 4)));
+  } else {
+    ok = ok && is(1, v2);
   }
+  const bool bias = name != "textureLod" && args.size() == fixed + 1 && is(fixed, f1);
+  if (!ok || (args.size() != fixed && !bias)) return builtin_error(name, args, loc);
   const int channel = sampler_channel(args[0], loc);
   if (channel < 0) return error_value();
-  NodeId level = lod ? args[2].s[0] : cf(0.0f);
+  NodeId u = args[1].s[0], v = args[1].s[1];
+  if (name == "textureProj") {
+    const NodeId q = args[1].s.back();  // p.z of a vec3, p.w of a vec4
+    u = mk(Op::Div, Type::F32, {u, q});
+    v = mk(Op::Div, Type::F32, {v, q});
+  } else if (name == "textureOffset") {  // the offset is in texels of level 0
+    for (int c = 0; c < 2; ++c) {
+      const NodeId size = channel_resolution(channel, c, loc);
+      if (size == kNoNode) return error_value();
+      NodeId& coord = c == 0 ? u : v;
+      coord = mk(Op::Add, Type::F32, {coord, mk(Op::Div, Type::F32, {mk(Op::Convert, Type::F32, {args[2].s[size_t(c)]}), size})});
+    }
+  }
+  const NodeId level = name == "textureLod" ? args[2].s[0] : bias ? args[fixed].s[0] : cf(0.0f);
   RValue r{TypeDesc::vec(Base::Float, 4), {}};
-  for (int c = 0; c < 4; ++c)
-    r.s.push_back(mk(Op::Texture, Type::F32, {args[1].s[0], args[1].s[1], level}, uint32_t(channel * 4 + c)));
+  for (int c = 0; c < 4; ++c) r.s.push_back(mk(Op::Texture, Type::F32, {u, v, level}, uint32_t(channel * 4 + c)));
   return r;
+}
+
+// Component `component` (0: width, 1: height) of iChannelResolution[channel], a float;
+// kNoNode after an error.
+NodeId Lowerer::channel_resolution(int channel, int component, SourceLoc loc) {
+  const int var = lookup("iChannelResolution");
+  if (var < 0 || vars_[size_t(var)].kind != VarKind::Input) {
+    diags_.error(loc, "this texture function needs the built-in iChannelResolution, which a declaration here hides");
+    return kNoNode;
+  }
+  return input_node(vars_[size_t(var)], channel * 3 + component);
 }
 
 // The sampler argument's channel (a constant: iChannel0-3, also through `in` parameters),
@@ -132,14 +165,11 @@ RValue Lowerer::texture_size(std::vector<RValue>& args, SourceLoc loc) {
     return builtin_error("textureSize", args, loc);
   const int channel = sampler_channel(args[0], loc);
   if (channel < 0) return error_value();
-  const int var = lookup("iChannelResolution");
-  if (var < 0 || vars_[size_t(var)].kind != VarKind::Input) {
-    diags_.error(loc, "textureSize needs the built-in iChannelResolution, which a declaration here hides");
-    return error_value();
-  }
   RValue r{TypeDesc::vec(Base::Int, 2), {}};
   for (int c = 0; c < 2; ++c) {
-    const NodeId extent = mk(Op::Convert, Type::I32, {input_node(vars_[size_t(var)], channel * 3 + c)});
+    const NodeId resolution = channel_resolution(channel, c, loc);
+    if (resolution == kNoNode) return error_value();
+    const NodeId extent = mk(Op::Convert, Type::I32, {resolution});
     const NodeId halved = mk(Op::Max, Type::I32, {mk(Op::Shr, Type::I32, {extent, args[1].s[0]}), ci(1)});
     r.s.push_back(mk(Op::Min, Type::I32, {extent, halved}));  // an unbound channel stays 0
   }
@@ -160,12 +190,8 @@ std::optional<RValue> Lowerer::builtin_call(const std::string& name, std::vector
       {"frexp", "is not in GLSL ES 3.00 (Shadertoy's WebGL 2 language; ES 3.10 added it)"},
       {"ldexp", "is not in GLSL ES 3.00 (Shadertoy's WebGL 2 language; ES 3.10 added it)"},
       {"texture2D", "is GLSL ES 1.00's name; in GLSL ES 3.00 it is texture(sampler, uv)"},
-      {"textureGrad", "is not supported: of the texture functions only texture, textureLod, texelFetch and "
-                      "textureSize are"},
-      {"textureProj", "is not supported: of the texture functions only texture, textureLod, texelFetch and "
-                      "textureSize are"},
-      {"textureOffset", "is not supported: of the texture functions only texture, textureLod, texelFetch and "
-                        "textureSize are"},
+      {"textureGrad", "is not supported (the texture functions: texture, textureLod, textureProj, "
+                      "textureOffset, texelFetch, textureSize)"},
       {"packUnorm2x16", "is not supported (no packing built-ins)"},
       {"unpackUnorm2x16", "is not supported (no packing built-ins)"},
       {"packSnorm2x16", "is not supported (no packing built-ins)"},
@@ -451,7 +477,8 @@ std::optional<RValue> Lowerer::builtin_call(const std::string& name, std::vector
     return RValue{TypeDesc::scalar(Base::Bool), {acc}};
   }
   if (name == "textureSize") return texture_size(args, loc);
-  if (name == "texture" || name == "textureLod" || name == "texelFetch") {
+  if (name == "texture" || name == "textureLod" || name == "textureProj" || name == "textureOffset" ||
+      name == "texelFetch") {
     if (n >= 1 && args[0].type.base == Base::Sampler) begin_bb();
     RValue r = name == "texelFetch" ? texel_fetch(args, loc) : texture_call(name, args, loc);
     if (!r.ok()) {

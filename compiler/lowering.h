@@ -189,6 +189,7 @@ class Lowerer {
   RValue texel_fetch(std::vector<RValue>& args, SourceLoc loc);
   RValue texture_size(std::vector<RValue>& args, SourceLoc loc);
   int sampler_channel(const RValue& sampler, SourceLoc loc);
+  NodeId channel_resolution(int channel, int component, SourceLoc loc);
 
   // ---- derivatives (lower_derivatives.cpp) ----
   struct Neighbour {

@@ -119,7 +119,7 @@ void mainImage(out vec4 fragColor, in vec2 fragCoord) {
   fragColor = textureGrad(iChannel0, fragCoord, vec2(1.0), vec2(1.0));
 }
 )glsl",
-     R"diag(test.glsl:2:15: error: built-in 'textureGrad' is not supported: of the texture functions only texture, textureLod, texelFetch and textureSize are
+     R"diag(test.glsl:2:15: error: built-in 'textureGrad' is not supported (the texture functions: texture, textureLod, textureProj, textureOffset, texelFetch, textureSize)
     fragColor = textureGrad(iChannel0, fragCoord, vec2(1.0), vec2(1.0));
                 ^
 )diag"},
