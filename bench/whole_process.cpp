@@ -28,6 +28,8 @@
 
 #include <CLI/CLI.hpp>
 
+#include "tests/tools/conformance_suite.h"
+
 extern char** environ;
 
 namespace {
@@ -111,9 +113,18 @@ int main(int argc, char** argv) {
   for (const std::string& shader : shaders) {
     const std::string name = fs::path(shader).stem().string();
     const std::vector<std::string> common = {"--width", "960", "--height", "640", "--time", "1.7"};
+    // The textures the shader's header names, bound alike in both.
+    std::vector<std::string> shadec_textures, mesa_textures;
+    const std::array<std::string, 4> textures = st::tools::declared_textures(shader);
+    for (size_t n = 0; n < textures.size(); ++n)
+      if (!textures[n].empty()) {
+        shadec_textures.insert(shadec_textures.end(), {"--texture", "iChannel" + std::to_string(n) + "=" + textures[n]});
+        mesa_textures.insert(mesa_textures.end(), {"--texture", std::to_string(n) + "=" + textures[n]});
+      }
     auto shadec_render = [&](std::vector<std::string> extra) {
       std::vector<std::string> a = {shadec, "render", shader, "-o", exr, "--no-settings", "--threads", t};
       a.insert(a.end(), common.begin(), common.end());
+      a.insert(a.end(), shadec_textures.begin(), shadec_textures.end());
       a.insert(a.end(), extra.begin(), extra.end());
       return a;
     };
@@ -124,6 +135,7 @@ int main(int argc, char** argv) {
         {"check", {shadec, "check", shader}, {}, ""},
     };
     commands[0].argv.insert(commands[0].argv.end(), common.begin(), common.end());
+    commands[0].argv.insert(commands[0].argv.end(), mesa_textures.begin(), mesa_textures.end());
     if (with_trace) {
       commands.push_back({"trace:piz", shadec_render({}), {}, exr});
       commands.push_back({"trace:zip", shadec_render({"--compression", "zip"}), {}, exr});

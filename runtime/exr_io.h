@@ -18,9 +18,10 @@
 namespace st {
 
 // The lossless codecs of OpenEXR that a writer may choose. Their trade-off depends on the
-// data (bench_whole_process measures it): ZIP gains most on smooth images (references),
-// PIZ is much faster than ZIP on trace planes for nearly its size, and neither
-// gains much on 1-sample colour with its jitter planes, which are noise.
+// data (bench_whole_process --trace measures it): ZIP gains most on smooth images
+// (references); on trace planes PIZ takes well under ZIP's time, at a size that is larger on
+// some shaders and smaller on others; neither gains much on 1-sample colour with its jitter
+// planes, which are noise.
 enum class ExrCompression { None, Rle, Zips, Zip, Piz };
 
 // "none", "rle", "zips", "zip", "piz"; nullopt for any other name.

@@ -265,10 +265,10 @@ int run(const Options& o, const std::vector<std::string>& given) {
                                 std::to_string(request.image_width) + "x" + std::to_string(request.image_height)},
   };
   try {
-    // auto: what bench_whole_process finds the best trade-off: PIZ for trace planes (nearly
-    // ZIP's size in a fraction of its time), none for colour and aux alone (1-sample colour
-    // and the jitter planes are noise to a lossless codec, so any of them costs many times
-    // the write for a few percent).
+    // auto: the trade-off bench_whole_process finds: PIZ for trace planes (well under ZIP's
+    // time, at a size sometimes above and sometimes below ZIP's), none for colour and aux
+    // alone (1-sample colour and the jitter planes are noise to a lossless codec, so any
+    // codec costs many times the write for a few percent).
     const ExrCompression compression =
         chosen_compression.value_or(manifest.empty() ? ExrCompression::None : ExrCompression::Piz);
     write_exr(o.output, frame, manifest, o.half, attributes, compression);
