@@ -7,6 +7,7 @@
 # they need only the trace manifest (EXR headers) and the op names and types it prints.
 find_package(TBB REQUIRED)
 find_package(OpenEXR REQUIRED)
+find_package(PNG REQUIRED)
 find_package(glm REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 add_library(shadetrace_fuzz_readers STATIC
@@ -23,7 +24,7 @@ add_library(shadetrace_fuzz_readers STATIC
   ${PROJECT_SOURCE_DIR}/compiler/scalar_ops.cpp)
 target_link_libraries(shadetrace_fuzz_readers
   PUBLIC shadetrace_options TBB::tbb glm::glm ${CMAKE_DL_LIBS}
-  PRIVATE OpenEXR::OpenEXR nlohmann_json::nlohmann_json)
+  PRIVATE OpenEXR::OpenEXR PNG::PNG nlohmann_json::nlohmann_json)
 # image_io.cpp loads OpenImageIO through runtime/'s module, built here with the sanitizers.
 target_compile_definitions(shadetrace_fuzz_readers PRIVATE SHADETRACE_OIIO_MODULE="$<TARGET_FILE:shadetrace_oiio>")
 add_dependencies(shadetrace_fuzz_readers shadetrace_oiio)

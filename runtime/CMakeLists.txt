@@ -8,11 +8,12 @@ pkg_check_modules(OIIO REQUIRED IMPORTED_TARGET OpenImageIO)
 find_package(OpenEXR REQUIRED)
 find_package(glm REQUIRED)
 find_package(ZLIB REQUIRED)
+find_package(PNG REQUIRED)
 file(GLOB SHADETRACE_RUNTIME_SOURCES CONFIGURE_DEPENDS *.cpp)
 add_library(shadetrace_runtime STATIC ${SHADETRACE_RUNTIME_SOURCES})
 target_link_libraries(shadetrace_runtime
   PUBLIC shadetrace_compiler shadetrace_options TBB::tbb glm::glm ${CMAKE_DL_LIBS}
-  PRIVATE embree OpenEXR::OpenEXR ZLIB::ZLIB)
+  PRIVATE embree OpenEXR::OpenEXR ZLIB::ZLIB PNG::PNG)
 # OpenImageIO lives in a module of its own, loaded when an image file is first read or
 # written (runtime/oiio/image_module.h says why). It lands in <build>/lib, which the runtime
 # finds from any executable in <build>/<folder>/; the absolute path is the fallback.

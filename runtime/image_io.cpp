@@ -1,6 +1,7 @@
 #include "runtime/image_io.h"
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
@@ -12,6 +13,7 @@
 #include <vector>
 
 #include <dlfcn.h>
+#include <png.h>
 #include <unistd.h>
 #include <zlib.h>
 
@@ -29,6 +31,12 @@ std::string module_path_beside_executable() {
   const std::filesystem::path exe = std::filesystem::read_symlink("/proc/self/exe", ec);
   if (ec) return "";
   return (exe.parent_path().parent_path() / "lib" / "libshadetrace_oiio.so").string();
+}
+
+bool named_png(const std::string& path) {
+  std::string extension = std::filesystem::path(path).extension().string();
+  for (char& c : extension) c = char(std::tolower(static_cast<unsigned char>(c)));
+  return extension == ".png";
 }
 
 const ImageModule& image_module() {
@@ -63,7 +71,21 @@ void write_image_u8(const std::string& path, const uint8_t* pixels, int width, i
                     const char* color_space) {
   const std::filesystem::path target(path);
   const std::filesystem::path tmp = temporary_sibling(target);  // keeps the extension OIIO reads
-  const std::string err = image_module().write_u8(tmp.string(), pixels, width, height, channels, color_space);
+  std::string err;
+  if (named_png(path) && channels >= 1 && channels <= 4) {
+    // libpng's simplified API, without loading OpenImageIO: 8-bit, tagged sRGB (its sRGB
+    // chunk) only when asked.
+    static const uint32_t kFormats[] = {PNG_FORMAT_GRAY, PNG_FORMAT_GA, PNG_FORMAT_RGB, PNG_FORMAT_RGBA};
+    png_image image{};
+    image.version = PNG_IMAGE_VERSION;
+    image.width = uint32_t(width);
+    image.height = uint32_t(height);
+    image.format = kFormats[channels - 1];
+    if (!color_space || std::string(color_space) != "sRGB") image.flags |= PNG_IMAGE_FLAG_COLORSPACE_NOT_sRGB;
+    if (!png_image_write_to_file(&image, tmp.c_str(), 0, pixels, 0, nullptr)) err = image.message;
+  } else {
+    err = image_module().write_u8(tmp.string(), pixels, width, height, channels, color_space);
+  }
   if (!err.empty()) {
     std::error_code ec;
     std::filesystem::remove(tmp, ec);
@@ -88,13 +110,27 @@ void write_display_png(const std::string& path, const float* rgb, int width, int
   write_image_u8(path, pixels.data(), width, height, 3, "sRGB");
 }
 
-void check_png_chunks(const std::string& path) {
+namespace {
+
+// What the chunk walk learns of a file that is a PNG: its bit depth, its colour type and
+// whether it carries chunks (gamma, chromaticities, an ICC profile, transparency) that
+// libpng's simplified API would convert by.
+struct PngScan {
+  bool is_png = false;
+  int bit_depth = 0;
+  int colour_type = -1;  // 0 grey, 2 RGB, 3 palette, 4 grey and alpha, 6 RGBA
+  bool colour_chunks = false;
+};
+
+PngScan scan_png_chunks(const std::string& path) {
+  PngScan scan;
   std::ifstream in(path, std::ios::binary);
   std::error_code ec;
   const uintmax_t size = std::filesystem::file_size(path, ec);
   unsigned char signature[8];
   static const unsigned char kPng[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
-  if (ec || !in.read(reinterpret_cast<char*>(signature), 8) || std::memcmp(signature, kPng, 8) != 0) return;
+  if (ec || !in.read(reinterpret_cast<char*>(signature), 8) || std::memcmp(signature, kPng, 8) != 0) return scan;
+  scan.is_png = true;
   const auto be32 = [](const unsigned char* b) {
     return uint32_t(b[0]) << 24 | uint32_t(b[1]) << 16 | uint32_t(b[2]) << 8 | b[3];
   };
@@ -102,28 +138,34 @@ void check_png_chunks(const std::string& path) {
   // Chunks: u32 big-endian length, 4-byte type, data, CRC-32 of type and data, up to IEND.
   for (uintmax_t pos = 8;;) {
     unsigned char head[8];
-    if (!in.read(reinterpret_cast<char*>(head), 8)) return;  // truncated: libpng says so
+    if (!in.read(reinterpret_cast<char*>(head), 8)) return scan;  // truncated: libpng says so
     const uint32_t length = be32(head);
     const std::string type(reinterpret_cast<const char*>(head + 4), 4);
     if (uintmax_t(length) + 12 > size - pos)
       throw std::runtime_error("cannot read image '" + path + "': a PNG chunk states " + std::to_string(length) +
                                " bytes, the file has " + std::to_string(size - pos - 8) + " left");
+    if (type == "gAMA" || type == "cHRM" || type == "iCCP" || type == "tRNS") scan.colour_chunks = true;
     uLong crc = crc32(0L, head + 4, 4);
     for (uint32_t left = length; left > 0;) {
       const uint32_t n = std::min<uint32_t>(left, uint32_t(buffer.size()));
-      if (!in.read(reinterpret_cast<char*>(buffer.data()), n)) return;
+      if (!in.read(reinterpret_cast<char*>(buffer.data()), n)) return scan;
+      if (type == "IHDR" && left == length && n > 9) scan.bit_depth = buffer[8], scan.colour_type = buffer[9];
       crc = crc32(crc, buffer.data(), n);
       left -= n;
     }
     unsigned char stored[4];
-    if (!in.read(reinterpret_cast<char*>(stored), 4)) return;
+    if (!in.read(reinterpret_cast<char*>(stored), 4)) return scan;
     if (be32(stored) != uint32_t(crc))
       throw std::runtime_error("cannot read image '" + path + "': its PNG chunk '" + type + "' at byte " +
                                std::to_string(pos) + " fails its CRC check (the file is damaged)");
-    if (type == "IEND") return;
+    if (type == "IEND") return scan;
     pos += uintmax_t(length) + 12;
   }
 }
+
+}  // namespace
+
+void check_png_chunks(const std::string& path) { scan_png_chunks(path); }
 
 namespace {
 
@@ -164,8 +206,46 @@ class StderrHold {
 
 }  // namespace
 
+namespace {
+
+// An 8-bit grey or RGB PNG without colour-space or transparency chunks through libpng's
+// simplified API, which then converts nothing: the values OpenImageIO gives (tested bit for
+// bit), without loading it (its start-up). Other PNGs go to OpenImageIO: 16-bit, palettes,
+// gamma chunks, and alpha, which OpenImageIO premultiplies on reading and libpng does not.
+Image read_plain_png(const std::string& path, int max_side) {
+  png_image image{};
+  image.version = PNG_IMAGE_VERSION;
+  auto fail = [&](const std::string& why) {
+    png_image_free(&image);
+    return std::runtime_error("cannot read image '" + path + "': " + why);
+  };
+  if (!png_image_begin_read_from_file(&image, path.c_str())) throw fail(image.message);
+  image.format &= ~uint32_t(PNG_FORMAT_FLAG_LINEAR);
+  Image img;
+  img.width = int(image.width), img.height = int(image.height);
+  img.channels = int(PNG_IMAGE_SAMPLE_CHANNELS(image.format));
+  constexpr uint64_t kMaxValues = uint64_t(1) << 28;  // as the OpenImageIO reader's limits
+  if (image.width == 0 || image.height == 0 || image.width > uint32_t(max_side) || image.height > uint32_t(max_side) ||
+      uint64_t(image.width) * image.height * uint64_t(img.channels) > kMaxValues)
+    throw fail("it is " + std::to_string(image.width) + "x" + std::to_string(image.height) + " with " +
+               std::to_string(img.channels) + " channels; at most " + std::to_string(max_side) +
+               " a side, 64 channels and 2^28 values are read");
+  std::vector<uint8_t> pixels(PNG_IMAGE_SIZE(image));
+  if (!png_image_finish_read(&image, nullptr, pixels.data(), 0, nullptr)) throw fail(image.message);
+  const size_t n = size_t(img.width) * img.height, nc = size_t(img.channels);
+  img.planes.resize(n * nc);
+  for (size_t i = 0; i < n; ++i)
+    for (size_t c = 0; c < nc; ++c) img.planes[c * n + i] = float(pixels[i * nc + c]) * (1.0f / 255.0f);  // as OIIO
+  return img;
+}
+
+}  // namespace
+
 Image read_image(const std::string& path, int max_side) {
-  check_png_chunks(path);
+  const PngScan scan = scan_png_chunks(path);
+  if (scan.is_png && named_png(path) && scan.bit_depth == 8 && !scan.colour_chunks &&
+      (scan.colour_type == 0 || scan.colour_type == 2))
+    return read_plain_png(path, max_side);
   const ImageModule& module = image_module();
   StderrHold hold;
   Image img;

@@ -1,5 +1,6 @@
 // `shadec render` as a user runs it: the built binary on good and bad input. Bad input
 // must give one clear line on stderr, a non-zero exit and no file left behind.
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -104,22 +105,40 @@ TEST_F(ShadecRender, CodecIsPizWithATraceNoneWithoutOrAsAsked) {
 }
 
 // OpenImageIO, with the many libraries it loads, costs a process its start-up time; it is
-// loaded only when an image file is read or written (runtime/oiio/image_module.h).
-TEST_F(ShadecRender, OpenImageIOIsLoadedOnlyForAPng) {
+// loaded only for an image that is not a plain 8-bit PNG (runtime/oiio/image_module.h).
+TEST_F(ShadecRender, OpenImageIOIsLoadedOnlyForImagesThatAreNotPlainPngs) {
   // The dynamic loader names every library it opens on stderr under LD_DEBUG=files.
   auto libraries_opened = [&](const std::string& args) {
     const std::string log = out("loader.txt");
-    const std::string cmd = "LD_DEBUG=files " + kShadec + " render " + kGradient + " --width 8 --height 6 --no-trace " +
-                            args + " > /dev/null 2> " + log;
+    const std::string cmd = "LD_DEBUG=files " + kShadec + " render " + args + " --width 8 --height 6 --no-trace" +
+                            " > /dev/null 2> " + log;
     EXPECT_EQ(std::system(cmd.c_str()), 0) << read_text(log);
     const std::string text = read_text(log);
     fs::remove(log);
     return text;
   };
-  EXPECT_EQ(libraries_opened("-o " + out("a.exr")).find("libOpenImageIO"), std::string::npos);
-  EXPECT_NE(libraries_opened("-o " + out("b.exr") + " --png " + out("b.png")).find("libOpenImageIO"),
+  EXPECT_EQ(libraries_opened(kGradient + " -o " + out("a.exr")).find("libOpenImageIO"), std::string::npos);
+  EXPECT_EQ(libraries_opened(kGradient + " -o " + out("b.exr") + " --png " + out("b.png")).find("libOpenImageIO"),
             std::string::npos);
   EXPECT_TRUE(fs::exists(out("b.png")));
+  // The same texture as TIFF (written here through OpenImageIO) needs it.
+  const std::string lookups = std::string(SHADETRACE_SOURCE_DIR) + "/shaders/conformance/texture_lookups.glsl";
+  const std::string png = std::string(SHADETRACE_SOURCE_DIR) + "/shaders/textures/tiles.png";
+  const std::string table = std::string(SHADETRACE_SOURCE_DIR) + "/shaders/textures/perm256.png";
+  const std::string textures = " --texture iChannel1=" + table + " --texture iChannel0=";
+  EXPECT_EQ(libraries_opened(lookups + textures + png + " -o " + out("c.exr")).find("libOpenImageIO"),
+            std::string::npos);
+  const Image tiles = read_image(png);
+  std::vector<uint8_t> bytes(tiles.planes.size());
+  const size_t n = size_t(tiles.width) * tiles.height;
+  for (size_t i = 0; i < n; ++i)
+    for (size_t c = 0; c < size_t(tiles.channels); ++c)
+      bytes[i * tiles.channels + c] = uint8_t(std::lround(255.0f * tiles.planes[c * n + i]));
+  write_image_u8(out("tiles.tif"), bytes.data(), tiles.width, tiles.height, tiles.channels);
+  EXPECT_NE(libraries_opened(lookups + textures + out("tiles.tif") + " -o " + out("d.exr")).find("libOpenImageIO"),
+            std::string::npos);
+  // Both read the same texels.
+  EXPECT_EQ(read_exr(out("c.exr")).color, read_exr(out("d.exr")).color);
 }
 
 TEST_F(ShadecRender, SameSeedSameBytesForAnyThreadCount) {

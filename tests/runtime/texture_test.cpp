@@ -3,6 +3,7 @@
 #include "runtime/texture.h"
 
 #include <array>
+#include <bit>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
@@ -102,6 +103,41 @@ TEST(Texture, FileRowsAreFlippedSoVZeroIsTheBottom) {
   EXPECT_EQ(red[1], 1.0f);
   EXPECT_EQ(alpha[0], 1.0f);
   EXPECT_EQ(unbound[0], 0.0f);
+}
+
+// Plain 8-bit PNGs (grey, RGB) are read through libpng, without OpenImageIO (its start-up
+// time): the values must be OpenImageIO's bit for bit, for every byte; the layouts with
+// alpha still go through OpenImageIO.
+TEST(Texture, PlainPngsReadAsOpenImageIOReadsThem) {
+  for (int channels = 1; channels <= 4; ++channels) {
+    const std::string path = (std::filesystem::temp_directory_path() /
+                              ("shadetrace_plain_png_" + std::to_string(channels) + ".png")).string();
+    std::vector<unsigned char> pixels(256 * 2 * size_t(channels));
+    for (size_t i = 0; i < pixels.size(); ++i) pixels[i] = (unsigned char)((i * 7 + i / 256) % 256);
+    {
+      auto out = OIIO::ImageOutput::create(path);
+      ASSERT_TRUE(out);
+      ASSERT_TRUE(out->open(path, OIIO::ImageSpec(256, 2, channels, OIIO::TypeDesc::UINT8)));
+      ASSERT_TRUE(out->write_image(OIIO::TypeDesc::UINT8, pixels.data()));
+      out->close();
+    }
+    std::vector<float> expected(pixels.size());
+    {
+      auto in = OIIO::ImageInput::open(path);
+      ASSERT_TRUE(in);
+      ASSERT_TRUE(in->read_image(0, 0, 0, channels, OIIO::TypeDesc::FLOAT, expected.data()));
+    }
+    const Image img = read_image(path);
+    std::filesystem::remove(path);
+    ASSERT_EQ(img.channels, channels);
+    ASSERT_EQ(img.width, 256);
+    ASSERT_EQ(img.height, 2);
+    const size_t n = 512;
+    for (size_t i = 0; i < n; ++i)
+      for (size_t c = 0; c < size_t(channels); ++c)
+        ASSERT_EQ(std::bit_cast<uint32_t>(img.planes[c * n + i]), std::bit_cast<uint32_t>(expected[i * channels + c]))
+            << channels << " channels, pixel " << i << ", channel " << c;
+  }
 }
 
 TEST(Texture, MissingFileIsAClearError) {
