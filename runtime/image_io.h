@@ -1,6 +1,7 @@
-// Plain image files through OpenImageIO (a module loaded on first use,
-// runtime/oiio/image_module.h): 8-bit images (PNG previews of display values, or texels
-// stored as they are), and a generic reader for any format OIIO knows.
+// Plain image files: 8-bit images (PNG previews of display values, or texels stored as they
+// are), and a generic reader for any format OpenImageIO knows. PNGs are written, and plain
+// 8-bit grey and RGB PNGs read, through libpng; everything else through OpenImageIO, a module
+// loaded on first use (runtime/oiio/image_module.h says why).
 //
 // Colour convention: a shader's fragColor holds display values, already sRGB-encoded, as
 // Shadertoy shows them and as the paper's released code saved them (clipped, to 8-bit PNG).
