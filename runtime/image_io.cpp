@@ -221,15 +221,11 @@ Image read_plain_png(const std::string& path, int max_side) {
   };
   if (!png_image_begin_read_from_file(&image, path.c_str())) throw fail(image.message);
   image.format &= ~uint32_t(PNG_FORMAT_FLAG_LINEAR);
+  const int channels = int(PNG_IMAGE_SAMPLE_CHANNELS(image.format));
+  if (const std::string refusal = image_size_refusal(image.width, image.height, channels, max_side); !refusal.empty())
+    throw fail(refusal);
   Image img;
-  img.width = int(image.width), img.height = int(image.height);
-  img.channels = int(PNG_IMAGE_SAMPLE_CHANNELS(image.format));
-  constexpr uint64_t kMaxValues = uint64_t(1) << 28;  // as the OpenImageIO reader's limits
-  if (image.width == 0 || image.height == 0 || image.width > uint32_t(max_side) || image.height > uint32_t(max_side) ||
-      uint64_t(image.width) * image.height * uint64_t(img.channels) > kMaxValues)
-    throw fail("it is " + std::to_string(image.width) + "x" + std::to_string(image.height) + " with " +
-               std::to_string(img.channels) + " channels; at most " + std::to_string(max_side) +
-               " a side, 64 channels and 2^28 values are read");
+  img.width = int(image.width), img.height = int(image.height), img.channels = channels;
   std::vector<uint8_t> pixels(PNG_IMAGE_SIZE(image));
   if (!png_image_finish_read(&image, nullptr, pixels.data(), 0, nullptr)) throw fail(image.message);
   const size_t n = size_t(img.width) * img.height, nc = size_t(img.channels);

@@ -49,14 +49,8 @@ std::string read(const std::string& path, int max_side, Image& img) {
   const OIIO::ImageSpec& spec = in->spec();
   img.width = spec.width, img.height = spec.height, img.channels = spec.nchannels;
   img.channel_names = spec.channelnames;
-  // A header can claim any size: refuse before allocating for it.
-  if (img.width <= 0 || img.height <= 0 || img.channels <= 0) return "it has no pixels";
-  constexpr uint64_t kMaxValues = uint64_t(1) << 28;  // 1 GiB of floats
-  if (img.width > max_side || img.height > max_side || img.channels > 64 ||
-      uint64_t(img.width) * uint64_t(img.height) * uint64_t(img.channels) > kMaxValues)
-    return "it is " + std::to_string(img.width) + "x" + std::to_string(img.height) + " with " +
-           std::to_string(img.channels) + " channels; at most " + std::to_string(max_side) +
-           " a side, 64 channels and 2^28 values are read";
+  if (std::string refusal = image_size_refusal(img.width, img.height, img.channels, max_side); !refusal.empty())
+    return refusal;
   const size_t n = size_t(img.width) * img.height;
   std::vector<float> interleaved(n * size_t(img.channels));
   if (!in->read_image(0, 0, 0, img.channels, OIIO::TypeDesc::FLOAT, interleaved.data())) {

@@ -17,6 +17,17 @@ struct Image;
 
 inline constexpr int kImageModuleAbi = 1;
 
+// Why an image of this size is not read, "" when it is: both readers (OpenImageIO's and
+// libpng's) ask before they allocate, since a header can claim any size. At most max_side a
+// side, 64 channels and 2^28 values (1 GiB of floats).
+inline std::string image_size_refusal(int64_t width, int64_t height, int64_t channels, int max_side) {
+  if (width <= 0 || height <= 0 || channels <= 0) return "it has no pixels";
+  if (width > max_side || height > max_side || channels > 64 || width * height * channels > (int64_t(1) << 28))
+    return "it is " + std::to_string(width) + "x" + std::to_string(height) + " with " + std::to_string(channels) +
+           " channels; at most " + std::to_string(max_side) + " a side, 64 channels and 2^28 values are read";
+  return "";
+}
+
 struct ImageModule {
   int abi;
   // Writes interleaved 8-bit pixels (row 0 at the top) to `path` in the format its extension
