@@ -21,8 +21,8 @@
 #include <CLI/CLI.hpp>
 
 #include "apps/lib/cli.h"
+#include "apps/lib/load_shader.h"
 #include "apps/lib/shader_settings.h"
-#include "compiler/compile.h"
 #include "compiler/passes/pipeline.h"
 #include "runtime/camera_sampler.h"
 #include "runtime/image_io.h"
@@ -47,12 +47,6 @@ struct Options {
   // table
   int repeats = 3;
 };
-
-Program compile_or_throw(const std::string& path) {
-  CompileResult r = compile_file(path);
-  if (!r.ok()) throw_compile_failure(r);
-  return std::move(*r.program);
-}
 
 double seconds_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -154,7 +148,7 @@ int sheet(const Options& o) {
   int cell_w = 0, cell_h = 0;
   for (const std::string& name : o.shaders) {
     const ShaderSettings s = load_shader_settings(o.shaders_dir + "/" + name + ".json");
-    const Program program = compile_or_throw(s.shader_path);
+    const Program program = load_shader(s.shader_path).program;
     const Renderer renderer(program, s.scene);
     std::vector<Cell> row(kColumns);
 
@@ -169,7 +163,7 @@ int sheet(const Options& o) {
     const std::vector<Cell> aux = aux_cells(ref, 1);
     for (size_t i = 0; i < aux.size() && i < size_t(kAuxColumns); ++i) row[2 + i] = aux[i];
     if (!s.simplified_path.empty()) {
-      const Program simplified = compile_or_throw(s.simplified_path);
+      const Program simplified = load_shader(s.simplified_path).program;
       const Renderer simple_renderer(simplified, s.scene);
       row[kColumns - 1] = colour_cell(simple_renderer.render(request_for(s, o, 1, o.scale)), 1);
     }
@@ -236,11 +230,11 @@ int table(const Options& o) {
     if (!s.simplified_path.empty()) variants.push_back({name + " (simplified)", s.simplified_path});
     double full_time = 0;
     for (const auto& [label, path] : variants) {
-      Program program = compile_or_throw(path);
-      const size_t raw = program.trace.size();
-      const std::vector<PassReport> reports = run_trace_passes(program);
+      const LoadedShader loaded = load_shader(path, TracePipelineOptions{});
+      const Program& program = loaded.program;
+      const size_t raw = loaded.candidates;
       std::map<std::string, size_t> after;
-      for (const PassReport& r : reports) after[r.pass] = r.trace_length_after;
+      for (const PassReport& r : loaded.passes) after[r.pass] = r.trace_length_after;
 
       const Renderer renderer(program, s.scene);
       RenderRequest request = request_for(s, o, 1);

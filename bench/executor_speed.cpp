@@ -19,13 +19,14 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <exception>
 #include <cstring>
 #include <ctime>
 #include <filesystem>
 #include <string>
 #include <vector>
 
-#include "compiler/compile.h"
+#include "apps/lib/load_shader.h"
 #include "compiler/passes/pipeline.h"
 #include "runtime/exec_kernels.h"
 #include "runtime/executor.h"
@@ -272,12 +273,13 @@ int main(int argc, char** argv) {
               "cpu", "chans", "wall x", "cpu x", "chans", "wall x", "cpu x", "chans", "wall x", "cpu x", "wall",
               "1T/2T");
   for (const std::string& file : files) {
-    st::CompileResult cr = st::compile_file(file);
-    if (!cr.ok()) {
-      std::fprintf(stderr, "%s", cr.format_diagnostics().c_str());
+    st::Program full;
+    try {
+      full = st::load_shader(file).program;
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "%s\n", e.what());
       continue;
     }
-    st::Program full = std::move(*cr.program);
     st::Program reduced = full, passes_full = full;
     st::run_trace_passes(reduced);
     st::TracePipelineOptions keep_all;

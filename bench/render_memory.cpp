@@ -10,12 +10,13 @@
 
 #include <chrono>
 #include <cstdio>
+#include <exception>
 #include <cstdlib>
 #include <cstring>
 #include <string>
 #include <vector>
 
-#include "compiler/compile.h"
+#include "apps/lib/load_shader.h"
 #include "runtime/render.h"
 
 namespace {
@@ -27,12 +28,14 @@ struct Config {
 
 // The child: compile, render once, report seconds on stdout. Its ru_maxrss is the figure.
 int child_render(const Config& c, int spp, bool trace) {
-  st::CompileResult compiled = st::compile_file(c.shader);
-  if (!compiled.ok()) {
-    std::fputs(compiled.format_diagnostics().c_str(), stderr);
+  st::Program program;
+  try {
+    program = st::load_shader(c.shader).program;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "%s\n", e.what());
     return 1;
   }
-  st::Renderer renderer(*compiled.program, st::SceneSettings{});
+  st::Renderer renderer(program, st::SceneSettings{});
   st::RenderRequest r;
   r.image_width = r.width = c.width;
   r.image_height = r.height = c.height;

@@ -24,6 +24,7 @@
 #include <chrono>
 #include <ctime>
 #include <cstdio>
+#include <exception>
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -37,7 +38,7 @@
 #include <immintrin.h>
 #endif
 
-#include "compiler/compile.h"
+#include "apps/lib/load_shader.h"
 #include "compiler/passes/pipeline.h"
 #include "runtime/render.h"
 #include "tests/tools/mesa_oracle.h"
@@ -202,13 +203,15 @@ int main(int argc, char** argv) {
   std::vector<double> ratio_mesa, ratio_trace, scaling;
   for (const std::string& shader : shaders) {
     const std::string name = fs::path(shader).stem().string();
-    st::CompileResult compiled = st::compile_file(shader);
-    if (!compiled.ok()) {
-      std::printf("%-24s shadec cannot compile it:\n%s", name.c_str(), compiled.format_diagnostics().c_str());
+    st::Program program;
+    try {
+      program = st::load_shader(shader).program;
+    } catch (const std::exception& e) {
+      std::printf("%-24s shadec cannot compile it:\n%s\n", name.c_str(), e.what());
       continue;
     }
     st::RenderRequest request = colour_only_request(time, threads, chunk, sigma);
-    st::Renderer plain(*compiled.program, st::SceneSettings{});
+    st::Renderer plain(program, st::SceneSettings{});
     if (plain_only) {
       std::vector<double> wall, cpu, wall1, cpu1;
       for (int round = 0; round < rounds; ++round) {
@@ -229,7 +232,7 @@ int main(int argc, char** argv) {
     frame.stride_x = frame.stride_y = 1;
     frame.time = time;
 
-    st::Program traced = *compiled.program;
+    st::Program traced = program;
     st::TracePipelineOptions full;
     full.strategy = "full";
     st::run_trace_passes(traced, full);

@@ -17,6 +17,7 @@
 #include <CLI/CLI.hpp>
 
 #include "apps/lib/cli.h"
+#include "apps/lib/load_shader.h"
 #include "apps/lib/shadec_commands.h"
 #include "compiler/compile.h"
 #include "compiler/graph_text.h"
@@ -219,26 +220,27 @@ int shadec_info(int argc, char** argv) {
   TraceInfoOptions trace_opt;
   add_trace_options(app, trace_opt);
   if (const auto code = parse_command_line(app, argc, argv)) return *code;
-  CompileResult r = compile_file(opt.file, compile_options_from_defines(opt.defines));
-  std::fputs(r.format_diagnostics().c_str(), stderr);
-  if (!r.ok()) return r.unreadable ? kExitFailed : kExitShaderError;
-  const Program& p = *r.program;
-  if (opt.dot) {
-    std::fputs(graph_to_dot(p).c_str(), stdout);
-    return 0;
-  }
-  if (opt.graph) {
-    std::fputs(graph_to_text(p).c_str(), stdout);
-    return 0;
-  }
-  std::printf("shader: %s\n", opt.file.c_str());
-  print_node_counts(p);
-  print_outputs(p);
-  print_inputs(p);
-  print_loops(p, opt.file);
-  print_blackboxes(p);
-  print_trace(p);
   return run_command("shadec info", [&] {
+    ShaderLoadOptions load;
+    load.compile = compile_options_from_defines(opt.defines);
+    const LoadedShader shader = load_shader(opt.file, load);
+    std::fputs(shader.warnings.c_str(), stderr);
+    const Program& p = shader.program;
+    if (opt.dot) {
+      std::fputs(graph_to_dot(p).c_str(), stdout);
+      return 0;
+    }
+    if (opt.graph) {
+      std::fputs(graph_to_text(p).c_str(), stdout);
+      return 0;
+    }
+    std::printf("shader: %s\n", opt.file.c_str());
+    print_node_counts(p);
+    print_outputs(p);
+    print_inputs(p);
+    print_loops(p, opt.file);
+    print_blackboxes(p);
+    print_trace(p);
     if (trace_opt.manifest) print_trace_manifest(p, trace_opt);
     else print_loop_classes(p, opt.file), print_trace_passes(p, trace_opt);
     return 0;

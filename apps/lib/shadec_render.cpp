@@ -22,10 +22,10 @@
 #include <CLI/CLI.hpp>
 
 #include "apps/lib/cli.h"
+#include "apps/lib/load_shader.h"
 #include "apps/lib/output_paths.h"
 #include "apps/lib/shadec_commands.h"
 #include "apps/lib/shader_settings.h"
-#include "compiler/compile.h"
 #include "compiler/passes/pipeline.h"
 #include "compiler/passes/subsample.h"
 #include "compiler/trace_manifest.h"
@@ -218,20 +218,20 @@ int run(const Options& o, const std::vector<std::string>& given) {
   if (scene.geometry.kind == GeometryKind::Mesh) inputs.push_back(scene.geometry.mesh_path);
   check_output_files({{"-o", o.output, ".exr"}, {"--png", o.png, ".png"}}, inputs);
 
-  CompileResult compiled = compile_file(o.shader);
-  if (!compiled.ok()) throw_compile_failure(compiled);
-  Program& program = *compiled.program;
+  ShaderLoadOptions load;
   if (request.trace) {
-    TracePipelineOptions trace_options;
+    TracePipelineOptions& trace_options = load.trace.emplace();
     trace_options.target = o.trace_target;
     parse_trace_option(o.trace, trace_options);
     trace_options.emulate_branches = o.emulate_branches;
+  }
+  const Program program = [&] {
     try {
-      run_trace_passes(program, trace_options);
-    } catch (const std::exception& e) {
+      return load_shader(o.shader, load).program;
+    } catch (const UsageError& e) {
       throw UsageError(std::string("--trace: ") + e.what());
     }
-  }
+  }();
 
   const auto renderer = std::make_unique<Renderer>(program, scene);
   // Refuse before allocating: the frame plus a margin for inputs and the executor.

@@ -3,10 +3,9 @@
 #include <filesystem>
 #include <stdexcept>
 
-#include "apps/lib/cli.h"
+#include "apps/lib/load_shader.h"
 #include "apps/lib/hashing.h"
 #include "apps/lib/shader_settings.h"
-#include "compiler/compile.h"
 #include "compiler/passes/pipeline.h"
 #include "compiler/trace_manifest.h"
 
@@ -21,8 +20,7 @@ DenoiseScene load_denoise_scene(const std::string& shader_path, const TraceChoic
   s.shader_path = shader_path;
   s.settings_path = settings_path_for_shader(shader_path);
   const ShaderSettings settings = load_shader_settings(s.settings_path);
-  CompileResult compiled = compile_file(shader_path);
-  if (!compiled.ok()) throw_compile_failure(compiled);
+  Program compiled = load_shader(shader_path).program;
 
   // The settings' trace block describes the full shader, not its simplified variant.
   const bool settings_trace = trace.strategy == "shader";
@@ -35,13 +33,13 @@ DenoiseScene load_denoise_scene(const std::string& shader_path, const TraceChoic
   options.every_nth = s.trace_every_nth;
   options.keep_outputs = trace.ours_includes_rgbx;
   s.ours_includes_rgbx = trace.ours_includes_rgbx;
-  Program full = *compiled.program;
+  Program full = compiled;
   TracePipelineOptions full_options = options;
   full_options.strategy = "full";
   run_trace_passes(full, full_options);
   s.full_trace_length = full.trace.size();
 
-  s.program = std::move(*compiled.program);
+  s.program = std::move(compiled);
   options.strategy = s.trace_strategy;
   run_trace_passes(s.program, options);
 
