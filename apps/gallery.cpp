@@ -22,6 +22,7 @@
 
 #include "apps/lib/cli.h"
 #include "apps/lib/load_shader.h"
+#include "apps/lib/render_request.h"
 #include "apps/lib/shader_settings.h"
 #include "compiler/passes/pipeline.h"
 #include "runtime/camera_sampler.h"
@@ -57,16 +58,11 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
 // 1-spp noise and a reference costs 1/scale^2 of a full-size one.
 RenderRequest request_for(const ShaderSettings& s, const Options& o, int spp, int scale = 1) {
   const CameraSample draw = sample_cameras(s.camera, o.split, 1, uint64_t(o.camera_seed)).at(0);
-  RenderRequest r;
-  r.image_width = r.width = s.image_width / scale;
-  r.image_height = r.height = s.image_height / scale;
+  RenderRequest r = view_request(s.image_width / scale, s.image_height / scale, draw, o.threads);
   r.spp = spp;
   r.sigma = spp > 1 ? s.reference_sigma : s.input_sigma;
-  r.camera = draw.camera;
-  r.time = draw.time;
   r.trace = false;
   r.jitter_channels = false;
-  r.threads = o.threads;
   return r;
 }
 

@@ -123,8 +123,8 @@ int main(int argc, char** argv) {
     }
     const auto result = denoiser.denoise(view, st::derive_seed(denoiser.config().data_seed, "test-input", view_id));
     std::printf("%s: %s model, %dx%d", out.c_str(), st::feature_set_name(denoiser.config().features), W, H);
-    if (W != scene.image_width || H != scene.image_height)
-      std::printf(" (window at %d,%d of the %dx%d image)", window.x0, window.y0, scene.image_width, scene.image_height);
+    if (W != scene.settings.image_width || H != scene.settings.image_height)
+      std::printf(" (window at %d,%d of the %dx%d image)", window.x0, window.y0, scene.settings.image_width, scene.settings.image_height);
     std::printf("\n");
     std::printf("  time: shader with trace %.3f s, whitening %.3f s, network %.3f s (total %.3f s)\n",
                 result.render_seconds, result.whiten_seconds, result.network_seconds, result.total_seconds());
@@ -139,14 +139,14 @@ int main(int argc, char** argv) {
       key.scene_hash = scene.scene_hash;
       key.camera = view.camera;
       key.time = view.time;
-      key.image_width = scene.image_width;
-      key.image_height = scene.image_height;
+      key.image_width = scene.settings.image_width;
+      key.image_height = scene.settings.image_height;
       key.x0 = window.x0;
       key.y0 = window.y0;
       key.width = W;
       key.height = H;
-      key.spp = denoiser.config().test_reference_spp > 0 ? denoiser.config().test_reference_spp : scene.reference_spp;
-      key.sigma = scene.reference_sigma;
+      key.spp = denoiser.config().test_reference_spp > 0 ? denoiser.config().test_reference_spp : scene.settings.reference_spp;
+      key.sigma = scene.settings.reference_sigma;
       key.seed = st::derive_seed(denoiser.config().data_seed, "test-reference", view_id);
       st::ReferenceCache cache(ref_cache);
       bool rendered = false;
@@ -161,7 +161,7 @@ int main(int argc, char** argv) {
       report["ours"] = errors_json(ours);
       report["input"] = errors_json(input);
       // Pixels whose ray misses the geometry see 0 in every hit field: a kind of input apart.
-      const std::vector<float> hits = scene.renderer->pixel_hits(st::window_request(scene, view, window, threads));
+      const std::vector<float> hits = scene.renderer->pixel_hits(scene.request(view, threads, window));
       if (!hits.empty()) {
         const st::HitSplitErrors split = st::hit_split_errors(reference, result.output, hits, W, H);
         std::printf("  ours MSE where the rays hit the geometry %.6f, where they miss it %.6f (%.1f%% of pixels)\n",

@@ -49,7 +49,7 @@ int main(int argc, char** argv) {
     st::TileSet tiles;
     const auto views = scene.views("train", steps * batch, config.data_seed);
     for (int i = 0; i < steps * batch; ++i)
-      tiles.train.push_back({views[size_t(i)], (i * 97) % (scene.image_width - T), (i * 61) % (scene.image_height - T)});
+      tiles.train.push_back({views[size_t(i)], (i * 97) % (scene.settings.image_width - T), (i * 61) % (scene.settings.image_height - T)});
     st::DenoiseDataset data(scene, config, tiles, "", 0);
     const bool with_trace = config.features == st::FeatureSet::Trace;
 
@@ -107,8 +107,7 @@ int main(int argc, char** argv) {
                 1e3 * median(network_alone), median(full) / median(network_alone));
 
     // infer: one full test frame (the image with its margin), whitening against the network.
-    st::ImageWindow frame_window{0, 0, scene.image_width, scene.image_height};
-    st::RenderRequest r = st::window_request(scene, scene.views("test_similar", 1, 1)[0], frame_window, 0);
+    st::RenderRequest r = scene.request(scene.views("test_similar", 1, 1)[0], 0);
     r.x0 -= config.margin, r.y0 -= config.margin, r.width += 2 * config.margin, r.height += 2 * config.margin;
     r.trace = r.jitter_channels = with_trace;
     const st::Frame big = scene.renderer->render(r);

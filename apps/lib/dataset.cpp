@@ -20,29 +20,19 @@ uint64_t derive_seed(uint64_t seed, const std::string& purpose, uint64_t a, uint
 
 namespace {
 
-RenderRequest base_request(const DenoiseScene& scene, const CameraSample& view, int threads) {
-  RenderRequest r;
-  r.image_width = scene.image_width;
-  r.image_height = scene.image_height;
-  r.camera = view.camera;
-  r.time = view.time;
-  r.threads = threads;
-  return r;
-}
-
 std::vector<TileSpec> select_split(const DenoiseScene& scene, const DenoiseConfig& config, const std::string& split,
                                    int images, int budget, int threads, std::ostream* log) {
   const std::vector<CameraSample> views = scene.views(split, images, config.data_seed);
   const int T = config.tile_size;
-  const int columns = scene.image_width / T, rows = scene.image_height / T;
+  const int columns = scene.settings.image_width / T, rows = scene.settings.image_height / T;
   if (columns < 1 || rows < 1)
-    throw std::invalid_argument("tile size " + std::to_string(T) + " exceeds the " + std::to_string(scene.image_width) +
-                                "x" + std::to_string(scene.image_height) + " image");
+    throw std::invalid_argument("tile size " + std::to_string(T) + " exceeds the " + std::to_string(scene.settings.image_width) +
+                                "x" + std::to_string(scene.settings.image_height) + " image");
   std::vector<TileSpec> candidates;
   std::vector<TileScores> scores;
   for (size_t i = 0; i < views.size(); ++i) {
-    RenderRequest r = base_request(scene, views[i], threads);
-    r.sigma = scene.reference_sigma;  // the reference scores 1-spp renders at sigma 0.5
+    RenderRequest r = scene.request(views[i], threads);
+    r.sigma = scene.settings.reference_sigma;  // the reference scores 1-spp renders at sigma 0.5
     r.seed = derive_seed(config.data_seed, "candidate/" + split, i);
     r.trace = false;
     r.jitter_channels = false;
@@ -120,20 +110,20 @@ DenoiseDataset::DenoiseDataset(const DenoiseScene& scene, const DenoiseConfig& c
       tiles_(std::move(tiles)),
       cache_(std::move(cache_dir)),
       threads_(threads),
-      spp_(config.reference_spp > 0 ? config.reference_spp : scene.reference_spp) {}
+      spp_(config.reference_spp > 0 ? config.reference_spp : scene.settings.reference_spp) {}
 
 ReferenceKey DenoiseDataset::key(const TileSpec& tile, bool validation, size_t index) const {
   ReferenceKey k;
   k.scene_hash = scene_.scene_hash;
   k.camera = tile.view.camera;
   k.time = tile.view.time;
-  k.image_width = scene_.image_width;
-  k.image_height = scene_.image_height;
+  k.image_width = scene_.settings.image_width;
+  k.image_height = scene_.settings.image_height;
   k.x0 = tile.x0;
   k.y0 = tile.y0;
   k.width = k.height = config_.tile_size;
   k.spp = spp_;
-  k.sigma = scene_.reference_sigma;
+  k.sigma = scene_.settings.reference_sigma;
   k.seed = derive_seed(config_.data_seed, validation ? "reference/validation" : "reference/train", index);
   return k;
 }
@@ -163,11 +153,11 @@ const std::vector<float>& DenoiseDataset::reference(bool validation, size_t inde
 }
 
 void DenoiseDataset::render_input(const TileSpec& tile, uint64_t seed, bool with_trace, Frame& frame) const {
-  RenderRequest r = base_request(scene_, tile.view, threads_);
+  RenderRequest r = scene_.request(tile.view, threads_);
   r.x0 = tile.x0 - config_.margin;
   r.y0 = tile.y0 - config_.margin;
   r.width = r.height = config_.tile_size + 2 * config_.margin;
-  r.sigma = scene_.input_sigma;
+  r.sigma = scene_.settings.input_sigma;
   r.seed = seed;
   r.trace = with_trace;
   r.jitter_channels = with_trace;
@@ -175,11 +165,11 @@ void DenoiseDataset::render_input(const TileSpec& tile, uint64_t seed, bool with
 }
 
 void DenoiseDataset::render_statistics_frame(const TileSpec& tile, uint64_t seed, Frame& frame) const {
-  RenderRequest r = base_request(scene_, tile.view, threads_);
+  RenderRequest r = scene_.request(tile.view, threads_);
   r.x0 = tile.x0;
   r.y0 = tile.y0;
   r.width = r.height = config_.tile_size;
-  r.sigma = scene_.reference_sigma;
+  r.sigma = scene_.settings.reference_sigma;
   r.seed = seed;
   r.trace = true;
   r.jitter_channels = true;

@@ -9,7 +9,7 @@ namespace st {
 
 ModelShape model_shape(const DenoiseScene& scene, const DenoiseConfig& config) {
   ModelShape shape;
-  shape.layout = make_feature_layout(scene.program, config.features, scene.aux_names, scene.rgbx_aux,
+  shape.layout = make_feature_layout(scene.program, config.features, scene.aux_names, scene.settings.aux,
                                      config.ours_includes_rgbx);
   shape.net.input_channels = shape.layout.size();
   shape.net.colour_inputs = shape.layout.colour_inputs;

@@ -23,26 +23,11 @@ double seconds_since(Clock::time_point t) { return std::chrono::duration<double>
 
 }  // namespace
 
-RenderRequest window_request(const DenoiseScene& scene, const CameraSample& view, const ImageWindow& window,
-                             int threads) {
-  RenderRequest r;
-  r.image_width = scene.image_width;
-  r.image_height = scene.image_height;
-  r.x0 = window.x0;
-  r.y0 = window.y0;
-  r.width = window.width;
-  r.height = window.height;
-  r.camera = view.camera;
-  r.time = view.time;
-  r.threads = threads;
-  return r;
-}
-
 
 ImageWindow evaluation_window(const DenoiseScene& scene, const DenoiseConfig& config) {
-  if (config.test_window <= 0) return {0, 0, scene.image_width, scene.image_height};
-  const int w = std::min(config.test_window, scene.image_width), h = std::min(config.test_window, scene.image_height);
-  return {(scene.image_width - w) / 2, (scene.image_height - h) / 2, w, h};
+  if (config.test_window <= 0) return {0, 0, scene.settings.image_width, scene.settings.image_height};
+  const int w = std::min(config.test_window, scene.settings.image_width), h = std::min(config.test_window, scene.settings.image_height);
+  return {(scene.settings.image_width - w) / 2, (scene.settings.image_height - h) / 2, w, h};
 }
 
 ImageErrors image_errors(const std::vector<float>& reference, const std::vector<float>& test, int width, int height) {
@@ -110,12 +95,12 @@ LoadedDenoiser::LoadedDenoiser(const std::string& model_dir, const std::string& 
 LoadedDenoiser::Result LoadedDenoiser::denoise(const CameraSample& view, uint64_t seed) const {
   Result result;
   const int W = window_.width, H = window_.height, m = config_.margin;
-  RenderRequest r = window_request(scene_, view, window_, threads_);
+  RenderRequest r = scene_.request(view, threads_, window_);
   r.x0 -= m;
   r.y0 -= m;
   r.width += 2 * m;
   r.height += 2 * m;
-  r.sigma = scene_.input_sigma;
+  r.sigma = scene_.settings.input_sigma;
   r.seed = seed;
   r.trace = config_.features == FeatureSet::Trace;
   r.jitter_channels = r.trace;
@@ -158,8 +143,8 @@ SupersamplingResult equal_time_supersampling(const DenoiseScene& scene, const Ca
                                              const ImageWindow& window, double budget_seconds, uint64_t seed,
                                              int threads) {
   SupersamplingResult s;
-  RenderRequest r = window_request(scene, view, window, threads);
-  r.sigma = scene.reference_sigma;
+  RenderRequest r = scene.request(view, threads, window);
+  r.sigma = scene.settings.reference_sigma;
   r.trace = false;
   r.jitter_channels = false;
   r.seed = seed;

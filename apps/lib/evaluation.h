@@ -32,14 +32,6 @@ struct HitSplitErrors {
 HitSplitErrors hit_split_errors(const std::vector<float>& reference, const std::vector<float>& test,
                                 const std::vector<float>& hits, int width, int height);
 
-// The part of a test image that is evaluated: a window in image pixels.
-struct ImageWindow {
-  int x0 = 0, y0 = 0, width = 0, height = 0;
-};
-
-// A 1-spp render request of `window` of the view (no trace; the caller adds margin, trace, seed).
-RenderRequest window_request(const DenoiseScene& scene, const CameraSample& view, const ImageWindow& window,
-                             int threads);
 // The centred square of side config.test_window (clipped to the image), or the whole image
 // when it is 0. The camera and fragCoord stay those of the whole image.
 ImageWindow evaluation_window(const DenoiseScene& scene, const DenoiseConfig& config);

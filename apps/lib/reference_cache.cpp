@@ -7,6 +7,7 @@
 #include <map>
 
 #include "apps/lib/hashing.h"
+#include "apps/lib/render_request.h"
 #include "runtime/exr_io.h"
 
 namespace st {
@@ -57,21 +58,13 @@ bool ReferenceCache::contains(const ReferenceKey& key) const {
 }
 
 Frame ReferenceCache::render(const ReferenceKey& key, const Renderer& renderer, int threads) {
-  RenderRequest r;
-  r.image_width = key.image_width;
-  r.image_height = key.image_height;
-  r.x0 = key.x0;
-  r.y0 = key.y0;
-  r.width = key.width;
-  r.height = key.height;
+  RenderRequest r = view_request(key.image_width, key.image_height, {key.camera, key.time}, threads,
+                                 {key.x0, key.y0, key.width, key.height});
   r.spp = key.spp;
   r.sigma = key.sigma;
   r.seed = key.seed;
-  r.time = key.time;
-  r.camera = key.camera;
   r.trace = false;
   r.jitter_channels = false;
-  r.threads = threads;
   return renderer.render(r);
 }
 

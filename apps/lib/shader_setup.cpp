@@ -12,14 +12,18 @@
 namespace st {
 
 std::vector<CameraSample> DenoiseScene::views(const std::string& split, int count, uint64_t seed) const {
-  return sample_cameras(cameras, split, count, seed);
+  return sample_cameras(settings.camera, split, count, seed);
+}
+
+RenderRequest DenoiseScene::request(const CameraSample& view, int threads, const ImageWindow& window) const {
+  return view_request(settings.image_width, settings.image_height, view, threads, window);
 }
 
 DenoiseScene load_denoise_scene(const std::string& shader_path, const TraceChoice& trace) {
   DenoiseScene s;
   s.shader_path = shader_path;
-  s.settings_path = settings_path_for_shader(shader_path);
-  const ShaderSettings settings = load_shader_settings(s.settings_path);
+  s.settings = load_shader_settings(settings_path_for_shader(shader_path));
+  const ShaderSettings& settings = s.settings;
   Program compiled = load_shader(shader_path).program;
 
   // The settings' trace block describes the full shader, not its simplified variant.
@@ -44,26 +48,18 @@ DenoiseScene load_denoise_scene(const std::string& shader_path, const TraceChoic
   run_trace_passes(s.program, options);
 
   s.trace_hash = Fnv1a().add(format_manifest(trace_manifest(s.program))).hex();
-  s.scene = settings.scene;
-  s.cameras = settings.camera;
-  s.image_width = settings.image_width;
-  s.image_height = settings.image_height;
-  s.reference_spp = settings.reference_spp;
-  s.reference_sigma = settings.reference_sigma;
-  s.input_sigma = settings.input_sigma;
-  s.rgbx_aux = settings.aux;
-  s.renderer = std::make_unique<Renderer>(s.program, s.scene);
+  s.renderer = std::make_unique<Renderer>(s.program, settings.scene);
 
   Fnv1a hash;
-  hash.add_file(shader_path).add("|").add_file(s.settings_path);
-  for (const std::string& texture : s.scene.textures)
+  hash.add_file(shader_path).add("|").add_file(settings.json_path);
+  for (const std::string& texture : settings.scene.textures)
     if (!texture.empty()) hash.add("|").add_file(texture);
   s.scene_hash = hash.hex();
 
   // The aux plane names as the renderer produces them, from a one-pixel render.
   RenderRequest probe;
-  probe.image_width = s.image_width;
-  probe.image_height = s.image_height;
+  probe.image_width = settings.image_width;
+  probe.image_height = settings.image_height;
   probe.width = probe.height = 1;
   probe.trace = false;
   probe.jitter_channels = false;

@@ -7,6 +7,8 @@
 #include <string>
 #include <vector>
 
+#include "apps/lib/render_request.h"
+#include "apps/lib/shader_settings.h"
 #include "compiler/ir.h"
 #include "compiler/passes/pipeline.h"
 #include "runtime/camera.h"
@@ -26,7 +28,8 @@ struct TraceChoice {
 };
 
 struct DenoiseScene {
-  std::string shader_path, settings_path;
+  ShaderSettings settings;                // the settings file beside the shader, whole
+  std::string shader_path;                // the shader compiled: the settings' or its simplified variant
   Program program;                        // after run_trace_passes
   size_t full_trace_length = 0;           // trace length with strategy "full" after every_nth (the RGBx width)
   std::string trace_strategy;             // the strategy that ran (after resolving "shader")
@@ -35,18 +38,13 @@ struct DenoiseScene {
   std::unique_ptr<Renderer> renderer;
   std::string scene_hash;                 // shader + settings + textures
   std::string trace_hash;                 // the trace manifest: which values the trace passes kept
-  int image_width = 960, image_height = 640;
-  int reference_spp = 1000;
-  float reference_sigma = 0.5f, input_sigma = 0.3f;
-  std::vector<std::string> rgbx_aux;      // settings "aux"
   std::vector<std::string> aux_names;     // the Frame aux plane names this shader produces
 
   // Cameras and times of `split` ("train", "validation", "test_similar", "test_closer",
   // "test_farther"), deterministic in the seed.
   std::vector<CameraSample> views(const std::string& split, int count, uint64_t seed) const;
-
-  CameraDistribution cameras;
-  SceneSettings scene;
+  // The request for `window` (the whole image by default) of the settings' image from `view`.
+  RenderRequest request(const CameraSample& view, int threads, const ImageWindow& window = {}) const;
 };
 
 // `shader_path`: shaders/X.glsl, settings beside it as shaders/X.json. Throws

@@ -35,8 +35,8 @@ std::string fresh_dir(const std::string& name) {
 // Every RGBx input of `scene` is also an input of ours: as a trace channel holding the same
 // node, or as the same aux plane appended.
 void expect_ours_covers_rgbx(const DenoiseScene& scene) {
-  const FeatureLayout ours = make_feature_layout(scene.program, FeatureSet::Trace, scene.aux_names, scene.rgbx_aux);
-  const FeatureLayout rgbx = make_feature_layout(scene.program, FeatureSet::Rgbx, scene.aux_names, scene.rgbx_aux);
+  const FeatureLayout ours = make_feature_layout(scene.program, FeatureSet::Trace, scene.aux_names, scene.settings.aux);
+  const FeatureLayout rgbx = make_feature_layout(scene.program, FeatureSet::Rgbx, scene.aux_names, scene.settings.aux);
   std::vector<NodeId> aux_nodes;
   for (size_t o = 1; o < scene.program.outputs.size(); ++o)
     for (NodeId id : scene.program.outputs[o].components) aux_nodes.push_back(id);
@@ -64,7 +64,7 @@ TEST(DenoiseProtocolTest, OursSeesEveryRgbxFeatureEvenWhenTheTraceIsTiny) {
   const DenoiseScene ablated = load_denoise_scene(kShader, {"uniform", 1, "program", false});
   EXPECT_EQ(ablated.program.trace.size(), 1u);
   const FeatureLayout layout =
-      make_feature_layout(ablated.program, FeatureSet::Trace, ablated.aux_names, ablated.rgbx_aux, false);
+      make_feature_layout(ablated.program, FeatureSet::Trace, ablated.aux_names, ablated.settings.aux, false);
   for (const std::string& name : layout.names) EXPECT_NE(name, "aux.depth");
 }
 

@@ -41,7 +41,7 @@ TEST(ReferenceKeyTest, EveryFieldChangesTheKey) {
 TEST(ReferenceCacheTest, ReusesEntriesAndReplacesDamagedOnes) {
   const DenoiseScene scene = load_denoise_scene(std::string(SHADETRACE_SOURCE_DIR) + "/tests/apps/data/tiny_stripes.glsl");
   const auto view = scene.views("train", 1, 3)[0];
-  ReferenceKey key{scene.scene_hash, view.camera, view.time, scene.image_width, scene.image_height, 8, 8, 16, 16, 8, 0.5f, 4};
+  ReferenceKey key{scene.scene_hash, view.camera, view.time, scene.settings.image_width, scene.settings.image_height, 8, 8, 16, 16, 8, 0.5f, 4};
   const fs::path dir = fs::temp_directory_path() / ("shadetrace_refcache_" + std::to_string(::getpid()));
   fs::remove_all(dir);
   ReferenceCache cache(dir.string());

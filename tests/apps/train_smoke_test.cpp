@@ -98,7 +98,7 @@ TEST(TrainSmokeTest, TrainCheckpointInferMetrics) {
   const auto views = test_views(denoiser.scene(), denoiser.config(), "similar");
   ASSERT_EQ(views.size(), 1u);
   const auto result = denoiser.denoise(views[0], 5);
-  const int W = denoiser.scene().image_width, H = denoiser.scene().image_height;
+  const int W = denoiser.scene().settings.image_width, H = denoiser.scene().settings.image_height;
   ASSERT_EQ(result.output.size(), size_t(3) * W * H);
   for (float v : result.output) ASSERT_TRUE(v >= 0.0f && v <= 1.0f);
   const Frame reference = ReferenceCache::render(
