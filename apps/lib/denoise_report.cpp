@@ -11,6 +11,7 @@
 #include <stdexcept>
 
 #include "apps/lib/atomic_file.h"
+#include "apps/lib/model_dir.h"
 #include "apps/lib/plot.h"
 
 namespace st {
@@ -219,18 +220,19 @@ std::vector<ModelRun> read_shader_runs(const std::string& shader_dir) {
     if (!e.is_directory() || !std::regex_match(name, m, kName)) continue;
     ModelRun run;
     run.dir = e.path().string();
+    const ModelDir dir{run.dir};
     run.features = m[1];
     run.seed = std::stoi(m[2]);
-    const std::string config = run.dir + "/config.json";
+    const std::string config = dir.config();
     if (!fs::exists(config)) continue;
     try {
       run.epochs_planned = nlohmann::json::parse(read_file(config)).at("config").at("epochs").get<int>();
     } catch (const nlohmann::json::exception& ex) {
       throw std::runtime_error(config + ": not a run configuration (" + ex.what() + ")");
     }
-    if (fs::exists(run.dir + "/log.csv")) run.log = read_log(run.dir + "/log.csv");
-    if (fs::is_directory(run.dir + "/tests"))
-      for (const fs::directory_entry& t : fs::directory_iterator(run.dir + "/tests"))
+    if (fs::exists(dir.log())) run.log = read_log(dir.log());
+    if (fs::is_directory(dir.tests()))
+      for (const fs::directory_entry& t : fs::directory_iterator(dir.tests()))
         if (t.path().extension() == ".csv") run.tests.push_back(parse_test_csv(read_file(t.path().string()), t.path().string()));
     std::sort(run.tests.begin(), run.tests.end(),
               [](const TestScore& a, const TestScore& b) { return std::tie(a.group, a.index) < std::tie(b.group, b.index); });

@@ -12,6 +12,7 @@
 #include "apps/lib/dataset.h"
 #include "apps/lib/flip.h"
 #include "apps/lib/metrics.h"
+#include "apps/lib/model_dir.h"
 #include "nn/checkpoint.h"
 #include "nn/parallel.h"
 
@@ -59,7 +60,8 @@ HitSplitErrors hit_split_errors(const std::vector<float>& reference, const std::
 
 LoadedDenoiser::LoadedDenoiser(const std::string& model_dir, const std::string& shader_override, int threads)
     : threads_(threads) {
-  const std::string config_path = model_dir + "/config.json";
+  const ModelDir dir{model_dir};
+  const std::string config_path = dir.config();
   if (!std::filesystem::exists(config_path))
     throw std::runtime_error(model_dir + ": not a model directory (no config.json; run train first)");
   nlohmann::json stored;
@@ -79,13 +81,12 @@ LoadedDenoiser::LoadedDenoiser(const std::string& model_dir, const std::string& 
                              " than this model was trained on; train it again");
   window_ = evaluation_window(scene_, config_);
   shape_ = model_shape(scene_, config_);
-  const std::string whitening_path = model_dir + "/whitening.txt";
+  const std::string whitening_path = dir.whitening();
   stats_ = WhiteningStats::load(whitening_path);
   stats_.require_compatible(size_t(shape_.layout.size()), whitening_tag(scene_, shape_.layout), whitening_path);
   net_ = std::make_unique<DenoiseNet>(shape_.net);
-  const std::string best = model_dir + "/best.ckpt", last = model_dir + "/last.ckpt";
-  const std::string checkpoint = std::filesystem::exists(best) ? best : last;
-  if (!std::filesystem::exists(checkpoint))
+  const std::string checkpoint = dir.checkpoint_to_run();
+  if (checkpoint.empty())
     throw std::runtime_error(model_dir + ": no checkpoint yet (best.ckpt / last.ckpt)");
   require_own_checkpoint(checkpoint, scene_, config_.features);
   load_checkpoint(checkpoint, *net_);

@@ -17,6 +17,7 @@
 #include "apps/lib/dataset.h"
 #include "apps/lib/denoise_model.h"
 #include "apps/lib/hashing.h"
+#include "apps/lib/model_dir.h"
 #include "apps/lib/plot.h"
 #include "apps/lib/progress.h"
 #include "nn/adam.h"
@@ -146,7 +147,8 @@ void train_denoiser(const DenoiseConfig& config, const std::string& out_dir, con
   const auto run_start = Clock::now();
   if (options.threads > 0) set_nn_threads(options.threads);
   fs::create_directories(out_dir);
-  const std::string config_path = out_dir + "/config.json";
+  const ModelDir dir{out_dir};
+  const std::string config_path = dir.config();
   const nlohmann::json requested = to_json(config);
   if (fs::exists(config_path)) {
     nlohmann::json stored;
@@ -164,10 +166,9 @@ void train_denoiser(const DenoiseConfig& config, const std::string& out_dir, con
     // A run that failed before its first checkpoint (a tile size too large for the image, a
     // bad learning rate) trained nothing: its corrected rerun replaces it, with the files
     // prepared from the old arguments.
-    const bool trained = fs::exists(out_dir + "/last.ckpt") || fs::exists(out_dir + "/best.ckpt");
-    if (!trained && stored_config != requested) {
+    if (!dir.trained() && stored_config != requested) {
       if (log) *log << out_dir << ": replacing the arguments of a run that never trained\n";
-      for (const char* prepared : {"/tiles.json", "/whitening.txt", "/log.csv"}) fs::remove(out_dir + prepared);
+      for (const std::string& prepared : {dir.tiles(), dir.whitening(), dir.log()}) fs::remove(prepared);
     } else {
       check_same_run(stored_config, requested, config_path);
     }
@@ -180,7 +181,7 @@ void train_denoiser(const DenoiseConfig& config, const std::string& out_dir, con
     *log << "  trace " << scene.program.trace.size() << " channels (full " << scene.full_trace_length
          << ", strategy " << scene.trace_strategy << ", every_nth " << scene.trace_every_nth << "); features " << feature_set_name(config.features) << ": N = " << shape.layout.size()
          << ", K = " << shape.net.first_width << "\n";
-  if (fs::exists(config_path) && (fs::exists(out_dir + "/last.ckpt") || fs::exists(out_dir + "/best.ckpt"))) {
+  if (fs::exists(config_path) && dir.trained()) {
     // The compiler may have changed since: a model trained on other trace channels cannot resume.
     const nlohmann::json stored = nlohmann::json::parse(read_file(config_path));
     if (stored.contains("trace_hash") && stored["trace_hash"] != scene.trace_hash)
@@ -198,8 +199,8 @@ void train_denoiser(const DenoiseConfig& config, const std::string& out_dir, con
   // A finished run has nothing to do: return before the (possibly long) data preparation.
   // Its last.ckpt (weights and optimiser state, only needed to go on) may have been removed
   // to keep a committed run small: then its log says it finished, and best.ckpt stays.
-  const std::string last_path = out_dir + "/last.ckpt", best_path = out_dir + "/best.ckpt";
-  const std::string log_path = out_dir + "/log.csv";
+  const std::string last_path = dir.last(), best_path = dir.best();
+  const std::string log_path = dir.log();
   if (fs::exists(last_path)) {
     const CheckpointInfo info = read_checkpoint_info(last_path);
     if (const auto it = info.metadata.find("epoch"); it != info.metadata.end() && std::stoi(it->second) >= config.epochs) {
@@ -220,7 +221,7 @@ void train_denoiser(const DenoiseConfig& config, const std::string& out_dir, con
   // Tiles: selected once, then read back. Models with the same selection key (other feature
   // sets, training seeds or reference samples) find the selection in the shared cache.
   const std::string cache_dir = options.cache_dir.empty() ? out_dir + "/references" : options.cache_dir;
-  const std::string tiles_path = out_dir + "/tiles.json";
+  const std::string tiles_path = dir.tiles();
   const std::string shared_tiles_path =
       cache_dir + "/tiles-" + Fnv1a().add(scene.scene_hash).add(config.tile_selection_key()).hex() + ".json";
   TileSet tiles;
@@ -248,7 +249,7 @@ void train_denoiser(const DenoiseConfig& config, const std::string& out_dir, con
   DenoiseDataset data(scene, config, tiles, cache_dir, options.threads);
   data.prepare_references(log);
 
-  const std::string whitening_path = out_dir + "/whitening.txt";
+  const std::string whitening_path = dir.whitening();
   const std::string tag = whitening_tag(scene, shape.layout);
   WhiteningStats stats;
   if (fs::exists(whitening_path)) {
@@ -376,11 +377,11 @@ void train_denoiser(const DenoiseConfig& config, const std::string& out_dir, con
       curves.train.push_back(r.train_loss);
       curves.validation.push_back(r.validation_loss);
     }
-    save_loss_plot(out_dir + "/loss.png", curves);
+    save_loss_plot(dir.loss_plot(), curves);
     // Known only after the checkpoints are written, so their copy of the history lacks it.
     history.back().times.checkpoint = seconds_since(checkpoint_start);
     history.back().seconds = seconds_since(epoch_start);
-    write_file_atomic(out_dir + "/log.csv", history_csv(history));
+    write_file_atomic(log_path, history_csv(history));
     if (log) {
       const EpochTimes& t = history.back().times;
       *log << "epoch " << (epoch + 1) << " done: train " << std::setprecision(5) << train_loss << ", validation "

@@ -1,0 +1,241 @@
+#include "apps/lib/infer_command.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <stdexcept>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "apps/lib/atomic_file.h"
+#include "apps/lib/cli.h"
+#include "apps/lib/dataset.h"
+#include "apps/lib/evaluation.h"
+#include "apps/lib/output_paths.h"
+#include "apps/lib/reference_cache.h"
+#include "runtime/exr_io.h"
+#include "runtime/image_io.h"
+
+namespace st {
+namespace {
+
+Frame colour_frame(const std::vector<float>& colour, int w, int h) {
+  Frame f;
+  f.width = w;
+  f.height = h;
+  f.color = colour;
+  return f;
+}
+
+// Horizontal strip of equally sized planar RGB images.
+std::vector<float> side_by_side(const std::vector<const std::vector<float>*>& images, int w, int h) {
+  const int n = int(images.size()), W = w * n;
+  std::vector<float> out(size_t(3) * W * h);
+  for (int k = 0; k < n; ++k)
+    for (int c = 0; c < 3; ++c)
+      for (int y = 0; y < h; ++y)
+        for (int x = 0; x < w; ++x)
+          out[size_t(c) * W * h + size_t(y) * W + k * w + x] = (*images[k])[size_t(c) * w * h + size_t(y) * w + x];
+  return out;
+}
+
+void print_errors(const char* name, const ImageErrors& e, const std::string& extra = "") {
+  std::printf("  %-22s PSNR %6.2f dB  SSIM %.4f  FLIP %.4f%s\n", name, e.psnr, e.ssim, e.flip, extra.c_str());
+}
+
+nlohmann::json errors_json(const ImageErrors& e) {
+  return {{"psnr", e.psnr}, {"ssim", e.ssim}, {"flip", e.flip}, {"mse", e.mse}};
+}
+
+void refuse_before_work(const InferOptions& o) {
+  if (o.camera_seed < 0 && o.test_set.empty()) throw UsageError("give --camera-seed N or --test-set similar|closer|farther");
+  if (o.out.empty()) throw UsageError("-o needs a file name");
+  const bool has_reference = !o.ref.empty() || !o.ref_cache.empty();
+  if (!o.side_png.empty() && (o.baseline.empty() || !has_reference))
+    throw UsageError("--side-by-side needs --baseline and a reference (--ref or --ref-cache)");
+  if (!o.metrics_csv.empty() && !has_reference) throw UsageError("--metrics-csv needs a reference (--ref or --ref-cache)");
+  // The model's files are inputs too: infer never writes into the model.
+  std::vector<std::string> inputs = {o.shader, o.ref, o.baseline};
+  std::error_code ec;
+  for (const auto& entry : std::filesystem::directory_iterator(o.model, ec)) inputs.push_back(entry.path().string());
+  check_output_files({{"-o", o.out, ".exr"},
+                      {"--png", o.png, ".png"},
+                      {"--side-by-side", o.side_png, ".png"},
+                      {"--metrics-json", o.metrics_json, ".json"},
+                      {"--metrics-csv", o.metrics_csv, ".csv"}},
+                     inputs);
+}
+
+// The view to denoise and its number in the seeds of the test inputs and references.
+struct TestView {
+  CameraSample view;
+  uint64_t id = 0;
+};
+
+TestView choose_view(const LoadedDenoiser& denoiser, const InferOptions& o) {
+  if (o.camera_seed >= 0) return {denoiser.scene().views("test_similar", 1, uint64_t(o.camera_seed))[0], uint64_t(o.camera_seed)};
+  const auto views = test_views(denoiser.scene(), denoiser.config(), o.test_set);
+  if (o.index >= int(views.size()))
+    throw std::runtime_error("--index " + std::to_string(o.index) + ": the " + o.test_set + " test set has " +
+                             std::to_string(views.size()) + " images");
+  return {views[size_t(o.index)], uint64_t(o.index) + (o.test_set == "similar" ? 0 : o.test_set == "closer" ? 1000 : 2000)};
+}
+
+// The test reference of the view, rendered at the model's test sample count (or the
+// settings' reference count) into the cache, or read back from it.
+std::vector<float> cached_reference(const LoadedDenoiser& denoiser, const TestView& t, const InferOptions& o) {
+  const DenoiseScene& scene = denoiser.scene();
+  const ImageWindow& window = denoiser.window();
+  ReferenceKey key;
+  key.scene_hash = scene.scene_hash;
+  key.camera = t.view.camera;
+  key.time = t.view.time;
+  key.image_width = scene.settings.image_width;
+  key.image_height = scene.settings.image_height;
+  key.x0 = window.x0;
+  key.y0 = window.y0;
+  key.width = window.width;
+  key.height = window.height;
+  key.spp = denoiser.config().test_reference_spp > 0 ? denoiser.config().test_reference_spp : scene.settings.reference_spp;
+  key.sigma = scene.settings.reference_sigma;
+  key.seed = derive_seed(denoiser.config().data_seed, "test-reference", t.id);
+  bool rendered = false;
+  std::vector<float> reference = ReferenceCache(o.ref_cache).get(key, *scene.renderer, o.threads, &rendered);
+  std::printf("  reference: %d spp (%s)\n", key.spp, rendered ? "rendered" : "cached");
+  return reference;
+}
+
+// Ours, the 1-spp input and (unless switched off) equal-time supersampling against the reference.
+void score(const LoadedDenoiser& denoiser, const TestView& t, const LoadedDenoiser::Result& result,
+           const std::vector<float>& reference, const InferOptions& o, nlohmann::json& report) {
+  const DenoiseScene& scene = denoiser.scene();
+  const ImageWindow& window = denoiser.window();
+  const int W = window.width, H = window.height;
+  const ImageErrors ours = image_errors(reference, result.output, W, H);
+  const ImageErrors input = image_errors(reference, result.input_colour, W, H);
+  print_errors("ours", ours);
+  print_errors("1 spp input", input);
+  report["ours"] = errors_json(ours);
+  report["input"] = errors_json(input);
+  // Pixels whose ray misses the geometry see 0 in every hit field: a kind of input apart.
+  const std::vector<float> hits = scene.renderer->pixel_hits(scene.request(t.view, o.threads, window));
+  if (!hits.empty()) {
+    const HitSplitErrors split = hit_split_errors(reference, result.output, hits, W, H);
+    std::printf("  ours MSE where the rays hit the geometry %.6f, where they miss it %.6f (%.1f%% of pixels)\n",
+                split.mse_hit, split.mse_miss, 100 * (1 - split.hit_fraction));
+    report["hit_fraction"] = split.hit_fraction;
+    report["ours"]["mse_hit"] = split.mse_hit;
+    report["ours"]["mse_miss"] = split.mse_miss;
+  }
+  if (o.no_supersampling) return;
+  const auto ss = equal_time_supersampling(scene, t.view, window, result.total_seconds(),
+                                           derive_seed(denoiser.config().data_seed, "supersampling", t.id), o.threads);
+  const ImageErrors sse = image_errors(reference, ss.colour, W, H);
+  char extra[96];
+  std::snprintf(extra, sizeof extra, "  (%d spp in %.3f s)", ss.spp, ss.seconds);
+  print_errors("equal-time supersampl.", sse, extra);
+  report["supersampling"] = errors_json(sse);
+  report["supersampling"]["spp"] = ss.spp;
+  report["supersampling"]["seconds"] = ss.seconds;
+}
+
+// One header line and one row, the columns experiments/denoise/run.sh reads.
+std::string metrics_csv(const nlohmann::json& report, const LoadedDenoiser::Result& result, const InferOptions& o) {
+  auto get = [&](const char* group, const char* key) {
+    if (!report.contains(group) || !report[group].contains(key) || report[group][key].is_null()) return std::string("nan");
+    char text[32];
+    std::snprintf(text, sizeof text, "%.9g", report[group][key].get<double>());
+    return std::string(text);
+  };
+  const std::string header =
+      "features,view,ours_psnr,ours_ssim,ours_flip,input_psnr,input_ssim,input_flip,ss_psnr,ss_ssim,ss_flip,ss_spp,"
+      "render_s,whiten_s,network_s,ours_mse,input_mse,ss_mse,hit_fraction,ours_mse_hit,ours_mse_miss\n";
+  const std::string row =
+      report["features"].get<std::string>() + "," +
+      (o.test_set.empty() ? "seed" + std::to_string(o.camera_seed) : o.test_set + std::to_string(o.index)) + "," +
+      get("ours", "psnr") + "," + get("ours", "ssim") + "," + get("ours", "flip") + "," + get("input", "psnr") + "," +
+      get("input", "ssim") + "," + get("input", "flip") + "," + get("supersampling", "psnr") + "," +
+      get("supersampling", "ssim") + "," + get("supersampling", "flip") + "," + get("supersampling", "spp") + "," +
+      std::to_string(result.render_seconds) + "," + std::to_string(result.whiten_seconds) + "," +
+      std::to_string(result.network_seconds) + "," + get("ours", "mse") + "," + get("input", "mse") + "," +
+      get("supersampling", "mse") + "," +
+      (report.contains("hit_fraction") ? std::to_string(report["hit_fraction"].get<double>()) : std::string("nan")) +
+      "," + get("ours", "mse_hit") + "," + get("ours", "mse_miss") + "\n";
+  return header + row;
+}
+
+}  // namespace
+
+void add_infer_options(CLI::App& app, InferOptions& o) {
+  app.add_option("--model", o.model, "model directory written by train")->required();
+  app.add_option("--shader", o.shader, "the shader (must be the one the model was trained on)");
+  auto* seed_opt = app.add_option("--camera-seed", o.camera_seed, "a camera from the test-similar distribution");
+  auto* set_opt = app.add_option("--test-set", o.test_set, "a test image")->check(CLI::IsMember({"similar", "closer", "farther"}));
+  seed_opt->excludes(set_opt);
+  app.add_option("--index", o.index, "image of the test set")->check(CLI::NonNegativeNumber);
+  app.add_option("-o,--output", o.out, "denoised image (EXR)")->required();
+  app.add_option("--png", o.png, "also write the colour as an 8-bit PNG (display values as they are)");
+  app.add_option("--ref", o.ref, "reference EXR to score against")->check(CLI::ExistingFile);
+  app.add_option("--ref-cache", o.ref_cache, "render the reference (model's sample count) into / reuse it from this cache");
+  app.add_option("--metrics-json", o.metrics_json, "write the figures as JSON");
+  app.add_option("--metrics-csv", o.metrics_csv, "write the figures as a one-row CSV (for experiment scripts)");
+  app.add_option("--baseline", o.baseline, "another model's output EXR (e.g. RGBx) for --side-by-side")->check(CLI::ExistingFile);
+  app.add_option("--side-by-side", o.side_png, "PNG: 1 spp | baseline | ours | reference");
+  app.add_flag("--no-supersampling", o.no_supersampling, "skip the equal-time supersampling baseline");
+  app.add_option("--threads", o.threads, "worker threads (0 = all cores)")->check(CLI::Range(0, 1024));
+}
+
+int run_infer(const InferOptions& o) {
+  refuse_before_work(o);
+  const LoadedDenoiser denoiser(o.model, o.shader, o.threads);
+  const DenoiseScene& scene = denoiser.scene();
+  const ImageWindow& window = denoiser.window();
+  const int W = window.width, H = window.height;
+  auto read_same_size = [&](const std::string& path, const char* what) {
+    const Frame f = read_exr(path);
+    if (f.width != W || f.height != H)
+      throw std::runtime_error(path + ": " + what + " is " + std::to_string(f.width) + "x" + std::to_string(f.height) +
+                               ", expected " + std::to_string(W) + "x" + std::to_string(H));
+    return f.color;
+  };
+  std::vector<float> reference, baseline_colour;
+  if (!o.ref.empty()) {
+    reference = read_same_size(o.ref, "reference");
+    for (float& v : reference) v = std::isnan(v) ? 0.0f : std::clamp(v, 0.0f, 1.0f);
+  }
+  if (!o.baseline.empty()) baseline_colour = read_same_size(o.baseline, "baseline");
+
+  const TestView t = choose_view(denoiser, o);
+  const auto result = denoiser.denoise(t.view, derive_seed(denoiser.config().data_seed, "test-input", t.id));
+  const char* features = feature_set_name(denoiser.config().features);
+  std::printf("%s: %s model, %dx%d", o.out.c_str(), features, W, H);
+  if (W != scene.settings.image_width || H != scene.settings.image_height)
+    std::printf(" (window at %d,%d of the %dx%d image)", window.x0, window.y0, scene.settings.image_width,
+                scene.settings.image_height);
+  std::printf("\n");
+  std::printf("  time: shader with trace %.3f s, whitening %.3f s, network %.3f s (total %.3f s)\n",
+              result.render_seconds, result.whiten_seconds, result.network_seconds, result.total_seconds());
+  nlohmann::json report{{"model", o.model},
+                        {"features", features},
+                        {"render_seconds", result.render_seconds},
+                        {"whiten_seconds", result.whiten_seconds},
+                        {"network_seconds", result.network_seconds}};
+  if (o.ref.empty() && !o.ref_cache.empty()) reference = cached_reference(denoiser, t, o);
+  if (!reference.empty()) score(denoiser, t, result, reference, o, report);
+
+  // The outputs, last: a failure above leaves none of them.
+  write_exr(o.out, colour_frame(result.output, W, H), {}, false);
+  if (!o.png.empty()) write_display_png(o.png, result.output.data(), W, H);
+  if (!o.side_png.empty()) {
+    const auto strip = side_by_side({&result.input_colour, &baseline_colour, &result.output, &reference}, W, H);
+    write_display_png(o.side_png, strip.data(), 4 * W, H);
+    std::printf("  side by side (1 spp | baseline | ours | reference): %s\n", o.side_png.c_str());
+  }
+  if (!o.metrics_json.empty()) write_file_atomic(o.metrics_json, report.dump(1) + "\n");
+  if (!o.metrics_csv.empty()) write_file_atomic(o.metrics_csv, metrics_csv(report, result, o));
+  return 0;
+}
+
+}  // namespace st

@@ -1,0 +1,25 @@
+// `infer`: runs a trained denoiser on one test view and, given a reference, scores it
+// against the 1-spp input and equal-time supersampling (evaluation.h). The command line is
+// in apps/infer.cpp; what it does is here.
+#pragma once
+
+#include <string>
+
+#include <CLI/CLI.hpp>
+
+namespace st {
+
+struct InferOptions {
+  std::string model, shader, test_set, out, png, ref, ref_cache, metrics_json, metrics_csv, baseline, side_png;
+  long camera_seed = -1;
+  int index = 0, threads = 0;
+  bool no_supersampling = false;
+};
+
+void add_infer_options(CLI::App& app, InferOptions& o);
+
+// Refuses what it cannot do before any work (UsageError, apps/lib/cli.h) and writes every
+// output after the work, so a failure leaves none of them. Returns the exit status.
+int run_infer(const InferOptions& o);
+
+}  // namespace st
