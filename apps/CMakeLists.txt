@@ -1,6 +1,8 @@
 find_package(CLI11 CONFIG REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
-file(GLOB SHADETRACE_APPS_SOURCES CONFIGURE_DEPENDS lib/*.cpp)
+# lib/: what every app shares; lib/image/: image metrics, plots and generated textures;
+# lib/learn/: the learning tasks (data, training, evaluation); shadec/: shadec's commands.
+file(GLOB SHADETRACE_APPS_SOURCES CONFIGURE_DEPENDS lib/*.cpp lib/image/*.cpp lib/learn/*.cpp shadec/*.cpp)
 add_library(shadetrace_apps STATIC ${SHADETRACE_APPS_SOURCES})
 target_link_libraries(shadetrace_apps PUBLIC shadetrace_runtime shadetrace_nn shadetrace_compiler
   CLI11::CLI11 nlohmann_json::nlohmann_json)
@@ -20,7 +22,7 @@ list(TRANSFORM SUITE_BUILT_TEXTURES PREPEND ${PROJECT_SOURCE_DIR}/shaders/textur
 add_custom_command(
   OUTPUT ${SUITE_BUILT_TEXTURES}
   COMMAND texgen --only built --out ${PROJECT_SOURCE_DIR}/shaders/textures
-  DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/lib/texture_gen.cpp ${CMAKE_CURRENT_SOURCE_DIR}/lib/texture_gen.h
+  DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/lib/image/texture_gen.cpp ${CMAKE_CURRENT_SOURCE_DIR}/lib/image/texture_gen.h
   COMMENT "Generating the shader suite's large textures (texgen --only built)"
   VERBATIM)
 add_custom_target(suite_textures ALL DEPENDS ${SUITE_BUILT_TEXTURES})

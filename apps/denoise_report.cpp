@@ -1,5 +1,5 @@
 // denoise_report: the results of a denoising experiment as Markdown (stdout) and one
-// learning-curve PNG per shader (apps/lib/denoise_report.h).
+// learning-curve PNG per shader (apps/lib/learn/denoise_report.h).
 //   denoise_report --runs experiments/denoise/runs/cpu --preset cpu --shaders "mandelbrot gear"
 //   denoise_report --ablation-base runs/quick-base/mandelbrot --ablation "uniform trace=runs/quick-uniform/mandelbrot"
 #include <CLI/CLI.hpp>
@@ -8,7 +8,7 @@
 #include <sstream>
 
 #include "apps/lib/cli.h"
-#include "apps/lib/denoise_report.h"
+#include "apps/lib/learn/denoise_report.h"
 
 int main(int argc, char** argv) {
   CLI::App app{"Summarise a denoising experiment: tables of scores and learning curves."};

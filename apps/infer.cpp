@@ -1,12 +1,12 @@
 // infer: runs a trained denoiser on a full image and, given a reference, scores it against
-// the 1-spp input and equal-time supersampling (apps/lib/infer_command.h).
+// the 1-spp input and equal-time supersampling (apps/lib/learn/infer_command.h).
 //   infer --model runs/m --shader shaders/mandelbrot.glsl --test-set similar --index 0 -o out.exr
 //         [--png out.png] [--ref ref.exr | --ref-cache DIR] [--metrics-json m.json]
 //         [--baseline rgbx.exr --side-by-side cmp.png]
 #include <CLI/CLI.hpp>
 
 #include "apps/lib/cli.h"
-#include "apps/lib/infer_command.h"
+#include "apps/lib/learn/infer_command.h"
 
 int main(int argc, char** argv) {
   CLI::App app{"Denoise a 1-sample render with a trained model and score it."};

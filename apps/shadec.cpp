@@ -3,7 +3,7 @@
 #include <cstring>
 #include <string_view>
 
-#include "apps/lib/shadec_commands.h"
+#include "apps/shadec/commands.h"
 
 namespace {
 

@@ -1,4 +1,4 @@
-// texgen: writes the shader suite's generated textures (apps/lib/texture_gen.h).
+// texgen: writes the shader suite's generated textures (apps/lib/image/texture_gen.h).
 //   texgen [--out DIR] [--only committed|built] [--list]      default DIR: shaders/textures
 // The build runs `texgen --only built` to make the large textures that are not committed.
 #include <cstdio>
@@ -11,7 +11,7 @@
 #include <CLI/CLI.hpp>
 
 #include "apps/lib/cli.h"
-#include "apps/lib/texture_gen.h"
+#include "apps/lib/image/texture_gen.h"
 
 int main(int argc, char** argv) {
   CLI::App app{"texgen: write the shader suite's deterministic textures"};

@@ -1,4 +1,4 @@
-// train: fits the denoising network of one shader (apps/lib/training.h).
+// train: fits the denoising network of one shader (apps/lib/learn/training.h).
 //   train --shader shaders/mandelbrot.glsl --task denoise --features trace --preset quick --out runs/m
 #include <CLI/CLI.hpp>
 #include <cmath>
@@ -7,8 +7,8 @@
 #include <nlohmann/json.hpp>
 
 #include "apps/lib/cli.h"
-#include "apps/lib/denoise_config.h"
-#include "apps/lib/training.h"
+#include "apps/lib/learn/denoise_config.h"
+#include "apps/lib/learn/training.h"
 
 int main(int argc, char** argv) {
   CLI::App app{"Train a denoiser that learns from shader program traces."};
@@ -23,7 +23,7 @@ int main(int argc, char** argv) {
   app.add_option("--shader", shader, "the shader, shaders/X.glsl (settings: shaders/X.json)")->required()->check(CLI::ExistingFile);
   app.add_option("--task", task, "what to learn")->check(CLI::IsMember({"denoise"}));
   app.add_option("--features", features, "network input")->check(CLI::IsMember({"trace", "rgbx", "rgb"}));
-  app.add_option("--preset", preset, "protocol (apps/lib/denoise_config.h): quick (minutes), cpu (about an hour), paper")
+  app.add_option("--preset", preset, "protocol (apps/lib/learn/denoise_config.h): quick (minutes), cpu (about an hour), paper")
       ->check(CLI::IsMember({"quick", "cpu", "paper"}));
   app.add_option("--out", out, "model directory (created; rerun with the same arguments to resume)");
   app.add_flag("--ablate-rgbx-in-trace", no_rgbx_in_trace,

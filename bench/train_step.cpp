@@ -14,10 +14,10 @@
 #include <string>
 #include <vector>
 
-#include "apps/lib/dataset.h"
-#include "apps/lib/denoise_config.h"
-#include "apps/lib/denoise_model.h"
-#include "apps/lib/evaluation.h"
+#include "apps/lib/learn/dataset.h"
+#include "apps/lib/learn/denoise_config.h"
+#include "apps/lib/learn/denoise_model.h"
+#include "apps/lib/learn/evaluation.h"
 #include "nn/adam.h"
 #include "nn/loss.h"
 #include "runtime/whitening.h"

@@ -10,10 +10,10 @@
 #include <nlohmann/json.hpp>
 
 #include "apps/lib/atomic_file.h"
-#include "apps/lib/denoise_config.h"
-#include "apps/lib/denoise_model.h"
-#include "apps/lib/denoise_report.h"
-#include "apps/lib/evaluation.h"
+#include "apps/lib/learn/denoise_config.h"
+#include "apps/lib/learn/denoise_model.h"
+#include "apps/lib/learn/denoise_report.h"
+#include "apps/lib/learn/evaluation.h"
 #include "apps/lib/shader_settings.h"
 
 namespace st {

@@ -9,8 +9,8 @@
 #include <string>
 #include <vector>
 
-#include "apps/lib/flip.h"
-#include "apps/lib/metrics.h"
+#include "apps/lib/image/flip.h"
+#include "apps/lib/image/metrics.h"
 
 namespace st {
 namespace {

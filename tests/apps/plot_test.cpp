@@ -3,7 +3,7 @@
 
 #include <cmath>
 
-#include "apps/lib/plot.h"
+#include "apps/lib/image/plot.h"
 
 namespace st {
 namespace {

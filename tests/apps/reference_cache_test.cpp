@@ -5,8 +5,8 @@
 #include <filesystem>
 #include <fstream>
 
-#include "apps/lib/reference_cache.h"
-#include "apps/lib/shader_setup.h"
+#include "apps/lib/learn/reference_cache.h"
+#include "apps/lib/learn/shader_setup.h"
 
 namespace st {
 namespace {

@@ -16,8 +16,8 @@
 
 #include <gtest/gtest.h>
 
+#include "apps/lib/image/texture_gen.h"
 #include "apps/lib/shader_settings.h"
-#include "apps/lib/texture_gen.h"
 #include "compiler/compile.h"
 #include "runtime/camera_sampler.h"
 #include "runtime/image_io.h"

@@ -6,8 +6,8 @@
 #include <set>
 #include <vector>
 
-#include "apps/lib/saliency.h"
-#include "apps/lib/tile_selection.h"
+#include "apps/lib/image/saliency.h"
+#include "apps/lib/learn/tile_selection.h"
 
 namespace st {
 namespace {

@@ -13,9 +13,9 @@
 #include <string>
 
 #include "apps/lib/atomic_file.h"
-#include "apps/lib/evaluation.h"
-#include "apps/lib/reference_cache.h"
-#include "apps/lib/training.h"
+#include "apps/lib/learn/evaluation.h"
+#include "apps/lib/learn/reference_cache.h"
+#include "apps/lib/learn/training.h"
 #include "nn/checkpoint.h"
 #include "nn/model.h"
 #include "runtime/exr_io.h"

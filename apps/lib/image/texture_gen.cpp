@@ -1,4 +1,4 @@
-#include "apps/lib/texture_gen.h"
+#include "apps/lib/image/texture_gen.h"
 
 #include <algorithm>
 #include <array>

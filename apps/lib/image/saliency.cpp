@@ -1,4 +1,4 @@
-#include "apps/lib/saliency.h"
+#include "apps/lib/image/saliency.h"
 
 #include <algorithm>
 #include <cmath>

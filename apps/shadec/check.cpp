@@ -8,7 +8,7 @@
 #include <CLI/CLI.hpp>
 
 #include "apps/lib/cli.h"
-#include "apps/lib/shadec_commands.h"
+#include "apps/shadec/commands.h"
 #include "compiler/compile.h"
 
 namespace st {

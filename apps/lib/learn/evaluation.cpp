@@ -1,4 +1,4 @@
-#include "apps/lib/evaluation.h"
+#include "apps/lib/learn/evaluation.h"
 
 #include <algorithm>
 #include <chrono>
@@ -9,10 +9,10 @@
 #include <stdexcept>
 
 #include "apps/lib/atomic_file.h"
-#include "apps/lib/dataset.h"
-#include "apps/lib/flip.h"
-#include "apps/lib/metrics.h"
-#include "apps/lib/model_dir.h"
+#include "apps/lib/image/flip.h"
+#include "apps/lib/image/metrics.h"
+#include "apps/lib/learn/dataset.h"
+#include "apps/lib/learn/model_dir.h"
 #include "nn/checkpoint.h"
 #include "nn/parallel.h"
 

@@ -1,4 +1,4 @@
-#include "apps/lib/features.h"
+#include "apps/lib/learn/features.h"
 
 #include <algorithm>
 #include <cstring>

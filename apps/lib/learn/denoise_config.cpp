@@ -1,4 +1,4 @@
-#include "apps/lib/denoise_config.h"
+#include "apps/lib/learn/denoise_config.h"
 
 #include <nlohmann/json.hpp>
 #include <algorithm>

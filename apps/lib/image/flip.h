@@ -15,7 +15,7 @@
 
 #include <vector>
 
-#include "apps/lib/metrics.h"
+#include "apps/lib/image/metrics.h"
 
 namespace st {
 

@@ -1,4 +1,4 @@
-#include "apps/lib/flip.h"
+#include "apps/lib/image/flip.h"
 
 #include <algorithm>
 #include <array>

@@ -1,4 +1,4 @@
-#include "apps/lib/tile_selection.h"
+#include "apps/lib/learn/tile_selection.h"
 
 #include <algorithm>
 #include <cmath>

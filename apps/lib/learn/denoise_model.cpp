@@ -1,4 +1,4 @@
-#include "apps/lib/denoise_model.h"
+#include "apps/lib/learn/denoise_model.h"
 
 #include <stdexcept>
 #include <vector>

@@ -1,4 +1,4 @@
-#include "apps/lib/reference_cache.h"
+#include "apps/lib/learn/reference_cache.h"
 
 #include <algorithm>
 #include <cmath>

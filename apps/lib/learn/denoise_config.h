@@ -32,8 +32,8 @@
 
 #include <nlohmann/json_fwd.hpp>
 
-#include "apps/lib/features.h"
-#include "apps/lib/shader_setup.h"
+#include "apps/lib/learn/features.h"
+#include "apps/lib/learn/shader_setup.h"
 
 namespace st {
 

@@ -1,10 +1,10 @@
-#include "apps/lib/shader_setup.h"
+#include "apps/lib/learn/shader_setup.h"
 
 #include <filesystem>
 #include <stdexcept>
 
-#include "apps/lib/load_shader.h"
 #include "apps/lib/hashing.h"
+#include "apps/lib/load_shader.h"
 #include "apps/lib/shader_settings.h"
 #include "compiler/passes/pipeline.h"
 #include "compiler/trace_manifest.h"

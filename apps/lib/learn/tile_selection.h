@@ -14,8 +14,8 @@
 #include <cstdint>
 #include <vector>
 
-#include "apps/lib/metrics.h"
-#include "apps/lib/saliency.h"
+#include "apps/lib/image/metrics.h"
+#include "apps/lib/image/saliency.h"
 
 namespace st {
 

@@ -1,13 +1,13 @@
-#include "apps/lib/dataset.h"
+#include "apps/lib/learn/dataset.h"
 
 #include <nlohmann/json.hpp>
 #include <ostream>
 #include <stdexcept>
 
 #include "apps/lib/hashing.h"
+#include "apps/lib/image/saliency.h"
+#include "apps/lib/learn/tile_selection.h"
 #include "apps/lib/progress.h"
-#include "apps/lib/saliency.h"
-#include "apps/lib/tile_selection.h"
 
 namespace st {
 

@@ -12,7 +12,7 @@
 #include <iosfwd>
 #include <string>
 
-#include "apps/lib/denoise_config.h"
+#include "apps/lib/learn/denoise_config.h"
 
 namespace st {
 

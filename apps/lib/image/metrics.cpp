@@ -1,4 +1,4 @@
-#include "apps/lib/metrics.h"
+#include "apps/lib/image/metrics.h"
 
 #include <algorithm>
 #include <cmath>

@@ -1,4 +1,4 @@
-#include "apps/lib/plot.h"
+#include "apps/lib/image/plot.h"
 
 #include <algorithm>
 #include <array>

@@ -1,4 +1,4 @@
-#include "apps/lib/training.h"
+#include "apps/lib/learn/training.h"
 
 #include <algorithm>
 #include <chrono>
@@ -14,11 +14,11 @@
 #include <sstream>
 
 #include "apps/lib/atomic_file.h"
-#include "apps/lib/dataset.h"
-#include "apps/lib/denoise_model.h"
 #include "apps/lib/hashing.h"
-#include "apps/lib/model_dir.h"
-#include "apps/lib/plot.h"
+#include "apps/lib/image/plot.h"
+#include "apps/lib/learn/dataset.h"
+#include "apps/lib/learn/denoise_model.h"
+#include "apps/lib/learn/model_dir.h"
 #include "apps/lib/progress.h"
 #include "nn/adam.h"
 #include "nn/checkpoint.h"

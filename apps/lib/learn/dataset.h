@@ -1,7 +1,7 @@
 // The denoising dataset of one shader (paper Appendix C, §4.3; docs/REPRODUCTION.md §9-§13, §15-§16):
 //  - tiles: cameras/times of the train and validation images from the settings and the seed;
 //    each image rendered once at 1 spp (sigma = reference sigma) for scoring; tiles on a grid
-//    of tile_size chosen by apps/lib/tile_selection.h; the result stored as tiles.json;
+//    of tile_size chosen by apps/lib/learn/tile_selection.h; the result stored as tiles.json;
 //  - references: each tile rendered at S samples (sigma 0.5) through the ReferenceCache;
 //  - inputs: every use renders the tile's window with the 16-pixel margin anew at 1 spp
 //    (sigma 0.3) with a fresh seed; nothing of the input is stored.
@@ -14,9 +14,9 @@
 
 #include <nlohmann/json_fwd.hpp>
 
-#include "apps/lib/denoise_config.h"
-#include "apps/lib/reference_cache.h"
-#include "apps/lib/shader_setup.h"
+#include "apps/lib/learn/denoise_config.h"
+#include "apps/lib/learn/reference_cache.h"
+#include "apps/lib/learn/shader_setup.h"
 
 namespace st {
 

@@ -1,4 +1,4 @@
-#include "apps/lib/denoise_report.h"
+#include "apps/lib/learn/denoise_report.h"
 
 #include <algorithm>
 #include <cmath>
@@ -11,8 +11,8 @@
 #include <stdexcept>
 
 #include "apps/lib/atomic_file.h"
-#include "apps/lib/model_dir.h"
-#include "apps/lib/plot.h"
+#include "apps/lib/image/plot.h"
+#include "apps/lib/learn/model_dir.h"
 
 namespace st {
 namespace {

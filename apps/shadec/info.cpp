@@ -18,7 +18,7 @@
 
 #include "apps/lib/cli.h"
 #include "apps/lib/load_shader.h"
-#include "apps/lib/shadec_commands.h"
+#include "apps/shadec/commands.h"
 #include "compiler/compile.h"
 #include "compiler/graph_text.h"
 #include "compiler/passes/loop_classes.h"

@@ -9,9 +9,9 @@
 #include <string>
 #include <vector>
 
-#include "apps/lib/denoise_config.h"
-#include "apps/lib/denoise_model.h"
-#include "apps/lib/shader_setup.h"
+#include "apps/lib/learn/denoise_config.h"
+#include "apps/lib/learn/denoise_model.h"
+#include "apps/lib/learn/shader_setup.h"
 #include "nn/model.h"
 #include "runtime/whitening.h"
 

@@ -9,9 +9,9 @@
 #include <memory>
 #include <string>
 
-#include "apps/lib/denoise_config.h"
-#include "apps/lib/features.h"
-#include "apps/lib/shader_setup.h"
+#include "apps/lib/learn/denoise_config.h"
+#include "apps/lib/learn/features.h"
+#include "apps/lib/learn/shader_setup.h"
 #include "nn/checkpoint.h"
 #include "nn/model.h"
 #include "nn/tensor.h"

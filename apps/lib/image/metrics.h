@@ -1,6 +1,6 @@
 // Image-quality metrics of the evaluation (docs/REPRODUCTION.md §22): PSNR and SSIM computed
 // exactly as scikit-image computes them, on planar RGB images (3 planes of width*height,
-// channel-major, the layout of Frame::color). ꟻLIP is in apps/lib/flip.h.
+// channel-major, the layout of Frame::color). ꟻLIP is in apps/lib/image/flip.h.
 #pragma once
 
 #include <cstddef>

@@ -1,4 +1,4 @@
-#include "apps/lib/infer_command.h"
+#include "apps/lib/learn/infer_command.h"
 
 #include <algorithm>
 #include <cmath>
@@ -11,10 +11,10 @@
 
 #include "apps/lib/atomic_file.h"
 #include "apps/lib/cli.h"
-#include "apps/lib/dataset.h"
-#include "apps/lib/evaluation.h"
+#include "apps/lib/learn/dataset.h"
+#include "apps/lib/learn/evaluation.h"
+#include "apps/lib/learn/reference_cache.h"
 #include "apps/lib/output_paths.h"
-#include "apps/lib/reference_cache.h"
 #include "runtime/exr_io.h"
 #include "runtime/image_io.h"
 
