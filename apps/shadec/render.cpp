@@ -25,6 +25,7 @@
 #include "apps/lib/load_shader.h"
 #include "apps/lib/output_paths.h"
 #include "apps/lib/shader_settings.h"
+#include "apps/lib/trace_sampler.h"
 #include "apps/shadec/commands.h"
 #include "compiler/passes/pipeline.h"
 #include "compiler/passes/subsample.h"
@@ -224,6 +225,11 @@ int run(const Options& o, const std::vector<std::string>& given) {
     trace_options.target = o.trace_target;
     parse_trace_option(o.trace, trace_options);
     trace_options.emulate_branches = o.emulate_branches;
+    if (settings) {  // cluster on this render's scene (--texture and --geometry included)
+      ShaderSettings sampled = *settings;
+      sampled.scene = scene;
+      trace_options.sample_trace = rendered_trace_sampler(sampled);
+    }
   }
   const Program program = [&] {
     try {

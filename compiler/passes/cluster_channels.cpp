@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <random>
+#include <stdexcept>
 #include <string>
 
 #include "compiler/interpreter.h"
@@ -114,15 +115,23 @@ std::vector<float> sample_trace_values(const Program& program, const ClusterOpti
 }
 
 std::vector<size_t> cluster_representatives(const Program& program, size_t target, const ClusterOptions& options) {
-  const size_t n = program.trace.size();
+  if (target == 0 || target >= program.trace.size())
+    return cluster_representatives(std::vector<float>{}, program.trace.size(), target);
+  return cluster_representatives(sample_trace_values(program, options), program.trace.size(), target);
+}
+
+std::vector<size_t> cluster_representatives(std::vector<float> x, size_t channels, size_t target) {
+  const size_t n = channels;
   std::vector<size_t> chosen;
   if (target >= n) {
     for (size_t i = 0; i < n; ++i) chosen.push_back(i);
     return chosen;
   }
   if (target == 0) return chosen;
-  const size_t s_count = static_cast<size_t>(std::max(1, options.samples));
-  std::vector<float> x = sample_trace_values(program, options);
+  if (x.empty() || x.size() % n != 0)
+    throw std::runtime_error("cluster: the trace sampler gave " + std::to_string(x.size()) + " values for " +
+                             std::to_string(n) + " channels (expected the same number of samples for each)");
+  const size_t s_count = x.size() / n;
 
   // Centre and normalise each channel so a dot product is a correlation. Non-finite and
   // huge values are tamed first: one Inf would otherwise make every correlation NaN.

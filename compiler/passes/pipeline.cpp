@@ -48,6 +48,7 @@ const std::vector<TracePass>& trace_passes() {
        [](Program& p, const TracePipelineOptions& o) {
          SubsampleStrategy strategy = parse_subsample_strategy(o.strategy);
          strategy.keep_outputs = o.keep_outputs;
+         strategy.sampler = o.sample_trace;
          PassOutcome r = subsample_trace(p, strategy, o.target);
          r.note = o.strategy + " to " + std::to_string(o.target) + (r.note.empty() ? "" : ": " + r.note);
          return r;

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "compiler/ir.h"
+#include "compiler/passes/cluster_channels.h"
 
 namespace st {
 
@@ -24,6 +25,7 @@ struct TracePipelineOptions {
   int target = kDefaultTraceLength;          // target trace length
   int every_nth = 1;                         // keep every n-th candidate before de-duplication
   bool keep_outputs = true;                  // subsampling keeps colour and aux (subsample.h)
+  TraceSampler sample_trace;                 // cluster's sample points (cluster_channels.h); empty: random inputs
   bool emulate_branches = false;             // Appendix G: zero values of branches not taken / finished loops
   std::string dump_after;                    // pass name, prints graph text after it
   bool time_passes = false;

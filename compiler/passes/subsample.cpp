@@ -284,7 +284,9 @@ PassOutcome apply_strategy(Program& program, const SubsampleStrategy& strategy, 
       uniform_to_target(program, target);
       break;
     case Kind::Cluster:
-      if (program.trace.size() > target) keep_positions(program, cluster_representatives(program, target));
+      if (program.trace.size() > target)
+        keep_positions(program, strategy.sampler ? cluster_representatives(strategy.sampler(program), program.trace.size(), target)
+                                                 : cluster_representatives(program, target));
       break;
     case Kind::Ranked:
     case Kind::RankedLow: {

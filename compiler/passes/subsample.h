@@ -31,6 +31,7 @@
 #include <string>
 #include <vector>
 
+#include "compiler/passes/cluster_channels.h"
 #include "compiler/passes/trace_util.h"
 
 namespace st {
@@ -42,6 +43,7 @@ struct SubsampleStrategy {
   uint64_t seed = 0x5eed5;  // Stratified
   bool keep_outputs = true; // false: outputs are channels like any other (an ablation)
   std::string file;   // Ranked, RankedLow: importance file
+  TraceSampler sampler;  // Cluster: the sample points; empty: the interpreter's random inputs
 };
 
 // Throws std::invalid_argument naming the strategy and the accepted forms.

@@ -7,6 +7,7 @@
 #include <set>
 
 #include "compiler/passes/cluster_channels.h"
+#include "compiler/passes/pipeline.h"
 #include "compiler/passes/subsample.h"
 #include "tests/compiler/passes_fixture.h"
 
@@ -210,6 +211,44 @@ TEST(PassesSubsampleTest, ClusterKeepsOneOfPerfectlyCorrelatedChannels) {
   t.output("fragColor", {a, a2, b, t.c(1)});
   t.program.trace = {a, a2, b};
   EXPECT_EQ(cluster_representatives(t.program, 2), (std::vector<size_t>{0, 2}));
+}
+
+// The caller's samples decide: channels 0 and 1 move together over them, 2 does not.
+TEST(PassesSubsampleTest, ClusterUsesTheSamplesTheCallerGives) {
+  const std::vector<float> values = {1, 2, 3, 4,   // channel 0
+                                     2, 4, 6, 8,   // channel 1: 2 x channel 0
+                                     4, 1, 3, 2};  // channel 2
+  EXPECT_EQ(cluster_representatives(values, 3, 2), (std::vector<size_t>{0, 2}));
+  EXPECT_THROW(cluster_representatives(std::vector<float>(11, 1.0f), 3, 2), std::runtime_error);
+}
+
+// Through the pipeline: TracePipelineOptions::sample_trace replaces the random inputs, and
+// sees the program whose trace it is asked about.
+TEST(PassesSubsampleTest, ThePipelineClustersOnTheCallersSampler) {
+  TestProgram t;
+  const NodeId x = t.frag_x(), y = t.frag_y();
+  const NodeId a = t.op(Op::Sin, {t.mul(x, t.c(0.01f))});
+  const NodeId b = t.op(Op::Cos, {t.mul(y, t.c(0.013f))});
+  const NodeId c = t.op(Op::Sin, {t.mul(y, t.c(0.017f))});
+  t.output("fragColor", {t.c(0), t.c(0), t.c(0), t.c(1)});
+  t.program.trace = {a, b, c};
+  TracePipelineOptions o;
+  o.strategy = "cluster";
+  o.target = 2;
+  o.disabled_passes = {"constants", "duplicates", "affine"};
+  size_t calls = 0;
+  o.sample_trace = [&](const Program& p) {
+    ++calls;
+    // b and c move together over these samples; a does not.
+    std::vector<float> v;
+    for (size_t ch = 0; ch < p.trace.size(); ++ch)
+      for (int s = 0; s < 8; ++s) v.push_back(p.trace[ch] == a ? float((s * 5) % 8) : float(s) * (p.trace[ch] == b ? 1 : 2));
+    return v;
+  };
+  run_trace_passes(t.program, o);
+  EXPECT_EQ(calls, 1u);
+  ASSERT_EQ(t.program.trace.size(), 2u);
+  EXPECT_EQ(t.program.trace[0], a);
 }
 
 TEST(PassesSubsampleTest, RankedPicksHighestOrLowestScores) {

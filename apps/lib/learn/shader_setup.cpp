@@ -6,6 +6,7 @@
 #include "apps/lib/hashing.h"
 #include "apps/lib/load_shader.h"
 #include "apps/lib/shader_settings.h"
+#include "apps/lib/trace_sampler.h"
 #include "compiler/passes/pipeline.h"
 #include "compiler/trace_manifest.h"
 
@@ -36,6 +37,7 @@ DenoiseScene load_denoise_scene(const std::string& shader_path, const TraceChoic
   options.trace_order = trace.order;
   options.every_nth = s.trace_every_nth;
   options.keep_outputs = trace.ours_includes_rgbx;
+  options.sample_trace = rendered_trace_sampler(settings);
   s.ours_includes_rgbx = trace.ours_includes_rgbx;
   Program full = compiled;
   TracePipelineOptions full_options = options;
