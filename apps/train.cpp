@@ -9,6 +9,7 @@
 #include "apps/lib/cli.h"
 #include "apps/lib/learn/denoise_config.h"
 #include "apps/lib/learn/training.h"
+#include "compiler/passes/subsample.h"
 
 int main(int argc, char** argv) {
   CLI::App app{"Train a denoiser that learns from shader program traces."};
@@ -52,8 +53,7 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"constant", "cosine", "step"}));
   app.add_option("--warmup", warmup, "linear learning-rate warm-up steps")->check(CLI::NonNegativeNumber);
   app.add_option("--trace", trace,
-                 "trace subsampling: shader (the settings' released choice), full, uniform, stratified[:K], loop[:K], "
-                 "first, last, first_last, mean_var, cluster, ranked:FILE, ranked_low:FILE");
+                 "trace subsampling: shader (the settings' released choice), " + st::trace_strategy_forms());
   app.add_option("--trace-length", trace_length, "target trace length of the subsampling strategies")
       ->check(CLI::PositiveNumber);
   app.add_option("--trace-order", trace_order, "trace order before subsampling")

@@ -103,13 +103,12 @@ struct TraceInfoOptions {
   std::vector<std::string> disabled_passes;
   std::string dump_after, trace_order = "program";
   bool time_passes = false, emulate_branches = false, manifest = false;
-  std::string importance;  // adds ranked:FILE and ranked_low:FILE to the strategy table
+  std::string importance;  // adds the ranked strategies to the strategy table
 };
 
 void add_trace_options(CLI::App& app, TraceInfoOptions& t) {
   app.add_option("--trace", t.trace,
-                 "trace strategy STRATEGY[:TARGET]: uniform, stratified[:K], loop[:K], first, last, first_last, mean_var, cluster, "
-                 "ranked:FILE, ranked_low:FILE, full (default uniform)");
+                 "trace strategy STRATEGY[:TARGET]: " + trace_strategy_forms() + " (default uniform)");
   app.add_option("--trace-target", t.target, "target trace length")->capture_default_str();
   app.add_option("--disable-pass", t.disabled_passes, "switch a trace pass off (repeatable)");
   app.add_option("--dump-after", t.dump_after, "print the program and trace after this trace pass");
@@ -154,11 +153,7 @@ void print_trace_passes(const Program& p, const TraceInfoOptions& t) {
     std::printf("  %-14s %10zu %10zu %10.2f  %s\n", r.pass.c_str(), r.trace_length_after, r.removed, r.millis,
                 r.note.c_str());
 
-  std::vector<std::string> strategies = {"full", "uniform", "stratified", "loop", "first", "last", "first_last", "mean_var", "cluster"};
-  if (!t.importance.empty()) {
-    strategies.push_back("ranked:" + t.importance);
-    strategies.push_back("ranked_low:" + t.importance);
-  }
+  const std::vector<std::string> strategies = trace_strategy_examples(t.importance);
   std::printf("trace length under each strategy (target %d):\n", o.target);
   for (const std::string& s : strategies) {
     TracePipelineOptions so = o;

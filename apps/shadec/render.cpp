@@ -316,8 +316,7 @@ int shadec_render(int argc, char** argv) {
   app.add_option("--geometry", o.geometry, "none | plane | sphere | mesh:FILE.obj (default: settings, else none)");
   app.add_option("--settings", o.settings, "settings JSON (default: the shader's .json beside it, if any)");
   app.add_flag("--no-settings", o.no_settings, "ignore the settings file beside the shader");
-  app.add_option("--trace", o.trace, "trace strategy STRATEGY[:TARGET] (uniform, loop:K, first, last, "
-                                      "first_last, mean_var, cluster, ranked:FILE, full)");
+  app.add_option("--trace", o.trace, "trace strategy STRATEGY[:TARGET]: " + trace_strategy_forms() + " (default uniform)");
   app.add_option("--trace-target", o.trace_target, "target trace length")->capture_default_str();
   app.add_flag("--no-trace", o.no_trace, "write colour and aux only");
   app.add_flag("--emulate-branches", o.emulate_branches, "zero the trace values of branches not taken");

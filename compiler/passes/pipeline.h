@@ -21,7 +21,7 @@ inline constexpr int kDefaultTraceLength = 200;
 
 struct TracePipelineOptions {
   std::vector<std::string> disabled_passes;  // by pass name (see trace_pass_names())
-  std::string strategy = "uniform";          // uniform|stratified[:K]|loop:K|first|last|first_last|mean_var|cluster|ranked:FILE|full
+  std::string strategy = "uniform";          // one of trace_strategy_forms() (subsample.h)
   int target = kDefaultTraceLength;          // target trace length
   int every_nth = 1;                         // keep every n-th candidate before de-duplication
   bool keep_outputs = true;                  // subsampling keeps colour and aux (subsample.h)

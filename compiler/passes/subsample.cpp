@@ -105,33 +105,64 @@ std::vector<size_t> ranked_positions(const std::vector<double>& scores, size_t t
 
 }  // namespace
 
+namespace {
+
+// Every strategy, once: its name, its kind, and what may follow the name after a colon.
+enum class Parameter { None, OptionalK, File };
+struct StrategyForm {
+  const char* name;
+  Kind kind;
+  Parameter parameter;
+};
+constexpr StrategyForm kStrategies[] = {
+    {"uniform", Kind::Uniform, Parameter::None},      {"stratified", Kind::Stratified, Parameter::OptionalK},
+    {"loop", Kind::Loop, Parameter::OptionalK},       {"first", Kind::First, Parameter::None},
+    {"last", Kind::Last, Parameter::None},            {"first_last", Kind::FirstLast, Parameter::None},
+    {"mean_var", Kind::MeanVar, Parameter::None},     {"cluster", Kind::Cluster, Parameter::None},
+    {"ranked", Kind::Ranked, Parameter::File},        {"ranked_low", Kind::RankedLow, Parameter::File},
+    {"full", Kind::Full, Parameter::None},
+};
+
+const StrategyForm* find_strategy(const std::string& name) {
+  for (const StrategyForm& f : kStrategies)
+    if (name == f.name) return &f;
+  return nullptr;
+}
+
+std::string form_text(const StrategyForm& f) {
+  return std::string(f.name) + (f.parameter == Parameter::OptionalK ? "[:K]" : f.parameter == Parameter::File ? ":FILE" : "");
+}
+
+}  // namespace
+
+std::string trace_strategy_forms() {
+  std::string text;
+  for (size_t i = 0; i < std::size(kStrategies); ++i)
+    text += (i == 0 ? "" : i + 1 == std::size(kStrategies) ? " or " : ", ") + form_text(kStrategies[i]);
+  return text;
+}
+
+std::vector<std::string> trace_strategy_examples(const std::string& importance_file) {
+  std::vector<std::string> names;
+  for (const StrategyForm& f : kStrategies)
+    if (f.parameter != Parameter::File) names.push_back(f.name);
+    else if (!importance_file.empty()) names.push_back(std::string(f.name) + ":" + importance_file);
+  return names;
+}
+
 SubsampleStrategy parse_subsample_strategy(const std::string& text) {
+  const size_t colon = text.find(':');
+  const std::string name = text.substr(0, colon), parameter = colon == std::string::npos ? "" : text.substr(colon + 1);
+  const StrategyForm* form = find_strategy(name);
+  if (!form || (form->parameter == Parameter::None && colon != std::string::npos) ||
+      (form->parameter == Parameter::File && colon == std::string::npos))
+    throw std::invalid_argument("unknown trace strategy '" + text + "' (expected " + trace_strategy_forms() + ")");
   SubsampleStrategy s;
-  auto after_colon = [&](size_t prefix) { return text.substr(prefix); };
-  if (text == "full") s.kind = Kind::Full;
-  else if (text == "uniform") s.kind = Kind::Uniform;
-  else if (text == "stratified") s.kind = Kind::Stratified;
-  else if (text.rfind("stratified:", 0) == 0) {
-    s.kind = Kind::Stratified;
-    s.k = parse_positive(text.substr(11), "stratified");
-  } else if (text == "loop") s.kind = Kind::Loop;
-  else if (text.rfind("loop:", 0) == 0) {
-    s.kind = Kind::Loop;
-    s.k = parse_positive(after_colon(5), "loop");
-  } else if (text == "first") s.kind = Kind::First;
-  else if (text == "last") s.kind = Kind::Last;
-  else if (text == "first_last") s.kind = Kind::FirstLast;
-  else if (text == "mean_var") s.kind = Kind::MeanVar;
-  else if (text == "cluster") s.kind = Kind::Cluster;
-  else if (text.rfind("ranked:", 0) == 0 || text.rfind("ranked_low:", 0) == 0) {
-    const bool low = text.rfind("ranked_low:", 0) == 0;
-    s.kind = low ? Kind::RankedLow : Kind::Ranked;
-    s.file = after_colon(low ? 11 : 7);
+  s.kind = form->kind;
+  if (form->parameter == Parameter::OptionalK && colon != std::string::npos) s.k = parse_positive(parameter, name);
+  if (form->parameter == Parameter::File) {
+    s.file = parameter;
     if (s.file.empty()) throw std::invalid_argument("strategy '" + text + "': missing importance file name");
-  } else {
-    throw std::invalid_argument("unknown trace strategy '" + text +
-                                "' (expected uniform, stratified[:K], loop[:K], first, last, first_last, mean_var, cluster, "
-                                "ranked:FILE, ranked_low:FILE or full)");
   }
   return s;
 }
@@ -139,8 +170,8 @@ SubsampleStrategy parse_subsample_strategy(const std::string& text) {
 std::string split_strategy_and_target(const std::string& text, int* target) {
   std::string strategy = text;
   const size_t first = text.find(':'), last = text.rfind(':');
-  const std::string head = text.substr(0, first);
-  const bool has_parameter = head == "loop" || head == "stratified" || head == "ranked" || head == "ranked_low";
+  const StrategyForm* form = find_strategy(text.substr(0, first));
+  const bool has_parameter = form && form->parameter != Parameter::None;
   if (last != std::string::npos && (!has_parameter || last != first)) {
     const std::string tail = text.substr(last + 1);
     char* end = nullptr;

@@ -49,6 +49,11 @@ struct SubsampleStrategy {
 // Throws std::invalid_argument naming the strategy and the accepted forms.
 SubsampleStrategy parse_subsample_strategy(const std::string& text);
 
+// The accepted forms for help texts and errors: "uniform, stratified[:K], ... or full".
+std::string trace_strategy_forms();
+// One valid strategy of each kind, the importance-file ones only with a file given.
+std::vector<std::string> trace_strategy_examples(const std::string& importance_file = "");
+
 // The command-line form STRATEGY[:TARGET] ("uniform:300", "loop:4", "loop:4:300",
 // "stratified:2", "stratified:2:150", "ranked:FILE:300"): a strategy that takes a parameter
 // (loop, stratified, ranked, ranked_low) reads the first field after it as that parameter;
