@@ -45,6 +45,36 @@ void eliminate_dead_nodes(Program& p) {
     flood();
   }
 
+  // A loop's output variables (paper Appendix A, Definition 3): those whose final value is
+  // read after the loop, by an output or by a live node outside the loop. A read later in
+  // the last iteration (err = d / t after d's update) does not make d an output.
+  auto inside = [&](int32_t context, int32_t loop) {
+    for (int32_t l = context; l >= 0; l = p.loops[size_t(l)].parent)
+      if (l == loop) return true;
+    return false;
+  };
+  std::vector<char> is_final(n, 0);
+  for (const LoopInfo& l : p.loops)
+    for (const CarriedValue& cv : l.carried)
+      if (!cv.after.empty() && cv.after.back() < n) is_final[cv.after.back()] = 1;
+  // The innermost loop context of each live reader of a final value.
+  std::vector<std::vector<int32_t>> reader_loops(n);
+  for (const Output& o : p.outputs)
+    for (NodeId c : o.components)
+      if (c < n && is_final[c]) reader_loops[c].push_back(-1);
+  for (NodeId id = 0; id < n; ++id) {
+    if (!alive[id]) continue;
+    const Node& node = g[id];
+    for (int i = 0; i < node.num_args; ++i)
+      if (is_final[node.arg(i)]) reader_loops[node.arg(i)].push_back(node.loop.loop);
+    if (node.guard != kNoNode && node.guard < n && is_final[node.guard]) reader_loops[node.guard].push_back(node.loop.loop);
+  }
+  auto read_after = [&](NodeId final_value, int32_t loop) {
+    for (int32_t context : reader_loops[final_value])
+      if (!inside(context, loop)) return true;
+    return false;
+  };
+
   std::vector<NodeId> remap(n, kNoNode);
   std::vector<Node> nodes;
   nodes.reserve(n);
@@ -60,11 +90,12 @@ void eliminate_dead_nodes(Program& p) {
 
   for (Output& o : p.outputs)
     for (NodeId& c : o.components) c = re(c);
-  for (LoopInfo& l : p.loops) {
+  for (size_t li = 0; li < p.loops.size(); ++li) {
+    LoopInfo& l = p.loops[li];
     for (NodeId& a : l.active) a = re(a);
     for (CarriedValue& cv : l.carried) {
-      // The value after the last iteration is only read after the loop ends.
-      cv.used_after_loop = !cv.after.empty() && cv.after.back() < n && alive[cv.after.back()];
+      cv.used_after_loop = !cv.after.empty() && cv.after.back() < n && alive[cv.after.back()] &&
+                           read_after(cv.after.back(), int32_t(li));
       cv.before = re(cv.before);
       for (NodeId& a : cv.after) a = re(a);
     }

@@ -1,6 +1,7 @@
 // Loop classification (paper Appendix A) on hand-built unrolled loops.
 #include <gtest/gtest.h>
 
+#include "compiler/compile.h"
 #include "compiler/passes/loop_classes.h"
 #include "compiler/trace_manifest.h"
 #include "tests/compiler/passes_fixture.h"
@@ -163,6 +164,43 @@ TEST(PassesLoopClassesTest, OnlyOutputVariablesDecide) {
   TestProgram t;
   const int loop = build_mandelbrot(t, 6, /*z_used_after=*/false);
   EXPECT_EQ(classify_loop(t.program, loop).loop_class, LoopClassOverride::Iterative);
+}
+
+// Definition 3 from source: a value read later in the last iteration (err = d / t after d's
+// update) is not read after the loop, so d is not an output variable; t, read after the
+// loop, is.
+TEST(PassesLoopClassesTest, AReadInTheLastIterationIsNotAReadAfterTheLoop) {
+  const char* source = R"(
+void mainImage(out vec4 fragColor, in vec2 fragCoord) {
+  float t = 0.0, d = 1.0, err = 1.0;
+  for (int i = 0; i < 8; i++) {
+    d = length(vec2(fragCoord.x, t)) - 1.0;
+    err = d / (t + 1.0);
+    t = err > 0.01 ? t + d : t;
+  }
+  fragColor = vec4(t);
+}
+)";
+  const CompileResult r = compile_source(source, "t.glsl");
+  ASSERT_TRUE(r.ok()) << r.format_diagnostics();
+  ASSERT_EQ(r.program->loops.size(), 1u);
+  for (const CarriedValue& v : r.program->loops[0].carried)
+    EXPECT_EQ(v.used_after_loop, v.name == "t") << v.name;
+  EXPECT_EQ(classify_loop(*r.program, 0).detected, LoopClassOverride::Iterative);
+}
+
+// The suite's relaxed sphere tracer (paper Appendix A's motivating case): its rules alone,
+// without the pragma the shader carries, call it iterative.
+TEST(PassesLoopClassesTest, MandelbulbsRayMarchIsDetectedWithoutItsPragma) {
+  const CompileResult r = compile_file(std::string(SHADETRACE_SOURCE_DIR) + "/shaders/mandelbulb.glsl");
+  ASSERT_TRUE(r.ok()) << r.format_diagnostics();
+  int marches = 0;
+  for (size_t l = 0; l < r.program->loops.size(); ++l)
+    if (r.program->loops[l].iterations == 48) {
+      ++marches;
+      EXPECT_EQ(classify_loop(*r.program, int(l)).detected, LoopClassOverride::Iterative);
+    }
+  EXPECT_EQ(marches, 1);
 }
 
 TEST(PassesLoopClassesTest, DependentVariableMustNotReadItsOwnHistoryInsideF) {
