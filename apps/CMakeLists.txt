@@ -6,6 +6,12 @@ file(GLOB SHADETRACE_APPS_SOURCES CONFIGURE_DEPENDS lib/*.cpp lib/image/*.cpp li
 add_library(shadetrace_apps STATIC ${SHADETRACE_APPS_SOURCES})
 target_link_libraries(shadetrace_apps PUBLIC shadetrace_runtime shadetrace_nn shadetrace_compiler
   CLI11::CLI11 nlohmann_json::nlohmann_json)
+# MPI is optional: without it train runs as one process (apps/lib/learn/ranks.h).
+find_package(MPI COMPONENTS C)
+if(MPI_C_FOUND)
+  target_link_libraries(shadetrace_apps PUBLIC MPI::MPI_C)
+  target_compile_definitions(shadetrace_apps PRIVATE SHADETRACE_HAVE_MPI)
+endif()
 
 foreach(app shadec train infer texgen gallery denoise_report)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${app}.cpp)

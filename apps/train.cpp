@@ -1,13 +1,17 @@
 // train: fits the denoising network of one shader (apps/lib/learn/training.h).
 //   train --shader shaders/mandelbrot.glsl --task denoise --features trace --preset quick --out runs/m
+//   mpirun -np R train ...   data-parallel over R ranks (apps/lib/learn/ranks.h)
 #include <CLI/CLI.hpp>
 #include <cmath>
+#include <cstdio>
+#include <string>
 #include <iostream>
 #include <optional>
 #include <nlohmann/json.hpp>
 
 #include "apps/lib/cli.h"
 #include "apps/lib/learn/denoise_config.h"
+#include "apps/lib/learn/ranks.h"
 #include "apps/lib/learn/training.h"
 #include "compiler/passes/subsample.h"
 
@@ -16,7 +20,7 @@ int main(int argc, char** argv) {
   std::string shader, task = "denoise", features = "trace", preset = "quick", out, loss, cache;
   std::string trace, trace_order, lr_schedule;
   int trace_length = 0, warmup = -1;
-  bool show_config = false, no_rgbx_in_trace = false, paper_whitening_edges = false;
+  bool show_config = false, no_rgbx_in_trace = false, paper_whitening_edges = false, mpi = false;
   int epochs = 0, images = 0, tiles = 0, tile_size = 0, batch = 0, threads = 0, spp = 0, test_spp = 0;
   int test_window = -1;
   std::optional<double> lr, uniform_tiles;
@@ -61,10 +65,18 @@ int main(int argc, char** argv) {
   app.add_option("--cache", cache, "reference cache directory (default OUT/references)");
   app.add_option("--stop-after-steps", stop_after_steps, "test hook: exit abruptly after this many steps")
       ->group("");
+  app.add_flag("--mpi", mpi, "run over MPI even when not started by mpirun (which starts it anyway)");
   if (const auto code = st::parse_command_line(app, argc, argv)) return *code;
+  try {
+    st::start_ranks(&argc, &argv, mpi);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "train: error: %s\n", e.what());
+    return st::kExitUsage;
+  }
+  const st::Ranks& ranks = st::Ranks::world();
 
   // CLI11's range checks let NaN through (every comparison with it is false).
-  return st::run_command("train", [&] {
+  const int status = st::run_command(ranks.size() > 1 ? ("train (rank " + std::to_string(ranks.rank()) + ")").c_str() : "train", [&] {
     if (lr && !(std::isfinite(*lr) && *lr > 0)) throw st::UsageError("--lr must be a positive number");
     if (uniform_tiles && !(*uniform_tiles >= 0 && *uniform_tiles <= 1))
       throw st::UsageError("--uniform-tiles must be between 0 and 1");
@@ -110,4 +122,7 @@ int main(int argc, char** argv) {
     st::train_denoiser(config, out, options);
     return 0;
   });
+  // A rank that fails ends the whole run: the others would wait for it at the next reduction.
+  if (status != 0 && ranks.size() > 1) ranks.abort_all(status);
+  return status;
 }

@@ -11,6 +11,7 @@ packages=(
   libeigen3-dev libcli11-dev nlohmann-json3-dev        # GEMM, command lines, settings files
   libosmesa6-dev libgl1-mesa-dri libegl-dev libgles-dev  # Mesa llvmpipe/softpipe: conformance oracle
   glslang-tools                        # shaders/check_glslang.sh: Khronos validator for the suite
+  libopenmpi-dev openmpi-bin           # train over MPI (optional: the build works without it)
 )
 missing=()
 for p in "${packages[@]}"; do

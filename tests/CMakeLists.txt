@@ -28,6 +28,9 @@ shadetrace_test_folder(nn shadetrace_nn)
 gtest_discover_tests(nn_tests WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} TEST_PREFIX "generic_kernels."
   DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600 ENVIRONMENT SHADETRACE_SIMD=generic)
 shadetrace_test_folder(apps shadetrace_apps PkgConfig::TEST_OIIO OpenEXR::OpenEXR)
+if(MPIEXEC_EXECUTABLE)  # found with MPI by apps/ (a cache variable)
+  target_compile_definitions(apps_tests PRIVATE SHADETRACE_MPIEXEC="${MPIEXEC_EXECUTABLE}")
+endif()
 
 # Helper programs the tests drive (e.g. the Mesa reference renderer).
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/tools/CMakeLists.txt)

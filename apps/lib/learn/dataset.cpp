@@ -128,7 +128,23 @@ ReferenceKey DenoiseDataset::key(const TileSpec& tile, bool validation, size_t i
   return k;
 }
 
-void DenoiseDataset::prepare_references(std::ostream* log) {
+void DenoiseDataset::prepare_references(std::ostream* log, const Ranks& ranks) {
+  if (ranks.size() > 1) {  // each rank renders its share of the missing references into the cache
+    for (int pass = 0; pass < 2; ++pass) {
+      const bool validation = pass == 1;
+      const auto& list = validation ? tiles_.validation : tiles_.train;
+      for (size_t i = 0; i < list.size(); ++i) {
+        if (!ranks.owns(i)) continue;
+        bool rendered = false;
+        cache_.get(key(list[i], validation, i), *scene_.renderer, threads_, &rendered);
+        progress(log,
+                 std::string("  ") + (validation ? "validation" : "train") + " references of rank 0: tile " +
+                     std::to_string(i + 1) + "/" + std::to_string(list.size()),
+                 i + ranks.size() >= list.size());
+      }
+    }
+    ranks.barrier();
+  }
   for (int pass = 0; pass < 2; ++pass) {
     const bool validation = pass == 1;
     const auto& list = validation ? tiles_.validation : tiles_.train;

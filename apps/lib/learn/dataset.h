@@ -15,6 +15,7 @@
 #include <nlohmann/json_fwd.hpp>
 
 #include "apps/lib/learn/denoise_config.h"
+#include "apps/lib/learn/ranks.h"
 #include "apps/lib/learn/reference_cache.h"
 #include "apps/lib/learn/shader_setup.h"
 
@@ -42,8 +43,9 @@ class DenoiseDataset {
  public:
   DenoiseDataset(const DenoiseScene& scene, const DenoiseConfig& config, TileSet tiles, std::string cache_dir,
                  int threads);
-  // Loads every reference, rendering the missing ones (progress to `log`).
-  void prepare_references(std::ostream* log);
+  // Loads every reference, rendering the missing ones (progress to `log`); over several
+  // ranks each renders its share into the shared cache first.
+  void prepare_references(std::ostream* log, const Ranks& ranks = Ranks::world());
 
   const TileSet& tiles() const { return tiles_; }
   int reference_spp() const { return spp_; }

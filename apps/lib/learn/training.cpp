@@ -12,6 +12,7 @@
 #include <ostream>
 #include <random>
 #include <sstream>
+#include <thread>
 
 #include "apps/lib/atomic_file.h"
 #include "apps/lib/hashing.h"
@@ -19,6 +20,7 @@
 #include "apps/lib/learn/dataset.h"
 #include "apps/lib/learn/denoise_model.h"
 #include "apps/lib/learn/model_dir.h"
+#include "apps/lib/learn/ranks.h"
 #include "apps/lib/progress.h"
 #include "nn/adam.h"
 #include "nn/checkpoint.h"
@@ -115,6 +117,26 @@ std::vector<size_t> epoch_order(size_t n, uint64_t seed, int epoch) {
   return order;
 }
 
+// Sums the rank shares' gradients, each weighted by its share of the batch, so that every
+// rank holds the gradient of the mean loss over the whole batch (up to summation order).
+void sum_gradients(const Ranks& ranks, const std::vector<Parameter*>& parameters, double share_weight,
+                   std::vector<float>& buffer) {
+  size_t total = 0;
+  for (const Parameter* p : parameters) total += p->grad.size();
+  buffer.resize(total);
+  size_t at = 0;
+  for (const Parameter* p : parameters) {
+    for (size_t i = 0; i < p->grad.size(); ++i) buffer[at + i] = float(p->grad.data()[i] * share_weight);
+    at += p->grad.size();
+  }
+  ranks.sum(buffer);
+  at = 0;
+  for (Parameter* p : parameters) {
+    std::copy_n(buffer.data() + at, p->grad.size(), p->grad.data());
+    at += p->grad.size();
+  }
+}
+
 void copy_reference(const std::vector<float>& ref, Tensor& target, int b) {
   std::copy(ref.begin(), ref.end(), target.plane(b, 0));
 }
@@ -143,9 +165,17 @@ WhiteningStats compute_statistics(const DenoiseDataset& data, const FeatureLayou
 }  // namespace
 
 void train_denoiser(const DenoiseConfig& config, const std::string& out_dir, const TrainRunOptions& options) {
-  std::ostream* log = options.log;
+  const Ranks& ranks = Ranks::world();
+  std::ostream* log = ranks.root() ? options.log : nullptr;  // one voice for the run
   const auto run_start = Clock::now();
-  if (options.threads > 0) set_nn_threads(options.threads);
+  // Ranks on one machine share its cores unless told otherwise.
+  const int threads = options.threads > 0 || ranks.size() == 1
+                          ? options.threads
+                          : std::max(1, int(std::thread::hardware_concurrency()) / ranks.size());
+  if (threads > 0) set_nn_threads(threads);
+  if (ranks.size() > config.batch)
+    throw std::runtime_error(std::to_string(ranks.size()) + " ranks but a batch of " + std::to_string(config.batch) +
+                             " tiles: every rank needs at least one tile of each batch");
   fs::create_directories(out_dir);
   const ModelDir dir{out_dir};
   const std::string config_path = dir.config();
@@ -168,7 +198,8 @@ void train_denoiser(const DenoiseConfig& config, const std::string& out_dir, con
     // prepared from the old arguments.
     if (!dir.trained() && stored_config != requested) {
       if (log) *log << out_dir << ": replacing the arguments of a run that never trained\n";
-      for (const std::string& prepared : {dir.tiles(), dir.whitening(), dir.log()}) fs::remove(prepared);
+      if (ranks.root())
+        for (const std::string& prepared : {dir.tiles(), dir.whitening(), dir.log()}) fs::remove(prepared);
     } else {
       check_same_run(stored_config, requested, config_path);
     }
@@ -188,7 +219,9 @@ void train_denoiser(const DenoiseConfig& config, const std::string& out_dir, con
       throw std::runtime_error(config_path + ": the trace passes now select other channels of " + config.shader +
                                " than this run was trained on; train into another --out");
   }
-  write_file_atomic(config_path, nlohmann::json{{"config", requested},
+  ranks.barrier();  // every rank has checked the stored configuration before rank 0 replaces it
+  if (ranks.root())
+    write_file_atomic(config_path, nlohmann::json{{"config", requested},
                                                 {"scene_hash", scene.scene_hash},
                                                 {"trace_hash", scene.trace_hash},
                                                 {"input_channels", shape.net.input_channels},
@@ -232,7 +265,8 @@ void train_denoiser(const DenoiseConfig& config, const std::string& out_dir, con
       throw std::runtime_error(path + ": not a valid tile list (" + e.what() + "); remove it to select the tiles again");
     }
   };
-  if (fs::exists(tiles_path)) {
+  if (fs::exists(tiles_path) || !ranks.root()) {
+    ranks.barrier();  // rank 0 has the tiles in tiles_path
     tiles = read_tiles(tiles_path);
   } else {
     if (fs::exists(shared_tiles_path)) {
@@ -240,25 +274,28 @@ void train_denoiser(const DenoiseConfig& config, const std::string& out_dir, con
       tiles = read_tiles(shared_tiles_path);
     } else {
       if (log) *log << "selecting tiles\n";
-      tiles = select_dataset_tiles(scene, config, options.threads, log);
+      tiles = select_dataset_tiles(scene, config, threads, log);
       fs::create_directories(cache_dir);
       write_file_atomic(shared_tiles_path, tiles_to_json(tiles).dump(1) + "\n");
     }
     write_file_atomic(tiles_path, tiles_to_json(tiles).dump(1) + "\n");
+    ranks.barrier();
   }
-  DenoiseDataset data(scene, config, tiles, cache_dir, options.threads);
-  data.prepare_references(log);
+  DenoiseDataset data(scene, config, tiles, cache_dir, threads);
+  data.prepare_references(log, ranks);
 
   const std::string whitening_path = dir.whitening();
   const std::string tag = whitening_tag(scene, shape.layout);
   WhiteningStats stats;
-  if (fs::exists(whitening_path)) {
+  if (fs::exists(whitening_path) || !ranks.root()) {
+    ranks.barrier();  // rank 0 has the statistics in whitening_path (the file holds exact bits)
     stats = WhiteningStats::load(whitening_path);
     stats.require_compatible(size_t(shape.layout.size()), tag, whitening_path);
   } else {
     stats = compute_statistics(data, shape.layout, config, log);
     stats.tag = tag;
     stats.save(whitening_path);
+    ranks.barrier();
   }
 
   DenoiseNet net(shape.net);
@@ -298,33 +335,43 @@ void train_denoiser(const DenoiseConfig& config, const std::string& out_dir, con
   long measured_steps = 0;
   auto last_progress = Clock::now() - std::chrono::seconds(10);
   Frame frame;  // reused by every input render: the trace planes are allocated once
+  // This rank's share of every batch: positions b with b mod ranks == rank. Its loss is a
+  // mean over its share, so its gradient counts with the weight share / batch.
+  std::vector<int> share;
+  for (int b = 0; b < batch; ++b)
+    if (ranks.owns(size_t(b))) share.push_back(b);
+  const double share_weight = double(share.size()) / double(batch);
+  const std::vector<Parameter*> parameters = net.parameters();
+  std::vector<float> gradients;  // all parameter gradients, one buffer for one reduction
 
   for (int epoch = start_epoch; epoch < config.epochs; ++epoch) {
     const auto epoch_start = Clock::now();
     const std::vector<size_t> order = epoch_order(n_train, config.seed, epoch);
     double loss_sum = 0;
     EpochTimes times;
-    Tensor input(batch, shape.layout.size(), window, window), target(batch, 3, T, T);
+    Tensor input(int(share.size()), shape.layout.size(), window, window), target(int(share.size()), 3, T, T);
     for (int step = 0; step < steps_per_epoch; ++step) {
       const auto step_start = Clock::now();
-      for (int b = 0; b < batch; ++b) {
+      for (int s = 0; s < int(share.size()); ++s) {
+        const int b = share[size_t(s)];  // the position in the whole batch keys the tile and its noise
         const size_t tile = order[size_t(step) * batch + b];
         const auto render_start = Clock::now();
         data.render_input(tiles.train[tile], derive_seed(config.seed, "input", epoch, step, b), with_trace, frame);
         const auto whiten_start = Clock::now();
         times.render += std::chrono::duration<double>(whiten_start - render_start).count();
-        fill_whitened(frame, shape.layout, stats, input, b);
-        copy_reference(data.reference(false, tile), target, b);
+        fill_whitened(frame, shape.layout, stats, input, s);
+        copy_reference(data.reference(false, tile), target, s);
         times.whiten += seconds_since(whiten_start);
       }
       const auto net_start = Clock::now();
       const Tensor prediction = net.forward(input);
       const LossResult loss = basic_loss(prediction, target, perceptual.get());
       net.backward(loss.grad);
+      if (ranks.size() > 1) sum_gradients(ranks, parameters, share_weight, gradients);
       adam.step();
       adam.zero_grad();
       times.network += seconds_since(net_start);
-      loss_sum += loss.value;
+      loss_sum += ranks.size() > 1 ? loss.value * share_weight : loss.value;
       ++steps_this_process;
       measured_step_seconds += seconds_since(step_start);
       ++measured_steps;
@@ -348,16 +395,19 @@ void train_denoiser(const DenoiseConfig& config, const std::string& out_dir, con
 
     // Validation: fixed inputs per tile, so epochs are comparable.
     const auto validation_start = Clock::now();
-    double validation_sum = 0;
+    double sums[2] = {0, loss_sum};  // validation, train
+    double& validation_sum = sums[0];
     for (size_t i = 0; i < tiles.validation.size(); ++i) {
+      if (!ranks.owns(i)) continue;
       Tensor input(1, shape.layout.size(), window, window), target(1, 3, T, T);
       data.render_input(tiles.validation[i], derive_seed(config.seed, "validation", i), with_trace, frame);
       fill_whitened(frame, shape.layout, stats, input, 0);
       copy_reference(data.reference(true, i), target, 0);
       validation_sum += basic_loss(net.infer(input), target, perceptual.get()).value;
     }
+    ranks.sum(sums);
     const double validation_loss = validation_sum / double(std::max<size_t>(1, tiles.validation.size()));
-    const double train_loss = loss_sum / std::max(1, steps_per_epoch);
+    const double train_loss = sums[1] / std::max(1, steps_per_epoch);
     times.validation = seconds_since(validation_start);
     const auto checkpoint_start = Clock::now();
     history.push_back({epoch + 1, train_loss, validation_loss, seconds_since(epoch_start), long(adam.step_count()),
@@ -370,18 +420,20 @@ void train_denoiser(const DenoiseConfig& config, const std::string& out_dir, con
                  {"best_validation", std::to_string(best_validation)},
                  {"history", history_csv(history)},
                  {"validation_loss", std::to_string(validation_loss)}});
-    if (improved) save_checkpoint(best_path, net, nullptr, meta);
-    save_checkpoint(last_path, net, &adam, meta);
-    LossCurves curves;
-    for (const EpochRecord& r : history) {
-      curves.train.push_back(r.train_loss);
-      curves.validation.push_back(r.validation_loss);
+    if (ranks.root()) {
+      if (improved) save_checkpoint(best_path, net, nullptr, meta);
+      save_checkpoint(last_path, net, &adam, meta);
+      LossCurves curves;
+      for (const EpochRecord& r : history) {
+        curves.train.push_back(r.train_loss);
+        curves.validation.push_back(r.validation_loss);
+      }
+      save_loss_plot(dir.loss_plot(), curves);
     }
-    save_loss_plot(dir.loss_plot(), curves);
     // Known only after the checkpoints are written, so their copy of the history lacks it.
     history.back().times.checkpoint = seconds_since(checkpoint_start);
     history.back().seconds = seconds_since(epoch_start);
-    write_file_atomic(log_path, history_csv(history));
+    if (ranks.root()) write_file_atomic(log_path, history_csv(history));
     if (log) {
       const EpochTimes& t = history.back().times;
       *log << "epoch " << (epoch + 1) << " done: train " << std::setprecision(5) << train_loss << ", validation "

@@ -1,0 +1,94 @@
+#include "apps/lib/learn/ranks.h"
+
+#include <cstdlib>
+#include <stdexcept>
+
+#ifdef SHADETRACE_HAVE_MPI
+#define OMPI_SKIP_MPICXX 1  // the C API only: the C++ bindings need a library of their own
+#define MPICH_SKIP_MPICXX 1
+#include <mpi.h>
+#endif
+
+namespace st {
+namespace {
+
+Ranks& mutable_world() {
+  static Ranks world;
+  return world;
+}
+
+// The launchers of Open MPI, MPICH and Slurm announce the rank count in the environment.
+bool launched_by_mpirun() {
+  for (const char* name : {"OMPI_COMM_WORLD_SIZE", "PMI_SIZE", "PMIX_RANK"})
+    if (std::getenv(name)) return true;
+  return false;
+}
+
+}  // namespace
+
+const Ranks& Ranks::world() { return mutable_world(); }
+
+bool ranks_have_mpi() {
+#ifdef SHADETRACE_HAVE_MPI
+  return true;
+#else
+  return false;
+#endif
+}
+
+void start_ranks(int* argc, char*** argv, bool force) {
+  if (!force && !launched_by_mpirun()) return;
+#ifdef SHADETRACE_HAVE_MPI
+  int started = 0;
+  MPI_Initialized(&started);
+  if (!started) {
+    MPI_Init(argc, argv);
+    std::atexit([] {
+      int finalized = 0;
+      MPI_Finalized(&finalized);
+      if (!finalized) MPI_Finalize();
+    });
+  }
+  Ranks& w = mutable_world();
+  MPI_Comm_rank(MPI_COMM_WORLD, &w.rank_);
+  MPI_Comm_size(MPI_COMM_WORLD, &w.size_);
+  w.mpi_ = true;
+#else
+  (void)argc, (void)argv;
+  if (force || launched_by_mpirun())
+    throw std::runtime_error("this build of shadetrace has no MPI (install libopenmpi-dev and rebuild)");
+#endif
+}
+
+void Ranks::barrier() const {
+#ifdef SHADETRACE_HAVE_MPI
+  if (mpi_) MPI_Barrier(MPI_COMM_WORLD);
+#endif
+}
+
+void Ranks::sum(std::span<float> values) const {
+#ifdef SHADETRACE_HAVE_MPI
+  if (mpi_ && size_ > 1)
+    MPI_Allreduce(MPI_IN_PLACE, values.data(), int(values.size()), MPI_FLOAT, MPI_SUM, MPI_COMM_WORLD);
+#else
+  (void)values;
+#endif
+}
+
+void Ranks::sum(std::span<double> values) const {
+#ifdef SHADETRACE_HAVE_MPI
+  if (mpi_ && size_ > 1)
+    MPI_Allreduce(MPI_IN_PLACE, values.data(), int(values.size()), MPI_DOUBLE, MPI_SUM, MPI_COMM_WORLD);
+#else
+  (void)values;
+#endif
+}
+
+void Ranks::abort_all(int exit_status) const {
+#ifdef SHADETRACE_HAVE_MPI
+  if (mpi_ && size_ > 1) MPI_Abort(MPI_COMM_WORLD, exit_status);
+#endif
+  std::_Exit(exit_status);
+}
+
+}  // namespace st

@@ -1,0 +1,121 @@
+// Data-parallel training over MPI (apps/lib/learn/ranks.h): `mpirun -np 2 train` computes
+// what one process computes, up to the order of the gradient sums; a run resumes across
+// rank counts; a rank that dies ends the run, and the rerun goes on from the checkpoint.
+// Skipped in a build without MPI.
+#include <gtest/gtest.h>
+
+#include <sys/wait.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "apps/lib/learn/ranks.h"
+#include "nn/checkpoint.h"
+#include "nn/model.h"
+
+namespace st {
+namespace {
+
+namespace fs = std::filesystem;
+
+#ifdef SHADETRACE_MPIEXEC
+const std::string kMpirun = std::string(SHADETRACE_MPIEXEC) + " --allow-run-as-root --oversubscribe";
+#else
+const std::string kMpirun;
+#endif
+const std::string kTrain = std::string(SHADETRACE_BINARY_DIR) + "/apps/train";
+// Four 8x8 tiles in batches of 2: two steps per epoch, one tile of each batch per rank.
+const std::string kArgs = " --shader " + std::string(SHADETRACE_SOURCE_DIR) +
+                          "/tests/apps/data/tiny_stripes.glsl --preset quick --images 2 --tiles 4 --tile-size 8"
+                          " --batch 2 --spp 4 --threads 1";
+
+std::string fresh_dir(const std::string& name) {
+  const fs::path dir = fs::temp_directory_path() / ("shadetrace_mpi_" + name + "_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  return dir.string();
+}
+
+int run(const std::string& command) {
+  const int status = std::system((command + " > /dev/null 2>&1").c_str());
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+std::string train(int ranks, const std::string& out, int epochs, const std::string& extra = "") {
+  return (ranks > 1 ? kMpirun + " -np " + std::to_string(ranks) + " " : "") + kTrain + kArgs + " --epochs " +
+         std::to_string(epochs) + " --out " + out + extra;
+}
+
+std::vector<float> parameters_of(const std::string& checkpoint) {
+  DenoiseNet net(parse_denoise_net_description(read_checkpoint_info(checkpoint).architecture));
+  load_checkpoint(checkpoint, net);
+  std::vector<float> all;
+  for (Parameter* p : net.parameters()) all.insert(all.end(), p->value.data(), p->value.data() + p->value.size());
+  return all;
+}
+
+// The largest difference relative to the largest weight: the sums of two ranks' shares
+// round differently from one rank's sum over the whole batch, and Adam carries that on.
+double relative_difference(const std::vector<float>& a, const std::vector<float>& b) {
+  EXPECT_EQ(a.size(), b.size());
+  double diff = 0, scale = 0;
+  for (size_t i = 0; i < std::min(a.size(), b.size()); ++i) {
+    diff = std::max(diff, double(std::abs(a[i] - b[i])));
+    scale = std::max(scale, double(std::abs(a[i])));
+  }
+  return diff / scale;
+}
+
+constexpr double kReductionOrder = 1e-4;
+
+class TrainMpi : public testing::Test {
+ protected:
+  void SetUp() override {
+    if (!ranks_have_mpi() || kMpirun.empty()) GTEST_SKIP() << "built without MPI";
+  }
+};
+
+TEST_F(TrainMpi, TwoRanksComputeWhatOneComputes) {
+  const std::string one = fresh_dir("one"), two = fresh_dir("two");
+  ASSERT_EQ(run(train(1, one, 2)), 0);
+  ASSERT_EQ(run(train(2, two, 2)), 0);
+  const std::vector<float> a = parameters_of(one + "/last.ckpt"), b = parameters_of(two + "/last.ckpt");
+  EXPECT_LT(relative_difference(a, b), kReductionOrder);
+  EXPECT_NE(a, std::vector<float>(a.size(), 0.0f));
+  EXPECT_EQ(read_checkpoint_info(two + "/last.ckpt").optimizer_step, 4);
+  // One writer: no temporary files left by a second rank.
+  for (const auto& e : fs::recursive_directory_iterator(two)) EXPECT_EQ(e.path().string().find(".tmp"), std::string::npos);
+}
+
+TEST_F(TrainMpi, ARunResumesAcrossRankCounts) {
+  const std::string straight = fresh_dir("straight"), resumed = fresh_dir("resumed");
+  ASSERT_EQ(run(train(1, straight, 3)), 0);
+  ASSERT_EQ(run(train(2, resumed, 2)), 0);  // two epochs at R = 2 ...
+  ASSERT_EQ(run(train(1, resumed, 3)), 0);  // ... the third at R = 1
+  EXPECT_EQ(read_checkpoint_info(resumed + "/last.ckpt").optimizer_step, 6);
+  EXPECT_LT(relative_difference(parameters_of(straight + "/last.ckpt"), parameters_of(resumed + "/last.ckpt")),
+            kReductionOrder);
+}
+
+// Rank 1 dies abruptly in the second epoch: mpirun ends rank 0 too (it would otherwise wait
+// for rank 1's gradients forever) with a non-zero status, and the rerun finishes the run
+// from the first epoch's checkpoint.
+TEST_F(TrainMpi, ARankThatDiesEndsTheRunAndTheRerunResumes) {
+  const std::string dir = fresh_dir("killed"), straight = fresh_dir("killed_straight");
+  const std::string rank_one_dies =
+      kMpirun + " -np 2 sh -c '[ \"$OMPI_COMM_WORLD_RANK\" = 1 ] && set -- --stop-after-steps 3; exec " + kTrain +
+      kArgs + " --epochs 3 --out " + dir + " \"$@\"'";
+  EXPECT_NE(run("timeout 120 " + rank_one_dies), 0);
+  EXPECT_NE(run("timeout 120 " + rank_one_dies), 124) << "the run must end, not hang";
+  ASSERT_TRUE(fs::exists(dir + "/last.ckpt"));
+  ASSERT_EQ(run(train(2, dir, 3)), 0);
+  ASSERT_EQ(run(train(1, straight, 3)), 0);
+  EXPECT_LT(relative_difference(parameters_of(straight + "/last.ckpt"), parameters_of(dir + "/last.ckpt")),
+            kReductionOrder);
+}
+
+}  // namespace
+}  // namespace st
