@@ -37,6 +37,7 @@ double median(std::vector<double> v) {
 
 int main(int argc, char** argv) {
 #if !defined(__AVX512F__)
+  (void)argc, (void)argv, (void)median;
   std::printf("bench_store_overlap needs an AVX-512 build (streaming stores of 64 bytes)\n");
   return 0;
 #else
