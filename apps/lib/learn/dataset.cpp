@@ -1,5 +1,6 @@
 #include "apps/lib/learn/dataset.h"
 
+#include <algorithm>
 #include <nlohmann/json.hpp>
 #include <ostream>
 #include <stdexcept>
@@ -20,8 +21,26 @@ uint64_t derive_seed(uint64_t seed, const std::string& purpose, uint64_t a, uint
 
 namespace {
 
+// Every rank scored its own images and left the others' scores zero: the sum over ranks is
+// every score, exactly, on every rank.
+void gather_scores(const Ranks& ranks, std::vector<TileScores>& scores) {
+  if (ranks.size() == 1) return;
+  constexpr size_t kFields = 5;
+  std::vector<double> flat(scores.size() * kFields);
+  for (size_t i = 0; i < scores.size(); ++i) {
+    const TileScores& s = scores[i];
+    const double fields[kFields] = {s.saliency, s.laplacian[0], s.laplacian[1], s.laplacian[2], s.colour_variance};
+    std::copy_n(fields, kFields, flat.data() + i * kFields);
+  }
+  ranks.sum(flat);
+  for (size_t i = 0; i < scores.size(); ++i) {
+    const double* f = flat.data() + i * kFields;
+    scores[i] = {f[0], {f[1], f[2], f[3]}, f[4]};
+  }
+}
+
 std::vector<TileSpec> select_split(const DenoiseScene& scene, const DenoiseConfig& config, const std::string& split,
-                                   int images, int budget, int threads, std::ostream* log) {
+                                   int images, int budget, int threads, std::ostream* log, const Ranks& ranks) {
   const std::vector<CameraSample> views = scene.views(split, images, config.data_seed);
   const int T = config.tile_size;
   const int columns = scene.settings.image_width / T, rows = scene.settings.image_height / T;
@@ -30,7 +49,12 @@ std::vector<TileSpec> select_split(const DenoiseScene& scene, const DenoiseConfi
                                 "x" + std::to_string(scene.settings.image_height) + " image");
   std::vector<TileSpec> candidates;
   std::vector<TileScores> scores;
+  const size_t per_image = size_t(columns) * size_t(rows);
   for (size_t i = 0; i < views.size(); ++i) {
+    for (int ty = 0; ty < rows; ++ty)
+      for (int tx = 0; tx < columns; ++tx) candidates.push_back({views[i], tx * T, ty * T});
+    scores.resize(candidates.size());
+    if (!ranks.owns(i)) continue;  // another rank scores this image
     RenderRequest r = scene.request(views[i], threads);
     r.sigma = scene.settings.reference_sigma;  // the reference scores 1-spp renders at sigma 0.5
     r.seed = derive_seed(config.data_seed, "candidate/" + split, i);
@@ -40,13 +64,12 @@ std::vector<TileSpec> select_split(const DenoiseScene& scene, const DenoiseConfi
     const RgbView image{frame.color, frame.width, frame.height};
     const SaliencyMap saliency = spectral_residual_saliency(image);
     for (int ty = 0; ty < rows; ++ty)
-      for (int tx = 0; tx < columns; ++tx) {
-        candidates.push_back({views[i], tx * T, ty * T});
-        scores.push_back(score_tile(image, saliency, tx * T, ty * T, T));
-      }
+      for (int tx = 0; tx < columns; ++tx)
+        scores[i * per_image + size_t(ty) * columns + tx] = score_tile(image, saliency, tx * T, ty * T, T);
     progress(log, "  " + split + " candidates: image " + std::to_string(i + 1) + "/" + std::to_string(views.size()),
-             i + 1 == views.size());
+             i + size_t(ranks.size()) >= views.size());
   }
+  gather_scores(ranks, scores);
   const std::vector<size_t> picked =
       select_tiles(scores, {budget, 0.05, derive_seed(config.data_seed, "select/" + split), config.uniform_tile_fraction});
   std::vector<TileSpec> tiles;
@@ -81,11 +104,12 @@ TileSpec view_from_json(const nlohmann::json& j) {
 
 }  // namespace
 
-TileSet select_dataset_tiles(const DenoiseScene& scene, const DenoiseConfig& config, int threads, std::ostream* log) {
+TileSet select_dataset_tiles(const DenoiseScene& scene, const DenoiseConfig& config, int threads, std::ostream* log,
+                             const Ranks& ranks) {
   TileSet set;
-  set.train = select_split(scene, config, "train", config.train_images, config.train_tiles, threads, log);
+  set.train = select_split(scene, config, "train", config.train_images, config.train_tiles, threads, log, ranks);
   set.validation =
-      select_split(scene, config, "validation", config.validation_images, config.validation_tiles, threads, log);
+      select_split(scene, config, "validation", config.validation_images, config.validation_tiles, threads, log, ranks);
   return set;
 }
 

@@ -34,7 +34,9 @@ struct TileSet {
 uint64_t derive_seed(uint64_t seed, const std::string& purpose, uint64_t a = 0, uint64_t b = 0, uint64_t c = 0);
 
 // Scores and selects the tiles (renders every candidate image once). Progress to `log`.
-TileSet select_dataset_tiles(const DenoiseScene& scene, const DenoiseConfig& config, int threads, std::ostream* log);
+// Over several ranks each scores its share of the images; all select the same tiles.
+TileSet select_dataset_tiles(const DenoiseScene& scene, const DenoiseConfig& config, int threads, std::ostream* log,
+                             const Ranks& ranks = Ranks::world());
 
 nlohmann::json tiles_to_json(const TileSet& tiles);
 TileSet tiles_from_json(const nlohmann::json& j);  // throws on a malformed file

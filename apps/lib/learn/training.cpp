@@ -265,21 +265,23 @@ void train_denoiser(const DenoiseConfig& config, const std::string& out_dir, con
       throw std::runtime_error(path + ": not a valid tile list (" + e.what() + "); remove it to select the tiles again");
     }
   };
-  if (fs::exists(tiles_path) || !ranks.root()) {
-    ranks.barrier();  // rank 0 has the tiles in tiles_path
+  const bool have_tiles = fs::exists(tiles_path), have_shared_tiles = fs::exists(shared_tiles_path);
+  ranks.barrier();  // every rank has looked before rank 0 writes either file
+  if (have_tiles) {
     tiles = read_tiles(tiles_path);
   } else {
-    if (fs::exists(shared_tiles_path)) {
+    if (have_shared_tiles) {
       if (log) *log << "tiles from " << shared_tiles_path << "\n";
       tiles = read_tiles(shared_tiles_path);
     } else {
       if (log) *log << "selecting tiles\n";
-      tiles = select_dataset_tiles(scene, config, threads, log);
-      fs::create_directories(cache_dir);
-      write_file_atomic(shared_tiles_path, tiles_to_json(tiles).dump(1) + "\n");
+      tiles = select_dataset_tiles(scene, config, threads, log, ranks);
+      if (ranks.root()) {
+        fs::create_directories(cache_dir);
+        write_file_atomic(shared_tiles_path, tiles_to_json(tiles).dump(1) + "\n");
+      }
     }
-    write_file_atomic(tiles_path, tiles_to_json(tiles).dump(1) + "\n");
-    ranks.barrier();
+    if (ranks.root()) write_file_atomic(tiles_path, tiles_to_json(tiles).dump(1) + "\n");
   }
   DenoiseDataset data(scene, config, tiles, cache_dir, threads);
   data.prepare_references(log, ranks);
