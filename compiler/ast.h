@@ -73,6 +73,8 @@ struct Stmt {
   Qualifier qualifier = Qualifier::None;
   TypeSpec type;
   std::vector<Declarator> decls;
+  bool precise = false;         // `precise` (GLSL ES 3.20 / GLSL 4.00): strict floating point
+                                // for what the variables' values are computed from
   // Loops: from `#pragma shadetrace loop_max N` / `loop_class ...` lines before them.
   int loop_max = 0;
   LoopClassOverride loop_class = LoopClassOverride::Auto;

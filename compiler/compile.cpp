@@ -6,6 +6,7 @@
 
 #include "compiler/dce.h"
 #include "compiler/diagnostics.h"
+#include "compiler/fp_mesa.h"
 #include "compiler/lexer.h"
 #include "compiler/lowering.h"
 #include "compiler/parser.h"
@@ -89,6 +90,7 @@ CompileResult compile_source(std::string_view raw_source, std::string_view file_
       }
     }
     if (sink.error_count() == 0) {
+      if (options.fp_mode == FpMode::Mesa) apply_mesa_fp_rules(program);
       eliminate_dead_nodes(program);
       result.program = std::move(program);
     }

@@ -15,6 +15,7 @@
 #include <utility>
 #include <vector>
 
+#include "compiler/fp_mode.h"
 #include "compiler/ir.h"
 
 namespace st {
@@ -40,6 +41,9 @@ struct CompileOptions {
   size_t node_budget = 4'000'000;  // graph nodes before "program too large" error
   int max_errors = 20;
   std::vector<std::pair<std::string, std::string>> defines;  // -D NAME=VALUE
+  // Floating-point semantics (compiler/fp_mode.h). Part of what a Program computes, so every
+  // tool that compiles a shader (render, train, infer) carries it with its other options.
+  FpMode fp_mode = FpMode::Strict;
 };
 
 struct CompileResult {

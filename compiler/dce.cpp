@@ -71,6 +71,10 @@ void eliminate_dead_nodes(Program& p) {
   }
   for (BlackBoxCall& b : p.blackbox_calls)
     for (NodeId& r : b.returns) r = re(r);
+  std::vector<NodeId> precise;
+  for (NodeId v : p.precise_values)
+    if (re(v) != kNoNode) precise.push_back(re(v));
+  p.precise_values = std::move(precise);
 
   // Inputs: keep the slots still read, in their original order.
   std::vector<int> input_remap(p.inputs.size(), -1);

@@ -206,6 +206,9 @@ struct Program {
   std::vector<NodeId> trace;       // trace nodes in trace order (set by the trace passes;
                                    // lowering fills it with every candidate)
   std::vector<int> textures_used;  // iChannel indices sampled
+  // Values stored into `precise` variables. Under FpMode::Mesa they and everything they are
+  // computed from keep strict semantics (compiler/fp_mesa.h); nothing else reads them.
+  std::vector<NodeId> precise_values;
   size_t builder_merged = 0;       // GraphBuilder::merged_count() at the end of lowering
                                    // (the duplicates pass reports it)
 

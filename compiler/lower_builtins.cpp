@@ -2,6 +2,7 @@
 // (length, dot, normalize, mix, smoothstep, clamp, matrix functions, texture, ...) record
 // a BlackBoxCall so the trace passes can treat their insides as one value.
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <unordered_map>
 #include <unordered_set>
@@ -53,6 +54,12 @@ RValue Lowerer::builtin_error(const std::string& name, const std::vector<RValue>
 }
 
 NodeId Lowerer::dot_nodes(const std::vector<NodeId>& a, const std::vector<NodeId>& b) {
+  if (options_.fp_mode == FpMode::Mesa) {
+    // Mesa lowers a dot product for llvmpipe as x0 + (x1 + (x2 + x3)) (docs/MESA_FP.md §2).
+    NodeId acc = mk(Op::Mul, Type::F32, {a.back(), b.back()});
+    for (size_t i = a.size() - 1; i-- > 0;) acc = mk(Op::Add, Type::F32, {mk(Op::Mul, Type::F32, {a[i], b[i]}), acc});
+    return acc;
+  }
   NodeId acc = mk(Op::Mul, Type::F32, {a[0], b[0]});
   for (size_t i = 1; i < a.size(); ++i) acc = mk(Op::Add, Type::F32, {acc, mk(Op::Mul, Type::F32, {a[i], b[i]})});
   return acc;
@@ -227,7 +234,16 @@ std::optional<RValue> Lowerer::builtin_call(const std::string& name, std::vector
   if (uf != unary_float_ops().end()) {
     if (n != 1 || !genF(0)) return fail();
     RValue r{args[0].type, {}};
-    for (NodeId x : args[0].s) r.s.push_back(mk(uf->second, Type::F32, {x}));
+    const bool mesa = options_.fp_mode == FpMode::Mesa;
+    for (NodeId x : args[0].s) {
+      // Mesa computes exp and log through the base-2 functions (docs/MESA_FP.md §2).
+      if (mesa && uf->second == Op::Exp)
+        r.s.push_back(mk(Op::Exp2, Type::F32, {mk(Op::Mul, Type::F32, {x, cf(std::bit_cast<float>(0x3fb8aa3bu))})}));
+      else if (mesa && uf->second == Op::Log)
+        r.s.push_back(mk(Op::Mul, Type::F32, {mk(Op::Log2, Type::F32, {x}), cf(std::bit_cast<float>(0x3f317218u))}));
+      else
+        r.s.push_back(mk(uf->second, Type::F32, {x}));
+    }
     return r;
   }
   if (name == "radians" || name == "degrees") {
@@ -295,6 +311,12 @@ std::optional<RValue> Lowerer::builtin_call(const std::string& name, std::vector
     NodeId one = cf(1.0f);
     for (size_t k = 0; k < args[0].s.size(); ++k) {
       NodeId a = comp(2, k);
+      if (options_.fp_mode == FpMode::Mesa && !is_const(a)) {
+        // Mesa's lowering of a mix whose weight is not a constant: x + a * (y - x) (docs/MESA_FP.md §2).
+        NodeId d = mk(Op::Sub, Type::F32, {args[1].s[k], args[0].s[k]});
+        r.s.push_back(mk(Op::Add, Type::F32, {args[0].s[k], mk(Op::Mul, Type::F32, {a, d})}));
+        continue;
+      }
       NodeId x = mk(Op::Mul, Type::F32, {args[0].s[k], mk(Op::Sub, Type::F32, {one, a})});
       NodeId y = mk(Op::Mul, Type::F32, {args[1].s[k], a});
       r.s.push_back(mk(Op::Add, Type::F32, {x, y}));
@@ -322,7 +344,9 @@ std::optional<RValue> Lowerer::builtin_call(const std::string& name, std::vector
       NodeId t = mk(Op::Div, Type::F32, {mk(Op::Sub, Type::F32, {args[2].s[k], e0}), mk(Op::Sub, Type::F32, {e1, e0})});
       t = mk(Op::Min, Type::F32, {mk(Op::Max, Type::F32, {t, zero}), one});
       NodeId poly = mk(Op::Sub, Type::F32, {three, mk(Op::Mul, Type::F32, {two, t})});
-      r.s.push_back(mk(Op::Mul, Type::F32, {mk(Op::Mul, Type::F32, {t, t}), poly}));
+      // Mesa's built-in multiplies the other way round: t * (t * (3 - 2t)) (docs/MESA_FP.md §2).
+      r.s.push_back(options_.fp_mode == FpMode::Mesa ? mk(Op::Mul, Type::F32, {t, mk(Op::Mul, Type::F32, {t, poly})})
+                                                     : mk(Op::Mul, Type::F32, {mk(Op::Mul, Type::F32, {t, t}), poly}));
     }
     return done(r);
   }

@@ -323,6 +323,7 @@ void Lowerer::store(const LValue& lv, const RValue& value, SourceLoc loc) {
     for (size_t k = 0; k < alt.slots.size() && k < value.s.size(); ++k) {
       NodeId& slot = v.slots[size_t(alt.slots[k])];
       slot = is_true(cond) ? value.s[k] : merge_(cond, value.s[k], slot);
+      if (v.precise) program_.precise_values.push_back(slot);
     }
   }
   // Name what this assignment computed after the variable it lands in ("col.x").
@@ -515,6 +516,8 @@ void Lowerer::lower_global_variable(const Stmt& decl) {
       v.kind = VarKind::Global;
     }
     v.slots = d.init && decl.qualifier != Qualifier::Out ? init.s : zero_value(t).s;
+    v.precise = decl.precise;
+    if (v.precise) program_.precise_values.insert(program_.precise_values.end(), v.slots.begin(), v.slots.end());
     name_new_nodes(v.slots, 0, v.name, t);
     int id = declare(std::move(v), d.loc);
     if (id >= 0 && decl.qualifier == Qualifier::Out) output_vars_.push_back(id);

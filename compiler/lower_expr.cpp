@@ -219,6 +219,13 @@ RValue Lowerer::mat_mul(const RValue& a, const RValue& b) {
   } else {  // v * m: v as a row
     r.type = TypeDesc::vec(Base::Float, tb.cols);
     for (int c = 0; c < tb.cols; ++c) {
+      if (options_.fp_mode == FpMode::Mesa) {
+        // Mesa makes each component a dot product of v and a column (docs/MESA_FP.md §2).
+        std::vector<NodeId> column;
+        for (int k = 0; k < tb.rows; ++k) column.push_back(B(c, k));
+        r.s.push_back(dot_nodes(a.s, column));
+        continue;
+      }
       std::vector<NodeId> terms;
       for (int k = 0; k < tb.rows; ++k) terms.push_back(mk(Op::Mul, Type::F32, {a.s[size_t(k)], B(c, k)}));
       r.s.push_back(sum(terms));

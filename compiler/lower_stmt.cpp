@@ -159,6 +159,8 @@ void Lowerer::lower_decl(const Stmt& s) {
         }
     }
     v.slots = d.init ? init.s : zero_value(t).s;
+    v.precise = s.precise;
+    if (v.precise) program_.precise_values.insert(program_.precise_values.end(), v.slots.begin(), v.slots.end());
     name_new_nodes(v.slots, 0, v.name, t);
     name_statement_temporaries(v.name);
     declare(std::move(v), d.loc);

@@ -45,6 +45,7 @@ struct Variable {
   SourceLoc loc;
   size_t scope = 0;           // index of the scope that declared it
   bool escapes = false;       // out/inout parameter: read by the caller after a `return`
+  bool precise = false;       // declared `precise`: every value stored is a Program::precise_values root
 };
 
 // A place that can be assigned: for each alternative (one unless a dynamic index is

@@ -295,9 +295,24 @@ class Parser {
     variable_decl(q, std::move(ts), true);
   }
 
+  // `precise` is a qualifier only where a declaration follows it (another qualifier or a
+  // type): GLSL ES 3.00 does not reserve the word, so it stays a valid identifier elsewhere.
+  bool precise_qualifier_at(size_t k) const {
+    return t_[k].is_ident("precise") && t_[k + 1].kind == Tok::Ident &&
+           (is_type_name(t_[k + 1]) || is_ignored_qualifier(t_[k + 1].text) || t_[k + 1].text == "const" ||
+            t_[k + 1].text == "struct" || t_[k + 1].text == "uniform" || t_[k + 1].text == "in" ||
+            t_[k + 1].text == "out" || t_[k + 1].text == "inout" || t_[k + 1].text == "precise");
+  }
+
   Qualifier qualifiers() {
     Qualifier q = Qualifier::None;
+    precise_ = false;
     while (cur().kind == Tok::Ident) {
+      if (precise_qualifier_at(pos_)) {
+        precise_ = true;
+        ++pos_;
+        continue;
+      }
       const std::string& w = cur().text;
       Qualifier nq = w == "const" ? Qualifier::Const : w == "uniform" ? Qualifier::Uniform
                    : w == "in" ? Qualifier::In : w == "out" ? Qualifier::Out : w == "inout" ? Qualifier::InOut
@@ -365,6 +380,8 @@ class Parser {
     s.kind = StmtKind::Decl;
     s.loc = ts.loc;
     s.qualifier = q;
+    s.precise = precise_;
+    precise_ = false;
     s.type = std::move(ts);
     do {
       Declarator d;
@@ -414,7 +431,9 @@ class Parser {
 
   bool starts_declaration() const {
     size_t k = pos_;
-    while (t_[k].kind == Tok::Ident && (t_[k].text == "const" || is_ignored_qualifier(t_[k].text))) ++k;
+    while (t_[k].kind == Tok::Ident &&
+           (t_[k].text == "const" || is_ignored_qualifier(t_[k].text) || precise_qualifier_at(k)))
+      ++k;
     if (t_[k].is_ident("struct")) return true;
     if (!is_type_name(t_[k])) return k != pos_;
     ++k;
@@ -806,6 +825,7 @@ class Parser {
   TranslationUnit tu_;
   std::unordered_set<std::string> struct_names_;
   StmtPtr decl_out_;
+  bool precise_ = false;  // the last qualifiers() list held `precise`
   int pending_loop_max_ = 0;
   LoopClassOverride pending_class_ = LoopClassOverride::Auto;
   SourceLoc pending_loc_;
