@@ -378,6 +378,7 @@ class Emitter {
     graph.strings = old_.strings;
     graph.files = old_.files;
     emitted_.assign(pool.size(), kNoNode);
+    visiting_.assign(pool.size(), 0);
   }
 
   NodeId emit(uint32_t id) {
@@ -387,12 +388,12 @@ class Emitter {
     while (!stack.empty()) {
       auto [n, ready] = stack.back();
       stack.pop_back();
-      if (emitted_[n] != kNoNode) continue;
+      if (emitted_[n] != kNoNode || (!ready && visiting_[n])) continue;
       const Pool::PNode& pn = pool_.node(n);
       const Node& origin = old_[pn.origin];
       if (!ready) {
+        visiting_[n] = 1;  // each node expands once: a DAG walked as a tree grows exponentially
         stack.push_back({n, true});
-        if (origin.guard != kNoNode) stack.push_back({pool_.resolve(origin.guard), false});
         for (int i = pn.num_args - 1; i >= 0; --i) stack.push_back({pool_.arg(n, i), false});
         continue;
       }
@@ -400,7 +401,7 @@ class Emitter {
       b_.name = old_.name_of(pn.origin);
       b_.loop = origin.loop;
       b_.blackbox = origin.blackbox;
-      b_.guard = origin.guard == kNoNode ? kNoNode : emitted_[pool_.resolve(origin.guard)];
+      b_.guard = kNoNode;  // set by set_guards: a guard may be a later node, even one reading this
       NodeId a[3] = {kNoNode, kNoNode, kNoNode};
       for (int i = 0; i < pn.num_args; ++i) a[i] = emitted_[pool_.arg(n, i)];
       NodeId r;
@@ -409,8 +410,25 @@ class Emitter {
       else if (pn.num_args == 2) r = b_.make(pn.op, pn.type, {a[0], a[1]}, pn.imm);
       else r = b_.make(pn.op, pn.type, {a[0], a[1], a[2]}, pn.imm);
       emitted_[n] = r;
+      order_.push_back(n);
     }
     return emitted_[id];
+  }
+
+  // Each emitted node gets its origin's guard (emitted too, if need be); nodes merged from
+  // origins with different guards get none, as GraphBuilder merges them.
+  void set_guards() {
+    std::vector<char> set(graph.size(), 0);
+    for (size_t k = 0; k < order_.size(); ++k) {
+      const uint32_t n = order_[k];
+      const NodeId g = old_[pool_.node(n).origin].guard;
+      const NodeId r = emitted_[n];
+      const NodeId guard = g == kNoNode ? kNoNode : emit(g);
+      if (set.size() < graph.size()) set.resize(graph.size(), 0);
+      if (!set[r]) graph[r].guard = guard;
+      else if (graph[r].guard != guard) graph[r].guard = kNoNode;
+      set[r] = 1;
+    }
   }
 
   Graph graph;
@@ -420,6 +438,8 @@ class Emitter {
   const Pool& pool_;
   GraphBuilder b_;
   std::vector<NodeId> emitted_;
+  std::vector<char> visiting_;
+  std::vector<uint32_t> order_;  // pool nodes in the order they were emitted
 };
 
 // NIR's optimisation loop runs the algebraic rules until they change nothing; a bound keeps
@@ -460,6 +480,7 @@ size_t apply_mesa_fp_rules(Program& p) {
   const Graph& old = p.graph;
   std::vector<NodeId> map(old.size(), kNoNode);
   for (NodeId id = 0; id < old.size(); ++id) map[id] = out.emit(id);
+  out.set_guards();
   auto re = [&](NodeId id) { return id == kNoNode ? kNoNode : map[id]; };
   for (Output& o : p.outputs)
     for (NodeId& c : o.components) c = re(c);

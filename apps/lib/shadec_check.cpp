@@ -18,11 +18,14 @@ int shadec_check(int argc, char** argv) {
   std::vector<std::string> files;
   std::vector<std::string> defines;
   bool quiet = false;
+  std::string fp(fp_mode_name(CompileOptions{}.fp_mode));
   app.add_option("files", files, "shader files (.glsl)")->required();
+  add_fp_option(app, fp);
   app.add_option("-D,--define", defines, "preprocessor definition NAME or NAME=VALUE");
   app.add_flag("-q,--quiet", quiet, "print nothing for shaders that compile cleanly");
   if (const auto code = parse_command_line(app, argc, argv)) return *code;
-  const CompileOptions options = compile_options_from_defines(defines);
+  CompileOptions options = compile_options_from_defines(defines);
+  options.fp_mode = fp_mode_of(fp);
   bool unreadable = false, errors = false;
   for (const std::string& f : files) {
     CompileResult r = compile_file(f, options);

@@ -4,6 +4,8 @@
 #include <string>
 #include <vector>
 
+#include <CLI/CLI.hpp>
+
 #include "compiler/compile.h"
 
 namespace st {
@@ -22,5 +24,13 @@ inline CompileOptions compile_options_from_defines(const std::vector<std::string
   }
   return options;
 }
+
+// --fp strict|mesa (compiler/fp_mode.h); a value outside the two is a usage error (exit 2).
+inline void add_fp_option(CLI::App& app, std::string& value) {
+  app.add_option("--fp", value, "floating point: strict (IEEE step by step) or mesa (as Mesa's llvmpipe computes it)")
+      ->check(CLI::IsMember({"strict", "mesa"}))
+      ->capture_default_str();
+}
+inline FpMode fp_mode_of(const std::string& value) { return parse_fp_mode(value).value_or(FpMode::Strict); }
 
 }  // namespace st

@@ -216,10 +216,14 @@ int shadec_info(int argc, char** argv) {
   app.add_option("-D,--define", opt.defines, "preprocessor definition NAME or NAME=VALUE");
   app.add_flag("--graph", opt.graph, "print the SSA graph in text form");
   app.add_flag("--dot", opt.dot, "print the SSA graph as Graphviz dot");
+  std::string fp(fp_mode_name(CompileOptions{}.fp_mode));
+  add_fp_option(app, fp);
   TraceInfoOptions trace_opt;
   add_trace_options(app, trace_opt);
   if (const auto code = parse_command_line(app, argc, argv)) return *code;
-  CompileResult r = compile_file(opt.file, compile_options_from_defines(opt.defines));
+  CompileOptions options = compile_options_from_defines(opt.defines);
+  options.fp_mode = fp_mode_of(fp);
+  CompileResult r = compile_file(opt.file, options);
   std::fputs(r.format_diagnostics().c_str(), stderr);
   if (!r.ok()) return r.unreadable ? kExitFailed : kExitShaderError;
   const Program& p = *r.program;

@@ -47,6 +47,7 @@ constexpr int kMaxImageSide = 1 << 16;
 struct Options {
   std::string shader, output, png, geometry, settings, trace = "uniform", split = "train";
   std::string camera_pos, camera_angles, fov, compression = "auto";
+  std::string fp = std::string(fp_mode_name(CompileOptions{}.fp_mode));
   std::vector<std::string> textures;  // "N=FILE" or "iChannelN=FILE"
   int width = 0, height = 0, spp = 1, frame = 0, threads = 0, margin = 0, trace_target = kDefaultTraceLength;
   uint64_t seed = 0;
@@ -218,7 +219,9 @@ int run(const Options& o, const std::vector<std::string>& given) {
   if (scene.geometry.kind == GeometryKind::Mesh) inputs.push_back(scene.geometry.mesh_path);
   check_output_files({{"-o", o.output, ".exr"}, {"--png", o.png, ".png"}}, inputs);
 
-  CompileResult compiled = compile_file(o.shader);
+  CompileOptions compile_options;
+  compile_options.fp_mode = fp_mode_of(o.fp);
+  CompileResult compiled = compile_file(o.shader, compile_options);
   if (!compiled.ok()) throw_compile_failure(compiled);
   Program& program = *compiled.program;
   if (request.trace) {
@@ -320,6 +323,7 @@ int shadec_render(int argc, char** argv) {
                  "EXR codec: auto (piz with a trace, none without), none, rle, zips, zip, piz");
   app.add_option("--png", o.png, "also write the colour as an 8-bit PNG (display values as they are)");
   app.add_option("--threads", o.threads, "worker threads (0: all cores)");
+  add_fp_option(app, o.fp);
   if (const auto code = parse_command_line(app, argc, argv)) return *code;
   std::vector<std::string> given;
   for (const CLI::Option* opt : app.get_options())

@@ -96,5 +96,21 @@ TEST_F(ShadecCli, InfoSectionsAndGraph) {
   fs::remove(good);
 }
 
+TEST_F(ShadecCli, FloatingPointModeOption) {
+  fs::path src = write_shader("fp.glsl", "void mainImage(out vec4 fragColor, in vec2 fragCoord) {\n"
+                                          "  fragColor = vec4((fragCoord.x + 4.1) + 17.0);\n}\n");
+  CliRun strict = run("info --graph " + src.string());
+  CliRun mesa = run("info --graph --fp mesa " + src.string());
+  EXPECT_EQ(strict.status, 0) << strict.out;
+  EXPECT_EQ(mesa.status, 0) << mesa.out;
+  EXPECT_EQ(run("info --graph --fp strict " + src.string()).out, strict.out);
+  EXPECT_NE(mesa.out, strict.out) << "mesa mode adds the two constants first";
+  EXPECT_EQ(run("check --fp mesa " + src.string()).status, 0);
+  CliRun bad = run("check --fp fast " + src.string());
+  EXPECT_EQ(bad.status, 2) << bad.out;
+  EXPECT_NE(bad.out.find("--fp"), std::string::npos) << bad.out;
+  fs::remove(src);
+}
+
 }  // namespace
 }  // namespace st

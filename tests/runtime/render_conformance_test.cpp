@@ -8,7 +8,9 @@
 // softpipe is far too slow for CI on a full 960x640 frame of the heavier shaders,
 // so the "at least softpipe" comparison is made on a matched sample: the 192x128 grid of
 // pixel centres at every 5th column and row (24576 pixels), where both softpipe's and
-// our share against llvmpipe are measured. The 99% bar is checked on the full frame.
+// our share against llvmpipe are measured. The 99% bar is checked on the full frame. Both
+// floating-point modes (compiler/fp_mode.h) are held to these bars; the bit-exact shares are
+// printed too (bench_fp_agreement prints them for softpipe as well).
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -88,7 +90,6 @@ TEST_P(RenderConformance, RendererAgreesWithMesaAsWellAsSoftpipeDoes) {
   ASSERT_TRUE(compiled.ok()) << "our compiler rejects " << shader << ":\n" << compiled.format_diagnostics();
   SceneSettings scene;
   scene.textures = tools::declared_textures(shader);
-  Renderer renderer(*compiled.program, scene);
   RenderRequest request;
   request.image_width = request.width = kWidth;
   request.image_height = request.height = kHeight;
@@ -96,7 +97,13 @@ TEST_P(RenderConformance, RendererAgreesWithMesaAsWellAsSoftpipeDoes) {
   request.time = kTime;
   request.trace = false;
   request.jitter_channels = false;
-  std::vector<float> ours = to_mesa_layout(renderer.render(request));
+  std::vector<float> ours = to_mesa_layout(Renderer(*compiled.program, scene).render(request));
+  // The same shader as Mesa computes it (docs/MESA_FP.md), held to the same bar.
+  CompileOptions mesa_options;
+  mesa_options.fp_mode = FpMode::Mesa;
+  CompileResult mesa_compiled = compile_file(shader, mesa_options);
+  ASSERT_TRUE(mesa_compiled.ok()) << mesa_compiled.format_diagnostics();
+  std::vector<float> ours_mesa = to_mesa_layout(Renderer(*mesa_compiled.program, scene).render(request));
 
   MesaResult llvmpipe =
       tools::run_mesa_render(mesa_render_binary(), shader, "llvmpipe", full_frame(), 0, 0, scene.textures);
@@ -123,10 +130,22 @@ TEST_P(RenderConformance, RendererAgreesWithMesaAsWellAsSoftpipeDoes) {
       tools::share_within(subsample(ours, grid).data(), llvmpipe_grid.data(), grid.count(), kTolerance, 3);
   const double softpipe_share =
       tools::share_within(softpipe.rgba.data(), llvmpipe_grid.data(), grid.count(), kTolerance, 3);
+  const double mesa_share = tools::share_within(ours_mesa.data(), llvmpipe.rgba.data(), pixels, kTolerance, 3);
+  const double mesa_grid_share =
+      tools::share_within(subsample(ours_mesa, grid).data(), llvmpipe_grid.data(), grid.count(), kTolerance, 3);
+  const double strict_exact = tools::share_within(ours.data(), llvmpipe.rgba.data(), pixels, 0.0f, 3);
+  const double mesa_exact = tools::share_within(ours_mesa.data(), llvmpipe.rgba.data(), pixels, 0.0f, 3);
   std::printf("[render conformance] %-24s sine hash %-3s  within 2e-3 of llvmpipe: ours %.4f (960x640); "
               "ours %.4f, softpipe %.4f (%dx%d grid)\n",
               fs::path(shader).filename().c_str(), sine_hash ? "yes" : "no", our_share, our_grid_share,
               softpipe_share, grid.columns, grid.rows);
+  std::printf("[render conformance] %-24s --fp mesa: within 2e-3 %.4f (960x640), %.4f (grid); bit for bit: "
+              "strict %.4f, mesa %.4f\n",
+              fs::path(shader).filename().c_str(), mesa_share, mesa_grid_share, strict_exact, mesa_exact);
+  EXPECT_GE(mesa_grid_share, softpipe_share) << shader << " in mesa mode";
+  if (!sine_hash) {
+    EXPECT_GE(mesa_share, kBarWithoutSineHash) << shader << " in mesa mode";
+  }
   EXPECT_GE(our_grid_share, softpipe_share)
       << shader << (sine_hash ? ": a sine hash turns 1-ulp differences of sin() into visible ones; softpipe "
                                 "uses the C library's sinf, so an executor whose sin differs from it in the "
