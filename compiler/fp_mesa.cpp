@@ -123,8 +123,8 @@ class Pool {
 
   // Use counts of the live graph (NIR's dead-code pass between rounds) as NIR counts them in
   // a loop body, where Mesa's rules first run, before it unrolls the loop: the readers in the
-  // value's own iteration, plus one for all readers beyond it (the loop's phi or exit), and
-  // nothing for the copies of a nested loop's body past its first iteration.
+  // value's own iteration, nothing for the copies of a nested loop's body past its first
+  // iteration, and one in all for a value read beyond its iteration (below).
   void count_uses() {
     uses_.assign(nodes_.size(), 0);
     std::vector<char> live(nodes_.size(), 0), beyond(nodes_.size(), 0);
@@ -147,13 +147,15 @@ class Pool {
         switch (relation(program_.graph[nodes_[a].origin].loop, user)) {
           case Relation::Body: ++uses_[a]; break;
           case Relation::Copy: break;
-          case Relation::Beyond:
-            if (!beyond[a]) ++uses_[a];
-            beyond[a] = 1;
-            break;
+          case Relation::Beyond: beyond[a] = 1; break;
         }
       }
     }
+    // A value carried out of its iteration counts as used once, whatever else reads it in
+    // its own: so Mesa treats the new z of a Julia loop that also tests dot(z, z) for its
+    // escape (the final NIR of shaders/conformance/julia_mat2.glsl, docs/MESA_FP.md §3).
+    for (size_t id = 0; id < nodes_.size(); ++id)
+      if (beyond[id]) uses_[id] = 1;
   }
 
  private:

@@ -2,9 +2,9 @@
 // 43758.5453), on a lattice of cells, as value noise is seeded in many shaders.
 // Sine-based hash: YES (fract(sin(x) * 43758.5453)): it magnifies last-bit differences of
 // sin(), so implementations agree only where the hash argument is small.
-// Mesa (docs/MESA_FP.md) adds the two constants first, x * 7.123 + 21.1, which rounds once
-// less than (x * 7.123 + 4.1) + 17.0: a different argument, so a different hash, in every cell
-// where that rounding differs.
+// Mesa's floating point: yes (docs/MESA_FP.md). Mesa adds the two constants first,
+// x * 7.123 + 21.1, which rounds once less than (x * 7.123 + 4.1) + 17.0: a different
+// argument, so a different hash, in every cell where that rounding differs.
 
 float hash(float x) { return fract(sin(x * 7.123 + 4.1 + 17.0) * 43758.5453); }
 

@@ -2,9 +2,10 @@
 // the escape count coloured by a step palette (no smoothing: a colour jumps where one orbit
 // escapes one iteration earlier, so one rounding decides a pixel).
 // Sine-based hash: no.
-// Mesa (docs/MESA_FP.md): the constant c moves into the product's sum, (x*x + c.x) - y*y and
-// (y*x + c.y) + y*x, which strict evaluation rounds otherwise; many iterations of a chaotic
-// map turn that one rounding into a different picture near the set's boundary.
+// Mesa's floating point: yes (docs/MESA_FP.md). Mesa moves the constant c into the
+// product's sum, (x*x + c.x) - y*y and (y*x + c.y) + y*x, which strict evaluation rounds
+// otherwise; many iterations of a chaotic map turn that one rounding into a different
+// picture near the set's boundary.
 
 const int kIterations = 160;
 

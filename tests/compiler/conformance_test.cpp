@@ -110,7 +110,9 @@ TEST_P(Conformance, InterpreterAgreesWithMesaAsWellAsSoftpipeDoes) {
   ASSERT_NE(sine_hash, -1) << shader << " lacks the 'Sine-based hash: yes|no' marker";
 
   // Our compiler first: its failure is a test failure even where Mesa is unavailable.
-  CompileResult compiled = compile_file(shader);
+  CompileOptions options;
+  if (tools::shows_mesa_fp(shader)) options.fp_mode = FpMode::Mesa;
+  CompileResult compiled = compile_file(shader, options);
   ASSERT_TRUE(compiled.ok()) << "our compiler rejects " << shader << ":\n" << compiled.format_diagnostics();
   for (const std::string& texture : tools::declared_textures(shader))
     if (!texture.empty())

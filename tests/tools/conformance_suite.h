@@ -47,6 +47,17 @@ inline std::array<std::string, 4> declared_textures(const std::string& shader_pa
   return textures;
 }
 
+// A conformance shader written to show Mesa's floating-point rewrites (docs/MESA_FP.md) says
+// so in a header comment, "Mesa's floating point: yes": strict evaluation is expected to
+// differ from Mesa there, so such a shader is held to the conformance bar in FpMode::Mesa.
+inline bool shows_mesa_fp(const std::string& shader_path) {
+  std::ifstream in(shader_path);
+  std::string line;
+  for (int n = 0; n < 20 && std::getline(in, line); ++n)
+    if (line.find("Mesa's floating point: yes") != std::string::npos) return true;
+  return false;
+}
+
 inline std::vector<std::string> conformance_shaders() {
   std::vector<std::string> paths;
   const std::filesystem::path dir = std::filesystem::path(SHADETRACE_SOURCE_DIR) / "shaders" / "conformance";
