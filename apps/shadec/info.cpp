@@ -212,12 +212,15 @@ int shadec_info(int argc, char** argv) {
   app.add_option("-D,--define", opt.defines, "preprocessor definition NAME or NAME=VALUE");
   app.add_flag("--graph", opt.graph, "print the SSA graph in text form");
   app.add_flag("--dot", opt.dot, "print the SSA graph as Graphviz dot");
+  std::string fp(fp_mode_name(CompileOptions{}.fp_mode));
+  add_fp_option(app, fp);
   TraceInfoOptions trace_opt;
   add_trace_options(app, trace_opt);
   if (const auto code = parse_command_line(app, argc, argv)) return *code;
   return run_command("shadec info", [&] {
     ShaderLoadOptions load;
     load.compile = compile_options_from_defines(opt.defines);
+    load.compile.fp_mode = fp_mode_of(fp);
     const LoadedShader shader = load_shader(opt.file, load);
     std::fputs(shader.warnings.c_str(), stderr);
     const Program& p = shader.program;

@@ -48,6 +48,7 @@ constexpr int kMaxImageSide = 1 << 16;
 struct Options {
   std::string shader, output, png, geometry, settings, trace = "uniform", split = "train";
   std::string camera_pos, camera_angles, fov, compression = "auto";
+  std::string fp = std::string(fp_mode_name(CompileOptions{}.fp_mode));
   std::vector<std::string> textures;  // "N=FILE" or "iChannelN=FILE"
   int width = 0, height = 0, spp = 1, frame = 0, threads = 0, margin = 0, trace_target = kDefaultTraceLength;
   uint64_t seed = 0;
@@ -220,6 +221,7 @@ int run(const Options& o, const std::vector<std::string>& given) {
   check_output_files({{"-o", o.output, ".exr"}, {"--png", o.png, ".png"}}, inputs);
 
   ShaderLoadOptions load;
+  load.compile.fp_mode = fp_mode_of(o.fp);
   if (request.trace) {
     TracePipelineOptions& trace_options = load.trace.emplace();
     trace_options.target = o.trace_target;
@@ -325,6 +327,7 @@ int shadec_render(int argc, char** argv) {
                  "EXR codec: auto (piz with a trace, none without), none, rle, zips, zip, piz");
   app.add_option("--png", o.png, "also write the colour as an 8-bit PNG (display values as they are)");
   app.add_option("--threads", o.threads, "worker threads (0: all cores)");
+  add_fp_option(app, o.fp);
   if (const auto code = parse_command_line(app, argc, argv)) return *code;
   std::vector<std::string> given;
   for (const CLI::Option* opt : app.get_options())

@@ -118,7 +118,9 @@ TEST(ExrIo, EveryCodecRoundTripsBitForBitAndNamesItself) {
     const Imf::Compression stored[] = {Imf::NO_COMPRESSION, Imf::RLE_COMPRESSION, Imf::ZIPS_COMPRESSION,
                                        Imf::ZIP_COMPRESSION, Imf::PIZ_COMPRESSION};
     for (int k = 0; k < 5; ++k)
-      if (std::string(expected[k]) == name) EXPECT_EQ(file.header().compression(), stored[k]) << name;
+      if (std::string(expected[k]) == name) {
+        EXPECT_EQ(file.header().compression(), stored[k]) << name;
+      }
   }
   EXPECT_FALSE(parse_exr_compression("zip:9"));
   EXPECT_FALSE(parse_exr_compression("ZIP"));
