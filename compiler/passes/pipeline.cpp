@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <functional>
 #include <stdexcept>
+#include <unordered_map>
 
 #include "compiler/passes/drop_affine_neighbours.h"
 #include "compiler/passes/drop_blackbox_internals.h"
@@ -87,13 +88,43 @@ const std::vector<std::string>& trace_pass_names() {
   return names;
 }
 
+namespace {
+
+// Index of the subsample pass in `reports`; throws when they are not a whole pipeline run.
+size_t subsample_report(const std::vector<PassReport>& reports) {
+  for (size_t i = 1; i < reports.size(); ++i)
+    if (reports[i].pass == "subsample") return i;
+  throw std::invalid_argument("subsample_input: the pass reports do not include the subsample pass");
+}
+
+}  // namespace
+
+std::vector<NodeId> subsample_input(const std::vector<PassReport>& reports) {
+  return reports[subsample_report(reports) - 1].trace_after;
+}
+
+std::vector<long> subsample_input_positions(const std::vector<PassReport>& reports) {
+  const size_t at = subsample_report(reports);
+  std::unordered_map<NodeId, long> position;
+  const std::vector<NodeId>& input = reports[at - 1].trace_after;
+  for (size_t i = 0; i < input.size(); ++i) position.emplace(input[i], long(i));
+  std::vector<long> positions;
+  for (NodeId id : reports[at].trace_after) {
+    const auto it = position.find(id);
+    positions.push_back(it == position.end() ? -1 : it->second);
+  }
+  if (positions.size() != reports.back().trace_after.size())
+    throw std::logic_error("a trace pass after subsample changed the number of channels");
+  return positions;
+}
+
 std::vector<PassReport> run_trace_passes(Program& program, const TracePipelineOptions& options, std::ostream* log) {
   check_names(options);
   std::vector<PassReport> reports;
   for (const TracePass& pass : trace_passes()) {
     const bool disabled =
         std::find(options.disabled_passes.begin(), options.disabled_passes.end(), pass.name) != options.disabled_passes.end();
-    PassReport report{pass.name, program.trace.size(), 0, 0.0, "disabled"};
+    PassReport report{pass.name, program.trace.size(), 0, 0.0, "disabled", {}};
     if (!disabled) {
       const auto start = std::chrono::steady_clock::now();
       const PassOutcome outcome = pass.run(program, options);
@@ -102,7 +133,8 @@ std::vector<PassReport> run_trace_passes(Program& program, const TracePipelineOp
       report.removed = outcome.removed;
       report.note = outcome.note;
     }
-    reports.push_back(report);
+    report.trace_after = program.trace;
+    reports.push_back(std::move(report));
     if (options.validate_each_pass && !disabled)
       if (const std::vector<std::string> problems = validate(program); !problems.empty())
         throw std::logic_error("trace pass '" + pass.name + "' left the program invalid: " + problems.front() +

@@ -44,6 +44,7 @@ struct PassReport {
   size_t removed;
   double millis;
   std::string note;
+  std::vector<NodeId> trace_after;  // Program::trace as the pass left it (also when disabled)
 };
 
 // Runs every enabled pass in order on `program` (graph nodes may be appended: mean/variance
@@ -52,6 +53,15 @@ struct PassReport {
 // an unreadable importance file.
 std::vector<PassReport> run_trace_passes(Program& program, const TracePipelineOptions& options = {},
                                          std::ostream* log = nullptr);
+
+// The trace the subsample pass received, the list an importance file indexes (subsample.h):
+// read from `reports` of run_trace_passes.
+std::vector<NodeId> subsample_input(const std::vector<PassReport>& reports);
+
+// For each channel of the final trace, its position in subsample_input(reports), or -1 for
+// a channel a pass created (mean_var's summaries). The passes after subsample (emulate) keep
+// the number and order of the channels, so the final channel i is the one subsample left at i.
+std::vector<long> subsample_input_positions(const std::vector<PassReport>& reports);
 
 // The pass names, in pipeline order (the names --dump-after and disabled_passes accept).
 const std::vector<std::string>& trace_pass_names();

@@ -7,6 +7,7 @@
 
 #include "compiler/passes/emulate_branches.h"
 #include "compiler/passes/pipeline.h"
+#include "compiler/passes/subsample.h"
 #include "compiler/passes/trace_order.h"
 #include "compiler/trace_manifest.h"
 #include "tests/compiler/passes_fixture.h"
@@ -178,6 +179,34 @@ TEST(PassesPipelineTest, EmulationOptionWrapsGuardedChannels) {
     }
   }
   EXPECT_TRUE(found);
+}
+
+// Importance files index the trace the subsample pass receives: each final channel maps back
+// to where it stood there, through subsampling and through emulation's wrapping selects.
+TEST(PassesPipelineTest, FinalChannelsMapToTheirPositionsInTheSubsampleInput) {
+  TestProgram t;
+  build_branch(t);
+  TracePipelineOptions o;
+  o.strategy = "full";
+  const std::vector<PassReport> full = run_trace_passes(t.program, o);
+  const std::vector<NodeId> input = subsample_input(full);
+  ASSERT_GE(input.size(), 3u);
+  for (bool emulate : {false, true}) {
+    SCOPED_TRACE(emulate ? "emulated" : "plain");
+    TestProgram u;
+    build_branch(u);
+    TracePipelineOptions so;
+    so.strategy = "uniform";
+    so.target = 2;
+    so.keep_outputs = false;
+    so.emulate_branches = emulate;
+    const std::vector<PassReport> r = run_trace_passes(u.program, so);
+    EXPECT_EQ(subsample_input(r), input);  // the same program, the same passes before subsample
+    const std::vector<long> positions = subsample_input_positions(r);
+    const std::vector<size_t> expected = uniform_positions(input.size(), 2);
+    ASSERT_EQ(positions.size(), expected.size());
+    for (size_t i = 0; i < positions.size(); ++i) EXPECT_EQ(positions[i], long(expected[i]));
+  }
 }
 
 TEST(PassesOrderTest, DepthFirstFollowsThePapersNumbering) {
