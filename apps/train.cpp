@@ -4,6 +4,7 @@
 #include <cmath>
 #include <iostream>
 #include <optional>
+#include <stdexcept>
 #include <nlohmann/json.hpp>
 
 #include "apps/lib/cli.h"
@@ -16,7 +17,7 @@ int main(int argc, char** argv) {
   std::string shader, task = "denoise", features = "trace", preset = "quick", out, loss, cache;
   std::string trace, trace_order, lr_schedule;
   int trace_length = 0, warmup = -1;
-  bool show_config = false, no_rgbx_in_trace = false, paper_whitening_edges = false;
+  bool show_config = false, no_rgbx_in_trace = false, paper_whitening_edges = false, emulate_branches = false;
   int epochs = 0, images = 0, tiles = 0, tile_size = 0, batch = 0, threads = 0, spp = 0, test_spp = 0;
   int test_window = -1;
   std::optional<double> lr, uniform_tiles;
@@ -53,11 +54,14 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"constant", "cosine", "step"}));
   app.add_option("--warmup", warmup, "linear learning-rate warm-up steps")->check(CLI::NonNegativeNumber);
   app.add_option("--trace", trace,
-                 "trace subsampling: shader (the settings' released choice), " + st::trace_strategy_forms());
+                 "trace subsampling STRATEGY[:LENGTH]: shader (the settings' released choice), " +
+                     st::trace_strategy_forms());
   app.add_option("--trace-length", trace_length, "target trace length of the subsampling strategies")
       ->check(CLI::PositiveNumber);
   app.add_option("--trace-order", trace_order, "trace order before subsampling")
       ->check(CLI::IsMember({"program", "depth_first"}));
+  app.add_flag("--emulate-branches", emulate_branches,
+               "zero the trace values of branches not taken and of loop iterations after the exit (Appendix G)");
   app.add_option("--cache", cache, "reference cache directory (default OUT/references)");
   app.add_option("--stop-after-steps", stop_after_steps, "test hook: exit abruptly after this many steps")
       ->group("");
@@ -92,8 +96,19 @@ int main(int argc, char** argv) {
     if (!loss.empty()) config.loss = loss;
     if (!lr_schedule.empty()) config.lr_schedule = lr_schedule;
     if (warmup >= 0) config.warmup_steps = warmup;
-    if (!trace.empty()) config.trace_strategy = trace;
+    if (!trace.empty()) {
+      // STRATEGY:LENGTH gives the length in the strategy's own spelling (shadec's); an
+      // explicit --trace-length wins. "shader" is train's own name for the settings' choice.
+      int length_in_strategy = 0;
+      try {
+        config.trace_strategy = trace == "shader" ? trace : st::split_strategy_and_target(trace, &length_in_strategy);
+      } catch (const std::invalid_argument& e) {
+        throw st::UsageError(std::string("--trace: ") + e.what());
+      }
+      if (length_in_strategy) config.trace_target = length_in_strategy;
+    }
     if (trace_length) config.trace_target = trace_length;
+    if (emulate_branches) config.emulate_branches = true;
     if (!trace_order.empty()) config.trace_order = trace_order;
     if (no_rgbx_in_trace) config.ours_includes_rgbx = false;
     if (paper_whitening_edges) config.released_whitening_edge_cases = false;

@@ -97,6 +97,7 @@ nlohmann::json to_json(const DenoiseConfig& c) {
           {"trace_strategy", c.trace_strategy},
           {"trace_target", c.trace_target},
           {"trace_order", c.trace_order},
+          {"emulate_branches", c.emulate_branches},
           {"ours_includes_rgbx", c.ours_includes_rgbx},
           {"released_whitening_edge_cases", c.released_whitening_edge_cases},
           {"test_similar", c.test_similar},
@@ -131,6 +132,7 @@ DenoiseConfig denoise_config_from_json(const nlohmann::json& j) {
   c.warmup_steps = j.value("warmup_steps", 0);
   c.trace_strategy = j.value("trace_strategy", std::string("uniform"));
   c.trace_order = j.value("trace_order", std::string("program"));
+  c.emulate_branches = j.value("emulate_branches", false);
   c.ours_includes_rgbx = j.value("ours_includes_rgbx", true);
   c.released_whitening_edge_cases = j.value("released_whitening_edge_cases", true);
   c.test_similar = j.at("test_similar");

@@ -65,6 +65,7 @@ struct DenoiseConfig {
   std::string trace_strategy = "uniform";
   int trace_target = kDefaultTraceLength;
   std::string trace_order = "program";
+  bool emulate_branches = false;   // paper Appendix G (compiler/passes/emulate_branches.h)
   // Ablation switches (both true is the released behaviour): ours sees every RGBx input;
   // whitening uses the released edge cases (runtime/whitening.h).
   bool ours_includes_rgbx = true;
@@ -75,7 +76,9 @@ struct DenoiseConfig {
   // not the references' samples, which are rendered afterwards): models with equal keys share
   // their tiles, whatever their feature sets, training seeds or reference samples.
   std::string tile_selection_key() const;
-  TraceChoice trace_choice() const { return {trace_strategy, trace_target, trace_order, ours_includes_rgbx}; }
+  TraceChoice trace_choice() const {
+    return {trace_strategy, trace_target, trace_order, ours_includes_rgbx, emulate_branches};
+  }
 };
 
 // The learning rate at 0-based step `step` of `total_steps`.

@@ -3,6 +3,8 @@
 #include <stdexcept>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
 #include "apps/lib/hashing.h"
 
 namespace st {
@@ -64,6 +66,35 @@ void fix_colour_channels(WhiteningStats& stats, const FeatureLayout& layout) {
     w.nan_value = 0;
     w.discrete = false;
   }
+}
+
+nlohmann::json trace_record(const DenoiseScene& scene, const DenoiseConfig& config) {
+  return {{"strategy", scene.trace_strategy},
+          {"target", config.trace_target},
+          {"order", scene.trace_order},
+          {"every_nth", scene.trace_every_nth},
+          {"emulate_branches", scene.emulate_branches},
+          {"keeps_outputs", scene.ours_includes_rgbx},
+          {"channels", scene.program.trace.size()},
+          {"subsample_input_channels", scene.full_trace_length}};
+}
+
+void require_same_trace(const nlohmann::json& stored, const DenoiseScene& scene, const DenoiseConfig& config,
+                        const std::string& config_path, const std::string& advice) {
+  if (stored.contains("trace") && stored["trace"].is_object()) {
+    const nlohmann::json now = trace_record(scene, config);
+    for (const auto& [key, value] : now.items()) {
+      const auto it = stored["trace"].find(key);
+      if (it != stored["trace"].end() && *it != value)
+        throw std::runtime_error(config_path + ": the model was trained on a trace with " + key + " " + it->dump() +
+                                 ", the compiler now gives " + value.dump() + " for " + scene.shader_path + "; " +
+                                 advice);
+    }
+  }
+  if (stored.contains("trace_hash") && stored["trace_hash"] != scene.trace_hash)
+    throw std::runtime_error(config_path + ": the trace passes now select other channels of " + scene.shader_path +
+                             " than the model was trained on (trace hash " + stored["trace_hash"].dump() + ", now \"" +
+                             scene.trace_hash + "\"); " + advice);
 }
 
 void fill_whitened(const Frame& frame, const FeatureLayout& layout, const WhiteningStats& stats, Tensor& input,

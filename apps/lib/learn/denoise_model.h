@@ -9,6 +9,8 @@
 #include <memory>
 #include <string>
 
+#include <nlohmann/json_fwd.hpp>
+
 #include "apps/lib/learn/denoise_config.h"
 #include "apps/lib/learn/features.h"
 #include "apps/lib/learn/shader_setup.h"
@@ -43,6 +45,20 @@ void fix_colour_channels(WhiteningStats& stats, const FeatureLayout& layout);
 // trace hash) are not checked. Throws std::runtime_error naming the path.
 CheckpointMetadata checkpoint_identity(const DenoiseScene& scene, FeatureSet features);
 void require_own_checkpoint(const std::string& path, const DenoiseScene& scene, FeatureSet features);
+
+// What config.json records of the trace a model learnt from ("trace"): the pipeline options as
+// they were resolved (the strategy after "shader", every_nth from the settings, the order,
+// the target, emulation, whether outputs are kept) and the channel counts. With the trace
+// hash it is what a model is checked against before it is used.
+nlohmann::json trace_record(const DenoiseScene& scene, const DenoiseConfig& config);
+
+// Refuses a model (`stored`: its config.json) whose recorded trace differs from the one the
+// compiler now produces for `scene`: first the record, field by field, so the message names
+// what changed, then the trace hash (which channels, in which order, emulated or not).
+// Records and hashes an older config.json lacks are not checked. Throws std::runtime_error
+// naming `config_path` and ending with `advice`.
+void require_same_trace(const nlohmann::json& stored, const DenoiseScene& scene, const DenoiseConfig& config,
+                        const std::string& config_path, const std::string& advice);
 
 // Fills image `b` of `input` from `frame` and whitens it in place.
 void fill_whitened(const Frame& frame, const FeatureLayout& layout, const WhiteningStats& stats, Tensor& input,

@@ -76,9 +76,7 @@ LoadedDenoiser::LoadedDenoiser(const std::string& model_dir, const std::string& 
   if (scene_.scene_hash != stored.at("scene_hash").get<std::string>())
     throw std::runtime_error(shader + ": this shader (or its settings or textures) differs from the one the model in " +
                              model_dir + " was trained on (" + config_.shader + ")");
-  if (stored.contains("trace_hash") && stored["trace_hash"] != scene_.trace_hash)
-    throw std::runtime_error(model_dir + ": the trace passes now select other channels of " + shader +
-                             " than this model was trained on; train it again");
+  require_same_trace(stored, scene_, config_, config_path, "train it again");
   window_ = evaluation_window(scene_, config_);
   shape_ = model_shape(scene_, config_);
   const std::string whitening_path = dir.whitening();

@@ -38,7 +38,10 @@ DenoiseScene load_denoise_scene(const std::string& shader_path, const TraceChoic
   options.every_nth = s.trace_every_nth;
   options.keep_outputs = trace.ours_includes_rgbx;
   options.sample_trace = rendered_trace_sampler(settings);
+  options.emulate_branches = trace.emulate_branches;
   s.ours_includes_rgbx = trace.ours_includes_rgbx;
+  s.emulate_branches = trace.emulate_branches;
+  s.trace_order = trace.order;
   Program full = compiled;
   TracePipelineOptions full_options = options;
   full_options.strategy = "full";
@@ -47,9 +50,17 @@ DenoiseScene load_denoise_scene(const std::string& shader_path, const TraceChoic
 
   s.program = std::move(compiled);
   options.strategy = s.trace_strategy;
-  run_trace_passes(s.program, options);
+  const std::vector<PassReport> reports = run_trace_passes(s.program, options);
+  s.subsample_input = subsample_input(reports);
+  s.subsample_positions = subsample_input_positions(reports);
 
-  s.trace_hash = Fnv1a().add(format_manifest(trace_manifest(s.program))).hex();
+  // Emulation changes the channels' values, not always their manifest lines (a wrapped
+  // select reads like any select), so it enters the hash apart; without it the hash is the
+  // manifest's alone, as models trained before the option was recorded have it.
+  s.trace_hash = Fnv1a()
+                     .add(format_manifest(trace_manifest(s.program)))
+                     .add(trace.emulate_branches ? "|emulate_branches" : "")
+                     .hex();
   s.renderer = std::make_unique<Renderer>(s.program, settings.scene);
 
   Fnv1a hash;

@@ -25,6 +25,7 @@ struct TraceChoice {
   int target = kDefaultTraceLength;
   std::string order = "program";  // program | depth_first
   bool ours_includes_rgbx = true;  // subsampling keeps colour and aux; false only for the ablation
+  bool emulate_branches = false;   // paper Appendix G: 0 in the channels of branches not taken
 };
 
 struct DenoiseScene {
@@ -34,10 +35,17 @@ struct DenoiseScene {
   size_t full_trace_length = 0;           // trace length with strategy "full" after every_nth (the RGBx width)
   std::string trace_strategy;             // the strategy that ran (after resolving "shader")
   int trace_every_nth = 1;
+  std::string trace_order = "program";    // TraceChoice's
   bool ours_includes_rgbx = true;         // TraceChoice's
+  bool emulate_branches = false;          // TraceChoice's
+  // The trace the subsample pass received (full_trace_length channels): the list importance
+  // files index (compiler/passes/subsample.h). And, for each channel of program.trace, its
+  // position in that list (-1 for a channel the strategy made: mean_var summaries).
+  std::vector<NodeId> subsample_input;
+  std::vector<long> subsample_positions;
   std::unique_ptr<Renderer> renderer;
   std::string scene_hash;                 // shader + settings + textures
-  std::string trace_hash;                 // the trace manifest: which values the trace passes kept
+  std::string trace_hash;                 // the trace manifest (which values the trace passes kept) and emulation
   std::vector<std::string> aux_names;     // the Frame aux plane names this shader produces
 
   // Cameras and times of `split` ("train", "validation", "test_similar", "test_closer",

@@ -184,13 +184,12 @@ void train_denoiser(const DenoiseConfig& config, const std::string& out_dir, con
   if (fs::exists(config_path) && dir.trained()) {
     // The compiler may have changed since: a model trained on other trace channels cannot resume.
     const nlohmann::json stored = nlohmann::json::parse(read_file(config_path));
-    if (stored.contains("trace_hash") && stored["trace_hash"] != scene.trace_hash)
-      throw std::runtime_error(config_path + ": the trace passes now select other channels of " + config.shader +
-                               " than this run was trained on; train into another --out");
+    require_same_trace(stored, scene, config, config_path, "train into another --out");
   }
   write_file_atomic(config_path, nlohmann::json{{"config", requested},
                                                 {"scene_hash", scene.scene_hash},
                                                 {"trace_hash", scene.trace_hash},
+                                                {"trace", trace_record(scene, config)},
                                                 {"input_channels", shape.net.input_channels},
                                                 {"first_width", shape.net.first_width},
                                                 {"channel_names", shape.layout.names}}
