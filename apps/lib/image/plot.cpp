@@ -29,7 +29,21 @@ constexpr Glyph kFont[] = {
     {'l', {2, 2, 2, 2, 3}}, {'n', {0, 6, 5, 5, 5}}, {'o', {0, 7, 5, 5, 7}}, {'p', {0, 7, 5, 7, 4}},
     {'r', {0, 7, 4, 4, 4}}, {'R', {6, 5, 6, 5, 5}}, {'s', {0, 3, 4, 1, 6}}, {'S', {3, 4, 2, 1, 6}},
     {'t', {2, 7, 2, 2, 3}}, {'u', {0, 5, 5, 5, 7}}, {'v', {0, 5, 5, 5, 2}}, {'x', {0, 0, 5, 2, 5}},
-    {'X', {5, 5, 2, 5, 5}}, {'=', {0, 7, 0, 7, 0}}, {':', {0, 2, 0, 2, 0}}, {'/', {1, 1, 2, 4, 4}}};
+    {'X', {5, 5, 2, 5, 5}}, {'=', {0, 7, 0, 7, 0}}, {':', {0, 2, 0, 2, 0}}, {'/', {1, 1, 2, 4, 4}},
+    // The rest of the letters and the punctuation of source locations and variable names.
+    {'b', {4, 4, 7, 5, 7}}, {'c', {0, 7, 4, 4, 7}}, {'f', {3, 2, 7, 2, 2}}, {'g', {0, 7, 5, 7, 1}},
+    {'h', {4, 4, 7, 5, 5}}, {'j', {1, 0, 1, 1, 6}}, {'k', {4, 5, 6, 6, 5}}, {'m', {0, 7, 7, 5, 5}},
+    {'q', {0, 7, 5, 3, 1}}, {'w', {0, 5, 5, 7, 7}}, {'y', {0, 5, 7, 1, 6}}, {'z', {0, 7, 2, 4, 7}},
+    {'A', {2, 5, 7, 5, 5}}, {'C', {3, 4, 4, 4, 3}}, {'D', {6, 5, 5, 5, 6}}, {'E', {7, 4, 6, 4, 7}},
+    {'F', {7, 4, 6, 4, 4}}, {'H', {5, 5, 7, 5, 5}}, {'I', {7, 2, 2, 2, 7}}, {'J', {1, 1, 1, 5, 2}},
+    {'K', {5, 5, 6, 5, 5}}, {'L', {4, 4, 4, 4, 7}}, {'M', {5, 7, 7, 5, 5}}, {'N', {6, 5, 5, 5, 5}},
+    {'O', {2, 5, 5, 5, 2}}, {'P', {6, 5, 6, 4, 4}}, {'Q', {2, 5, 5, 7, 3}}, {'T', {7, 2, 2, 2, 2}},
+    {'U', {5, 5, 5, 5, 7}}, {'V', {5, 5, 5, 5, 2}}, {'W', {5, 5, 7, 7, 5}}, {'Y', {5, 5, 2, 2, 2}},
+    {'Z', {7, 1, 2, 4, 7}}, {'_', {0, 0, 0, 0, 7}}, {'[', {3, 2, 2, 2, 3}}, {']', {6, 2, 2, 2, 6}},
+    {'(', {1, 2, 2, 2, 1}}, {')', {4, 2, 2, 2, 4}}, {',', {0, 0, 0, 2, 4}}, {'#', {5, 7, 5, 7, 5}},
+    {'*', {0, 5, 2, 5, 0}}, {'<', {1, 2, 4, 2, 1}}, {'>', {4, 2, 1, 2, 4}}, {'%', {5, 1, 2, 4, 5}},
+    {'!', {2, 2, 2, 0, 2}}, {'?', {7, 1, 2, 0, 2}}, {';', {0, 2, 0, 2, 4}}, {'|', {2, 2, 2, 2, 2}},
+    {'\'', {2, 2, 0, 0, 0}}};
 
 class Canvas {
  public:
@@ -131,6 +145,32 @@ PlotImage plot_series(const std::vector<PlotSeries>& series, int width, int heig
     if (s.dashed) canvas.rect(x0 + 8, legend_y + 2, x0 + 12, legend_y + 2 + s.thickness, kWhite);
     canvas.text(x0 + 26, legend_y - 2, s.label, kBlack);
     legend_y += 16;
+  }
+  return canvas.take();
+}
+
+PlotImage plot_bars(const std::vector<Bar>& bars, const std::string& title, int bar_length) {
+  constexpr int kScale = 2, kChar = 4 * kScale, kRow = 18, kTop = 34, kGap = 10;
+  size_t label_chars = 0, value_chars = 0;
+  double top_value = 0;
+  for (const Bar& b : bars) {
+    label_chars = std::max(label_chars, b.label.size());
+    value_chars = std::max(value_chars, number(b.value).size());
+    if (std::isfinite(b.value)) top_value = std::max(top_value, b.value);
+  }
+  const int left = kGap + kChar * int(label_chars) + kGap;
+  const int width = std::max(left + bar_length + kGap + kChar * int(value_chars) + kGap, kGap + kChar * int(title.size()) + kGap);
+  const int height = kTop + kRow * int(bars.size()) + kGap;
+  Canvas canvas(width, height);
+  canvas.text(kGap, kGap, title, kBlack, kScale);
+  canvas.rect(left, kTop - 4, left, height - kGap, kBlack);
+  for (size_t i = 0; i < bars.size(); ++i) {
+    const int y = kTop + kRow * int(i);
+    const double v = bars[i].value;
+    const int length = top_value > 0 && std::isfinite(v) && v > 0 ? int(std::lround(v / top_value * bar_length)) : 0;
+    canvas.text(left - kGap - kChar * int(bars[i].label.size()), y + 2, bars[i].label, kBlack, kScale);
+    if (length > 0) canvas.rect(left + 1, y, left + length, y + kRow - 5, kBlue);
+    canvas.text(left + length + kGap, y + 2, number(v), kBlack, kScale);
   }
   return canvas.take();
 }

@@ -1,6 +1,6 @@
-// A loss-curve plot drawn into an RGB buffer (no plotting library is available): training
-// and validation loss per epoch on a log10 y axis, with the axis range written in a small
-// built-in pixel font.
+// Plots drawn into an RGB buffer (no plotting library is available), with text in a small
+// built-in pixel font: loss curves (training and validation loss per epoch on a log10 y axis),
+// any curves y(x), and horizontal bar charts.
 #pragma once
 
 #include <string>
@@ -22,8 +22,8 @@ struct PlotImage {
 PlotImage plot_loss_curves(const LossCurves& curves, int width = 640, int height = 400);
 
 // Any number of curves y(x) on a log10 y axis, each with its colour and style, and a legend
-// of the labelled ones (the built-in font has digits and a few letters: a B d e G i l n o p
-// r R s S t u v x X).
+// of the labelled ones (the built-in font has the digits, the letters and the punctuation of
+// source locations; other characters are left blank).
 struct PlotSeries {
   std::vector<double> x, y;  // same length; non-finite or non-positive y values leave gaps
   float r = 0, g = 0, b = 0;
@@ -33,6 +33,15 @@ struct PlotSeries {
 };
 PlotImage plot_series(const std::vector<PlotSeries>& series, int width = 800, int height = 480);
 void save_plot(const std::string& path, const PlotImage& image);
+
+// Horizontal bars from the top down, on a linear axis from 0 (the largest value is
+// `bar_length` pixels long), each with its label to the left and its value to the right,
+// under a title. The image is as wide as the longest label needs.
+struct Bar {
+  std::string label;
+  double value = 0;  // non-finite or non-positive: no bar, the value is still written
+};
+PlotImage plot_bars(const std::vector<Bar>& bars, const std::string& title, int bar_length = 360);
 
 // Writes the plot as a PNG (atomically, through runtime/image_io.h).
 void save_loss_plot(const std::string& path, const LossCurves& curves);

@@ -91,9 +91,8 @@ LoadedDenoiser::LoadedDenoiser(const std::string& model_dir, const std::string& 
   if (threads > 0) set_nn_threads(threads);
 }
 
-LoadedDenoiser::Result LoadedDenoiser::denoise(const CameraSample& view, uint64_t seed) const {
-  Result result;
-  const int W = window_.width, H = window_.height, m = config_.margin;
+RenderRequest LoadedDenoiser::input_request(const CameraSample& view, uint64_t seed) const {
+  const int m = config_.margin;
   RenderRequest r = scene_.request(view, threads_, window_);
   r.x0 -= m;
   r.y0 -= m;
@@ -103,6 +102,21 @@ LoadedDenoiser::Result LoadedDenoiser::denoise(const CameraSample& view, uint64_
   r.seed = seed;
   r.trace = config_.features == FeatureSet::Trace;
   r.jitter_channels = r.trace;
+  return r;
+}
+
+Tensor LoadedDenoiser::whitened_input(const CameraSample& view, uint64_t seed) const {
+  const RenderRequest r = input_request(view, seed);
+  const Frame frame = scene_.renderer->render(r);
+  Tensor input = Tensor::uninitialized(1, shape_.layout.size(), r.height, r.width);  // every value is written
+  fill_whitened(frame, shape_.layout, stats_, input, 0);
+  return input;
+}
+
+LoadedDenoiser::Result LoadedDenoiser::denoise(const CameraSample& view, uint64_t seed) const {
+  Result result;
+  const int W = window_.width, H = window_.height, m = config_.margin;
+  const RenderRequest r = input_request(view, seed);
   auto t0 = Clock::now();
   const Frame frame = scene_.renderer->render(r);
   result.render_seconds = seconds_since(t0);
@@ -127,6 +141,29 @@ LoadedDenoiser::Result LoadedDenoiser::denoise(const CameraSample& view, uint64_
         result.input_colour[i] = frame.color[size_t(c) * r.width * r.height + size_t(y + m) * r.width + x + m];
       }
   return result;
+}
+
+uint64_t test_view_id(const std::string& group, int index) {
+  return uint64_t(index) + (group == "similar" ? 0 : group == "closer" ? 1000 : 2000);
+}
+
+ReferenceKey test_reference_key(const LoadedDenoiser& denoiser, const CameraSample& view, uint64_t view_id) {
+  const DenoiseScene& scene = denoiser.scene();
+  const ImageWindow& window = denoiser.window();
+  ReferenceKey key;
+  key.scene_hash = scene.scene_hash;
+  key.camera = view.camera;
+  key.time = view.time;
+  key.image_width = scene.settings.image_width;
+  key.image_height = scene.settings.image_height;
+  key.x0 = window.x0;
+  key.y0 = window.y0;
+  key.width = window.width;
+  key.height = window.height;
+  key.spp = denoiser.config().test_reference_spp > 0 ? denoiser.config().test_reference_spp : scene.settings.reference_spp;
+  key.sigma = scene.settings.reference_sigma;
+  key.seed = derive_seed(denoiser.config().data_seed, "test-reference", view_id);
+  return key;
 }
 
 std::vector<CameraSample> test_views(const DenoiseScene& scene, const DenoiseConfig& config, const std::string& group) {

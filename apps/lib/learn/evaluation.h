@@ -11,6 +11,7 @@
 
 #include "apps/lib/learn/denoise_config.h"
 #include "apps/lib/learn/denoise_model.h"
+#include "apps/lib/learn/reference_cache.h"
 #include "apps/lib/learn/shader_setup.h"
 #include "nn/model.h"
 #include "runtime/whitening.h"
@@ -46,6 +47,13 @@ class LoadedDenoiser {
   const DenoiseConfig& config() const { return config_; }
   const DenoiseScene& scene() const { return scene_; }
   const ImageWindow& window() const { return window_; }
+  const ModelShape& shape() const { return shape_; }
+  // The network, for a caller that runs its own forward and backward (feature importance).
+  DenoiseNet& network() const { return *net_; }
+
+  // The network's input for `view`: the 1-spp render of window() with the margin, whitened,
+  // shape (1, N, H + 2 margin, W + 2 margin).
+  Tensor whitened_input(const CameraSample& view, uint64_t seed) const;
 
   struct Result {
     std::vector<float> input_colour, output;  // 3 planes each over window(), output clipped to [0, 1]
@@ -62,10 +70,21 @@ class LoadedDenoiser {
   WhiteningStats stats_;
   std::unique_ptr<DenoiseNet> net_;
   int threads_;
+
+  // The 1-spp render of window() with the margin the valid convolutions eat.
+  RenderRequest input_request(const CameraSample& view, uint64_t seed) const;
 };
 
 // The test views of `group` (similar | closer | farther) with the config's counts.
 std::vector<CameraSample> test_views(const DenoiseScene& scene, const DenoiseConfig& config, const std::string& group);
+
+// The number of image `index` of test group `group` in the seeds of its 1-spp input
+// ("test-input") and its reference ("test-reference"): distinct across the groups.
+uint64_t test_view_id(const std::string& group, int index);
+
+// The cache key of the test reference of `view` (number `view_id`) over the model's
+// evaluation window, at the model's test sample count (or the settings' reference count).
+ReferenceKey test_reference_key(const LoadedDenoiser& denoiser, const CameraSample& view, uint64_t view_id);
 
 struct SupersamplingResult {
   int spp = 1;

@@ -13,6 +13,7 @@
 #include "apps/lib/cli.h"
 #include "apps/lib/learn/dataset.h"
 #include "apps/lib/learn/evaluation.h"
+#include "apps/lib/learn/importance_command.h"
 #include "apps/lib/learn/reference_cache.h"
 #include "apps/lib/output_paths.h"
 #include "runtime/exr_io.h"
@@ -51,7 +52,7 @@ nlohmann::json errors_json(const ImageErrors& e) {
 
 void refuse_before_work(const InferOptions& o) {
   if (o.camera_seed < 0 && o.test_set.empty()) throw UsageError("give --camera-seed N or --test-set similar|closer|farther");
-  if (o.out.empty()) throw UsageError("-o needs a file name");
+  if (o.out.empty()) throw UsageError("-o FILE.exr is required (or --importance FILE.txt to score the trace channels)");
   const bool has_reference = !o.ref.empty() || !o.ref_cache.empty();
   if (!o.side_png.empty() && (o.baseline.empty() || !has_reference))
     throw UsageError("--side-by-side needs --baseline and a reference (--ref or --ref-cache)");
@@ -80,29 +81,15 @@ TestView choose_view(const LoadedDenoiser& denoiser, const InferOptions& o) {
   if (o.index >= int(views.size()))
     throw std::runtime_error("--index " + std::to_string(o.index) + ": the " + o.test_set + " test set has " +
                              std::to_string(views.size()) + " images");
-  return {views[size_t(o.index)], uint64_t(o.index) + (o.test_set == "similar" ? 0 : o.test_set == "closer" ? 1000 : 2000)};
+  return {views[size_t(o.index)], test_view_id(o.test_set, o.index)};
 }
 
 // The test reference of the view, rendered at the model's test sample count (or the
 // settings' reference count) into the cache, or read back from it.
 std::vector<float> cached_reference(const LoadedDenoiser& denoiser, const TestView& t, const InferOptions& o) {
-  const DenoiseScene& scene = denoiser.scene();
-  const ImageWindow& window = denoiser.window();
-  ReferenceKey key;
-  key.scene_hash = scene.scene_hash;
-  key.camera = t.view.camera;
-  key.time = t.view.time;
-  key.image_width = scene.settings.image_width;
-  key.image_height = scene.settings.image_height;
-  key.x0 = window.x0;
-  key.y0 = window.y0;
-  key.width = window.width;
-  key.height = window.height;
-  key.spp = denoiser.config().test_reference_spp > 0 ? denoiser.config().test_reference_spp : scene.settings.reference_spp;
-  key.sigma = scene.settings.reference_sigma;
-  key.seed = derive_seed(denoiser.config().data_seed, "test-reference", t.id);
+  const ReferenceKey key = test_reference_key(denoiser, t.view, t.id);
   bool rendered = false;
-  std::vector<float> reference = ReferenceCache(o.ref_cache).get(key, *scene.renderer, o.threads, &rendered);
+  std::vector<float> reference = ReferenceCache(o.ref_cache).get(key, *denoiser.scene().renderer, o.threads, &rendered);
   std::printf("  reference: %d spp (%s)\n", key.spp, rendered ? "rendered" : "cached");
   return reference;
 }
@@ -175,7 +162,7 @@ void add_infer_options(CLI::App& app, InferOptions& o) {
   auto* set_opt = app.add_option("--test-set", o.test_set, "a test image")->check(CLI::IsMember({"similar", "closer", "farther"}));
   seed_opt->excludes(set_opt);
   app.add_option("--index", o.index, "image of the test set")->check(CLI::NonNegativeNumber);
-  app.add_option("-o,--output", o.out, "denoised image (EXR)")->required();
+  app.add_option("-o,--output", o.out, "denoised image (EXR); required unless --importance");
   app.add_option("--png", o.png, "also write the colour as an 8-bit PNG (display values as they are)");
   app.add_option("--ref", o.ref, "reference EXR to score against")->check(CLI::ExistingFile);
   app.add_option("--ref-cache", o.ref_cache, "render the reference (model's sample count) into / reuse it from this cache");
@@ -185,9 +172,19 @@ void add_infer_options(CLI::App& app, InferOptions& o) {
   app.add_option("--side-by-side", o.side_png, "PNG: 1 spp | baseline | ours | reference");
   app.add_flag("--no-supersampling", o.no_supersampling, "skip the equal-time supersampling baseline");
   app.add_option("--threads", o.threads, "worker threads (0 = all cores)")->check(CLI::Range(0, 1024));
+  auto* importance = app.add_option("--importance", o.importance,
+                                    "instead of denoising: score every trace channel (paper section 6.1) over the test "
+                                    "images and write the scores as a ranked:FILE importance file (.txt)");
+  app.add_option("--importance-plot", o.importance_plot, "bar chart of the top channels (PNG; default: the .txt name as .png)")
+      ->needs(importance);
+  app.add_option("--importance-top", o.importance_top, "channels in the bar chart")->check(CLI::PositiveNumber)->needs(importance);
+  app.add_option("--images", o.images, "with --importance: how many test images from --index on (default: all)")
+      ->check(CLI::PositiveNumber)
+      ->needs(importance);
 }
 
 int run_infer(const InferOptions& o) {
+  if (!o.importance.empty()) return run_importance(o);
   refuse_before_work(o);
   const LoadedDenoiser denoiser(o.model, o.shader, o.threads);
   const DenoiseScene& scene = denoiser.scene();

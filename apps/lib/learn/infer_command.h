@@ -14,12 +14,17 @@ struct InferOptions {
   long camera_seed = -1;
   int index = 0, threads = 0;
   bool no_supersampling = false;
+  // Feature importance instead of a denoised image (importance_command.h).
+  std::string importance, importance_plot;
+  int images = 0;           // test images from `index` on; 0 = the rest of the test set
+  int importance_top = 20;  // bars in the chart
 };
 
 void add_infer_options(CLI::App& app, InferOptions& o);
 
 // Refuses what it cannot do before any work (UsageError, apps/lib/cli.h) and writes every
-// output after the work, so a failure leaves none of them. Returns the exit status.
+// output after the work, so a failure leaves none of them. With --importance runs
+// run_importance (importance_command.h) instead. Returns the exit status.
 int run_infer(const InferOptions& o);
 
 }  // namespace st
