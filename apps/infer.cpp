@@ -3,6 +3,8 @@
 //   infer --model runs/m --shader shaders/mandelbrot.glsl --test-set similar --index 0 -o out.exr
 //         [--png out.png] [--ref ref.exr | --ref-cache DIR] [--metrics-json m.json]
 //         [--baseline rgbx.exr --side-by-side cmp.png]
+//   infer --model runs/m --test-set similar --importance scores.txt [--images N] [--ref-cache DIR]
+//         (which trace channels matter: apps/lib/learn/importance_command.h)
 #include <CLI/CLI.hpp>
 
 #include "apps/lib/cli.h"
