@@ -25,25 +25,19 @@
 #include "compiler/passes/subsample.h"
 #include "compiler/trace_manifest.h"
 #include "nn/loss.h"
+#include "tests/apps/train_fixture.h"
 
 namespace st {
 namespace {
 
 namespace fs = std::filesystem;
+using testing_train::fresh_dir;
+using testing_train::kInfer;
+using testing_train::kShader;
+using testing_train::kTrain;
+using testing_train::one_thread;
+using testing_train::run;
 
-const std::string kShader = std::string(SHADETRACE_SOURCE_DIR) + "/tests/apps/data/tiny_stripes.glsl";
-const std::string kInfer = std::string(SHADETRACE_BINARY_DIR) + "/apps/infer";
-
-std::string fresh_dir(const std::string& name) {
-  const fs::path dir = fs::temp_directory_path() / ("shadetrace_importance_" + name + "_" + std::to_string(::getpid()));
-  fs::remove_all(dir);
-  return dir.string();
-}
-
-int run(const std::string& command) {
-  const int status = std::system(command.c_str());
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-}
 
 Tensor random_tensor(int n, int c, int h, int w, unsigned seed, float lo, float hi) {
   std::mt19937 rng(seed);
@@ -109,28 +103,11 @@ TEST(TaylorImportanceTest, AveragesTheAbsoluteValuesOverImages) {
 }
 
 DenoiseConfig tiny_config(FeatureSet features, const std::string& strategy) {
-  DenoiseConfig c = preset_config("quick");
-  c.shader = kShader;
-  c.features = features;
-  c.train_images = 2;
-  c.validation_images = 1;
-  c.train_tiles = 2;
-  c.validation_tiles = 1;
-  c.tile_size = 8;
-  c.reference_spp = 4;
+  DenoiseConfig c = testing_train::tiny_config(features);
   c.test_reference_spp = 4;
-  c.batch = 1;
-  c.epochs = 1;
   c.test_similar = 2;
-  c.test_closer = c.test_farther = 1;
   c.trace_strategy = strategy;
   return c;
-}
-
-TrainRunOptions one_thread() {
-  TrainRunOptions o;
-  o.threads = 1;
-  return o;
 }
 
 // The channels of the trace list the file indexes, named as the file's comments name them.

@@ -13,20 +13,14 @@
 #include "apps/lib/atomic_file.h"
 #include "apps/lib/learn/evaluation.h"
 #include "apps/lib/learn/training.h"
+#include "tests/apps/train_fixture.h"
 
 namespace st {
 namespace {
 
 namespace fs = std::filesystem;
+using namespace testing_train;
 
-const std::string kShader = std::string(SHADETRACE_SOURCE_DIR) + "/tests/apps/data/tiny_stripes.glsl";
-const std::string kTrain = std::string(SHADETRACE_BINARY_DIR) + "/apps/train";
-
-std::string fresh_dir(const std::string& name) {
-  const fs::path dir = fs::temp_directory_path() / ("shadetrace_trace_options_" + name + "_" + std::to_string(::getpid()));
-  fs::remove_all(dir);
-  return dir.string();
-}
 
 std::string capture(const std::string& command, int* status) {
   const std::string out = fresh_dir("stdout") + ".txt";
@@ -35,27 +29,6 @@ std::string capture(const std::string& command, int* status) {
   std::string text = fs::exists(out) ? read_file(out) : "";
   fs::remove(out);
   return text;
-}
-
-DenoiseConfig tiny_config() {
-  DenoiseConfig c = preset_config("quick");
-  c.shader = kShader;
-  c.train_images = 2;
-  c.validation_images = 1;
-  c.train_tiles = 2;
-  c.validation_tiles = 1;
-  c.tile_size = 8;
-  c.reference_spp = 4;
-  c.batch = 1;
-  c.epochs = 1;
-  c.test_similar = c.test_closer = c.test_farther = 1;
-  return c;
-}
-
-TrainRunOptions one_thread() {
-  TrainRunOptions o;
-  o.threads = 1;
-  return o;
 }
 
 TEST(TraceOptionsTest, TrainCommandLineParsesStrategyLengthAndEmulation) {

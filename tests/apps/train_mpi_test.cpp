@@ -15,46 +15,31 @@
 
 #include "apps/lib/learn/ranks.h"
 #include "nn/checkpoint.h"
-#include "nn/model.h"
+#include "tests/apps/train_fixture.h"
 
 namespace st {
 namespace {
 
 namespace fs = std::filesystem;
+using testing_train::fresh_dir;
+using testing_train::kTrain;
+using testing_train::parameters_of;
 
 #ifdef SHADETRACE_MPIEXEC
 const std::string kMpirun = std::string(SHADETRACE_MPIEXEC) + " --allow-run-as-root --oversubscribe";
 #else
 const std::string kMpirun;
 #endif
-const std::string kTrain = std::string(SHADETRACE_BINARY_DIR) + "/apps/train";
 // Four 8x8 tiles in batches of 2: two steps per epoch, one tile of each batch per rank.
 const std::string kArgs = " --shader " + std::string(SHADETRACE_SOURCE_DIR) +
                           "/tests/apps/data/tiny_stripes.glsl --preset quick --images 2 --tiles 4 --tile-size 8"
                           " --batch 2 --spp 4 --threads 1";
 
-std::string fresh_dir(const std::string& name) {
-  const fs::path dir = fs::temp_directory_path() / ("shadetrace_mpi_" + name + "_" + std::to_string(::getpid()));
-  fs::remove_all(dir);
-  return dir.string();
-}
-
-int run(const std::string& command) {
-  const int status = std::system((command + " > /dev/null 2>&1").c_str());
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-}
+int run(const std::string& command) { return testing_train::run(command + " > /dev/null 2>&1"); }
 
 std::string train(int ranks, const std::string& out, int epochs, const std::string& extra = "") {
   return (ranks > 1 ? kMpirun + " -np " + std::to_string(ranks) + " " : "") + kTrain + kArgs + " --epochs " +
          std::to_string(epochs) + " --out " + out + extra;
-}
-
-std::vector<float> parameters_of(const std::string& checkpoint) {
-  DenoiseNet net(parse_denoise_net_description(read_checkpoint_info(checkpoint).architecture));
-  load_checkpoint(checkpoint, net);
-  std::vector<float> all;
-  for (Parameter* p : net.parameters()) all.insert(all.end(), p->value.data(), p->value.data() + p->value.size());
-  return all;
 }
 
 // The largest difference relative to the largest weight: the sums of two ranks' shares
@@ -79,7 +64,7 @@ class TrainMpi : public testing::Test {
 };
 
 TEST_F(TrainMpi, TwoRanksComputeWhatOneComputes) {
-  const std::string one = fresh_dir("one"), two = fresh_dir("two");
+  const std::string one = fresh_dir("mpi_one"), two = fresh_dir("mpi_two");
   ASSERT_EQ(run(train(1, one, 2)), 0);
   ASSERT_EQ(run(train(2, two, 2)), 0);
   const std::vector<float> a = parameters_of(one + "/last.ckpt"), b = parameters_of(two + "/last.ckpt");
@@ -91,7 +76,7 @@ TEST_F(TrainMpi, TwoRanksComputeWhatOneComputes) {
 }
 
 TEST_F(TrainMpi, ARunResumesAcrossRankCounts) {
-  const std::string straight = fresh_dir("straight"), resumed = fresh_dir("resumed");
+  const std::string straight = fresh_dir("mpi_straight"), resumed = fresh_dir("mpi_resumed");
   ASSERT_EQ(run(train(1, straight, 3)), 0);
   ASSERT_EQ(run(train(2, resumed, 2)), 0);  // two epochs at R = 2 ...
   ASSERT_EQ(run(train(1, resumed, 3)), 0);  // ... the third at R = 1
@@ -104,7 +89,7 @@ TEST_F(TrainMpi, ARunResumesAcrossRankCounts) {
 // for rank 1's gradients forever) with a non-zero status, and the rerun finishes the run
 // from the first epoch's checkpoint.
 TEST_F(TrainMpi, ARankThatDiesEndsTheRunAndTheRerunResumes) {
-  const std::string dir = fresh_dir("killed"), straight = fresh_dir("killed_straight");
+  const std::string dir = fresh_dir("mpi_killed"), straight = fresh_dir("mpi_killed_straight");
   const std::string rank_one_dies =
       kMpirun + " -np 2 sh -c '[ \"$OMPI_COMM_WORLD_RANK\" = 1 ] && set -- --stop-after-steps 3; exec " + kTrain +
       kArgs + " --epochs 3 --out " + dir + " \"$@\"'";

@@ -19,42 +19,14 @@
 #include "nn/checkpoint.h"
 #include "nn/model.h"
 #include "runtime/exr_io.h"
+#include "tests/apps/train_fixture.h"
 
 namespace st {
 namespace {
 
 namespace fs = std::filesystem;
+using namespace testing_train;
 
-const std::string kShader = std::string(SHADETRACE_SOURCE_DIR) + "/tests/apps/data/tiny_stripes.glsl";
-const std::string kTrain = std::string(SHADETRACE_BINARY_DIR) + "/apps/train";
-
-std::string fresh_dir(const std::string& name) {
-  const fs::path dir = fs::temp_directory_path() / ("shadetrace_apps_" + name + "_" + std::to_string(::getpid()));
-  fs::remove_all(dir);
-  return dir.string();
-}
-
-DenoiseConfig tiny_config(FeatureSet features) {
-  DenoiseConfig c = preset_config("quick");
-  c.shader = kShader;
-  c.features = features;
-  c.train_images = 2;
-  c.validation_images = 1;
-  c.train_tiles = 2;
-  c.validation_tiles = 1;
-  c.tile_size = 8;
-  c.reference_spp = 4;
-  c.batch = 1;
-  c.epochs = 1;
-  c.test_similar = c.test_closer = c.test_farther = 1;
-  return c;
-}
-
-TrainRunOptions one_thread() {
-  TrainRunOptions o;
-  o.threads = 1;
-  return o;
-}
 
 int count_csv_rows(const std::string& path) {
   std::istringstream in(read_file(path));
@@ -65,24 +37,10 @@ int count_csv_rows(const std::string& path) {
   return rows;
 }
 
-std::vector<float> parameters_of(const std::string& checkpoint) {
-  const CheckpointInfo info = read_checkpoint_info(checkpoint);
-  DenoiseNet net(parse_denoise_net_description(info.architecture));
-  load_checkpoint(checkpoint, net);
-  std::vector<float> all;
-  for (Parameter* p : net.parameters()) all.insert(all.end(), p->value.data(), p->value.data() + p->value.size());
-  return all;
-}
-
 bool has_temporary_files(const std::string& dir) {
   for (const auto& e : fs::recursive_directory_iterator(dir))
     if (e.path().filename().string().find(".tmp") != std::string::npos) return true;
   return false;
-}
-
-int run(const std::string& command) {
-  const int status = std::system(command.c_str());
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
 }
 
 TEST(TrainSmokeTest, TrainCheckpointInferMetrics) {
