@@ -60,6 +60,10 @@ class TrainMpi : public testing::Test {
  protected:
   void SetUp() override {
     if (!ranks_have_mpi() || kMpirun.empty()) GTEST_SKIP() << "built without MPI";
+    // A machine where mpirun cannot start two local processes at all (no shared memory, a
+    // container without the launcher's needs) cannot run these; say so rather than fail.
+    static const bool launcher_works = run(kMpirun + " -np 2 true") == 0;
+    if (!launcher_works) GTEST_SKIP() << kMpirun << " -np 2 true fails on this machine";
   }
 };
 
