@@ -41,6 +41,7 @@
 #include "apps/lib/load_shader.h"
 #include "compiler/passes/pipeline.h"
 #include "runtime/render.h"
+#include "tests/tools/conformance_suite.h"
 #include "tests/tools/mesa_oracle.h"
 
 namespace {
@@ -197,10 +198,10 @@ int main(int argc, char** argv) {
               threads);
   if (!plain_only) {
     std::printf("streaming-store write bandwidth, %d threads: %.1f GB/s (for the store bound)\n", threads, bandwidth);
-    std::printf("%-24s %10s %12s %8s %14s %7s %12s %12s %10s %8s\n", "shader", "llvmpipe", "shadec", "/mesa",
-                "shadec+trace", "N", "trace/none", "store bound", "shadec 1T", "scaling");
+    std::printf("%-24s %10s %12s %8s %14s %7s %12s %12s %5s %9s %10s %8s\n", "shader", "llvmpipe", "shadec", "/mesa",
+                "shadec+trace", "N", "trace/none", "store bound", "n", "n/none", "shadec 1T", "scaling");
   }
-  std::vector<double> ratio_mesa, ratio_trace, scaling;
+  std::vector<double> ratio_mesa, ratio_trace, ratio_sub, ratio_store, scaling;
   for (const std::string& shader : shaders) {
     const std::string name = fs::path(shader).stem().string();
     st::Program program;
@@ -211,7 +212,10 @@ int main(int argc, char** argv) {
       continue;
     }
     st::RenderRequest request = colour_only_request(time, threads, chunk, sigma);
-    st::Renderer plain(program, st::SceneSettings{});
+    st::SceneSettings scene;  // the textures the shader's header names, for both renderers
+    const std::array<std::string, 4> textures = st::tools::declared_textures(shader);
+    for (size_t t = 0; t < textures.size(); ++t) scene.textures[t] = textures[t];
+    st::Renderer plain(program, scene);
     if (plain_only) {
       std::vector<double> wall, cpu, wall1, cpu1;
       for (int round = 0; round < rounds; ++round) {
@@ -239,12 +243,16 @@ int main(int argc, char** argv) {
     const size_t channels = traced.trace.size();
     const size_t row_bytes = std::max<size_t>(channels, 1) * kWidth * sizeof(float);
     const int band_rows = int(std::clamp<size_t>(kTraceBytesPerPass / row_bytes, 1, kHeight));
-    st::Renderer with_trace(traced, st::SceneSettings{});
+    st::Renderer with_trace(traced, scene);
+    // The trace training and inference use: the default passes to kDefaultTraceLength channels.
+    st::Program subsampled = program;
+    st::run_trace_passes(subsampled, st::TracePipelineOptions{});
+    st::Renderer with_subsampled(subsampled, scene);
 
-    std::vector<double> mesa_ms, plain_ms, plain1_ms, trace_ms, round_mesa, round_trace, round_scaling;
+    std::vector<double> mesa_ms, plain_ms, plain1_ms, trace_ms, sub_ms, round_mesa, round_trace, round_sub, round_scaling;
     bool mesa_failed = false;
     for (int round = 0; round < rounds && !mesa_failed; ++round) {
-      st::tools::MesaResult mesa = st::tools::run_mesa_render(mesa_render, shader, "llvmpipe", frame, runs, threads);
+      st::tools::MesaResult mesa = st::tools::run_mesa_render(mesa_render, shader, "llvmpipe", frame, runs, threads, textures);
       if (mesa.status != st::tools::MesaResult::Status::Ok || mesa.median_ms < 0) {
         std::printf("%-24s mesa_render failed: %s\n", name.c_str(), mesa.log.c_str());
         mesa_failed = true;
@@ -259,8 +267,10 @@ int main(int argc, char** argv) {
       request.threads = threads;
       request.trace = true;
       trace_ms.push_back(median_render_ms(with_trace, request, band_rows, runs));
+      sub_ms.push_back(median_render_ms(with_subsampled, request, kHeight, runs));
       round_mesa.push_back(plain_ms.back() / mesa_ms.back());
       round_trace.push_back(trace_ms.back() / plain_ms.back());
+      round_sub.push_back(sub_ms.back() / plain_ms.back());
       round_scaling.push_back(plain1_ms.back() / plain_ms.back());
     }
     if (mesa_failed) continue;
@@ -268,15 +278,19 @@ int main(int argc, char** argv) {
     const double store_bound = 1.0 + trace_bytes / (bandwidth * 1e6) / median(plain_ms);
     ratio_mesa.push_back(median(round_mesa));
     ratio_trace.push_back(median(round_trace));
+    ratio_sub.push_back(median(round_sub));
+    ratio_store.push_back(median(trace_ms) / (store_bound * median(plain_ms)));
     scaling.push_back(median(round_scaling));
-    std::printf("%-24s %10.1f %12.1f %7.2fx %14.1f %7zu %11.2fx %11.2fx %10.1f %7.2fx%s\n", name.c_str(),
+    std::printf("%-24s %10.1f %12.1f %7.2fx %14.1f %7zu %11.2fx %11.2fx %5zu %8.2fx %10.1f %7.2fx%s\n", name.c_str(),
                 median(mesa_ms), median(plain_ms), ratio_mesa.back(), median(trace_ms), channels, ratio_trace.back(),
-                store_bound, median(plain1_ms), scaling.back(), band_rows < kHeight ? "  (trace in row bands)" : "");
+                store_bound, subsampled.trace.size(), ratio_sub.back(), median(plain1_ms), scaling.back(),
+                band_rows < kHeight ? "  (trace in row bands)" : "");
     std::fflush(stdout);
   }
   if (!ratio_mesa.empty())
-    std::printf("median ratios: shadec/llvmpipe %.2fx (target <= 1.0), full trace/no trace %.2fx (target <= 1.5), "
-                "scaling 1 -> %d threads %.2fx (target >= 1.8; meaningless unless the machine is idle)\n",
-                median(ratio_mesa), median(ratio_trace), threads, median(scaling));
+    std::printf("median ratios: shadec/llvmpipe %.2fx (target <= 1.0), full trace/no trace %.2fx, full trace/store "
+                "bound %.2fx (target <= 1.25), subsampled trace/no trace %.2fx (target <= 1.5), scaling 1 -> %d "
+                "threads %.2fx (target >= 1.8; meaningless unless the machine is idle)\n",
+                median(ratio_mesa), median(ratio_trace), median(ratio_store), median(ratio_sub), threads, median(scaling));
   return 0;
 }
