@@ -133,6 +133,14 @@ class Parser {
   }
 
   // ---- types -----------------------------------------------------------------------
+  // "unknown type 'X'; did you mean 'Y'?", or for a type of GLSL ES 3.00 we do not
+  // implement, what it is.
+  std::string unknown_type(const std::string& name) const {
+    if (name.size() == 6 && name.rfind("mat", 0) == 0 && name[4] == 'x' && name[3] >= '2' && name[3] <= '4' &&
+        name[5] >= '2' && name[5] <= '4')
+      return "non-square matrix type '" + name + "' is not supported (square matrices mat2, mat3, mat4 are)";
+    return "unknown type '" + name + "'" + type_suggestion(name);
+  }
   std::string type_suggestion(const std::string& name) const {
     std::vector<std::string> names(struct_names_.begin(), struct_names_.end());
     for (const char* t : {"float", "int", "uint", "bool", "vec2", "vec3", "vec4", "ivec2", "ivec3", "ivec4", "uvec2",
@@ -163,7 +171,7 @@ class Parser {
     } else {
       if (!is_type_name(cur())) {
         if (cur().kind == Tok::Ident && !is_reserved_word(cur().text) && peek().kind == Tok::Ident)
-          fail("unknown type '" + cur().text + "'" + type_suggestion(cur().text));
+          fail(unknown_type(cur().text));
         fail("expected a type, found " + describe(cur()));
       }
       ts.name = t_[pos_++].text;
@@ -513,7 +521,7 @@ class Parser {
       // do not know.
       if (!is_reserved_word(w) && peek().kind == Tok::Ident && !is_reserved_word(peek().text) &&
           (peek(2).is("=") || peek(2).is(";") || peek(2).is(",") || peek(2).is("[")))
-        fail("unknown type '" + w + "'" + type_suggestion(w));
+        fail(unknown_type(w));
     }
     auto s = make_stmt(StmtKind::Expr, t.loc);
     s->expr = expression();

@@ -105,6 +105,16 @@ void mainImage(out vec4 fragColor, in vec2 fragCoord) {
     fragColor = vec4(fma(fragCoord.x, 2.0, 1.0));
                      ^
 )diag"},
+    {"non_square_matrix",
+     R"glsl(void mainImage(out vec4 fragColor, in vec2 fragCoord) {
+  mat2x3 m = mat2x3(1.0);
+  fragColor = vec4(m[0], 1.0);
+}
+)glsl",
+     R"diag(test.glsl:2:3: error: non-square matrix type 'mat2x3' is not supported (square matrices mat2, mat3, mat4 are)
+    mat2x3 m = mat2x3(1.0);
+    ^
+)diag"},
     {"texture2D_is_es_100",
      R"glsl(void mainImage(out vec4 fragColor, in vec2 fragCoord) {
   fragColor = texture2D(iChannel0, fragCoord);
