@@ -2,8 +2,11 @@
 // the lowering resolves and checks them while it builds the SSA graph.
 #pragma once
 
+#include <array>
 #include <memory>
 #include <string>
+#include <string_view>
+#include <utility>
 #include <vector>
 
 #include "compiler/ir.h"
@@ -23,12 +26,66 @@ struct TypeSpec {
   std::shared_ptr<Expr> array_size;  // null with is_array: unsized (`float[](...)`)
 };
 
+// The operators of expressions. Unary minus and plus are Sub and Add; an assignment is
+// Assign or the compound form of a binary operator (compound_operation gives it).
+enum class Operator : uint8_t {
+  None,
+  Add, Sub, Mul, Div, Mod, BitAnd, BitOr, BitXor, Shl, Shr,  // arithmetic and bitwise
+  Lt, Le, Gt, Ge, Eq, Ne,                                     // comparisons
+  LogicalAnd, LogicalOr, LogicalXor, Not, BitNot, Inc, Dec,
+  Assign, AddAssign, SubAssign, MulAssign, DivAssign, ModAssign, AndAssign, OrAssign, XorAssign, ShlAssign,
+  ShrAssign,
+};
+
+inline constexpr std::array<std::pair<Operator, std::string_view>, 34> kOperatorSpellings = {{
+    {Operator::Add, "+"},         {Operator::Sub, "-"},         {Operator::Mul, "*"},
+    {Operator::Div, "/"},         {Operator::Mod, "%"},         {Operator::BitAnd, "&"},
+    {Operator::BitOr, "|"},       {Operator::BitXor, "^"},      {Operator::Shl, "<<"},
+    {Operator::Shr, ">>"},        {Operator::Lt, "<"},          {Operator::Le, "<="},
+    {Operator::Gt, ">"},          {Operator::Ge, ">="},         {Operator::Eq, "=="},
+    {Operator::Ne, "!="},         {Operator::LogicalAnd, "&&"}, {Operator::LogicalOr, "||"},
+    {Operator::LogicalXor, "^^"}, {Operator::Not, "!"},         {Operator::BitNot, "~"},
+    {Operator::Inc, "++"},        {Operator::Dec, "--"},        {Operator::Assign, "="},
+    {Operator::AddAssign, "+="},  {Operator::SubAssign, "-="},  {Operator::MulAssign, "*="},
+    {Operator::DivAssign, "/="},  {Operator::ModAssign, "%="},  {Operator::AndAssign, "&="},
+    {Operator::OrAssign, "|="},   {Operator::XorAssign, "^="},  {Operator::ShlAssign, "<<="},
+    {Operator::ShrAssign, ">>="},
+}};
+
+// The operator a token spells (None for any other text) and back (for messages).
+constexpr Operator operator_from_spelling(std::string_view text) {
+  for (const auto& [op, spelling] : kOperatorSpellings)
+    if (spelling == text) return op;
+  return Operator::None;
+}
+constexpr std::string_view operator_spelling(Operator op) {
+  for (const auto& [o, spelling] : kOperatorSpellings)
+    if (o == op) return spelling;
+  return "";
+}
+// a op= b computes a op b: the binary operator of a compound assignment (None for `=`).
+constexpr Operator compound_operation(Operator assign) {
+  switch (assign) {
+    case Operator::AddAssign: return Operator::Add;
+    case Operator::SubAssign: return Operator::Sub;
+    case Operator::MulAssign: return Operator::Mul;
+    case Operator::DivAssign: return Operator::Div;
+    case Operator::ModAssign: return Operator::Mod;
+    case Operator::AndAssign: return Operator::BitAnd;
+    case Operator::OrAssign: return Operator::BitOr;
+    case Operator::XorAssign: return Operator::BitXor;
+    case Operator::ShlAssign: return Operator::Shl;
+    case Operator::ShrAssign: return Operator::Shr;
+    default: return Operator::None;
+  }
+}
+
 enum class ExprKind {
   IntLit, UintLit, FloatLit, BoolLit, Ident,
-  Unary,      // op: "-", "+", "!", "~", "++", "--" (prefix)
-  Postfix,    // op: "++", "--"
+  Unary,      // op: Sub, Add, Not, BitNot, Inc, Dec (prefix)
+  Postfix,    // op: Inc, Dec
   Binary,     // op: arithmetic, comparison, logic, bitwise
-  Assign,     // op: "=", "+=", ...
+  Assign,     // op: Assign or a compound assignment
   Ternary, Comma,
   Call,       // name(args): user or built-in function
   Construct,  // type(args): vector/matrix/scalar/struct/array constructor
@@ -40,7 +97,7 @@ enum class ExprKind {
 struct Expr {
   ExprKind kind;
   SourceLoc loc;
-  std::string op;     // operator spelling
+  Operator op = Operator::None;
   std::string name;   // identifier, function, field or swizzle
   uint32_t int_value = 0;
   float float_value = 0;

@@ -10,22 +10,26 @@ namespace st {
 
 namespace {
 
-Op arith_op(const std::string& op) {
-  if (op == "+") return Op::Add;
-  if (op == "-") return Op::Sub;
-  if (op == "*") return Op::Mul;
-  if (op == "/") return Op::Div;
-  if (op == "%") return Op::Mod;
-  if (op == "&") return Op::BitAnd;
-  if (op == "|") return Op::BitOr;
-  if (op == "^") return Op::BitXor;
-  if (op == "<<") return Op::Shl;
-  if (op == ">>") return Op::Shr;
-  if (op == "<") return Op::Lt;
-  if (op == "<=") return Op::Le;
-  if (op == ">") return Op::Gt;
-  return Op::Ge;
+Op arith_op(Operator op) {
+  switch (op) {
+    case Operator::Add: return Op::Add;
+    case Operator::Sub: return Op::Sub;
+    case Operator::Mul: return Op::Mul;
+    case Operator::Div: return Op::Div;
+    case Operator::Mod: return Op::Mod;
+    case Operator::BitAnd: return Op::BitAnd;
+    case Operator::BitOr: return Op::BitOr;
+    case Operator::BitXor: return Op::BitXor;
+    case Operator::Shl: return Op::Shl;
+    case Operator::Shr: return Op::Shr;
+    case Operator::Lt: return Op::Lt;
+    case Operator::Le: return Op::Le;
+    case Operator::Gt: return Op::Gt;
+    default: return Op::Ge;
+  }
 }
+
+std::string spelled(Operator op) { return std::string(operator_spelling(op)); }
 
 }  // namespace
 
@@ -65,11 +69,12 @@ RValue Lowerer::lower_expr(const Expr& e) {
       return read_var(v);
     }
     case ExprKind::Unary:
-      if (e.op == "++" || e.op == "--") return lower_incdec(e, true);
+      if (e.op == Operator::Inc || e.op == Operator::Dec) return lower_incdec(e, true);
       return lower_unary(e);
     case ExprKind::Postfix: return lower_incdec(e, false);
     case ExprKind::Binary:
-      if (e.op == "&&" || e.op == "||" || e.op == "^^") return lower_logical(e);
+      if (e.op == Operator::LogicalAnd || e.op == Operator::LogicalOr || e.op == Operator::LogicalXor)
+        return lower_logical(e);
       return lower_binary(e);
     case ExprKind::Assign: return lower_assign(e);
     case ExprKind::Ternary: return lower_ternary(e);
@@ -132,8 +137,8 @@ RValue Lowerer::compare_equal(bool equal, const RValue& a, const RValue& b, Sour
   return RValue{TypeDesc::scalar(Base::Bool), {r}};
 }
 
-RValue Lowerer::arith(const std::string& op, const RValue& a, const RValue& b, SourceLoc loc) {
-  if (op == "==" || op == "!=") return compare_equal(op == "==", a, b, loc);
+RValue Lowerer::arith(Operator op, const RValue& a, const RValue& b, SourceLoc loc) {
+  if (op == Operator::Eq || op == Operator::Ne) return compare_equal(op == Operator::Eq, a, b, loc);
   const TypeDesc& ta = a.type;
   const TypeDesc& tb = b.type;
   auto fail = [&]() {
@@ -141,16 +146,16 @@ RValue Lowerer::arith(const std::string& op, const RValue& a, const RValue& b, S
     if (ta.is_numeric_base() && tb.is_numeric_base() && ta.base != tb.base)
       hint = " (GLSL ES 3.00 has no implicit conversions: use float(...), int(...) or a literal of the right type "
              "such as 1.0)";
-    diags_.error(loc, "invalid operands to '" + op + "': '" + tname(ta) + "' and '" + tname(tb) + "'" + hint);
+    diags_.error(loc, "invalid operands to '" + spelled(op) + "': '" + tname(ta) + "' and '" + tname(tb) + "'" + hint);
     return error_value();
   };
   if (!ta.is_basic() || !tb.is_basic()) return fail();
-  if (op == "<" || op == ">" || op == "<=" || op == ">=") {
+  if (op == Operator::Lt || op == Operator::Gt || op == Operator::Le || op == Operator::Ge) {
     if (!ta.is_scalar() || !(ta == tb) || !ta.is_numeric_base()) return fail();
     return RValue{TypeDesc::scalar(Base::Bool), {mk(arith_op(op), Type::Bool, {a.s[0], b.s[0]})}};
   }
-  bool shift = op == "<<" || op == ">>";
-  bool bitwise = op == "&" || op == "|" || op == "^";
+  bool shift = op == Operator::Shl || op == Operator::Shr;
+  bool bitwise = op == Operator::BitAnd || op == Operator::BitOr || op == Operator::BitXor;
   if (shift) {
     if (!ta.is_integer() || !tb.is_integer() || ta.is_matrix() || tb.is_matrix()) return fail();
     if (ta.is_scalar() && !tb.is_scalar()) return fail();
@@ -165,10 +170,10 @@ RValue Lowerer::arith(const std::string& op, const RValue& a, const RValue& b, S
     return r;
   }
   if (ta.base != tb.base || !ta.is_numeric_base()) return fail();
-  if ((bitwise || op == "%") && !ta.is_integer()) return fail();
+  if ((bitwise || op == Operator::Mod) && !ta.is_integer()) return fail();
   Type t = ir_type(ta.base);
   // Linear-algebra products.
-  if (op == "*" && (ta.is_matrix() || tb.is_matrix()) && !ta.is_scalar() && !tb.is_scalar()) {
+  if (op == Operator::Mul && (ta.is_matrix() || tb.is_matrix()) && !ta.is_scalar() && !tb.is_scalar()) {
     if (ta.is_matrix() && tb.is_matrix() && ta.cols != tb.rows) return fail();
     if (ta.is_matrix() && tb.is_vector() && ta.cols != tb.rows) return fail();
     if (ta.is_vector() && tb.is_matrix() && ta.rows != tb.rows) return fail();
@@ -240,21 +245,21 @@ RValue Lowerer::lower_unary(const Expr& e) {
   at(e.loc);
   const TypeDesc& t = a.type;
   auto fail = [&]() {
-    diags_.error(e.loc, "invalid operand to unary '" + e.op + "': '" + tname(t) + "'");
+    diags_.error(e.loc, "invalid operand to unary '" + spelled(e.op) + "': '" + tname(t) + "'");
     return error_value();
   };
-  if (e.op == "+") return t.is_basic() && t.is_numeric_base() ? a : fail();
-  if (e.op == "-") {
+  if (e.op == Operator::Add) return t.is_basic() && t.is_numeric_base() ? a : fail();
+  if (e.op == Operator::Sub) {
     if (!t.is_basic() || !t.is_numeric_base()) return fail();
     RValue r{t, {}};
     for (NodeId n : a.s) r.s.push_back(mk(Op::Neg, ir_type(t.base), {n}));
     return r;
   }
-  if (e.op == "!") {
+  if (e.op == Operator::Not) {
     if (!(t == TypeDesc::scalar(Base::Bool))) return fail();
     return RValue{t, {not_(a.s[0])}};
   }
-  // "~"
+  // Operator::BitNot
   if (!t.is_scalar_or_vector() || !t.is_integer()) return fail();
   RValue r{t, {}};
   for (NodeId n : a.s) r.s.push_back(mk(Op::BitNot, ir_type(t.base), {n}));
@@ -265,13 +270,13 @@ RValue Lowerer::lower_incdec(const Expr& e, bool prefix) {
   LValue lv = lower_lvalue(*e.kids[0], true);
   if (!lv.ok()) return error_value();
   if (!lv.type.is_basic() || !lv.type.is_numeric_base()) {
-    diags_.error(e.loc, "'" + e.op + "' needs a numeric variable, found '" + tname(lv.type) + "'");
+    diags_.error(e.loc, "'" + spelled(e.op) + "' needs a numeric variable, found '" + tname(lv.type) + "'");
     return error_value();
   }
   RValue old = load(lv);
   at(e.loc);
   RValue one{TypeDesc::scalar(lv.type.base), {one_of(lv.type.base)}};
-  RValue updated = arith(e.op == "++" ? "+" : "-", old, one, e.loc);
+  RValue updated = arith(e.op == Operator::Inc ? Operator::Add : Operator::Sub, old, one, e.loc);
   store(lv, updated, e.loc);
   return prefix ? updated : old;
 }
@@ -281,9 +286,9 @@ RValue Lowerer::lower_assign(const Expr& e) {
   RValue rhs = lower(*e.kids[1]);
   if (!lv.ok() || !rhs.ok()) return error_value();
   at(e.loc);
-  if (e.op != "=") {
+  if (e.op != Operator::Assign) {
     RValue cur = load(lv);
-    rhs = arith(e.op.substr(0, e.op.size() - 1), cur, rhs, e.loc);
+    rhs = arith(compound_operation(e.op), cur, rhs, e.loc);
     if (!rhs.ok()) return error_value();
   }
   if (!(rhs.type == lv.type)) {
@@ -321,15 +326,17 @@ RValue Lowerer::lower_ternary(const Expr& e) {
 }
 
 RValue Lowerer::lower_logical(const Expr& e) {
-  NodeId a = cond_value(*e.kids[0], ("left operand of '" + e.op + "'").c_str());
+  NodeId a = cond_value(*e.kids[0], ("left operand of '" + spelled(e.op) + "'").c_str());
   NodeId entry = mask_;
   // Short-circuit: the right side only runs where it decides the result.
-  if (e.op == "&&") set_mask(and_(entry, a));
-  else if (e.op == "||") set_mask(and_(entry, not_(a)));
-  NodeId b = cond_value(*e.kids[1], ("right operand of '" + e.op + "'").c_str());
+  if (e.op == Operator::LogicalAnd) set_mask(and_(entry, a));
+  else if (e.op == Operator::LogicalOr) set_mask(and_(entry, not_(a)));
+  NodeId b = cond_value(*e.kids[1], ("right operand of '" + spelled(e.op) + "'").c_str());
   set_mask(entry);
   at(e.loc);
-  NodeId r = e.op == "&&" ? and_(a, b) : e.op == "||" ? or_(a, b) : mk(Op::Xor, Type::Bool, {a, b});
+  NodeId r = e.op == Operator::LogicalAnd ? and_(a, b)
+             : e.op == Operator::LogicalOr ? or_(a, b)
+                                           : mk(Op::Xor, Type::Bool, {a, b});
   return RValue{TypeDesc::scalar(Base::Bool), {r}};
 }
 

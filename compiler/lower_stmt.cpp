@@ -49,7 +49,7 @@ NodeId Lowerer::cond_value(const Expr& e, const char* what) {
 }
 
 NodeId Lowerer::loop_condition(const Expr& e, std::vector<const Expr*>& operands, std::vector<NodeId>& values) {
-  if (e.kind != ExprKind::Binary || e.op != "&&") {
+  if (e.kind != ExprKind::Binary || e.op != Operator::LogicalAnd) {
     operands.push_back(&e);
     values.push_back(cond_value(e, "loop condition"));
     return values.back();

@@ -161,7 +161,7 @@ class Lowerer {
   LValue lower_lvalue(const Expr& e, bool for_write);
   bool is_lvalue_expr(const Expr& e) const;
   RValue lower_binary(const Expr& e);
-  RValue arith(const std::string& op, const RValue& a, const RValue& b, SourceLoc loc);
+  RValue arith(Operator op, const RValue& a, const RValue& b, SourceLoc loc);
   RValue compare_equal(bool equal, const RValue& a, const RValue& b, SourceLoc loc);
   RValue lower_unary(const Expr& e);
   RValue lower_incdec(const Expr& e, bool prefix);

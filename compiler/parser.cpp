@@ -632,7 +632,7 @@ class Parser {
     ExprPtr lhs = conditional();
     if (is_assign_op(cur())) {
       auto a = make_expr(ExprKind::Assign, cur().loc);
-      a->op = t_[pos_++].text;
+      a->op = operator_from_spelling(t_[pos_++].text);
       a->kids.push_back(std::move(lhs));
       a->kids.push_back(assignment());
       return a;
@@ -693,7 +693,7 @@ class Parser {
       if (p < min_prec || p == 0) return lhs;
       chain.step();
       auto b = make_expr(ExprKind::Binary, cur().loc);
-      b->op = t_[pos_++].text;
+      b->op = operator_from_spelling(t_[pos_++].text);
       b->kids.push_back(std::move(lhs));
       b->kids.push_back(binary(p + 1));
       lhs = std::move(b);
@@ -704,7 +704,7 @@ class Parser {
     DepthGuard g(*this);
     if (is("-") || is("+") || is("!") || is("~") || is("++") || is("--")) {
       auto u = make_expr(ExprKind::Unary, cur().loc);
-      u->op = t_[pos_++].text;
+      u->op = operator_from_spelling(t_[pos_++].text);
       u->kids.push_back(unary());
       return u;
     }
@@ -740,7 +740,7 @@ class Parser {
         }
       } else if (is("++") || is("--")) {
         auto p = make_expr(ExprKind::Postfix, cur().loc);
-        p->op = t_[pos_++].text;
+        p->op = operator_from_spelling(t_[pos_++].text);
         p->kids.push_back(std::move(e));
         e = std::move(p);
       } else {
