@@ -181,6 +181,46 @@ class Lowerer {
 
   // ---- built-ins (lower_builtins.cpp) ----
   std::optional<RValue> builtin_call(const std::string& name, std::vector<RValue>& args, SourceLoc loc);
+  // One call of a built-in while it is lowered: its name, arguments and place, and the
+  // black-box record it opened (-1: none).
+  struct BuiltinCall {
+    const std::string& name;
+    std::vector<RValue>& args;
+    SourceLoc loc;
+    int blackbox = -1;
+  };
+  using BuiltinLowering = RValue (Lowerer::*)(BuiltinCall&);
+  static const std::unordered_map<std::string, BuiltinLowering>& builtin_table();
+  bool float_arg(const BuiltinCall& c, size_t i) const;    // a float scalar or vector
+  bool numeric_arg(const BuiltinCall& c, size_t i) const;  // a numeric scalar or vector
+  NodeId component(const BuiltinCall& c, size_t i, size_t k) const;  // a scalar argument broadcast
+  RValue no_overload(const BuiltinCall& c);
+  void open_blackbox(BuiltinCall& c);
+  RValue close_blackbox(BuiltinCall& c, RValue r);
+  RValue lower_unary_float(BuiltinCall& c);
+  RValue lower_angle_units(BuiltinCall& c);
+  RValue lower_abs_sign(BuiltinCall& c);
+  RValue lower_atan(BuiltinCall& c);
+  RValue lower_pow(BuiltinCall& c);
+  RValue lower_mod_min_max(BuiltinCall& c);
+  RValue lower_clamp(BuiltinCall& c);
+  RValue lower_mix(BuiltinCall& c);
+  RValue lower_step(BuiltinCall& c);
+  RValue lower_smoothstep(BuiltinCall& c);
+  RValue lower_isnan_isinf(BuiltinCall& c);
+  RValue lower_bit_casts(BuiltinCall& c);
+  RValue lower_geometric(BuiltinCall& c);
+  RValue lower_cross(BuiltinCall& c);
+  RValue lower_faceforward(BuiltinCall& c);
+  RValue lower_reflect(BuiltinCall& c);
+  RValue lower_refract(BuiltinCall& c);
+  RValue lower_matrix_comp_mult(BuiltinCall& c);
+  RValue lower_outer_product(BuiltinCall& c);
+  RValue lower_square_matrix_functions(BuiltinCall& c);
+  RValue lower_vector_comparisons(BuiltinCall& c);
+  RValue lower_bool_vector_functions(BuiltinCall& c);
+  RValue lower_texture_size_call(BuiltinCall& c);
+  RValue lower_texture_lookup(BuiltinCall& c);
   bool is_builtin_function(const std::string& name) const;
   RValue builtin_error(const std::string& name, const std::vector<RValue>& args, SourceLoc loc);
   NodeId dot_nodes(const std::vector<NodeId>& a, const std::vector<NodeId>& b);
