@@ -26,6 +26,8 @@ namespace {
 namespace fs = std::filesystem;
 using st::tools::MesaResult;
 using st::tools::MesaSampling;
+using st::tools::subsample;
+using st::tools::to_mesa_layout;
 
 constexpr int kWidth = 960, kHeight = 640, kGridStride = 5;
 
@@ -36,26 +38,6 @@ MesaSampling full_frame() {
   s.stride_x = s.stride_y = 1;
   s.time = st::tools::kConformanceTime;
   return s;
-}
-
-// Frame colour (row 0 at the top) in mesa_render's layout (RGBA, row 0 at the bottom).
-std::vector<float> to_mesa_layout(const st::Frame& frame) {
-  const size_t w = size_t(frame.width), h = size_t(frame.height);
-  std::vector<float> rgba(w * h * 4, 1.0f);
-  for (size_t y = 0; y < h; ++y)
-    for (size_t x = 0; x < w; ++x)
-      for (size_t c = 0; c < 3; ++c) rgba[((h - 1 - y) * w + x) * 4 + c] = frame.plane(frame.color, c)[y * w + x];
-  return rgba;
-}
-
-std::vector<float> subsample(const std::vector<float>& full, const MesaSampling& grid) {
-  std::vector<float> out(grid.count() * 4);
-  for (int j = 0; j < grid.rows; ++j)
-    for (int i = 0; i < grid.columns; ++i)
-      for (int c = 0; c < 4; ++c)
-        out[(size_t(j) * size_t(grid.columns) + size_t(i)) * 4 + size_t(c)] =
-            full[(size_t(grid.y0 + j * grid.stride_y) * kWidth + size_t(grid.x0 + i * grid.stride_x)) * 4 + size_t(c)];
-  return out;
 }
 
 struct Share {
@@ -130,10 +112,10 @@ int main(int argc, char** argv) {
       continue;
     }
     const size_t frame_pixels = size_t(kWidth) * kHeight;
-    const std::vector<float> llvmpipe_grid = subsample(llvmpipe.rgba, grid);
+    const std::vector<float> llvmpipe_grid = subsample(llvmpipe.rgba, kWidth, grid);
     Share s[5] = {agreement(ours[0], llvmpipe.rgba, frame_pixels), agreement(ours[1], llvmpipe.rgba, frame_pixels),
-                  agreement(subsample(ours[0], grid), softpipe.rgba, grid.count()),
-                  agreement(subsample(ours[1], grid), softpipe.rgba, grid.count()),
+                  agreement(subsample(ours[0], kWidth, grid), softpipe.rgba, grid.count()),
+                  agreement(subsample(ours[1], kWidth, grid), softpipe.rgba, grid.count()),
                   agreement(softpipe.rgba, llvmpipe_grid, grid.count())};
     std::printf("| %s |", fs::path(shader).stem().c_str());
     for (const Share& x : s) std::printf(" %.4f / %.4f |", x.within, x.exact);

@@ -30,6 +30,8 @@ namespace {
 namespace fs = std::filesystem;
 using tools::MesaResult;
 using tools::MesaSampling;
+using tools::subsample;
+using tools::to_mesa_layout;
 
 constexpr float kTolerance = tools::kConformanceTolerance;
 constexpr double kBarWithoutSineHash = tools::kConformanceBarWithoutSineHash;
@@ -54,29 +56,6 @@ MesaSampling sparse_grid() {
   s.rows = kHeight / kGridStride;
   s.stride_x = s.stride_y = kGridStride;
   return s;
-}
-
-// Frame colour (3 planes, row 0 at the top) to mesa_render's layout (RGBA interleaved,
-// row 0 at the bottom); alpha, which Frame does not carry, is left 1.
-std::vector<float> to_mesa_layout(const Frame& frame) {
-  const size_t w = size_t(frame.width), h = size_t(frame.height);
-  std::vector<float> rgba(w * h * 4, 1.0f);
-  for (size_t y = 0; y < h; ++y)
-    for (size_t x = 0; x < w; ++x)
-      for (size_t c = 0; c < 3; ++c)
-        rgba[((h - 1 - y) * w + x) * 4 + c] = frame.plane(frame.color, c)[y * w + x];
-  return rgba;
-}
-
-// The samples of a full-frame RGBA image (mesa layout) at the grid's pixel centres.
-std::vector<float> subsample(const std::vector<float>& full, const MesaSampling& grid) {
-  std::vector<float> out(grid.count() * 4);
-  for (int j = 0; j < grid.rows; ++j)
-    for (int i = 0; i < grid.columns; ++i)
-      for (int c = 0; c < 4; ++c)
-        out[(size_t(j) * grid.columns + i) * 4 + c] =
-            full[(size_t(grid.y0 + j * grid.stride_y) * kWidth + size_t(grid.x0 + i * grid.stride_x)) * 4 + c];
-  return out;
 }
 
 class RenderConformance : public testing::TestWithParam<std::string> {};
@@ -125,14 +104,14 @@ TEST_P(RenderConformance, RendererAgreesWithMesaAsWellAsSoftpipeDoes) {
 
   const size_t pixels = size_t(kWidth) * kHeight;
   const double our_share = tools::share_within(ours.data(), llvmpipe.rgba.data(), pixels, kTolerance, 3);
-  const std::vector<float> llvmpipe_grid = subsample(llvmpipe.rgba, grid);
+  const std::vector<float> llvmpipe_grid = subsample(llvmpipe.rgba, kWidth, grid);
   const double our_grid_share =
-      tools::share_within(subsample(ours, grid).data(), llvmpipe_grid.data(), grid.count(), kTolerance, 3);
+      tools::share_within(subsample(ours, kWidth, grid).data(), llvmpipe_grid.data(), grid.count(), kTolerance, 3);
   const double softpipe_share =
       tools::share_within(softpipe.rgba.data(), llvmpipe_grid.data(), grid.count(), kTolerance, 3);
   const double mesa_share = tools::share_within(ours_mesa.data(), llvmpipe.rgba.data(), pixels, kTolerance, 3);
   const double mesa_grid_share =
-      tools::share_within(subsample(ours_mesa, grid).data(), llvmpipe_grid.data(), grid.count(), kTolerance, 3);
+      tools::share_within(subsample(ours_mesa, kWidth, grid).data(), llvmpipe_grid.data(), grid.count(), kTolerance, 3);
   const double strict_exact = tools::share_within(ours.data(), llvmpipe.rgba.data(), pixels, 0.0f, 3);
   const double mesa_exact = tools::share_within(ours_mesa.data(), llvmpipe.rgba.data(), pixels, 0.0f, 3);
   std::printf("[render conformance] %-24s sine hash %-3s  within 2e-3 of llvmpipe: ours %.4f (960x640); "

@@ -20,6 +20,8 @@
 #include <sys/wait.h>
 #include <vector>
 
+#include "runtime/render.h"
+
 namespace st::tools {
 
 // Which pixel centres of an image_width x image_height image are evaluated: a grid of
@@ -152,6 +154,30 @@ inline int declares_sine_hash(const std::string& shader_path) {
     if (rest.rfind("no", 0) == 0) return 0;
   }
   return -1;
+}
+
+// Frame colour (3 planes, row 0 at the top) in mesa_render's layout (RGBA interleaved, row 0
+// at the bottom); alpha, which Frame does not carry, is left 1.
+inline std::vector<float> to_mesa_layout(const Frame& frame) {
+  const size_t w = size_t(frame.width), h = size_t(frame.height);
+  std::vector<float> rgba(w * h * 4, 1.0f);
+  for (size_t y = 0; y < h; ++y)
+    for (size_t x = 0; x < w; ++x)
+      for (size_t c = 0; c < 3; ++c) rgba[((h - 1 - y) * w + x) * 4 + c] = frame.plane(frame.color, c)[y * w + x];
+  return rgba;
+}
+
+// The samples of a full-frame RGBA image in mesa layout, `width` pixels wide, at the grid's
+// pixel centres.
+inline std::vector<float> subsample(const std::vector<float>& full, int width, const MesaSampling& grid) {
+  std::vector<float> out(grid.count() * 4);
+  for (int j = 0; j < grid.rows; ++j)
+    for (int i = 0; i < grid.columns; ++i)
+      for (int c = 0; c < 4; ++c)
+        out[(size_t(j) * size_t(grid.columns) + size_t(i)) * 4 + size_t(c)] =
+            full[(size_t(grid.y0 + j * grid.stride_y) * size_t(width) + size_t(grid.x0 + i * grid.stride_x)) * 4 +
+                 size_t(c)];
+  return out;
 }
 
 }  // namespace st::tools
