@@ -9,6 +9,7 @@ packages=(
   libtbb-dev libembree-dev libglm-dev  # runtime: tasks, ray tracing, vector math
   libopenexr-dev libopenimageio-dev openimageio-tools zlib1g-dev libpng-dev  # image I/O (+ oiiotool for checks; zlib: PNG CRCs; libpng: the oracle's previews)
   libeigen3-dev libcli11-dev nlohmann-json3-dev        # GEMM, command lines, settings files
+  libceres-dev                         # shadec simplify: robust fits of surrogate expressions
   libosmesa6-dev libgl1-mesa-dri libegl-dev libgles-dev  # Mesa llvmpipe/softpipe: conformance oracle
   glslang-tools                        # shaders/check_glslang.sh: Khronos validator for the suite
   libopenmpi-dev openmpi-bin           # train over MPI (optional: the build works without it)
