@@ -18,7 +18,7 @@
 #include <vector>
 
 #include "compiler/compile.h"
-#include "compiler/interpreter.h"
+#include "tests/tools/conformance_grid.h"
 #include "tests/tools/conformance_suite.h"
 #include "tests/tools/mesa_oracle.h"
 
@@ -31,76 +31,8 @@ using tools::MesaSampling;
 
 constexpr float kTolerance = tools::kConformanceTolerance;
 constexpr double kBarWithoutSineHash = tools::kConformanceBarWithoutSineHash;
-constexpr float kTime = tools::kConformanceTime;
 using tools::conformance_shaders;
 using tools::mesa_render_binary;
-
-// The 32x32 grid spans the whole 960x640 image (every 30th column, every 20th row).
-MesaSampling conformance_grid() {
-  MesaSampling s;
-  s.columns = 32;
-  s.rows = 32;
-  s.image_width = 960;
-  s.image_height = 640;
-  s.stride_x = 30;
-  s.stride_y = 20;
-  s.time = kTime;
-  return s;
-}
-
-// A shader that takes derivatives needs its quad neighbours where Mesa has them: a 32x32
-// window of whole pixels at the image centre, at even pixel indices so that Mesa's 2x2
-// quads are the image's (compiler/ir.h, InputKind::QuadParity).
-MesaSampling derivative_window() {
-  MesaSampling s = conformance_grid();
-  s.stride_x = s.stride_y = 1;
-  s.x0 = 464;
-  s.y0 = 304;
-  return s;
-}
-
-// Values of Program::inputs for one pixel, with the uniforms mesa_render sets.
-std::vector<Value> shader_inputs(const Program& program, const MesaSampling& s,
-                                 std::array<float, 2> frag_coord, std::string* unknown) {
-  std::vector<Value> values;
-  for (const InputSlot& slot : program.inputs) {
-    Value v = Value::f(0.0f);
-    if (slot.kind == InputKind::FragCoord) {
-      v = Value::f(frag_coord[size_t(slot.component)]);
-    } else if (slot.kind == InputKind::QuadParity) {
-      v = Value::f(float(int(std::floor(frag_coord[size_t(slot.component)])) & 1));
-    } else if (slot.name == "iResolution") {
-      float res[3] = {float(s.image_width), float(s.image_height), 1.0f};
-      v = Value::f(res[slot.component]);
-    } else if (slot.name == "iTime") {
-      v = Value::f(s.time);
-    } else if (slot.name == "iTimeDelta") {
-      v = Value::f(1.0f / 60.0f);
-    } else if (slot.name == "iFrame") {
-      v = Value::i(s.frame);
-    } else if (slot.name == "iMouse" || slot.name.rfind("iChannelResolution", 0) == 0) {
-      v = slot.type == Type::F32 ? Value::f(0.0f) : Value::i(0);
-    } else {
-      *unknown = slot.name;
-    }
-    values.push_back(v);
-  }
-  return values;
-}
-
-// Our reference interpreter's fragColor at every grid sample, in mesa_render's layout.
-std::vector<float> interpret_grid(const Program& program, const MesaSampling& s, std::string* unknown) {
-  std::vector<float> rgba(s.count() * 4);
-  const Output& color = program.outputs.at(0);
-  for (int j = 0; j < s.rows; ++j)
-    for (int i = 0; i < s.columns; ++i) {
-      std::vector<Value> inputs = shader_inputs(program, s, s.frag_coord(i, j), unknown);
-      std::vector<Value> values = interpret(program.graph, inputs);
-      for (size_t c = 0; c < 4; ++c)
-        rgba[(size_t(j) * s.columns + i) * 4 + c] = values[color.components.at(c)].as_f();
-    }
-  return rgba;
-}
 
 class Conformance : public testing::TestWithParam<std::string> {};
 
@@ -119,7 +51,7 @@ TEST_P(Conformance, InterpreterAgreesWithMesaAsWellAsSoftpipeDoes) {
       GTEST_SKIP() << "reads textures, which this test cannot load (the compiler has no image reader): "
                       "RenderConformance compares it through the renderer";
 
-  const MesaSampling grid = tools::takes_derivatives(*compiled.program) ? derivative_window() : conformance_grid();
+  const MesaSampling grid = tools::conformance_sampling(*compiled.program);
   MesaResult llvmpipe = tools::run_mesa_render(mesa_render_binary(), shader, "llvmpipe", grid);
   if (llvmpipe.status == MesaResult::Status::NoContext)
     GTEST_SKIP() << "Mesa cannot create an OSMesa GL 3.3 context with llvmpipe here: " << llvmpipe.log;
@@ -130,7 +62,7 @@ TEST_P(Conformance, InterpreterAgreesWithMesaAsWellAsSoftpipeDoes) {
   ASSERT_EQ(softpipe.status, MesaResult::Status::Ok) << softpipe.log;
 
   std::string unknown_input;
-  std::vector<float> ours = interpret_grid(*compiled.program, grid, &unknown_input);
+  std::vector<float> ours = tools::interpret_grid(*compiled.program, grid, &unknown_input);
   ASSERT_TRUE(unknown_input.empty()) << "input '" << unknown_input << "' has no value in this test";
 
   const double our_share = tools::share_within(ours.data(), llvmpipe.rgba.data(), grid.count(), kTolerance);
