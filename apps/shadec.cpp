@@ -13,6 +13,8 @@ constexpr const char* kUsage =
     "  check FILE...          compile and print diagnostics; exit 0 when clean\n"
     "  info FILE              graph statistics, loops, trace lengths (--graph, --dot, --manifest)\n"
     "  render FILE -o OUT.exr render colour, aux features and the trace to a multi-channel EXR\n"
+    "  simplify FILE -o OUT.glsl --budget F\n"
+    "                         a cheaper shader close to the original (loop cuts, fitted surrogates)\n"
     "run 'shadec <command> --help' for the options of a command\n";
 
 }  // namespace
@@ -26,6 +28,7 @@ int main(int argc, char** argv) {
   if (cmd == "check") return st::shadec_check(argc - 1, argv + 1);
   if (cmd == "info") return st::shadec_info(argc - 1, argv + 1);
   if (cmd == "render") return st::shadec_render(argc - 1, argv + 1);
+  if (cmd == "simplify") return st::shadec_simplify(argc - 1, argv + 1);
   std::fprintf(stderr, "shadec: unknown command '%s'\n%s", argv[1], kUsage);
   return 2;
 }

@@ -91,7 +91,20 @@ CompileResult compile_source(std::string_view raw_source, std::string_view file_
     }
     if (sink.error_count() == 0) {
       if (options.fp_mode == FpMode::Mesa) apply_mesa_fp_rules(program);
-      eliminate_dead_nodes(program);
+      if (options.keep_loop_values) {
+        // As an extra output for the one elimination, then gone: no tool sees it.
+        Output values{"loop values", {}, {}};
+        for (const LoopInfo& l : program.loops)
+          for (const CarriedValue& cv : l.carried) {
+            if (cv.before != kNoNode) values.components.push_back(cv.before);
+            values.components.insert(values.components.end(), cv.after.begin(), cv.after.end());
+          }
+        program.outputs.push_back(std::move(values));
+        eliminate_dead_nodes(program);
+        program.outputs.pop_back();
+      } else {
+        eliminate_dead_nodes(program);
+      }
       result.program = std::move(program);
     }
   } catch (const CompileAbort&) {

@@ -44,6 +44,10 @@ struct CompileOptions {
   // Floating-point semantics (compiler/fp_mode.h). Part of what a Program computes, so every
   // tool that compiles a shader (render, train, infer) carries it with its other options.
   FpMode fp_mode = FpMode::Strict;
+  // Keep every loop-carried value of every iteration, read or not (dead-node elimination
+  // drops those no output reads): shadec simplify cuts a loop short by reading the values
+  // after an earlier iteration. The Program then holds nodes no output needs.
+  bool keep_loop_values = false;
 };
 
 struct CompileResult {

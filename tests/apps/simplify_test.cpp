@@ -3,7 +3,11 @@
 // search end to end on a tiny shader.
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
 #include <bit>
+#include <filesystem>
+#include <fstream>
 #include <cmath>
 #include <random>
 #include <string>
@@ -15,7 +19,11 @@
 #include "apps/lib/simplify/surrogate_fit.h"
 #include "compiler/compile.h"
 #include "compiler/dce.h"
+#include "compiler/glsl_emit.h"
 #include "compiler/interpreter.h"
+#include "tests/tools/conformance_grid.h"
+#include "tests/tools/conformance_suite.h"
+#include "tests/tools/mesa_oracle.h"
 
 namespace st {
 namespace {
@@ -98,6 +106,40 @@ TEST(GraphEdit, ConstantAndPolynomialReplaceEveryRead) {
                                                      "fragColor = vec4(a, a * a, exp(a * 0.01), 1.0);")));
 }
 
+// What simplify writes is the edited graph: our compiler reads it back to the same bits, and
+// Mesa renders it as our interpreter evaluates the edited program.
+TEST(GraphEdit, EditedProgramRoundTripsThroughGlslAndRendersInMesa) {
+  const Program p = compile_body(octaves(6));
+  Replacement poly;
+  poly.kind = Replacement::Kind::Polynomial;
+  poly.node = p.outputs[0].components[1];
+  poly.polynomial.inputs = {uint32_t(p.find_input("fragCoord", 0))};
+  poly.polynomial.offset = {10};
+  poly.polynomial.scale = {0.25};
+  poly.polynomial.terms = Polynomial::all_terms(1, 2);
+  poly.polynomial.coefficients = {0.5, -0.125, 0.03125};
+  const std::vector<Edit> edits{truncate_loop(p, loop_groups(p)[0], 3), Edit{"p.x -> fit", {poly}, {}}};
+  const Program edited = apply_edits(p, edits);
+  const std::string text = emit_glsl(edited, {{"edited"}});
+  CompileResult back = compile_source(text, "emitted.glsl");
+  ASSERT_TRUE(back.ok()) << back.format_diagnostics();
+  EXPECT_EQ(colour_bits(*back.program), colour_bits(edited));
+
+  const std::filesystem::path file =
+      std::filesystem::temp_directory_path() / ("shadetrace_simplify_mesa_" + std::to_string(getpid()) + ".glsl");
+  std::ofstream(file) << text;
+  const tools::MesaSampling grid = tools::conformance_sampling(edited);
+  const tools::MesaResult mesa = tools::run_mesa_render(tools::mesa_render_binary(), file.string(), "llvmpipe", grid);
+  std::filesystem::remove(file);
+  if (mesa.status == tools::MesaResult::Status::NoContext) GTEST_SKIP() << "no Mesa context: " << mesa.log;
+  ASSERT_EQ(mesa.status, tools::MesaResult::Status::Ok) << mesa.log;
+  std::string unknown;
+  const std::vector<float> ours = tools::interpret_grid(edited, grid, &unknown);
+  ASSERT_TRUE(unknown.empty()) << unknown;
+  EXPECT_GE(tools::share_within(ours.data(), mesa.rgba.data(), grid.count(), tools::kConformanceTolerance),
+            tools::kConformanceBarWithoutSineHash);
+}
+
 TEST(GraphEdit, RefusesReplacementsItCannotPlace) {
   const Program p = compile_body(octaves(3));
   Edit bad{"forward", {{Replacement::Kind::Alias, 2, 0, {}, 5}}, {}};
@@ -161,6 +203,7 @@ TEST(Simplify, ReachesTheBudgetOnATinyShaderWithLittleError) {
   o.error_views = 2;
   o.fit_views = 1;
   o.timing_repeats = 1;
+  o.timing_width = 48;
   o.threads = 1;
   const SimplifyResult r = simplify(scene, o);
   ASSERT_TRUE(r.within_budget);

@@ -10,6 +10,7 @@
 
 #include "apps/lib/image/flip.h"
 #include "apps/lib/image/metrics.h"
+#include "apps/lib/load_shader.h"
 #include "apps/lib/render_request.h"
 #include "apps/lib/simplify/cost_model.h"
 #include "apps/lib/simplify/surrogate_fit.h"
@@ -34,9 +35,9 @@ std::string format(const char* fmt, double a, double b = 0, double c = 0) {
 // Frames of one camera split at the evaluation size, same jitter for every variant.
 class FrameSet {
  public:
-  FrameSet(const DenoiseScene& scene, const SimplifyOptions& options, const std::string& split, int count)
+  FrameSet(const DenoiseScene& scene, const SimplifyOptions& options, const std::string& split, int count, int width)
       : scene_(scene), options_(options), views_(scene.views(split, count, options.seed)) {
-    width_ = std::max(8, options.width);
+    width_ = std::max(8, width);
     height_ = std::max(8, int(std::lround(double(width_) * scene.settings.image_height / scene.settings.image_width)));
   }
   int pixels() const { return width_ * height_; }
@@ -155,14 +156,35 @@ SimplifyResult simplify(const DenoiseScene& scene, const SimplifyOptions& option
     if (options.log) options.log(line);
   };
   SimplifyResult result;
-  result.original = scene.program;
-  result.original.trace.clear();
-  eliminate_dead_nodes(result.original);
+  ShaderLoadOptions load;
+  load.compile.keep_loop_values = true;
+  result.original = load_shader(scene.shader_path, load).program;
   const Program& original = result.original;
   const double original_cost = estimated_cost(original);
-  const FrameSet fit_frames(scene, options, "train", options.fit_views);
-  const FrameSet error_frames(scene, options, "validation", options.error_views);
-  const auto reference = error_frames.colour(original);
+  const FrameSet fit_frames(scene, options, "train", options.fit_views, options.width);
+  const FrameSet error_frames(scene, options, "validation", options.error_views, options.width);
+  // Time is measured on one frame of the settings' size: the small error frames take too
+  // little time to tell variants apart from the noise of starting threads.
+  const FrameSet timing_frames(scene, options, "validation", 1,
+                               options.timing_width > 0 ? options.timing_width : scene.settings.image_width);
+  const auto reference = error_frames.colour(apply_edits(original, {}));
+  auto measure = [&](const Program& variant, VariantPoint& point) {
+    const auto frames = error_frames.colour(variant);
+    timing_frames.colour(variant, &point.seconds, options.timing_repeats);
+    point.mse = error_frames.mse(reference, frames);
+    point.flip = error_frames.flip(reference, frames);
+    Program live = variant;
+    eliminate_dead_nodes(live);
+    point.nodes = live.graph.size();
+    point.cost = estimated_cost(live);
+    point.cost_fraction = point.cost / original_cost;
+  };
+  result.budget = options.budget;
+  if (options.compared) {
+    const double fraction = estimated_cost(*options.compared) / original_cost;
+    if (options.use_compared_cost) result.budget = fraction;
+    log("simplify: the compared shader costs " + format("%.3f", fraction) + " of the original");
+  }
 
   // Sample what the fits need from the original: the candidate nodes, the loops' cut
   // values and the float inputs, on the fit cameras.
@@ -174,13 +196,13 @@ SimplifyResult simplify(const DenoiseScene& scene, const SimplifyOptions& option
   std::vector<std::pair<const LoopGroup*, int>> cuts;
   for (const LoopGroup& g : groups) {
     std::set<int> ks;
-    for (double f : {0.25, 0.5, 0.75}) ks.insert(std::clamp(int(std::lround(f * g.iterations)), 1, g.iterations - 1));
+    for (double f : {0.125, 0.25, 0.375, 0.5, 0.625, 0.75, 0.875}) ks.insert(std::clamp(int(std::lround(f * g.iterations)), 1, g.iterations - 1));
     if (g.iterations < 2) continue;
     for (int k : ks) {
       cuts.emplace_back(&g, k);
       for (const CarriedCut& c : carried_cuts(original, g, k))
         for (NodeId id : {c.final_value, c.kept_value, c.before})
-          if (original.graph[id].type == Type::F32 && original.graph[id].op != Op::Const) wanted.insert(id);
+          if (id != kNoNode && original.graph[id].type == Type::F32 && original.graph[id].op != Op::Const) wanted.insert(id);
     }
   }
   Samples samples;
@@ -204,7 +226,7 @@ SimplifyResult simplify(const DenoiseScene& scene, const SimplifyOptions& option
     bool any = false;
     for (const CarriedCut& c : cc) {
       float s = 1;
-      if (original.graph[c.final_value].type == Type::F32) {
+      if (original.graph[c.final_value].type == Type::F32 && c.before != kNoNode) {
         std::vector<double> b, kept, full;
         for (size_t i = 0; i < samples.count(); ++i) {
           const double vb = value(c.before, i), vk = value(c.kept_value, i), vf = value(c.final_value, i);
@@ -309,7 +331,7 @@ SimplifyResult simplify(const DenoiseScene& scene, const SimplifyOptions& option
     if (std::isfinite(r)) queue.push({r, i});
   }
   std::vector<char> dropped(result.candidates.size(), 0);
-  while (current.cost > options.budget * original_cost && !queue.empty()) {
+  while (current.cost > result.budget * original_cost && !queue.empty()) {
     const auto [stale, i] = queue.top();
     queue.pop();
     if (dropped[i]) continue;
@@ -322,26 +344,25 @@ SimplifyResult simplify(const DenoiseScene& scene, const SimplifyOptions& option
       queue.push({r, i});
       continue;
     }
-    taken = with;
     current = s;
-    // A cut supersedes the cuts of the same loop that keep as many iterations or more.
-    if (candidate_group[i] >= 0)
+    // A cut supersedes the cuts of the same loop that keep as many iterations or more: it
+    // rewires the same final values, so the earlier cut leaves the list.
+    if (candidate_group[i] >= 0) {
       for (size_t j = 0; j < result.candidates.size(); ++j)
         if (candidate_group[j] == candidate_group[i] && candidate_k[j] >= candidate_k[i]) dropped[j] = 1;
+      std::erase_if(with, [&](size_t j) { return j != i && candidate_group[j] == candidate_group[i]; });
+    }
+    taken = with;
     dropped[i] = 1;
     result.path.push_back(VariantPoint{taken, s.cost, s.cost / original_cost, s.mse});
-    log("simplify: step " + std::to_string(taken.size()) + ": " + result.candidates[i].label + format(" (cost %.3f, MSE %.3g)", s.cost / original_cost, s.mse));
+    log("simplify: step " + std::to_string(result.path.size() - 1) + ": " + result.candidates[i].label + format(" (cost %.3f, MSE %.3g)", s.cost / original_cost, s.mse));
   }
-  result.within_budget = current.cost <= options.budget * original_cost;
+  result.within_budget = current.cost <= result.budget * original_cost;
   result.chosen = result.path.size() - 1;
 
   // Measured time, ꟻLIP and size of every point.
-  for (VariantPoint& point : result.path) {
-    const Program variant = apply_edits(original, result.edits_of(point));
-    const auto frames = error_frames.colour(variant, &point.seconds, options.timing_repeats);
-    point.flip = error_frames.flip(reference, frames);
-    point.nodes = variant.graph.size();
-  }
+  for (VariantPoint& point : result.path) measure(apply_edits(original, result.edits_of(point)), point);
+  if (options.compared) measure(*options.compared, result.compared.emplace());
   return result;
 }
 

@@ -2,7 +2,7 @@
 // shader's graph (apps/lib/simplify/graph_edit.h) that trades estimated cost
 // (apps/lib/simplify/cost_model.h) for image error against the original.
 //
-// Candidates: cutting each loop to 1/4, 1/2 or 3/4 of its iterations (with and without a
+// Candidates: cutting each loop to 1/8, 2/8, ... 7/8 of its iterations (with and without a
 // fitted extrapolation of its final values), and, for the nodes whose exclusive subgraph
 // costs most, their mean as a constant and robust polynomial fits of degree 1 and 2 in the
 // per-pixel inputs they depend on (apps/lib/simplify/surrogate_fit.h). Fits use frames of
@@ -13,6 +13,7 @@
 #pragma once
 
 #include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -31,8 +32,13 @@ struct SimplifyOptions {
   int max_node_candidates = 24;
   int max_fit_samples = 4096;
   int timing_repeats = 3;   // renders per measured time (the median is kept)
+  int timing_width = 0;     // width of the one frame timed (0: the settings' image width)
   int threads = 0;
   std::function<void(const std::string&)> log;  // progress lines; may be empty
+  // Another simplification of the same shader (a hand-made one) to score on the same frames;
+  // its cost fraction becomes the budget when use_compared_cost is set.
+  const Program* compared = nullptr;
+  bool use_compared_cost = false;
 };
 
 struct VariantPoint {
@@ -41,7 +47,7 @@ struct VariantPoint {
   double cost_fraction = 1;   // of the original's
   double mse = 0;             // colour, clamped to [0, 1], against the original's frames
   double flip = 0;            // mean ꟻLIP against the original's frames
-  double seconds = 0;         // median time of rendering the error views
+  double seconds = 0;         // median time of rendering one frame (SimplifyOptions::timing_width)
   size_t nodes = 0;
 };
 
@@ -52,11 +58,14 @@ struct SimplifyResult {
   size_t chosen = 0;               // the first point within the budget (the last if none is)
   bool within_budget = false;
   int evaluations = 0;             // variants rendered by the search
+  std::optional<VariantPoint> compared;  // SimplifyOptions::compared, scored (edits empty)
+  double budget = 0;               // the cost fraction the search stopped at
 
   std::vector<Edit> edits_of(const VariantPoint& point) const;
 };
 
-// `scene.program` is the shader to simplify (its trace is ignored).
+// Compiles scene.shader_path again, keeping the loop values a cut reads (CompileOptions::
+// keep_loop_values); the scene gives the settings, cameras and renderer setup.
 SimplifyResult simplify(const DenoiseScene& scene, const SimplifyOptions& options);
 
 }  // namespace st
