@@ -484,19 +484,7 @@ size_t apply_mesa_fp_rules(Program& p) {
   for (NodeId id = 0; id < old.size(); ++id) map[id] = out.emit(id);
   out.set_guards();
   auto re = [&](NodeId id) { return id == kNoNode ? kNoNode : map[id]; };
-  for (Output& o : p.outputs)
-    for (NodeId& c : o.components) c = re(c);
-  for (LoopInfo& l : p.loops) {
-    for (NodeId& a : l.active) a = re(a);
-    for (CarriedValue& cv : l.carried) {
-      cv.before = re(cv.before);
-      for (NodeId& a : cv.after) a = re(a);
-    }
-  }
-  for (BlackBoxCall& call : p.blackbox_calls)
-    for (NodeId& r : call.returns) r = re(r);
-  for (NodeId& v : p.precise_values) v = re(v);
-  for (NodeId& t : p.trace) t = re(t);
+  for_each_held_id(p, [&](NodeId& id) { id = re(id); });
   p.graph = std::move(out.graph);
   return rewritten;
 }

@@ -216,6 +216,26 @@ struct Program {
   int find_input(std::string_view name, int component) const;  // -1 if absent
 };
 
+// Calls f(NodeId&) on every node id a Program holds outside its graph: output components,
+// loop masks and carried values, black-box returns, precise values and the trace. For the
+// passes that rebuild the graph under new numbers.
+template <typename F>
+void for_each_held_id(Program& p, F&& f) {
+  for (Output& o : p.outputs)
+    for (NodeId& c : o.components) f(c);
+  for (LoopInfo& l : p.loops) {
+    for (NodeId& a : l.active) f(a);
+    for (CarriedValue& cv : l.carried) {
+      f(cv.before);
+      for (NodeId& a : cv.after) f(a);
+    }
+  }
+  for (BlackBoxCall& b : p.blackbox_calls)
+    for (NodeId& r : b.returns) f(r);
+  for (NodeId& v : p.precise_values) f(v);
+  for (NodeId& t : p.trace) f(t);
+}
+
 // Hash-consing graph builder: an identical (op, type, args, imm) node is never created
 // twice; the first creation's location, name and loop context are kept.
 class GraphBuilder {

@@ -171,19 +171,8 @@ Program apply_edits(const Program& original, std::span<const Edit> edits) {
       l.active.resize(size_t(iterations));
       for (CarriedValue& cv : l.carried) cv.after.resize(std::min(cv.after.size(), size_t(iterations)));
     }
-  for (Output& o : p.outputs)
-    for (NodeId& c : o.components) c = re(c);
-  for (LoopInfo& l : p.loops) {
-    for (NodeId& a : l.active) a = re(a);
-    for (CarriedValue& cv : l.carried) {
-      cv.before = re(cv.before);
-      for (NodeId& a : cv.after) a = re(a);
-    }
-  }
-  for (BlackBoxCall& b : p.blackbox_calls)
-    for (NodeId& v : b.returns) v = re(v);
-  for (NodeId& v : p.precise_values) v = re(v);
   p.trace.clear();
+  for_each_held_id(p, [&](NodeId& id) { id = re(id); });
   eliminate_dead_nodes(p);
   return p;
 }

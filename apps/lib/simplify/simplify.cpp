@@ -319,10 +319,13 @@ SimplifyResult simplify(const DenoiseScene& scene, const SimplifyOptions& option
   };
   Scored current{original_cost, 0};
   result.path.push_back(VariantPoint{{}, original_cost, 1, 0});
-  // Error added per unit of cost saved; a candidate that saves nothing is dropped.
+  // Error added per unit of cost saved; a candidate that saves nothing is dropped. Savings
+  // past the budget count for nothing, so that of the edits that reach it the one that adds
+  // least error wins, not the one that overshoots most.
   auto ratio = [&](const Scored& s) {
     const double saved = current.cost - s.cost;
-    return saved <= 1e-9 * original_cost ? INFINITY : std::max(0.0, s.mse - current.mse) / saved;
+    const double needed = current.cost - result.budget * original_cost;
+    return saved <= 1e-9 * original_cost ? INFINITY : std::max(0.0, s.mse - current.mse) / std::min(saved, needed);
   };
   using Entry = std::pair<double, size_t>;
   std::priority_queue<Entry, std::vector<Entry>, std::greater<>> queue;
@@ -358,6 +361,39 @@ SimplifyResult simplify(const DenoiseScene& scene, const SimplifyOptions& option
     log("simplify: step " + std::to_string(result.path.size() - 1) + ": " + result.candidates[i].label + format(" (cost %.3f, MSE %.3g)", s.cost / original_cost, s.mse));
   }
   result.within_budget = current.cost <= result.budget * original_cost;
+
+  // Cuts come in eighths, so the one that reached the budget may cut more than the budget
+  // needs: give each plain cut back as many iterations as the budget allows (cost alone,
+  // which needs no render, finds how many), and keep that where it lowers the error.
+  auto cost_of = [&](const std::vector<size_t>& edits, const Edit& extra, size_t replace) {
+    std::vector<Edit> list;
+    for (size_t j : edits) list.push_back(j == replace ? extra : result.candidates[j]);
+    return estimated_cost(apply_edits(original, list));
+  };
+  for (size_t pos = 0; result.within_budget && pos < taken.size(); ++pos) {
+    const size_t i = taken[pos];
+    const int g = candidate_group[i];
+    if (g < 0 || result.candidates[i].label.find("extrapolated") != std::string::npos) continue;
+    const LoopGroup& group = groups[size_t(g)];
+    int lo = candidate_k[i], hi = group.iterations - 1;  // lo fits the budget; find the most that does
+    while (lo < hi) {
+      const int mid = (lo + hi + 1) / 2;
+      if (cost_of(taken, truncate_loop(original, group, mid), i) <= result.budget * original_cost) lo = mid;
+      else hi = mid - 1;
+    }
+    if (lo == candidate_k[i]) continue;
+    result.candidates.push_back(truncate_loop(original, group, lo));
+    candidate_group.push_back(g);
+    candidate_k.push_back(lo);
+    std::vector<size_t> with = taken;
+    with[pos] = result.candidates.size() - 1;
+    const Scored s = score(with);
+    if (s.mse >= current.mse) continue;
+    taken = with;
+    current = s;
+    result.path.push_back(VariantPoint{taken, s.cost, s.cost / original_cost, s.mse});
+    log("simplify: refined: " + result.candidates.back().label + format(" (cost %.3f, MSE %.3g)", s.cost / original_cost, s.mse));
+  }
   result.chosen = result.path.size() - 1;
 
   // Measured time, ꟻLIP and size of every point.

@@ -9,7 +9,9 @@
 // the settings' "train" cameras; errors, frames of its "validation" cameras, rendered at a
 // reduced size with the same jitter as the original so that only the edit's error remains.
 // The search is lazy greedy: each step takes the candidate that adds least error per unit
-// of cost saved, re-scoring a candidate in the current variant before taking it.
+// of cost saved (savings past the budget count for nothing), re-scoring a candidate in the
+// current variant before taking it; then each loop cut taken gives back the iterations the
+// budget leaves room for, where that lowers the error.
 #pragma once
 
 #include <functional>
@@ -54,7 +56,7 @@ struct VariantPoint {
 struct SimplifyResult {
   Program original;                // the shader as the edits see it (dead nodes dropped)
   std::vector<Edit> candidates;
-  std::vector<VariantPoint> path;  // path[0] is the original; each next point adds one edit
+  std::vector<VariantPoint> path;  // path[0] is the original; each next point adds or refines one edit
   size_t chosen = 0;               // the first point within the budget (the last if none is)
   bool within_budget = false;
   int evaluations = 0;             // variants rendered by the search
