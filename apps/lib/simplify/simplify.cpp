@@ -1,5 +1,6 @@
 #include "apps/lib/simplify/simplify.h"
 
+#include <bit>
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -54,17 +55,13 @@ class FrameSet {
     return r;
   }
   // Colour of every view, clamped to [0, 1] (what a display and ꟻLIP see).
-  std::vector<std::vector<float>> colour(const Program& program, double* seconds = nullptr, int repeats = 1) const {
+  // `seconds`: the time of rendering them, the renderer's set-up not included.
+  std::vector<std::vector<float>> colour(const Program& program, double* seconds = nullptr) const {
     const Renderer renderer(program, scene_.settings.scene);
     std::vector<std::vector<float>> out(views_.size());
-    std::vector<double> times;
-    for (int rep = 0; rep < std::max(1, repeats); ++rep) {
-      const auto start = std::chrono::steady_clock::now();
-      for (size_t v = 0; v < views_.size(); ++v) out[v] = renderer.render(request(v, false)).color;
-      times.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
-    }
-    std::sort(times.begin(), times.end());
-    if (seconds) *seconds = times[times.size() / 2];
+    const auto start = std::chrono::steady_clock::now();
+    for (size_t v = 0; v < views_.size(); ++v) out[v] = renderer.render(request(v, false)).color;
+    if (seconds) *seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     for (auto& c : out)
       for (float& x : c) x = std::isfinite(x) ? std::clamp(x, 0.0f, 1.0f) : 0.0f;
     return out;
@@ -145,110 +142,95 @@ std::vector<NodeId> node_candidates(const Program& p, size_t limit) {
   return chosen;
 }
 
-struct Scored {
-  double cost = 0, mse = 0;
+// The candidate edits (SimplifyResult::candidates) with, for each, the loop group it cuts
+// (-1: a value edit) and how many iterations that cut keeps.
+struct Candidates {
+  std::vector<Edit>& edits;
+  std::vector<int> group, kept;
+
+  void add(Edit e, int g = -1, int k = 0) {
+    edits.push_back(std::move(e));
+    group.push_back(g);
+    kept.push_back(k);
+  }
 };
 
-}  // namespace
-
-SimplifyResult simplify(const DenoiseScene& scene, const SimplifyOptions& options) {
-  auto log = [&](const std::string& line) {
-    if (options.log) options.log(line);
-  };
-  SimplifyResult result;
-  ShaderLoadOptions load;
-  load.compile.keep_loop_values = true;
-  result.original = load_shader(scene.shader_path, load).program;
-  const Program& original = result.original;
-  const double original_cost = estimated_cost(original);
-  const FrameSet fit_frames(scene, options, "train", options.fit_views, options.width);
-  const FrameSet error_frames(scene, options, "validation", options.error_views, options.width);
-  // Time is measured on one frame of the settings' size: the small error frames take too
-  // little time to tell variants apart from the noise of starting threads.
-  const FrameSet timing_frames(scene, options, "validation", 1,
-                               options.timing_width > 0 ? options.timing_width : scene.settings.image_width);
-  const auto reference = error_frames.colour(apply_edits(original, {}));
-  auto measure = [&](const Program& variant, VariantPoint& point) {
-    const auto frames = error_frames.colour(variant);
-    timing_frames.colour(variant, &point.seconds, options.timing_repeats);
-    point.mse = error_frames.mse(reference, frames);
-    point.flip = error_frames.flip(reference, frames);
-    Program live = variant;
-    eliminate_dead_nodes(live);
-    point.nodes = live.graph.size();
-    point.cost = estimated_cost(live);
-    point.cost_fraction = point.cost / original_cost;
-  };
-  result.budget = options.budget;
-  if (options.compared) {
-    const double fraction = estimated_cost(*options.compared) / original_cost;
-    if (options.use_compared_cost) result.budget = fraction;
-    log("simplify: the compared shader costs " + format("%.3f", fraction) + " of the original");
+// Every loop group cut to 1/8, 2/8, ... 7/8 of its iterations: (group index, iterations kept).
+std::vector<std::pair<size_t, int>> cut_points(const std::vector<LoopGroup>& groups) {
+  std::vector<std::pair<size_t, int>> cuts;
+  for (size_t g = 0; g < groups.size(); ++g) {
+    if (groups[g].iterations < 2) continue;
+    std::set<int> ks;
+    for (int eighth = 1; eighth < 8; ++eighth)
+      ks.insert(std::clamp(int(std::lround(eighth * groups[g].iterations / 8.0)), 1, groups[g].iterations - 1));
+    for (int k : ks) cuts.emplace_back(g, k);
   }
+  return cuts;
+}
 
-  // Sample what the fits need from the original: the candidate nodes, the loops' cut
-  // values and the float inputs, on the fit cameras.
-  const std::vector<NodeId> nodes = node_candidates(original, size_t(options.max_node_candidates));
-  const std::vector<LoopGroup> groups = loop_groups(original);
+// The values the fits need, from the original on the fit cameras: the candidate nodes, the
+// values each cut reads and rewires, and the float inputs.
+Samples sample_original(const Program& original, const FrameSet& frames, const std::vector<NodeId>& nodes,
+                        const std::vector<LoopGroup>& groups, const std::vector<std::pair<size_t, int>>& cuts,
+                        int max_samples) {
   std::set<NodeId> wanted(nodes.begin(), nodes.end());
   for (NodeId id = 0; id < original.graph.size(); ++id)
     if (original.graph[id].op == Op::Input && original.inputs[original.graph[id].imm].type == Type::F32) wanted.insert(id);
-  std::vector<std::pair<const LoopGroup*, int>> cuts;
-  for (const LoopGroup& g : groups) {
-    std::set<int> ks;
-    for (double f : {0.125, 0.25, 0.375, 0.5, 0.625, 0.75, 0.875}) ks.insert(std::clamp(int(std::lround(f * g.iterations)), 1, g.iterations - 1));
-    if (g.iterations < 2) continue;
-    for (int k : ks) {
-      cuts.emplace_back(&g, k);
-      for (const CarriedCut& c : carried_cuts(original, g, k))
-        for (NodeId id : {c.final_value, c.kept_value, c.before})
-          if (id != kNoNode && original.graph[id].type == Type::F32 && original.graph[id].op != Op::Const) wanted.insert(id);
-    }
-  }
+  for (const auto& [g, k] : cuts)
+    for (const CarriedCut& c : carried_cuts(original, groups[g], k))
+      for (NodeId id : {c.final_value, c.kept_value, c.before})
+        if (id != kNoNode && original.graph[id].type == Type::F32 && original.graph[id].op != Op::Const) wanted.insert(id);
   Samples samples;
   samples.nodes.assign(wanted.begin(), wanted.end());
   for (size_t i = 0; i < samples.nodes.size(); ++i) samples.plane[samples.nodes[i]] = i;
-  samples.pixels = fit_frames.pixels();
-  samples.planes = fit_frames.values(original, samples.nodes);
-  const size_t total = fit_frames.views() * size_t(samples.pixels);
-  const size_t count = std::min(total, size_t(std::max(16, options.max_fit_samples)));
+  samples.pixels = frames.pixels();
+  samples.planes = frames.values(original, samples.nodes);
+  const size_t total = frames.views() * size_t(samples.pixels);
+  const size_t count = std::min(total, size_t(std::max(16, max_samples)));
   for (size_t i = 0; i < count; ++i) samples.picks.push_back(i * total / count);
-  auto value = [&](NodeId id, size_t s) {
-    return original.graph[id].op == Op::Const ? double(std::bit_cast<float>(original.graph[id].imm)) : samples.at(id, s);
-  };
+  return samples;
+}
 
-  std::vector<int> candidate_group;  // loop group of each candidate (-1: a node edit)
-  std::vector<int> candidate_k;
-  for (const auto& [group, k] : cuts) {
-    result.candidates.push_back(truncate_loop(original, *group, k));
-    const std::vector<CarriedCut> cc = carried_cuts(original, *group, k);
+double sample_value(const Program& p, const Samples& samples, NodeId id, size_t s) {
+  return p.graph[id].op == Op::Const ? double(std::bit_cast<float>(p.graph[id].imm)) : samples.at(id, s);
+}
+
+// Each cut plainly, and with a fitted extrapolation of every float value it rewires where
+// one differs from no correction.
+void add_loop_cuts(const Program& original, const std::vector<LoopGroup>& groups,
+                   const std::vector<std::pair<size_t, int>>& cuts, const Samples& samples, Candidates& out) {
+  for (const auto& [g, k] : cuts) {
+    out.add(truncate_loop(original, groups[g], k), int(g), k);
     std::vector<float> scales;
     bool any = false;
-    for (const CarriedCut& c : cc) {
-      float s = 1;
+    for (const CarriedCut& c : carried_cuts(original, groups[g], k)) {
+      float scale = 1;
       if (original.graph[c.final_value].type == Type::F32 && c.before != kNoNode) {
-        std::vector<double> b, kept, full;
+        std::vector<double> before, kept, full;
         for (size_t i = 0; i < samples.count(); ++i) {
-          const double vb = value(c.before, i), vk = value(c.kept_value, i), vf = value(c.final_value, i);
-          if (std::isfinite(vb) && std::isfinite(vk) && std::isfinite(vf)) b.push_back(vb), kept.push_back(vk), full.push_back(vf);
+          const double b = sample_value(original, samples, c.before, i);
+          const double v = sample_value(original, samples, c.kept_value, i);
+          const double f = sample_value(original, samples, c.final_value, i);
+          if (std::isfinite(b) && std::isfinite(v) && std::isfinite(f)) before.push_back(b), kept.push_back(v), full.push_back(f);
         }
-        if (b.size() >= 16) s = float(fit_extrapolation(b, kept, full));
+        if (before.size() >= 16) scale = float(fit_extrapolation(before, kept, full));
       }
-      any |= s != 1;
-      scales.push_back(s);
+      any |= scale != 1;
+      scales.push_back(scale);
     }
-    for (int twice = 0; twice < (any ? 2 : 1); ++twice) {
-      candidate_group.push_back(int(group - groups.data()));
-      candidate_k.push_back(k);
-    }
-    if (any) result.candidates.push_back(truncate_loop(original, *group, k, scales));
+    if (any) out.add(truncate_loop(original, groups[g], k, scales), int(g), k);
   }
+}
+
+// For each candidate node: its mean as a constant, and fits of degree 1 and 2 in the inputs
+// it depends on that vary (per-pixel ones first, then uniforms such as time; four at most).
+void add_value_edits(const Program& original, const std::vector<NodeId>& nodes, const Samples& samples, Candidates& out) {
   const std::vector<uint64_t> deps = input_dependencies(original);
   for (NodeId id : nodes) {
     const Node& node = original.graph[id];
     const std::string where = "line " + std::to_string(node.loc.line) +
                               (node.name ? " '" + original.graph.name_of(id) + "'" : std::string());
-    std::vector<double> y;
+    auto value = [&](NodeId n, size_t i) { return sample_value(original, samples, n, i); };
     std::vector<size_t> finite;
     for (size_t i = 0; i < samples.count(); ++i)
       if (std::isfinite(value(id, i))) finite.push_back(i);
@@ -256,15 +238,9 @@ SimplifyResult simplify(const DenoiseScene& scene, const SimplifyOptions& option
     double mean = 0;
     for (size_t i : finite) mean += value(id, i);
     mean /= double(finite.size());
-    Edit constant;
-    constant.label = "value at " + where + " -> constant " + format("%.6g", mean);
-    constant.replacements.push_back({Replacement::Kind::Constant, id, float(mean)});
-    result.candidates.push_back(constant);
-    candidate_group.push_back(-1);
-    candidate_k.push_back(0);
+    out.add(Edit{"value at " + where + " -> constant " + format("%.6g", mean),
+                 {{Replacement::Kind::Constant, id, float(mean)}}, {}});
 
-    // Inputs: per-pixel ones first, then uniforms that vary between frames (time), at most
-    // four, those that vary at all.
     std::vector<uint32_t> inputs;
     std::vector<NodeId> input_nodes;
     for (int pass = 0; pass < 2; ++pass)
@@ -280,125 +256,226 @@ SimplifyResult simplify(const DenoiseScene& scene, const SimplifyOptions& option
         input_nodes.push_back(in);
       }
     if (inputs.empty()) continue;
-    std::vector<double> x;
+    std::vector<double> x, y;
     for (size_t i : finite) {
       y.push_back(value(id, i));
       for (NodeId in : input_nodes) x.push_back(value(in, i));
     }
+    std::string variables;
+    for (uint32_t slot : inputs) {
+      const InputSlot& in = original.inputs[slot];
+      variables += " " + in.name + (in.kind == InputKind::Uniform && in.component == 0 ? "" : "." + std::string(1, "xyzw"[in.component & 3]));
+    }
     for (int degree : {1, 2}) {
+      if (Polynomial::all_terms(inputs.size(), degree).size() * 4 > y.size()) continue;
       FitOptions fit;
       fit.degree = degree;
-      if (Polynomial::all_terms(inputs.size(), degree).size() * 4 > y.size()) continue;
-      FitResult r = fit_polynomial(x, y, inputs, fit);
-      Edit surrogate;
-      surrogate.label = "value at " + where + " -> degree-" + std::to_string(degree) + " fit in";
-      for (uint32_t slot : inputs)
-        surrogate.label += " " + original.inputs[slot].name +
-                           (original.inputs[slot].name == "iTime" ? "" : "." + std::string(1, "xyzw"[original.inputs[slot].component & 3]));
-      Replacement rep;
-      rep.kind = Replacement::Kind::Polynomial;
-      rep.node = id;
-      rep.polynomial = std::move(r.polynomial);
-      surrogate.replacements.push_back(std::move(rep));
-      result.candidates.push_back(std::move(surrogate));
-      candidate_group.push_back(-1);
-      candidate_k.push_back(0);
+      Replacement r;
+      r.kind = Replacement::Kind::Polynomial;
+      r.node = id;
+      r.polynomial = fit_polynomial(x, y, inputs, fit).polynomial;
+      out.add(Edit{"value at " + where + " -> degree-" + std::to_string(degree) + " fit in" + variables, {std::move(r)}, {}});
     }
   }
-  log("simplify: " + std::to_string(result.candidates.size()) + " candidate edits (" + std::to_string(cuts.size()) +
-      " loop cuts, " + std::to_string(nodes.size()) + " values); estimated cost " + format("%.0f", original_cost));
+}
 
-  // The search.
-  std::vector<size_t> taken;
-  auto score = [&](const std::vector<size_t>& edits) {
-    std::vector<Edit> list;
-    for (size_t i : edits) list.push_back(result.candidates[i]);
-    const Program variant = apply_edits(original, list);
-    ++result.evaluations;
-    return Scored{estimated_cost(variant), error_frames.mse(reference, error_frames.colour(variant))};
-  };
-  Scored current{original_cost, 0};
-  result.path.push_back(VariantPoint{{}, original_cost, 1, 0});
-  // Error added per unit of cost saved; a candidate that saves nothing is dropped. Savings
-  // past the budget count for nothing, so that of the edits that reach it the one that adds
-  // least error wins, not the one that overshoots most.
-  auto ratio = [&](const Scored& s) {
-    const double saved = current.cost - s.cost;
-    const double needed = current.cost - result.budget * original_cost;
-    return saved <= 1e-9 * original_cost ? INFINITY : std::max(0.0, s.mse - current.mse) / std::min(saved, needed);
-  };
-  using Entry = std::pair<double, size_t>;
-  std::priority_queue<Entry, std::vector<Entry>, std::greater<>> queue;
-  for (size_t i = 0; i < result.candidates.size(); ++i) {
-    const double r = ratio(score({i}));
-    if (std::isfinite(r)) queue.push({r, i});
+struct Scored {
+  double cost = 0, mse = 0;
+};
+
+// The greedy search over the candidates, then the refinement of its cuts.
+class GreedySearch {
+ public:
+  GreedySearch(const Program& original, const std::vector<LoopGroup>& groups, Candidates& candidates,
+               const FrameSet& frames, const std::vector<std::vector<float>>& reference, SimplifyResult& result,
+               const std::function<void(const std::string&)>& log)
+      : original_(original), groups_(groups), candidates_(candidates), frames_(frames), reference_(reference),
+        result_(result), log_(log), original_cost_(estimated_cost(original)), current_{original_cost_, 0} {
+    result_.path.push_back(VariantPoint{{}, original_cost_, 1, 0});
   }
-  std::vector<char> dropped(result.candidates.size(), 0);
-  while (current.cost > result.budget * original_cost && !queue.empty()) {
-    const auto [stale, i] = queue.top();
-    queue.pop();
-    if (dropped[i]) continue;
-    std::vector<size_t> with = taken;
-    with.push_back(i);
-    const Scored s = score(with);
-    const double r = ratio(s);
-    if (!std::isfinite(r)) continue;
-    if (!queue.empty() && r > queue.top().first) {
-      queue.push({r, i});
-      continue;
+
+  void run() {
+    using Entry = std::pair<double, size_t>;
+    std::priority_queue<Entry, std::vector<Entry>, std::greater<>> queue;
+    for (size_t i = 0; i < candidates_.edits.size(); ++i) {
+      const double r = ratio(score({i}));
+      if (std::isfinite(r)) queue.push({r, i});
     }
-    current = s;
-    // A cut supersedes the cuts of the same loop that keep as many iterations or more: it
-    // rewires the same final values, so the earlier cut leaves the list.
-    if (candidate_group[i] >= 0) {
-      for (size_t j = 0; j < result.candidates.size(); ++j)
-        if (candidate_group[j] == candidate_group[i] && candidate_k[j] >= candidate_k[i]) dropped[j] = 1;
-      std::erase_if(with, [&](size_t j) { return j != i && candidate_group[j] == candidate_group[i]; });
+    std::vector<char> dropped(candidates_.edits.size(), 0);
+    while (!within_budget() && !queue.empty()) {
+      const auto [stale, i] = queue.top();
+      queue.pop();
+      if (dropped[i]) continue;
+      std::vector<size_t> with = taken_;
+      with.push_back(i);
+      const Scored s = score(with);
+      const double r = ratio(s);
+      if (!std::isfinite(r)) continue;
+      if (!queue.empty() && r > queue.top().first) {  // no longer the best: back in line
+        queue.push({r, i});
+        continue;
+      }
+      // A cut supersedes the cuts of the same loop that keep as many iterations or more: it
+      // rewires the same final values, so the earlier cut leaves the list.
+      const int g = candidates_.group[i];
+      if (g >= 0) {
+        for (size_t j = 0; j < candidates_.edits.size(); ++j)
+          if (candidates_.group[j] == g && candidates_.kept[j] >= candidates_.kept[i]) dropped[j] = 1;
+        std::erase_if(with, [&](size_t j) { return j != i && candidates_.group[j] == g; });
+      }
+      dropped[i] = 1;
+      take(with, s, i, "step " + std::to_string(result_.path.size()));
     }
-    taken = with;
-    dropped[i] = 1;
-    result.path.push_back(VariantPoint{taken, s.cost, s.cost / original_cost, s.mse});
-    log("simplify: step " + std::to_string(result.path.size() - 1) + ": " + result.candidates[i].label + format(" (cost %.3f, MSE %.3g)", s.cost / original_cost, s.mse));
   }
-  result.within_budget = current.cost <= result.budget * original_cost;
 
   // Cuts come in eighths, so the one that reached the budget may cut more than the budget
   // needs: give each plain cut back as many iterations as the budget allows (cost alone,
   // which needs no render, finds how many), and keep that where it lowers the error.
-  auto cost_of = [&](const std::vector<size_t>& edits, const Edit& extra, size_t replace) {
-    std::vector<Edit> list;
-    for (size_t j : edits) list.push_back(j == replace ? extra : result.candidates[j]);
-    return estimated_cost(apply_edits(original, list));
-  };
-  for (size_t pos = 0; result.within_budget && pos < taken.size(); ++pos) {
-    const size_t i = taken[pos];
-    const int g = candidate_group[i];
-    if (g < 0 || result.candidates[i].label.find("extrapolated") != std::string::npos) continue;
-    const LoopGroup& group = groups[size_t(g)];
-    int lo = candidate_k[i], hi = group.iterations - 1;  // lo fits the budget; find the most that does
-    while (lo < hi) {
-      const int mid = (lo + hi + 1) / 2;
-      if (cost_of(taken, truncate_loop(original, group, mid), i) <= result.budget * original_cost) lo = mid;
-      else hi = mid - 1;
+  void refine() {
+    for (size_t pos = 0; within_budget() && pos < taken_.size(); ++pos) {
+      const size_t i = taken_[pos];
+      const int g = candidates_.group[i];
+      if (g < 0 || candidates_.edits[i].label.find("extrapolated") != std::string::npos) continue;
+      const LoopGroup& group = groups_[size_t(g)];
+      auto with_cut = [&](int k) {
+        std::vector<Edit> list = result_.edits_of(VariantPoint{taken_});
+        list[pos] = truncate_loop(original_, group, k);
+        return estimated_cost(apply_edits(original_, list));
+      };
+      int lo = candidates_.kept[i], hi = group.iterations - 1;  // lo fits the budget; the most that does?
+      while (lo < hi) {
+        const int mid = (lo + hi + 1) / 2;
+        if (with_cut(mid) <= budget_cost()) lo = mid;
+        else hi = mid - 1;
+      }
+      if (lo == candidates_.kept[i]) continue;
+      candidates_.add(truncate_loop(original_, group, lo), g, lo);
+      std::vector<size_t> with = taken_;
+      with[pos] = candidates_.edits.size() - 1;
+      const Scored s = score(with);
+      if (s.mse < current_.mse) take(with, s, with[pos], "refined");
     }
-    if (lo == candidate_k[i]) continue;
-    result.candidates.push_back(truncate_loop(original, group, lo));
-    candidate_group.push_back(g);
-    candidate_k.push_back(lo);
-    std::vector<size_t> with = taken;
-    with[pos] = result.candidates.size() - 1;
-    const Scored s = score(with);
-    if (s.mse >= current.mse) continue;
-    taken = with;
-    current = s;
-    result.path.push_back(VariantPoint{taken, s.cost, s.cost / original_cost, s.mse});
-    log("simplify: refined: " + result.candidates.back().label + format(" (cost %.3f, MSE %.3g)", s.cost / original_cost, s.mse));
   }
+
+  bool within_budget() const { return current_.cost <= budget_cost(); }
+
+ private:
+  double budget_cost() const { return result_.budget * original_cost_; }
+
+  Scored score(const std::vector<size_t>& edits) {
+    std::vector<Edit> list;
+    for (size_t i : edits) list.push_back(candidates_.edits[i]);
+    const Program variant = apply_edits(original_, list);
+    ++result_.evaluations;
+    return Scored{estimated_cost(variant), frames_.mse(reference_, frames_.colour(variant))};
+  }
+
+  // Error added per unit of cost saved; a candidate that saves nothing is dropped. Savings
+  // past the budget count for nothing, so that of the edits that reach it the one that adds
+  // least error wins, not the one that overshoots most.
+  double ratio(const Scored& s) const {
+    const double saved = current_.cost - s.cost;
+    if (saved <= 1e-9 * original_cost_) return INFINITY;
+    return std::max(0.0, s.mse - current_.mse) / std::min(saved, current_.cost - budget_cost());
+  }
+
+  // `edit`: the candidate just taken, for the progress line.
+  void take(const std::vector<size_t>& edits, const Scored& s, size_t edit, const std::string& what) {
+    taken_ = edits;
+    current_ = s;
+    result_.path.push_back(VariantPoint{taken_, s.cost, s.cost / original_cost_, s.mse});
+    if (log_)
+      log_("simplify: " + what + ": " + candidates_.edits[edit].label +
+           format(" (cost %.3f, MSE %.3g)", s.cost / original_cost_, s.mse));
+  }
+
+  const Program& original_;
+  const std::vector<LoopGroup>& groups_;
+  Candidates& candidates_;
+  const FrameSet& frames_;
+  const std::vector<std::vector<float>>& reference_;
+  SimplifyResult& result_;
+  const std::function<void(const std::string&)>& log_;
+  double original_cost_;
+  Scored current_;
+  std::vector<size_t> taken_;
+};
+
+}  // namespace
+
+SimplifyResult simplify(const DenoiseScene& scene, const SimplifyOptions& options) {
+  SimplifyResult result;
+  ShaderLoadOptions load;
+  load.compile.keep_loop_values = true;
+  result.original = load_shader(scene.shader_path, load).program;
+  const Program& original = result.original;
+  const double original_cost = estimated_cost(original);
+  const FrameSet fit_frames(scene, options, "train", options.fit_views, options.width);
+  const FrameSet error_frames(scene, options, "validation", options.error_views, options.width);
+  // Time is measured on one frame of the settings' size: the small error frames take too
+  // little time to tell variants apart from the noise of starting threads.
+  const FrameSet timing_frames(scene, options, "validation", 1,
+                               options.timing_width > 0 ? options.timing_width : scene.settings.image_width);
+  const auto reference = error_frames.colour(apply_edits(original, {}));
+  result.budget = options.budget;
+  if (options.compared) {
+    const double fraction = estimated_cost(*options.compared) / original_cost;
+    if (options.use_compared_cost) result.budget = fraction;
+    if (options.log) options.log("simplify: the compared shader costs " + format("%.3f", fraction) + " of the original");
+  }
+
+  const std::vector<NodeId> nodes = node_candidates(original, size_t(options.max_node_candidates));
+  const std::vector<LoopGroup> groups = loop_groups(original);
+  const std::vector<std::pair<size_t, int>> cuts = cut_points(groups);
+  const Samples samples = sample_original(original, fit_frames, nodes, groups, cuts, options.max_fit_samples);
+  Candidates candidates{result.candidates, {}, {}};
+  add_loop_cuts(original, groups, cuts, samples, candidates);
+  add_value_edits(original, nodes, samples, candidates);
+  if (options.log)
+    options.log("simplify: " + std::to_string(result.candidates.size()) + " candidate edits (" +
+                std::to_string(cuts.size()) + " loop cuts, " + std::to_string(nodes.size()) +
+                " values); estimated cost " + format("%.0f", original_cost));
+
+  GreedySearch search(original, groups, candidates, error_frames, reference, result, options.log);
+  search.run();
+  result.within_budget = search.within_budget();
+  search.refine();
   result.chosen = result.path.size() - 1;
 
-  // Measured time, ꟻLIP and size of every point.
-  for (VariantPoint& point : result.path) measure(apply_edits(original, result.edits_of(point)), point);
-  if (options.compared) measure(*options.compared, result.compared.emplace());
+  // ꟻLIP and size of every point and of the compared shader, then their times in
+  // interleaved rounds (so that a slow moment of the machine slows all of them alike).
+  std::vector<Program> variants;
+  std::vector<VariantPoint*> points;
+  for (VariantPoint& point : result.path) {
+    variants.push_back(apply_edits(original, result.edits_of(point)));
+    points.push_back(&point);
+  }
+  if (options.compared) {
+    variants.push_back(*options.compared);
+    points.push_back(&result.compared.emplace());
+  }
+  for (size_t v = 0; v < variants.size(); ++v) {
+    VariantPoint& point = *points[v];
+    const auto frames = error_frames.colour(variants[v]);
+    point.mse = error_frames.mse(reference, frames);
+    point.flip = error_frames.flip(reference, frames);
+    Program live = variants[v];
+    eliminate_dead_nodes(live);
+    point.nodes = live.graph.size();
+    point.cost = estimated_cost(live);
+    point.cost_fraction = point.cost / original_cost;
+  }
+  std::vector<std::vector<double>> times(variants.size());
+  for (int round = 0; round < std::max(1, options.timing_repeats); ++round)
+    for (size_t v = 0; v < variants.size(); ++v) {
+      double seconds = 0;
+      timing_frames.colour(variants[v], &seconds);
+      times[v].push_back(seconds);
+    }
+  for (size_t v = 0; v < variants.size(); ++v) {
+    std::sort(times[v].begin(), times[v].end());
+    points[v]->seconds = times[v][times[v].size() / 2];
+  }
   return result;
 }
 

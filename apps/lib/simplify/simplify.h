@@ -33,7 +33,7 @@ struct SimplifyOptions {
   uint64_t seed = 1;
   int max_node_candidates = 24;
   int max_fit_samples = 4096;
-  int timing_repeats = 3;   // renders per measured time (the median is kept)
+  int timing_repeats = 3;   // rounds of timing every point (the median is kept)
   int timing_width = 0;     // width of the one frame timed (0: the settings' image width)
   int threads = 0;
   std::function<void(const std::string&)> log;  // progress lines; may be empty
