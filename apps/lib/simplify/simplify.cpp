@@ -1,7 +1,7 @@
 #include "apps/lib/simplify/simplify.h"
 
-#include <bit>
 #include <algorithm>
+#include <bit>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
