@@ -28,7 +28,11 @@ int main(int argc, char** argv) {
   std::optional<double> lr, uniform_tiles;
   long seed = -1, data_seed = -1, stop_after_steps = -1;
   app.add_option("--shader", shader, "the shader, shaders/X.glsl (settings: shaders/X.json)")->required()->check(CLI::ExistingFile);
-  app.add_option("--task", task, "what to learn")->check(CLI::IsMember({"denoise"}));
+  app.add_option("--task", task,
+                 "what to learn: denoise (1 spp -> many), simplified (the settings' simplified variant -> the full "
+                 "shader, paper 5.2)")
+      ->check(CLI::IsMember({"denoise", "simplified"}))
+      ->capture_default_str();
   app.add_option("--features", features, "network input")->check(CLI::IsMember({"trace", "rgbx", "rgb"}));
   app.add_option("--preset", preset, "protocol (apps/lib/learn/denoise_config.h): quick (minutes), cpu (about an hour), paper")
       ->check(CLI::IsMember({"quick", "cpu", "paper"}));
@@ -87,6 +91,7 @@ int main(int argc, char** argv) {
       throw st::UsageError("--uniform-tiles must be between 0 and 1");
     st::DenoiseConfig config = st::preset_config(preset);
     config.shader = shader;
+    config.task = task;
     config.features = st::parse_feature_set(features);
     if (epochs) config.epochs = epochs;
     if (images) {

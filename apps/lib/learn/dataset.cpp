@@ -60,7 +60,7 @@ std::vector<TileSpec> select_split(const DenoiseScene& scene, const DenoiseConfi
     r.seed = derive_seed(config.data_seed, "candidate/" + split, i);
     r.trace = false;
     r.jitter_channels = false;
-    const Frame frame = scene.renderer->render(r);
+    const Frame frame = scene.reference_renderer().render(r);  // tiles where the target has detail
     const RgbView image{frame.color, frame.width, frame.height};
     const SaliencyMap saliency = spectral_residual_saliency(image);
     for (int ty = 0; ty < rows; ++ty)
@@ -138,7 +138,7 @@ DenoiseDataset::DenoiseDataset(const DenoiseScene& scene, const DenoiseConfig& c
 
 ReferenceKey DenoiseDataset::key(const TileSpec& tile, bool validation, size_t index) const {
   ReferenceKey k;
-  k.scene_hash = scene_.scene_hash;
+  k.scene_hash = scene_.target_hash;
   k.camera = tile.view.camera;
   k.time = tile.view.time;
   k.image_width = scene_.settings.image_width;
@@ -160,7 +160,7 @@ void DenoiseDataset::prepare_references(std::ostream* log, const Ranks& ranks) {
       for (size_t i = 0; i < list.size(); ++i) {
         if (!ranks.owns(i)) continue;
         bool rendered = false;
-        cache_.get(key(list[i], validation, i), *scene_.renderer, threads_, &rendered);
+        cache_.get(key(list[i], validation, i), scene_.reference_renderer(), threads_, &rendered);
         progress(log,
                  std::string("  ") + (validation ? "validation" : "train") + " references of rank 0: tile " +
                      std::to_string(i + 1) + "/" + std::to_string(list.size()),
@@ -177,7 +177,7 @@ void DenoiseDataset::prepare_references(std::ostream* log, const Ranks& ranks) {
     size_t rendered_count = 0;
     for (size_t i = 0; i < list.size(); ++i) {
       bool rendered = false;
-      refs.push_back(cache_.get(key(list[i], validation, i), *scene_.renderer, threads_, &rendered));
+      refs.push_back(cache_.get(key(list[i], validation, i), scene_.reference_renderer(), threads_, &rendered));
       rendered_count += rendered;
       progress(log,
                std::string("  ") + (validation ? "validation" : "train") + " references: " + std::to_string(i + 1) +

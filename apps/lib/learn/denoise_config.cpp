@@ -74,6 +74,7 @@ std::string DenoiseConfig::tile_selection_key() const {
 
 nlohmann::json to_json(const DenoiseConfig& c) {
   return {{"shader", c.shader},
+          {"task", c.task},
           {"preset", c.preset},
           {"features", feature_set_name(c.features)},
           {"train_images", c.train_images},
@@ -108,6 +109,7 @@ nlohmann::json to_json(const DenoiseConfig& c) {
 DenoiseConfig denoise_config_from_json(const nlohmann::json& j) {
   DenoiseConfig c;
   c.shader = j.at("shader");
+  c.task = j.value("task", "denoise");  // runs made before there were other tasks
   c.preset = j.at("preset");
   c.features = parse_feature_set(j.at("features"));
   c.train_images = j.at("train_images");

@@ -39,6 +39,7 @@ namespace st {
 
 struct DenoiseConfig {
   std::string shader;              // path of the .glsl
+  std::string task = "denoise";    // denoise | simplified (shader_setup.h load_task_scene)
   std::string preset = "quick";
   FeatureSet features = FeatureSet::Trace;
   int train_images = 48, validation_images = 8;

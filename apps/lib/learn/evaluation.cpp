@@ -72,7 +72,7 @@ LoadedDenoiser::LoadedDenoiser(const std::string& model_dir, const std::string& 
     throw std::runtime_error(config_path + ": not a valid run configuration (" + e.what() + ")");
   }
   const std::string shader = shader_override.empty() ? config_.shader : shader_override;
-  scene_ = load_denoise_scene(shader, config_.trace_choice());
+  scene_ = load_task_scene(shader, config_.task, config_.trace_choice());
   if (scene_.scene_hash != stored.at("scene_hash").get<std::string>())
     throw std::runtime_error(shader + ": this shader (or its settings or textures) differs from the one the model in " +
                              model_dir + " was trained on (" + config_.shader + ")");
@@ -151,7 +151,7 @@ ReferenceKey test_reference_key(const LoadedDenoiser& denoiser, const CameraSamp
   const DenoiseScene& scene = denoiser.scene();
   const ImageWindow& window = denoiser.window();
   ReferenceKey key;
-  key.scene_hash = scene.scene_hash;
+  key.scene_hash = scene.target_hash;
   key.camera = view.camera;
   key.time = view.time;
   key.image_width = scene.settings.image_width;

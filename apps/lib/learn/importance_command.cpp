@@ -71,9 +71,9 @@ Tensor reference_tensor(const LoadedDenoiser& denoiser, const ScoredView& v, con
   const ReferenceKey key = test_reference_key(denoiser, v.view, v.id);
   std::vector<float> colour;
   if (!o.ref_cache.empty()) {
-    colour = ReferenceCache(o.ref_cache).get(key, *denoiser.scene().renderer, o.threads);
+    colour = ReferenceCache(o.ref_cache).get(key, denoiser.scene().reference_renderer(), o.threads);
   } else {
-    colour = ReferenceCache::render(key, *denoiser.scene().renderer, o.threads).color;
+    colour = ReferenceCache::render(key, denoiser.scene().reference_renderer(), o.threads).color;
     for (float& c : colour) c = std::isnan(c) ? 0.0f : std::clamp(c, 0.0f, 1.0f);  // as the cache stores it
   }
   Tensor t = Tensor::uninitialized(1, 3, key.height, key.width);

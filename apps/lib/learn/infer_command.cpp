@@ -89,7 +89,7 @@ TestView choose_view(const LoadedDenoiser& denoiser, const InferOptions& o) {
 std::vector<float> cached_reference(const LoadedDenoiser& denoiser, const TestView& t, const InferOptions& o) {
   const ReferenceKey key = test_reference_key(denoiser, t.view, t.id);
   bool rendered = false;
-  std::vector<float> reference = ReferenceCache(o.ref_cache).get(key, *denoiser.scene().renderer, o.threads, &rendered);
+  std::vector<float> reference = ReferenceCache(o.ref_cache).get(key, denoiser.scene().reference_renderer(), o.threads, &rendered);
   std::printf("  reference: %d spp (%s)\n", key.spp, rendered ? "rendered" : "cached");
   return reference;
 }

@@ -20,6 +20,19 @@ RenderRequest DenoiseScene::request(const CameraSample& view, int threads, const
   return view_request(settings.image_width, settings.image_height, view, threads, window);
 }
 
+namespace {
+
+// Everything that determines a shader's images: its source, its settings, its textures.
+std::string scene_hash_of(const std::string& shader_path, const ShaderSettings& settings) {
+  Fnv1a hash;
+  hash.add_file(shader_path).add("|").add_file(settings.json_path);
+  for (const std::string& texture : settings.scene.textures)
+    if (!texture.empty()) hash.add("|").add_file(texture);
+  return hash.hex();
+}
+
+}  // namespace
+
 DenoiseScene load_denoise_scene(const std::string& shader_path, const TraceChoice& trace) {
   DenoiseScene s;
   s.shader_path = shader_path;
@@ -63,11 +76,8 @@ DenoiseScene load_denoise_scene(const std::string& shader_path, const TraceChoic
                      .hex();
   s.renderer = std::make_unique<Renderer>(s.program, settings.scene);
 
-  Fnv1a hash;
-  hash.add_file(shader_path).add("|").add_file(settings.json_path);
-  for (const std::string& texture : settings.scene.textures)
-    if (!texture.empty()) hash.add("|").add_file(texture);
-  s.scene_hash = hash.hex();
+  s.scene_hash = scene_hash_of(shader_path, settings);
+  s.target_hash = s.scene_hash;
 
   // The aux plane names as the renderer produces them, from a one-pixel render.
   RenderRequest probe;
@@ -77,6 +87,20 @@ DenoiseScene load_denoise_scene(const std::string& shader_path, const TraceChoic
   probe.trace = false;
   probe.jitter_channels = false;
   s.aux_names = s.renderer->render(probe).aux_names;
+  return s;
+}
+
+DenoiseScene load_task_scene(const std::string& shader_path, const std::string& task, const TraceChoice& trace) {
+  if (task == "denoise") return load_denoise_scene(shader_path, trace);
+  if (task != "simplified") throw std::runtime_error("unknown task '" + task + "' (expected denoise or simplified)");
+  const ShaderSettings settings = load_shader_settings(settings_path_for_shader(shader_path));
+  if (settings.simplified_path.empty())
+    throw std::runtime_error(settings.json_path + " names no simplified variant (\"simplified\"), which task simplified learns from");
+  DenoiseScene s = load_denoise_scene(settings.simplified_path, trace);
+  Program full = load_shader(shader_path).program;
+  full.trace.clear();  // references carry no trace
+  s.target_renderer = std::make_unique<Renderer>(full, settings.scene);
+  s.target_hash = scene_hash_of(shader_path, settings);
   return s;
 }
 

@@ -47,6 +47,11 @@ struct DenoiseScene {
   std::string scene_hash;                 // shader + settings + textures
   std::string trace_hash;                 // the trace manifest (which values the trace passes kept) and emulation
   std::vector<std::string> aux_names;     // the Frame aux plane names this shader produces
+  // What the references show, when it is not this shader (task "simplified": the full
+  // shader, whose look a model learns to give the simplified one's trace); null: renderer.
+  std::unique_ptr<Renderer> target_renderer;
+  std::string target_hash;                // scene hash of what the references render (cache keys)
+  const Renderer& reference_renderer() const { return target_renderer ? *target_renderer : *renderer; }
 
   // Cameras and times of `split` ("train", "validation", "test_similar", "test_closer",
   // "test_farther"), deterministic in the seed.
@@ -58,5 +63,11 @@ struct DenoiseScene {
 // `shader_path`: shaders/X.glsl, settings beside it as shaders/X.json. Throws
 // std::runtime_error with the compiler's diagnostics or the settings error.
 DenoiseScene load_denoise_scene(const std::string& shader_path, const TraceChoice& trace = {});
+
+// The scene of a task (train --task): "denoise" is load_denoise_scene; "simplified" (paper
+// §5.2) takes its input, trace and aux features from the settings' simplified variant and
+// its references from the full shader. Throws std::runtime_error for an unknown task or a
+// settings file that names no simplified variant.
+DenoiseScene load_task_scene(const std::string& shader_path, const std::string& task, const TraceChoice& trace = {});
 
 }  // namespace st

@@ -206,7 +206,7 @@ void train_denoiser(const DenoiseConfig& config, const std::string& out_dir, con
   }
 
   if (log) *log << "loading " << config.shader << "\n";
-  const DenoiseScene scene = load_denoise_scene(config.shader, config.trace_choice());
+  const DenoiseScene scene = load_task_scene(config.shader, config.task, config.trace_choice());
   const ModelShape shape = model_shape(scene, config);
   if (log)
     *log << "  trace " << scene.program.trace.size() << " channels (full " << scene.full_trace_length
