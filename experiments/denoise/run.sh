@@ -6,8 +6,12 @@
 #
 #   experiments/denoise/run.sh --preset cpu [--shaders "mandelbrot mandelbulb"] [--seeds "1 2"]
 #                              [--build build] [--threads N] [--features "rgbx trace"]
-#                              [--score-only] [--variant NAME] [any further train overrides]
+#                              [--score-only] [--variant NAME] [--task simplified]
+#                              [any further train overrides]
 #
+# --task simplified learns the full shader from its simplified variant's 1-spp trace (paper
+# §5.2; runs/<preset>-simplified/); the references are the full shader's, shared with the
+# denoising runs of the preset.
 # --variant NAME keeps an ablation apart: its runs go to runs/<preset>-NAME/ and its table
 # to the section "<preset>-NAME" of RESULTS.md, e.g.
 #   run.sh --preset quick --shaders mandelbrot --seeds "1 2" --variant no_rgbx_in_trace --ablate-rgbx-in-trace
@@ -34,6 +38,7 @@ threads=0
 feature_sets="rgbx trace"
 score_only=0
 variant=""
+task=denoise
 extra=()
 while (($#)); do
   case "$1" in
@@ -45,6 +50,7 @@ while (($#)); do
     --features) feature_sets=$2; shift 2 ;;
     --score-only) score_only=1; shift ;;  # score the models as they stand (best epoch so far), train nothing
     --variant) variant=$2; shift 2 ;;
+    --task) task=$2; shift 2 ;;  # simplified: learn the full shader from its simplified variant (paper 5.2)
     *) extra+=("$1"); shift ;;
   esac
 done
@@ -53,6 +59,8 @@ for tool in train infer denoise_report; do
 done
 
 label=$preset${variant:+-$variant}
+task_option=""
+[[ $task == denoise ]] || { label=$label-$task; task_option=" --task $task"; }
 runs="experiments/denoise/runs/$label"
 scratch="out/denoise/$label"
 # References are cached under keys of what they depend on, so every variant of a preset shares them.
@@ -69,7 +77,7 @@ update_results() {
     printf '\n## %s\n\n%s\n%s\n' "$label" "$begin" "$end" >> "$results"
   fi
   # Replace what stands between this preset's markers, leave the rest of the file alone.
-  awk -v begin="$begin" -v end="$end" -v body="$section" -v cmd="experiments/denoise/run.sh --preset $preset${variant:+ --variant $variant}${extra[*]:+ ${extra[*]}}" \
+  awk -v begin="$begin" -v end="$end" -v body="$section" -v cmd="experiments/denoise/run.sh --preset $preset${variant:+ --variant $variant}$task_option${extra[*]:+ ${extra[*]}}" \
       -v date="$(date -u +%Y-%m-%d)" '
     $0 == begin { print; print "Updated " date " by `" cmd "`."; print ""; print body; skip = 1; next }
     $0 == end { skip = 0 }
@@ -101,7 +109,7 @@ train_model() {  # shader features seed
   mkdir -p "$model" "$scratch/$1"
   echo "== $1: training $2 (seed $3), log $log" >&2
   # shellcheck disable=SC2046  # the overrides are words
-  "$build/apps/train" --shader "shaders/$1.glsl" --task denoise --features "$2" --preset "$preset" --seed "$3" \
+  "$build/apps/train" --shader "shaders/$1.glsl" --task "$task" --features "$2" --preset "$preset" --seed "$3" \
     --out "$model" --cache "$references/$1/references" --threads "$threads" $(preset_overrides "$1") "${extra[@]}" 2> "$log" ||
     { echo "run.sh: training $1/$2-s$3 failed, see $log" >&2; tail -3 "$log" >&2; return 1; }
   tail -1 "$log" >&2
