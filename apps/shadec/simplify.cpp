@@ -5,6 +5,7 @@
 // Nothing is written unless the search reaches the budget; every file is written whole
 // (apps/lib/atomic_file.h). The Pareto table (--pareto) is written either way: it is what
 // tells a user how far the budget was.
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -89,18 +90,24 @@ void write_pareto(const std::string& path, const std::string& shader, const std:
   // Error against cost, estimated and measured; the original (error 0) is off a log axis.
   PlotSeries estimated{{}, {}, 0.12f, 0.35f, 0.75f, false, 2, "FLIP vs estimated cost"};
   PlotSeries measured{{}, {}, 0.9f, 0.45f, 0.1f, true, 2, "FLIP vs measured time"};
+  // Measured times need not fall in the order of the estimates: each curve is drawn by x.
+  std::vector<std::pair<double, double>> by_cost, by_time;
   for (const VariantPoint& p : r.path) {
     if (!(p.flip > 0)) continue;
-    estimated.x.push_back(p.cost_fraction);
-    estimated.y.push_back(p.flip);
-    measured.x.push_back(base_seconds > 0 ? p.seconds / base_seconds : 1);
-    measured.y.push_back(p.flip);
+    by_cost.emplace_back(p.cost_fraction, p.flip);
+    by_time.emplace_back(base_seconds > 0 ? p.seconds / base_seconds : 1, p.flip);
   }
+  for (auto* points : {&by_cost, &by_time}) std::sort(points->begin(), points->end());
+  for (const auto& [x, y] : by_cost) estimated.x.push_back(x), estimated.y.push_back(y);
+  for (const auto& [x, y] : by_time) measured.x.push_back(x), measured.y.push_back(y);
   const fs::path png = fs::path(path).replace_extension(".png");
   std::vector<PlotSeries> series{estimated, measured};
-  if (r.compared && r.compared->flip > 0)
-    series.push_back(PlotSeries{{r.compared->cost_fraction}, {r.compared->flip}, 0.8f, 0.1f, 0.1f, false, 6,
+  // The compared shader is one point: a short thick stroke marks it.
+  if (r.compared && r.compared->flip > 0) {
+    const double x = r.compared->cost_fraction;
+    series.push_back(PlotSeries{{x * 0.98, x * 1.02}, {r.compared->flip, r.compared->flip}, 0.85f, 0.1f, 0.1f, false, 7,
                                 "versus, estimated cost"});
+  }
   save_plot(png.string(), plot_series(series));
 
   // Every point as a shader, so any of them can be rendered or trained on.
