@@ -83,7 +83,7 @@ void write_pareto(const std::string& path, const std::string& shader, const std:
         << '\t' << general(p.mse) << '\t' << general(p.flip) << '\t' << p.nodes << '\t' << edit << '\n';
   };
   for (size_t s = 0; s < r.path.size(); ++s)
-    row(std::to_string(s), r.path[s], s == 0 ? "(original)" : r.candidates[r.path[s].edits.back()].label);
+    row(std::to_string(s), r.path[s], s == 0 ? "(original)" : r.candidates[r.path[s].changed].label);
   if (r.compared) row("versus", *r.compared, "(" + fs::path(versus).filename().string() + ")");
   write_file_atomic(path, tsv.str());
 

@@ -291,7 +291,7 @@ class GreedySearch {
                const std::function<void(const std::string&)>& log)
       : original_(original), groups_(groups), candidates_(candidates), frames_(frames), reference_(reference),
         result_(result), log_(log), original_cost_(estimated_cost(original)), current_{original_cost_, 0} {
-    result_.path.push_back(VariantPoint{{}, original_cost_, 1, 0});
+    result_.path.push_back(VariantPoint{{}, 0, original_cost_, 1, 0});
   }
 
   void run() {
@@ -383,7 +383,7 @@ class GreedySearch {
   void take(const std::vector<size_t>& edits, const Scored& s, size_t edit, const std::string& what) {
     taken_ = edits;
     current_ = s;
-    result_.path.push_back(VariantPoint{taken_, s.cost, s.cost / original_cost_, s.mse});
+    result_.path.push_back(VariantPoint{taken_, edit, s.cost, s.cost / original_cost_, s.mse});
     if (log_)
       log_("simplify: " + what + ": " + candidates_.edits[edit].label +
            format(" (cost %.3f, MSE %.3g)", s.cost / original_cost_, s.mse));

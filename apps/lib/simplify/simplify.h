@@ -45,6 +45,7 @@ struct SimplifyOptions {
 
 struct VariantPoint {
   std::vector<size_t> edits;  // indices into SimplifyResult::candidates, in the order taken
+  size_t changed = 0;         // the candidate this point took or refined (path[0]: none)
   double cost = 0;            // estimated (cost_model.h)
   double cost_fraction = 1;   // of the original's
   double mse = 0;             // colour, clamped to [0, 1], against the original's frames
