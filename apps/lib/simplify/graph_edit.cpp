@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <bit>
-#include <cmath>
 #include <map>
 #include <stdexcept>
 #include <tuple>
@@ -45,7 +44,7 @@ namespace {
 
 class Rebuilder {
  public:
-  Rebuilder(const Graph& g, std::vector<Node>& out) : g_(g), out_(out) {}
+  explicit Rebuilder(std::vector<Node>& out) : out_(out) {}
 
   NodeId push(Node n) {
     out_.push_back(n);
@@ -103,7 +102,6 @@ class Rebuilder {
   }
 
  private:
-  const Graph& g_;
   std::vector<Node>& out_;
   Node base_;
 };
@@ -135,7 +133,7 @@ Program apply_edits(const Program& original, std::span<const Edit> edits) {
   Program p = original;
   std::vector<Node> nodes;
   nodes.reserve(n);
-  Rebuilder build(g, nodes);
+  Rebuilder build(nodes);
   std::vector<NodeId> remap(n, kNoNode);
   auto re = [&](NodeId id) { return id < n ? remap[id] : kNoNode; };
   for (NodeId id = 0; id < n; ++id) {
