@@ -283,6 +283,12 @@ NodeId Lowerer::component(const BuiltinCall& c, size_t i, size_t k) const {
 
 RValue Lowerer::no_overload(const BuiltinCall& c) { return builtin_error(c.name, c.args, c.loc); }
 
+RValue Lowerer::pairwise(const BuiltinCall& c, Op op, Type type, TypeDesc result) {
+  RValue r{result, {}};
+  for (size_t k = 0; k < c.args[0].s.size(); ++k) r.s.push_back(mk(op, type, {c.args[0].s[k], c.args[1].s[k]}));
+  return r;
+}
+
 // Black-box bookkeeping for multi-node helpers: a call inside another black box is part of it.
 void Lowerer::open_blackbox(BuiltinCall& c) {
   if (builder_.blackbox >= 0) return;
@@ -349,18 +355,14 @@ RValue Lowerer::lower_atan(BuiltinCall& c) {
     return r;
   }
   if (n != 2 || !float_arg(c, 0) || !(args[0].type == args[1].type)) return no_overload(c);
-  RValue r{args[0].type, {}};
-  for (size_t k = 0; k < args[0].s.size(); ++k) r.s.push_back(mk(Op::Atan2, Type::F32, {args[0].s[k], args[1].s[k]}));
-  return r;
+  return pairwise(c, Op::Atan2, Type::F32, args[0].type);
 }
 
 RValue Lowerer::lower_pow(BuiltinCall& c) {
   std::vector<RValue>& args = c.args;
   const size_t n = c.args.size();
   if (n != 2 || !float_arg(c, 0) || !(args[0].type == args[1].type)) return no_overload(c);
-  RValue r{args[0].type, {}};
-  for (size_t k = 0; k < args[0].s.size(); ++k) r.s.push_back(mk(Op::Pow, Type::F32, {args[0].s[k], args[1].s[k]}));
-  return r;
+  return pairwise(c, Op::Pow, Type::F32, args[0].type);
 }
 
 RValue Lowerer::lower_mod_min_max(BuiltinCall& c) {
@@ -560,9 +562,7 @@ RValue Lowerer::lower_matrix_comp_mult(BuiltinCall& c) {
   const size_t n = c.args.size();
   if (n != 2 || !args[0].type.is_matrix() || !(args[0].type == args[1].type)) return no_overload(c);
   open_blackbox(c);
-  RValue r{args[0].type, {}};
-  for (size_t k = 0; k < args[0].s.size(); ++k) r.s.push_back(mk(Op::Mul, Type::F32, {args[0].s[k], args[1].s[k]}));
-  return close_blackbox(c, r);
+  return close_blackbox(c, pairwise(c, Op::Mul, Type::F32, args[0].type));
 }
 
 RValue Lowerer::lower_outer_product(BuiltinCall& c) {
@@ -624,9 +624,7 @@ RValue Lowerer::lower_vector_comparisons(BuiltinCall& c) {
     return no_overload(c);
   Op op = name == "lessThan" ? Op::Lt : name == "lessThanEqual" ? Op::Le : name == "greaterThan" ? Op::Gt
         : name == "greaterThanEqual" ? Op::Ge : name == "equal" ? Op::Eq : Op::Ne;
-  RValue r{TypeDesc::vec(Base::Bool, args[0].type.rows), {}};
-  for (size_t k = 0; k < args[0].s.size(); ++k) r.s.push_back(mk(op, Type::Bool, {args[0].s[k], args[1].s[k]}));
-  return r;
+  return pairwise(c, op, Type::Bool, TypeDesc::vec(Base::Bool, args[0].type.rows));
 }
 
 RValue Lowerer::lower_bool_vector_functions(BuiltinCall& c) {

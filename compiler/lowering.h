@@ -195,6 +195,8 @@ class Lowerer {
   bool numeric_arg(const BuiltinCall& c, size_t i) const;  // a numeric scalar or vector
   NodeId component(const BuiltinCall& c, size_t i, size_t k) const;  // a scalar argument broadcast
   RValue no_overload(const BuiltinCall& c);
+  // op applied to the arguments 0 and 1 component by component (they have one shape).
+  RValue pairwise(const BuiltinCall& c, Op op, Type type, TypeDesc result);
   void open_blackbox(BuiltinCall& c);
   RValue close_blackbox(BuiltinCall& c, RValue r);
   RValue lower_unary_float(BuiltinCall& c);

@@ -25,7 +25,6 @@
 #include "apps/lib/simplify/graph_edit.h"
 #include "apps/lib/simplify/simplify.h"
 #include "apps/shadec/commands.h"
-#include "compiler/dce.h"
 #include "compiler/glsl_emit.h"
 
 namespace st {
@@ -113,13 +112,12 @@ void write_pareto(const std::string& path, const std::string& shader, const std:
   // Every point as a shader, so any of them can be rendered or trained on.
   const fs::path dir = fs::path(path).replace_extension("").string() + "_variants";
   fs::create_directories(dir);
-  Program original = r.original;
   for (size_t s = 1; s < r.path.size(); ++s) {
     GlslEmitOptions emit;
     emit.header_comment = describe(shader, r, r.path[s]);
     char name[32];
     std::snprintf(name, sizeof name, "step_%02zu.glsl", s);
-    write_file_atomic((dir / name).string(), emit_glsl(apply_edits(original, r.edits_of(r.path[s])), emit));
+    write_file_atomic((dir / name).string(), emit_glsl(apply_edits(r.original, r.edits_of(r.path[s])), emit));
   }
 }
 

@@ -42,12 +42,16 @@ double op_weight(Op op) {
   }
 }
 
+double live_cost(const Program& program) {
+  double cost = 0;
+  for (const Node& n : program.graph.nodes) cost += op_weight(n.op);
+  return cost;
+}
+
 double estimated_cost(const Program& program) {
   Program live = program;
   eliminate_dead_nodes(live);
-  double cost = 0;
-  for (const Node& n : live.graph.nodes) cost += op_weight(n.op);
-  return cost;
+  return live_cost(live);
 }
 
 std::vector<double> dominated_costs(const Program& program) {

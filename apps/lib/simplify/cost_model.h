@@ -14,8 +14,10 @@ namespace st {
 double op_weight(Op op);
 
 // Sum of op_weight over the nodes that reach an output (or are kept by DCE's rules: guards
-// and loop masks of kept nodes). `program` need not be DCE'd.
+// and loop masks of kept nodes). `program` need not be DCE'd: a copy is.
 double estimated_cost(const Program& program);
+// The same for a program with no dead nodes (after DCE or apply_edits), without the copy.
+double live_cost(const Program& program);
 
 // For every node, the cost of the nodes that are computed only for it: those whose every
 // path to an output passes through it (its post-dominator subtree, itself included). What

@@ -15,7 +15,6 @@
 #include "apps/lib/render_request.h"
 #include "apps/lib/simplify/cost_model.h"
 #include "apps/lib/simplify/surrogate_fit.h"
-#include "compiler/dce.h"
 
 namespace st {
 
@@ -238,8 +237,10 @@ void add_value_edits(const Program& original, const std::vector<NodeId>& nodes, 
     double mean = 0;
     for (size_t i : finite) mean += value(id, i);
     mean /= double(finite.size());
-    out.add(Edit{"value at " + where + " -> constant " + format("%.6g", mean),
-                 {{Replacement::Kind::Constant, id, float(mean)}}, {}});
+    Replacement constant;
+    constant.node = id;
+    constant.value = float(mean);
+    out.add(Edit{"value at " + where + " -> constant " + format("%.6g", mean), {constant}, {}});
 
     std::vector<uint32_t> inputs;
     std::vector<NodeId> input_nodes;
@@ -287,10 +288,10 @@ struct Scored {
 class GreedySearch {
  public:
   GreedySearch(const Program& original, const std::vector<LoopGroup>& groups, Candidates& candidates,
-               const FrameSet& frames, const std::vector<std::vector<float>>& reference, SimplifyResult& result,
-               const std::function<void(const std::string&)>& log)
+               const FrameSet& frames, const std::vector<std::vector<float>>& reference, double original_cost,
+               SimplifyResult& result, const std::function<void(const std::string&)>& log)
       : original_(original), groups_(groups), candidates_(candidates), frames_(frames), reference_(reference),
-        result_(result), log_(log), original_cost_(estimated_cost(original)), current_{original_cost_, 0} {
+        result_(result), log_(log), original_cost_(original_cost), current_{original_cost_, 0} {
     result_.path.push_back(VariantPoint{{}, 0, original_cost_, 1, 0});
   }
 
@@ -340,7 +341,7 @@ class GreedySearch {
       auto with_cut = [&](int k) {
         std::vector<Edit> list = result_.edits_of(VariantPoint{taken_});
         list[pos] = truncate_loop(original_, group, k);
-        return estimated_cost(apply_edits(original_, list));
+        return live_cost(apply_edits(original_, list));
       };
       int lo = candidates_.kept[i], hi = group.iterations - 1;  // lo fits the budget; the most that does?
       while (lo < hi) {
@@ -367,7 +368,7 @@ class GreedySearch {
     for (size_t i : edits) list.push_back(candidates_.edits[i]);
     const Program variant = apply_edits(original_, list);
     ++result_.evaluations;
-    return Scored{estimated_cost(variant), frames_.mse(reference_, frames_.colour(variant))};
+    return Scored{live_cost(variant), frames_.mse(reference_, frames_.colour(variant))};
   }
 
   // Error added per unit of cost saved; a candidate that saves nothing is dropped. Savings
@@ -436,7 +437,7 @@ SimplifyResult simplify(const DenoiseScene& scene, const SimplifyOptions& option
                 std::to_string(cuts.size()) + " loop cuts, " + std::to_string(nodes.size()) +
                 " values); estimated cost " + format("%.0f", original_cost));
 
-  GreedySearch search(original, groups, candidates, error_frames, reference, result, options.log);
+  GreedySearch search(original, groups, candidates, error_frames, reference, original_cost, result, options.log);
   search.run();
   result.within_budget = search.within_budget();
   search.refine();
@@ -451,7 +452,7 @@ SimplifyResult simplify(const DenoiseScene& scene, const SimplifyOptions& option
     points.push_back(&point);
   }
   if (options.compared) {
-    variants.push_back(*options.compared);
+    variants.push_back(apply_edits(*options.compared, {}));  // dead nodes dropped, as the others
     points.push_back(&result.compared.emplace());
   }
   for (size_t v = 0; v < variants.size(); ++v) {
@@ -459,10 +460,8 @@ SimplifyResult simplify(const DenoiseScene& scene, const SimplifyOptions& option
     const auto frames = error_frames.colour(variants[v]);
     point.mse = error_frames.mse(reference, frames);
     point.flip = error_frames.flip(reference, frames);
-    Program live = variants[v];
-    eliminate_dead_nodes(live);
-    point.nodes = live.graph.size();
-    point.cost = estimated_cost(live);
+    point.nodes = variants[v].graph.size();
+    point.cost = live_cost(variants[v]);
     point.cost_fraction = point.cost / original_cost;
   }
   std::vector<std::vector<double>> times(variants.size());
