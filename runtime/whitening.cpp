@@ -171,10 +171,14 @@ struct WhiteningAccumulator::Impl {
   std::vector<ChannelState> channels;
   size_t seen = 0;
   // Algorithm L reservoir sampling, shared by all channels: which sample replaces which slot
-  // does not depend on the values, so one decision stream serves every channel.
+  // does not depend on the values, so one decision stream serves every channel (and every
+  // shard of a sharded accumulation).
   std::mt19937_64 rng;
   double w = 0;
   size_t next = 0;
+  // Per slot: whether it holds the value of the last sample chosen for it (false when a
+  // skipped tile, which another shard adds, wrote it last).
+  std::vector<uint8_t> held;
 
   double uniform() { return (static_cast<double>(rng() >> 11) + 0.5) * 0x1.0p-53; }
   void advance() {
@@ -183,7 +187,35 @@ struct WhiteningAccumulator::Impl {
     const double skip = std::floor(std::log(uniform()) / std::log1p(-w));
     next += 1 + static_cast<size_t>(std::min(skip, 1e18));
   }
+  // The reservoir writes of the next `count` samples: (position among them, slot).
+  std::vector<std::pair<uint32_t, uint32_t>> decide_writes(size_t count);
 };
+
+std::vector<std::pair<uint32_t, uint32_t>> WhiteningAccumulator::Impl::decide_writes(size_t count) {
+  const size_t R = options.reservoir_size;
+  std::vector<std::pair<uint32_t, uint32_t>> writes;
+  for (size_t i = 0; i < count; ++i) {
+    const size_t n = seen + i;
+    if (n < R) {
+      writes.emplace_back(static_cast<uint32_t>(i), static_cast<uint32_t>(n));
+      if (n + 1 == R) {
+        w = std::exp(std::log(uniform()) / static_cast<double>(R));
+        next = R - 1;
+        advance();
+      }
+    } else if (n == next) {
+      writes.emplace_back(static_cast<uint32_t>(i), static_cast<uint32_t>(rng() % R));
+      advance();
+    } else if (next >= seen + count) {
+      break;  // nothing more to write among these samples
+    } else {
+      i = next - seen - 1;  // jump to the next chosen sample
+    }
+  }
+  const size_t filled = std::min(R, seen + count);
+  if (held.size() < filled) held.resize(filled, 0);
+  return writes;
+}
 
 WhiteningAccumulator::WhiteningAccumulator(size_t channels, const WhiteningOptions& options)
     : impl_(std::make_unique<Impl>()) {
@@ -206,26 +238,8 @@ void WhiteningAccumulator::add(const std::vector<const float*>& planes, size_t c
     throw std::invalid_argument("whitening accumulator has " + std::to_string(m.channels.size()) + " channels, got " +
                                 std::to_string(planes.size()) + " planes");
   const size_t R = m.options.reservoir_size;
-  // Decide the reservoir writes of this tile once: (position in tile, slot).
-  std::vector<std::pair<uint32_t, uint32_t>> writes;
-  for (size_t i = 0; i < count; ++i) {
-    const size_t n = m.seen + i;
-    if (n < R) {
-      writes.emplace_back(static_cast<uint32_t>(i), static_cast<uint32_t>(n));
-      if (n + 1 == R) {
-        m.w = std::exp(std::log(m.uniform()) / static_cast<double>(R));
-        m.next = R - 1;
-        m.advance();
-      }
-    } else if (n == m.next) {
-      writes.emplace_back(static_cast<uint32_t>(i), static_cast<uint32_t>(m.rng() % R));
-      m.advance();
-    } else if (m.next >= m.seen + count) {
-      break;  // nothing more to write in this tile
-    } else {
-      i = m.next - m.seen - 1;  // jump to the next chosen sample
-    }
-  }
+  const auto writes = m.decide_writes(count);
+  for (const auto& [pos, slot] : writes) m.held[slot] = 1;
   const int limit = m.options.discrete_limit;
   tbb::parallel_for(tbb::blocked_range<size_t>(0, m.channels.size()), [&](const tbb::blocked_range<size_t>& r) {
     for (size_t c = r.begin(); c != r.end(); ++c) {
@@ -247,7 +261,141 @@ void WhiteningAccumulator::add(const std::vector<const float*>& planes, size_t c
   m.seen += count;
 }
 
+void WhiteningAccumulator::skip(size_t count) {
+  Impl& m = *impl_;
+  for (const auto& [pos, slot] : m.decide_writes(count)) m.held[slot] = 0;
+  for (ChannelState& s : m.channels)
+    if (s.reservoir.size() < m.held.size()) s.reservoir.resize(m.held.size(), std::numeric_limits<float>::quiet_NaN());
+  m.seen += count;
+}
+
+// A shard's state, for merge: a header of what must agree, then the slots held, then per
+// channel its extremes, distinct values and reservoir. Native byte order: the shards of
+// one run are processes of one program on one cluster.
+namespace {
+
+constexpr char kShardMagic[8] = {'s', 't', 'w', 's', 'h', 'r', 'd', '1'};
+
+struct ShardHeader {
+  char magic[8];
+  uint64_t channels, seen, reservoir_size, seed;
+  int64_t discrete_limit;
+  uint64_t slots;
+};
+
+class ShardWriter {
+ public:
+  template <class T>
+  void put(const T& value) { bytes_.append(reinterpret_cast<const char*>(&value), sizeof value); }
+  template <class T>
+  void put_vector(const std::vector<T>& values) {
+    put(uint64_t(values.size()));
+    bytes_.append(reinterpret_cast<const char*>(values.data()), values.size() * sizeof(T));
+  }
+  std::string take() { return std::move(bytes_); }
+
+ private:
+  std::string bytes_;
+};
+
+class ShardReader {
+ public:
+  explicit ShardReader(std::string_view bytes) : bytes_(bytes) {}
+  template <class T>
+  T get() {
+    T value;
+    std::memcpy(&value, take(sizeof value), sizeof value);
+    return value;
+  }
+  template <class T>
+  std::vector<T> get_vector(size_t most) {
+    const auto n = get<uint64_t>();
+    if (n > most) throw std::invalid_argument("whitening shard: a list longer than its header allows");
+    std::vector<T> values(n);
+    if (n) std::memcpy(values.data(), take(n * sizeof(T)), n * sizeof(T));
+    return values;
+  }
+  bool done() const { return at_ == bytes_.size(); }
+
+ private:
+  const char* take(size_t n) {
+    if (bytes_.size() - at_ < n) throw std::invalid_argument("whitening shard: truncated");
+    const char* p = bytes_.data() + at_;
+    at_ += n;
+    return p;
+  }
+  std::string_view bytes_;
+  size_t at_ = 0;
+};
+
+}  // namespace
+
+std::string WhiteningAccumulator::serialize() const {
+  const Impl& m = *impl_;
+  ShardHeader h{};
+  std::memcpy(h.magic, kShardMagic, sizeof h.magic);
+  h.channels = m.channels.size(), h.seen = m.seen, h.reservoir_size = m.options.reservoir_size;
+  h.seed = m.options.seed, h.discrete_limit = m.options.discrete_limit, h.slots = m.held.size();
+  ShardWriter out;
+  out.put(h);
+  out.put_vector(m.held);
+  for (const ChannelState& s : m.channels) {
+    out.put(s.min), out.put(s.max), out.put(uint8_t(s.many_values));
+    out.put_vector(s.distinct);
+    out.put_vector(s.reservoir);
+  }
+  return out.take();
+}
+
+void WhiteningAccumulator::merge(std::string_view shard) {
+  Impl& m = *impl_;
+  ShardReader in(shard);
+  const auto h = in.get<ShardHeader>();
+  if (std::memcmp(h.magic, kShardMagic, sizeof h.magic) != 0)
+    throw std::invalid_argument("whitening shard: not a serialized accumulator");
+  if (h.channels != m.channels.size() || h.seen != m.seen || h.reservoir_size != m.options.reservoir_size ||
+      h.seed != m.options.seed || h.discrete_limit != m.options.discrete_limit || h.slots != m.held.size())
+    throw std::invalid_argument("whitening shard: made with other options or over another sequence of tiles");
+  // Read and check all of it first: a refused shard leaves this accumulator as it was.
+  const auto held = in.get_vector<uint8_t>(m.held.size());
+  if (held.size() != m.held.size()) throw std::invalid_argument("whitening shard: slot count differs");
+  for (size_t slot = 0; slot < held.size(); ++slot)
+    if (held[slot] && m.held[slot]) throw std::invalid_argument("whitening shard: two shards added the same tile");
+  struct Channel {
+    float min, max;
+    bool many_values;
+    std::vector<float> distinct, reservoir;
+  };
+  std::vector<Channel> channels(m.channels.size());
+  const size_t limit = size_t(m.options.discrete_limit);
+  for (Channel& c : channels) {
+    c.min = in.get<float>(), c.max = in.get<float>(), c.many_values = in.get<uint8_t>() != 0;
+    c.distinct = in.get_vector<float>(limit + 1);
+    c.reservoir = in.get_vector<float>(m.options.reservoir_size);
+    if (c.reservoir.size() != held.size()) throw std::invalid_argument("whitening shard: reservoir size differs");
+  }
+  if (!in.done()) throw std::invalid_argument("whitening shard: trailing bytes");
+
+  for (size_t i = 0; i < channels.size(); ++i) {
+    ChannelState& s = m.channels[i];
+    const Channel& c = channels[i];
+    s.min = std::min(s.min, c.min), s.max = std::max(s.max, c.max);
+    s.many_values = s.many_values || c.many_values;
+    for (size_t k = 0; k < c.distinct.size() && !s.many_values; ++k) {
+      if (std::find(s.distinct.begin(), s.distinct.end(), c.distinct[k]) != s.distinct.end()) continue;
+      s.distinct.push_back(c.distinct[k]);
+      if (s.distinct.size() > limit) s.many_values = true;
+    }
+    if (s.reservoir.size() < held.size()) s.reservoir.resize(held.size());
+    for (size_t slot = 0; slot < held.size(); ++slot)
+      if (held[slot]) s.reservoir[slot] = c.reservoir[slot];
+  }
+  for (size_t slot = 0; slot < held.size(); ++slot) m.held[slot] |= held[slot];
+}
+
 WhiteningStats WhiteningAccumulator::finish() const {
+  if (std::find(impl_->held.begin(), impl_->held.end(), uint8_t{0}) != impl_->held.end())
+    throw std::logic_error("whitening statistics of a sharded accumulation before every shard was merged");
   WhiteningStats stats;
   stats.options = impl_->options;
   stats.channels.resize(impl_->channels.size());

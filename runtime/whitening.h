@@ -84,6 +84,18 @@ class WhiteningAccumulator {
   // planes[c] points at `count` values of channel c (one tile). Multithreaded over channels.
   void add(const std::vector<const float*>& planes, size_t count);
   size_t values_per_channel() const;
+
+  // Sharded accumulation (several processes, each rendering some of the tiles): every shard
+  // calls add for its own tiles and skip for the others', all in the same order, so that
+  // every shard makes the same sampling decisions. One shard then merges the others'
+  // serialized states; it finishes with exactly the statistics of one accumulator that
+  // added every tile. merge throws std::invalid_argument for a state of other options, of
+  // another tile sequence, or overlapping this one.
+  void skip(size_t count);
+  std::string serialize() const;
+  void merge(std::string_view shard);
+
+  // Throws std::logic_error when some skipped values were never merged.
   WhiteningStats finish() const;
 
  private:

@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "apps/lib/atomic_file.h"
 #include "apps/lib/learn/ranks.h"
 #include "nn/checkpoint.h"
 #include "tests/apps/train_fixture.h"
@@ -74,6 +75,8 @@ TEST_F(TrainMpi, TwoRanksComputeWhatOneComputes) {
   const std::vector<float> a = parameters_of(one + "/last.ckpt"), b = parameters_of(two + "/last.ckpt");
   EXPECT_LT(relative_difference(a, b), kReductionOrder);
   EXPECT_NE(a, std::vector<float>(a.size(), 0.0f));
+  // The whitening statistics, computed by tile shards, are the very bits of one process's.
+  EXPECT_EQ(read_file(one + "/whitening.txt"), read_file(two + "/whitening.txt"));
   EXPECT_EQ(read_checkpoint_info(two + "/last.ckpt").optimizer_step, 4);
   // One writer: no temporary files left by a second rank.
   for (const auto& e : fs::recursive_directory_iterator(two)) EXPECT_EQ(e.path().string().find(".tmp"), std::string::npos);

@@ -199,6 +199,70 @@ TEST(WhiteningTest, StreamingIsExactOnSmallDataAndCloseOnLarge) {
   EXPECT_EQ(s.channels[1].hi, 1.0f);
 }
 
+// Three tiles of channels in every regime: many values (more than the reservoir holds),
+// drifting, discrete in every tile but not over all, NaN and ±Inf.
+std::vector<std::vector<float>> sharding_tile(int t, size_t n) {
+  std::vector<std::vector<float>> planes(4, std::vector<float>(n));
+  std::mt19937 rng(77 + t);
+  std::normal_distribution<float> normal(float(t), 1.0f + float(t));
+  for (size_t i = 0; i < n; ++i) {
+    planes[0][i] = normal(rng);
+    planes[1][i] = float(t) * 10 + float(i % 4);  // 4 values per tile, 4 tiles: 16 distinct
+    planes[2][i] = i % 5 == 0 ? kNaN : i % 7 == 0 ? -kInf : std::sin(0.1f * float(i + t * n));
+    planes[3][i] = float(i % 3);                   // discrete over every tile
+  }
+  return planes;
+}
+
+WhiteningStats finish_shards(const std::vector<int>& owner, int shards, size_t n, const WhiteningOptions& o) {
+  std::vector<WhiteningAccumulator> acc;
+  for (int s = 0; s < shards; ++s) acc.emplace_back(4, o);
+  for (size_t t = 0; t < owner.size(); ++t) {
+    const auto planes = sharding_tile(int(t), n);
+    const std::vector<const float*> p{planes[0].data(), planes[1].data(), planes[2].data(), planes[3].data()};
+    for (int s = 0; s < shards; ++s) s == owner[t] ? acc[size_t(s)].add(p, n) : acc[size_t(s)].skip(n);
+  }
+  for (int s = 1; s < shards; ++s) acc[0].merge(acc[size_t(s)].serialize());
+  return acc[0].finish();
+}
+
+TEST(WhiteningTest, ShardedAccumulationGivesExactlyTheSerialStatistics) {
+  WhiteningOptions o;
+  o.reservoir_size = 1000;  // each tile alone overflows it
+  const size_t n = 1500;
+  const std::vector<int> serial(4, 0), two{0, 1, 1, 0}, three{2, 0, 1, 2};
+  const WhiteningStats expected = finish_shards(serial, 1, n, o);
+  for (const auto& [owner, shards] : {std::pair{two, 2}, std::pair{three, 3}}) {
+    const WhiteningStats got = finish_shards(owner, shards, n, o);
+    ASSERT_EQ(got.size(), expected.size());
+    for (size_t c = 0; c < got.size(); ++c) {
+      EXPECT_EQ(got.channels[c].lo, expected.channels[c].lo) << "channel " << c << ", " << shards << " shards";
+      EXPECT_EQ(got.channels[c].hi, expected.channels[c].hi) << "channel " << c;
+      EXPECT_EQ(got.channels[c].discrete, expected.channels[c].discrete) << "channel " << c;
+    }
+  }
+  EXPECT_FALSE(expected.channels[1].discrete);
+  EXPECT_TRUE(expected.channels[3].discrete);
+}
+
+TEST(WhiteningTest, ShardsThatDoNotFitTogetherAreRefused) {
+  const std::vector<float> v(100, 1.0f);
+  WhiteningAccumulator a(1), b(1), other_tiles(1), wide(2);
+  a.add({v.data()}, v.size());
+  b.skip(v.size());
+  EXPECT_THROW(b.finish(), std::logic_error);  // its values were never merged
+  other_tiles.skip(50);
+  wide.skip(100);
+  EXPECT_THROW(a.merge(other_tiles.serialize()), std::invalid_argument);
+  EXPECT_THROW(a.merge(wide.serialize()), std::invalid_argument);
+  EXPECT_THROW(a.merge(a.serialize()), std::invalid_argument);  // the same tile twice
+  const std::string state = a.serialize();
+  EXPECT_THROW(b.merge(state.substr(0, state.size() - 3)), std::invalid_argument);
+  EXPECT_THROW(b.merge("not a shard"), std::invalid_argument);
+  b.merge(state);
+  EXPECT_EQ(b.finish().channels[0].lo, a.finish().channels[0].lo);
+}
+
 std::string temp_path(const std::string& name) { return std::string(SHADETRACE_BINARY_DIR) + "/" + name; }
 
 TEST(WhiteningTest, StatsFileRoundTripsExactly) {

@@ -1,5 +1,7 @@
 #include "apps/lib/learn/ranks.h"
 
+#include <climits>
+#include <cstdint>
 #include <cstdlib>
 #include <stdexcept>
 
@@ -82,6 +84,40 @@ void Ranks::sum(std::span<double> values) const {
 #else
   (void)values;
 #endif
+}
+
+bool Ranks::broadcast(bool value) const {
+#ifdef SHADETRACE_HAVE_MPI
+  if (mpi_ && size_ > 1) {
+    int v = value;
+    MPI_Bcast(&v, 1, MPI_INT, 0, MPI_COMM_WORLD);
+    return v != 0;
+  }
+#endif
+  return value;
+}
+
+std::vector<std::string> Ranks::gather_to_root(const std::string& mine) const {
+#ifdef SHADETRACE_HAVE_MPI
+  if (mpi_ && size_ > 1) {
+    if (mine.size() > size_t(INT_MAX)) throw std::runtime_error("gather_to_root: more than 2 GiB from one rank");
+    const int n = int(mine.size());
+    std::vector<int> sizes(root() ? size_t(size_) : 0), offsets;
+    MPI_Gather(&n, 1, MPI_INT, sizes.data(), 1, MPI_INT, 0, MPI_COMM_WORLD);
+    std::string all;
+    if (root()) {
+      int64_t total = 0;
+      for (int s : sizes) offsets.push_back(int(total)), total += s;
+      if (total > INT_MAX) throw std::runtime_error("gather_to_root: more than 2 GiB in all");
+      all.resize(size_t(total));
+    }
+    MPI_Gatherv(mine.data(), n, MPI_CHAR, all.data(), sizes.data(), offsets.data(), MPI_CHAR, 0, MPI_COMM_WORLD);
+    std::vector<std::string> parts;
+    for (size_t r = 0; r < sizes.size(); ++r) parts.push_back(all.substr(size_t(offsets[r]), size_t(sizes[r])));
+    return parts;
+  }
+#endif
+  return {mine};
 }
 
 void Ranks::abort_all(int exit_status) const {

@@ -7,6 +7,8 @@
 
 #include <cstddef>
 #include <span>
+#include <string>
+#include <vector>
 
 namespace st {
 
@@ -25,6 +27,10 @@ class Ranks {
   // Sums every rank's values element-wise, in place on each rank.
   void sum(std::span<float> values) const;
   void sum(std::span<double> values) const;
+  // Rank 0's value, on every rank.
+  bool broadcast(bool value) const;
+  // On rank 0, every rank's bytes in rank order; on the others, nothing.
+  std::vector<std::string> gather_to_root(const std::string& mine) const;
   // Ends every rank of the run (a failure on one rank must not leave the others waiting).
   [[noreturn]] void abort_all(int exit_status) const;
 

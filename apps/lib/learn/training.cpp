@@ -9,6 +9,7 @@
 #include <iomanip>
 #include <limits>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <ostream>
 #include <random>
 #include <sstream>
@@ -141,22 +142,33 @@ void copy_reference(const std::vector<float>& ref, Tensor& target, int b) {
   std::copy(ref.begin(), ref.end(), target.plane(b, 0));
 }
 
-WhiteningStats compute_statistics(const DenoiseDataset& data, const FeatureLayout& layout, const DenoiseConfig& config,
-                                  std::ostream* log) {
+// Sharded by tile across ranks (each renders its own tiles and skips the others'); rank 0
+// merges the shards into exactly the statistics one process computes and returns them. The
+// other ranks return nothing.
+std::optional<WhiteningStats> compute_statistics(const DenoiseDataset& data, const FeatureLayout& layout,
+                                                 const DenoiseConfig& config, const Ranks& ranks, std::ostream* log) {
   WhiteningAccumulator acc(size_t(layout.size()), denoise_whitening_options(config));
   const auto& tiles = data.tiles().train;
   const int T = config.tile_size;
   Tensor buffer(1, layout.size(), T, T);
   Frame frame;
   for (size_t i = 0; i < tiles.size(); ++i) {
+    if (!ranks.owns(i)) {
+      acc.skip(buffer.plane_size());
+      continue;
+    }
     data.render_statistics_frame(tiles[i], derive_seed(config.seed, "statistics", i), frame);
     gather_features(frame, layout, buffer, 0);
     std::vector<const float*> planes;
     for (int c = 0; c < layout.size(); ++c) planes.push_back(buffer.plane(0, c));
     acc.add(planes, buffer.plane_size());
     progress(log, "  whitening statistics: tile " + std::to_string(i + 1) + "/" + std::to_string(tiles.size()),
-             i + 1 == tiles.size());
+             i + ranks.size() >= tiles.size());
   }
+  const std::vector<std::string> shards = ranks.size() > 1 ? ranks.gather_to_root(acc.serialize())
+                                                            : std::vector<std::string>{};
+  if (!ranks.root()) return std::nullopt;
+  for (size_t r = 1; r < shards.size(); ++r) acc.merge(shards[r]);
   WhiteningStats stats = acc.finish();
   fix_colour_channels(stats, layout);
   return stats;
@@ -288,16 +300,16 @@ void train_denoiser(const DenoiseConfig& config, const std::string& out_dir, con
   const std::string whitening_path = dir.whitening();
   const std::string tag = whitening_tag(scene, shape.layout);
   WhiteningStats stats;
-  if (fs::exists(whitening_path) || !ranks.root()) {
-    ranks.barrier();  // rank 0 has the statistics in whitening_path (the file holds exact bits)
-    stats = WhiteningStats::load(whitening_path);
-    stats.require_compatible(size_t(shape.layout.size()), tag, whitening_path);
-  } else {
-    stats = compute_statistics(data, shape.layout, config, log);
-    stats.tag = tag;
-    stats.save(whitening_path);
-    ranks.barrier();
+  if (!ranks.broadcast(fs::exists(whitening_path))) {
+    std::optional<WhiteningStats> computed = compute_statistics(data, shape.layout, config, ranks, log);
+    if (computed) {
+      computed->tag = tag;
+      computed->save(whitening_path);
+    }
   }
+  ranks.barrier();  // rank 0 has the statistics in whitening_path (the file holds exact bits)
+  stats = WhiteningStats::load(whitening_path);
+  stats.require_compatible(size_t(shape.layout.size()), tag, whitening_path);
 
   DenoiseNet net(shape.net);
   const int T = config.tile_size, window = T + 2 * config.margin;
