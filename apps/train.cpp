@@ -29,9 +29,11 @@ int main(int argc, char** argv) {
   long seed = -1, data_seed = -1, stop_after_steps = -1;
   app.add_option("--shader", shader, "the shader, shaders/X.glsl (settings: shaders/X.json)")->required()->check(CLI::ExistingFile);
   app.add_option("--task", task,
-                 "what to learn: denoise (1 spp -> many), simplified (the settings' simplified variant -> the full "
-                 "shader, paper 5.2)")
-      ->check(CLI::IsMember({"denoise", "simplified"}))
+                 "what to learn (apps/lib/learn/task.h): denoise (1 spp -> many), simplified (the settings' "
+                 "simplified variant -> the full shader, paper 5.2), blur (-> the reference after a depth-dependent "
+                 "defocus blur; the blur size is an extra input channel, 5.3), sharpen (-> the reference after local "
+                 "Laplacian sharpening, 5.3), simplified_sharpen (the simplified variant -> the full shader sharpened)")
+      ->check(CLI::IsMember({"denoise", "simplified", "blur", "sharpen", "simplified_sharpen"}))
       ->capture_default_str();
   app.add_option("--features", features, "network input")->check(CLI::IsMember({"trace", "rgbx", "rgb"}));
   app.add_option("--preset", preset, "protocol (apps/lib/learn/denoise_config.h): quick (minutes), cpu (about an hour), paper")

@@ -57,7 +57,7 @@ int main(int argc, char** argv) {
     st::Frame frame;
     st::WhiteningAccumulator acc(size_t(shape.layout.size()), st::denoise_whitening_options(config));
     for (int b = 0; b < batch; ++b) {
-      data.render_input(tiles.train[size_t(b)], 1 + b, with_trace, frame);
+      data.render_input(false, size_t(b), 1 + b, with_trace, frame);
       acc.add(st::feature_planes(frame, shape.layout), size_t(window) * window);
     }
     st::WhiteningStats stats = acc.finish();
@@ -71,7 +71,7 @@ int main(int argc, char** argv) {
       double r = 0, w = 0;
       for (int b = 0; b < batch; ++b) {
         auto t = Clock::now();
-        data.render_input(tiles.train[size_t(step * batch + b)], 100 + step * batch + b, with_trace, frame);
+        data.render_input(false, size_t(step * batch + b), 100 + step * batch + b, with_trace, frame);
         r += seconds_since(t);
         t = Clock::now();
         st::fill_whitened(frame, shape.layout, stats, input, b);

@@ -63,7 +63,7 @@ TEST(TaskSimplified, RefusesWithoutAVariantOrForAnUnknownTask) {
   } catch (const std::runtime_error& e) {
     EXPECT_NE(std::string(e.what()).find("tiny_stripes.json names no simplified variant"), std::string::npos) << e.what();
   }
-  EXPECT_THROW(load_task_scene(dir + "/tiny_stripes.glsl", "sharpen"), std::runtime_error);
+  EXPECT_THROW(load_task_scene(dir + "/tiny_stripes.glsl", "no_such_task"), std::runtime_error);
   fs::remove_all(dir);
 }
 

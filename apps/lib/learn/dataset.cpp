@@ -131,6 +131,7 @@ DenoiseDataset::DenoiseDataset(const DenoiseScene& scene, const DenoiseConfig& c
                                std::string cache_dir, int threads)
     : scene_(scene),
       config_(config),
+      task_(task_named(config.task)),
       tiles_(std::move(tiles)),
       cache_(std::move(cache_dir)),
       threads_(threads),
@@ -185,6 +186,28 @@ void DenoiseDataset::prepare_references(std::ostream* log, const Ranks& ranks) {
                    std::to_string(spp_) + " spp, the rest cached)",
                i + 1 == list.size());
     }
+    make_targets(validation, log);
+  }
+}
+
+void DenoiseDataset::make_targets(bool validation, std::ostream* log) {
+  const auto& list = validation ? tiles_.validation : tiles_.train;
+  auto& refs = validation ? validation_refs_ : train_refs_;
+  auto& conditions = validation ? validation_conditions_ : train_conditions_;
+  conditions.assign(list.size(), {});
+  if (task_.target == Task::Target::Reference && task_.conditions.empty()) return;
+  const int T = config_.tile_size, m = config_.margin;
+  for (size_t i = 0; i < list.size(); ++i) {
+    RenderRequest r = scene_.request(list[i].view, threads_);
+    r.x0 = list[i].x0 - m, r.y0 = list[i].y0 - m;
+    r.width = r.height = T + 2 * m;
+    r.seed = derive_seed(config_.data_seed, validation ? "condition/validation" : "condition/train", i);
+    conditions[i] = task_condition(task_, scene_, r);
+    refs[i] = task_target(task_, std::move(refs[i]), T, T, conditions[i].cropped(m));
+    progress(log,
+             std::string("  ") + (validation ? "validation" : "train") + " targets (" + task_.name +
+                 "): " + std::to_string(i + 1) + "/" + std::to_string(list.size()),
+             i + 1 == list.size());
   }
 }
 
@@ -192,7 +215,8 @@ const std::vector<float>& DenoiseDataset::reference(bool validation, size_t inde
   return (validation ? validation_refs_ : train_refs_).at(index);
 }
 
-void DenoiseDataset::render_input(const TileSpec& tile, uint64_t seed, bool with_trace, Frame& frame) const {
+void DenoiseDataset::render_input(bool validation, size_t index, uint64_t seed, bool with_trace, Frame& frame) const {
+  const TileSpec& tile = (validation ? tiles_.validation : tiles_.train).at(index);
   RenderRequest r = scene_.request(tile.view, threads_);
   r.x0 = tile.x0 - config_.margin;
   r.y0 = tile.y0 - config_.margin;
@@ -202,9 +226,11 @@ void DenoiseDataset::render_input(const TileSpec& tile, uint64_t seed, bool with
   r.trace = with_trace;
   r.jitter_channels = with_trace;
   scene_.renderer->render_into(r, frame);
+  append_condition_planes(task_, (validation ? validation_conditions_ : train_conditions_).at(index), frame);
 }
 
-void DenoiseDataset::render_statistics_frame(const TileSpec& tile, uint64_t seed, Frame& frame) const {
+void DenoiseDataset::render_statistics_frame(size_t index, uint64_t seed, Frame& frame) const {
+  const TileSpec& tile = tiles_.train.at(index);
   RenderRequest r = scene_.request(tile.view, threads_);
   r.x0 = tile.x0;
   r.y0 = tile.y0;
@@ -214,6 +240,7 @@ void DenoiseDataset::render_statistics_frame(const TileSpec& tile, uint64_t seed
   r.trace = true;
   r.jitter_channels = true;
   scene_.renderer->render_into(r, frame);
+  append_condition_planes(task_, train_conditions_.at(index).cropped(config_.margin), frame);
 }
 
 }  // namespace st

@@ -18,6 +18,7 @@
 #include "apps/lib/learn/ranks.h"
 #include "apps/lib/learn/reference_cache.h"
 #include "apps/lib/learn/shader_setup.h"
+#include "apps/lib/learn/task.h"
 
 namespace st {
 
@@ -51,24 +52,29 @@ class DenoiseDataset {
 
   const TileSet& tiles() const { return tiles_; }
   int reference_spp() const { return spp_; }
-  // 3 x T x T colour planes in [0, 1].
+  // The tile's target: 3 x T x T colour planes in [0, 1], the reference made into the task's
+  // target (task.h; the reference itself for denoise).
   const std::vector<float>& reference(bool validation, size_t index) const;
-  // The tile's input window (T + 2 margin)^2 at 1 spp, sigma = the input sigma. Renders
-  // into `frame`, reusing its planes: a training loop passes the same Frame every step
-  // and pays for the (large) trace allocation once.
-  void render_input(const TileSpec& tile, uint64_t seed, bool with_trace, Frame& frame) const;
-  // A plain 1-spp frame of the tile itself (no margin), for whitening statistics.
-  void render_statistics_frame(const TileSpec& tile, uint64_t seed, Frame& frame) const;
+  // The input window (T + 2 margin)^2 of tile `index` at 1 spp, sigma = the input sigma, with
+  // the task's condition planes. Renders into `frame`, reusing its planes: a training loop
+  // passes the same Frame every step and pays for the (large) trace allocation once.
+  void render_input(bool validation, size_t index, uint64_t seed, bool with_trace, Frame& frame) const;
+  // A plain 1-spp frame of training tile `index` itself (no margin), for whitening statistics.
+  void render_statistics_frame(size_t index, uint64_t seed, Frame& frame) const;
 
  private:
   ReferenceKey key(const TileSpec& tile, bool validation, size_t index) const;
+  // Each tile's condition over its input window and its target (task.h), from the references.
+  void make_targets(bool validation, std::ostream* log);
   const DenoiseScene& scene_;
   DenoiseConfig config_;
+  const Task& task_;
   TileSet tiles_;
   ReferenceCache cache_;
   int threads_;
   int spp_;
   std::vector<std::vector<float>> train_refs_, validation_refs_;
+  std::vector<TaskCondition> train_conditions_, validation_conditions_;
 };
 
 }  // namespace st

@@ -6,6 +6,7 @@
 #include <nlohmann/json.hpp>
 
 #include "apps/lib/hashing.h"
+#include "apps/lib/learn/task.h"
 
 namespace st {
 
@@ -13,7 +14,6 @@ ModelShape model_shape(const DenoiseScene& scene, const DenoiseConfig& config) {
   ModelShape shape;
   shape.layout = make_feature_layout(scene.program, config.features, scene.aux_names, scene.settings.aux,
                                      config.ours_includes_rgbx);
-  shape.net.input_channels = shape.layout.size();
   shape.net.colour_inputs = shape.layout.colour_inputs;
   shape.net.padding = Padding::Valid;
   shape.net.seed = config.seed;
@@ -24,6 +24,15 @@ ModelShape model_shape(const DenoiseScene& scene, const DenoiseConfig& config) {
     const int n_full = int(scene.full_trace_length) + 2;
     shape.net.first_width = width_for_baseline(n_full, shape.layout.size());
   }
+  // A task's condition planes follow the shader's aux planes in every input frame (task.h);
+  // the baseline's width is that of its own features, as the paper's.
+  const Task& task = task_named(config.task);
+  for (size_t k = 0; k < task.conditions.size(); ++k) {
+    shape.layout.condition_inputs.push_back(shape.layout.size());
+    shape.layout.channels.push_back({FeatureSource::Kind::Aux, int(scene.aux_names.size() + k)});
+    shape.layout.names.push_back("condition." + task.conditions[k]);
+  }
+  shape.net.input_channels = shape.layout.size();
   return shape;
 }
 
@@ -65,6 +74,11 @@ void fix_colour_channels(WhiteningStats& stats, const FeatureLayout& layout) {
     w.bias = -1;
     w.nan_value = 0;
     w.discrete = false;
+  }
+  for (int c : layout.condition_inputs) {
+    ChannelWhitening& w = stats.channels.at(size_t(c));
+    w = ChannelWhitening{};
+    w.lo = 0, w.hi = 1, w.nan_value = 0;
   }
 }
 

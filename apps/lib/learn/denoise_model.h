@@ -34,7 +34,8 @@ ModelShape model_shape(const DenoiseScene& scene, const DenoiseConfig& config);
 std::string whitening_tag(const DenoiseScene& scene, const FeatureLayout& layout);
 
 // The reference implementation's variant (docs/REPRODUCTION.md §15): NaN -> 0, range within
-// the observed extremes; colour channels fixed to z = 2c - 1.
+// the observed extremes; colour channels fixed to z = 2c - 1, a task's condition channels
+// (task.h) passed through as they are.
 WhiteningOptions denoise_whitening_options(const DenoiseConfig& config);
 void fix_colour_channels(WhiteningStats& stats, const FeatureLayout& layout);
 

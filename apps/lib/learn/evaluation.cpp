@@ -71,6 +71,7 @@ LoadedDenoiser::LoadedDenoiser(const std::string& model_dir, const std::string& 
   } catch (const std::exception& e) {
     throw std::runtime_error(config_path + ": not a valid run configuration (" + e.what() + ")");
   }
+  task_ = &task_named(config_.task);
   const std::string shader = shader_override.empty() ? config_.shader : shader_override;
   scene_ = load_task_scene(shader, config_.task, config_.trace_choice());
   if (scene_.scene_hash != stored.at("scene_hash").get<std::string>())
@@ -105,9 +106,20 @@ RenderRequest LoadedDenoiser::input_request(const CameraSample& view, uint64_t s
   return r;
 }
 
+TaskCondition LoadedDenoiser::condition(const CameraSample& view, uint64_t seed) const {
+  RenderRequest r = input_request(view, seed);
+  r.seed = derive_seed(seed, "condition");
+  return task_condition(*task_, scene_, r);
+}
+
+std::vector<float> LoadedDenoiser::target(std::vector<float> reference, const TaskCondition& condition) const {
+  return task_target(*task_, std::move(reference), window_.width, window_.height, condition.cropped(config_.margin));
+}
+
 Tensor LoadedDenoiser::whitened_input(const CameraSample& view, uint64_t seed) const {
   const RenderRequest r = input_request(view, seed);
-  const Frame frame = scene_.renderer->render(r);
+  Frame frame = scene_.renderer->render(r);
+  append_condition_planes(*task_, condition(view, seed), frame);
   Tensor input = Tensor::uninitialized(1, shape_.layout.size(), r.height, r.width);  // every value is written
   fill_whitened(frame, shape_.layout, stats_, input, 0);
   return input;
@@ -118,7 +130,9 @@ LoadedDenoiser::Result LoadedDenoiser::denoise(const CameraSample& view, uint64_
   const int W = window_.width, H = window_.height, m = config_.margin;
   const RenderRequest r = input_request(view, seed);
   auto t0 = Clock::now();
-  const Frame frame = scene_.renderer->render(r);
+  Frame frame = scene_.renderer->render(r);
+  result.condition = condition(view, seed);
+  append_condition_planes(*task_, result.condition, frame);
   result.render_seconds = seconds_since(t0);
 
   t0 = Clock::now();

@@ -13,6 +13,7 @@
 #include "apps/lib/learn/denoise_model.h"
 #include "apps/lib/learn/reference_cache.h"
 #include "apps/lib/learn/shader_setup.h"
+#include "apps/lib/learn/task.h"
 #include "nn/model.h"
 #include "runtime/whitening.h"
 
@@ -51,19 +52,28 @@ class LoadedDenoiser {
   // The network, for a caller that runs its own forward and backward (feature importance).
   DenoiseNet& network() const { return *net_; }
 
-  // The network's input for `view`: the 1-spp render of window() with the margin, whitened,
-  // shape (1, N, H + 2 margin, W + 2 margin).
+  const Task& task() const { return *task_; }
+  // The task's condition of `view` over window() with the margin (task.h), keyed by the
+  // input's seed: equal for every model of a shader given the same view and seed.
+  TaskCondition condition(const CameraSample& view, uint64_t seed) const;
+  // The network's input for `view`: the 1-spp render of window() with the margin and the
+  // task's condition planes, whitened, shape (1, N, H + 2 margin, W + 2 margin).
   Tensor whitened_input(const CameraSample& view, uint64_t seed) const;
+  // What the output of `view` is scored against: its reference over window() made into the
+  // task's target with the condition denoise() used (the reference itself for denoise).
+  std::vector<float> target(std::vector<float> reference, const TaskCondition& condition) const;
 
   struct Result {
     std::vector<float> input_colour, output;  // 3 planes each over window(), output clipped to [0, 1]
-    double render_seconds = 0, whiten_seconds = 0, network_seconds = 0;
+    TaskCondition condition;                  // over window() with the margin
+    double render_seconds = 0, whiten_seconds = 0, network_seconds = 0;  // render: input and condition
     double total_seconds() const { return render_seconds + whiten_seconds + network_seconds; }
   };
   Result denoise(const CameraSample& view, uint64_t seed) const;
 
  private:
   DenoiseConfig config_;
+  const Task* task_ = nullptr;
   DenoiseScene scene_;
   ImageWindow window_;
   ModelShape shape_;

@@ -33,6 +33,7 @@ struct FeatureLayout {
   std::vector<FeatureSource> channels;  // input channel i comes from channels[i]
   std::vector<std::string> names;       // "trace.17", "jitter.n1", "R", "aux.depth", ...
   std::vector<int> colour_inputs;       // input channels holding R, G, B
+  std::vector<int> condition_inputs;    // input channels a task adds (task.h), not whitened
   int size() const { return int(channels.size()); }
 };
 

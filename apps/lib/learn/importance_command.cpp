@@ -67,7 +67,8 @@ std::vector<ScoredView> chosen_views(const LoadedDenoiser& denoiser, const Infer
   return views;
 }
 
-Tensor reference_tensor(const LoadedDenoiser& denoiser, const ScoredView& v, const InferOptions& o) {
+// The view's target (the task's, from its test reference) as a (1, 3, H, W) tensor.
+Tensor reference_tensor(const LoadedDenoiser& denoiser, const ScoredView& v, const InferOptions& o, uint64_t input_seed) {
   const ReferenceKey key = test_reference_key(denoiser, v.view, v.id);
   std::vector<float> colour;
   if (!o.ref_cache.empty()) {
@@ -76,6 +77,7 @@ Tensor reference_tensor(const LoadedDenoiser& denoiser, const ScoredView& v, con
     colour = ReferenceCache::render(key, denoiser.scene().reference_renderer(), o.threads).color;
     for (float& c : colour) c = std::isnan(c) ? 0.0f : std::clamp(c, 0.0f, 1.0f);  // as the cache stores it
   }
+  colour = denoiser.target(std::move(colour), denoiser.condition(v.view, input_seed));
   Tensor t = Tensor::uninitialized(1, 3, key.height, key.width);
   std::copy(colour.begin(), colour.end(), t.data());
   return t;
@@ -99,10 +101,11 @@ int run_importance(const InferOptions& o) {
     const ScoredView& v = views[k];
     progress(&std::cerr, "importance: image " + std::to_string(k + 1) + "/" + std::to_string(views.size()) + " (" +
                              v.name + "): reference", false);
-    const Tensor target = reference_tensor(denoiser, v, o);
+    const uint64_t input_seed = derive_seed(denoiser.config().data_seed, "test-input", v.id);
+    const Tensor target = reference_tensor(denoiser, v, o, input_seed);
     progress(&std::cerr, "importance: image " + std::to_string(k + 1) + "/" + std::to_string(views.size()) + " (" +
                              v.name + "): input and gradient", false);
-    const Tensor z = denoiser.whitened_input(v.view, derive_seed(denoiser.config().data_seed, "test-input", v.id));
+    const Tensor z = denoiser.whitened_input(v.view, input_seed);
     const ImageImportance image = image_importance(denoiser.network(), z, target);
     importance.add(image);
     char done[160];

@@ -100,8 +100,9 @@ void score(const LoadedDenoiser& denoiser, const TestView& t, const LoadedDenois
   const DenoiseScene& scene = denoiser.scene();
   const ImageWindow& window = denoiser.window();
   const int W = window.width, H = window.height;
+  // A post-processing task's baselines are post-processed as its target is.
   const ImageErrors ours = image_errors(reference, result.output, W, H);
-  const ImageErrors input = image_errors(reference, result.input_colour, W, H);
+  const ImageErrors input = image_errors(reference, denoiser.target(result.input_colour, result.condition), W, H);
   print_errors("ours", ours);
   print_errors("1 spp input", input);
   report["ours"] = errors_json(ours);
@@ -119,7 +120,7 @@ void score(const LoadedDenoiser& denoiser, const TestView& t, const LoadedDenois
   if (o.no_supersampling) return;
   const auto ss = equal_time_supersampling(scene, t.view, window, result.total_seconds(),
                                            derive_seed(denoiser.config().data_seed, "supersampling", t.id), o.threads);
-  const ImageErrors sse = image_errors(reference, ss.colour, W, H);
+  const ImageErrors sse = image_errors(reference, denoiser.target(ss.colour, result.condition), W, H);
   char extra[96];
   std::snprintf(extra, sizeof extra, "  (%d spp in %.3f s)", ss.spp, ss.seconds);
   print_errors("equal-time supersampl.", sse, extra);
@@ -220,6 +221,10 @@ int run_infer(const InferOptions& o) {
                         {"whiten_seconds", result.whiten_seconds},
                         {"network_seconds", result.network_seconds}};
   if (o.ref.empty() && !o.ref_cache.empty()) reference = cached_reference(denoiser, t, o);
+  if (!reference.empty() && denoiser.task().target != Task::Target::Reference) {
+    reference = denoiser.target(std::move(reference), result.condition);
+    std::printf("  target: the reference after task %s's post-process\n", denoiser.task().name.c_str());
+  }
   if (!reference.empty()) score(denoiser, t, result, reference, o, report);
 
   // The outputs, last: a failure above leaves none of them.

@@ -4,6 +4,7 @@
 #include <stdexcept>
 
 #include "apps/lib/hashing.h"
+#include "apps/lib/learn/task.h"
 #include "apps/lib/load_shader.h"
 #include "apps/lib/shader_settings.h"
 #include "apps/lib/trace_sampler.h"
@@ -91,11 +92,11 @@ DenoiseScene load_denoise_scene(const std::string& shader_path, const TraceChoic
 }
 
 DenoiseScene load_task_scene(const std::string& shader_path, const std::string& task, const TraceChoice& trace) {
-  if (task == "denoise") return load_denoise_scene(shader_path, trace);
-  if (task != "simplified") throw std::runtime_error("unknown task '" + task + "' (expected denoise or simplified)");
+  if (!task_named(task).input_from_simplified) return load_denoise_scene(shader_path, trace);
   const ShaderSettings settings = load_shader_settings(settings_path_for_shader(shader_path));
   if (settings.simplified_path.empty())
-    throw std::runtime_error(settings.json_path + " names no simplified variant (\"simplified\"), which task simplified learns from");
+    throw std::runtime_error(settings.json_path + " names no simplified variant (\"simplified\"), which task " + task +
+                             " learns from");
   DenoiseScene s = load_denoise_scene(settings.simplified_path, trace);
   Program full = load_shader(shader_path).program;
   full.trace.clear();  // references carry no trace

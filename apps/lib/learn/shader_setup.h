@@ -64,10 +64,10 @@ struct DenoiseScene {
 // std::runtime_error with the compiler's diagnostics or the settings error.
 DenoiseScene load_denoise_scene(const std::string& shader_path, const TraceChoice& trace = {});
 
-// The scene of a task (train --task): "denoise" is load_denoise_scene; "simplified" (paper
-// §5.2) takes its input, trace and aux features from the settings' simplified variant and
-// its references from the full shader. Throws std::runtime_error for an unknown task or a
-// settings file that names no simplified variant.
+// The scene of a task (train --task, task.h): load_denoise_scene, or for a task whose input is
+// the simplified shader's (paper §5.2) its input, trace and aux features from the settings'
+// simplified variant and its references from the full shader. Throws std::runtime_error for
+// an unknown task or a settings file that names no simplified variant.
 DenoiseScene load_task_scene(const std::string& shader_path, const std::string& task, const TraceChoice& trace = {});
 
 }  // namespace st

@@ -157,7 +157,7 @@ std::optional<WhiteningStats> compute_statistics(const DenoiseDataset& data, con
       acc.skip(buffer.plane_size());
       continue;
     }
-    data.render_statistics_frame(tiles[i], derive_seed(config.seed, "statistics", i), frame);
+    data.render_statistics_frame(i, derive_seed(config.seed, "statistics", i), frame);
     gather_features(frame, layout, buffer, 0);
     std::vector<const float*> planes;
     for (int c = 0; c < layout.size(); ++c) planes.push_back(buffer.plane(0, c));
@@ -369,7 +369,7 @@ void train_denoiser(const DenoiseConfig& config, const std::string& out_dir, con
         const int b = share[size_t(s)];  // the position in the whole batch keys the tile and its noise
         const size_t tile = order[size_t(step) * batch + b];
         const auto render_start = Clock::now();
-        data.render_input(tiles.train[tile], derive_seed(config.seed, "input", epoch, step, b), with_trace, frame);
+        data.render_input(false, tile, derive_seed(config.seed, "input", epoch, step, b), with_trace, frame);
         const auto whiten_start = Clock::now();
         times.render += std::chrono::duration<double>(whiten_start - render_start).count();
         fill_whitened(frame, shape.layout, stats, input, s);
@@ -413,7 +413,7 @@ void train_denoiser(const DenoiseConfig& config, const std::string& out_dir, con
     for (size_t i = 0; i < tiles.validation.size(); ++i) {
       if (!ranks.owns(i)) continue;
       Tensor input(1, shape.layout.size(), window, window), target(1, 3, T, T);
-      data.render_input(tiles.validation[i], derive_seed(config.seed, "validation", i), with_trace, frame);
+      data.render_input(true, i, derive_seed(config.seed, "validation", i), with_trace, frame);
       fill_whitened(frame, shape.layout, stats, input, 0);
       copy_reference(data.reference(true, i), target, 0);
       validation_sum += basic_loss(net.infer(input), target, perceptual.get()).value;
