@@ -20,7 +20,8 @@ int main(int argc, char** argv) {
   CLI::App app{"Train a denoiser that learns from shader program traces."};
   std::string shader, task = "denoise", features = "trace", preset = "quick", out, loss, cache;
   std::string trace, trace_order, lr_schedule;
-  int trace_length = 0, warmup = -1;
+  int trace_length = 0, warmup = -1, discriminator_interval = 0;
+  std::optional<double> gan_weight;
   bool show_config = false, no_rgbx_in_trace = false, paper_whitening_edges = false, emulate_branches = false;
   bool mpi = false;
   int epochs = 0, images = 0, tiles = 0, tile_size = 0, batch = 0, threads = 0, spp = 0, test_spp = 0;
@@ -64,6 +65,13 @@ int main(int argc, char** argv) {
   app.add_option("--lr-schedule", lr_schedule, "learning-rate schedule after the warm-up")
       ->check(CLI::IsMember({"constant", "cosine", "step"}));
   app.add_option("--warmup", warmup, "linear learning-rate warm-up steps")->check(CLI::NonNegativeNumber);
+  app.add_option("--gan", gan_weight,
+                 "weight of the conditional PatchGAN term in the generator's loss (paper 5.2; the released "
+                 "simplified-shader runs use 0.05; 0 = none); tiles must be at least 34 pixels")
+      ->check(CLI::NonNegativeNumber);
+  app.add_option("--discriminator-interval", discriminator_interval,
+                 "update the discriminator on every Nth generator step")
+      ->check(CLI::PositiveNumber);
   app.add_option("--trace", trace,
                  "trace subsampling STRATEGY[:LENGTH]: shader (the settings' released choice), " +
                      st::trace_strategy_forms());
@@ -116,6 +124,8 @@ int main(int argc, char** argv) {
     if (!loss.empty()) config.loss = loss;
     if (!lr_schedule.empty()) config.lr_schedule = lr_schedule;
     if (warmup >= 0) config.warmup_steps = warmup;
+    if (gan_weight) config.gan_weight = *gan_weight;
+    if (discriminator_interval) config.discriminator_interval = discriminator_interval;
     if (!trace.empty()) {
       // STRATEGY:LENGTH gives the length in the strategy's own spelling (shadec's); an
       // explicit --trace-length wins. "shader" is train's own name for the settings' choice.

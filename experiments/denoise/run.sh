@@ -6,12 +6,15 @@
 #
 #   experiments/denoise/run.sh --preset cpu [--shaders "mandelbrot mandelbulb"] [--seeds "1 2"]
 #                              [--build build] [--threads N] [--features "rgbx trace"]
-#                              [--score-only] [--variant NAME] [--task simplified]
+#                              [--score-only] [--variant NAME] [--task TASK]
 #                              [any further train overrides]
 #
-# --task simplified learns the full shader from its simplified variant's 1-spp trace (paper
-# §5.2; runs/<preset>-simplified/); the references are the full shader's, shared with the
-# denoising runs of the preset.
+# --task TASK trains another task of apps/lib/learn/task.h into runs/<preset>-TASK/: simplified
+# learns the full shader from its simplified variant's 1-spp trace (paper §5.2; add --gan 0.05
+# and a --variant for the released conditional GAN), blur and sharpen the post-processed
+# reference (§5.3). The references are the shader's, shared with the denoising runs of the
+# preset; post-processing tasks score against the post-processed test references, and their
+# equal-time supersampling is post-processed alike.
 # --variant NAME keeps an ablation apart: its runs go to runs/<preset>-NAME/ and its table
 # to the section "<preset>-NAME" of RESULTS.md, e.g.
 #   run.sh --preset quick --shaders mandelbrot --seeds "1 2" --variant no_rgbx_in_trace --ablate-rgbx-in-trace
@@ -50,7 +53,7 @@ while (($#)); do
     --features) feature_sets=$2; shift 2 ;;
     --score-only) score_only=1; shift ;;  # score the models as they stand (best epoch so far), train nothing
     --variant) variant=$2; shift 2 ;;
-    --task) task=$2; shift 2 ;;  # simplified: learn the full shader from its simplified variant (paper 5.2)
+    --task) task=$2; shift 2 ;;  # simplified | blur | sharpen | simplified_sharpen (apps/lib/learn/task.h)
     *) extra+=("$1"); shift ;;
   esac
 done
@@ -152,9 +155,9 @@ for shader in $shaders; do
         # Scores of a model taken before it finished (--score-only: its best epoch so far) are
         # not its scores: a model that finishes now is scored again.
         if ((!was_trained)) && trained "$model"; then rm -f "$model"/tests/*.csv; fi
-        # A finished model needs only best.ckpt; its last.ckpt (with the optimiser state) would
-        # triple what is committed.
-        if trained "$model"; then rm -f "$model/last.ckpt"; fi
+        # A finished model needs only best.ckpt; its last.ckpt (with the optimiser state) and a
+        # GAN run's discriminator would triple what is committed.
+        if trained "$model"; then rm -f "$model/last.ckpt" "$model"/discriminator-*.ckpt; fi
       done
     fi
     ((ok)) || continue

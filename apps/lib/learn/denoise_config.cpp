@@ -93,6 +93,8 @@ nlohmann::json to_json(const DenoiseConfig& c) {
           {"seed", c.seed},
           {"data_seed", c.data_seed},
           {"loss", c.loss},
+          {"gan_weight", c.gan_weight},
+          {"discriminator_interval", c.discriminator_interval},
           {"lr_schedule", c.lr_schedule},
           {"warmup_steps", c.warmup_steps},
           {"trace_strategy", c.trace_strategy},
@@ -129,6 +131,8 @@ DenoiseConfig denoise_config_from_json(const nlohmann::json& j) {
   c.seed = j.at("seed");
   c.data_seed = j.value("data_seed", c.seed);  // runs made before the split used one seed for both
   c.loss = j.at("loss");
+  c.gan_weight = j.value("gan_weight", 0.0);
+  c.discriminator_interval = j.value("discriminator_interval", 8);
   c.trace_target = j.at("trace_target");
   c.lr_schedule = j.value("lr_schedule", std::string("constant"));
   c.warmup_steps = j.value("warmup_steps", 0);

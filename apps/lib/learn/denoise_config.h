@@ -58,6 +58,12 @@ struct DenoiseConfig {
   uint64_t data_seed = 1;
   uint64_t seed = 1;
   std::string loss = "l2";         // l2 | l2+ssim
+  // The conditional PatchGAN of the paper's §5.2 (nn/discriminator.h): the generator's loss
+  // adds gan_weight · CE(D(condition, output), real); 0 trains without it. The released
+  // simplified-shader runs use 0.05, with the discriminator updated on every
+  // discriminator_interval-th generator step.
+  double gan_weight = 0;
+  int discriminator_interval = 8;
   // Learning-rate schedule over all steps: constant, cosine (to 0 at the last step) or step
   // (×0.1 at 50% and 75%), after a linear warm-up from 0 over `warmup_steps`.
   std::string lr_schedule = "constant";

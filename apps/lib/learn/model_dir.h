@@ -13,6 +13,8 @@ struct ModelDir {
   std::string config() const { return path + "/config.json"; }      // arguments, hashes, channel names
   std::string best() const { return path + "/best.ckpt"; }          // weights of the best validation epoch
   std::string last() const { return path + "/last.ckpt"; }          // weights and optimiser state to go on from
+  // The PatchGAN discriminator and its optimiser after `epoch` (train --gan), beside last.ckpt.
+  std::string discriminator(int epoch) const { return path + "/discriminator-" + std::to_string(epoch) + ".ckpt"; }
   std::string log() const { return path + "/log.csv"; }             // one row per epoch
   std::string loss_plot() const { return path + "/loss.png"; }
   std::string tiles() const { return path + "/tiles.json"; }        // the training and validation tiles

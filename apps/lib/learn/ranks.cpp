@@ -1,9 +1,12 @@
 #include "apps/lib/learn/ranks.h"
 
+#include <algorithm>
 #include <climits>
 #include <cstdint>
 #include <cstdlib>
 #include <stdexcept>
+
+#include "nn/layer.h"
 
 #ifdef SHADETRACE_HAVE_MPI
 #define OMPI_SKIP_MPICXX 1  // the C API only: the C++ bindings need a library of their own
@@ -118,6 +121,24 @@ std::vector<std::string> Ranks::gather_to_root(const std::string& mine) const {
   }
 #endif
   return {mine};
+}
+
+void sum_gradients(const Ranks& ranks, const std::vector<Parameter*>& parameters, double share_weight,
+                   std::vector<float>& buffer) {
+  size_t total = 0;
+  for (const Parameter* p : parameters) total += p->grad.size();
+  buffer.resize(total);
+  size_t at = 0;
+  for (const Parameter* p : parameters) {
+    for (size_t i = 0; i < p->grad.size(); ++i) buffer[at + i] = float(p->grad.data()[i] * share_weight);
+    at += p->grad.size();
+  }
+  ranks.sum(buffer);
+  at = 0;
+  for (Parameter* p : parameters) {
+    std::copy_n(buffer.data() + at, p->grad.size(), p->grad.data());
+    at += p->grad.size();
+  }
 }
 
 void Ranks::abort_all(int exit_status) const {

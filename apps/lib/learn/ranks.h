@@ -12,6 +12,8 @@
 
 namespace st {
 
+struct Parameter;
+
 class Ranks {
  public:
   // MPI_COMM_WORLD once start_ranks has started MPI, otherwise the single process.
@@ -39,6 +41,12 @@ class Ranks {
   int rank_ = 0, size_ = 1;
   bool mpi_ = false;
 };
+
+// Sums the ranks' gradients of `parameters`, each rank's weighted by its share of the batch,
+// so that every rank holds the gradient of the mean loss over the whole batch (up to
+// summation order). `buffer` is scratch (one reduction for all parameters).
+void sum_gradients(const Ranks& ranks, const std::vector<Parameter*>& parameters, double share_weight,
+                   std::vector<float>& buffer);
 
 // Starts MPI when this process was launched by mpirun (or when `force`), and arranges that
 // it is finalised at exit. Throws std::runtime_error when MPI is asked for (force) but the

@@ -18,6 +18,7 @@
 #include "apps/lib/atomic_file.h"
 #include "apps/lib/hashing.h"
 #include "apps/lib/image/plot.h"
+#include "apps/lib/learn/adversarial.h"
 #include "apps/lib/learn/dataset.h"
 #include "apps/lib/learn/denoise_model.h"
 #include "apps/lib/learn/model_dir.h"
@@ -116,26 +117,6 @@ std::vector<size_t> epoch_order(size_t n, uint64_t seed, int epoch) {
   PortableRng rng(derive_seed(seed, "order", uint64_t(epoch)));
   for (size_t i = n; i > 1; --i) std::swap(order[i - 1], order[rng.below(i)]);
   return order;
-}
-
-// Sums the rank shares' gradients, each weighted by its share of the batch, so that every
-// rank holds the gradient of the mean loss over the whole batch (up to summation order).
-void sum_gradients(const Ranks& ranks, const std::vector<Parameter*>& parameters, double share_weight,
-                   std::vector<float>& buffer) {
-  size_t total = 0;
-  for (const Parameter* p : parameters) total += p->grad.size();
-  buffer.resize(total);
-  size_t at = 0;
-  for (const Parameter* p : parameters) {
-    for (size_t i = 0; i < p->grad.size(); ++i) buffer[at + i] = float(p->grad.data()[i] * share_weight);
-    at += p->grad.size();
-  }
-  ranks.sum(buffer);
-  at = 0;
-  for (Parameter* p : parameters) {
-    std::copy_n(buffer.data() + at, p->grad.size(), p->grad.data());
-    at += p->grad.size();
-  }
 }
 
 void copy_reference(const std::vector<float>& ref, Tensor& target, int b) {
@@ -330,6 +311,9 @@ void train_denoiser(const DenoiseConfig& config, const std::string& out_dir, con
   else if (config.loss != "l2")
     throw std::runtime_error("unknown loss '" + config.loss + "' (expected l2 or l2+ssim)");
 
+  std::unique_ptr<AdversarialTerm> gan;
+  if (config.gan_weight > 0) gan = std::make_unique<AdversarialTerm>(config, total_steps);
+
   int start_epoch = 0;
   double best_validation = std::numeric_limits<double>::infinity();
   std::vector<EpochRecord> history;
@@ -339,6 +323,13 @@ void train_denoiser(const DenoiseConfig& config, const std::string& out_dir, con
     start_epoch = std::stoi(meta.at("epoch"));
     best_validation = std::stod(meta.at("best_validation"));
     history = parse_history(meta.at("history"));
+    if (gan) {
+      const std::string d_path = dir.discriminator(start_epoch);
+      if (!fs::exists(d_path))
+        throw std::runtime_error(last_path + " is of epoch " + std::to_string(start_epoch) + " but " + d_path +
+                                 ", its discriminator, is missing; train into another --out");
+      gan->load(d_path);
+    }
     if (log) *log << "resuming from " << last_path << " after epoch " << start_epoch << "\n";
   }
 
@@ -360,7 +351,8 @@ void train_denoiser(const DenoiseConfig& config, const std::string& out_dir, con
   for (int epoch = start_epoch; epoch < config.epochs; ++epoch) {
     const auto epoch_start = Clock::now();
     const std::vector<size_t> order = epoch_order(n_train, config.seed, epoch);
-    double loss_sum = 0;
+    double loss_sum = 0, gan_sum = 0, discriminator_sum = 0;
+    long discriminator_steps = 0;
     EpochTimes times;
     Tensor input(int(share.size()), shape.layout.size(), window, window), target(int(share.size()), 3, T, T);
     for (int step = 0; step < steps_per_epoch; ++step) {
@@ -378,7 +370,15 @@ void train_denoiser(const DenoiseConfig& config, const std::string& out_dir, con
       }
       const auto net_start = Clock::now();
       const Tensor prediction = net.forward(input);
-      const LossResult loss = basic_loss(prediction, target, perceptual.get());
+      LossResult loss = basic_loss(prediction, target, perceptual.get());
+      if (gan) {
+        const Tensor condition = AdversarialTerm::condition_of(input, shape.layout.colour_inputs, config.margin);
+        gan_sum += gan->add_generator_term(condition, prediction, loss.grad);
+        if (gan->learns_at(adam.step_count())) {
+          discriminator_sum += gan->step(condition, target, prediction, ranks, share_weight);
+          ++discriminator_steps;
+        }
+      }
       net.backward(loss.grad);
       if (ranks.size() > 1) sum_gradients(ranks, parameters, share_weight, gradients);
       adam.step();
@@ -397,7 +397,11 @@ void train_denoiser(const DenoiseConfig& config, const std::string& out_dir, con
              << " (" << adam.step_count() << " total) loss " << std::setprecision(5) << loss.value << " | "
              << std::setprecision(3) << batch / per_step << " tiles/s (render "
              << int(100 * (times.render + times.whiten) / (times.render + times.whiten + times.network))
-             << "%) | lr " << std::setprecision(3) << adam.current_learning_rate() << " | ETA "
+             << "%) | lr " << std::setprecision(3) << adam.current_learning_rate();
+        if (gan)
+          *log << " | GAN term " << std::setprecision(3) << gan_sum / double(step + 1) << ", L_D "
+               << discriminator_sum / double(std::max(1L, discriminator_steps));
+        *log << " | ETA "
              << duration_text(remaining) << "\n";
       }
       if (options.stop_after_steps >= 0 && steps_this_process >= options.stop_after_steps) {
@@ -435,7 +439,10 @@ void train_denoiser(const DenoiseConfig& config, const std::string& out_dir, con
                  {"validation_loss", std::to_string(validation_loss)}});
     if (ranks.root()) {
       if (improved) save_checkpoint(best_path, net, nullptr, meta);
+      // The discriminator of this epoch first: last.ckpt never names one that is not there.
+      if (gan) gan->save(dir.discriminator(epoch + 1), meta);
       save_checkpoint(last_path, net, &adam, meta);
+      if (gan) fs::remove(dir.discriminator(epoch));
       LossCurves curves;
       for (const EpochRecord& r : history) {
         curves.train.push_back(r.train_loss);
