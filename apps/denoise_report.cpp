@@ -2,6 +2,7 @@
 // learning-curve PNG per shader (apps/lib/learn/denoise_report.h).
 //   denoise_report --runs experiments/denoise/runs/cpu --preset cpu --shaders "mandelbrot gear"
 //   denoise_report --ablation-base runs/quick-base/mandelbrot --ablation "uniform trace=runs/quick-uniform/mandelbrot"
+//   denoise_report --trace-study --runs experiments/denoise/runs --preset quick --shaders "mandelbrot trippy_heart"
 #include <CLI/CLI.hpp>
 #include <filesystem>
 #include <iostream>
@@ -9,6 +10,7 @@
 
 #include "apps/lib/cli.h"
 #include "apps/lib/learn/denoise_report.h"
+#include "apps/lib/learn/trace_study.h"
 
 int main(int argc, char** argv) {
   CLI::App app{"Summarise a denoising experiment: tables of scores and learning curves."};
@@ -25,6 +27,14 @@ int main(int argc, char** argv) {
   app.add_option("--ablation-base", ablation_base, "instead of the results: an ablation table against this "
                  "RUNS/<shader> directory (every item on)")->check(CLI::ExistingDirectory);
   app.add_option("--ablation", ablations, "ITEM=RUNS/<shader>: a variant with ITEM turned off (repeatable)");
+  bool trace_study = false;
+  std::string divisors = "2 4 8 16", figures;
+  app.add_flag("--trace-study", trace_study,
+               "instead of the results: the trace-subsampling study (paper 6.2, Appendix J) of the variants "
+               "RUNS/<preset>-ts-full/<shader> and RUNS/<preset>-ts-<oracle|uniform|opponent>-<k>/<shader> "
+               "(experiments/trace_study/run.sh)");
+  app.add_option("--divisors", divisors, "with --trace-study: the k of N = T/k (space-separated)");
+  app.add_option("--figures", figures, "with --trace-study: write the Figure 8 plot of each shader as DIR/<shader>.png");
   if (const auto code = st::parse_command_line(app, argc, argv)) return *code;
   return st::run_command("denoise_report", [&] {
     if (!ablation_base.empty()) {
@@ -39,6 +49,22 @@ int main(int argc, char** argv) {
         variants.push_back({a.substr(0, eq), dir});
       }
       std::cout << st::ablation_markdown(ablation_base, variants);
+      return 0;
+    }
+    if (trace_study) {
+      if (runs.empty() || preset.empty() || shaders.empty())
+        throw st::UsageError("--trace-study needs --runs, --preset and --shaders");
+      std::vector<st::TraceStudy> studies;
+      std::istringstream names(shaders);
+      for (std::string shader; names >> shader;) {
+        st::TraceStudy study{shader, runs + "/" + preset + "-ts-full/" + shader, {}};
+        std::istringstream ks(divisors);
+        for (int k; ks >> k;)
+          for (const char* strategy : {"oracle", "uniform", "opponent"})
+            study.runs.push_back({strategy, k, runs + "/" + preset + "-ts-" + strategy + "-" + std::to_string(k) + "/" + shader});
+        studies.push_back(std::move(study));
+      }
+      std::cout << st::trace_study_markdown(studies, figures);
       return 0;
     }
     if (runs.empty() || preset.empty() || shaders.empty())

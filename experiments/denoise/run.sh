@@ -6,7 +6,7 @@
 #
 #   experiments/denoise/run.sh --preset cpu [--shaders "mandelbrot mandelbulb"] [--seeds "1 2"]
 #                              [--build build] [--threads N] [--features "rgbx trace"]
-#                              [--score-only] [--variant NAME] [--task TASK]
+#                              [--score-only] [--variant NAME] [--task TASK] [--no-results]
 #                              [any further train overrides]
 #
 # --task TASK trains another task of apps/lib/learn/task.h into runs/<preset>-TASK/: simplified
@@ -42,6 +42,7 @@ feature_sets="rgbx trace"
 score_only=0
 variant=""
 task=denoise
+no_results=0
 extra=()
 while (($#)); do
   case "$1" in
@@ -53,6 +54,7 @@ while (($#)); do
     --features) feature_sets=$2; shift 2 ;;
     --score-only) score_only=1; shift ;;  # score the models as they stand (best epoch so far), train nothing
     --variant) variant=$2; shift 2 ;;
+    --no-results) no_results=1; shift ;;  # leave RESULTS.md alone (a study that tabulates its own)
     --task) task=$2; shift 2 ;;  # simplified | blur | sharpen | simplified_sharpen (apps/lib/learn/task.h)
     *) extra+=("$1"); shift ;;
   esac
@@ -71,6 +73,7 @@ references="out/denoise/$preset"
 results=experiments/denoise/RESULTS.md
 
 update_results() {
+  ((!no_results)) || return 0
   local all="" section
   for d in "$runs"/*/; do [[ -d "$d" ]] && all+=" $(basename "$d")"; done
   section=$("$build/apps/denoise_report" --runs "$runs" --preset "$label" --shaders "$all" --include-unfinished)
@@ -171,4 +174,4 @@ for shader in $shaders; do
   done
 done
 update_results
-echo "run.sh: $results updated (section '$label')" >&2
+((no_results)) || echo "run.sh: $results updated (section '$label')" >&2

@@ -207,6 +207,7 @@ TestScore parse_test_csv(const std::string& text, const std::string& path) {
   t.hit_fraction = get("hit_fraction", false);
   t.mse_hit = get("ours_mse_hit", false);
   t.mse_miss = get("ours_mse_miss", false);
+  t.seconds = get("render_s", false) + get("whiten_s", false) + get("network_s", false);
   return t;
 }
 

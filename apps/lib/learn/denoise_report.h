@@ -21,6 +21,7 @@ struct TestScore {
   // Apart over the pixels whose ray hits the geometry and those whose ray misses it; NaN
   // when the shader reads no hit field, the CSV predates the columns, or a part is empty.
   double hit_fraction = 0, mse_hit = 0, mse_miss = 0;
+  double seconds = 0;  // the model's time: shader with trace, whitening, network (NaN if not recorded)
 };
 
 struct EpochRow {
