@@ -12,20 +12,12 @@
 #include <vector>
 
 #include "apps/lib/image/defocus_blur.h"
+#include "tests/apps/test_noise.h"
 
 namespace st {
 namespace {
 
-// Deterministic values in [0, 1).
-std::vector<float> noise(size_t count, uint32_t seed) {
-  std::vector<float> v(count);
-  uint32_t s = seed * 2654435761u + 12345u;
-  for (float& x : v) {
-    s = s * 1664525u + 1013904223u;
-    x = float(s >> 8) / float(1u << 24);
-  }
-  return v;
-}
+using testing_images::noise;
 
 // Reflect-101 by repeated folding, written independently of the library's modular form.
 int fold(int i, int n) {

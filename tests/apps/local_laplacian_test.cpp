@@ -10,21 +10,14 @@
 #include <vector>
 
 #include "apps/lib/image/local_laplacian.h"
+#include "tests/apps/test_noise.h"
 
 namespace st {
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 
-std::vector<float> noise(size_t count, uint32_t seed) {
-  std::vector<float> v(count);
-  uint32_t s = seed * 2654435761u + 777u;
-  for (float& x : v) {
-    s = s * 1664525u + 1013904223u;
-    x = float(s >> 8) / float(1u << 24);
-  }
-  return v;
-}
+using testing_images::noise;
 
 // A test image: smooth colour gradients plus noise of the given amplitude, within [0, 1].
 std::vector<float> test_image(int w, int h, float amplitude, uint32_t seed) {
