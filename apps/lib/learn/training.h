@@ -1,6 +1,7 @@
-// The training run of `train --task denoise` (paper §4, docs/REPRODUCTION.md §18): on-the-fly
-// 1-spp inputs, Adam, an L2 (+ 0.04 SSIM) loss, a validation pass per epoch, the best and
-// last checkpoints, a CSV log and a loss plot.
+// The training run of `train` for every task of task.h (paper §4, docs/REPRODUCTION.md §18):
+// on-the-fly 1-spp inputs, Adam, an L2 (+ 0.04 SSIM) loss (+ the conditional PatchGAN term of
+// adversarial.h with --gan), a validation pass per epoch on the non-GAN loss, the best and
+// last checkpoints (and the discriminator beside them), a CSV log and a loss plot.
 //
 // Restartable: started again with the same arguments on the same directory it resumes from
 // last.ckpt (which holds the epoch count, Adam state and the whole loss history); the epoch
