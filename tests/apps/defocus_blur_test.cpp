@@ -49,6 +49,24 @@ std::vector<double> direct_gaussian(const std::vector<float>& img, int w, int h,
   return out;
 }
 
+// OpenCV's fixed kernels for sizes 3 and 5 (GaussianBlur with sigma 0).
+const std::vector<double> kTable3 = {0.25, 0.5, 0.25}, kTable5 = {1 / 16.0, 4 / 16.0, 6 / 16.0, 4 / 16.0, 1 / 16.0};
+
+// The 2-D blur by the outer product of `taps` with itself, directly, in double.
+std::vector<double> direct_separable(const std::vector<float>& img, int w, int h, const std::vector<double>& taps) {
+  const int r = int(taps.size()) / 2;
+  std::vector<double> out(img.size());
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      double sum = 0;
+      for (int dy = -r; dy <= r; ++dy)
+        for (int dx = -r; dx <= r; ++dx)
+          sum += taps[size_t(dy + r)] * taps[size_t(dx + r)] * img[size_t(fold(y + dy, h) * w + fold(x + dx, w))];
+      out[size_t(y * w + x)] = sum;
+    }
+  return out;
+}
+
 // The bilateral filter's plain formula in double with std::exp.
 std::vector<double> direct_bilateral(const std::vector<float>& img, int w, int h, double sc,
                                      double ss, int radius) {
@@ -115,6 +133,20 @@ TEST(DefocusBlur, KernelIsANormalisedSampledGaussian) {
                   1e-6)
           << ksize << " tap " << i;
   }
+}
+
+TEST(DefocusBlur, TheStackUsesOpenCvsFixedKernelsUpToSize7) {
+  for (int ksize : {3, 5, 7}) {
+    const std::vector<float> k = opencv_default_kernel(ksize);
+    ASSERT_EQ(k.size(), size_t(ksize));
+    double sum = 0;
+    for (float v : k) sum += v;
+    EXPECT_EQ(sum, 1.0) << ksize;
+    EXPECT_NE(k, gaussian_kernel(ksize, opencv_gaussian_sigma(ksize))) << ksize;
+  }
+  EXPECT_EQ(opencv_default_kernel(3), (std::vector<float>{0.25f, 0.5f, 0.25f}));
+  EXPECT_EQ(opencv_default_kernel(9), gaussian_kernel(9, opencv_gaussian_sigma(9)));
+  EXPECT_THROW(separable_blur(std::vector<float>(4, 1.0f), 2, 2, {0.5f, 0.5f}), std::invalid_argument);
 }
 
 TEST(DefocusBlur, GaussianMatchesDirect2dReflect101) {
@@ -269,8 +301,8 @@ TEST(DefocusBlur, TentHitsTheStackLevelsAtTheirSigmas) {
   stack[0] = img;
   for (size_t l = 1; l < 6; ++l)
     for (size_t c = 0; c < 3; ++c) {
-      const std::vector<float> b = gaussian_blur(std::span<const float>(img).subspan(c * n, n),
-                                                 w, h, kDefocusKernelSizes[l - 1], sig[l]);
+      const std::vector<float> b = separable_blur(std::span<const float>(img).subspan(c * n, n), w, h,
+                                                  opencv_default_kernel(kDefocusKernelSizes[l - 1]));
       stack[l].insert(stack[l].end(), b.begin(), b.end());
     }
   // Pixel i: level i % 6 exactly, or past the last level, or halfway between levels 1 and 2.
@@ -304,8 +336,9 @@ TEST(DefocusBlur, PipelineMatchesItsDefinition) {
     for (size_t c = 0; c < 3; ++c) {
       const std::vector<float> plane(img.begin() + std::ptrdiff_t(c * n),
                                      img.begin() + std::ptrdiff_t((c + 1) * n));
-      const std::vector<double> b = l == 0 ? std::vector<double>(plane.begin(), plane.end())
-                                           : direct_gaussian(plane, w, h, ksizes[l], levels[l]);
+      const std::vector<double> b = l == 0   ? std::vector<double>(plane.begin(), plane.end())
+                                    : l <= 2 ? direct_separable(plane, w, h, l == 1 ? kTable3 : kTable5)
+                                             : direct_gaussian(plane, w, h, ksizes[l], levels[l]);
       stack[size_t(l)].insert(stack[size_t(l)].end(), b.begin(), b.end());
     }
   std::vector<double> expected(3 * n);

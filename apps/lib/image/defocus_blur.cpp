@@ -133,10 +133,29 @@ std::vector<float> gaussian_kernel(int ksize, double sigma) {
   return k;
 }
 
+std::vector<float> opencv_default_kernel(int ksize) {
+  switch (ksize) {
+    case 1: return {1.0f};
+    case 3: return {0.25f, 0.5f, 0.25f};
+    case 5: return {0.0625f, 0.25f, 0.375f, 0.25f, 0.0625f};
+    case 7: return {0.03125f, 0.109375f, 0.21875f, 0.28125f, 0.21875f, 0.109375f, 0.03125f};
+    default: return gaussian_kernel(ksize, opencv_gaussian_sigma(ksize));
+  }
+}
+
 std::vector<float> gaussian_blur(std::span<const float> plane, int width, int height, int ksize,
                                  double sigma) {
   check_plane(plane, width, height, "gaussian_blur", "the plane");
-  const std::vector<float> k = gaussian_kernel(ksize, sigma);
+  return separable_blur(plane, width, height, gaussian_kernel(ksize, sigma));
+}
+
+std::vector<float> separable_blur(std::span<const float> plane, int width, int height,
+                                  const std::vector<float>& k) {
+  check_plane(plane, width, height, "separable_blur", "the plane");
+  if (k.size() % 2 == 0)
+    throw std::invalid_argument("separable_blur: the kernel needs an odd number of taps (got " +
+                                std::to_string(k.size()) + ")");
+  const int ksize = int(k.size());
   const int r = ksize / 2;
   const size_t w = size_t(width);
   std::vector<float> tmp(w * size_t(height)), out(w * size_t(height));
@@ -323,12 +342,13 @@ std::vector<float> defocus_blur(const RgbView& image, std::span<const float> sig
 
   const size_t n = size_t(image.width) * size_t(image.height);
   std::vector<std::vector<float>> stack(needed + 1);  // stack[l]: 3 planes, level l >= 1
+  std::vector<std::vector<float>> kernels;
+  for (int ksize : kDefocusKernelSizes) kernels.push_back(opencv_default_kernel(ksize));
   for (size_t l = 1; l <= needed; ++l) {
     stack[l].resize(3 * n);
     for (size_t c = 0; c < 3; ++c) {
-      const std::vector<float> b =
-          gaussian_blur(image.data.subspan(c * n, n), image.width, image.height,
-                        kDefocusKernelSizes[l - 1], sigmas[l]);
+      const std::vector<float> b = separable_blur(image.data.subspan(c * n, n), image.width,
+                                                  image.height, kernels[l - 1]);
       std::copy(b.begin(), b.end(), stack[l].begin() + std::ptrdiff_t(c * n));
     }
   }

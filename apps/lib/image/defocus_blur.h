@@ -1,9 +1,10 @@
 // Defocus blur, one of the targets of learned post-processing (the paper §5.3): a network
 // learns to turn a noisy 1-sample render into this filtered image. It follows the paper's
 // released implementation:
-//   blur stack: the image and its OpenCV-style Gaussian blurs with kernel sizes 3, 5, 9, 17,
-//     33, each with the sigma OpenCV derives from the size, 0.3((k - 1)/2 - 1) + 0.8, giving
-//     sigma levels 0, 0.8, 1.1, 1.7, 2.9, 5.3;
+//   blur stack: the image and its OpenCV Gaussian blurs of kernel sizes 3, 5, 9, 17, 33 with
+//     sigma 0, i.e. the sigma OpenCV derives from the size, 0.3((k - 1)/2 - 1) + 0.8, giving
+//     sigma levels 0, 0.8, 1.1, 1.7, 2.9, 5.3 (and, for sizes 3 and 5, OpenCV's binomial
+//     tables in place of the sampled Gaussian: opencv_default_kernel);
 //   depth: ray distance t per pixel, misses set to the farthest hit, smoothed by a bilateral
 //     filter (OpenCV bilateralFilter with d = 0, sigmaColor = sigmaSpace = 15), normalised to
 //     [0, 1] by its own min and max; d' = max(1.2 d - 0.2, 0) and sigma = 5.3 d' (near sharp);
@@ -37,9 +38,15 @@ std::array<double, 6> defocus_stack_sigmas();
 // positive and sigma is positive and finite.
 std::vector<float> gaussian_kernel(int ksize, double sigma);
 
-// Separable Gaussian blur of one plane with gaussian_kernel(ksize, sigma), border reflect-101.
-// Note that OpenCV's GaussianBlur called with sigma 0 uses fixed binomial tables for sizes
-// up to 7 instead of sampling the Gaussian; this always samples it.
+// The kernel OpenCV's GaussianBlur uses when given a size and sigma 0, as the released blur
+// stack calls it: OpenCV's fixed tables up to size 7 ((1 2 1)/4, (1 4 6 4 1)/16 and its
+// 7-tap table), gaussian_kernel(ksize, opencv_gaussian_sigma(ksize)) beyond.
+std::vector<float> opencv_default_kernel(int ksize);
+// Separable blur of one plane with `kernel` (odd length, taps in order) along both axes,
+// border reflect-101.
+std::vector<float> separable_blur(std::span<const float> plane, int width, int height,
+                                  const std::vector<float>& kernel);
+// separable_blur with gaussian_kernel(ksize, sigma).
 std::vector<float> gaussian_blur(std::span<const float> plane, int width, int height, int ksize,
                                  double sigma);
 
