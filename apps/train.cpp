@@ -13,6 +13,7 @@
 #include "apps/lib/cli.h"
 #include "apps/lib/learn/denoise_config.h"
 #include "apps/lib/learn/ranks.h"
+#include "apps/lib/learn/shared_training.h"
 #include "apps/lib/learn/training.h"
 #include "compiler/passes/subsample.h"
 
@@ -28,7 +29,14 @@ int main(int argc, char** argv) {
   int test_window = -1;
   std::optional<double> lr, uniform_tiles;
   long seed = -1, data_seed = -1, stop_after_steps = -1;
-  app.add_option("--shader", shader, "the shader, shaders/X.glsl (settings: shaders/X.json)")->required()->check(CLI::ExistingFile);
+  std::vector<std::string> shared;
+  app.add_option("--shader", shader, "the shader, shaders/X.glsl (settings: shaders/X.json)")->check(CLI::ExistingFile);
+  app.add_option("--shared", shared,
+                 "instead of --shader: one network for these shaders (paper 6.3): per shader its own layers 1-4, "
+                 "layers 5-13 shared, trained shader by shader each epoch into OUT/<shader name>/ "
+                 "(apps/lib/learn/shared_training.h)")
+      ->check(CLI::ExistingFile)
+      ->excludes("--shader");
   app.add_option("--task", task,
                  "what to learn (apps/lib/learn/task.h): denoise (1 spp -> many), simplified (the settings' "
                  "simplified variant -> the full shader, paper 5.2), blur (-> the reference after a depth-dependent "
@@ -99,8 +107,9 @@ int main(int argc, char** argv) {
     if (lr && !(std::isfinite(*lr) && *lr > 0)) throw st::UsageError("--lr must be a positive number");
     if (uniform_tiles && !(*uniform_tiles >= 0 && *uniform_tiles <= 1))
       throw st::UsageError("--uniform-tiles must be between 0 and 1");
+    if (shader.empty() && shared.empty()) throw st::UsageError("--shader (or --shared) is required");
     st::DenoiseConfig config = st::preset_config(preset);
-    config.shader = shader;
+    config.shader = shared.empty() ? shader : shared[0];
     config.task = task;
     config.features = st::parse_feature_set(features);
     if (epochs) config.epochs = epochs;
@@ -152,6 +161,16 @@ int main(int argc, char** argv) {
     options.cache_dir = cache;
     options.stop_after_steps = stop_after_steps;
     options.log = &std::cerr;
+    if (!shared.empty()) {
+      if (ranks.size() > 1) throw st::UsageError("--shared runs in one process");
+      std::vector<st::DenoiseConfig> configs;
+      for (const std::string& s : shared) {
+        configs.push_back(config);
+        configs.back().shader = s;
+      }
+      st::train_shared(configs, out, options);
+      return 0;
+    }
     st::train_denoiser(config, out, options);
     return 0;
   });

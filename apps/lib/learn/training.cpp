@@ -23,6 +23,7 @@
 #include "apps/lib/learn/denoise_model.h"
 #include "apps/lib/learn/model_dir.h"
 #include "apps/lib/learn/ranks.h"
+#include "apps/lib/learn/shared_training.h"
 #include "apps/lib/progress.h"
 #include "nn/adam.h"
 #include "nn/checkpoint.h"
@@ -297,12 +298,15 @@ void train_denoiser(const DenoiseConfig& config, const std::string& out_dir, con
   const size_t n_train = tiles.train.size();
   const int batch = std::max(1, std::min(config.batch, int(n_train)));
   const int steps_per_epoch = int(n_train / size_t(batch));
-  const long total_steps = long(steps_per_epoch) * config.epochs;
+  const long total_steps =
+      long(steps_per_epoch) * (options.planned_epochs > 0 ? options.planned_epochs : config.epochs);
   scheduled_learning_rate(config, 0, total_steps);  // an unknown schedule fails before any work
+  // Steps taken before Adam's own count began: nonzero when its state restarts (shared runs).
+  long step_offset = 0;
   AdamOptions adam_options;
   adam_options.learning_rate = config.learning_rate;
-  adam_options.schedule = [config, total_steps](int64_t t, double) {
-    return scheduled_learning_rate(config, long(t) - 1, total_steps);
+  adam_options.schedule = [config, total_steps, &step_offset](int64_t t, double) {
+    return scheduled_learning_rate(config, step_offset + long(t) - 1, total_steps);
   };
   Adam adam(net.parameters(), adam_options);
   std::unique_ptr<PerceptualLoss> perceptual;
@@ -332,6 +336,14 @@ void train_denoiser(const DenoiseConfig& config, const std::string& out_dir, con
     }
     if (log) *log << "resuming from " << last_path << " after epoch " << start_epoch << "\n";
   }
+  if (!options.shared_in.empty()) load_shared_layers(options.shared_in, net);
+  if (options.reset_optimizer_moments) {  // a fresh optimiser, as the released shared runs rebuild theirs
+    for (auto* moments : {&adam.first_moments(), &adam.second_moments()})
+      for (Tensor& m : *moments) m.fill(0.0f);
+    adam.set_step_count(0);
+    step_offset = long(start_epoch) * steps_per_epoch;
+  }
+  const auto global_step = [&] { return step_offset + long(adam.step_count()); };
 
   const bool with_trace = config.features == FeatureSet::Trace;
   long steps_this_process = 0;
@@ -374,7 +386,7 @@ void train_denoiser(const DenoiseConfig& config, const std::string& out_dir, con
       if (gan) {
         const Tensor condition = AdversarialTerm::condition_of(input, shape.layout.colour_inputs, config.margin);
         gan_sum += gan->add_generator_term(condition, prediction, loss.grad);
-        if (gan->learns_at(adam.step_count())) {
+        if (gan->learns_at(global_step())) {
           discriminator_sum += gan->step(condition, target, prediction, ranks, share_weight);
           ++discriminator_steps;
         }
@@ -394,7 +406,7 @@ void train_denoiser(const DenoiseConfig& config, const std::string& out_dir, con
         const double per_step = measured_step_seconds / double(measured_steps);
         const double remaining = per_step * (double(config.epochs - epoch) * steps_per_epoch - step - 1);
         *log << "epoch " << (epoch + 1) << "/" << config.epochs << " step " << (step + 1) << "/" << steps_per_epoch
-             << " (" << adam.step_count() << " total) loss " << std::setprecision(5) << loss.value << " | "
+             << " (" << global_step() << " total) loss " << std::setprecision(5) << loss.value << " | "
              << std::setprecision(3) << batch / per_step << " tiles/s (render "
              << int(100 * (times.render + times.whiten) / (times.render + times.whiten + times.network))
              << "%) | lr " << std::setprecision(3) << adam.current_learning_rate();
@@ -427,8 +439,8 @@ void train_denoiser(const DenoiseConfig& config, const std::string& out_dir, con
     const double train_loss = sums[1] / std::max(1, steps_per_epoch);
     times.validation = seconds_since(validation_start);
     const auto checkpoint_start = Clock::now();
-    history.push_back({epoch + 1, train_loss, validation_loss, seconds_since(epoch_start), long(adam.step_count()),
-                       scheduled_learning_rate(config, long(adam.step_count()) - 1, total_steps), times});
+    history.push_back({epoch + 1, train_loss, validation_loss, seconds_since(epoch_start), global_step(),
+                       scheduled_learning_rate(config, global_step() - 1, total_steps), times});
     const bool improved = validation_loss < best_validation;
     if (improved) best_validation = validation_loss;
 
@@ -439,8 +451,10 @@ void train_denoiser(const DenoiseConfig& config, const std::string& out_dir, con
                  {"validation_loss", std::to_string(validation_loss)}});
     if (ranks.root()) {
       if (improved) save_checkpoint(best_path, net, nullptr, meta);
-      // The discriminator of this epoch first: last.ckpt never names one that is not there.
+      // The discriminator and the shared layers of this epoch first: last.ckpt never names
+      // a state that is not there.
       if (gan) gan->save(dir.discriminator(epoch + 1), meta);
+      if (!options.shared_out.empty()) save_shared_layers(options.shared_out, net, meta);
       save_checkpoint(last_path, net, &adam, meta);
       if (gan) fs::remove(dir.discriminator(epoch));
       LossCurves curves;

@@ -22,6 +22,13 @@ struct TrainRunOptions {
   std::string cache_dir;      // references; "" = <out>/references
   long stop_after_steps = -1; // test hook: exit(kStoppedExitCode) abruptly after this many steps
   std::ostream* log = nullptr;
+  // For train_shared (shared_training.h): layers 5–13 read from shared_in once the model is
+  // loaded and written to shared_out before last.ckpt at the epoch's end; the optimiser's
+  // moments zeroed at the start; the learning-rate schedule spread over planned_epochs (0:
+  // config.epochs) while this call trains to config.epochs.
+  std::string shared_in, shared_out;
+  bool reset_optimizer_moments = false;
+  int planned_epochs = 0;
 };
 
 inline constexpr int kStoppedExitCode = 99;
