@@ -5,6 +5,8 @@
 //         [--baseline rgbx.exr --side-by-side cmp.png]
 //   infer --model runs/m --test-set similar --importance scores.txt [--images N] [--ref-cache DIR]
 //         (which trace channels matter: apps/lib/learn/importance_command.h)
+//   infer --model runs/m --test-set similar --frames 30 -o seq.exr --animation seq.gif [--ref-cache DIR]
+//         (a sequence at t0 + i/30: seq_000.exr ..., the last frame's errors, adjacent-frame differences)
 #include <CLI/CLI.hpp>
 
 #include "apps/lib/cli.h"

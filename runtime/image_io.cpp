@@ -99,15 +99,41 @@ void write_image_u8(const std::string& path, const uint8_t* pixels, int width, i
   }
 }
 
-void write_display_png(const std::string& path, const float* rgb, int width, int height) {
-  const size_t n = size_t(width) * height;
-  std::vector<uint8_t> pixels(n * 3);
+namespace {
+
+// Planar display values to interleaved 8-bit RGB: round(255 clamp(v, 0, 1)), NaN as 0.
+void display_bytes(const float* rgb, size_t n, uint8_t* pixels) {
   for (size_t i = 0; i < n; ++i)
     for (size_t c = 0; c < 3; ++c) {
       const float v = rgb[c * n + i];
-      pixels[i * 3 + c] = v > 0.0f ? uint8_t(std::lround(255.0f * std::min(v, 1.0f))) : 0;  // NaN as 0
+      pixels[i * 3 + c] = v > 0.0f ? uint8_t(std::lround(255.0f * std::min(v, 1.0f))) : 0;
     }
+}
+
+}  // namespace
+
+void write_display_png(const std::string& path, const float* rgb, int width, int height) {
+  const size_t n = size_t(width) * height;
+  std::vector<uint8_t> pixels(n * 3);
+  display_bytes(rgb, n, pixels.data());
   write_image_u8(path, pixels.data(), width, height, 3, "sRGB");
+}
+
+void write_display_animation(const std::string& path, const std::vector<const float*>& frames, int width, int height,
+                             int fps) {
+  const size_t n = size_t(width) * height;
+  std::vector<uint8_t> pixels(n * 3 * frames.size());
+  for (size_t f = 0; f < frames.size(); ++f) display_bytes(frames[f], n, pixels.data() + f * n * 3);
+  const std::filesystem::path target(path);
+  const std::filesystem::path tmp = temporary_sibling(target);
+  const std::string err = image_module().write_animation_u8(tmp.string(), pixels.data(), width, height,
+                                                            int(frames.size()), fps);
+  std::error_code ec;
+  if (err.empty()) std::filesystem::rename(tmp, target, ec);
+  if (!err.empty() || ec) {
+    std::filesystem::remove(tmp, ec);
+    throw std::runtime_error(path + ": cannot write animation: " + (err.empty() ? ec.message() : err));
+  }
 }
 
 namespace {

@@ -26,6 +26,12 @@ float linear_to_srgb(float linear);
 // naming the path on failure.
 void write_display_png(const std::string& path, const float* rgb_planes, int width, int height);
 
+// Writes frames of display values (each 3 planes, as write_display_png takes them) as one
+// animated image, looping at `fps` frames per second, in the format the name's extension says
+// (GIF: OpenImageIO quantises each frame to 256 colours). Atomic; throws std::runtime_error
+// naming the path, also for a format that holds no animation.
+void write_display_animation(const std::string& path, const std::vector<const float*>& frames, int width, int height,
+                             int fps);
 // Writes interleaved 8-bit pixels (row 0 at the top) unchanged, in the format the file
 // name's extension says (PNG for textures), tagged with color_space when given ("sRGB").
 // Atomic; throws std::runtime_error naming the path.

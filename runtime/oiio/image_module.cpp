@@ -68,7 +68,27 @@ std::string read(const std::string& path, int max_side, Image& img) {
   return "";
 }
 
-const ImageModule kModule = {kImageModuleAbi, write_u8, read};
+std::string write_animation_u8(const std::string& path, const uint8_t* pixels, int width, int height, int frames,
+                               int fps) {
+  auto out = OIIO::ImageOutput::create(path);
+  if (!out) return one_line(OIIO::geterror());
+  if (!out->supports("multiimage") || !out->supports("appendsubimage"))
+    return "the " + std::string(out->format_name()) + " format holds no animation";
+  OIIO::ImageSpec spec(width, height, 3, OIIO::TypeDesc::UINT8);
+  const int rate[2] = {fps, 1};
+  spec.attribute("FramesPerSecond", OIIO::TypeRational, rate);
+  spec.attribute("gif:LoopCount", 0);  // forever
+  const size_t frame_bytes = size_t(width) * height * 3;
+  for (int f = 0; f < frames; ++f) {
+    const auto mode = f == 0 ? OIIO::ImageOutput::Create : OIIO::ImageOutput::AppendSubimage;
+    if (!out->open(path, spec, mode) || !out->write_image(OIIO::TypeDesc::UINT8, pixels + size_t(f) * frame_bytes))
+      return one_line(out->geterror());
+  }
+  if (!out->close()) return one_line(out->geterror());
+  return "";
+}
+
+const ImageModule kModule = {kImageModuleAbi, write_u8, read, write_animation_u8};
 
 }  // namespace
 }  // namespace st

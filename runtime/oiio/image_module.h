@@ -15,7 +15,7 @@ namespace st {
 
 struct Image;
 
-inline constexpr int kImageModuleAbi = 1;
+inline constexpr int kImageModuleAbi = 2;
 
 // Why an image of this size is not read, "" when it is: both readers (OpenImageIO's and
 // libpng's) ask before they allocate, since a header can claim any size. At most max_side a
@@ -38,6 +38,11 @@ struct ImageModule {
   // refusing before it allocates images over max_side a side, 64 channels or 2^28 values.
   // Returns "" on success, else the reason (one line).
   std::string (*read)(const std::string& path, int max_side, Image& image);
+  // Writes `frames` images of interleaved 8-bit RGB (each width x height x 3 bytes, one after
+  // another) as the subimages of one animated file (GIF) at `fps` frames per second, looping.
+  // Returns "" on success, else the reason.
+  std::string (*write_animation_u8)(const std::string& path, const uint8_t* pixels, int width, int height, int frames,
+                                    int fps);
 };
 
 }  // namespace st

@@ -57,6 +57,9 @@ void refuse_before_work(const InferOptions& o) {
   if (!o.side_png.empty() && (o.baseline.empty() || !has_reference))
     throw UsageError("--side-by-side needs --baseline and a reference (--ref or --ref-cache)");
   if (!o.metrics_csv.empty() && !has_reference) throw UsageError("--metrics-csv needs a reference (--ref or --ref-cache)");
+  if (o.frames > 0 && (!o.ref.empty() || !o.side_png.empty() || !o.metrics_csv.empty()))
+    throw UsageError("--frames scores against --ref-cache (a reference per frame) and writes --metrics-json; "
+                     "--ref, --side-by-side and --metrics-csv are for one image");
   // The model's files are inputs too: infer never writes into the model.
   std::vector<std::string> inputs = {o.shader, o.ref, o.baseline};
   std::error_code ec;
@@ -65,7 +68,8 @@ void refuse_before_work(const InferOptions& o) {
                       {"--png", o.png, ".png"},
                       {"--side-by-side", o.side_png, ".png"},
                       {"--metrics-json", o.metrics_json, ".json"},
-                      {"--metrics-csv", o.metrics_csv, ".csv"}},
+                      {"--metrics-csv", o.metrics_csv, ".csv"},
+                      {"--animation", o.animation, ".gif"}},
                      inputs);
 }
 
@@ -179,15 +183,103 @@ void add_infer_options(CLI::App& app, InferOptions& o) {
   app.add_option("--importance-plot", o.importance_plot, "bar chart of the top channels (PNG; default: the .txt name as .png)")
       ->needs(importance);
   app.add_option("--importance-top", o.importance_top, "channels in the bar chart")->check(CLI::PositiveNumber)->needs(importance);
+  auto* frames = app.add_option("--frames", o.frames,
+                                "denoise a sequence of this many frames at t0 + i/30 (each on its own) and report "
+                                "the last frame's errors and the adjacent-frame differences (paper Appendix F)")
+                     ->check(CLI::Range(2, 10000));
+  app.add_option("--animation", o.animation, "with --frames: the sequence as an animated GIF")->needs(frames);
   app.add_option("--images", o.images, "with --importance: how many test images from --index on (default: all)")
       ->check(CLI::PositiveNumber)
       ->needs(importance);
 }
 
+namespace {
+
+// "out/d.exr", 7 -> "out/d_007.exr".
+std::string frame_path(const std::string& path, int frame) {
+  if (path.empty()) return path;
+  const std::filesystem::path p(path);
+  char number[16];
+  std::snprintf(number, sizeof number, "_%03d", frame);
+  return (p.parent_path() / (p.stem().string() + number + p.extension().string())).string();
+}
+
+// Mean over pixels and channels of the squared difference of two planar images.
+double mean_squared_difference(const std::vector<float>& a, const std::vector<float>& b) {
+  double sum = 0;
+  for (size_t i = 0; i < a.size(); ++i) sum += double(a[i] - b[i]) * double(a[i] - b[i]);
+  return sum / double(a.size());
+}
+
+// --frames: the view's sequence, each frame denoised on its own (the paper's per-frame models;
+// its temporal models, Appendix F, are not built), with the last frame's errors and how much
+// consecutive outputs differ next to how much consecutive references do.
+int run_sequence(const LoadedDenoiser& denoiser, const TestView& start, const InferOptions& o) {
+  const ImageWindow& window = denoiser.window();
+  const int W = window.width, H = window.height;
+  const bool scored = !o.ref_cache.empty();
+  std::vector<std::vector<float>> inputs, outputs, targets;
+  nlohmann::json frames = nlohmann::json::array();
+  for (int i = 0; i < o.frames; ++i) {
+    TestView t = start;
+    t.view.time += float(i) / 30.0f;
+    const auto result = denoiser.denoise(t.view, derive_seed(denoiser.config().data_seed, "test-input", t.id, uint64_t(i)));
+    std::printf("frame %d/%d (t = %.4f): %.3f s\n", i + 1, o.frames, t.view.time, result.total_seconds());
+    nlohmann::json frame{{"time", t.view.time}, {"seconds", result.total_seconds()}};
+    if (scored) {
+      targets.push_back(denoiser.target(cached_reference(denoiser, t, o), result.condition));
+      const ImageErrors e = image_errors(targets.back(), result.output, W, H);
+      print_errors("ours", e);
+      frame["ours"] = errors_json(e);
+    }
+    frames.push_back(frame);
+    inputs.push_back(result.input_colour);
+    outputs.push_back(result.output);
+  }
+  // Consecutive frames: the outputs' mean squared difference, and the references' (the
+  // scene's own motion); the excess is flicker the model adds.
+  double ours_adjacent = 0, reference_adjacent = 0;
+  for (int i = 1; i < o.frames; ++i) {
+    ours_adjacent += mean_squared_difference(outputs[size_t(i)], outputs[size_t(i) - 1]) / (o.frames - 1);
+    if (scored) reference_adjacent += mean_squared_difference(targets[size_t(i)], targets[size_t(i) - 1]) / (o.frames - 1);
+  }
+  nlohmann::json report{{"model", o.model}, {"frames", frames}, {"ours_adjacent_mse", ours_adjacent}};
+  std::printf("  adjacent frames: ours differ by MSE %.6f", ours_adjacent);
+  if (scored) {
+    report["reference_adjacent_mse"] = reference_adjacent;
+    report["last_frame"] = frames.back()["ours"];
+    std::printf(", the references by %.6f", reference_adjacent);
+  }
+  std::printf("\n");
+
+  // The outputs, last: a failure above leaves none of them.
+  for (int i = 0; i < o.frames; ++i) {
+    write_exr(frame_path(o.out, i), colour_frame(outputs[size_t(i)], W, H), {}, false);
+    if (!o.png.empty()) write_display_png(frame_path(o.png, i), outputs[size_t(i)].data(), W, H);
+  }
+  if (!o.animation.empty()) {
+    std::vector<std::vector<float>> strips;
+    for (int i = 0; i < o.frames; ++i) {
+      std::vector<const std::vector<float>*> parts{&inputs[size_t(i)], &outputs[size_t(i)]};
+      if (scored) parts.push_back(&targets[size_t(i)]);
+      strips.push_back(side_by_side(parts, W, H));
+    }
+    std::vector<const float*> planes;
+    for (const auto& strip : strips) planes.push_back(strip.data());
+    write_display_animation(o.animation, planes, W * (scored ? 3 : 2), H, 30);
+    std::printf("  animation (1 spp | ours%s): %s\n", scored ? " | reference" : "", o.animation.c_str());
+  }
+  if (!o.metrics_json.empty()) write_file_atomic(o.metrics_json, report.dump(1) + "\n");
+  return 0;
+}
+
+}  // namespace
+
 int run_infer(const InferOptions& o) {
   if (!o.importance.empty()) return run_importance(o);
   refuse_before_work(o);
   const LoadedDenoiser denoiser(o.model, o.shader, o.threads);
+  if (o.frames > 0) return run_sequence(denoiser, choose_view(denoiser, o), o);
   const DenoiseScene& scene = denoiser.scene();
   const ImageWindow& window = denoiser.window();
   const int W = window.width, H = window.height;
