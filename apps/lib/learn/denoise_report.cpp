@@ -227,7 +227,9 @@ std::vector<ModelRun> read_shader_runs(const std::string& shader_dir) {
     const std::string config = dir.config();
     if (!fs::exists(config)) continue;
     try {
-      run.epochs_planned = nlohmann::json::parse(read_file(config)).at("config").at("epochs").get<int>();
+      const nlohmann::json stored = nlohmann::json::parse(read_file(config)).at("config");
+      run.epochs_planned = stored.at("epochs").get<int>();
+      run.task = stored.value("task", std::string("denoise"));
     } catch (const nlohmann::json::exception& ex) {
       throw std::runtime_error(config + ": not a run configuration (" + ex.what() + ")");
     }
@@ -341,6 +343,9 @@ std::string results_markdown(const std::vector<std::pair<std::string, std::vecto
     }
     if (flip_ratio_count) shader_flip_ratios.push_back(flip_ratio_sum / flip_ratio_count);
   }
+  bool denoising = true;  // the paper's mean ratio is that of its denoising rows
+  for (const auto& [name, runs] : shaders)
+    for (const ModelRun& r : runs) denoising = denoising && r.task == "denoise";
   std::ostringstream out;
   out << "Preset `" << preset << "`. Each cell: PSNR (dB) / SSIM / ꟻLIP (lower is better), means over the test "
       << "images of 8-bit images. Ratios are of those means; \"ours lower MSE\" counts the test images on which "
@@ -350,7 +355,8 @@ std::string results_markdown(const std::vector<std::pair<std::string, std::vecto
     double sum = 0;
     for (double r : shader_flip_ratios) sum += r;
     out << "Mean ꟻLIP ours/RGBx over " << shader_flip_ratios.size() << " shader(s) (seeds averaged first): **"
-        << percent(sum / double(shader_flip_ratios.size())) << "** (the paper's Table 1, LPIPS: 67%).\n\n";
+        << percent(sum / double(shader_flip_ratios.size())) << "**" << (denoising ? " (the paper's Table 1, LPIPS: 67%)" : "")
+        << ".\n\n";
   }
   out << "Per test group (similar: the training distribution; closer, farther: outside it):\n\n" << groups.str();
   if (any_split)

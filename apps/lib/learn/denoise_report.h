@@ -32,6 +32,7 @@ struct EpochRow {
 
 struct ModelRun {
   std::string dir, features;  // features: trace | rgbx | rgb
+  std::string task = "denoise";  // the run's task (task.h)
   int seed = 0;
   int epochs_planned = 0;
   std::vector<EpochRow> log;
