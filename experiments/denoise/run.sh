@@ -6,7 +6,7 @@
 #
 #   experiments/denoise/run.sh --preset cpu [--shaders "mandelbrot mandelbulb"] [--seeds "1 2"]
 #                              [--build build] [--threads N] [--features "rgbx trace"]
-#                              [--score-only] [--variant NAME] [--task TASK] [--no-results]
+#                              [--score-only] [--variant NAME] [--task TASK] [--no-results] [--shared]
 #                              [any further train overrides]
 #
 # --task TASK trains another task of apps/lib/learn/task.h into runs/<preset>-TASK/: simplified
@@ -15,6 +15,8 @@
 # reference (§5.3). The references are the shader's, shared with the denoising runs of the
 # preset; post-processing tasks score against the post-processed test references, and their
 # equal-time supersampling is post-processed alike.
+# --shared trains one network for all the --shaders (paper §6.3: per shader layers 1-4, layers
+# 5-13 shared) into runs/<preset>-shared/; each shader's model is scored as any other.
 # --variant NAME keeps an ablation apart: its runs go to runs/<preset>-NAME/ and its table
 # to the section "<preset>-NAME" of RESULTS.md, e.g.
 #   run.sh --preset quick --shaders mandelbrot --seeds "1 2" --variant no_rgbx_in_trace --ablate-rgbx-in-trace
@@ -43,6 +45,7 @@ score_only=0
 variant=""
 task=denoise
 no_results=0
+shared=0
 extra=()
 while (($#)); do
   case "$1" in
@@ -55,6 +58,7 @@ while (($#)); do
     --score-only) score_only=1; shift ;;  # score the models as they stand (best epoch so far), train nothing
     --variant) variant=$2; shift 2 ;;
     --no-results) no_results=1; shift ;;  # leave RESULTS.md alone (a study that tabulates its own)
+    --shared) shared=1; shift ;;  # one network for all the --shaders (train --shared, paper 6.3)
     --task) task=$2; shift 2 ;;  # simplified | blur | sharpen | simplified_sharpen (apps/lib/learn/task.h)
     *) extra+=("$1"); shift ;;
   esac
@@ -66,6 +70,7 @@ done
 label=$preset${variant:+-$variant}
 task_option=""
 [[ $task == denoise ]] || { label=$label-$task; task_option=" --task $task"; }
+((!shared)) || { label=$label-shared; task_option+=" --shared"; }
 runs="experiments/denoise/runs/$label"
 scratch="out/denoise/$label"
 # References are cached under keys of what they depend on, so every variant of a preset shares them.
@@ -75,7 +80,7 @@ results=experiments/denoise/RESULTS.md
 update_results() {
   ((!no_results)) || return 0
   local all="" section
-  for d in "$runs"/*/; do [[ -d "$d" ]] && all+=" $(basename "$d")"; done
+  for d in "$runs"/*/; do [[ -d "$d" && $(basename "$d") != _* ]] && all+=" $(basename "$d")"; done
   section=$("$build/apps/denoise_report" --runs "$runs" --preset "$label" --shaders "$all" --include-unfinished)
   local begin="<!-- results:$label -->" end="<!-- /results:$label -->"
   [[ -f "$results" ]] || printf '# Denoising results\n' > "$results"
@@ -146,6 +151,27 @@ score_model() {  # shader features seed
     done
   done
 }
+
+# --shared: one train --shared run per features and seed into runs/<label>/_shared/, each
+# shader's model linked where the loop below looks for it (and finds it trained).
+if ((shared && !score_only)); then
+  for seed in $seeds; do
+    for features in $feature_sets; do
+      group="$runs/_shared/$features-s$seed" paths=()
+      for shader in $shaders; do paths+=("shaders/$shader.glsl"); done
+      mkdir -p "$group" "$scratch"
+      echo "== shared ${shaders// /+}: training $features (seed $seed), log $scratch/shared-$features-s$seed.train.log" >&2
+      "$build/apps/train" --shared "${paths[@]}" --task "$task" --features "$features" --preset "$preset" --seed "$seed" \
+        --out "$group" --cache "$references" --threads "$threads" "${extra[@]}" 2> "$scratch/shared-$features-s$seed.train.log" ||
+        { echo "run.sh: the shared run failed, see $scratch/shared-$features-s$seed.train.log" >&2; exit 1; }
+      rm -f "$group"/shared-*.ckpt  # needed only to go on; the models are finished
+      for shader in $shaders; do
+        mkdir -p "$runs/$shader"
+        ln -sfn "../_shared/$features-s$seed/$shader" "$runs/$shader/$features-s$seed"
+      done
+    done
+  done
+fi
 
 for shader in $shaders; do
   for seed in $seeds; do

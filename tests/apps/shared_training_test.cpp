@@ -92,6 +92,13 @@ TEST(SharedTraining, EachShaderHasItsEncoderAndTheSharedLayers) {
   train_shared(configs_for(data, 2), resumed, one_thread());
   for (const char* s : {"/stripes_a/last.ckpt", "/stripes_b/last.ckpt"})
     EXPECT_EQ(parameters_of(straight + s), parameters_of(resumed + s)) << s;
+  // A finished run committed without its last.ckpt files (experiments/denoise/run.sh) is
+  // finished: run again, it trains nothing.
+  const std::vector<float> best = parameters_of(straight + "/stripes_b/best.ckpt");
+  for (const char* s : {"/stripes_a/last.ckpt", "/stripes_b/last.ckpt"}) fs::remove(straight + s);
+  EXPECT_NO_THROW(train_shared(configs_for(data, 2), straight, one_thread()));
+  EXPECT_FALSE(fs::exists(straight + "/stripes_a/last.ckpt"));
+  EXPECT_EQ(parameters_of(straight + "/stripes_b/best.ckpt"), best);
   fs::remove_all(resumed);
   fs::remove_all(straight);
   fs::remove_all(data);

@@ -3,10 +3,12 @@
 #include <filesystem>
 #include <ostream>
 #include <set>
+#include <sstream>
 #include <stdexcept>
 
 #include <nlohmann/json.hpp>
 
+#include "apps/lib/atomic_file.h"
 #include "apps/lib/learn/model_dir.h"
 
 namespace st {
@@ -42,10 +44,17 @@ std::string shared_path(const std::string& out_dir, int epoch, size_t position) 
   return out_dir + "/shared-" + std::to_string(epoch) + "-" + std::to_string(position) + ".ckpt";
 }
 
-// Epochs a shader's model has finished (its last.ckpt's), 0 before the first.
+// Epochs a shader's model has finished (its last.ckpt's; a finished model committed without
+// it, its log's), 0 before the first.
 int finished_epochs(const std::string& model_dir) {
   const ModelDir dir{model_dir};
-  if (!fs::exists(dir.last())) return 0;
+  if (!fs::exists(dir.last())) {
+    if (!fs::exists(dir.best()) || !fs::exists(dir.log())) return 0;
+    std::istringstream log(read_file(dir.log()));
+    int rows = -1;  // the header
+    for (std::string line; std::getline(log, line);) rows += !line.empty();
+    return std::max(rows, 0);
+  }
   const CheckpointMetadata meta = read_checkpoint_info(dir.last()).metadata;
   const auto it = meta.find("epoch");
   return it == meta.end() ? 0 : std::stoi(it->second);
@@ -102,6 +111,7 @@ void train_shared(const std::vector<DenoiseConfig>& configs, const std::string& 
       o.shared_out = shared_path(out_dir, epoch, s);
       o.reset_optimizer_moments = true;
       o.planned_epochs = epochs;
+      if (!options.cache_dir.empty()) o.cache_dir = options.cache_dir + "/" + shader_name(configs[s]) + "/references";
       train_denoiser(config, model_dir, o);
       // Keep the shared layers just written and those they came from; older ones are spent.
       for (const auto& e : fs::directory_iterator(out_dir)) {

@@ -23,6 +23,8 @@
 namespace st {
 
 // `configs`: one per shader, equal but for the shader; each trains config.epochs epochs.
+// options.cache_dir, when given, holds each shader's references in <cache_dir>/<shader name>/
+// references (the layout of experiments/denoise/run.sh, so a shared run reuses them).
 // Throws std::invalid_argument for fewer than two shaders, two of the same name or configs
 // that differ in more than the shader.
 void train_shared(const std::vector<DenoiseConfig>& configs, const std::string& out_dir, const TrainRunOptions& options);
