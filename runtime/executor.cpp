@@ -29,7 +29,7 @@
 #include <string>
 #include <string_view>
 
-#if defined(__AVX512F__)
+#if defined(__AVX512F__) || defined(__AVX2__)
 #include <immintrin.h>
 #endif
 
@@ -173,10 +173,41 @@ void stream_plane(const uint32_t* src, float* dst, size_t n) {
   for (; i + 16 <= n; i += 16) _mm512_stream_ps(dst + i, plane_values16<T>(src + i));
   for (; i < n; ++i) dst[i] = plane_value(T, src[i]);
 }
+#elif defined(__AVX2__)
+// The same with 8 lanes. AVX2 has no unsigned conversion: a u32 is hi·2^16 + lo, both parts
+// exact in float, so their one rounded sum is float(u32) as the scalar cast rounds it.
+template <Type T>
+inline __m256 plane_values8(const uint32_t* src) {
+  const __m256i x = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(src));
+  if constexpr (T == Type::F32) {
+    const __m256 v = _mm256_castsi256_ps(x);
+    return _mm256_blendv_ps(v, _mm256_set1_ps(std::numeric_limits<float>::quiet_NaN()), _mm256_cmp_ps(v, v, _CMP_UNORD_Q));
+  } else if constexpr (T == Type::I32) {
+    return _mm256_cvtepi32_ps(x);
+  } else if constexpr (T == Type::U32) {
+    const __m256 hi = _mm256_cvtepi32_ps(_mm256_srli_epi32(x, 16));
+    const __m256 lo = _mm256_cvtepi32_ps(_mm256_and_si256(x, _mm256_set1_epi32(0xffff)));
+    return _mm256_add_ps(_mm256_mul_ps(hi, _mm256_set1_ps(65536.0f)), lo);
+  } else {
+    const __m256i zero = _mm256_cmpeq_epi32(x, _mm256_setzero_si256());
+    return _mm256_andnot_ps(_mm256_castsi256_ps(zero), _mm256_set1_ps(1.0f));
+  }
+}
+
+template <Type T>
+void stream_plane(const uint32_t* src, float* dst, size_t n) {
+  size_t i = 0;
+  while (i < n && (reinterpret_cast<uintptr_t>(dst + i) & 31) != 0) {
+    dst[i] = plane_value(T, src[i]);
+    ++i;
+  }
+  for (; i + 8 <= n; i += 8) _mm256_stream_ps(dst + i, plane_values8<T>(src + i));
+  for (; i < n; ++i) dst[i] = plane_value(T, src[i]);
+}
 #endif
 
 void write_plane(Type type, const uint32_t* src, float* dst, size_t n) {
-#if defined(__AVX512F__)
+#if defined(__AVX512F__) || defined(__AVX2__)
   switch (type) {
     case Type::F32: return stream_plane<Type::F32>(src, dst, n);
     case Type::I32: return stream_plane<Type::I32>(src, dst, n);
@@ -189,7 +220,7 @@ void write_plane(Type type, const uint32_t* src, float* dst, size_t n) {
 }
 
 void end_of_plane_writes() {
-#if defined(__AVX512F__)
+#if defined(__AVX512F__) || defined(__AVX2__)
   _mm_sfence();  // make the streaming stores visible before the chunk counts as done
 #endif
 }

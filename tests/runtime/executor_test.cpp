@@ -759,6 +759,35 @@ void mainImage(out vec4 fragColor, in vec2 fragCoord) {
   }
 }
 
+// Trace planes of every type as the interpreter gives them, through the vector plane writers:
+// u32 values over the whole range (beyond 2^24 a float rounds them; above 2^31 a signed
+// conversion would go wrong), negative and large i32, bools, and floats with NaN.
+TEST(ExecutorTest, TracePlanesOfEveryTypeHoldTheInterpretersValues) {
+  const char* source = R"(
+void mainImage(out vec4 fragColor, in vec2 fragCoord) {
+  uint u = uint(fragCoord.x) * 2654435761u + uint(fragCoord.y) * 40503u;
+  uint big = u | 0x80000000u;
+  int i = int(u >> 1u) - 1073741824;
+  bool b = (u & 1u) == 1u;
+  float f = b ? sqrt(fragCoord.x - 20.0) : float(i) * 1e-6;
+  fragColor = vec4(float(big >> 8u), float(i), b ? 1.0 : 0.0, f);
+}
+)";
+  CompileResult cr = compile_source(source, "plane_types.glsl");
+  ASSERT_TRUE(cr.ok()) << cr.format_diagnostics();
+  Program outputs_only = *cr.program;
+  outputs_only.trace.clear();
+  Case c = shader_case(traced_everywhere(outputs_only), 61, 7);
+  size_t types[4] = {};
+  for (NodeId id : c.program.trace) ++types[size_t(c.program.graph[id].type)];
+  for (size_t t = 0; t < 4; ++t) EXPECT_GT(types[t], 0u) << "no traced node of type " << t;
+  FormulaSampler sampler;
+  for (size_t chunk : {size_t(1), size_t(13), size_t(64)}) {
+    Result r = run(c, {2, chunk}, &sampler);
+    expect_matches_interpreter(c, r);
+  }
+}
+
 std::vector<std::string> shader_files() {
   std::vector<std::string> files;
   const std::filesystem::path root = SHADETRACE_SOURCE_DIR;
