@@ -29,30 +29,7 @@ int fold(int i, int n) {
   return i;
 }
 
-// Non-separable 2-D Gaussian in double: weight exp(-(dx^2 + dy^2) / (2 s^2)) / sum.
-std::vector<double> direct_gaussian(const std::vector<float>& img, int w, int h, int ksize,
-                                    double sigma) {
-  const int r = ksize / 2;
-  double total = 0;
-  for (int dy = -r; dy <= r; ++dy)
-    for (int dx = -r; dx <= r; ++dx) total += std::exp(-(dx * dx + dy * dy) / (2 * sigma * sigma));
-  std::vector<double> out(img.size());
-  for (int y = 0; y < h; ++y)
-    for (int x = 0; x < w; ++x) {
-      double sum = 0;
-      for (int dy = -r; dy <= r; ++dy)
-        for (int dx = -r; dx <= r; ++dx)
-          sum += std::exp(-(dx * dx + dy * dy) / (2 * sigma * sigma)) *
-                 img[size_t(fold(y + dy, h) * w + fold(x + dx, w))];
-      out[size_t(y * w + x)] = sum / total;
-    }
-  return out;
-}
-
-// OpenCV's fixed kernels for sizes 3 and 5 (GaussianBlur with sigma 0).
-const std::vector<double> kTable3 = {0.25, 0.5, 0.25}, kTable5 = {1 / 16.0, 4 / 16.0, 6 / 16.0, 4 / 16.0, 1 / 16.0};
-
-// The 2-D blur by the outer product of `taps` with itself, directly, in double.
+// The 2-D blur by the outer product of `taps` with itself, directly (not separably), in double.
 std::vector<double> direct_separable(const std::vector<float>& img, int w, int h, const std::vector<double>& taps) {
   const int r = int(taps.size()) / 2;
   std::vector<double> out(img.size());
@@ -66,6 +43,20 @@ std::vector<double> direct_separable(const std::vector<float>& img, int w, int h
     }
   return out;
 }
+
+// The 2-D Gaussian in double: weight exp(-(dx^2 + dy^2) / (2 s^2)) / sum, the outer product of
+// the normalised 1-D taps.
+std::vector<double> direct_gaussian(const std::vector<float>& img, int w, int h, int ksize, double sigma) {
+  const int r = ksize / 2;
+  std::vector<double> taps;
+  double total = 0;
+  for (int d = -r; d <= r; ++d) total += taps.emplace_back(std::exp(-d * d / (2 * sigma * sigma)));
+  for (double& t : taps) t /= total;
+  return direct_separable(img, w, h, taps);
+}
+
+// OpenCV's fixed kernels for sizes 3 and 5 (GaussianBlur with sigma 0).
+const std::vector<double> kTable3 = {0.25, 0.5, 0.25}, kTable5 = {1 / 16.0, 4 / 16.0, 6 / 16.0, 4 / 16.0, 1 / 16.0};
 
 // The bilateral filter's plain formula in double with std::exp.
 std::vector<double> direct_bilateral(const std::vector<float>& img, int w, int h, double sc,
