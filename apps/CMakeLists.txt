@@ -1,10 +1,11 @@
 find_package(CLI11 CONFIG REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 # lib/: what every app shares; lib/image/: image metrics, plots and generated textures;
-# lib/learn/: the learning tasks (data, training, evaluation); lib/simplify/: automatic shader
+# lib/learn/: the learning tasks (data, training, evaluation); lib/sim/: the simulation task
+# (boids: trajectories, model, training, evaluation); lib/simplify/: automatic shader
 # simplification (graph edits, Ceres fits, the search); shadec/: shadec's commands.
 find_package(Ceres REQUIRED)
-file(GLOB SHADETRACE_APPS_SOURCES CONFIGURE_DEPENDS lib/*.cpp lib/image/*.cpp lib/learn/*.cpp lib/simplify/*.cpp shadec/*.cpp)
+file(GLOB SHADETRACE_APPS_SOURCES CONFIGURE_DEPENDS lib/*.cpp lib/image/*.cpp lib/learn/*.cpp lib/sim/*.cpp lib/simplify/*.cpp shadec/*.cpp)
 add_library(shadetrace_apps STATIC ${SHADETRACE_APPS_SOURCES})
 target_link_libraries(shadetrace_apps PUBLIC shadetrace_runtime shadetrace_nn shadetrace_compiler
   CLI11::CLI11 nlohmann_json::nlohmann_json)

@@ -1,5 +1,7 @@
-// train: fits the denoising network of one shader (apps/lib/learn/training.h).
+// train: fits the denoising network of one shader (apps/lib/learn/training.h), or the boids
+// corrector of a simulation program (apps/lib/sim/boids_training.h).
 //   train --shader shaders/mandelbrot.glsl --task denoise --features trace --preset quick --out runs/m
+//   train --task boids --features trace|io --preset cpu --out runs/boids/trace-s1
 //   mpirun -np R train ...   data-parallel over R ranks (apps/lib/learn/ranks.h)
 #include <CLI/CLI.hpp>
 #include <cmath>
@@ -15,6 +17,7 @@
 #include "apps/lib/learn/ranks.h"
 #include "apps/lib/learn/shared_training.h"
 #include "apps/lib/learn/training.h"
+#include "apps/lib/sim/boids_training.h"
 #include "compiler/passes/subsample.h"
 
 int main(int argc, char** argv) {
@@ -41,10 +44,12 @@ int main(int argc, char** argv) {
                  "what to learn (apps/lib/learn/task.h): denoise (1 spp -> many), simplified (the settings' "
                  "simplified variant -> the full shader, paper 5.2), blur (-> the reference after a depth-dependent "
                  "defocus blur; the blur size is an extra input channel, 5.3), sharpen (-> the reference after local "
-                 "Laplacian sharpening, 5.3), simplified_sharpen (the simplified variant -> the full shader sharpened)")
-      ->check(CLI::IsMember({"denoise", "simplified", "blur", "sharpen", "simplified_sharpen"}))
+                 "Laplacian sharpening, 5.3), simplified_sharpen (the simplified variant -> the full shader sharpened), "
+                 "boids (correct a coarse step of a flock simulation, 5.4; --shader defaults to shaders/boids.glsl)")
+      ->check(CLI::IsMember({"denoise", "simplified", "blur", "sharpen", "simplified_sharpen", "boids"}))
       ->capture_default_str();
-  app.add_option("--features", features, "network input")->check(CLI::IsMember({"trace", "rgbx", "rgb"}));
+  app.add_option("--features", features, "network input: trace (ours), rgbx or rgb; for boids trace or io")
+      ->check(CLI::IsMember({"trace", "rgbx", "rgb", "io"}));
   app.add_option("--preset", preset, "protocol (apps/lib/learn/denoise_config.h): quick (minutes), cpu (about an hour), paper")
       ->check(CLI::IsMember({"quick", "cpu", "paper"}));
   app.add_option("--out", out, "model directory (created; rerun with the same arguments to resume)");
@@ -107,6 +112,30 @@ int main(int argc, char** argv) {
     if (lr && !(std::isfinite(*lr) && *lr > 0)) throw st::UsageError("--lr must be a positive number");
     if (uniform_tiles && !(*uniform_tiles >= 0 && *uniform_tiles <= 1))
       throw st::UsageError("--uniform-tiles must be between 0 and 1");
+    if (task == "boids") {
+      st::BoidsConfig config = st::boids_preset(preset);
+      if (!shader.empty()) config.program = shader;
+      if (features != "trace" && features != "io") throw st::UsageError("boids features are trace or io");
+      config.features = features;
+      if (epochs) config.epochs = epochs;
+      if (batch) config.batch = batch;
+      if (lr) config.learning_rate = *lr;
+      if (seed >= 0) config.seed = uint64_t(seed);
+      if (data_seed >= 0) config.data_seed = uint64_t(data_seed);
+      if (show_config) {
+        std::cout << st::to_json(config).dump(1) << "\n";
+        return 0;
+      }
+      if (out.empty()) throw st::UsageError("--out is required");
+      if (ranks.size() > 1) throw st::UsageError("--task boids runs in one process");
+      st::TrainRunOptions options;
+      options.threads = threads;
+      options.stop_after_steps = stop_after_steps;
+      options.log = &std::cerr;
+      st::train_boids(config, out, options);
+      return 0;
+    }
+    if (features == "io") throw st::UsageError("--features io is the boids baseline (--task boids)");
     if (shader.empty() && shared.empty()) throw st::UsageError("--shader (or --shared) is required");
     st::DenoiseConfig config = st::preset_config(preset);
     config.shader = shared.empty() ? shader : shared[0];

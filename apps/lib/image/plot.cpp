@@ -175,6 +175,37 @@ PlotImage plot_bars(const std::vector<Bar>& bars, const std::string& title, int 
   return canvas.take();
 }
 
+PlotImage plot_paths(const std::vector<PlotPath>& paths, double x_lo, double x_hi, double y_lo, double y_hi,
+                     int width) {
+  const int margin = 10;
+  const double scale = (width - 2 * margin) / (x_hi - x_lo);
+  const int box_height = int(std::lround((y_hi - y_lo) * scale));
+  int labelled = 0;
+  for (const PlotPath& p : paths) labelled += !p.label.empty();
+  Canvas canvas(width, box_height + 2 * margin + 16 * labelled + 4);
+  auto px = [&](double x) { return margin + (x - x_lo) * scale; };
+  auto py = [&](double y) { return margin + (y_hi - y) * scale; };
+  canvas.rect(margin, margin, width - margin, margin, kGrey);
+  canvas.rect(margin, margin + box_height, width - margin, margin + box_height, kGrey);
+  canvas.rect(margin, margin, margin, margin + box_height, kGrey);
+  canvas.rect(width - margin, margin, width - margin, margin + box_height, kGrey);
+  int legend_y = box_height + 2 * margin + 2;
+  for (const PlotPath& p : paths) {
+    const Rgb colour{p.r, p.g, p.b};
+    for (size_t i = 1; i < p.x.size() && i < p.y.size(); ++i)
+      canvas.line(px(p.x[i - 1]), py(p.y[i - 1]), px(p.x[i]), py(p.y[i]), colour, 1);
+    if (!p.x.empty() && p.y.size() == p.x.size()) {
+      const int x = int(px(p.x.back())), y = int(py(p.y.back()));
+      canvas.rect(x - 2, y - 2, x + 2, y + 2, colour);
+    }
+    if (p.label.empty()) continue;
+    canvas.rect(margin, legend_y + 4, margin + 20, legend_y + 6, colour);
+    canvas.text(margin + 26, legend_y, p.label, kBlack);
+    legend_y += 16;
+  }
+  return canvas.take();
+}
+
 PlotImage plot_loss_curves(const LossCurves& curves, int width, int height) {
   std::vector<PlotSeries> series(2);
   const Rgb colours[2] = {kBlue, kOrange};

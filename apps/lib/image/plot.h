@@ -43,6 +43,17 @@ struct Bar {
 };
 PlotImage plot_bars(const std::vector<Bar>& bars, const std::string& title, int bar_length = 360);
 
+// Paths in the box [x_lo, x_hi] x [y_lo, y_hi] drawn to scale (`width` pixels wide), each a
+// polyline with a dot at its end, in the order given (later ones on top), with a legend of
+// the labelled ones below the box.
+struct PlotPath {
+  std::vector<double> x, y;  // same length
+  float r = 0, g = 0, b = 0;
+  std::string label;         // "" = not in the legend
+};
+PlotImage plot_paths(const std::vector<PlotPath>& paths, double x_lo, double x_hi, double y_lo, double y_hi,
+                     int width = 900);
+
 // Writes the plot as a PNG (atomically, through runtime/image_io.h).
 void save_loss_plot(const std::string& path, const LossCurves& curves);
 

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <iostream>
 #include <stdexcept>
 #include <vector>
 
@@ -14,7 +15,9 @@
 #include "apps/lib/learn/dataset.h"
 #include "apps/lib/learn/evaluation.h"
 #include "apps/lib/learn/importance_command.h"
+#include "apps/lib/learn/model_dir.h"
 #include "apps/lib/learn/reference_cache.h"
+#include "apps/lib/sim/boids_evaluation.h"
 #include "apps/lib/output_paths.h"
 #include "runtime/exr_io.h"
 #include "runtime/image_io.h"
@@ -191,6 +194,11 @@ void add_infer_options(CLI::App& app, InferOptions& o) {
   app.add_option("--images", o.images, "with --importance: how many test images from --index on (default: all)")
       ->check(CLI::PositiveNumber)
       ->needs(importance);
+  app.add_option("--compare", o.compare, "boids: further models scored on the same test (e.g. the I/O baseline)")
+      ->check(CLI::ExistingDirectory);
+  app.add_option("--report", o.report,
+                 "boids: folder for the test's tables and plots (single_step.csv, rollout.csv, summary.md, "
+                 "error_by_step.png, rollout.png)");
 }
 
 namespace {
@@ -275,7 +283,28 @@ int run_sequence(const LoadedDenoiser& denoiser, const TestView& start, const In
 
 }  // namespace
 
+int run_boids_infer(const InferOptions& o) {
+  if (o.report.empty()) throw UsageError("a boids model is scored by its test: give --report DIR");
+  if (!o.out.empty() || !o.importance.empty() || o.frames > 0 || !o.test_set.empty())
+    throw UsageError("a boids model takes --report, --compare and --threads only");
+  std::vector<std::string> models{o.model};
+  models.insert(models.end(), o.compare.begin(), o.compare.end());
+  const BoidsReport report = evaluate_boids(models, o.threads, &std::cerr);
+  write_boids_report(report, o.report);
+  std::printf("%s", boids_summary_markdown(report).c_str());
+  std::printf("wrote %s/{single_step.csv,rollout.csv,summary.md,error_by_step.png,rollout.png}\n", o.report.c_str());
+  return 0;
+}
+
+bool is_boids_model(const std::string& dir) {
+  const ModelDir d{dir};
+  if (!std::filesystem::exists(d.config())) return false;
+  return nlohmann::json::parse(read_file(d.config())).value("task", "") == "boids";
+}
+
 int run_infer(const InferOptions& o) {
+  if (is_boids_model(o.model)) return run_boids_infer(o);
+  if (!o.compare.empty() || !o.report.empty()) throw UsageError("--compare and --report are for boids models");
   if (!o.importance.empty()) return run_importance(o);
   refuse_before_work(o);
   const LoadedDenoiser denoiser(o.model, o.shader, o.threads);

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
 #include <CLI/CLI.hpp>
 
@@ -22,13 +23,18 @@ struct InferOptions {
   // each denoised on its own; -o and --png name frame i with "_<i>" before the extension.
   int frames = 0;
   std::string animation;    // the sequence as one animated GIF (1 spp | ours | reference with one)
+  // A boids model (train --task boids): the test of apps/lib/sim/boids_evaluation.h for it
+  // and the `compare` models, written to `report`.
+  std::vector<std::string> compare;
+  std::string report;
 };
 
 void add_infer_options(CLI::App& app, InferOptions& o);
 
 // Refuses what it cannot do before any work (UsageError, apps/lib/cli.h) and writes every
 // output after the work, so a failure leaves none of them. With --importance runs
-// run_importance (importance_command.h) instead. Returns the exit status.
+// run_importance (importance_command.h) instead, and for a boids model the boids test.
+// Returns the exit status.
 int run_infer(const InferOptions& o);
 
 }  // namespace st
