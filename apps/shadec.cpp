@@ -15,6 +15,8 @@ constexpr const char* kUsage =
     "  render FILE -o OUT.exr render colour, aux features and the trace to a multi-channel EXR\n"
     "  simplify FILE -o OUT.glsl --budget F\n"
     "                         a cheaper shader close to the original (loop cuts, fitted surrogates)\n"
+    "  simulate FILE -o OUT.csv\n"
+    "                         run a simulation program (shaders/boids.glsl) and write its states\n"
     "run 'shadec <command> --help' for the options of a command\n";
 
 }  // namespace
@@ -29,6 +31,7 @@ int main(int argc, char** argv) {
   if (cmd == "info") return st::shadec_info(argc - 1, argv + 1);
   if (cmd == "render") return st::shadec_render(argc - 1, argv + 1);
   if (cmd == "simplify") return st::shadec_simplify(argc - 1, argv + 1);
+  if (cmd == "simulate") return st::shadec_simulate(argc - 1, argv + 1);
   std::fprintf(stderr, "shadec: unknown command '%s'\n%s", argv[1], kUsage);
   return 2;
 }

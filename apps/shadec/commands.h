@@ -15,6 +15,7 @@ int shadec_check(int argc, char** argv);
 int shadec_info(int argc, char** argv);
 int shadec_render(int argc, char** argv);
 int shadec_simplify(int argc, char** argv);
+int shadec_simulate(int argc, char** argv);
 
 // -D NAME[=VALUE] arguments as compile options (VALUE defaults to 1).
 inline CompileOptions compile_options_from_defines(const std::vector<std::string>& defines) {
