@@ -1,8 +1,9 @@
 // A full training step of `train` (render the 1-spp input with its trace, whiten, network
 // forward + backward + Adam) against the network step alone at the same shape, over a real
 // dataset of one shader, and the one-off whitening of a full 960x640 test frame in `infer`
-// against its network pass. Targets (issue 14): full step <= 1.3x the network step;
-// whitening of a frame <= 5% of its network time.
+// against its network pass, as two passes and fused into the executor's trace stores.
+// Targets (issue 14): full step <= 1.3x the network step; whitening of a frame <= 5% of its
+// network time.
 //
 //   bench_train_step [shader.glsl] [features trace|rgbx] [steps]   (defaults: mandelbrot trace 8)
 //
@@ -106,23 +107,43 @@ int main(int argc, char** argv) {
     std::printf("  network step alone %.1f ms; full / network alone = %.3f (target <= 1.3)\n",
                 1e3 * median(network_alone), median(full) / median(network_alone));
 
-    // infer: one full test frame (the image with its margin), whitening against the network.
+    // infer: one full test frame (the image with its margin): render and whitening, first
+    // as two passes (a trace frame, then whitened into the input), then with the trace
+    // whitened as the executor stores it straight into the input (what infer does),
+    // interleaved; against the network pass.
     st::RenderRequest r = scene.request(scene.views("test_similar", 1, 1)[0], 0);
     r.x0 -= config.margin, r.y0 -= config.margin, r.width += 2 * config.margin, r.height += 2 * config.margin;
     r.trace = r.jitter_channels = with_trace;
-    const st::Frame big = scene.renderer->render(r);
-    std::vector<double> big_whiten, big_network;
-    for (int rep = 0; rep < 3; ++rep) {
+    std::vector<double> two_pass, fused, big_whiten, big_network;
+    for (int rep = 0; rep < 5; ++rep) {
       auto t = Clock::now();
-      st::Tensor x = st::Tensor::uninitialized(1, shape.layout.size(), r.height, r.width);
-      st::fill_whitened(big, shape.layout, stats, x, 0);
-      big_whiten.push_back(seconds_since(t));
+      {
+        const st::Frame big = scene.renderer->render(r);
+        const auto w = Clock::now();
+        st::Tensor x = st::Tensor::uninitialized(1, shape.layout.size(), r.height, r.width);
+        st::fill_whitened(big, shape.layout, stats, x, 0);
+        big_whiten.push_back(seconds_since(w));
+      }
+      two_pass.push_back(seconds_since(t));
       t = Clock::now();
-      net.infer(x);
-      big_network.push_back(seconds_since(t));
+      st::Tensor x = st::Tensor::uninitialized(1, shape.layout.size(), r.height, r.width);
+      st::RenderRequest q = r;
+      if (q.trace) st::whiten_trace_as_stored(q, scene.program.trace.size(), shape.layout, stats, x, 0);
+      const st::Frame rest = scene.renderer->render(q);
+      st::fill_whitened(rest, shape.layout, stats, x, 0, true);
+      fused.push_back(seconds_since(t));
+      if (rep < 2) {
+        t = Clock::now();
+        net.infer(x);
+        big_network.push_back(seconds_since(t));
+      }
     }
-    std::printf("  infer, %dx%d frame: whiten %.1f ms, network %.1f ms, whiten / network = %.1f%% (target <= 5%%)\n",
-                r.width, r.height, 1e3 * median(big_whiten), 1e3 * median(big_network),
+    std::printf("  infer, %dx%d frame: render + whiten %.1f ms as two passes (of which whiten %.1f ms), %.1f ms with the "
+                "trace whitened as it is stored (%.2fx); network %.1f ms\n",
+                r.width, r.height, 1e3 * median(two_pass), 1e3 * median(big_whiten), 1e3 * median(fused),
+                median(fused) / median(two_pass), 1e3 * median(big_network));
+    std::printf("  whitening beyond the render, fused: %.1f%% of the network (target <= 5%%); two passes: %.1f%%\n",
+                100 * std::max(0.0, median(fused) - median(two_pass) + median(big_whiten)) / median(big_network),
                 100 * median(big_whiten) / median(big_network));
   } catch (const std::exception& e) {
     std::fprintf(stderr, "bench_train_step: error: %s\n", e.what());

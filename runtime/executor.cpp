@@ -142,6 +142,15 @@ float plane_value(Type type, uint32_t bits) {
   return 0.0f;
 }
 
+// PlaneTransform's mapping; `t` null: none. The vector versions below are the same selects.
+inline float transformed(float x, const PlaneTransform* t) {
+  if (!t) return x;
+  float z = x * t->scale + t->bias;
+  z = z < -t->limit ? -t->limit : z;
+  z = z > t->limit ? t->limit : z;
+  return x != x ? t->nan_value : z;
+}
+
 #if defined(__AVX512F__)
 template <Type T>
 inline __m512 plane_values16(const uint32_t* src) {
@@ -163,15 +172,26 @@ inline __m512 plane_values16(const uint32_t* src) {
 // (non-temporal) stores skip the read-for-ownership of every line, so memory carries the
 // written data only, without first reading each line (bench_render_vs_llvmpipe prints the
 // streaming-store bandwidth). The caller fences once per chunk.
+inline __m512 transformed16(__m512 x, const PlaneTransform& t) {
+  __m512 z = _mm512_add_ps(_mm512_mul_ps(x, _mm512_set1_ps(t.scale)), _mm512_set1_ps(t.bias));
+  z = _mm512_mask_mov_ps(z, _mm512_cmp_ps_mask(z, _mm512_set1_ps(-t.limit), _CMP_LT_OQ), _mm512_set1_ps(-t.limit));
+  z = _mm512_mask_mov_ps(z, _mm512_cmp_ps_mask(z, _mm512_set1_ps(t.limit), _CMP_GT_OQ), _mm512_set1_ps(t.limit));
+  return _mm512_mask_mov_ps(z, _mm512_cmp_ps_mask(x, x, _CMP_UNORD_Q), _mm512_set1_ps(t.nan_value));
+}
+
 template <Type T>
-void stream_plane(const uint32_t* src, float* dst, size_t n) {
+void stream_plane(const uint32_t* src, float* dst, size_t n, const PlaneTransform* t) {
   size_t i = 0;
   while (i < n && (reinterpret_cast<uintptr_t>(dst + i) & 63) != 0) {
-    dst[i] = plane_value(T, src[i]);
+    dst[i] = transformed(plane_value(T, src[i]), t);
     ++i;
   }
-  for (; i + 16 <= n; i += 16) _mm512_stream_ps(dst + i, plane_values16<T>(src + i));
-  for (; i < n; ++i) dst[i] = plane_value(T, src[i]);
+  if (t) {
+    for (; i + 16 <= n; i += 16) _mm512_stream_ps(dst + i, transformed16(plane_values16<T>(src + i), *t));
+  } else {
+    for (; i + 16 <= n; i += 16) _mm512_stream_ps(dst + i, plane_values16<T>(src + i));
+  }
+  for (; i < n; ++i) dst[i] = transformed(plane_value(T, src[i]), t);
 }
 #elif defined(__AVX2__)
 // The same with 8 lanes. AVX2 has no unsigned conversion: a u32 is hi·2^16 + lo, both parts
@@ -194,28 +214,39 @@ inline __m256 plane_values8(const uint32_t* src) {
   }
 }
 
+inline __m256 transformed8(__m256 x, const PlaneTransform& t) {
+  __m256 z = _mm256_add_ps(_mm256_mul_ps(x, _mm256_set1_ps(t.scale)), _mm256_set1_ps(t.bias));
+  z = _mm256_blendv_ps(z, _mm256_set1_ps(-t.limit), _mm256_cmp_ps(z, _mm256_set1_ps(-t.limit), _CMP_LT_OQ));
+  z = _mm256_blendv_ps(z, _mm256_set1_ps(t.limit), _mm256_cmp_ps(z, _mm256_set1_ps(t.limit), _CMP_GT_OQ));
+  return _mm256_blendv_ps(z, _mm256_set1_ps(t.nan_value), _mm256_cmp_ps(x, x, _CMP_UNORD_Q));
+}
+
 template <Type T>
-void stream_plane(const uint32_t* src, float* dst, size_t n) {
+void stream_plane(const uint32_t* src, float* dst, size_t n, const PlaneTransform* t) {
   size_t i = 0;
   while (i < n && (reinterpret_cast<uintptr_t>(dst + i) & 31) != 0) {
-    dst[i] = plane_value(T, src[i]);
+    dst[i] = transformed(plane_value(T, src[i]), t);
     ++i;
   }
-  for (; i + 8 <= n; i += 8) _mm256_stream_ps(dst + i, plane_values8<T>(src + i));
-  for (; i < n; ++i) dst[i] = plane_value(T, src[i]);
+  if (t) {
+    for (; i + 8 <= n; i += 8) _mm256_stream_ps(dst + i, transformed8(plane_values8<T>(src + i), *t));
+  } else {
+    for (; i + 8 <= n; i += 8) _mm256_stream_ps(dst + i, plane_values8<T>(src + i));
+  }
+  for (; i < n; ++i) dst[i] = transformed(plane_value(T, src[i]), t);
 }
 #endif
 
-void write_plane(Type type, const uint32_t* src, float* dst, size_t n) {
+void write_plane(Type type, const uint32_t* src, float* dst, size_t n, const PlaneTransform* t) {
 #if defined(__AVX512F__) || defined(__AVX2__)
   switch (type) {
-    case Type::F32: return stream_plane<Type::F32>(src, dst, n);
-    case Type::I32: return stream_plane<Type::I32>(src, dst, n);
-    case Type::U32: return stream_plane<Type::U32>(src, dst, n);
-    case Type::Bool: return stream_plane<Type::Bool>(src, dst, n);
+    case Type::F32: return stream_plane<Type::F32>(src, dst, n, t);
+    case Type::I32: return stream_plane<Type::I32>(src, dst, n, t);
+    case Type::U32: return stream_plane<Type::U32>(src, dst, n, t);
+    case Type::Bool: return stream_plane<Type::Bool>(src, dst, n, t);
   }
 #else
-  for (size_t i = 0; i < n; ++i) dst[i] = plane_value(type, src[i]);
+  for (size_t i = 0; i < n; ++i) dst[i] = transformed(plane_value(type, src[i]), t);
 #endif
 }
 
@@ -225,7 +256,9 @@ void end_of_plane_writes() {
 #endif
 }
 
-void fill_plane(Type type, uint32_t bits, float* dst, size_t n) { std::fill(dst, dst + n, plane_value(type, bits)); }
+void fill_plane(Type type, uint32_t bits, float* dst, size_t n, const PlaneTransform* t) {
+  std::fill(dst, dst + n, transformed(plane_value(type, bits), t));
+}
 
 // Message building without `"literal" + std::string` (GCC 12 warns falsely on it).
 std::string concat(std::initializer_list<std::string_view> parts) {
@@ -301,7 +334,8 @@ double Executor::skippable_share() const {
 }
 
 void Executor::run(size_t count, std::span<const void* const> inputs, std::span<float* const> output_planes,
-                   std::span<float* const> trace_planes, const TextureSampler* textures) const {
+                   std::span<float* const> trace_planes, const TextureSampler* textures,
+                   std::span<const PlaneTransform> trace_transforms) const {
   const Impl& im = *impl_;
   const bool any_trace = std::any_of(trace_planes.begin(), trace_planes.end(), [](float* p) { return p != nullptr; });
   const exec::Plan& plan = any_trace ? im.traced : im.untraced;
@@ -313,6 +347,10 @@ void Executor::run(size_t count, std::span<const void* const> inputs, std::span<
     throw std::invalid_argument(concat({"Executor::run: ", std::to_string(trace_planes.size()),
                                         " trace planes given, the program has ",
                                         std::to_string(plan.trace_planes)}));
+  if (!trace_transforms.empty() && trace_transforms.size() != trace_planes.size())
+    throw std::invalid_argument(concat({"Executor::run: ", std::to_string(trace_transforms.size()),
+                                        " trace transforms for ", std::to_string(trace_planes.size()),
+                                        " trace planes"}));
   auto check_input = [&](uint32_t slot) {
     if (slot >= inputs.size() || inputs[slot] == nullptr)
       throw std::invalid_argument(concat({"Executor::run: input ", im.input_name(slot), " is read but not given"}));
@@ -341,6 +379,9 @@ void Executor::run(size_t count, std::span<const void* const> inputs, std::span<
     if (w.output) return w.plane < output_planes.size() ? output_planes[w.plane] : nullptr;
     return w.plane < trace_planes.size() ? trace_planes[w.plane] : nullptr;
   };
+  auto transform_of = [&](const exec::PlaneWrite& w) -> const PlaneTransform* {
+    return w.output || trace_transforms.empty() ? nullptr : &trace_transforms[w.plane];
+  };
 
   const int which = &plan == &im.traced ? 0 : 1;
   const size_t chunk = im.chunk[which], stride = im.stride[which];
@@ -351,8 +392,9 @@ void Executor::run(size_t count, std::span<const void* const> inputs, std::span<
     for (const exec::DirectWrite& dw : plan.direct_writes) {
       float* dst = plane_of(dw.to);
       if (!dst) continue;
-      if (dw.from.kind == exec::Location::Scalar) fill_plane(dw.to.type, scalars[dw.from.index], dst + start, n);
-      else write_plane(dw.to.type, static_cast<const uint32_t*>(inputs[dw.from.index]) + start, dst + start, n);
+      const PlaneTransform* t = transform_of(dw.to);
+      if (dw.from.kind == exec::Location::Scalar) fill_plane(dw.to.type, scalars[dw.from.index], dst + start, n, t);
+      else write_plane(dw.to.type, static_cast<const uint32_t*>(inputs[dw.from.index]) + start, dst + start, n, t);
     }
     if (ws.run_id != run_id) {
       std::copy(scalars.begin(), scalars.end(), ws.scalars.begin());
@@ -394,7 +436,7 @@ void Executor::run(size_t count, std::span<const void* const> inputs, std::span<
       }
       for (uint32_t w = 0; w < bi.num_writes; ++w) {
         const exec::PlaneWrite& pw = writes[bi.first_write + w];
-        if (float* plane = plane_of(pw)) write_plane(pw.type, dst, plane + start, n);
+        if (float* plane = plane_of(pw)) write_plane(pw.type, dst, plane + start, n, transform_of(pw));
       }
       ++pos;
     }

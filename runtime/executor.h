@@ -11,11 +11,15 @@
 //   floats or null (not wanted).
 // - trace_planes has one entry per Program::trace channel (or is empty: no trace); each
 //   is `count` floats or null. Bool values are written as 0/1, i32/u32 converted to float.
+// - trace_transforms is empty or has one entry per trace plane: that plane then receives
+//   each value x mapped as PlaneTransform says (what runtime/whitening.h applies, so a
+//   trace can be whitened as it is stored instead of in a second pass over memory).
 // - Results are bit-identical for any thread count and chunk size.
 #pragma once
 
 #include <cstddef>
 #include <cstdint>
+#include <limits>
 #include <memory>
 #include <span>
 #include <vector>
@@ -36,6 +40,14 @@ struct ExecutorOptions {
 };
 inline constexpr size_t kTraceChunkFactor = 8;
 
+// z = x·scale + bias clamped to [−limit, limit], nan_value where x is NaN (±Inf saturate).
+// The identity is {1, 0, +Inf, NaN}.
+struct PlaneTransform {
+  float scale = 1, bias = 0;
+  float limit = std::numeric_limits<float>::infinity();
+  float nan_value = std::numeric_limits<float>::quiet_NaN();
+};
+
 class Executor {
  public:
   Executor(const Program& program, ExecutorOptions options = {});
@@ -44,7 +56,8 @@ class Executor {
   Executor& operator=(const Executor&) = delete;
 
   void run(size_t count, std::span<const void* const> inputs, std::span<float* const> output_planes,
-           std::span<float* const> trace_planes, const TextureSampler* textures = nullptr) const;
+           std::span<float* const> trace_planes, const TextureSampler* textures = nullptr,
+           std::span<const PlaneTransform> trace_transforms = {}) const;
 
   // Number of output component planes (sum of Program::outputs[i].components.size()).
   size_t output_plane_count() const;

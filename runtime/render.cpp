@@ -274,6 +274,13 @@ void Renderer::render_into(const RenderRequest& r, Frame& f) const {
   const size_t n = size_t(w) * h;
   const size_t aux_count = m.aux_names.size();
   const size_t trace_count = r.trace ? m.program.trace.size() : 0;
+  const bool external_trace = !r.trace_destinations.empty();
+  if (external_trace && r.trace_destinations.size() != trace_count)
+    throw std::invalid_argument("render: " + std::to_string(r.trace_destinations.size()) + " trace destinations for " +
+                                std::to_string(trace_count) + " trace channels");
+  if (!r.trace_transforms.empty() && r.trace_transforms.size() != trace_count)
+    throw std::invalid_argument("render: " + std::to_string(r.trace_transforms.size()) + " trace transforms for " +
+                                std::to_string(trace_count) + " trace channels");
   const bool single = r.spp == 1;
   // Every element of every plane is written below (the executor writes each output and
   // trace plane in full; jitter is drawn for every pixel), so a reused frame is only
@@ -283,7 +290,7 @@ void Renderer::render_into(const RenderRequest& r, Frame& f) const {
   f.color.resize(3 * n);
   f.aux_names = m.aux_names;
   f.aux.resize(aux_count * n);
-  f.trace.resize(trace_count * n);
+  f.trace.resize(external_trace ? 0 : trace_count * n);
   f.jitter.resize(r.jitter_channels && single ? 2 * n : 0);
 
   const int rows = int(pass_rows(r));
@@ -435,13 +442,16 @@ void Renderer::render_into(const RenderRequest& r, Frame& f) const {
         return role < 3 ? f.color.data() + size_t(role) * n + offset : f.aux.data() + size_t(role - 3) * n + offset;
       };
       for (size_t p = 0; p < outputs.size(); ++p) outputs[p] = m.plane_role[p] < 0 ? nullptr : result_plane(m.plane_role[p]);
-      for (size_t t = 0; t < trace_count; ++t) traces[t] = f.trace.data() + t * n + offset;
+      for (size_t t = 0; t < trace_count; ++t)
+        traces[t] = !external_trace             ? f.trace.data() + t * n + offset
+                    : r.trace_destinations[t] ? r.trace_destinations[t] + offset
+                                              : nullptr;
       if (!single) std::fill(sums.begin(), sums.end(), 0.0);
       for (int k = 0; k < r.spp; ++k) {
         float* n1 = f.jitter.empty() ? nullptr : f.jitter.data() + offset;
         float* n2 = f.jitter.empty() ? nullptr : f.jitter.data() + n + offset;
         fill_inputs(row0, count_rows, uint32_t(k), n1, n2);
-        executor.run(count, inputs, outputs, traces, &m.textures);
+        executor.run(count, inputs, outputs, traces, &m.textures, r.trace_transforms);
         if (!single) {
           // Streaming mean: memory is independent of spp. Per-pixel order is fixed (k
           // ascending), so sums are the same for any thread count.

@@ -30,6 +30,7 @@
 
 #include "compiler/ir.h"
 #include "runtime/camera.h"
+#include "runtime/executor.h"
 
 namespace st {
 
@@ -68,6 +69,13 @@ struct RenderRequest {
                           // memory of per-pixel inputs and gives progress its granularity
   size_t chunk = 0;       // executor samples per work item (0: the executor's default)
   std::function<void(double)> progress;  // called with the fraction done (0..1], may be empty
+  // With trace: the trace planes written where the caller says instead of into
+  // Frame::trace (which then stays empty): one destination per Program::trace channel, each
+  // width x height floats (nullptr: not wanted), and, when not empty, one PlaneTransform per
+  // channel applied as its values are stored. infer whitens the trace straight into the
+  // network's input this way, without a second pass over it.
+  std::vector<float*> trace_destinations;
+  std::vector<PlaneTransform> trace_transforms;
 };
 
 struct Frame {

@@ -137,6 +137,11 @@ float WhiteningStats::apply(size_t channel, float x) const {
   return v;
 }
 
+PlaneTransform whitening_transform(const WhiteningStats& stats, size_t channel) {
+  const ChannelWhitening& w = stats.channels.at(channel);
+  return {w.scale, w.bias, stats.options.output_clamp, w.nan_value};
+}
+
 void whiten_planes(const WhiteningStats& stats, std::span<float* const> planes, size_t count) {
   std::vector<const float*> sources(planes.begin(), planes.end());
   whiten_planes_into(stats, sources, planes, count);

@@ -29,6 +29,8 @@
 #include <string_view>
 #include <vector>
 
+#include "runtime/executor.h"
+
 namespace st {
 
 struct WhiteningOptions {
@@ -102,6 +104,10 @@ class WhiteningAccumulator {
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };
+
+// Channel `channel`'s mapping as a PlaneTransform (runtime/executor.h), so that a trace
+// plane can be whitened by the executor as it is stored; bit for bit what apply() gives.
+PlaneTransform whitening_transform(const WhiteningStats& stats, size_t channel);
 
 WhiteningStats compute_whitening(const std::vector<const float*>& channel_planes, size_t count_per_plane,
                                  const WhiteningOptions& options = {});

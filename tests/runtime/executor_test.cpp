@@ -2,6 +2,7 @@
 // type, NaN/Inf/denormal inputs), thread-count and chunk-size independence, and
 // guard-based skipping (identical results, and work really skipped).
 #include "runtime/executor.h"
+#include "runtime/whitening.h"
 
 #include <gtest/gtest.h>
 
@@ -786,6 +787,68 @@ void mainImage(out vec4 fragColor, in vec2 fragCoord) {
     Result r = run(c, {2, chunk}, &sampler);
     expect_matches_interpreter(c, r);
   }
+}
+
+// Trace transforms (what infer whitens with as the trace is stored) give, value for value,
+// what WhiteningStats::apply gives on the untransformed planes: every plane type, NaN and
+// ±Inf, inputs copied to planes and values computed from uniforms alone.
+TEST(ExecutorTest, TraceTransformsAreTheWhiteningOfTheStoredValues) {
+  const char* source = R"(
+void mainImage(out vec4 fragColor, in vec2 fragCoord) {
+  uint u = uint(fragCoord.x) * 2654435761u + uint(fragCoord.y) * 40503u;
+  int i = int(u >> 1u) - 1073741824;
+  bool b = (u & 1u) == 1u;
+  float f = b ? sqrt(fragCoord.x - 20.0) : float(i) * 1e-6;
+  float inf = (b ? 1.0 : -1.0) / (fragCoord.y * 0.0);
+  float t = iTime * 3.0;
+  fragColor = vec4(float(u >> 8u), float(i) + inf, t, f);
+}
+)";
+  CompileResult cr = compile_source(source, "transforms.glsl");
+  ASSERT_TRUE(cr.ok()) << cr.format_diagnostics();
+  Program p = traced_everywhere(*cr.program);
+  for (NodeId id = 0; id < p.graph.size(); ++id)
+    if (p.graph[id].op == Op::Input) p.trace.push_back(id);
+  const Case c = shader_case(std::move(p), 37, 5);
+  WhiteningStats stats;
+  stats.options.output_clamp = 2;
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<float> scale(1e-7f, 3.0f), bias(-2.5f, 2.5f);
+  for (size_t ch = 0; ch < c.program.trace.size(); ++ch) {
+    ChannelWhitening w;
+    w.scale = scale(rng);
+    w.bias = bias(rng);
+    w.nan_value = ch % 2 ? -1.0f : 0.0f;
+    stats.channels.push_back(w);
+  }
+  std::vector<PlaneTransform> transforms;
+  for (size_t ch = 0; ch < stats.size(); ++ch) transforms.push_back(whitening_transform(stats, ch));
+  FormulaSampler sampler;
+  const Result plain = run(c, {2, 64}, &sampler);
+  bool saw_nan = false, saw_inf = false;
+  for (size_t chunk : {size_t(1), size_t(13), size_t(64)}) {
+    Executor ex(c.program, {2, chunk});
+    std::vector<std::vector<float>> trace(c.program.trace.size(), std::vector<float>(c.count, -7.0f));
+    std::vector<float> outputs(ex.output_plane_count() * c.count);
+    std::vector<const void*> in;
+    for (const auto& v : c.input_values) in.push_back(v.data());
+    std::vector<float*> out, tr;
+    for (size_t o = 0; o < ex.output_plane_count(); ++o) out.push_back(outputs.data() + o * c.count);
+    for (auto& v : trace) tr.push_back(v.data());
+    ex.run(c.count, in, out, tr, &sampler, transforms);
+    for (size_t ch = 0; ch < trace.size(); ++ch)
+      for (size_t lane = 0; lane < c.count; ++lane) {
+        const float x = plain.trace[ch][lane];
+        saw_nan |= std::isnan(x);
+        saw_inf |= std::isinf(x);
+        ASSERT_EQ(std::bit_cast<uint32_t>(trace[ch][lane]), std::bit_cast<uint32_t>(stats.apply(ch, x)))
+            << "channel " << ch << " lane " << lane << " x " << x << " chunk " << chunk;
+      }
+  }
+  EXPECT_TRUE(saw_nan);
+  EXPECT_TRUE(saw_inf);
+  Executor ex(c.program, {1, 64});
+  EXPECT_THROW(ex.run(c.count, {}, {}, {}, &sampler, transforms), std::invalid_argument);
 }
 
 std::vector<std::string> shader_files() {

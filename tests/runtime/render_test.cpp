@@ -3,6 +3,7 @@
 // prescribe; results are bit-identical for any thread count, pass size and chunk size, and
 // for any window containing a pixel; multi-sample renders are the plain mean of samples.
 #include "runtime/render.h"
+#include "runtime/whitening.h"
 
 #include <cmath>
 #include <cstring>
@@ -337,6 +338,48 @@ TEST(Render, RenderIntoAReusedFrameEqualsAFreshRender) {
   expect_frames_identical(renderer.render(other), reused);
   renderer.render_into(r, reused);  // and back
   expect_frames_identical(fresh, reused);
+}
+
+// Trace planes written where the request says, transformed as they are stored: the same
+// values as the frame's trace whitened afterwards, in any pass size; the rest of the frame is
+// unchanged and its trace stays empty.
+TEST(Render, TraceDestinationsGetTheWhitenedTraceInEveryPassSize) {
+  const Program p = screen_program();
+  Renderer renderer(p, SceneSettings{});
+  const RenderRequest r = small_request();
+  const Frame base = renderer.render(r);
+  const size_t n = size_t(r.width) * r.height, channels = p.trace.size();
+  ASSERT_GT(channels, 1u);
+  WhiteningStats stats;
+  for (size_t c = 0; c < channels; ++c) {
+    ChannelWhitening w;
+    w.scale = 0.5f + float(c);
+    w.bias = -0.25f * float(c);
+    stats.channels.push_back(w);
+  }
+  for (int rows : {1, 3, 0}) {
+    RenderRequest q = r;
+    q.rows_per_pass = rows;
+    std::vector<float> planes(channels * n, -7.0f);
+    for (size_t c = 0; c < channels; ++c) {
+      q.trace_destinations.push_back(c == 1 ? nullptr : planes.data() + c * n);  // channel 1 not wanted
+      q.trace_transforms.push_back(whitening_transform(stats, c));
+    }
+    const Frame f = renderer.render(q);
+    EXPECT_TRUE(f.trace.empty());
+    EXPECT_EQ(f.color, base.color);
+    EXPECT_EQ(f.jitter, base.jitter);
+    for (size_t c = 0; c < channels; ++c)
+      for (size_t i = 0; i < n; ++i)
+        ASSERT_EQ(planes[c * n + i], c == 1 ? -7.0f : stats.apply(c, base.trace[c * n + i]))
+            << "channel " << c << " pixel " << i << " rows " << rows;
+  }
+  RenderRequest bad = r;
+  bad.trace_destinations.assign(channels + 1, nullptr);
+  EXPECT_THROW(renderer.render(bad), std::invalid_argument);
+  bad = r;
+  bad.trace_transforms.assign(channels - 1, PlaneTransform{});
+  EXPECT_THROW(renderer.render(bad), std::invalid_argument);
 }
 
 // A loop with an early exit is mostly skippable work, so renders without trace lay lanes

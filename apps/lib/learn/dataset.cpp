@@ -135,7 +135,12 @@ DenoiseDataset::DenoiseDataset(const DenoiseScene& scene, const DenoiseConfig& c
       tiles_(std::move(tiles)),
       cache_(std::move(cache_dir)),
       threads_(threads),
-      spp_(config.reference_spp > 0 ? config.reference_spp : scene.settings.reference_spp) {}
+      spp_(config.reference_spp > 0 ? config.reference_spp : scene.settings.reference_spp) {
+  // No condition until prepare_references makes the task's: a task without conditions can
+  // render inputs (a benchmark, the whitening statistics) without references.
+  train_conditions_.assign(tiles_.train.size(), {});
+  validation_conditions_.assign(tiles_.validation.size(), {});
+}
 
 ReferenceKey DenoiseDataset::key(const TileSpec& tile, bool validation, size_t index) const {
   ReferenceKey k;

@@ -112,14 +112,34 @@ void require_same_trace(const nlohmann::json& stored, const DenoiseScene& scene,
 }
 
 void fill_whitened(const Frame& frame, const FeatureLayout& layout, const WhiteningStats& stats, Tensor& input,
-                   int b) {
+                   int b, bool trace_already_there) {
   if (input.c() != layout.size() || input.h() != frame.height || input.w() != frame.width || b < 0 || b >= input.n())
     throw std::invalid_argument("fill_whitened: input tensor " + input.shape_string() + " does not fit a " +
                                 std::to_string(layout.size()) + "-channel " + std::to_string(frame.width) + "x" +
                                 std::to_string(frame.height) + " frame");
   std::vector<float*> planes(size_t(layout.size()));
-  for (int c = 0; c < layout.size(); ++c) planes[size_t(c)] = input.plane(b, c);
-  whiten_planes_into(stats, feature_planes(frame, layout), planes, input.plane_size());
+  for (int c = 0; c < layout.size(); ++c)
+    if (!trace_already_there || layout.channels[size_t(c)].kind != FeatureSource::Kind::Trace)
+      planes[size_t(c)] = input.plane(b, c);
+  whiten_planes_into(stats, feature_planes(frame, layout, trace_already_there), planes, input.plane_size());
+}
+
+void whiten_trace_as_stored(RenderRequest& request, size_t trace_channels, const FeatureLayout& layout,
+                            const WhiteningStats& stats, Tensor& input, int b) {
+  if (input.c() != layout.size() || input.h() != request.height || input.w() != request.width || b < 0 ||
+      b >= input.n())
+    throw std::invalid_argument("whiten_trace_as_stored: input tensor " + input.shape_string() + " does not fit the " +
+                                std::to_string(request.width) + "x" + std::to_string(request.height) + " request");
+  request.trace_destinations.assign(trace_channels, nullptr);
+  request.trace_transforms.assign(trace_channels, PlaneTransform{});
+  for (int c = 0; c < layout.size(); ++c) {
+    const FeatureSource& s = layout.channels[size_t(c)];
+    if (s.kind != FeatureSource::Kind::Trace) continue;
+    if (request.trace_destinations.at(size_t(s.index)))  // make_feature_layout lists each channel once
+      throw std::logic_error("trace channel " + std::to_string(s.index) + " is twice in the input layout");
+    request.trace_destinations[size_t(s.index)] = input.plane(b, c);
+    request.trace_transforms[size_t(s.index)] = whitening_transform(stats, size_t(c));
+  }
 }
 
 }  // namespace st

@@ -61,8 +61,17 @@ nlohmann::json trace_record(const DenoiseScene& scene, const DenoiseConfig& conf
 void require_same_trace(const nlohmann::json& stored, const DenoiseScene& scene, const DenoiseConfig& config,
                         const std::string& config_path, const std::string& advice);
 
-// Fills image `b` of `input` from `frame` and whitens it in place.
+// Fills image `b` of `input` from `frame` and whitens it in place; with
+// `trace_already_there` only the channels that are not trace channels (the trace went
+// straight into `input`: whiten_trace_as_stored).
 void fill_whitened(const Frame& frame, const FeatureLayout& layout, const WhiteningStats& stats, Tensor& input,
-                   int b);
+                   int b, bool trace_already_there = false);
+
+// Points `request`'s trace (of `trace_channels` channels) at image `b` of `input` with each
+// channel's whitening as its PlaneTransform, so that the executor stores the trace whitened
+// where the network reads it: no trace frame, no second pass over it. The frame rendered then
+// lacks a trace, and fill_whitened(..., true) adds the rest.
+void whiten_trace_as_stored(RenderRequest& request, size_t trace_channels, const FeatureLayout& layout,
+                            const WhiteningStats& stats, Tensor& input, int b);
 
 }  // namespace st

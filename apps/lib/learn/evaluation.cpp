@@ -116,12 +116,22 @@ std::vector<float> LoadedDenoiser::target(std::vector<float> reference, const Ta
   return task_target(*task_, std::move(reference), window_.width, window_.height, condition.cropped(config_.margin));
 }
 
+Frame LoadedDenoiser::render_into_input(const CameraSample& view, uint64_t seed, Tensor& input) const {
+  RenderRequest r = input_request(view, seed);
+  if (r.trace) whiten_trace_as_stored(r, scene_.program.trace.size(), shape_.layout, stats_, input, 0);
+  return scene_.renderer->render(r);
+}
+
+void LoadedDenoiser::whiten_the_rest(const Frame& frame, Tensor& input) const {
+  fill_whitened(frame, shape_.layout, stats_, input, 0, /*trace_already_there=*/true);
+}
+
 Tensor LoadedDenoiser::whitened_input(const CameraSample& view, uint64_t seed) const {
   const RenderRequest r = input_request(view, seed);
-  Frame frame = scene_.renderer->render(r);
-  append_condition_planes(*task_, condition(view, seed), frame);
   Tensor input = Tensor::uninitialized(1, shape_.layout.size(), r.height, r.width);  // every value is written
-  fill_whitened(frame, shape_.layout, stats_, input, 0);
+  Frame frame = render_into_input(view, seed, input);
+  append_condition_planes(*task_, condition(view, seed), frame);
+  whiten_the_rest(frame, input);
   return input;
 }
 
@@ -129,15 +139,15 @@ LoadedDenoiser::Result LoadedDenoiser::denoise(const CameraSample& view, uint64_
   Result result;
   const int W = window_.width, H = window_.height, m = config_.margin;
   const RenderRequest r = input_request(view, seed);
+  Tensor input = Tensor::uninitialized(1, shape_.layout.size(), r.height, r.width);  // every value is written
   auto t0 = Clock::now();
-  Frame frame = scene_.renderer->render(r);
+  Frame frame = render_into_input(view, seed, input);  // the trace whitened as it is stored
   result.condition = condition(view, seed);
   append_condition_planes(*task_, result.condition, frame);
   result.render_seconds = seconds_since(t0);
 
   t0 = Clock::now();
-  Tensor input = Tensor::uninitialized(1, shape_.layout.size(), r.height, r.width);  // every value is written
-  fill_whitened(frame, shape_.layout, stats_, input, 0);
+  whiten_the_rest(frame, input);
   result.whiten_seconds = seconds_since(t0);
 
   t0 = Clock::now();

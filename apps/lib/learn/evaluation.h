@@ -83,6 +83,14 @@ class LoadedDenoiser {
 
   // The 1-spp render of window() with the margin the valid convolutions eat.
   RenderRequest input_request(const CameraSample& view, uint64_t seed) const;
+  // Renders `view` with its trace channels whitened straight into `input` as the executor
+  // stores them (RenderRequest::trace_destinations), and returns the frame (without trace)
+  // whose other planes still have to be whitened into it; `input` is (1, N, H, W) of the
+  // request's window.
+  Frame render_into_input(const CameraSample& view, uint64_t seed, Tensor& input) const;
+  // Whitens the channels of `frame` that render_into_input left (jitter, colour, aux,
+  // condition) into `input`.
+  void whiten_the_rest(const Frame& frame, Tensor& input) const;
 };
 
 // The test views of `group` (similar | closer | farther) with the config's counts.

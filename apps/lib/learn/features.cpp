@@ -95,11 +95,12 @@ FeatureLayout make_feature_layout(const Program& program, FeatureSet set,
   return layout;
 }
 
-std::vector<const float*> feature_planes(const Frame& frame, const FeatureLayout& layout) {
+std::vector<const float*> feature_planes(const Frame& frame, const FeatureLayout& layout, bool skip_trace) {
   const size_t plane = size_t(frame.width) * frame.height;
   std::vector<const float*> planes(size_t(layout.size()));
   for (int c = 0; c < layout.size(); ++c) {
     const FeatureSource& s = layout.channels[size_t(c)];
+    if (skip_trace && s.kind == FeatureSource::Kind::Trace) continue;
     const std::vector<float>* source = nullptr;
     switch (s.kind) {
       case FeatureSource::Kind::Trace: source = &frame.trace; break;

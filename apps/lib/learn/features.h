@@ -44,9 +44,9 @@ FeatureLayout make_feature_layout(const Program& program, FeatureSet set,
                                   const std::vector<std::string>& frame_aux_names,
                                   const std::vector<std::string>& selected_aux, bool ours_includes_rgbx = true);
 
-// The frame plane behind each input channel. Throws std::invalid_argument when the frame
-// lacks one.
-std::vector<const float*> feature_planes(const Frame& frame, const FeatureLayout& layout);
+// The frame plane behind each input channel (nullptr for trace channels when
+// `skip_trace`). Throws std::invalid_argument when the frame lacks one.
+std::vector<const float*> feature_planes(const Frame& frame, const FeatureLayout& layout, bool skip_trace = false);
 
 // Copies frame planes into image `batch_index` of `input` (shape (B, layout.size(), H, W),
 // H x W = the frame's window). NaN and infinities are kept (whitening maps them).
