@@ -83,7 +83,7 @@ for m in "${models[@]:1}"; do compare+=(--compare "$m"); done
   echo
   echo "![error by step](report/$preset/error_by_step.png)"
   echo
-  echo "One rollout from one test start (end points as squares): fine simulation, coarse steps, and each model:"
+  echo "One rollout from one test start, its first 80 steps (end points as squares): fine simulation, coarse steps, and each model:"
   echo
   echo "![rollout](report/$preset/rollout.png)"
   echo

@@ -180,6 +180,8 @@ BoidsReport evaluate_boids(const std::vector<std::string>& model_dirs, int threa
 
 namespace {
 
+constexpr size_t kPictureSteps = 80;
+
 struct Colour {
   float r, g, b;
 };
@@ -276,10 +278,11 @@ void write_boids_report(const BoidsReport& r, const std::string& out_dir) {
   }
   save_plot(out_dir + "/error_by_step.png", plot_series(series));
 
-  // Figure 7a: one rollout, each method's boids from the same start.
+  // Figure 7a: one rollout, each method's boids from the same start, over its first 80
+  // steps as the paper's figure (longer paths cross the world and hide each other).
   std::vector<PlotPath> paths;
   auto add_paths = [&](const std::vector<float>& path, Colour c, const std::string& label) {
-    const size_t frames = path.size() / (size_t(r.boids) * 2);
+    const size_t frames = std::min<size_t>(path.size() / (size_t(r.boids) * 2), kPictureSteps + 1);
     for (int b = 0; b < r.boids; ++b) {
       PlotPath p;
       for (size_t k = 0; k < frames; ++k) {
