@@ -35,8 +35,9 @@ struct BoidsReport {
 BoidsReport evaluate_boids(const std::vector<std::string>& model_dirs, int threads, std::ostream* log);
 
 // OUT/single_step.csv, OUT/rollout.csv, OUT/error_by_step.png (Figure 7b), OUT/rollout.png
-// (Figure 7a: fine, coarse and each model from one start, its first 80 steps) and OUT/summary.md (a table of the
-// mean single-step error in and outside the training range and the final rollout error).
+// (Figure 7a: fine, coarse and each model from one start, its first 80 steps) and
+// OUT/summary.md (a table of the mean single-step error in and outside the training range
+// and the final rollout error).
 void write_boids_report(const BoidsReport& report, const std::string& out_dir);
 std::string boids_summary_markdown(const BoidsReport& report);
 
