@@ -20,6 +20,7 @@
 #include <tbb/task_arena.h>
 
 #include <algorithm>
+#include <bit>
 #include <atomic>
 #include <cstdint>
 #include <cstring>
@@ -331,6 +332,16 @@ size_t Executor::output_plane_count() const { return impl_->traced.output_planes
 double Executor::skippable_share() const {
   const exec::Plan& p = impl_->untraced;
   return p.instructions.empty() ? 0.0 : double(p.skippable) / double(p.instructions.size());
+}
+
+uint32_t input_bits(double v, Type t) {
+  switch (t) {
+    case Type::F32: return std::bit_cast<uint32_t>(float(v));
+    case Type::I32: return uint32_t(int32_t(v));
+    case Type::U32: return uint32_t(v);
+    case Type::Bool: return v != 0 ? 1u : 0u;
+  }
+  return 0;
 }
 
 void Executor::run(size_t count, std::span<const void* const> inputs, std::span<float* const> output_planes,

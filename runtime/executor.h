@@ -40,6 +40,10 @@ struct ExecutorOptions {
 };
 inline constexpr size_t kTraceChunkFactor = 8;
 
+// The 32-bit pattern an input slot of type `t` holds for the value v (float bits, or the
+// integer or bool converted): what a caller puts behind Executor::run's input pointers.
+uint32_t input_bits(double v, Type t);
+
 // z = x·scale + bias clamped to [−limit, limit], nan_value where x is NaN (±Inf saturate).
 // The identity is {1, 0, +Inf, NaN}.
 struct PlaneTransform {

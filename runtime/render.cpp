@@ -1,7 +1,6 @@
 #include "runtime/render.h"
 
 #include <algorithm>
-#include <bit>
 #include <cmath>
 #include <cstring>
 #include <map>
@@ -50,16 +49,6 @@ static_assert(input_field("rayOrigin") == kOriginX && input_field("rayDir") == k
               "Field must list compiler/shader_inputs.h's inputs in its order");
 
 bool is_hit_field(int f) { return f >= kHitMask && f <= kDistance; }
-
-uint32_t encode(double v, Type t) {
-  switch (t) {
-    case Type::F32: return std::bit_cast<uint32_t>(float(v));
-    case Type::I32: return uint32_t(int32_t(v));
-    case Type::U32: return uint32_t(v);
-    case Type::Bool: return v != 0 ? 1u : 0u;
-  }
-  return 0;
-}
 
 constexpr const char* kComponentNames = "xyzw";
 
@@ -299,7 +288,7 @@ void Renderer::render_into(const RenderRequest& r, Frame& f) const {
 
   std::vector<uint32_t> uniforms(m.program.inputs.size());
   for (size_t s = 0; s < m.program.inputs.size(); ++s)
-    if (m.slot_field[s] < 0) uniforms[s] = encode(m.uniform_value(m.program.inputs[s], r), m.program.inputs[s].type);
+    if (m.slot_field[s] < 0) uniforms[s] = input_bits(m.uniform_value(m.program.inputs[s], r), m.program.inputs[s].type);
   struct BuffersLease {
     const Impl& m;
     std::unique_ptr<Impl::Buffers> b;

@@ -1,7 +1,6 @@
 #include "runtime/simulation.h"
 
 #include <algorithm>
-#include <bit>
 #include <cstring>
 #include <map>
 #include <stdexcept>
@@ -13,16 +12,6 @@
 namespace st {
 
 namespace {
-
-uint32_t encode(double v, Type t) {
-  switch (t) {
-    case Type::F32: return std::bit_cast<uint32_t>(float(v));
-    case Type::I32: return uint32_t(int32_t(v));
-    case Type::U32: return uint32_t(v);
-    case Type::Bool: return v != 0 ? 1u : 0u;
-  }
-  return 0;
-}
 
 bool known_uniform(const std::string& n) {
   return n == "iResolution" || n == "iTime" || n == "iTimeDelta" || n == "iFrameRate" || n == "iFrame" ||
@@ -149,7 +138,7 @@ void Simulator::step(std::span<const float> states, std::span<const float> dt, s
       if (slot.kind == InputKind::FragCoord) {
         inputs[i] = slot.component == 0 ? frag_x.data() : frag_y.data();
       } else {
-        uniforms[i] = encode(m.uniform_value(slot, int(systems), step_length), slot.type);
+        uniforms[i] = input_bits(m.uniform_value(slot, int(systems), step_length), slot.type);
         inputs[i] = &uniforms[i];
       }
     }

@@ -6,6 +6,8 @@
 #include <algorithm>
 #include <bit>
 #include <cstring>
+#include <fstream>
+#include <iterator>
 #include <random>
 #include <vector>
 
@@ -99,15 +101,9 @@ Program compile_program(const std::string& source, bool trace) {
 }
 
 Program boids_program(bool trace) {
-  CompileResult r = compile_file(SHADETRACE_SOURCE_DIR "/shaders/boids.glsl");
-  EXPECT_TRUE(r.ok()) << r.format_diagnostics();
-  Program p = *r.program;
-  if (trace) {
-    TracePipelineOptions options;
-    options.strategy = "full";
-    run_trace_passes(p, options);
-  }
-  return p;
+  const std::string path = SHADETRACE_SOURCE_DIR "/shaders/boids.glsl";
+  std::ifstream in(path);
+  return compile_program(std::string(std::istreambuf_iterator<char>(in), {}), trace);
 }
 
 // Flocks packed close enough that every rule fires: neighbours, repulsion, walls.
