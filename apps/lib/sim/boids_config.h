@@ -21,7 +21,9 @@ struct BoidsConfig {
   // step of all flocks is one executor call.
   int train_flocks = 64, train_steps = 4000;
   int validation_flocks = 8, validation_steps = 2000;
-  int test_flocks = 20, test_steps = 3300;
+  // The test trajectories are twice the rollouts' span, so that rollout starts spread over
+  // the flocks' life rather than all starting near rest.
+  int test_flocks = 20, test_steps = 6000;
 
   // Step multipliers m of the coarse step (m/120 s) while training: P(m) ∝ decay^−m on [lo, hi].
   int m_lo = 20, m_hi = 64;

@@ -221,6 +221,30 @@ std::string boids_summary_markdown(const BoidsReport& r) {
       << 100 * in / coarse_in << "% |\n"
       << std::setprecision(4);
   }
+  // How the rollouts drift: the error after some of their steps, and for each method the
+  // share of the step multipliers 1..test_m_max where its single step is the best of all.
+  const size_t steps = r.methods.empty() ? 0 : r.methods[0].rollout.size();
+  std::vector<size_t> marks;
+  for (size_t k : {size_t(1), size_t(10), size_t(40), size_t(80), steps})
+    if (k >= 1 && k <= steps && (marks.empty() || marks.back() < k)) marks.push_back(k);
+  s << "\n| method | best single step at m = 1.." << (r.methods.empty() ? 0 : r.methods[0].single_step.size());
+  for (size_t k : marks) s << " | rollout error after " << k << " steps";
+  s << " |\n|---|---";
+  for (size_t i = 0; i < marks.size(); ++i) s << "|---";
+  s << "|\n";
+  for (size_t mi = 0; mi < r.methods.size(); ++mi) {
+    const BoidsMethodScores& m = r.methods[mi];
+    int best = 0;
+    for (size_t i = 0; i < m.single_step.size(); ++i) {
+      bool lowest = true;
+      for (const BoidsMethodScores& other : r.methods)
+        if (&other != &m && other.single_step[i] <= m.single_step[i]) lowest = false;
+      best += lowest;
+    }
+    s << "| " << m.name << " | " << best << " of " << m.single_step.size();
+    for (size_t k : marks) s << " | " << m.rollout[k - 1];
+    s << " |\n";
+  }
   return s.str();
 }
 
