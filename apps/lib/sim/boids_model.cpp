@@ -80,10 +80,8 @@ WhiteningStats BoidsModel::compute_whitening(const BoidsTrajectories& train, std
     states.resize(size_t(n) * flock_size);
     std::vector<int> m(static_cast<size_t>(n));
     for (int i = 0; i < n; ++i) {
-      BoidsSample s;
-      s.m = m[size_t(i)] = multipliers.draw(rng);
-      s.flock = std::uniform_int_distribution<int>(0, train.flocks - 1)(rng);
-      s.start = std::uniform_int_distribution<int>(0, train.steps - s.m)(rng);
+      const BoidsSample s = draw_sample(train, multipliers, rng);
+      m[size_t(i)] = s.m;
       gather_sample(train, s, random_boid_order(config_.boids, rng), states.data() + size_t(i) * flock_size,
                     targets.data());
     }

@@ -23,13 +23,6 @@ namespace st {
 
 namespace {
 
-uint64_t mix(uint64_t seed, uint64_t a, uint64_t b = 0) {
-  uint64_t z = seed ^ (a * 0x9E3779B97F4A7C15ull) ^ (b * 0xC2B2AE3D27D4EB4Full);
-  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
-  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
-  return z ^ (z >> 31);
-}
-
 struct Epoch {
   int epoch = 0;
   double train_loss = 0, validation_loss = 0, seconds = 0;
@@ -71,10 +64,7 @@ Batch random_batch(const BoidsConfig& c, const BoidsTrajectories& train, const S
   b.states.resize(size_t(c.batch) * flock_size);
   b.targets.resize(b.states.size());
   for (int i = 0; i < c.batch; ++i) {
-    BoidsSample s;
-    s.m = multipliers.draw(rng);
-    s.flock = std::uniform_int_distribution<int>(0, train.flocks - 1)(rng);
-    s.start = std::uniform_int_distribution<int>(0, train.steps - s.m)(rng);
+    const BoidsSample s = draw_sample(train, multipliers, rng);
     b.m.push_back(s.m);
     gather_sample(train, s, random_boid_order(c.boids, rng), b.states.data() + i * flock_size,
                   b.targets.data() + i * flock_size);
@@ -129,10 +119,13 @@ double seconds_since(std::chrono::steady_clock::time_point t) {
 BoidsTrajectories boids_trajectories(const BoidsConfig& c, const Simulator& simulator, BoidsSplit split,
                                      std::ostream* log) {
   switch (split) {
-    case BoidsSplit::Train: return simulate_fine_trajectories(simulator, c.train_flocks, c.train_steps, mix(c.data_seed, 1), log);
+    case BoidsSplit::Train:
+      return simulate_fine_trajectories(simulator, c.train_flocks, c.train_steps, derive_boids_seed(c.data_seed, 1), log);
     case BoidsSplit::Validation:
-      return simulate_fine_trajectories(simulator, c.validation_flocks, c.validation_steps, mix(c.data_seed, 2), log);
-    case BoidsSplit::Test: return simulate_fine_trajectories(simulator, c.test_flocks, c.test_steps, mix(c.data_seed, 3), log);
+      return simulate_fine_trajectories(simulator, c.validation_flocks, c.validation_steps,
+                                        derive_boids_seed(c.data_seed, 2), log);
+    case BoidsSplit::Test:
+      return simulate_fine_trajectories(simulator, c.test_flocks, c.test_steps, derive_boids_seed(c.data_seed, 3), log);
   }
   throw std::logic_error("unknown boids split");
 }
@@ -160,7 +153,7 @@ void train_boids(const BoidsConfig& config, const std::string& out_dir, const Tr
   if (std::filesystem::exists(dir.whitening())) {
     model.set_whitening(WhiteningStats::load(dir.whitening()));
   } else {
-    std::mt19937_64 rng(mix(config.seed, 0x5717));
+    std::mt19937_64 rng(derive_boids_seed(config.seed, 0x5717));
     WhiteningStats stats = model.compute_whitening(train, rng);
     stats.save(dir.whitening());
     model.set_whitening(std::move(stats));
@@ -184,7 +177,7 @@ void train_boids(const BoidsConfig& config, const std::string& out_dir, const Tr
     double train_sum = 0;
     for (int s = 0; s < config.steps_per_epoch; ++s) {
       const int64_t step = int64_t(epoch) * config.steps_per_epoch + s;
-      std::mt19937_64 rng(mix(config.seed, 0xB01D5, uint64_t(step)));
+      std::mt19937_64 rng(derive_boids_seed(config.seed, 0xB01D5, uint64_t(step)));
       const Batch b = random_batch(config, train, multipliers, rng);
       const Tensor prediction = net.forward(model.coarse_step(b.states, b.m).input, true);
       const LossResult loss = l2_loss(prediction, model.normalise(b.targets, config.batch));
