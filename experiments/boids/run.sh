@@ -88,5 +88,7 @@ for m in "${models[@]:1}"; do compare+=(--compare "$m"); done
   echo "![rollout](report/$preset/rollout.png)"
   echo
   echo "Learning curves: \`runs/$preset/<features>-s<seed>/loss.png\`. Tables: \`report/$preset/single_step.csv\`, \`rollout.csv\`."
+  echo
+  echo "What these figures show and what they do not, and how the protocol departs from the paper's: [NOTES.md](NOTES.md)."
 } > experiments/boids/RESULTS.md
 echo "wrote experiments/boids/RESULTS.md" >&2
