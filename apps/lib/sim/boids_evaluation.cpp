@@ -130,6 +130,7 @@ BoidsReport evaluate_boids(const std::vector<std::string>& model_dirs, int threa
 
   BoidsReport report;
   report.m_lo = c.m_lo, report.m_hi = c.m_hi, report.rollout_m = c.rollout_m, report.boids = c.boids;
+  report.position_scale = scale.position, report.velocity_scale = scale.velocity;
   std::vector<std::pair<std::string, StepFunction>> methods;
   methods.emplace_back("coarse", [&](const std::vector<float>& states, const std::vector<int>& m) {
     std::vector<float> dt(m.size()), next;
@@ -245,6 +246,9 @@ std::string boids_summary_markdown(const BoidsReport& r) {
     for (size_t k : marks) s << " | " << m.rollout[k - 1];
     s << " |\n";
   }
+  s << std::setprecision(4) << "\nErrors are squared differences divided by the square of the training trajectories' "
+       "standard deviation: of positions "
+    << r.position_scale << " world units, of velocities " << r.velocity_scale << " world units per second.\n";
   return s.str();
 }
 

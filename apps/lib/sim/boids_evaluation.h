@@ -26,6 +26,7 @@ struct BoidsMethodScores {
 struct BoidsReport {
   int m_lo = 0, m_hi = 0;            // the training range
   int rollout_m = 0, boids = 0;
+  double position_scale = 1, velocity_scale = 1;  // the standard deviations errors are divided by
   std::vector<float> fine_path;      // rollout 0 by the fine simulation, as BoidsMethodScores::path
   std::vector<BoidsMethodScores> methods;  // coarse first, then the models in the order given
 };
