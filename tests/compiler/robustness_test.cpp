@@ -3,8 +3,8 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
+#include <ctime>
 #include <filesystem>
 #include <fstream>
 #include <random>
@@ -17,6 +17,15 @@ namespace st::test {
 namespace {
 
 namespace fs = std::filesystem;
+
+// Processor time of this process, not wall time: the bounds below guard against runaway
+// (exponential) work, and other processes on a loaded machine must not fail them.
+double cpu_seconds() {
+  timespec t{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+  return double(t.tv_sec) + 1e-9 * double(t.tv_nsec);
+}
+double seconds_since(double t0) { return cpu_seconds() - t0; }
 
 std::vector<std::string> seed_shaders() {
   std::vector<std::string> seeds;
@@ -63,7 +72,7 @@ TEST(Robustness, MutatedShadersEndInDiagnosticsOrSuccess) {
                          "mainImage", "1e38", "0x7fffffff", "99999", "discard", "texture", "iChannel0"};
   CompileOptions options;
   options.node_budget = 200'000;
-  auto start = std::chrono::steady_clock::now();
+  auto start = cpu_seconds();
   int cases = 0, successes = 0;
   for (int iter = 0; iter < 4000; ++iter) {
     std::string s = seeds[size_t(iter) % seeds.size()];
@@ -83,7 +92,7 @@ TEST(Robustness, MutatedShadersEndInDiagnosticsOrSuccess) {
     ++cases;
     successes += r.ok();
   }
-  double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  double secs = seconds_since(start);
   std::printf("mutation cases: %d (%d compiled, %d rejected) in %.2f s\n", cases, successes, cases - successes, secs);
   EXPECT_LT(secs, 20.0);
   EXPECT_GT(successes, 0);
@@ -117,7 +126,7 @@ TEST(Robustness, DeepBlocksAndLongChainsAreANestingError) {
 }
 
 TEST(Robustness, HugeUnrollEndsInAClearError) {
-  auto t0 = std::chrono::steady_clock::now();
+  auto t0 = cpu_seconds();
   EXPECT_NE(first_error(shader("float s = fragCoord.x; for (int i = 0; i < 100000000; i++) { s += 0.5; }\n"
                                "fragColor = vec4(s);"))
                 .find("more than 65536 iterations"),
@@ -134,7 +143,7 @@ TEST(Robustness, HugeUnrollEndsInAClearError) {
                                "fragColor = vec4(float(s));"))
                 .find("iterations in total"),
             std::string::npos);
-  EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 10.0);
+  EXPECT_LT(seconds_since(t0), 10.0);
 }
 
 TEST(Robustness, ExplodingAndRecursiveMacros) {
@@ -159,9 +168,6 @@ TEST(Robustness, DeepCallChainIsAnError) {
             std::string::npos);
 }
 
-double seconds_since(std::chrono::steady_clock::time_point t0) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-}
 
 // f_i(x) = f_{i-1}(x) + f_{i-1}(x): 2^40 inlined calls if each call were lowered anew.
 std::string doubling_chain(int levels, const std::string& f0_body) {
@@ -173,7 +179,7 @@ std::string doubling_chain(int levels, const std::string& f0_body) {
 }
 
 TEST(Robustness, MultiplyingCallChainOfPureFunctionsIsLinear) {
-  const auto t0 = std::chrono::steady_clock::now();
+  const auto t0 = cpu_seconds();
   const Program p = compile_ok(doubling_chain(40, "return x * 1.5 + 0.25;"));
   EXPECT_LT(seconds_since(t0), 1.0);
   EXPECT_LT(p.graph.size(), 200u);
@@ -184,7 +190,7 @@ TEST(Robustness, MultiplyingCallChainOfPureFunctionsIsLinear) {
 
 TEST(Robustness, MultiplyingCallChainThatWritesAGlobalStopsAtTheInlineLimit) {
   // A global written by every call makes each call's lowering differ: nothing is reused.
-  const auto t0 = std::chrono::steady_clock::now();
+  const auto t0 = cpu_seconds();
   EXPECT_NE(first_error(doubling_chain(40, "g += 1.0; return x;")).find("function calls inlined"), std::string::npos);
   EXPECT_LT(seconds_since(t0), 2.0);
 }
@@ -220,7 +226,7 @@ TEST(Robustness, ReusedCallsKeepTheirMeaning) {
 }
 
 TEST(Robustness, OverlongIdentifiersAreOneErrorAndQuick) {
-  const auto t0 = std::chrono::steady_clock::now();
+  const auto t0 = cpu_seconds();
   const std::string huge(1'000'000, 'a');
   EXPECT_NE(first_error(shader("fragColor = vec4(" + huge + ");")).find("GLSL ES allows at most 1024"), std::string::npos);
   // At the limit a name is fine, and a near-miss of a long declared name is still suggested
@@ -273,7 +279,7 @@ TEST(Robustness, ShaderPathsThatAreNotFiles) {
 // compile never advanced, so it was unrolled to the 65536-iteration limit (seconds under the
 // sanitizers) before failing with a second, misleading error.
 TEST(Robustness, LoopStepThatDoesNotCompileStopsTheUnrolling) {
-  const auto t0 = std::chrono::steady_clock::now();
+  const auto t0 = cpu_seconds();
   const std::string err = diagnostics_of(shader(
       "float t = 0.0;\nfor (int i = 0; i < 3; iif++) { t += fragCoord.x; if (t > iTime) break; }\nfragColor = vec4(t);"));
   EXPECT_NE(err.find("undeclared identifier 'iif'"), std::string::npos) << err;
@@ -285,7 +291,7 @@ TEST(Robustness, LoopStepThatDoesNotCompileStopsTheUnrolling) {
 // unrolled to the iteration limit (over a second under the sanitizers) before its error. An
 // iteration that changes nothing under a condition that stays true is the error at once.
 TEST(Robustness, LoopThatChangesNothingIsCaughtAtItsFirstIteration) {
-  const auto t0 = std::chrono::steady_clock::now();
+  const auto t0 = cpu_seconds();
   for (const char* body : {"for (int i = 0; i < 2;);\nfragColor = vec4(1.0);",
                            "int i = 0; float s = 0.0;\nwhile (i < 2) { s = s; }\nfragColor = vec4(s);"}) {
     const std::string err = diagnostics_of(shader(body));
@@ -312,7 +318,7 @@ TEST(Robustness, FuzzRegressionsEndQuickly) {
     std::ifstream in(entry.path(), std::ios::binary);
     std::ostringstream text;
     text << in.rdbuf();
-    const auto t0 = std::chrono::steady_clock::now();
+    const auto t0 = cpu_seconds();
     expect_coherent(compile_source(text.str(), entry.path().filename().string()), text.str());
     EXPECT_LT(seconds_since(t0), 0.5);
   }
