@@ -1,6 +1,7 @@
 #include "runtime/simulation.h"
 
 #include <algorithm>
+#include <cmath>
 #include <cstring>
 #include <map>
 #include <stdexcept>
@@ -107,6 +108,8 @@ void Simulator::step(std::span<const float> states, std::span<const float> dt, s
   if (states.size() != systems * agents * kAgentStateSize)
     throw std::invalid_argument("Simulator::step: " + std::to_string(states.size()) + " state values for " +
                                 std::to_string(systems) + " systems of " + std::to_string(agents) + " agents");
+  for (float d : dt)
+    if (!std::isfinite(d)) throw std::invalid_argument("Simulator::step: a step length is not finite");
   const size_t lanes = systems * agents;
   const size_t channels = m.program.trace.size();
   next.resize(lanes * kAgentStateSize);

@@ -40,7 +40,8 @@ class Simulator {
   // step length per system. Writes the next states (same layout) into `next`, and when
   // `trace` is not null Program::trace.size() planes of systems * agents values each
   // (channel-major, lane s * agents + a). Systems with equal dt run in one executor call.
-  // Throws std::invalid_argument when the sizes do not fit together.
+  // Throws std::invalid_argument when the sizes do not fit together or a step length is
+  // not finite.
   void step(std::span<const float> states, std::span<const float> dt, std::vector<float>& next,
             std::vector<float>* trace = nullptr) const;
 

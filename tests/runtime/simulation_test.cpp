@@ -183,6 +183,7 @@ TEST(SimulationTest, ProgramsThatAreNoSimulationsAreRefusedWithTheReason) {
   const Simulator simulator(boids_program(false), kBoids);
   std::vector<float> next;
   EXPECT_THROW(simulator.step(std::vector<float>(10), std::vector<float>{0.1f}, next), std::invalid_argument);
+  EXPECT_THROW(simulator.step(std::vector<float>(kBoids * 4), std::vector<float>{NAN}, next), std::invalid_argument);
 }
 
 }  // namespace
