@@ -334,7 +334,8 @@ int run_infer(const InferOptions& o) {
     std::printf(" (window at %d,%d of the %dx%d image)", window.x0, window.y0, scene.settings.image_width,
                 scene.settings.image_height);
   std::printf("\n");
-  std::printf("  time: shader with trace %.3f s, whitening %.3f s, network %.3f s (total %.3f s)\n",
+  std::printf("  time: shader with trace (whitened as it is stored) %.3f s, whitening the other inputs %.3f s, "
+              "network %.3f s (total %.3f s)\n",
               result.render_seconds, result.whiten_seconds, result.network_seconds, result.total_seconds());
   nlohmann::json report{{"model", o.model},
                         {"features", features},
