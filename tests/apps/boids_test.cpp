@@ -150,6 +150,12 @@ TEST(BoidsTest, AKilledRunResumesToTheUninterruptedResult) {
   EXPECT_TRUE(file_bytes(whole + "/whitening.txt") == file_bytes(killed + "/whitening.txt"));
   for (const char* f : {"/best.ckpt", "/last.ckpt"})
     EXPECT_TRUE(weights(whole + f) == weights(killed + f)) << f;
+  // Finished and without last.ckpt (as experiments/boids/run.sh leaves it): not trained again.
+  std::filesystem::remove(whole + "/last.ckpt");
+  const std::vector<float> before = weights(whole + "/best.ckpt");
+  ASSERT_EQ(run(kTrain + args + " --out " + whole + " 2>/dev/null"), 0);
+  EXPECT_FALSE(std::filesystem::exists(whole + "/last.ckpt"));
+  EXPECT_TRUE(weights(whole + "/best.ckpt") == before);
   // Another run in the same directory is refused, with the reason.
   EXPECT_NE(run(kTrain + args + " --out " + whole + " --seed 9 2> " + killed + "/err.txt"), 0);
   EXPECT_NE(file_bytes(killed + "/err.txt").find("another boids run"), std::string::npos);

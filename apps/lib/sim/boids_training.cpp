@@ -144,6 +144,13 @@ void train_boids(const BoidsConfig& config, const std::string& out_dir, const Tr
   if (config.m_hi > config.train_steps || config.m_hi > config.validation_steps)
     throw std::runtime_error("boids: the trajectories are shorter than the largest step multiplier");
 
+  // A finished run whose last.ckpt was removed (experiments/boids/run.sh keeps best.ckpt
+  // only) is not trained again from the start.
+  if (!std::filesystem::exists(dir.last()) && std::filesystem::exists(dir.best()) &&
+      std::filesystem::exists(dir.log()) && int(parse_history(read_file(dir.log())).size()) >= config.epochs) {
+    if (log) *log << out_dir << ": already trained (" << config.epochs << " epochs)\n";
+    return;
+  }
   BoidsModel model(config, options.threads);
   if (log) *log << "boids " << config.features << ": " << model.input_channels() << " input channels per boid\n";
   const BoidsTrajectories train = boids_trajectories(config, model.simulator(), BoidsSplit::Train, log);
