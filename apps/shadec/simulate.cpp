@@ -20,6 +20,7 @@
 #include "apps/lib/image/plot.h"
 #include "apps/lib/load_shader.h"
 #include "apps/lib/output_paths.h"
+#include "apps/lib/sim/boids_config.h"
 #include "apps/lib/sim/boids_data.h"
 #include "apps/shadec/commands.h"
 #include "compiler/trace_manifest.h"
@@ -114,7 +115,7 @@ int shadec_simulate(int argc, char** argv) {
         states.insert(states.end(), flock.begin(), flock.end());
       }
     }
-    const std::vector<float> dt(size_t(systems), float(double(m) / 120.0));
+    const std::vector<float> dt(size_t(systems), boids_step_length(m));
     std::ostringstream csv;
     csv << "step,system,agent,s0,s1,s2,s3\n" << std::setprecision(9);
     append_rows(csv, 0, states, agents);
@@ -124,28 +125,28 @@ int shadec_simulate(int argc, char** argv) {
     };
     add_positions();
     std::vector<float> next, trace_planes;
+    Frame first_step;  // written with the other outputs at the end: all of them or none
     for (int step = 1; step <= steps; ++step) {
       const bool traced = step == 1 && !trace_exr.empty();
       simulator.step(states, dt, next, traced ? &trace_planes : nullptr);
       if (traced) {
-        Frame frame;
-        frame.width = agents, frame.height = systems;
+        first_step.width = agents, first_step.height = systems;
         const size_t lanes = size_t(agents) * systems;
-        frame.color.resize(3 * lanes);
-        frame.aux_names = {"next_state.s0", "next_state.s1", "next_state.s2", "next_state.s3"};
-        frame.aux.resize(4 * lanes);
+        first_step.color.resize(3 * lanes);
+        first_step.aux_names = {"next_state.s0", "next_state.s1", "next_state.s2", "next_state.s3"};
+        first_step.aux.resize(4 * lanes);
         for (size_t lane = 0; lane < lanes; ++lane)
           for (size_t j = 0; j < 4; ++j) {
-            frame.aux[j * lanes + lane] = next[lane * 4 + j];
-            if (j < 3) frame.color[j * lanes + lane] = next[lane * 4 + j];
+            first_step.aux[j * lanes + lane] = next[lane * 4 + j];
+            if (j < 3) first_step.color[j * lanes + lane] = next[lane * 4 + j];
           }
-        frame.trace = std::move(trace_planes);
-        write_exr(trace_exr, frame, trace_manifest(shader.program), false, {}, ExrCompression::Piz);
+        first_step.trace = std::move(trace_planes);
       }
       states.swap(next);
       if (step % every == 0) append_rows(csv, step, states, agents);
       add_positions();
     }
+    if (!trace_exr.empty()) write_exr(trace_exr, first_step, trace_manifest(shader.program), false, {}, ExrCompression::Piz);
     write_file_atomic(output, csv.str());
     if (!png.empty()) {
       for (size_t i = 0; i < paths.size(); ++i) {
