@@ -145,9 +145,11 @@ BoidsReport evaluate_boids(const std::vector<std::string>& model_dirs, int threa
 
   const std::vector<float> single_inputs = gather_states(test, single_starts, 0);
   std::vector<double> error, position_square;
-  for (auto& [name, step] : methods) {
+  for (size_t mi = 0; mi < methods.size(); ++mi) {
+    const auto& [name, step] = methods[mi];
     BoidsMethodScores scores;
     scores.name = name;
+    scores.seed = mi == 0 ? -1 : long(models[mi - 1]->config().seed);
     for (int m = 1; m <= c.test_m_max; ++m) {
       const std::vector<float> next = step(single_inputs, std::vector<int>(single_starts.size(), m));
       flock_errors(next, gather_states(test, single_starts, m), c.boids, scale, error, position_square);
@@ -223,12 +225,13 @@ std::string boids_summary_markdown(const BoidsReport& r) {
       << std::setprecision(4);
   }
   // How the rollouts drift: the error after some of their steps, and for each method the
-  // share of the step multipliers 1..test_m_max where its single step is the best of all.
+  // share of the step multipliers 1..test_m_max where its single step is the best of the
+  // coarse step and the models of its seed.
   const size_t steps = r.methods.empty() ? 0 : r.methods[0].rollout.size();
   std::vector<size_t> marks;
   for (size_t k : {size_t(1), size_t(10), size_t(40), size_t(80), steps})
     if (k >= 1 && k <= steps && (marks.empty() || marks.back() < k)) marks.push_back(k);
-  s << "\n| method | best single step at m = 1.." << (r.methods.empty() ? 0 : r.methods[0].single_step.size());
+  s << "\n| method | best single step (of the coarse step and its seed's models) at m = 1.." << (r.methods.empty() ? 0 : r.methods[0].single_step.size());
   for (size_t k : marks) s << " | rollout error after " << k << " steps";
   s << " |\n|---|---";
   for (size_t i = 0; i < marks.size(); ++i) s << "|---";
@@ -239,7 +242,9 @@ std::string boids_summary_markdown(const BoidsReport& r) {
     for (size_t i = 0; i < m.single_step.size(); ++i) {
       bool lowest = true;
       for (const BoidsMethodScores& other : r.methods)
-        if (&other != &m && other.single_step[i] <= m.single_step[i]) lowest = false;
+        if (&other != &m && (other.seed == -1 || m.seed == -1 || other.seed == m.seed) &&
+            other.single_step[i] <= m.single_step[i])
+          lowest = false;
       best += lowest;
     }
     s << "| " << m.name << " | " << best << " of " << m.single_step.size();

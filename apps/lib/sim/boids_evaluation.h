@@ -17,6 +17,7 @@ namespace st {
 
 struct BoidsMethodScores {
   std::string name;                  // "coarse" (no correction) or the model's features and seed
+  long seed = -1;                    // the model's training seed; -1 for the coarse step
   std::vector<double> single_step;   // per m = 1..test_m_max: mean error over the starts
   std::vector<double> rollout;       // per coarse step 1..rollout_steps: mean error over the rollouts
   std::vector<double> position_rmse; // per m: root mean squared position error, world units
