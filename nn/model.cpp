@@ -8,6 +8,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "nn/concat.h"
 #include "nn/conv_kernel.h"
 #include "nn/init.h"
 #include "nn/parallel.h"
@@ -35,6 +36,7 @@ DenoiseNet::DenoiseNet(const DenoiseNetConfig& config) : config_(config) {
   const auto& c = config;
   if (c.input_channels <= 0 || c.first_width <= 0 || c.width <= 0 || c.output_channels <= 0)
     throw std::invalid_argument("DenoiseNet: channel counts must be positive");
+  if (c.late_channels < 0) throw std::invalid_argument("DenoiseNet: late_channels must not be negative");
   const int w = c.width;
   auto add = [&](const Conv2dConfig& cc, const std::string& name) {
     auto conv = std::make_unique<Conv2d>(cc, name);
@@ -42,7 +44,8 @@ DenoiseNet::DenoiseNet(const DenoiseNetConfig& config) : config_(config) {
   };
   add(conv_config(c.input_channels, c.first_width, 1, 1, c.padding, false, false), "layer1");
   for (int i = 0; i < 3; ++i)
-    add(conv_config(i == 0 ? c.first_width : w, w, 1, 1, c.padding, true, true), "layer" + std::to_string(2 + i));
+    add(conv_config(i == 0 ? c.first_width + c.late_channels : w, w, 1, 1, c.padding, true, true),
+        "layer" + std::to_string(2 + i));
   for (int i = 0; i < 5; ++i)
     add(conv_config(w, w, 3, kDilations[i], c.padding, true, true), "layer" + std::to_string(5 + i));
   for (int i = 0; i < 3; ++i) add(conv_config(w, w, 1, 1, c.padding, true, true), "layer" + std::to_string(10 + i));
@@ -51,7 +54,8 @@ DenoiseNet::DenoiseNet(const DenoiseNetConfig& config) : config_(config) {
   InitRng rng(c.seed);
   for (size_t i = 0; i < net_.size(); ++i) {
     auto& conv = static_cast<Conv2d&>(net_.layer(i));
-    if (c.init == InitScheme::Xavier || i == net_.size() - 1)
+    const bool after_late = c.late_channels > 0 && i >= 1 && i <= 3;
+    if (c.init == InitScheme::Xavier || i == net_.size() - 1 || after_late)
       xavier_uniform_init(conv, rng);
     else if (i == 0)
       passthrough_init(conv, c.colour_inputs.data(), int(c.colour_inputs.size()));
@@ -132,14 +136,30 @@ constexpr size_t kPointwiseRuns[2][2] = {{0, 3}, {9, 12}};
 
 }  // namespace
 
-Tensor DenoiseNet::forward(const Tensor& x) {
-  // As net_.forward(x, true), with the 1x1 runs fused (bit-identical).
+Tensor DenoiseNet::join_late(const Tensor& h, const Tensor* late) const {
+  if (!late) throw std::invalid_argument("DenoiseNet " + describe() + ": the late planes are missing");
+  if (late->n() != h.n() || late->c() != config_.late_channels || late->h() != h.h() || late->w() != h.w())
+    throw std::invalid_argument("DenoiseNet " + describe() + ": late planes " + late->shape_string() +
+                                " do not fit layer 1's output " + h.shape_string());
+  return concat_channels({&h, late});
+}
+
+Tensor DenoiseNet::forward(const Tensor& x, const Tensor* late) {
+  // As net_.forward(x, true), with the 1x1 runs fused (bit-identical). With late planes layer
+  // 1 runs alone and activations[1] is its output joined to them, the input of layer 2.
+  if (!config_.late_channels && late) throw std::invalid_argument("DenoiseNet " + describe() + " takes no late planes");
   std::vector<Tensor> activations{x};
   activations.reserve(net_.size() + 1);
   size_t next = 0;
+  if (config_.late_channels) {
+    reduced_ = std::move(fused_pointwise(net_, 0, 0, x, true).back());
+    activations.push_back(join_late(reduced_, late));
+    next = 1;
+  }
   for (const auto& run : kPointwiseRuns) {
-    for (; next < run[0]; ++next) activations.push_back(net_.layer(next).forward(activations.back(), true));
-    for (Tensor& t : fused_pointwise(net_, run[0], run[1], activations.back(), true))
+    const size_t first = std::max(run[0], next);
+    for (; next < first; ++next) activations.push_back(net_.layer(next).forward(activations.back(), true));
+    for (Tensor& t : fused_pointwise(net_, first, run[1], activations.back(), true))
       activations.push_back(std::move(t));
     next = run[1] + 1;
   }
@@ -149,10 +169,26 @@ Tensor DenoiseNet::forward(const Tensor& x) {
   return y;
 }
 
-Tensor DenoiseNet::infer(const Tensor& x) {
-  Tensor h = std::move(fused_pointwise(net_, 0, 3, x, false).back());  // layers 1-4
+Tensor DenoiseNet::infer(const Tensor& x, const Tensor* late) {
+  if (!config_.late_channels && late) throw std::invalid_argument("DenoiseNet " + describe() + " takes no late planes");
+  Tensor h = config_.late_channels
+                 ? std::move(fused_pointwise(net_, 1, 3, join_late(fused_pointwise(net_, 0, 0, x, false).back(), late),
+                                             false).back())
+                 : std::move(fused_pointwise(net_, 0, 3, x, false).back());  // layers 1-4
   for (size_t i = 4; i < 9; ++i) h = net_.layer(i).forward(h, false);
   return std::move(fused_pointwise(net_, 9, 12, h, false).back());  // layers 10-13
+}
+
+DenoiseNet::Activations DenoiseNet::take_activations() {
+  Activations a{std::move(net_.training_activations()), std::move(reduced_)};
+  net_.clear_cache();
+  reduced_ = Tensor();
+  return a;
+}
+
+void DenoiseNet::restore_activations(Activations activations) {
+  net_.set_training_activations(std::move(activations.layers));
+  reduced_ = std::move(activations.reduced);
 }
 
 Tensor DenoiseNet::backward(const Tensor& grad_out, bool want_input_grad) {
@@ -161,10 +197,11 @@ Tensor DenoiseNet::backward(const Tensor& grad_out, bool want_input_grad) {
   std::vector<Tensor>& act = net_.training_activations();
   if (act.size() != net_.size() + 1) throw std::logic_error("DenoiseNet::backward without a preceding forward");
   check_same_shape(act.back(), grad_out, "DenoiseNet::backward: output gradient");
+  const size_t bottom = config_.late_channels ? 1 : 0;  // layer 1 alone below the runs
   Tensor grad = grad_out;
   size_t top = net_.size();  // layers [0, top) are still to do
   for (size_t r = std::size(kPointwiseRuns); r-- > 0;) {
-    const size_t first = kPointwiseRuns[r][0], last = kPointwiseRuns[r][1];
+    const size_t first = std::max(kPointwiseRuns[r][0], bottom), last = kPointwiseRuns[r][1];
     for (; top > last + 1; act.pop_back()) {
       --top;
       grad = net_.layer(top).backward(act[top], act[top + 1], grad, true);
@@ -179,6 +216,13 @@ Tensor DenoiseNet::backward(const Tensor& grad_out, bool want_input_grad) {
     act.resize(first + 1);
     top = first;
   }
+  if (bottom) {  // layer 1's share of layer 2's input gradient; the late planes' is dropped
+    grad = split_channels(grad, {config_.first_width, config_.late_channels})[0];
+    grad = pointwise_chain_backward({static_cast<Conv2d*>(&net_.layer(0))}, {&act[0], &reduced_}, grad,
+                                    want_input_grad);
+    reduced_ = Tensor();
+    top = 0;
+  }
   for (; top > 0; act.pop_back()) {
     --top;
     grad = net_.layer(top).backward(act[top], act[top + 1], grad, top > 0 || want_input_grad);
@@ -191,7 +235,8 @@ std::string DenoiseNet::describe() const {
   const auto& c = config_;
   return "DenoiseNet(N=" + std::to_string(c.input_channels) + ",K=" + std::to_string(c.first_width) +
          ",width=" + std::to_string(c.width) + ",out=" + std::to_string(c.output_channels) +
-         ",padding=" + padding_name(c.padding) + ")";
+         ",padding=" + padding_name(c.padding) +
+         (c.late_channels ? ",late=" + std::to_string(c.late_channels) : std::string()) + ")";
 }
 
 int DenoiseNet::output_size(int input_size) const {
@@ -211,8 +256,9 @@ double DenoiseNet::forward_macs(int b, int h, int w) const {
 
 size_t DenoiseNet::parameter_count_for(const DenoiseNetConfig& c) {
   const size_t n = c.input_channels, k = c.first_width, w = c.width, o = c.output_channels;
+  const size_t late = c.late_channels;
   return n * k                       // feature reduction, no bias
-         + (k * w + w)               // layer 2
+         + ((k + late) * w + w)      // layer 2
          + 2 * (w * w + w)           // layers 3-4
          + 5 * (9 * w * w + w)       // dilated 3x3
          + 3 * (w * w + w)           // layers 10-12
@@ -222,9 +268,10 @@ size_t DenoiseNet::parameter_count_for(const DenoiseNetConfig& c) {
 DenoiseNetConfig parse_denoise_net_description(const std::string& text) {
   DenoiseNetConfig c;
   char padding[16] = {};
-  if (std::sscanf(text.c_str(), "DenoiseNet(N=%d,K=%d,width=%d,out=%d,padding=%15[a-z])", &c.input_channels,
-                  &c.first_width, &c.width, &c.output_channels, padding) != 5)
-    throw std::runtime_error("not a DenoiseNet architecture description: '" + text + "'");
+  const int fields = std::sscanf(text.c_str(), "DenoiseNet(N=%d,K=%d,width=%d,out=%d,padding=%15[a-z],late=%d)",
+                                 &c.input_channels, &c.first_width, &c.width, &c.output_channels, padding,
+                                 &c.late_channels);
+  if (fields != 5 && fields != 6) throw std::runtime_error("not a DenoiseNet architecture description: '" + text + "'");
   try {
     c.padding = parse_padding(padding);
   } catch (const std::invalid_argument& e) {
@@ -234,7 +281,8 @@ DenoiseNetConfig parse_denoise_net_description(const std::string& text) {
   // or hostile checkpoint must not allocate gigabytes), and report bad sizes as bad files.
   constexpr int kMaxChannels = 1 << 16, kMaxWidth = 4096;
   if (c.input_channels < 1 || c.input_channels > kMaxChannels || c.first_width < 1 || c.first_width > kMaxWidth ||
-      c.width < 1 || c.width > kMaxWidth || c.output_channels < 1 || c.output_channels > kMaxWidth)
+      c.width < 1 || c.width > kMaxWidth || c.output_channels < 1 || c.output_channels > kMaxWidth ||
+      c.late_channels < 0 || c.late_channels > kMaxWidth)
     throw std::runtime_error("DenoiseNet description with sizes out of range: '" + text + "'");
   try {
     DenoiseNet check(c);  // validates the sizes

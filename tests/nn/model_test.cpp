@@ -7,6 +7,7 @@
 #include <cstring>
 
 #include "nn/adam.h"
+#include "nn/concat.h"
 #include "nn/loss.h"
 #include "nn/parallel.h"
 #include "test_util.h"
@@ -225,6 +226,104 @@ TEST(DenoiseNet, FusedTrainingStepEqualsLayerByLayer) {
   for (size_t i = 0; i < g1.size(); ++i) EXPECT_EQ(0, std::memcmp(g1[i].data(), g2[i].data(), g1[i].size() * 4)) << i;
 }
 
+// The temporal generator (paper Appendix F): late planes join layer 1's output.
+DenoiseNetConfig tiny_with_late(Padding padding) {
+  DenoiseNetConfig c = tiny(padding);
+  c.late_channels = 2;
+  return c;
+}
+
+TEST(DenoiseNet, LatePlanesJoinLayerOnesOutputBeforeLayerTwo) {
+  DenoiseNet net(tiny_with_late(Padding::Valid));
+  EXPECT_EQ(net.parameter_count(), DenoiseNet::parameter_count_for(net.config()));
+  EXPECT_EQ(net.parameter_count(), DenoiseNet::parameter_count_for(tiny(Padding::Valid)) + 2 * 3);
+  const Tensor x = test::random_tensor(2, 5, 40, 35, 1), late = test::random_tensor(2, 2, 40, 35, 2);
+  // Layer by layer: layer 1, the join, then layers 2-13.
+  Sequential& layers = net.layers();
+  const Tensor reduced = layers.layer(0).forward(x, false);
+  Tensor h = concat_channels({&reduced, &late});
+  for (size_t i = 1; i < layers.size(); ++i) h = layers.layer(i).forward(h, false);
+  const Tensor fused = net.infer(x, &late), trained = net.forward(x, &late);
+  ASSERT_TRUE(h.same_shape(fused));
+  EXPECT_EQ(0, std::memcmp(h.data(), fused.data(), h.size() * 4));
+  EXPECT_EQ(0, std::memcmp(h.data(), trained.data(), h.size() * 4));
+  // The late planes matter.
+  Tensor other = late;
+  other.data()[0] += 1.0f;
+  const Tensor changed = net.infer(x, &other);
+  EXPECT_NE(0, std::memcmp(h.data(), changed.data(), h.size() * 4));
+}
+
+TEST(DenoiseNet, LatePlanesAreRequiredExactlyWhenConfigured) {
+  DenoiseNet late(tiny_with_late(Padding::Same)), plain(tiny(Padding::Same));
+  const Tensor x = test::random_tensor(1, 5, 9, 9, 1), planes = test::random_tensor(1, 2, 9, 9, 2);
+  EXPECT_THROW(late.infer(x), std::invalid_argument);
+  EXPECT_THROW(late.forward(x), std::invalid_argument);
+  const Tensor wrong = test::random_tensor(1, 3, 9, 9, 2), small = test::random_tensor(1, 2, 8, 9, 2);
+  EXPECT_THROW(late.infer(x, &wrong), std::invalid_argument);
+  EXPECT_THROW(late.infer(x, &small), std::invalid_argument);
+  EXPECT_THROW(plain.infer(x, &planes), std::invalid_argument);
+  EXPECT_NO_THROW(late.infer(x, &planes));
+}
+
+TEST(DenoiseNet, GradientsWithLatePlanesMatchFiniteDifferences) {
+  DenoiseNet net(tiny_with_late(Padding::Same));
+  uint64_t seed = 5;
+  for (Parameter* p : net.parameters())
+    if (p->name.find("bias") != std::string::npos) test::randomize(p->value, seed++, 0.2f);
+  Tensor x = test::random_tensor(1, 5, 7, 8, 6);
+  const Tensor late = test::random_tensor(1, 2, 7, 8, 8);
+  const Tensor y = net.forward(x, &late);
+  const Tensor r = test::random_like(y, 7);
+  net.zero_grad();
+  const Tensor gx = net.backward(r, true);
+  ASSERT_TRUE(gx.same_shape(x));
+  auto loss = [&] { return test::dot(net.infer(x, &late), r); };
+  test::GradCheckOptions o;
+  o.eps = 1e-3;
+  o.atol = 1e-3;
+  o.max_checks = 40;
+  test::expect_gradient("input", x.data(), gx.data(), x.size(), loss, o);
+  for (Parameter* p : net.parameters())
+    test::expect_gradient(p->name, p->value.data(), p->grad.data(), p->value.size(), loss, o);
+}
+
+TEST(DenoiseNet, ActivationsSetAsideGiveTheGradientsOfSeparateSteps) {
+  // Two frames forward, their activations set aside, then both backward: the same parameter
+  // gradients as forward + backward of each in turn, bit for bit.
+  for (int late_channels : {0, 2}) {
+    DenoiseNetConfig c = tiny(Padding::Valid);
+    c.late_channels = late_channels;
+    DenoiseNet net(c);
+    const Tensor a = test::random_tensor(1, 5, 36, 37, 1), b = test::random_tensor(1, 5, 36, 37, 2);
+    const Tensor late_a = test::random_tensor(1, 2, 36, 37, 3), late_b = test::random_tensor(1, 2, 36, 37, 4);
+    const Tensor* la = late_channels ? &late_a : nullptr;
+    const Tensor* lb = late_channels ? &late_b : nullptr;
+    const Tensor ga = test::random_tensor(1, 3, 4, 5, 5), gb = test::random_tensor(1, 3, 4, 5, 6);
+    net.zero_grad();
+    net.forward(a, la);
+    net.backward(ga);
+    net.forward(b, lb);
+    net.backward(gb);
+    std::vector<Tensor> in_turn;
+    for (Parameter* p : net.parameters()) in_turn.push_back(p->grad);
+    net.zero_grad();
+    net.forward(a, la);
+    DenoiseNet::Activations kept_a = net.take_activations();
+    net.forward(b, lb);
+    DenoiseNet::Activations kept_b = net.take_activations();
+    EXPECT_THROW(net.backward(gb), std::logic_error);  // nothing installed
+    net.restore_activations(std::move(kept_a));
+    net.backward(ga);
+    net.restore_activations(std::move(kept_b));
+    net.backward(gb);
+    const std::vector<Parameter*> params = net.parameters();
+    for (size_t i = 0; i < params.size(); ++i)
+      EXPECT_EQ(0, std::memcmp(params[i]->grad.data(), in_turn[i].data(), in_turn[i].size() * 4))
+          << params[i]->name << " late " << late_channels;
+  }
+}
+
 TEST(DenoiseNet, DescriptionRoundTrips) {
   DenoiseNetConfig c = tiny(Padding::Same);
   DenoiseNet net(c);
@@ -233,6 +332,12 @@ TEST(DenoiseNet, DescriptionRoundTrips) {
   EXPECT_EQ(back.first_width, 4);
   EXPECT_EQ(back.width, 3);
   EXPECT_EQ(back.padding, Padding::Same);
+  EXPECT_EQ(back.late_channels, 0);
+  EXPECT_EQ(parse_denoise_net_description(DenoiseNet(tiny_with_late(Padding::Valid)).describe()).late_channels, 2);
+  EXPECT_EQ(DenoiseNet(tiny_with_late(Padding::Valid)).describe(),
+            "DenoiseNet(N=5,K=4,width=3,out=3,padding=valid,late=2)");
+  EXPECT_THROW(parse_denoise_net_description("DenoiseNet(N=5,K=4,width=3,out=3,padding=valid,late=2,x)"),
+               std::runtime_error);
   EXPECT_THROW(parse_denoise_net_description("PatchGan(...)"), std::runtime_error);
   // Sizes from a damaged or hostile checkpoint: refused before anything is allocated, as a
   // bad file (std::runtime_error), also for a zero size.
