@@ -8,7 +8,7 @@
 
 namespace st {
 
-AdversarialTerm::AdversarialTerm(const DenoiseConfig& config, long total_steps)
+AdversarialTerm::AdversarialTerm(const DenoiseConfig& config, long total_steps, int frames)
     : weight_(config.gan_weight), interval_(config.discriminator_interval) {
   if (config.tile_size < PatchGanDiscriminator::kReceptiveField)
     throw std::invalid_argument("--gan needs tiles of at least " +
@@ -16,9 +16,10 @@ AdversarialTerm::AdversarialTerm(const DenoiseConfig& config, long total_steps)
                                 " pixels (the discriminator's receptive field); these are " +
                                 std::to_string(config.tile_size));
   if (interval_ < 1) throw std::invalid_argument("the discriminator interval must be positive");
+  if (frames < 1) throw std::invalid_argument("a discriminator sees at least one frame");
   PatchGanConfig d;
-  d.input_channels = 6;
-  d.seed = derive_seed(config.seed, "discriminator");
+  d.input_channels = 6 * frames;
+  d.seed = derive_seed(config.seed, frames == 1 ? "discriminator" : "temporal-discriminator");
   net_ = std::make_unique<PatchGanDiscriminator>(d);
   AdamOptions options;
   options.learning_rate = config.learning_rate;

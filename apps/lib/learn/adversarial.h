@@ -5,7 +5,9 @@
 //   L_D = mean CE(D(c, real), 1) + mean CE(D(c, fake), 0),
 // and the generator adds gan_weight · mean CE(D(c, output), 1) to its own loss. The
 // discriminator takes an Adam step (the generator's rate and schedule) on every
-// discriminator_interval-th generator step only, as the released implementation.
+// discriminator_interval-th generator step only, as the released implementation. The images
+// may be a batch of several (B, 3, T, T) or, for the temporal discriminator, a batch of
+// chunks of consecutive frames stacked along the channels (B, 3·frames, T, T).
 #pragma once
 
 #include <memory>
@@ -22,9 +24,11 @@ namespace st {
 
 class AdversarialTerm {
  public:
-  // total_steps: the generator's, for the learning-rate schedule. Throws
-  // std::invalid_argument when the tiles are smaller than the discriminator's receptive field.
-  AdversarialTerm(const DenoiseConfig& config, long total_steps);
+  // total_steps: the generator's, for the learning-rate schedule. frames > 1: the temporal
+  // discriminator of Appendix F, which sees `frames` consecutive frames, their conditions
+  // first, then their images (3 frames: 18 channels). Throws std::invalid_argument when the
+  // tiles are smaller than the discriminator's receptive field.
+  AdversarialTerm(const DenoiseConfig& config, long total_steps, int frames = 1);
 
   // The condition of a batch: the colour channels `colour_inputs` of the whitened input
   // (N, C, T + 2 margin, T + 2 margin), cropped to the tile.

@@ -64,6 +64,12 @@ struct DenoiseConfig {
   // discriminator_interval-th generator step.
   double gan_weight = 0;
   int discriminator_interval = 8;
+  // A temporal model (paper Appendix F; temporal_training.h): > 0 trains on sequences of this
+  // many frames at t0 + i/30 of one tile (the paper's 8), the first two given as their
+  // references and the others generated in turn from the two before; `batch` then counts
+  // sequences and train_tiles / validation_tiles are sequences too. With gan_weight > 0 the
+  // GAN term is the temporal PatchGAN's (and the spatial one's too for a simplified shader).
+  int temporal_frames = 0;
   // Learning-rate schedule over all steps: constant, cosine (to 0 at the last step) or step
   // (×0.1 at 50% and 75%), after a linear warm-up from 0 over `warmup_steps`.
   std::string lr_schedule = "constant";

@@ -7,6 +7,7 @@
 
 #include "apps/lib/hashing.h"
 #include "apps/lib/learn/task.h"
+#include "apps/lib/learn/temporal.h"
 
 namespace st {
 
@@ -33,6 +34,7 @@ ModelShape model_shape(const DenoiseScene& scene, const DenoiseConfig& config) {
     shape.layout.names.push_back("condition." + task.conditions[k]);
   }
   shape.net.input_channels = shape.layout.size();
+  if (config.temporal_frames > 0) shape.net.late_channels = kTemporalLateChannels;
   return shape;
 }
 

@@ -135,7 +135,11 @@ Tensor LoadedDenoiser::whitened_input(const CameraSample& view, uint64_t seed) c
   return input;
 }
 
-LoadedDenoiser::Result LoadedDenoiser::denoise(const CameraSample& view, uint64_t seed) const {
+LoadedDenoiser::Result LoadedDenoiser::denoise(const CameraSample& view, uint64_t seed, const SeenFrame* older,
+                                               const SeenFrame* newer) const {
+  if (temporal() != (older && newer))
+    throw std::invalid_argument(temporal() ? "a temporal model denoises a frame from the two before it"
+                                           : "a per-frame model takes no previous frames");
   Result result;
   const int W = window_.width, H = window_.height, m = config_.margin;
   const RenderRequest r = input_request(view, seed);
@@ -151,7 +155,9 @@ LoadedDenoiser::Result LoadedDenoiser::denoise(const CameraSample& view, uint64_
   result.whiten_seconds = seconds_since(t0);
 
   t0 = Clock::now();
-  const Tensor out = net_->infer(input);
+  Tensor late;
+  if (temporal()) late = late_planes(*older, *newer, m);
+  const Tensor out = net_->infer(input, temporal() ? &late : nullptr);
   result.network_seconds = seconds_since(t0);
 
   result.output.resize(size_t(3) * W * H);
@@ -164,6 +170,28 @@ LoadedDenoiser::Result LoadedDenoiser::denoise(const CameraSample& view, uint64_
         result.output[i] = std::isnan(v) ? 0.0f : std::clamp(v, 0.0f, 1.0f);
         result.input_colour[i] = frame.color[size_t(c) * r.width * r.height + size_t(y + m) * r.width + x + m];
       }
+  result.seen.colour = channels_of(input, shape_.layout.colour_inputs);
+  result.seen.output = Tensor::uninitialized(1, 3, H, W);
+  std::copy(result.output.begin(), result.output.end(), result.seen.output.data());
+  return result;
+}
+
+LoadedDenoiser::Result LoadedDenoiser::given(const CameraSample& view, uint64_t seed,
+                                              std::vector<float> reference) const {
+  Result result;
+  const int W = window_.width, H = window_.height, m = config_.margin;
+  result.condition = condition(view, seed);
+  result.output = target(std::move(reference), result.condition);
+  const Tensor input = whitened_input(view, seed);
+  result.seen.colour = channels_of(input, shape_.layout.colour_inputs);
+  result.seen.output = Tensor::uninitialized(1, 3, H, W);
+  std::copy(result.output.begin(), result.output.end(), result.seen.output.data());
+  result.input_colour.resize(result.output.size());
+  // The whitened colour is 2c - 1 (fix_colour_channels): the 1-spp colour back from it.
+  for (int c = 0; c < 3; ++c)
+    for (int y = 0; y < H; ++y)
+      for (int x = 0; x < W; ++x)
+        result.input_colour[size_t(c) * W * H + size_t(y) * W + x] = 0.5f * (result.seen.colour.at(0, c, y + m, x + m) + 1);
   return result;
 }
 

@@ -14,6 +14,7 @@
 #include "apps/lib/learn/reference_cache.h"
 #include "apps/lib/learn/shader_setup.h"
 #include "apps/lib/learn/task.h"
+#include "apps/lib/learn/temporal.h"
 #include "nn/model.h"
 #include "runtime/whitening.h"
 
@@ -65,11 +66,19 @@ class LoadedDenoiser {
 
   struct Result {
     std::vector<float> input_colour, output;  // 3 planes each over window(), output clipped to [0, 1]
+    SeenFrame seen;                           // the frame as a temporal model's next frame sees it
     TaskCondition condition;                  // over window() with the margin
     double render_seconds = 0, whiten_seconds = 0, network_seconds = 0;  // render: input and condition
     double total_seconds() const { return render_seconds + whiten_seconds + network_seconds; }
   };
-  Result denoise(const CameraSample& view, uint64_t seed) const;
+  // A temporal model (config().temporal_frames > 0) also takes the two frames before this one
+  // (temporal.h), older first; others take none. Throws std::invalid_argument otherwise.
+  Result denoise(const CameraSample& view, uint64_t seed, const SeenFrame* older = nullptr,
+                 const SeenFrame* newer = nullptr) const;
+  bool temporal() const { return config_.temporal_frames > 0; }
+  // One of the two frames a temporal sequence starts from: its input rendered for its colour,
+  // its output the target made of `reference` (over window()). No network runs.
+  Result given(const CameraSample& view, uint64_t seed, std::vector<float> reference) const;
 
  private:
   DenoiseConfig config_;

@@ -92,6 +92,9 @@ int run_importance(const InferOptions& o) {
     throw std::runtime_error(o.model + ": a model with " + feature_set_name(denoiser.config().features) +
                              " features has no trace channels to score; --importance needs a model trained with "
                              "--features trace");
+  if (denoiser.temporal())
+    throw std::runtime_error(o.model + ": a temporal model; --importance scores the trace channels of a per-frame "
+                             "model (the previous frames it also reads are not trace channels)");
   const std::vector<ScoredView> views = chosen_views(denoiser, o);
   const FeatureLayout& layout = denoiser.shape().layout;
   TaylorImportance importance;

@@ -17,6 +17,7 @@
 #include "apps/lib/learn/importance_command.h"
 #include "apps/lib/learn/model_dir.h"
 #include "apps/lib/learn/reference_cache.h"
+#include "apps/lib/learn/temporal.h"
 #include "apps/lib/sim/boids_evaluation.h"
 #include "apps/lib/output_paths.h"
 #include "runtime/exr_io.h"
@@ -219,39 +220,62 @@ double mean_squared_difference(const std::vector<float>& a, const std::vector<fl
   return sum / double(a.size());
 }
 
-// --frames: the view's sequence, each frame denoised on its own (the paper's per-frame models;
-// its temporal models, Appendix F, are not built), with the last frame's errors and how much
-// consecutive outputs differ next to how much consecutive references do.
+// --frames: the view's sequence. A per-frame model denoises each frame on its own; a temporal
+// model (Appendix F) is given frames 0 and 1 as their references and generates every later
+// frame from the two before it, as it was trained. Reported: each frame's errors, the last
+// frame's (the paper's Table 2 measure), how much consecutive outputs differ next to how much
+// consecutive references do, and the difference of the last two outputs.
 int run_sequence(const LoadedDenoiser& denoiser, const TestView& start, const InferOptions& o) {
   const ImageWindow& window = denoiser.window();
   const int W = window.width, H = window.height;
   const bool scored = !o.ref_cache.empty();
+  const int given = denoiser.temporal() ? kTemporalHistory : 0;
   std::vector<std::vector<float>> inputs, outputs, targets;
+  std::vector<SeenFrame> seen;
   nlohmann::json frames = nlohmann::json::array();
   for (int i = 0; i < o.frames; ++i) {
     TestView t = start;
-    t.view.time += float(i) / 30.0f;
-    const auto result = denoiser.denoise(t.view, derive_seed(denoiser.config().data_seed, "test-input", t.id, uint64_t(i)));
-    std::printf("frame %d/%d (t = %.4f): %.3f s\n", i + 1, o.frames, t.view.time, result.total_seconds());
-    nlohmann::json frame{{"time", t.view.time}, {"seconds", result.total_seconds()}};
+    t.view.time += float(i) * kFrameInterval;
+    const uint64_t seed = derive_seed(denoiser.config().data_seed, "test-input", t.id, uint64_t(i));
+    const LoadedDenoiser::Result result =
+        i < given ? denoiser.given(t.view, seed, cached_reference(denoiser, t, o))
+        : given   ? denoiser.denoise(t.view, seed, &seen[size_t(i) - 2], &seen[size_t(i) - 1])
+                  : denoiser.denoise(t.view, seed);
+    if (i < given)
+      std::printf("frame %d/%d (t = %.4f): given, its reference\n", i + 1, o.frames, t.view.time);
+    else
+      std::printf("frame %d/%d (t = %.4f): %.3f s\n", i + 1, o.frames, t.view.time, result.total_seconds());
+    nlohmann::json frame{{"time", t.view.time}, {"seconds", result.total_seconds()}, {"given", i < given}};
     if (scored) {
-      targets.push_back(denoiser.target(cached_reference(denoiser, t, o), result.condition));
+      targets.push_back(i < given ? result.output : denoiser.target(cached_reference(denoiser, t, o), result.condition));
       const ImageErrors e = image_errors(targets.back(), result.output, W, H);
-      print_errors("ours", e);
+      if (i >= given) print_errors("ours", e);
       frame["ours"] = errors_json(e);
     }
     frames.push_back(frame);
     inputs.push_back(result.input_colour);
     outputs.push_back(result.output);
+    seen.push_back(result.seen);
   }
   // Consecutive frames: the outputs' mean squared difference, and the references' (the
-  // scene's own motion); the excess is flicker the model adds.
+  // scene's own motion); the excess is flicker the model adds. A temporal model's pairs
+  // start after its given frames.
   double ours_adjacent = 0, reference_adjacent = 0;
-  for (int i = 1; i < o.frames; ++i) {
-    ours_adjacent += mean_squared_difference(outputs[size_t(i)], outputs[size_t(i) - 1]) / (o.frames - 1);
-    if (scored) reference_adjacent += mean_squared_difference(targets[size_t(i)], targets[size_t(i) - 1]) / (o.frames - 1);
+  const int first_pair = std::max(1, given + 1), pairs = std::max(0, o.frames - first_pair);
+  for (int i = first_pair; i < o.frames; ++i) {
+    ours_adjacent += mean_squared_difference(outputs[size_t(i)], outputs[size_t(i) - 1]) / pairs;
+    if (scored) reference_adjacent += mean_squared_difference(targets[size_t(i)], targets[size_t(i) - 1]) / pairs;
   }
-  nlohmann::json report{{"model", o.model}, {"frames", frames}, {"ours_adjacent_mse", ours_adjacent}};
+  nlohmann::json report{{"model", o.model},
+                        {"temporal", denoiser.temporal()},
+                        {"frames", frames},
+                        {"ours_adjacent_mse", ours_adjacent},
+                        {"adjacent_pairs_from", first_pair}};
+  if (o.frames >= 2 && o.frames - 2 >= given) {
+    const ImageErrors last_pair = image_errors(outputs[size_t(o.frames) - 2], outputs.back(), W, H);
+    report["last_pair"] = errors_json(last_pair);
+    print_errors("last two outputs", last_pair, " (their difference)");
+  }
   std::printf("  adjacent frames: ours differ by MSE %.6f", ours_adjacent);
   if (scored) {
     report["reference_adjacent_mse"] = reference_adjacent;
@@ -308,6 +332,14 @@ int run_infer(const InferOptions& o) {
   if (!o.importance.empty()) return run_importance(o);
   refuse_before_work(o);
   const LoadedDenoiser denoiser(o.model, o.shader, o.threads);
+  if (denoiser.temporal()) {
+    if (o.frames <= kTemporalHistory)
+      throw UsageError("a temporal model denoises sequences: give --frames N with N > " +
+                       std::to_string(kTemporalHistory) + " (the paper's test: 30)");
+    if (o.ref_cache.empty())
+      throw UsageError("a temporal model's sequence starts from the references of its first " +
+                       std::to_string(kTemporalHistory) + " frames: give --ref-cache DIR");
+  }
   if (o.frames > 0) return run_sequence(denoiser, choose_view(denoiser, o), o);
   const DenoiseScene& scene = denoiser.scene();
   const ImageWindow& window = denoiser.window();

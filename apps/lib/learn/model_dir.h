@@ -15,6 +15,10 @@ struct ModelDir {
   std::string last() const { return path + "/last.ckpt"; }          // weights and optimiser state to go on from
   // The PatchGAN discriminator and its optimiser after `epoch` (train --gan), beside last.ckpt.
   std::string discriminator(int epoch) const { return path + "/discriminator-" + std::to_string(epoch) + ".ckpt"; }
+  // A temporal model's temporal PatchGAN (train --temporal-frames with --gan), beside it.
+  std::string temporal_discriminator(int epoch) const {
+    return path + "/temporal-discriminator-" + std::to_string(epoch) + ".ckpt";
+  }
   std::string log() const { return path + "/log.csv"; }             // one row per epoch
   std::string loss_plot() const { return path + "/loss.png"; }
   std::string tiles() const { return path + "/tiles.json"; }        // the training and validation tiles

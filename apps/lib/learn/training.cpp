@@ -24,6 +24,8 @@
 #include "apps/lib/learn/model_dir.h"
 #include "apps/lib/learn/ranks.h"
 #include "apps/lib/learn/shared_training.h"
+#include "apps/lib/learn/temporal.h"
+#include "apps/lib/learn/temporal_training.h"
 #include "apps/lib/progress.h"
 #include "nn/adam.h"
 #include "nn/checkpoint.h"
@@ -167,6 +169,8 @@ void train_denoiser(const DenoiseConfig& config, const std::string& out_dir, con
                           ? options.threads
                           : std::max(1, int(std::thread::hardware_concurrency()) / ranks.size());
   if (threads > 0) set_nn_threads(threads);
+  if (config.temporal_frames > 0 && ranks.size() > 1)
+    throw std::runtime_error("a temporal model trains in one process (its batch is a sequence or a few)");
   if (ranks.size() > config.batch)
     throw std::runtime_error(std::to_string(ranks.size()) + " ranks but a batch of " + std::to_string(config.batch) +
                              " tiles: every rank needs at least one tile of each batch");
@@ -276,6 +280,8 @@ void train_denoiser(const DenoiseConfig& config, const std::string& out_dir, con
     }
     if (ranks.root()) write_file_atomic(tiles_path, tiles_to_json(tiles).dump(1) + "\n");
   }
+  // A temporal model's tiles are its sequences' first frames; the dataset holds every frame.
+  if (config.temporal_frames > 0) tiles = sequence_tiles(tiles, config.temporal_frames);
   DenoiseDataset data(scene, config, tiles, cache_dir, threads);
   data.prepare_references(log, ranks);
 
@@ -295,7 +301,7 @@ void train_denoiser(const DenoiseConfig& config, const std::string& out_dir, con
 
   DenoiseNet net(shape.net);
   const int T = config.tile_size, window = T + 2 * config.margin;
-  const size_t n_train = tiles.train.size();
+  const size_t n_train = tiles.train.size() / size_t(std::max(1, config.temporal_frames));  // tiles or sequences
   const int batch = std::max(1, std::min(config.batch, int(n_train)));
   const int steps_per_epoch = int(n_train / size_t(batch));
   const long total_steps =
@@ -316,7 +322,11 @@ void train_denoiser(const DenoiseConfig& config, const std::string& out_dir, con
     throw std::runtime_error("unknown loss '" + config.loss + "' (expected l2 or l2+ssim)");
 
   std::unique_ptr<AdversarialTerm> gan;
-  if (config.gan_weight > 0) gan = std::make_unique<AdversarialTerm>(config, total_steps);
+  std::unique_ptr<TemporalTrainer> temporal;
+  if (config.temporal_frames > 0)
+    temporal = std::make_unique<TemporalTrainer>(data, config, shape, stats, perceptual.get(), total_steps);
+  else if (config.gan_weight > 0)
+    gan = std::make_unique<AdversarialTerm>(config, total_steps);
 
   int start_epoch = 0;
   double best_validation = std::numeric_limits<double>::infinity();
@@ -334,6 +344,7 @@ void train_denoiser(const DenoiseConfig& config, const std::string& out_dir, con
                                  ", its discriminator, is missing; train into another --out");
       gan->load(d_path);
     }
+    if (temporal) temporal->load(dir, start_epoch);
     if (log) *log << "resuming from " << last_path << " after epoch " << start_epoch << "\n";
   }
   if (!options.shared_in.empty()) load_shared_layers(options.shared_in, net);
@@ -369,34 +380,55 @@ void train_denoiser(const DenoiseConfig& config, const std::string& out_dir, con
     Tensor input(int(share.size()), shape.layout.size(), window, window), target(int(share.size()), 3, T, T);
     for (int step = 0; step < steps_per_epoch; ++step) {
       const auto step_start = Clock::now();
-      for (int s = 0; s < int(share.size()); ++s) {
-        const int b = share[size_t(s)];  // the position in the whole batch keys the tile and its noise
-        const size_t tile = order[size_t(step) * batch + b];
-        const auto render_start = Clock::now();
-        data.render_input(false, tile, derive_seed(config.seed, "input", epoch, step, b), with_trace, frame);
-        const auto whiten_start = Clock::now();
-        times.render += std::chrono::duration<double>(whiten_start - render_start).count();
-        fill_whitened(frame, shape.layout, stats, input, s);
-        copy_reference(data.reference(false, tile), target, s);
-        times.whiten += seconds_since(whiten_start);
-      }
-      const auto net_start = Clock::now();
-      const Tensor prediction = net.forward(input);
-      LossResult loss = basic_loss(prediction, target, perceptual.get());
-      if (gan) {
-        const Tensor condition = AdversarialTerm::condition_of(input, shape.layout.colour_inputs, config.margin);
-        gan_sum += gan->add_generator_term(condition, prediction, loss.grad);
-        if (gan->learns_at(global_step())) {
-          discriminator_sum += gan->step(condition, target, prediction, ranks, share_weight);
-          ++discriminator_steps;
+      double step_loss = 0;
+      if (temporal) {
+        // Sequence by sequence, each frame's gradient added as it comes (temporal_training.h).
+        const bool learns = temporal->has_discriminators() && global_step() % config.discriminator_interval == 0;
+        for (int b = 0; b < batch; ++b) {
+          const size_t sequence = order[size_t(step) * batch + b];
+          const TemporalTrainer::Losses l = temporal->train_sequence(
+              net, sequence, derive_seed(config.seed, "input", epoch, step, b), learns, 1.0 / batch);
+          step_loss += l.loss / batch;
+          gan_sum += l.gan / batch;
+          discriminator_sum += l.discriminator;
+          discriminator_steps += l.discriminator_steps;
+          times.render += l.render_seconds;
+          times.whiten += l.whiten_seconds;
         }
+        adam.step();
+        adam.zero_grad();
+        times.network = seconds_since(epoch_start) - times.render - times.whiten;
+      } else {
+        for (int s = 0; s < int(share.size()); ++s) {
+          const int b = share[size_t(s)];  // the position in the whole batch keys the tile and its noise
+          const size_t tile = order[size_t(step) * batch + b];
+          const auto render_start = Clock::now();
+          data.render_input(false, tile, derive_seed(config.seed, "input", epoch, step, b), with_trace, frame);
+          const auto whiten_start = Clock::now();
+          times.render += std::chrono::duration<double>(whiten_start - render_start).count();
+          fill_whitened(frame, shape.layout, stats, input, s);
+          copy_reference(data.reference(false, tile), target, s);
+          times.whiten += seconds_since(whiten_start);
+        }
+        const auto net_start = Clock::now();
+        const Tensor prediction = net.forward(input);
+        LossResult loss = basic_loss(prediction, target, perceptual.get());
+        if (gan) {
+          const Tensor condition = AdversarialTerm::condition_of(input, shape.layout.colour_inputs, config.margin);
+          gan_sum += gan->add_generator_term(condition, prediction, loss.grad);
+          if (gan->learns_at(global_step())) {
+            discriminator_sum += gan->step(condition, target, prediction, ranks, share_weight);
+            ++discriminator_steps;
+          }
+        }
+        net.backward(loss.grad);
+        if (ranks.size() > 1) sum_gradients(ranks, parameters, share_weight, gradients);
+        adam.step();
+        adam.zero_grad();
+        times.network += seconds_since(net_start);
+        step_loss = ranks.size() > 1 ? loss.value * share_weight : loss.value;
       }
-      net.backward(loss.grad);
-      if (ranks.size() > 1) sum_gradients(ranks, parameters, share_weight, gradients);
-      adam.step();
-      adam.zero_grad();
-      times.network += seconds_since(net_start);
-      loss_sum += ranks.size() > 1 ? loss.value * share_weight : loss.value;
+      loss_sum += step_loss;
       ++steps_this_process;
       measured_step_seconds += seconds_since(step_start);
       ++measured_steps;
@@ -406,11 +438,11 @@ void train_denoiser(const DenoiseConfig& config, const std::string& out_dir, con
         const double per_step = measured_step_seconds / double(measured_steps);
         const double remaining = per_step * (double(config.epochs - epoch) * steps_per_epoch - step - 1);
         *log << "epoch " << (epoch + 1) << "/" << config.epochs << " step " << (step + 1) << "/" << steps_per_epoch
-             << " (" << global_step() << " total) loss " << std::setprecision(5) << loss.value << " | "
-             << std::setprecision(3) << batch / per_step << " tiles/s (render "
+             << " (" << global_step() << " total) loss " << std::setprecision(5) << step_loss << " | "
+             << std::setprecision(3) << batch / per_step << (temporal ? " sequences/s" : " tiles/s") << " (render "
              << int(100 * (times.render + times.whiten) / (times.render + times.whiten + times.network))
              << "%) | lr " << std::setprecision(3) << adam.current_learning_rate();
-        if (gan)
+        if (gan || (temporal && temporal->has_discriminators()))
           *log << " | GAN term " << std::setprecision(3) << gan_sum / double(step + 1) << ", L_D "
                << discriminator_sum / double(std::max(1L, discriminator_steps));
         *log << " | ETA "
@@ -426,8 +458,13 @@ void train_denoiser(const DenoiseConfig& config, const std::string& out_dir, con
     const auto validation_start = Clock::now();
     double sums[2] = {0, loss_sum};  // validation, train
     double& validation_sum = sums[0];
-    for (size_t i = 0; i < tiles.validation.size(); ++i) {
+    const size_t validation_items = temporal ? temporal->sequences(true) : tiles.validation.size();
+    for (size_t i = 0; i < validation_items; ++i) {
       if (!ranks.owns(i)) continue;
+      if (temporal) {
+        validation_sum += temporal->validation_loss(net, i, derive_seed(config.seed, "validation", i));
+        continue;
+      }
       Tensor input(1, shape.layout.size(), window, window), target(1, 3, T, T);
       data.render_input(true, i, derive_seed(config.seed, "validation", i), with_trace, frame);
       fill_whitened(frame, shape.layout, stats, input, 0);
@@ -435,7 +472,7 @@ void train_denoiser(const DenoiseConfig& config, const std::string& out_dir, con
       validation_sum += basic_loss(net.infer(input), target, perceptual.get()).value;
     }
     ranks.sum(sums);
-    const double validation_loss = validation_sum / double(std::max<size_t>(1, tiles.validation.size()));
+    const double validation_loss = validation_sum / double(std::max<size_t>(1, validation_items));
     const double train_loss = sums[1] / std::max(1, steps_per_epoch);
     times.validation = seconds_since(validation_start);
     const auto checkpoint_start = Clock::now();
@@ -454,9 +491,11 @@ void train_denoiser(const DenoiseConfig& config, const std::string& out_dir, con
       // The discriminator and the shared layers of this epoch first: last.ckpt never names
       // a state that is not there.
       if (gan) gan->save(dir.discriminator(epoch + 1), meta);
+      if (temporal) temporal->save(dir, epoch + 1, meta);
       if (!options.shared_out.empty()) save_shared_layers(options.shared_out, net, meta);
       save_checkpoint(last_path, net, &adam, meta);
       if (gan) fs::remove(dir.discriminator(epoch));
+      if (temporal) temporal->remove(dir, epoch);
       LossCurves curves;
       for (const EpochRecord& r : history) {
         curves.train.push_back(r.train_loss);
