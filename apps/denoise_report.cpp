@@ -3,6 +3,7 @@
 //   denoise_report --runs experiments/denoise/runs/cpu --preset cpu --shaders "mandelbrot gear"
 //   denoise_report --ablation-base runs/quick-base/mandelbrot --ablation "uniform trace=runs/quick-uniform/mandelbrot"
 //   denoise_report --trace-study --runs experiments/denoise/runs --preset quick --shaders "mandelbrot trippy_heart"
+//   denoise_report --sequences "ours=DIR rgbx=DIR2" --ratio ours/rgbx
 #include <CLI/CLI.hpp>
 #include <filesystem>
 #include <iostream>
@@ -10,6 +11,7 @@
 
 #include "apps/lib/cli.h"
 #include "apps/lib/learn/denoise_report.h"
+#include "apps/lib/learn/sequence_report.h"
 #include "apps/lib/learn/trace_study.h"
 
 int main(int argc, char** argv) {
@@ -35,8 +37,25 @@ int main(int argc, char** argv) {
                "(experiments/trace_study/run.sh)");
   app.add_option("--divisors", divisors, "with --trace-study: the k of N = T/k (space-separated)");
   app.add_option("--figures", figures, "with --trace-study: write the Figure 8 plot of each shader as DIR/<shader>.png");
+  std::vector<std::string> sequences, ratios;
+  app.add_option("--sequences", sequences,
+                 "instead of the results: the temporal test (Appendix F, Table 2) of models given as LABEL=DIR, "
+                 "DIR holding one infer --frames --metrics-json file per test sequence (experiments/temporal/run.sh)");
+  app.add_option("--ratio", ratios, "with --sequences: A/B prints model A's figures over model B's (repeatable)");
   if (const auto code = st::parse_command_line(app, argc, argv)) return *code;
   return st::run_command("denoise_report", [&] {
+    if (!sequences.empty()) {
+      std::vector<st::SequenceSummary> models;
+      for (const std::string& s : sequences) {
+        const size_t eq = s.find('=');
+        if (eq == std::string::npos || eq == 0) throw st::UsageError("--sequences '" + s + "': expected LABEL=DIR");
+        if (!std::filesystem::is_directory(s.substr(eq + 1)))
+          throw st::UsageError("--sequences '" + s + "': no directory '" + s.substr(eq + 1) + "'");
+        models.push_back(st::summarise_sequences({s.substr(0, eq), s.substr(eq + 1)}));
+      }
+      std::cout << st::sequence_markdown(models, ratios);
+      return 0;
+    }
     if (!ablation_base.empty()) {
       std::vector<st::AblationVariant> variants;
       for (const std::string& a : ablations) {

@@ -188,8 +188,10 @@ void add_infer_options(CLI::App& app, InferOptions& o) {
       ->needs(importance);
   app.add_option("--importance-top", o.importance_top, "channels in the bar chart")->check(CLI::PositiveNumber)->needs(importance);
   auto* frames = app.add_option("--frames", o.frames,
-                                "denoise a sequence of this many frames at t0 + i/30 (each on its own) and report "
-                                "the last frame's errors and the adjacent-frame differences (paper Appendix F)")
+                                "denoise a sequence of this many frames at t0 + i/30 (a per-frame model: each on its "
+                                "own; a temporal model: from the two before, the first two given as their references "
+                                "from --ref-cache) and report the last frame's errors and the adjacent-frame "
+                                "differences (paper Appendix F)")
                      ->check(CLI::Range(2, 10000));
   app.add_option("--animation", o.animation, "with --frames: the sequence as an animated GIF")->needs(frames);
   app.add_option("--images", o.images, "with --importance: how many test images from --index on (default: all)")

@@ -20,7 +20,8 @@ struct InferOptions {
   int images = 0;           // test images from `index` on; 0 = the rest of the test set
   int importance_top = 20;  // bars in the chart
   // A sequence instead of one image (paper Appendix F's test): `frames` frames at t0 + i/30,
-  // each denoised on its own; -o and --png name frame i with "_<i>" before the extension.
+  // each denoised on its own, or by a temporal model from the two before it; -o and --png
+  // name frame i with "_<i>" before the extension.
   int frames = 0;
   std::string animation;    // the sequence as one animated GIF (1 spp | ours | reference with one)
   // A boids model (train --task boids): the test of apps/lib/sim/boids_evaluation.h for it

@@ -1,0 +1,130 @@
+#!/usr/bin/env bash
+# The temporal experiment (paper Appendix F, Table 2): for each shader and seed, train a
+# temporal model of ours (the trace) and of RGBx on sequences of 8 frames 1/30 s apart
+# (train --temporal-frames 8, with the temporal PatchGAN), then run 30-frame sequences from
+# every test view with them and with the per-frame models of the same protocol
+# (experiments/denoise/runs/<preset>-base, trained by experiments/denoise/ablations.sh), and
+# write experiments/temporal/RESULTS.md: the last frame's errors (the paper's measure) and
+# how much consecutive outputs differ (the steadiness a temporal model is for).
+#
+#   experiments/temporal/run.sh [--preset quick] [--shaders "mandelbrot"] [--seeds "1 2"]
+#                               [--build build] [--threads N]
+#
+# Committed, small: runs/<preset>/<shader>/<features>-s<seed>/ (config.json, tiles.json,
+# whitening.txt, best.ckpt, log.csv, loss.png; last.ckpt and the discriminator while a model
+# is unfinished) and runs/<preset>/<shader>/sequences/<model>/<view>.json (infer's metrics).
+# References and images go to out/temporal/ and are regenerated from their keys. A finished
+# model is not trained again, a scored sequence not scored again.
+set -euo pipefail
+cd "$(dirname "$0")/../.."
+
+preset=quick shaders=mandelbrot seeds=1 build=build threads=0 frames=30
+while (($#)); do
+  case $1 in
+    --preset) preset=$2; shift 2 ;;
+    --shaders) shaders=$2; shift 2 ;;
+    --seeds) seeds=$2; shift 2 ;;
+    --build) build=$2; shift 2 ;;
+    --threads) threads=$2; shift 2 ;;
+    *) echo "run.sh: unknown option $1" >&2; exit 2 ;;
+  esac
+done
+for tool in train infer denoise_report; do
+  [[ -x "$build/apps/$tool" ]] || { echo "run.sh: $build/apps/$tool is not built (bash scripts/setup.sh)" >&2; exit 1; }
+done
+runs=experiments/temporal/runs/$preset
+per_frame=experiments/denoise/runs/$preset-base
+logs=out/temporal/$preset
+# The per-frame models' protocol (experiments/denoise/ablations.sh, "base"), made temporal:
+# as many steps (sequences of one tile, 1 per step), the paper's GAN weight.
+protocol=(--preset "$preset" --trace shader --lr-schedule cosine --warmup 30
+          --temporal-frames 8 --tiles 64 --gan 0.05)
+
+finished() {  # model directory
+  [[ -f "$1/config.json" && -f "$1/log.csv" ]] || return 1
+  local planned done_epochs
+  planned=$(grep -o '"epochs": [0-9]*' "$1/config.json" | head -1 | grep -o '[0-9]*$')
+  done_epochs=$(($(grep -c . "$1/log.csv") - 1))
+  ((done_epochs >= planned))
+}
+
+test_count() {  # model directory, group
+  grep -o "\"test_$2\": [0-9]*" "$1/config.json" | head -1 | grep -o '[0-9]*$'
+}
+
+# Scores `model` on a sequence from every test view into DIR/<group><i>.json.
+score() {  # model, metrics directory, log name
+  local model=$1 dir=$2 name=$3 group i
+  mkdir -p "$dir" "$logs/images"
+  for group in similar closer farther; do
+    for ((i = 0; i < $(test_count "$model" "$group"); ++i)); do
+      [[ -f "$dir/$group$i.json" ]] && continue
+      "$build/apps/infer" --model "$model" --test-set "$group" --index "$i" --frames "$frames" --threads "$threads" \
+        --no-supersampling --ref-cache "$logs/references/$shader" --metrics-json "$dir/$group$i.json" \
+        -o "$logs/images/$shader-$name-$group$i.exr" >> "$logs/$shader-$name.score.log" 2>&1 ||
+        { echo "run.sh: scoring $model failed, see $logs/$shader-$name.score.log" >&2; tail -3 "$logs/$shader-$name.score.log" >&2; exit 1; }
+    done
+  done
+}
+
+sections=()
+for shader in $shaders; do
+  for seed in $seeds; do
+    for features in trace rgbx; do
+      model=$runs/$shader/$features-s$seed
+      mkdir -p "$logs"
+      if ! finished "$model"; then
+        echo "== $shader: training temporal $features (seed $seed), log $logs/$shader-$features-s$seed.log" >&2
+        "$build/apps/train" --shader "shaders/$shader.glsl" --features "$features" --seed "$seed" "${protocol[@]}" \
+          --threads "$threads" --cache "$logs/references/$shader" --out "$model" 2> "$logs/$shader-$features-s$seed.log" ||
+          { echo "run.sh: training $model failed, see $logs/$shader-$features-s$seed.log" >&2; tail -3 "$logs/$shader-$features-s$seed.log" >&2; exit 1; }
+        tail -1 "$logs/$shader-$features-s$seed.log" >&2
+      fi
+      rm -f "$model"/last.ckpt "$model"/*discriminator-*.ckpt  # finished: best.ckpt is what is scored
+      echo "== $shader: sequences of temporal $features (seed $seed)" >&2
+      score "$model" "$runs/$shader/sequences/temporal-$features-s$seed" "temporal-$features-s$seed"
+      if [[ -f "$per_frame/$shader/$features-s$seed/best.ckpt" ]]; then
+        echo "== $shader: sequences of per-frame $features (seed $seed)" >&2
+        score "$per_frame/$shader/$features-s$seed" "$runs/$shader/sequences/per-frame-$features-s$seed" \
+          "per-frame-$features-s$seed"
+      fi
+    done
+  done
+  models=() ratios=()
+  for seed in $seeds; do
+    for kind in temporal per-frame; do
+      for features in trace rgbx; do
+        dir=$runs/$shader/sequences/$kind-$features-s$seed
+        [[ -d "$dir" ]] && models+=("$kind-$features-s$seed=$dir")
+      done
+      [[ -d "$runs/$shader/sequences/$kind-rgbx-s$seed" ]] && ratios+=(--ratio "$kind-trace-s$seed/$kind-rgbx-s$seed")
+    done
+    for features in trace rgbx; do
+      [[ -d "$runs/$shader/sequences/per-frame-$features-s$seed" ]] &&
+        ratios+=(--ratio "temporal-$features-s$seed/per-frame-$features-s$seed")
+    done
+  done
+  sections+=("## $shader" "" "$("$build/apps/denoise_report" --sequences "${models[@]}" "${ratios[@]}")" "")
+done
+
+{
+  echo "# Temporal results"
+  echo
+  echo "Paper Appendix F and Table 2: a temporal model generates each frame of a sequence from its"
+  echo "own 1-spp input and the two frames before it (their 1-spp colour and its own outputs), and"
+  echo "is trained on sequences of 8 frames 1/30 s apart with a temporal PatchGAN on 3-frame"
+  echo "chunks. The test runs a 30-frame sequence from every test view; a temporal model is given"
+  echo "the references of the first two frames. \"temporal-*\" are such models, \"per-frame-*\" the"
+  echo "per-frame models of the same protocol (\`experiments/denoise/runs/$preset-base\`) on the same"
+  echo "sequences. Errors are of the last frame, means over the sequences, on 8-bit images."
+  echo "\"Last two outputs\" is how much frames 29 and 30 of a model's output differ (the paper's"
+  echo "adjacent-frame measure, with MSE and ꟻLIP for its LPIPS), and the last column the mean over"
+  echo "consecutive generated frames next to the references' own (the scene's motion)."
+  echo
+  echo "Produced by \`experiments/temporal/run.sh --preset $preset --shaders \"$shaders\" --seeds \"$seeds\"\`"
+  echo "on $(date -u +%Y-%m-%d). Protocol: \`train ${protocol[*]}\` (apps/lib/learn/denoise_config.h)."
+  echo
+  printf '%s\n' "${sections[@]}"
+  echo "How to read these figures and what they do not show: [NOTES.md](NOTES.md)."
+} > experiments/temporal/RESULTS.md
+echo "wrote experiments/temporal/RESULTS.md" >&2
