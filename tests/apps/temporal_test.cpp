@@ -122,6 +122,21 @@ TEST(Temporal, ARunLearnsAndResumesToTheWeightsOfAnUninterruptedOne) {
   fs::remove_all(resumed);
 }
 
+TEST(Temporal, ARunKilledInItsSecondEpochResumesToTheSameWeights) {
+  const std::string straight = fresh_dir("temporal_kill_straight"), killed = fresh_dir("temporal_killed");
+  const std::string train = kTrain + " --shader " + kShader +
+                            " --preset quick --images 2 --tiles 2 --tile-size 40 --spp 4 --batch 1 --epochs 2"
+                            " --temporal-frames 5 --gan 0.05 --discriminator-interval 1 --lr-schedule constant"
+                            " --warmup 0 --lr 1e-3 --threads 1 2> /dev/null --out ";
+  ASSERT_EQ(run(train + straight), 0);
+  EXPECT_EQ(run(train + killed + " --stop-after-steps 3"), kStoppedExitCode);  // step 1 of epoch 2
+  EXPECT_EQ(read_checkpoint_info(killed + "/last.ckpt").metadata.at("epoch"), "1");
+  ASSERT_EQ(run(train + killed), 0);
+  EXPECT_EQ(parameters_of(straight + "/last.ckpt"), parameters_of(killed + "/last.ckpt"));
+  fs::remove_all(straight);
+  fs::remove_all(killed);
+}
+
 TEST(Temporal, AFewEpochsLowerTheValidationLoss) {
   const std::string dir = fresh_dir("temporal_learns");
   DenoiseConfig config = temporal_config();
