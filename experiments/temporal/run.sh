@@ -7,8 +7,12 @@
 # write experiments/temporal/RESULTS.md: the last frame's errors (the paper's measure) and
 # how much consecutive outputs differ (the steadiness a temporal model is for).
 #
-#   experiments/temporal/run.sh [--preset quick] [--shaders "mandelbrot"] [--seeds "1 2"]
-#                               [--build build] [--threads N]
+#   experiments/temporal/run.sh [--preset quick] [--task denoise|simplified] [--shaders "mandelbrot"]
+#                               [--seeds "1 2"] [--build build] [--threads N]
+#
+# --task simplified: the input is the simplified shader's (paper Table 2, "simp" rows), the
+# per-frame models those of experiments/denoise/runs/<preset>-simplified, and the results go
+# to the section of that task.
 #
 # Committed, small: runs/<preset>/<shader>/<features>-s<seed>/ (config.json, tiles.json,
 # whitening.txt, best.ckpt, log.csv, loss.png; last.ckpt and the discriminator while a model
@@ -18,10 +22,11 @@
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 
-preset=quick shaders=mandelbrot seeds=1 build=build threads=0 frames=30
+preset=quick task=denoise shaders=mandelbrot seeds=1 build=build threads=0 frames=30
 while (($#)); do
   case $1 in
     --preset) preset=$2; shift 2 ;;
+    --task) task=$2; shift 2 ;;
     --shaders) shaders=$2; shift 2 ;;
     --seeds) seeds=$2; shift 2 ;;
     --build) build=$2; shift 2 ;;
@@ -32,13 +37,19 @@ done
 for tool in train infer denoise_report; do
   [[ -x "$build/apps/$tool" ]] || { echo "run.sh: $build/apps/$tool is not built (bash scripts/setup.sh)" >&2; exit 1; }
 done
-runs=experiments/temporal/runs/$preset
-per_frame=experiments/denoise/runs/$preset-base
-logs=out/temporal/$preset
-# The per-frame models' protocol (experiments/denoise/ablations.sh, "base"), made temporal:
-# as many steps (sequences of one tile, 1 per step), the paper's GAN weight.
-protocol=(--preset "$preset" --trace shader --lr-schedule cosine --warmup 30
-          --temporal-frames 8 --tiles 64 --gan 0.05)
+# The per-frame models' protocol made temporal: as many steps (sequences of one tile, one per
+# step) and the paper's GAN weight. denoise: experiments/denoise/ablations.sh's "base";
+# simplified: experiments/denoise/run.sh --task simplified.
+case $task in
+  denoise) per_frame=experiments/denoise/runs/$preset-base label=$preset
+           protocol=(--preset "$preset" --trace shader --lr-schedule cosine --warmup 30) ;;
+  simplified) per_frame=experiments/denoise/runs/$preset-simplified label=$preset-simplified
+              protocol=(--preset "$preset" --task simplified) ;;
+  *) echo "run.sh: --task is denoise or simplified" >&2; exit 2 ;;
+esac
+protocol+=(--temporal-frames 8 --tiles 64 --gan 0.05)
+runs=experiments/temporal/runs/$label
+logs=out/temporal/$label
 
 finished() {  # model directory
   [[ -f "$1/config.json" && -f "$1/log.csv" ]] || return 1
@@ -90,24 +101,36 @@ for shader in $shaders; do
       fi
     done
   done
-  models=() ratios=()
-  for seed in $seeds; do
-    for kind in temporal per-frame; do
-      for features in trace rgbx; do
-        dir=$runs/$shader/sequences/$kind-$features-s$seed
-        [[ -d "$dir" ]] && models+=("$kind-$features-s$seed=$dir")
-      done
-      [[ -d "$runs/$shader/sequences/$kind-rgbx-s$seed" ]] && ratios+=(--ratio "$kind-trace-s$seed/$kind-rgbx-s$seed")
-    done
-    for features in trace rgbx; do
-      [[ -d "$runs/$shader/sequences/per-frame-$features-s$seed" ]] &&
-        ratios+=(--ratio "temporal-$features-s$seed/per-frame-$features-s$seed")
-    done
-  done
-  sections+=("## $shader" "" "$("$build/apps/denoise_report" --sequences "${models[@]}" "${ratios[@]}")" "")
 done
 
-{
+# Every shader of this preset and task scored so far, this run's and earlier ones'.
+for dir in "$runs"/*/sequences; do
+  [[ -d $dir ]] || continue
+  shader=$(basename "$(dirname "$dir")")
+  models=() ratios=()
+  for seed in $(ls "$dir" | sed -n 's/.*-s\([0-9]*\)$/\1/p' | sort -un); do
+    for kind in temporal per-frame; do
+      for features in trace rgbx; do
+        if [[ -d "$dir/$kind-$features-s$seed" ]]; then models+=("$kind-$features-s$seed=$dir/$kind-$features-s$seed"); fi
+      done
+      if [[ -d "$dir/$kind-trace-s$seed" && -d "$dir/$kind-rgbx-s$seed" ]]; then
+        ratios+=(--ratio "$kind-trace-s$seed/$kind-rgbx-s$seed")
+      fi
+    done
+    for features in trace rgbx; do
+      if [[ -d "$dir/temporal-$features-s$seed" && -d "$dir/per-frame-$features-s$seed" ]]; then
+        ratios+=(--ratio "temporal-$features-s$seed/per-frame-$features-s$seed")
+      fi
+    done
+  done
+  sections+=("### $shader" "" "$("$build/apps/denoise_report" --sequences "${models[@]}" "${ratios[@]}")" "")
+done
+
+# This run's section of RESULTS.md (one per preset and task), the others kept as they are.
+results=experiments/temporal/RESULTS.md
+body=$(printf '%s\n' "${sections[@]}")
+begin="<!-- results:$label -->" end="<!-- /results:$label -->"
+[[ -f $results ]] || {
   echo "# Temporal results"
   echo
   echo "Paper Appendix F and Table 2: a temporal model generates each frame of a sequence from its"
@@ -115,16 +138,23 @@ done
   echo "is trained on sequences of 8 frames 1/30 s apart with a temporal PatchGAN on 3-frame"
   echo "chunks. The test runs a 30-frame sequence from every test view; a temporal model is given"
   echo "the references of the first two frames. \"temporal-*\" are such models, \"per-frame-*\" the"
-  echo "per-frame models of the same protocol (\`experiments/denoise/runs/$preset-base\`) on the same"
-  echo "sequences. Errors are of the last frame, means over the sequences, on 8-bit images."
-  echo "\"Last two outputs\" is how much frames 29 and 30 of a model's output differ (the paper's"
-  echo "adjacent-frame measure, with MSE and ꟻLIP for its LPIPS), and the last column the mean over"
-  echo "consecutive generated frames next to the references' own (the scene's motion)."
+  echo "per-frame models of the same protocol on the same sequences. Errors are of the last frame,"
+  echo "means over the sequences, on 8-bit images. \"Last two outputs\" is how much frames 29 and 30"
+  echo "of a model's output differ (the paper's adjacent-frame measure, with MSE and ꟻLIP for its"
+  echo "LPIPS), and the last column the mean over consecutive generated frames next to the"
+  echo "references' own (the scene's motion). How to read these figures and what they do not show:"
+  echo "[NOTES.md](NOTES.md)."
   echo
-  echo "Produced by \`experiments/temporal/run.sh --preset $preset --shaders \"$shaders\" --seeds \"$seeds\"\`"
-  echo "on $(date -u +%Y-%m-%d). Protocol: \`train ${protocol[*]}\` (apps/lib/learn/denoise_config.h)."
-  echo
-  printf '%s\n' "${sections[@]}"
-  echo "How to read these figures and what they do not show: [NOTES.md](NOTES.md)."
-} > experiments/temporal/RESULTS.md
-echo "wrote experiments/temporal/RESULTS.md" >&2
+} > "$results"
+section=$(printf '%s\n%s\n\n%s\n%s\n%s' "$begin" \
+  "Produced by \`experiments/temporal/run.sh --preset $preset --task $task --shaders \"$shaders\" --seeds \"$seeds\"\` on $(date -u +%Y-%m-%d); the models: \`train ${protocol[*]}\`." \
+  "$body" "$end" "")
+if grep -qF "$begin" "$results"; then
+  awk -v begin="$begin" -v end="$end" -v section="$section" '
+    $0 == begin { print section; skip = 1; next }
+    $0 == end { skip = 0; next }
+    !skip { print }' "$results" > "$results.tmp" && mv "$results.tmp" "$results"
+else
+  printf '## %s\n\n%s\n' "$label" "$section" >> "$results"
+fi
+echo "run.sh: $results updated (section '$label')" >&2
