@@ -124,6 +124,17 @@ for dir in "$runs"/*/sequences; do
     done
   done
   sections+=("### $shader" "" "$("$build/apps/denoise_report" --sequences "${models[@]}" "${ratios[@]}")" "")
+  # The last frame of the first similar view's sequence, each model side by side (seed 1).
+  pictures=() names=()
+  for m in temporal-trace-s1 temporal-rgbx-s1 per-frame-trace-s1 per-frame-rgbx-s1; do
+    f=$(printf '%s/images/%s-%s-similar0_%03d.exr' "$logs" "$shader" "$m" $((frames - 1)))
+    if [[ -f $f ]]; then pictures+=("$f"); names+=("$m"); fi
+  done
+  if ((${#pictures[@]})) && command -v oiiotool > /dev/null; then
+    oiiotool "${pictures[@]}" --mosaic "${#pictures[@]}x1" -o "$dir/../last_frames.png"
+    sections+=("Frame $frames of the first similar view's sequence, left to right: ${names[*]}:" ""
+               "![last frames](runs/$label/$shader/last_frames.png)" "")
+  fi
 done
 
 # This run's section of RESULTS.md (one per preset and task), the others kept as they are.
