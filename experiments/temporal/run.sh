@@ -8,8 +8,9 @@
 # how much consecutive outputs differ (the steadiness a temporal model is for).
 #
 #   experiments/temporal/run.sh [--preset quick] [--task denoise|simplified] [--shaders "mandelbrot"]
-#                               [--seeds "1 2"] [--build build] [--threads N]
+#                               [--seeds "1 2"] [--no-gan] [--build build] [--threads N]
 #
+# --no-gan: the ablation without the temporal PatchGAN (results section "<preset>-no_gan").
 # --task simplified: the input is the simplified shader's (paper Table 2, "simp" rows), the
 # per-frame models those of experiments/denoise/runs/<preset>-simplified, and the results go
 # to the section of that task.
@@ -22,11 +23,12 @@
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 
-preset=quick task=denoise shaders=mandelbrot seeds=1 build=build threads=0 frames=30
+preset=quick task=denoise shaders=mandelbrot seeds=1 build=build threads=0 frames=30 gan=0.05
 while (($#)); do
   case $1 in
     --preset) preset=$2; shift 2 ;;
     --task) task=$2; shift 2 ;;
+    --no-gan) gan=0; shift ;;
     --shaders) shaders=$2; shift 2 ;;
     --seeds) seeds=$2; shift 2 ;;
     --build) build=$2; shift 2 ;;
@@ -47,7 +49,10 @@ case $task in
               protocol=(--preset "$preset" --task simplified) ;;
   *) echo "run.sh: --task is denoise or simplified" >&2; exit 2 ;;
 esac
-protocol+=(--temporal-frames 8 --tiles 64 --gan 0.05)
+protocol+=(--temporal-frames 8 --tiles 64 --gan "$gan")
+# The ablation's per-frame sequences are those already scored for the run with the GAN.
+scored_elsewhere=""
+if [[ $gan == 0 ]]; then scored_elsewhere=experiments/temporal/runs/$label; label+=-no_gan; fi
 runs=experiments/temporal/runs/$label
 logs=out/temporal/$label
 
@@ -94,7 +99,10 @@ for shader in $shaders; do
       rm -f "$model"/last.ckpt "$model"/*discriminator-*.ckpt  # finished: best.ckpt is what is scored
       echo "== $shader: sequences of temporal $features (seed $seed)" >&2
       score "$model" "$runs/$shader/sequences/temporal-$features-s$seed" "temporal-$features-s$seed"
-      if [[ -f "$per_frame/$shader/$features-s$seed/best.ckpt" ]]; then
+      copied=$scored_elsewhere/$shader/sequences/per-frame-$features-s$seed
+      if [[ -n $scored_elsewhere && -d $copied ]]; then
+        mkdir -p "$runs/$shader/sequences" && cp -r "$copied" "$runs/$shader/sequences/"
+      elif [[ -f "$per_frame/$shader/$features-s$seed/best.ckpt" ]]; then
         echo "== $shader: sequences of per-frame $features (seed $seed)" >&2
         score "$per_frame/$shader/$features-s$seed" "$runs/$shader/sequences/per-frame-$features-s$seed" \
           "per-frame-$features-s$seed"
