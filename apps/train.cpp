@@ -30,6 +30,7 @@ int main(int argc, char** argv) {
   bool mpi = false;
   int epochs = 0, images = 0, tiles = 0, tile_size = 0, batch = 0, threads = 0, spp = 0, test_spp = 0;
   int test_window = -1, temporal_frames = 0;
+  std::string temporal_init;
   std::optional<double> lr, uniform_tiles;
   long seed = -1, data_seed = -1, stop_after_steps = -1;
   std::vector<std::string> shared;
@@ -85,11 +86,16 @@ int main(int argc, char** argv) {
   app.add_option("--discriminator-interval", discriminator_interval,
                  "update the discriminator on every Nth generator step")
       ->check(CLI::PositiveNumber);
-  app.add_option("--temporal-frames", temporal_frames,
+  auto* temporal_option = app.add_option("--temporal-frames", temporal_frames,
                  "a temporal model (paper Appendix F): train on sequences of this many frames 1/30 s apart (the "
                  "paper's 8), each generated from the two before; --batch then counts sequences (default 1) and "
                  "--tiles sequences; --gan adds the temporal PatchGAN")
       ->check(CLI::Range(3, 64));
+  app.add_option("--temporal-init", temporal_init,
+                 "with --temporal-frames: how layers 2-4 start: xavier (as released) or identity (as a per-frame "
+                 "model's, the previous frames' planes with zero weights)")
+      ->check(CLI::IsMember({"xavier", "identity"}))
+      ->needs(temporal_option);
   app.add_option("--trace", trace,
                  "trace subsampling STRATEGY[:LENGTH]: shader (the settings' released choice), " +
                      st::trace_strategy_forms());
@@ -172,6 +178,7 @@ int main(int argc, char** argv) {
     if (temporal_frames) {
       if (!shared.empty()) throw st::UsageError("--temporal-frames trains one shader's model, not --shared");
       config.temporal_frames = temporal_frames;
+      if (!temporal_init.empty()) config.temporal_init = temporal_init;
       if (!batch) config.batch = 1;  // the paper's one sequence per step
     }
     if (!trace.empty()) {

@@ -54,7 +54,7 @@ DenoiseNet::DenoiseNet(const DenoiseNetConfig& config) : config_(config) {
   InitRng rng(c.seed);
   for (size_t i = 0; i < net_.size(); ++i) {
     auto& conv = static_cast<Conv2d&>(net_.layer(i));
-    const bool after_late = c.late_channels > 0 && i >= 1 && i <= 3;
+    const bool after_late = c.late_channels > 0 && c.late_layers_xavier && i >= 1 && i <= 3;
     if (c.init == InitScheme::Xavier || i == net_.size() - 1 || after_late)
       xavier_uniform_init(conv, rng);
     else if (i == 0)

@@ -41,6 +41,9 @@ struct DenoiseNetConfig {
   std::vector<int> colour_inputs = {0, 1, 2};
   /// Planes concatenated to layer 1's output, before layer 2 (0: the plain network).
   int late_channels = 0;
+  /// With late planes, layers 2-4 start Xavier (the released temporal models); false: as
+  /// without them (identity from layer 1's outputs, zero from the late planes).
+  bool late_layers_xavier = true;
 };
 
 class DenoiseNet final : public Module {

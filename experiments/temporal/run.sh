@@ -8,9 +8,12 @@
 # how much consecutive outputs differ (the steadiness a temporal model is for).
 #
 #   experiments/temporal/run.sh [--preset quick] [--task denoise|simplified] [--shaders "mandelbrot"]
-#                               [--seeds "1 2"] [--no-gan] [--build build] [--threads N]
+#                               [--seeds "1 2"] [--no-gan] [--identity-init] [--build build]
+#                               [--threads N]
 #
-# --no-gan: the ablation without the temporal PatchGAN (results section "<preset>-no_gan").
+# Ablations, each in a results section of its own beside the per-frame sequences already
+# scored: --no-gan without the temporal PatchGAN ("<preset>-no_gan"), --identity-init with
+# layers 2-4 started as a per-frame model's instead of Xavier ("<preset>-identity_init").
 # --task simplified: the input is the simplified shader's (paper Table 2, "simp" rows), the
 # per-frame models those of experiments/denoise/runs/<preset>-simplified, and the results go
 # to the section of that task.
@@ -23,12 +26,13 @@
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 
-preset=quick task=denoise shaders=mandelbrot seeds=1 build=build threads=0 frames=30 gan=0.05
+preset=quick task=denoise shaders=mandelbrot seeds=1 build=build threads=0 frames=30 gan=0.05 init=xavier
 while (($#)); do
   case $1 in
     --preset) preset=$2; shift 2 ;;
     --task) task=$2; shift 2 ;;
     --no-gan) gan=0; shift ;;
+    --identity-init) init=identity; shift ;;
     --shaders) shaders=$2; shift 2 ;;
     --seeds) seeds=$2; shift 2 ;;
     --build) build=$2; shift 2 ;;
@@ -49,10 +53,12 @@ case $task in
               protocol=(--preset "$preset" --task simplified) ;;
   *) echo "run.sh: --task is denoise or simplified" >&2; exit 2 ;;
 esac
-protocol+=(--temporal-frames 8 --tiles 64 --gan "$gan")
-# The ablation's per-frame sequences are those already scored for the run with the GAN.
+protocol+=(--temporal-frames 8 --tiles 64 --gan "$gan" --temporal-init "$init")
+# An ablation's per-frame sequences are those already scored for the released protocol.
 scored_elsewhere=""
-if [[ $gan == 0 ]]; then scored_elsewhere=experiments/temporal/runs/$label; label+=-no_gan; fi
+if [[ $gan == 0 || $init != xavier ]]; then scored_elsewhere=experiments/temporal/runs/$label; fi
+if [[ $gan == 0 ]]; then label+=-no_gan; fi
+if [[ $init != xavier ]]; then label+=-${init}_init; fi
 runs=experiments/temporal/runs/$label
 logs=out/temporal/$label
 

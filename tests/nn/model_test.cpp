@@ -254,6 +254,21 @@ TEST(DenoiseNet, LatePlanesJoinLayerOnesOutputBeforeLayerTwo) {
   EXPECT_NE(0, std::memcmp(h.data(), changed.data(), h.size() * 4));
 }
 
+TEST(DenoiseNet, WithoutXavierLayersTwoToFourTheLatePlanesStartUnread) {
+  // Identity-initialised layers 2-4 read layer 1's outputs only: the network starts as the
+  // plain one of the same seed, whatever the late planes hold.
+  DenoiseNetConfig c = tiny(Padding::Valid, InitScheme::Identity);
+  DenoiseNet plain(c);
+  c.late_channels = 2;
+  c.late_layers_xavier = false;
+  DenoiseNet late(c);
+  const Tensor x = test::random_tensor(1, 5, 36, 36, 1);
+  const Tensor a = test::random_tensor(1, 2, 36, 36, 2), b = test::random_tensor(1, 2, 36, 36, 3);
+  const Tensor y = plain.infer(x), ya = late.infer(x, &a), yb = late.infer(x, &b);
+  EXPECT_EQ(0, std::memcmp(y.data(), ya.data(), y.size() * 4));
+  EXPECT_EQ(0, std::memcmp(y.data(), yb.data(), y.size() * 4));
+}
+
 TEST(DenoiseNet, LatePlanesAreRequiredExactlyWhenConfigured) {
   DenoiseNet late(tiny_with_late(Padding::Same)), plain(tiny(Padding::Same));
   const Tensor x = test::random_tensor(1, 5, 9, 9, 1), planes = test::random_tensor(1, 2, 9, 9, 2);

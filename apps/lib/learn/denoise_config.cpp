@@ -96,6 +96,7 @@ nlohmann::json to_json(const DenoiseConfig& c) {
           {"gan_weight", c.gan_weight},
           {"discriminator_interval", c.discriminator_interval},
           {"temporal_frames", c.temporal_frames},
+          {"temporal_init", c.temporal_init},
           {"lr_schedule", c.lr_schedule},
           {"warmup_steps", c.warmup_steps},
           {"trace_strategy", c.trace_strategy},
@@ -135,6 +136,7 @@ DenoiseConfig denoise_config_from_json(const nlohmann::json& j) {
   c.gan_weight = j.value("gan_weight", 0.0);
   c.discriminator_interval = j.value("discriminator_interval", 8);
   c.temporal_frames = j.value("temporal_frames", 0);
+  c.temporal_init = j.value("temporal_init", std::string("xavier"));
   c.trace_target = j.at("trace_target");
   c.lr_schedule = j.value("lr_schedule", std::string("constant"));
   c.warmup_steps = j.value("warmup_steps", 0);
@@ -161,6 +163,7 @@ DenoiseConfig denoise_config_from_json(const nlohmann::json& j) {
   require(c.trace_target > 0 && c.warmup_steps >= 0, "trace_target must be positive and warmup_steps >= 0");
   require(c.temporal_frames == 0 || c.temporal_frames >= 3,
           "temporal_frames must be 0 (per-frame model) or at least 3 (two given, one generated)");
+  require(c.temporal_init == "xavier" || c.temporal_init == "identity", "temporal_init must be xavier or identity");
   require(c.test_similar >= 0 && c.test_closer >= 0 && c.test_farther >= 0, "test counts must be >= 0");
   return c;
 }

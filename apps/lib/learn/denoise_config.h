@@ -70,6 +70,9 @@ struct DenoiseConfig {
   // sequences and train_tiles / validation_tiles are sequences too. With gan_weight > 0 the
   // GAN term is the temporal PatchGAN's (and the spatial one's too for a simplified shader).
   int temporal_frames = 0;
+  // How a temporal generator's layers 2-4 start (nn/model.h): "xavier" as released, or
+  // "identity" as a per-frame model's (the previous frames' planes with zero weights).
+  std::string temporal_init = "xavier";
   // Learning-rate schedule over all steps: constant, cosine (to 0 at the last step) or step
   // (×0.1 at 50% and 75%), after a linear warm-up from 0 over `warmup_steps`.
   std::string lr_schedule = "constant";

@@ -34,7 +34,10 @@ ModelShape model_shape(const DenoiseScene& scene, const DenoiseConfig& config) {
     shape.layout.names.push_back("condition." + task.conditions[k]);
   }
   shape.net.input_channels = shape.layout.size();
-  if (config.temporal_frames > 0) shape.net.late_channels = kTemporalLateChannels;
+  if (config.temporal_frames > 0) {
+    shape.net.late_channels = kTemporalLateChannels;
+    shape.net.late_layers_xavier = config.temporal_init == "xavier";
+  }
   return shape;
 }
 
