@@ -8,8 +8,8 @@
 # how much consecutive outputs differ (the steadiness a temporal model is for).
 #
 #   experiments/temporal/run.sh [--preset quick] [--task denoise|simplified] [--shaders "mandelbrot"]
-#                               [--seeds "1 2"] [--no-gan] [--identity-init] [--build build]
-#                               [--threads N]
+#                               [--seeds "1 2"] [--features "trace rgbx"] [--no-gan]
+#                               [--identity-init] [--build build] [--threads N]
 #
 # Ablations, each in a results section of its own beside the per-frame sequences already
 # scored: --no-gan without the temporal PatchGAN ("<preset>-no_gan"), --identity-init with
@@ -26,11 +26,12 @@
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 
-preset=quick task=denoise shaders=mandelbrot seeds=1 build=build threads=0 frames=30 gan=0.05 init=xavier
+preset=quick task=denoise shaders=mandelbrot seeds=1 build=build threads=0 frames=30 gan=0.05 init=xavier features_list="trace rgbx"
 while (($#)); do
   case $1 in
     --preset) preset=$2; shift 2 ;;
     --task) task=$2; shift 2 ;;
+    --features) features_list=$2; shift 2 ;;
     --no-gan) gan=0; shift ;;
     --identity-init) init=identity; shift ;;
     --shaders) shaders=$2; shift 2 ;;
@@ -92,7 +93,7 @@ score() {  # model, metrics directory, log name
 sections=()
 for shader in $shaders; do
   for seed in $seeds; do
-    for features in trace rgbx; do
+    for features in $features_list; do
       model=$runs/$shader/$features-s$seed
       mkdir -p "$logs"
       if ! finished "$model"; then
