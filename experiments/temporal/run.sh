@@ -21,7 +21,8 @@
 # Committed, small: runs/<preset>/<shader>/<features>-s<seed>/ (config.json, tiles.json,
 # whitening.txt, best.ckpt, log.csv, loss.png; last.ckpt and the discriminator while a model
 # is unfinished) and runs/<preset>/<shader>/sequences/<model>/<view>.json (infer's metrics).
-# References and images go to out/temporal/ and are regenerated from their keys. A finished
+# References (out/temporal/references/<shader>/, shared by every preset, task and ablation:
+# their file names are their keys) and images go to out/temporal/ and are regenerated. A finished
 # model is not trained again, a scored sequence not scored again.
 set -euo pipefail
 cd "$(dirname "$0")/../.."
@@ -83,7 +84,7 @@ score() {  # model, metrics directory, log name
     for ((i = 0; i < $(test_count "$model" "$group"); ++i)); do
       [[ -f "$dir/$group$i.json" ]] && continue
       "$build/apps/infer" --model "$model" --test-set "$group" --index "$i" --frames "$frames" --threads "$threads" \
-        --no-supersampling --ref-cache "$logs/references/$shader" --metrics-json "$dir/$group$i.json" \
+        --no-supersampling --ref-cache "out/temporal/references/$shader" --metrics-json "$dir/$group$i.json" \
         -o "$logs/images/$shader-$name-$group$i.exr" >> "$logs/$shader-$name.score.log" 2>&1 ||
         { echo "run.sh: scoring $model failed, see $logs/$shader-$name.score.log" >&2; tail -3 "$logs/$shader-$name.score.log" >&2; exit 1; }
     done
@@ -99,7 +100,7 @@ for shader in $shaders; do
       if ! finished "$model"; then
         echo "== $shader: training temporal $features (seed $seed), log $logs/$shader-$features-s$seed.log" >&2
         "$build/apps/train" --shader "shaders/$shader.glsl" --features "$features" --seed "$seed" "${protocol[@]}" \
-          --threads "$threads" --cache "$logs/references/$shader" --out "$model" 2> "$logs/$shader-$features-s$seed.log" ||
+          --threads "$threads" --cache "out/temporal/references/$shader" --out "$model" 2> "$logs/$shader-$features-s$seed.log" ||
           { echo "run.sh: training $model failed, see $logs/$shader-$features-s$seed.log" >&2; tail -3 "$logs/$shader-$features-s$seed.log" >&2; exit 1; }
         tail -1 "$logs/$shader-$features-s$seed.log" >&2
       fi
