@@ -9,11 +9,13 @@
 #
 #   experiments/temporal/run.sh [--preset quick] [--task denoise|simplified] [--shaders "mandelbrot"]
 #                               [--seeds "1 2"] [--features "trace rgbx"] [--no-gan]
-#                               [--identity-init] [--build build] [--threads N]
+#                               [--identity-init] [--tiles N] [--build build] [--threads N]
 #
 # Ablations, each in a results section of its own beside the per-frame sequences already
 # scored: --no-gan without the temporal PatchGAN ("<preset>-no_gan"), --identity-init with
-# layers 2-4 started as a per-frame model's instead of Xavier ("<preset>-identity_init").
+# layers 2-4 started as a per-frame model's instead of Xavier ("<preset>-identity_init"),
+# --tiles N with N training sequences instead of 64 ("<preset>-tiles_N"; --epochs scales so
+# that the steps stay near 640).
 # --task simplified: the input is the simplified shader's (paper Table 2, "simp" rows), the
 # per-frame models those of experiments/denoise/runs/<preset>-simplified, and the results go
 # to the section of that task.
@@ -27,7 +29,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 
-preset=quick task=denoise shaders=mandelbrot seeds=1 build=build threads=0 frames=30 gan=0.05 init=xavier features_list="trace rgbx"
+preset=quick task=denoise shaders=mandelbrot seeds=1 build=build threads=0 frames=30 gan=0.05 init=xavier tiles=64 features_list="trace rgbx"
 while (($#)); do
   case $1 in
     --preset) preset=$2; shift 2 ;;
@@ -35,6 +37,7 @@ while (($#)); do
     --features) features_list=$2; shift 2 ;;
     --no-gan) gan=0; shift ;;
     --identity-init) init=identity; shift ;;
+    --tiles) tiles=$2; shift 2 ;;
     --shaders) shaders=$2; shift 2 ;;
     --seeds) seeds=$2; shift 2 ;;
     --build) build=$2; shift 2 ;;
@@ -55,12 +58,14 @@ case $task in
               protocol=(--preset "$preset" --task simplified) ;;
   *) echo "run.sh: --task is denoise or simplified" >&2; exit 2 ;;
 esac
-protocol+=(--temporal-frames 8 --tiles 64 --gan "$gan" --temporal-init "$init")
+protocol+=(--temporal-frames 8 --tiles "$tiles" --gan "$gan" --temporal-init "$init")
+((tiles == 64)) || protocol+=(--epochs $(((640 + tiles - 1) / tiles)))
 # An ablation's per-frame sequences are those already scored for the released protocol.
 scored_elsewhere=""
-if [[ $gan == 0 || $init != xavier ]]; then scored_elsewhere=experiments/temporal/runs/$label; fi
+if [[ $gan == 0 || $init != xavier || $tiles != 64 ]]; then scored_elsewhere=experiments/temporal/runs/$label; fi
 if [[ $gan == 0 ]]; then label+=-no_gan; fi
 if [[ $init != xavier ]]; then label+=-${init}_init; fi
+if [[ $tiles != 64 ]]; then label+=-tiles_$tiles; fi
 runs=experiments/temporal/runs/$label
 logs=out/temporal/$label
 
