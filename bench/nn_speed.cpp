@@ -10,7 +10,9 @@
 // gradients (all layers but the first). Peak = 2 FMAs per cycle per core on vectors of the
 // kernels in use (16 lanes for AVX-512, 8 for the generic kernels on AVX2), measured below.
 // When python3 imports torch, the same cases run in PyTorch (best configuration, same threads)
-// in the same process run, and the table adds its medians and our/PyTorch ratio.
+// in the same process run, and the table adds its medians and our/PyTorch ratio. Where the CPU
+// has AVX-512 BF16 (nn/bf16_net.h), the inference cases also run in bf16, ours and PyTorch's,
+// and the bf16 rows are compared with PyTorch's best inference time, fp32 or bf16.
 // ST_NN_LAYERS=1 adds a per-layer forward breakdown of the inference case; ST_NN_TRAIN_LAYERS=1
 // a per-layer forward/backward breakdown of the N = 20 training steps (layer by layer, unfused;
 // then exits); ST_NN_TRAIN_ONLY=1 times only our training steps (then exits).
@@ -29,6 +31,8 @@
 #include <vector>
 
 #include "nn/adam.h"
+#include "nn/bf16_net.h"
+#include "nn/conv_kernel_bf16.h"
 #include "nn/loss.h"
 #include "nn/model.h"
 #include "nn/parallel.h"
@@ -166,14 +170,17 @@ Row train_case(const char* name, int n, int c, int h, int w, int reps) {
   return time_runs(name, reps, 2 * macs, [&] { train_step_ms(net, adam, x, target); });
 }
 
-Row inference_case(const char* name, int c, int reps) {
+Row inference_case(const char* name, int c, int reps, bool bf16 = false) {
   st::DenoiseNetConfig config;
   config.input_channels = c;
   config.padding = st::Padding::Valid;
   config.init = st::InitScheme::Xavier;
   st::DenoiseNet net(config);
   st::Tensor x = random_input(1, c, 640 + 32, 960 + 32);
-  return time_runs(name, reps, 2 * net.forward_macs(1, 640 + 32, 960 + 32), [&] { net.infer(x); });
+  const double flops = 2 * net.forward_macs(1, 640 + 32, 960 + 32);
+  if (!bf16) return time_runs(name, reps, flops, [&] { net.infer(x); });
+  const st::Bf16DenoiseNet half(net);
+  return time_runs(name, reps, flops, [&] { half.infer(x); });
 }
 
 // The identical network in PyTorch, in its best CPU configuration (issue 5): channels-last
@@ -219,10 +226,21 @@ for b, c, h in ((1, 200, 128), (4, 200, 96), (1, 20, 128), (4, 20, 96)):
         torch.mean((m(x) - t) ** 2).backward()
         opt.step()
     print(timed(step), flush=True)
+if len(sys.argv) > 3:  # bf16 inference: weights and input in bf16, and fp32 under autocast; the faster
+    for c in (200, 20):
+        m = net(c, 'valid').eval()
+        x = torch.rand(1, c, 672, 992).to(memory_format=torch.channels_last)
+        mb, xb = m.to(torch.bfloat16), x.to(torch.bfloat16)
+        def run_bf16():
+            with torch.inference_mode(): mb(xb)
+        m = net(c, 'valid').eval()
+        def run_autocast():
+            with torch.inference_mode(), torch.autocast('cpu', dtype=torch.bfloat16): m(x)
+        print(min(timed(run_bf16), timed(run_autocast)), flush=True)
 )PY";
 
 // Runs kTorchScript; returns its medians (ms), empty when python3 cannot import torch.
-std::vector<double> torch_times(int reps, int threads) {
+std::vector<double> torch_times(int reps, int threads, bool bf16) {
   std::vector<double> ms;
   if (std::system("python3 -c 'import torch' > /dev/null 2>&1") != 0) return ms;
   char path[] = "/tmp/st_nn_speed_torch_XXXXXX";
@@ -233,7 +251,7 @@ std::vector<double> torch_times(int reps, int threads) {
   close(fd);
   if (written) {
     const std::string cmd = "THP_MEM_ALLOC_ENABLE=1 python3 " + std::string(path) + " " + std::to_string(reps) + " " +
-                            std::to_string(threads);
+                            std::to_string(threads) + (bf16 ? " bf16" : "");
     if (FILE* p = popen(cmd.c_str(), "r")) {
       double v;
       while (std::fscanf(p, "%lf", &v) == 1) ms.push_back(v);
@@ -382,9 +400,21 @@ int main(int argc, char** argv) {
   rows.push_back(train_case("train step 4x200x96x96 same", 4, 200, 96, 96, reps));
   rows.push_back(train_case("train step 1x20x128x128 same", 1, 20, 128, 128, reps));
   rows.push_back(train_case("train step 4x20x96x96 same", 4, 20, 96, 96, reps));
+  const bool bf16 = st::kernel::bf16_available();
+  if (bf16) {
+    rows.push_back(inference_case("inference 1x200 bf16", 200, reps, true));
+    rows.push_back(inference_case("inference 1x20 bf16", 20, reps, true));
+  }
 
-  const std::vector<double> torch = torch_times(reps, threads);
+  std::vector<double> torch = torch_times(reps, threads, bf16);
   const bool with_torch = torch.size() == rows.size();
+  // Our bf16 rows against PyTorch's best inference of the same shape: fp32 or bf16.
+  std::vector<double> torch_bf16;
+  if (with_torch && bf16)
+    for (size_t i = 0; i < 2; ++i) {
+      torch_bf16.push_back(torch[6 + i]);
+      torch[6 + i] = std::min(torch[6 + i], torch[i]);
+    }
   double load[3] = {0, 0, 0};
   getloadavg(load, 3);
   std::printf("threads %d, repetitions %d, measured FMA peak %.0f GFLOP/s, load average %.1f\n", threads, reps, peak,
@@ -399,7 +429,13 @@ int main(int argc, char** argv) {
     if (with_torch) std::printf(" %10.1f %8.2fx", torch[i], r.ms / torch[i]);
     std::printf("\n");
   }
-  std::printf("GFLOP/s and of-peak use the median wall time; ours/pt < 1 means we are faster.\n");
+  std::printf("GFLOP/s and of-peak use the median wall time (of the fp32 FMA peak, also for bf16 rows); "
+              "ours/pt < 1 means we are faster.\n");
+  if (bf16 && with_torch)
+    std::printf("bf16 rows: the torch column is PyTorch's best inference of the shape (fp32 channels-last, bf16 "
+                "weights and input, or fp32 under bf16 autocast); bf16 alone: %.1f ms and %.1f ms\n",
+                torch_bf16[0], torch_bf16[1]);
+  if (!bf16) std::printf("bf16 rows skipped: this CPU has no AVX-512 BF16\n");
   if (!with_torch) std::printf("PyTorch column skipped: python3 cannot import torch (or its run failed)\n");
   // The issue quotes absolute PyTorch times; print what they would ask of direct convolution.
   const auto share_of_peak = [&](const Row& r, double target_ms) { return 100 * r.gflops * r.ms / target_ms / peak; };

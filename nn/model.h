@@ -86,6 +86,7 @@ class DenoiseNet final : public Module {
   double forward_macs(int b, int h, int w) const;
   /// The 13 layers, for tests and benchmarks.
   Sequential& layers() { return net_; }
+  const Sequential& layers() const { return net_; }
 
   /// Closed-form parameter count of the architecture.
   static size_t parameter_count_for(const DenoiseNetConfig& config);

@@ -58,7 +58,8 @@ HitSplitErrors hit_split_errors(const std::vector<float>& reference, const std::
   return {double(count[1]) / double(n), mean(1), mean(0)};
 }
 
-LoadedDenoiser::LoadedDenoiser(const std::string& model_dir, const std::string& shader_override, int threads)
+LoadedDenoiser::LoadedDenoiser(const std::string& model_dir, const std::string& shader_override, int threads,
+                               Precision precision)
     : threads_(threads) {
   const ModelDir dir{model_dir};
   const std::string config_path = dir.config();
@@ -89,6 +90,7 @@ LoadedDenoiser::LoadedDenoiser(const std::string& model_dir, const std::string& 
     throw std::runtime_error(model_dir + ": no checkpoint yet (best.ckpt / last.ckpt)");
   require_own_checkpoint(checkpoint, scene_, config_.features);
   load_checkpoint(checkpoint, *net_);
+  if (resolve_precision(precision, net_->config()) == Precision::Bf16) bf16_ = std::make_unique<Bf16DenoiseNet>(*net_);
   if (threads > 0) set_nn_threads(threads);
 }
 
@@ -157,7 +159,8 @@ LoadedDenoiser::Result LoadedDenoiser::denoise(const CameraSample& view, uint64_
   t0 = Clock::now();
   Tensor late;
   if (temporal()) late = late_planes(*older, *newer, m);
-  const Tensor out = net_->infer(input, temporal() ? &late : nullptr);
+  const Tensor* late_planes_in = temporal() ? &late : nullptr;
+  const Tensor out = bf16_ ? bf16_->infer(input, late_planes_in) : net_->infer(input, late_planes_in);
   result.network_seconds = seconds_since(t0);
 
   result.output.resize(size_t(3) * W * H);

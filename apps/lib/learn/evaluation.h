@@ -15,6 +15,7 @@
 #include "apps/lib/learn/shader_setup.h"
 #include "apps/lib/learn/task.h"
 #include "apps/lib/learn/temporal.h"
+#include "nn/bf16_net.h"
 #include "nn/model.h"
 #include "runtime/whitening.h"
 
@@ -44,12 +45,17 @@ class LoadedDenoiser {
   // Reads DIR/config.json, builds the scene (shader_override, if not empty, must have the
   // scene hash the model was trained on), the network from best.ckpt (last.ckpt when no
   // best) and the whitening statistics. Throws std::runtime_error naming what is wrong.
-  LoadedDenoiser(const std::string& model_dir, const std::string& shader_override, int threads);
+  // `precision`: the network's arithmetic in denoise() (nn/bf16_net.h; Auto: bf16 where the
+  // CPU has it); an unavailable Bf16 throws std::invalid_argument saying why.
+  LoadedDenoiser(const std::string& model_dir, const std::string& shader_override, int threads,
+                 Precision precision = Precision::Fp32);
 
   const DenoiseConfig& config() const { return config_; }
   const DenoiseScene& scene() const { return scene_; }
   const ImageWindow& window() const { return window_; }
   const ModelShape& shape() const { return shape_; }
+  // Fp32 or Bf16: what the constructor's precision resolved to.
+  Precision precision() const { return bf16_ ? Precision::Bf16 : Precision::Fp32; }
   // The network, for a caller that runs its own forward and backward (feature importance).
   DenoiseNet& network() const { return *net_; }
 
@@ -88,6 +94,7 @@ class LoadedDenoiser {
   ModelShape shape_;
   WhiteningStats stats_;
   std::unique_ptr<DenoiseNet> net_;
+  std::unique_ptr<Bf16DenoiseNet> bf16_;  // the network in bf16, when that is the precision
   int threads_;
 
   // The 1-spp render of window() with the margin the valid convolutions eat.

@@ -20,6 +20,7 @@
 #include "apps/lib/learn/temporal.h"
 #include "apps/lib/sim/boids_evaluation.h"
 #include "apps/lib/output_paths.h"
+#include "nn/conv_kernel_bf16.h"
 #include "runtime/exr_io.h"
 #include "runtime/image_io.h"
 
@@ -181,6 +182,11 @@ void add_infer_options(CLI::App& app, InferOptions& o) {
   app.add_option("--side-by-side", o.side_png, "PNG: 1 spp | baseline | ours | reference");
   app.add_flag("--no-supersampling", o.no_supersampling, "skip the equal-time supersampling baseline");
   app.add_option("--threads", o.threads, "worker threads (0 = all cores)")->check(CLI::Range(0, 1024));
+  app.add_option("--precision", o.precision,
+                 "the network's arithmetic: bf16 (bf16 weights and activations, fp32 sums; CPUs with AVX-512 "
+                 "BF16), fp32, or auto (bf16 where the CPU has it)")
+      ->check(CLI::IsMember({"auto", "fp32", "bf16"}))
+      ->capture_default_str();
   auto* importance = app.add_option("--importance", o.importance,
                                     "instead of denoising: score every trace channel (paper section 6.1) over the test "
                                     "images and write the scores as a ranked:FILE importance file (.txt)");
@@ -270,6 +276,7 @@ int run_sequence(const LoadedDenoiser& denoiser, const TestView& start, const In
   }
   nlohmann::json report{{"model", o.model},
                         {"temporal", denoiser.temporal()},
+                        {"precision", precision_name(denoiser.precision())},
                         {"frames", frames},
                         {"ours_adjacent_mse", ours_adjacent},
                         {"adjacent_pairs_from", first_pair}};
@@ -331,9 +338,14 @@ bool is_boids_model(const std::string& dir) {
 int run_infer(const InferOptions& o) {
   if (is_boids_model(o.model)) return run_boids_infer(o);
   if (!o.compare.empty() || !o.report.empty()) throw UsageError("--compare and --report are for boids models");
-  if (!o.importance.empty()) return run_importance(o);
+  if (!o.importance.empty()) {
+    if (o.precision == "bf16") throw UsageError("--importance differentiates the network in fp32: drop --precision bf16");
+    return run_importance(o);
+  }
   refuse_before_work(o);
-  const LoadedDenoiser denoiser(o.model, o.shader, o.threads);
+  if (o.precision == "bf16" && !kernel::bf16_available())
+    throw UsageError("--precision bf16: this CPU has no AVX-512 BF16 (use auto or fp32)");
+  const LoadedDenoiser denoiser(o.model, o.shader, o.threads, parse_precision(o.precision));
   if (denoiser.temporal()) {
     if (o.frames <= kTemporalHistory)
       throw UsageError("a temporal model denoises sequences: give --frames N with N > " +
@@ -368,11 +380,13 @@ int run_infer(const InferOptions& o) {
     std::printf(" (window at %d,%d of the %dx%d image)", window.x0, window.y0, scene.settings.image_width,
                 scene.settings.image_height);
   std::printf("\n");
+  const char* precision = precision_name(denoiser.precision());
   std::printf("  time: shader with trace (whitened as it is stored) %.3f s, whitening the other inputs %.3f s, "
-              "network %.3f s (total %.3f s)\n",
-              result.render_seconds, result.whiten_seconds, result.network_seconds, result.total_seconds());
+              "network (%s) %.3f s (total %.3f s)\n",
+              result.render_seconds, result.whiten_seconds, precision, result.network_seconds, result.total_seconds());
   nlohmann::json report{{"model", o.model},
                         {"features", features},
+                        {"precision", precision},
                         {"render_seconds", result.render_seconds},
                         {"whiten_seconds", result.whiten_seconds},
                         {"network_seconds", result.network_seconds}};

@@ -15,6 +15,7 @@ struct InferOptions {
   long camera_seed = -1;
   int index = 0, threads = 0;
   bool no_supersampling = false;
+  std::string precision = "auto";  // the network's arithmetic: auto | fp32 | bf16 (nn/bf16_net.h)
   // Feature importance instead of a denoised image (importance_command.h).
   std::string importance, importance_plot;
   int images = 0;           // test images from `index` on; 0 = the rest of the test set

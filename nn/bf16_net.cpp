@@ -1,0 +1,357 @@
+// SPDX-License-Identifier: MIT
+#include "nn/bf16_net.h"
+
+#include <algorithm>
+#include <stdexcept>
+
+#include "nn/block_cache.h"
+#include "nn/conv_kernel.h"
+#include "nn/conv_kernel_bf16.h"
+#include "nn/parallel.h"
+
+namespace st {
+
+namespace {
+
+// Activations between layers: a view of B images of paired bf16 planes (conv_kernel_bf16.h)
+// with rows of `pitch` words (>= w: a padded input's rows start on a cache line).
+struct Paired {
+  int n = 0, channels = 0, h = 0, w = 0, pitch = 0;
+  uint32_t* words = nullptr;
+  size_t plane() const { return size_t(h) * pitch; }
+  size_t size() const { return size_t(n) * kernel::channel_pairs(channels) * plane(); }
+  uint32_t* pair(int b, int p) const { return words + (size_t(b) * kernel::channel_pairs(channels) + p) * plane(); }
+};
+
+// Words left uninitialised (every one is written before it is read), from the block cache of
+// 2 MB pages that tensors use (block_cache.h): a fresh zeroed buffer per layer would fault its
+// pages in again. infer() alternates two of these.
+class Buffer {
+ public:
+  Buffer() = default;
+  Buffer(const Buffer&) = delete;
+  Buffer& operator=(const Buffer&) = delete;
+  ~Buffer() { memory::release(reinterpret_cast<float*>(words_)); }
+  uint32_t* get(size_t n) {
+    if (size_ < n) {
+      memory::release(reinterpret_cast<float*>(words_));
+      words_ = nullptr;
+      words_ = reinterpret_cast<uint32_t*>(memory::allocate(n * sizeof(uint32_t)));
+      size_ = n;
+    }
+    return words_;
+  }
+
+ private:
+  uint32_t* words_ = nullptr;
+  size_t size_ = 0;
+};
+
+// A layer's input or output: fp32 planes or paired bf16 planes, `plane` elements apart.
+struct Planes {
+  const float* floats = nullptr;
+  const uint32_t* pairs = nullptr;
+  size_t plane = 0;
+};
+
+// An activation between layers over whole images: fp32 (the input, the output, and what an
+// fp32 layer reads) or paired bf16.
+struct Activation {
+  int n = 0, h = 0, w = 0;
+  Tensor floats;        // when fp32 and owned
+  const Tensor* input = nullptr;  // the network's input
+  Paired pairs;         // when bf16
+  bool is_floats() const { return input || floats.size(); }
+  const Tensor& tensor() const { return input ? *input : floats; }
+};
+
+}  // namespace
+
+const char* precision_name(Precision p) {
+  switch (p) {
+    case Precision::Auto: return "auto";
+    case Precision::Fp32: return "fp32";
+    case Precision::Bf16: return "bf16";
+  }
+  return "?";
+}
+
+Precision parse_precision(const std::string& s) {
+  if (s == "auto") return Precision::Auto;
+  if (s == "fp32") return Precision::Fp32;
+  if (s == "bf16") return Precision::Bf16;
+  throw std::invalid_argument("precision '" + s + "': expected auto, fp32 or bf16");
+}
+
+std::string Bf16DenoiseNet::unsupported_reason(const DenoiseNetConfig& config) {
+  if (!kernel::bf16_available())
+    return "this CPU has no AVX-512 BF16 (or SHADETRACE_SIMD=generic forces the generic kernels)";
+  if (config.late_channels && config.first_width % 2)
+    return "the late planes of a temporal model join an odd first width (" + std::to_string(config.first_width) + ")";
+  return "";
+}
+
+bool Bf16DenoiseNet::supports(const DenoiseNetConfig& config) { return unsupported_reason(config).empty(); }
+
+Precision resolve_precision(Precision requested, const DenoiseNetConfig& config) {
+  if (requested == Precision::Fp32) return Precision::Fp32;
+  const std::string why = Bf16DenoiseNet::unsupported_reason(config);
+  if (why.empty()) return Precision::Bf16;
+  if (requested == Precision::Bf16) throw std::invalid_argument("bf16 inference is not available: " + why);
+  return Precision::Fp32;
+}
+
+Bf16DenoiseNet::Bf16DenoiseNet(DenoiseNet& net, std::vector<int> fp32_layers) : config_(net.config()) {
+  const std::string why = unsupported_reason(config_);
+  if (!why.empty()) throw std::invalid_argument("bf16 inference is not available: " + why);
+  for (size_t i = 0; i < net.layers().size(); ++i) {
+    const auto& conv = static_cast<const Conv2d&>(net.layers().layer(i));
+    const Conv2dConfig& c = conv.config();
+    if (c.stride != 1) throw std::invalid_argument("Bf16DenoiseNet: layer " + conv.describe() + " has a stride");
+    Layer l;
+    l.config = c;
+    l.fp32 = std::find(fp32_layers.begin(), fp32_layers.end(), int(i)) != fp32_layers.end();
+    if (l.fp32 && c.kernel != 1)
+      throw std::invalid_argument("Bf16DenoiseNet: layer " + std::to_string(i + 1) + " (" + conv.describe() +
+                                  ") cannot run in fp32: only 1x1 layers can");
+    const int taps = c.kernel * c.kernel;
+    if (l.fp32)
+      l.packed_fp32 = kernel::pack_weights(conv.weight().value.data(), c.out_channels, c.in_channels, taps);
+    else
+      l.packed = kernel::pack_weights_bf16(conv.weight().value.data(), c.out_channels, c.in_channels, taps);
+    if (conv.bias()) l.bias.assign(conv.bias()->value.data(), conv.bias()->value.data() + c.out_channels);
+    layers_.push_back(std::move(l));
+  }
+}
+
+namespace {
+
+// A DirectConvBf16 of `layer` without its input, output and width.
+kernel::DirectConvBf16 conv_of(const Conv2dConfig& c, const std::vector<uint32_t>& packed, const std::vector<float>& bias) {
+  kernel::DirectConvBf16 dc;
+  dc.in_channels = c.in_channels;
+  dc.packed = packed.data();
+  dc.out_channels = c.out_channels;
+  dc.bias = bias.empty() ? nullptr : bias.data();
+  dc.leaky = c.leaky_relu;
+  dc.slope = c.leaky_slope;
+  return dc;
+}
+
+}  // namespace
+
+std::vector<int> Bf16DenoiseNet::default_fp32_layers(const DenoiseNet& net) {
+  std::vector<int> layers;
+  for (int i = int(net.layers().size()); i-- > 0;) {
+    if (static_cast<const Conv2d&>(net.layers().layer(size_t(i))).config().kernel != 1) break;
+    layers.insert(layers.begin(), i);
+  }
+  return layers;
+}
+
+namespace {
+
+// One 1x1 layer over `len` pixels, in bf16 or (fp32_weights given) fp32.
+void pointwise(const Conv2dConfig& c, const std::vector<uint32_t>& packed, const std::vector<float>& fp32_weights,
+               const std::vector<float>& bias, const Planes& in, float* out_floats, uint32_t* out_pairs,
+               size_t out_plane, int len) {
+  static constexpr int kCentre = 0;  // the one tap of a 1x1 layer
+  if (!fp32_weights.empty()) {
+    kernel::DirectConv dc;
+    dc.input = in.floats;
+    dc.in_plane = in.plane;
+    dc.in_channels = c.in_channels;
+    dc.taps = &kCentre;
+    dc.tap_count = 1;
+    dc.packed = fp32_weights.data();
+    dc.out_channels = c.out_channels;
+    dc.output = out_floats;
+    dc.out_plane = out_plane;
+    dc.width = len;
+    dc.bias = bias.empty() ? nullptr : bias.data();
+    dc.leaky = c.leaky_relu;
+    dc.slope = c.leaky_slope;
+    kernel::direct_conv_rows(dc, 0, 1);
+    return;
+  }
+  kernel::DirectConvBf16 dc = conv_of(c, packed, bias);
+  dc.floats = in.floats;
+  dc.pairs = in.pairs;
+  dc.in_plane = in.plane;
+  dc.taps = &kCentre;
+  dc.tap_count = 1;
+  dc.out_floats = out_floats;
+  dc.out_pairs = out_pairs;
+  dc.out_plane = out_plane;
+  dc.width = len;
+  kernel::direct_conv_rows_bf16(dc, 0, 1);
+}
+
+}  // namespace
+
+Tensor Bf16DenoiseNet::infer(const Tensor& x, const Tensor* late) const {
+  if (x.c() != config_.input_channels)
+    throw std::invalid_argument("Bf16DenoiseNet: input " + x.shape_string() + " has wrong channel count");
+  if (bool(late) != bool(config_.late_channels))
+    throw std::invalid_argument(config_.late_channels ? "Bf16DenoiseNet: the late planes are missing"
+                                                      : "Bf16DenoiseNet: this network takes no late planes");
+  if (late && (late->n() != x.n() || late->c() != config_.late_channels || late->h() != x.h() || late->w() != x.w()))
+    throw std::invalid_argument("Bf16DenoiseNet: late planes " + late->shape_string() + " do not fit the input " +
+                                x.shape_string());
+  const size_t count = layers_.size();
+  // Layer i writes fp32 when it is fp32, when the next layer is, and for the network's output.
+  auto writes_floats = [&](size_t i) { return layers_[i].fp32 || i + 1 == count || layers_[i + 1].fp32; };
+  Activation a;
+  a.n = x.n();
+  a.h = x.h();
+  a.w = x.w();
+  a.input = &x;
+  Buffer buffers[2];  // paired layer outputs, alternately
+  int turn = 0;
+  // A layer's output over whole images: an fp32 tensor, or pairs in the buffer its input is not in.
+  auto output = [&](size_t i, int h, int w) {
+    Activation out;
+    out.n = a.n;
+    out.h = h;
+    out.w = w;
+    const int channels = layers_[i].config.out_channels;
+    if (writes_floats(i)) {
+      out.floats = Tensor::uninitialized(a.n, channels, h, w);
+    } else {
+      out.pairs = Paired{a.n, channels, h, w, w, nullptr};
+      out.pairs.words = buffers[turn].get(out.pairs.size());
+      turn ^= 1;
+    }
+    return out;
+  };
+  for (size_t i = 0; i < count;) {
+    const Conv2dConfig& c = layers_[i].config;
+    if (c.kernel == 1) {
+      // Layers i..j-1: a run of 1x1 layers, fused per run of pixels through per-thread buffers.
+      size_t j = i;
+      int widest = 0;
+      while (j < count && layers_[j].config.kernel == 1) widest = std::max(widest, layers_[j++].config.out_channels);
+      const bool joins_late = late && i == 0;  // layer 1's output is joined to the late planes
+      if (joins_late) widest = std::max(widest, config_.first_width + config_.late_channels);
+      const size_t plane = size_t(a.h) * a.w;
+      Activation next = output(j - 1, a.h, a.w);
+      constexpr size_t kRun = 1024;
+      const size_t runs = (plane + kRun - 1) / kRun;
+      parallel_for(size_t(a.n) * runs, [&](size_t task) {
+        const int b = int(task / runs);
+        const size_t p0 = (task % runs) * kRun;
+        const int len = int(std::min(kRun, plane - p0));
+        thread_local std::vector<uint32_t> scratch[2];  // room for fp32 or pairs
+        for (auto& buf : scratch)
+          if (buf.size() < size_t(widest) * kRun) buf.resize(size_t(widest) * kRun);
+        Planes in;
+        if (a.is_floats())
+          in = {a.tensor().plane(b, 0) + p0, nullptr, plane};
+        else
+          in = {nullptr, a.pairs.pair(b, 0) + p0, plane};
+        for (size_t l = i; l < j; ++l) {
+          const Layer& layer = layers_[l];
+          const bool to_floats = writes_floats(l);
+          float* out_floats = nullptr;
+          uint32_t* out_pairs = nullptr;
+          size_t out_plane = kRun;
+          uint32_t* buffer = scratch[(l - i) % 2].data();
+          if (l + 1 < j) {
+            if (to_floats)
+              out_floats = reinterpret_cast<float*>(buffer);
+            else
+              out_pairs = buffer;
+          } else if (to_floats) {
+            out_floats = next.floats.plane(b, 0) + p0;
+            out_plane = plane;
+          } else {
+            out_pairs = next.pairs.pair(b, 0) + p0;
+            out_plane = plane;
+          }
+          if (layer.fp32 && !in.floats) throw std::logic_error("Bf16DenoiseNet: an fp32 layer after a bf16 output");
+          pointwise(layer.config, layer.packed, layer.packed_fp32, layer.bias, in, out_floats, out_pairs, out_plane,
+                    len);
+          if (joins_late && l == 0) {  // the late planes follow layer 1's output channels
+            if (to_floats) {
+              for (int k = 0; k < config_.late_channels; ++k)
+                std::copy_n(late->plane(b, k) + p0, len, out_floats + size_t(config_.first_width + k) * kRun);
+            } else {  // in pairs: layer 1's width is even (supports())
+              const int first = kernel::channel_pairs(config_.first_width);
+              for (int p = 0; p < kernel::channel_pairs(config_.late_channels); ++p) {
+                const float* lo = late->plane(b, 2 * p) + p0;
+                const float* hi = 2 * p + 1 < config_.late_channels ? late->plane(b, 2 * p + 1) + p0 : nullptr;
+                uint32_t* d = out_pairs + size_t(first + p) * kRun;
+                for (int k = 0; k < len; ++k)
+                  d[k] = kernel::to_bf16(lo[k]) | (hi ? uint32_t(kernel::to_bf16(hi[k])) << 16 : 0u);
+              }
+            }
+          }
+          if (to_floats)
+            in = {out_floats, nullptr, out_plane};
+          else
+            in = {nullptr, out_pairs, out_plane};
+        }
+      });
+      a = std::move(next);
+      i = j;
+      continue;
+    }
+    // A k x k layer (bf16) on paired planes ("same" inputs copied into a zero border first).
+    if (a.is_floats()) throw std::logic_error("Bf16DenoiseNet: a k x k layer after an fp32 output");
+    const int span = c.dilation * (c.kernel - 1) + 1;
+    Paired padded;
+    std::vector<uint32_t> padded_words;  // zero: the border
+    const Paired* in = &a.pairs;
+    int ho = in->h - span + 1, wo = in->w - span + 1;
+    if (c.padding == Padding::Same && span > 1) {
+      ho = in->h;
+      wo = in->w;
+      const int top = (span - 1) / 2, left = (span - 1) / 2;
+      padded = Paired{in->n, in->channels, ho + span - 1, wo + span - 1, (wo + span - 1 + 15) / 16 * 16, nullptr};
+      padded_words.resize(padded.size());
+      padded.words = padded_words.data();
+      const int pairs = kernel::channel_pairs(in->channels);
+      parallel_for(size_t(in->n) * pairs, [&](size_t t) {
+        const int b = int(t / pairs), p = int(t % pairs);
+        const uint32_t* s = in->pair(b, p);
+        uint32_t* d = padded.pair(b, p);
+        for (int y = 0; y < in->h; ++y)
+          std::copy(s + size_t(y) * in->pitch, s + size_t(y) * in->pitch + in->w, d + size_t(y + top) * padded.pitch + left);
+      });
+      in = &padded;
+    }
+    if (ho <= 0 || wo <= 0)
+      throw std::invalid_argument("Bf16DenoiseNet: input " + x.shape_string() + " is smaller than the receptive field");
+    std::vector<int> taps(size_t(c.kernel) * c.kernel);
+    for (int ky = 0; ky < c.kernel; ++ky)
+      for (int kx = 0; kx < c.kernel; ++kx) taps[ky * c.kernel + kx] = ky * c.dilation * in->pitch + kx * c.dilation;
+    Activation next = output(i, ho, wo);
+    kernel::DirectConvBf16 dc = conv_of(c, layers_[i].packed, layers_[i].bias);
+    dc.in_plane = in->plane();
+    dc.in_row = size_t(in->pitch);
+    dc.taps = taps.data();
+    dc.tap_count = int(taps.size());
+    dc.out_plane = size_t(ho) * wo;
+    dc.out_row = size_t(wo);
+    dc.width = wo;
+    dc.row_step = c.dilation;
+    // Bands of rows as Conv2d's (the result does not depend on them).
+    const int band = std::min(ho, std::max(16, 4 * c.dilation));
+    const int bands = (ho + band - 1) / band;
+    parallel_for(size_t(in->n) * bands, [&](size_t task) {
+      const int b = int(task / bands), r0 = int(task % bands) * band, r1 = std::min(ho, r0 + band);
+      kernel::DirectConvBf16 local = dc;
+      local.pairs = in->pair(b, 0);
+      if (next.floats.size())
+        local.out_floats = next.floats.plane(b, 0);
+      else
+        local.out_pairs = next.pairs.pair(b, 0);
+      kernel::direct_conv_rows_bf16(local, r0, r1);
+    });
+    a = std::move(next);
+    ++i;
+  }
+  return std::move(a.floats);
+}
+
+}  // namespace st
