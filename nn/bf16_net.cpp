@@ -13,15 +13,25 @@ namespace st {
 
 namespace {
 
-// Activations between layers: a view of B images of paired bf16 planes (conv_kernel_bf16.h)
-// with rows of `pitch` words (>= w: a padded input's rows start on a cache line).
-struct Paired {
+// An activation over whole images: B images of fp32 planes or of paired bf16 planes
+// (conv_kernel_bf16.h), `plane` elements apart, rows `pitch` elements apart (>= w: a padded
+// input's rows start on a cache line). A view: the storage is the input tensor, the output
+// tensor or a Buffer.
+struct Image {
   int n = 0, channels = 0, h = 0, w = 0, pitch = 0;
-  uint32_t* words = nullptr;
-  size_t plane() const { return size_t(h) * pitch; }
-  size_t size() const { return size_t(n) * kernel::channel_pairs(channels) * plane(); }
-  uint32_t* pair(int b, int p) const { return words + (size_t(b) * kernel::channel_pairs(channels) + p) * plane(); }
+  size_t plane = 0;
+  float* floats = nullptr;
+  uint32_t* pairs = nullptr;
+  int planes() const { return pairs ? kernel::channel_pairs(channels) : channels; }
+  size_t size() const { return size_t(n) * planes() * plane; }
+  float* float_plane(int b, int c) const { return floats + (size_t(b) * planes() + c) * plane; }
+  uint32_t* pair(int b, int p) const { return pairs + (size_t(b) * planes() + p) * plane; }
 };
+
+// Plane length for h x pitch elements: rounded up to 4 KB, plus one cache line. Planes a
+// multiple of 4 KB apart put every channel's line of a tile in the same L1 set, and the 6
+// channel blocks of a tile would re-read them from L2.
+constexpr size_t spread_plane(size_t elements) { return (elements + 1023) / 1024 * 1024 + 16; }
 
 // Words left uninitialised (every one is written before it is read), from the block cache of
 // 2 MB pages that tensors use (block_cache.h): a fresh zeroed buffer per layer would fault its
@@ -47,22 +57,11 @@ class Buffer {
   size_t size_ = 0;
 };
 
-// A layer's input or output: fp32 planes or paired bf16 planes, `plane` elements apart.
+// A layer's input or output over a run of pixels: fp32 or paired planes, `plane` elements apart.
 struct Planes {
   const float* floats = nullptr;
   const uint32_t* pairs = nullptr;
   size_t plane = 0;
-};
-
-// An activation between layers over whole images: fp32 (the input, the output, and what an
-// fp32 layer reads) or paired bf16.
-struct Activation {
-  int n = 0, h = 0, w = 0;
-  Tensor floats;        // when fp32 and owned
-  const Tensor* input = nullptr;  // the network's input
-  Paired pairs;         // when bf16
-  bool is_floats() const { return input || floats.size(); }
-  const Tensor& tensor() const { return input ? *input : floats; }
 };
 
 }  // namespace
@@ -201,28 +200,28 @@ Tensor Bf16DenoiseNet::infer(const Tensor& x, const Tensor* late) const {
   const size_t count = layers_.size();
   // Layer i writes fp32 when it is fp32, when the next layer is, and for the network's output.
   auto writes_floats = [&](size_t i) { return layers_[i].fp32 || i + 1 == count || layers_[i + 1].fp32; };
-  Activation a;
-  a.n = x.n();
-  a.h = x.h();
-  a.w = x.w();
-  a.input = &x;
-  Buffer buffers[2];  // paired layer outputs, alternately
+  Image a{x.n(), x.c(), x.h(), x.w(), x.w(), x.plane_size(), const_cast<float*>(x.data()), nullptr};  // only read
+  Tensor out;         // the network's output
+  Buffer buffers[2];  // the other layer outputs, alternately
   int turn = 0;
-  // A layer's output over whole images: an fp32 tensor, or pairs in the buffer its input is not in.
+  // Layer i's output over h x w: the output tensor, or the buffer its input is not in.
   auto output = [&](size_t i, int h, int w) {
-    Activation out;
-    out.n = a.n;
-    out.h = h;
-    out.w = w;
-    const int channels = layers_[i].config.out_channels;
-    if (writes_floats(i)) {
-      out.floats = Tensor::uninitialized(a.n, channels, h, w);
-    } else {
-      out.pairs = Paired{a.n, channels, h, w, w, nullptr};
-      out.pairs.words = buffers[turn].get(out.pairs.size());
-      turn ^= 1;
+    Image o{a.n, layers_[i].config.out_channels, h, w, w, 0, nullptr, nullptr};
+    if (i + 1 == count) {
+      out = Tensor::uninitialized(o.n, o.channels, h, w);
+      o.plane = out.plane_size();
+      o.floats = out.data();
+      return o;
     }
-    return out;
+    const bool floats = writes_floats(i);
+    o.plane = spread_plane(size_t(h) * w);
+    uint32_t* storage = buffers[turn].get(size_t(o.n) * (floats ? o.channels : kernel::channel_pairs(o.channels)) * o.plane);
+    turn ^= 1;
+    if (floats)
+      o.floats = reinterpret_cast<float*>(storage);
+    else
+      o.pairs = storage;
+    return o;
   };
   for (size_t i = 0; i < count;) {
     const Conv2dConfig& c = layers_[i].config;
@@ -233,40 +232,42 @@ Tensor Bf16DenoiseNet::infer(const Tensor& x, const Tensor* late) const {
       while (j < count && layers_[j].config.kernel == 1) widest = std::max(widest, layers_[j++].config.out_channels);
       const bool joins_late = late && i == 0;  // layer 1's output is joined to the late planes
       if (joins_late) widest = std::max(widest, config_.first_width + config_.late_channels);
-      const size_t plane = size_t(a.h) * a.w;
-      Activation next = output(j - 1, a.h, a.w);
+      const size_t pixels = size_t(a.h) * a.w;  // 1x1 runs see planes without row padding
+      if (a.pitch != a.w) throw std::logic_error("Bf16DenoiseNet: a 1x1 layer on padded rows");
+      const Image next = output(j - 1, a.h, a.w);
       constexpr size_t kRun = 1024;
-      const size_t runs = (plane + kRun - 1) / kRun;
+      constexpr size_t kPitch = spread_plane(kRun);  // the scratch planes
+      const size_t runs = (pixels + kRun - 1) / kRun;
       parallel_for(size_t(a.n) * runs, [&](size_t task) {
         const int b = int(task / runs);
         const size_t p0 = (task % runs) * kRun;
-        const int len = int(std::min(kRun, plane - p0));
+        const int len = int(std::min(kRun, pixels - p0));
         thread_local std::vector<uint32_t> scratch[2];  // room for fp32 or pairs
         for (auto& buf : scratch)
-          if (buf.size() < size_t(widest) * kRun) buf.resize(size_t(widest) * kRun);
+          if (buf.size() < size_t(widest) * kPitch) buf.resize(size_t(widest) * kPitch);
         Planes in;
-        if (a.is_floats())
-          in = {a.tensor().plane(b, 0) + p0, nullptr, plane};
+        if (a.floats)
+          in = {a.float_plane(b, 0) + p0, nullptr, a.plane};
         else
-          in = {nullptr, a.pairs.pair(b, 0) + p0, plane};
+          in = {nullptr, a.pair(b, 0) + p0, a.plane};
         for (size_t l = i; l < j; ++l) {
           const Layer& layer = layers_[l];
           const bool to_floats = writes_floats(l);
           float* out_floats = nullptr;
           uint32_t* out_pairs = nullptr;
-          size_t out_plane = kRun;
+          size_t out_plane = kPitch;
           uint32_t* buffer = scratch[(l - i) % 2].data();
           if (l + 1 < j) {
             if (to_floats)
               out_floats = reinterpret_cast<float*>(buffer);
             else
               out_pairs = buffer;
-          } else if (to_floats) {
-            out_floats = next.floats.plane(b, 0) + p0;
-            out_plane = plane;
           } else {
-            out_pairs = next.pairs.pair(b, 0) + p0;
-            out_plane = plane;
+            out_plane = next.plane;
+            if (to_floats)
+              out_floats = next.float_plane(b, 0) + p0;
+            else
+              out_pairs = next.pair(b, 0) + p0;
           }
           if (layer.fp32 && !in.floats) throw std::logic_error("Bf16DenoiseNet: an fp32 layer after a bf16 output");
           pointwise(layer.config, layer.packed, layer.packed_fp32, layer.bias, in, out_floats, out_pairs, out_plane,
@@ -274,13 +275,13 @@ Tensor Bf16DenoiseNet::infer(const Tensor& x, const Tensor* late) const {
           if (joins_late && l == 0) {  // the late planes follow layer 1's output channels
             if (to_floats) {
               for (int k = 0; k < config_.late_channels; ++k)
-                std::copy_n(late->plane(b, k) + p0, len, out_floats + size_t(config_.first_width + k) * kRun);
+                std::copy_n(late->plane(b, k) + p0, len, out_floats + size_t(config_.first_width + k) * out_plane);
             } else {  // in pairs: layer 1's width is even (supports())
               const int first = kernel::channel_pairs(config_.first_width);
               for (int p = 0; p < kernel::channel_pairs(config_.late_channels); ++p) {
                 const float* lo = late->plane(b, 2 * p) + p0;
                 const float* hi = 2 * p + 1 < config_.late_channels ? late->plane(b, 2 * p + 1) + p0 : nullptr;
-                uint32_t* d = out_pairs + size_t(first + p) * kRun;
+                uint32_t* d = out_pairs + size_t(first + p) * out_plane;
                 for (int k = 0; k < len; ++k)
                   d[k] = kernel::to_bf16(lo[k]) | (hi ? uint32_t(kernel::to_bf16(hi[k])) << 16 : 0u);
               }
@@ -292,66 +293,67 @@ Tensor Bf16DenoiseNet::infer(const Tensor& x, const Tensor* late) const {
             in = {nullptr, out_pairs, out_plane};
         }
       });
-      a = std::move(next);
+      a = next;
       i = j;
       continue;
     }
     // A k x k layer (bf16) on paired planes ("same" inputs copied into a zero border first).
-    if (a.is_floats()) throw std::logic_error("Bf16DenoiseNet: a k x k layer after an fp32 output");
+    if (!a.pairs) throw std::logic_error("Bf16DenoiseNet: a k x k layer after an fp32 output");
     const int span = c.dilation * (c.kernel - 1) + 1;
-    Paired padded;
     std::vector<uint32_t> padded_words;  // zero: the border
-    const Paired* in = &a.pairs;
-    int ho = in->h - span + 1, wo = in->w - span + 1;
+    Image in = a;
+    int ho = in.h - span + 1, wo = in.w - span + 1;
     if (c.padding == Padding::Same && span > 1) {
-      ho = in->h;
-      wo = in->w;
+      ho = in.h;
+      wo = in.w;
       const int top = (span - 1) / 2, left = (span - 1) / 2;
-      padded = Paired{in->n, in->channels, ho + span - 1, wo + span - 1, (wo + span - 1 + 15) / 16 * 16, nullptr};
-      padded_words.resize(padded.size());
-      padded.words = padded_words.data();
-      const int pairs = kernel::channel_pairs(in->channels);
-      parallel_for(size_t(in->n) * pairs, [&](size_t t) {
+      in.h = ho + span - 1;
+      in.w = wo + span - 1;
+      in.pitch = (in.w + 15) / 16 * 16;
+      in.plane = spread_plane(size_t(in.h) * in.pitch);
+      padded_words.resize(in.size());
+      in.pairs = padded_words.data();
+      const int pairs = kernel::channel_pairs(in.channels);
+      parallel_for(size_t(in.n) * pairs, [&](size_t t) {
         const int b = int(t / pairs), p = int(t % pairs);
-        const uint32_t* s = in->pair(b, p);
-        uint32_t* d = padded.pair(b, p);
-        for (int y = 0; y < in->h; ++y)
-          std::copy(s + size_t(y) * in->pitch, s + size_t(y) * in->pitch + in->w, d + size_t(y + top) * padded.pitch + left);
+        const uint32_t* s = a.pair(b, p);
+        uint32_t* d = in.pair(b, p);
+        for (int y = 0; y < a.h; ++y)
+          std::copy_n(s + size_t(y) * a.pitch, a.w, d + size_t(y + top) * in.pitch + left);
       });
-      in = &padded;
     }
     if (ho <= 0 || wo <= 0)
       throw std::invalid_argument("Bf16DenoiseNet: input " + x.shape_string() + " is smaller than the receptive field");
     std::vector<int> taps(size_t(c.kernel) * c.kernel);
     for (int ky = 0; ky < c.kernel; ++ky)
-      for (int kx = 0; kx < c.kernel; ++kx) taps[ky * c.kernel + kx] = ky * c.dilation * in->pitch + kx * c.dilation;
-    Activation next = output(i, ho, wo);
+      for (int kx = 0; kx < c.kernel; ++kx) taps[ky * c.kernel + kx] = ky * c.dilation * in.pitch + kx * c.dilation;
+    const Image next = output(i, ho, wo);
     kernel::DirectConvBf16 dc = conv_of(c, layers_[i].packed, layers_[i].bias);
-    dc.in_plane = in->plane();
-    dc.in_row = size_t(in->pitch);
+    dc.in_plane = in.plane;
+    dc.in_row = size_t(in.pitch);
     dc.taps = taps.data();
     dc.tap_count = int(taps.size());
-    dc.out_plane = size_t(ho) * wo;
-    dc.out_row = size_t(wo);
+    dc.out_plane = next.plane;
+    dc.out_row = size_t(next.pitch);
     dc.width = wo;
     dc.row_step = c.dilation;
     // Bands of rows as Conv2d's (the result does not depend on them).
     const int band = std::min(ho, std::max(16, 4 * c.dilation));
     const int bands = (ho + band - 1) / band;
-    parallel_for(size_t(in->n) * bands, [&](size_t task) {
+    parallel_for(size_t(in.n) * bands, [&](size_t task) {
       const int b = int(task / bands), r0 = int(task % bands) * band, r1 = std::min(ho, r0 + band);
       kernel::DirectConvBf16 local = dc;
-      local.pairs = in->pair(b, 0);
-      if (next.floats.size())
-        local.out_floats = next.floats.plane(b, 0);
+      local.pairs = in.pair(b, 0);
+      if (next.floats)
+        local.out_floats = next.float_plane(b, 0);
       else
-        local.out_pairs = next.pairs.pair(b, 0);
+        local.out_pairs = next.pair(b, 0);
       kernel::direct_conv_rows_bf16(local, r0, r1);
     });
-    a = std::move(next);
+    a = next;
     ++i;
   }
-  return std::move(a.floats);
+  return out;
 }
 
 }  // namespace st

@@ -113,10 +113,14 @@ void tile(const DirectConvBf16& c, const uint32_t* in, size_t in_plane, const ui
 __mmask16 lanes(int n) { return n <= 0 ? 0 : n >= 16 ? 0xFFFF : __mmask16((1u << n) - 1u); }
 
 // The tile's fp32 input planes (48 pixels from `s`) as dense pair lines, 48 words per pair.
+// The next tile's lines are prefetched: the first layer reads its input planes (one per trace
+// channel) from memory, too many streams for the hardware prefetcher to follow.
 void gather_floats(const DirectConvBf16& c, const float* s, __mmask16 m0, __mmask16 m1, __mmask16 m2, uint32_t* d) {
   const __mmask16 m[3] = {m0, m1, m2};
   for (int ci = 0; ci < c.in_channels; ci += 2, d += 48, s += 2 * c.in_plane) {
     const bool second = ci + 1 < c.in_channels;
+    for (int k = 0; k < (second ? 2 : 1); ++k)
+      for (int v = 0; v < 3; ++v) _mm_prefetch(reinterpret_cast<const char*>(s + k * c.in_plane + 48 + 16 * v), _MM_HINT_T1);
     for (int v = 0; v < 3; ++v) {
       const __m512 lo = _mm512_maskz_loadu_ps(m[v], s + 16 * v);
       const __m512 hi = second ? _mm512_maskz_loadu_ps(m[v], s + c.in_plane + 16 * v) : _mm512_setzero_ps();

@@ -74,6 +74,9 @@ namespace {
 // order as Conv2d::forward, so the result is bit-identical to the layer-by-layer path.
 std::vector<Tensor> fused_pointwise(Sequential& net, size_t first, size_t last, const Tensor& x, bool keep_all) {
   constexpr size_t kRun = 1024;
+  // Buffer planes one cache line longer than a run: 4 KB apart, every channel's line of a tile
+  // would fall in the same L1 set, and the 6 channel blocks would re-read them from L2.
+  constexpr size_t kPitch = kRun + 16;
   std::vector<const Conv2d*> convs;
   std::vector<std::vector<float>> packed;
   int widest = 0;
@@ -102,7 +105,7 @@ std::vector<Tensor> fused_pointwise(Sequential& net, size_t first, size_t last, 
     thread_local std::vector<float> buffers[2];
     if (!keep_all)
       for (auto& b : buffers)
-        if (b.size() < size_t(widest) * kRun) b.resize(size_t(widest) * kRun);
+        if (b.size() < size_t(widest) * kPitch) b.resize(size_t(widest) * kPitch);
     const float* in = x.plane(n, 0) + p0;
     size_t in_plane = plane;
     for (size_t l = 0; l < convs.size(); ++l) {
@@ -118,7 +121,7 @@ std::vector<Tensor> fused_pointwise(Sequential& net, size_t first, size_t last, 
       dc.packed = packed[l].data();
       dc.out_channels = cc.out_channels;
       dc.output = out;
-      dc.out_plane = to_tensor ? plane : len;
+      dc.out_plane = to_tensor ? plane : kPitch;
       dc.width = int(len);
       dc.bias = convs[l]->bias() ? convs[l]->bias()->value.data() : nullptr;
       dc.leaky = cc.leaky_relu;
