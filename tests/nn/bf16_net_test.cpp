@@ -9,6 +9,8 @@
 #include <cmath>
 #include <cstring>
 #include <limits>
+#include <ostream>
+#include <string>
 #include <vector>
 
 #include "nn/bf16_net.h"
@@ -79,6 +81,14 @@ struct KernelCase {
   int out_channels, in_channels, kernel, dilation, rows, width;
   bool leaky, bias, pairs_out;
 };
+
+// "48x200_k1d1_1x100_pairs": the case's shape, for test names and failure messages.
+std::string case_name(const KernelCase& k) {
+  return std::to_string(k.out_channels) + "x" + std::to_string(k.in_channels) + "_k" + std::to_string(k.kernel) + "d" +
+         std::to_string(k.dilation) + "_" + std::to_string(k.rows) + "x" + std::to_string(k.width) +
+         (k.leaky ? "_leaky" : "") + (k.bias ? "_bias" : "") + (k.pairs_out ? "_pairs" : "_floats");
+}
+void PrintTo(const KernelCase& k, std::ostream* os) { *os << case_name(k); }
 
 // The convolution on bf16 operands, summed in double; output rounded as the kernel stores it.
 std::vector<float> reference(const KernelCase& k, const std::vector<float>& in, size_t in_plane, int in_row,
@@ -174,7 +184,8 @@ INSTANTIATE_TEST_SUITE_P(Shapes, Bf16Kernel,
                                            KernelCase{13, 7, 3, 2, 4, 17, true, true, true},       // odd counts
                                            KernelCase{13, 7, 3, 2, 4, 9, true, true, false},
                                            KernelCase{5, 3, 1, 1, 1, 1, true, true, false},
-                                           KernelCase{48, 48, 3, 1, 2, 600, true, true, true}));  // prefetching rows
+                                           KernelCase{48, 48, 3, 1, 2, 600, true, true, true}),  // prefetching rows
+                         [](const ::testing::TestParamInfo<KernelCase>& info) { return case_name(info.param); });
 
 TEST(Bf16Kernel, FloatInputIsConvertedAsThePairPlanes) {
   SKIP_WITHOUT_BF16();

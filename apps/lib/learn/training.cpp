@@ -371,13 +371,18 @@ void train_denoiser(const DenoiseConfig& config, const std::string& out_dir, con
   const std::vector<Parameter*> parameters = net.parameters();
   std::vector<float> gradients;  // all parameter gradients, one buffer for one reduction
 
+  // The per-frame batch, overwritten by every step (temporal steps render their own frames).
+  Tensor input, target;
+  if (!temporal) {
+    input = Tensor(int(share.size()), shape.layout.size(), window, window);
+    target = Tensor(int(share.size()), 3, T, T);
+  }
   for (int epoch = start_epoch; epoch < config.epochs; ++epoch) {
     const auto epoch_start = Clock::now();
     const std::vector<size_t> order = epoch_order(n_train, config.seed, epoch);
     double loss_sum = 0, gan_sum = 0, discriminator_sum = 0;
     long discriminator_steps = 0;
     EpochTimes times;
-    Tensor input(int(share.size()), shape.layout.size(), window, window), target(int(share.size()), 3, T, T);
     for (int step = 0; step < steps_per_epoch; ++step) {
       const auto step_start = Clock::now();
       double step_loss = 0;
