@@ -93,6 +93,51 @@ float Texture::sample(int component, float u, float v, float lod) const {
   return a + f * (b - a);
 }
 
+void Texture::sample_lanes(int component, const float* u, const float* v, const float* lod, size_t n,
+                           float* out) const {
+  constexpr size_t kBlock = 16;
+  if (levels_.empty() || component < 0 || component > 3) {
+    std::fill(out, out + n, 0.0f);
+    return;
+  }
+  const TextureLevel& l = levels_[0];
+  const double width = l.width, height = l.height;
+  const float* texels = l.rgba.data() + component;
+  for (size_t k0 = 0; k0 < n; k0 += kBlock) {
+    const size_t m = std::min(kBlock, n - k0);
+    // A block of lanes sampling level 0 (lod <= 0 or NaN, as sample() clamps it) at |u|, |v|
+    // < 2^16, so that texel coordinates fit an int: sample_level's arithmetic, lane-parallel.
+    bool level0 = m == kBlock;
+    for (size_t k = 0; k < m; ++k)  // no early exit: one vector compare
+      level0 &= !(lod && lod[k0 + k] > 0.0f) & (std::fabs(u[k0 + k]) < 65536.0f) & (std::fabs(v[k0 + k]) < 65536.0f);
+    if (!level0) {
+      for (size_t k = k0; k < k0 + m; ++k) out[k] = sample(component, u[k], v[k], lod ? lod[k] : 0.0f);
+      continue;
+    }
+    // Texel offsets of the four corners, then the blend: two loops the compiler vectorises.
+    int i00[kBlock], i10[kBlock], i01[kBlock], i11[kBlock];
+    float fx[kBlock], fy[kBlock];
+    for (size_t k = 0; k < kBlock; ++k) {
+      const double x = double(u[k0 + k]) * width - 0.5, y = double(v[k0 + k]) * height - 0.5;
+      const double xf = std::floor(x), yf = std::floor(y);
+      fx[k] = float(x - xf);
+      fy[k] = float(y - yf);
+      const int x0 = int(xf - width * std::floor(xf / width));  // wrap(), as sample_level
+      const int y0 = int(yf - height * std::floor(yf / height));
+      const int x1 = x0 + 1 == l.width ? 0 : x0 + 1, y1 = y0 + 1 == l.height ? 0 : y0 + 1;
+      i00[k] = (y0 * l.width + x0) * 4;
+      i10[k] = (y0 * l.width + x1) * 4;
+      i01[k] = (y1 * l.width + x0) * 4;
+      i11[k] = (y1 * l.width + x1) * 4;
+    }
+    for (size_t k = 0; k < kBlock; ++k) {
+      const float a = texels[i00[k]], b = texels[i10[k]], c = texels[i01[k]], d = texels[i11[k]];
+      const float top = a + fx[k] * (b - a), bottom = c + fx[k] * (d - c);
+      out[k0 + k] = top + fy[k] * (bottom - top);
+    }
+  }
+}
+
 float Texture::fetch(int component, float x, float y, float level) const {
   // Compared as floats: NaN and values beyond int's range fail the tests too.
   if (component < 0 || component > 3 || !(level >= 0.0f && level < float(levels_.size()))) return 0.0f;
@@ -119,7 +164,10 @@ const Texture* ImageTextureSampler::bound_texture(int channel) const {
 void ImageTextureSampler::sample(int channel, int component, const float* u, const float* v, const float* lod,
                                  size_t n, float* out) const {
   const Texture* t = bound_texture(channel);
-  for (size_t k = 0; k < n; ++k) out[k] = t ? t->sample(component, u[k], v[k], lod ? lod[k] : 0.0f) : 0.0f;
+  if (t)
+    t->sample_lanes(component, u, v, lod, n, out);
+  else
+    std::fill(out, out + n, 0.0f);
 }
 
 void ImageTextureSampler::fetch(int channel, int component, const float* x, const float* y, const float* level,

@@ -54,6 +54,39 @@ TEST(Texture, MipLevelsForTextureLod) {
   EXPECT_EQ(t.sample(0, 0.25f, 0.25f, -3), 1.0f);       // clamped to level 0
 }
 
+TEST(Texture, LaneSamplingEqualsOneLookupAtATimeBitForBit) {
+  // A 37x23 texture (odd sizes, 6 levels) sampled over 1000 lanes: mostly level-0 lookups in
+  // and far outside [0, 1] (the 16-lane path), mixed with positive, negative and NaN lods,
+  // non-finite and huge coordinates (one lookup at a time); a short tail block.
+  std::vector<float> rgba(37 * 23 * 4);
+  for (size_t i = 0; i < rgba.size(); ++i) rgba[i] = float((i * 7919) % 1000) / 997.0f;
+  const Texture t(37, 23, rgba);
+  std::vector<float> u(1003), v(1003), lod(1003);
+  uint32_t state = 1;
+  auto next = [&] { return (state = state * 1664525u + 1013904223u) >> 8; };
+  for (size_t k = 0; k < u.size(); ++k) {
+    u[k] = float(int(next() % 200000) - 100000) / 3000.0f;
+    v[k] = float(int(next() % 200000) - 100000) / 7000.0f;
+    lod[k] = next() % 5 ? 0.0f : float(int(next() % 9) - 3) * 0.7f;
+  }
+  u[70] = NAN;
+  v[200] = INFINITY;
+  u[300] = 3e9f;
+  lod[400] = NAN;
+  v[500] = -1e20f;
+  u[600] = 65535.5f;
+  for (int component = 0; component < 4; ++component)
+    for (const float* lods : {static_cast<const float*>(nullptr), static_cast<const float*>(lod.data())}) {
+      std::vector<float> lanes(u.size());
+      t.sample_lanes(component, u.data(), v.data(), lods, u.size(), lanes.data());
+      for (size_t k = 0; k < u.size(); ++k) {
+        const float one = t.sample(component, u[k], v[k], lods ? lods[k] : 0.0f);
+        ASSERT_EQ(std::bit_cast<uint32_t>(lanes[k]), std::bit_cast<uint32_t>(one))
+            << "lane " << k << " component " << component << (lods ? " with lods" : "");
+      }
+    }
+}
+
 TEST(Texture, TexelFetchReadsExactTexelsAndZeroOutside) {
   const Texture t = four_texels();
   EXPECT_EQ(t.fetch(0, 0, 0, 0), 1.0f);
