@@ -223,75 +223,82 @@ Tensor Bf16DenoiseNet::infer(const Tensor& x, const Tensor* late) const {
       o.pairs = storage;
     return o;
   };
+  constexpr size_t kRun = 1024;                  // pixels per pass of a 1x1 chain
+  constexpr size_t kPitch = spread_plane(kRun);  // its scratch planes
+  // 1x1 layers [first, last) over `len` pixels (pixel p0 of image b) from `in`, through the
+  // thread's scratch planes, the last into out_floats or out_pairs (planes out_plane apart).
+  auto chain = [&](size_t first, size_t last, int b, size_t p0, Planes in, int len, float* out_floats,
+                   uint32_t* out_pairs, size_t out_plane) {
+    int widest = 0;
+    for (size_t l = first; l < last; ++l) widest = std::max(widest, layers_[l].config.out_channels);
+    const bool joins_late = late && first == 0;  // layer 1's output is joined to the late planes
+    if (joins_late) widest = std::max(widest, config_.first_width + config_.late_channels);
+    thread_local std::vector<uint32_t> scratch[2];  // room for fp32 or pairs
+    for (auto& buf : scratch)
+      if (buf.size() < size_t(widest) * kPitch) buf.resize(size_t(widest) * kPitch);
+    for (int done = 0; done < len; done += int(kRun)) {
+      const int n = std::min(int(kRun), len - done);
+      Planes from = in;
+      if (from.floats) from.floats += done; else from.pairs += done;
+      for (size_t l = first; l < last; ++l) {
+        const Layer& layer = layers_[l];
+        const bool to_floats = writes_floats(l);
+        float* of = nullptr;
+        uint32_t* op = nullptr;
+        size_t plane = kPitch;
+        uint32_t* buffer = scratch[(l - first) % 2].data();
+        if (l + 1 < last) {
+          if (to_floats)
+            of = reinterpret_cast<float*>(buffer);
+          else
+            op = buffer;
+        } else {
+          plane = out_plane;
+          if (to_floats)
+            of = out_floats + done;
+          else
+            op = out_pairs + done;
+        }
+        if (layer.fp32 && !from.floats) throw std::logic_error("Bf16DenoiseNet: an fp32 layer after a bf16 output");
+        pointwise(layer.config, layer.packed, layer.packed_fp32, layer.bias, from, of, op, plane, n);
+        if (joins_late && l == 0) {  // the late planes follow layer 1's output channels
+          const size_t q0 = p0 + size_t(done);
+          if (to_floats) {
+            for (int k = 0; k < config_.late_channels; ++k)
+              std::copy_n(late->plane(b, k) + q0, n, of + size_t(config_.first_width + k) * plane);
+          } else {  // in pairs: layer 1's width is even (supports())
+            const int pairs0 = kernel::channel_pairs(config_.first_width);
+            for (int p = 0; p < kernel::channel_pairs(config_.late_channels); ++p) {
+              const float* lo = late->plane(b, 2 * p) + q0;
+              const float* hi = 2 * p + 1 < config_.late_channels ? late->plane(b, 2 * p + 1) + q0 : nullptr;
+              uint32_t* d = op + size_t(pairs0 + p) * plane;
+              for (int k = 0; k < n; ++k)
+                d[k] = kernel::to_bf16(lo[k]) | (hi ? uint32_t(kernel::to_bf16(hi[k])) << 16 : 0u);
+            }
+          }
+        }
+        from = to_floats ? Planes{of, nullptr, plane} : Planes{nullptr, op, plane};
+      }
+    }
+  };
   for (size_t i = 0; i < count;) {
     const Conv2dConfig& c = layers_[i].config;
     if (c.kernel == 1) {
       // Layers i..j-1: a run of 1x1 layers, fused per run of pixels through per-thread buffers.
       size_t j = i;
-      int widest = 0;
-      while (j < count && layers_[j].config.kernel == 1) widest = std::max(widest, layers_[j++].config.out_channels);
-      const bool joins_late = late && i == 0;  // layer 1's output is joined to the late planes
-      if (joins_late) widest = std::max(widest, config_.first_width + config_.late_channels);
+      while (j < count && layers_[j].config.kernel == 1) ++j;
       const size_t pixels = size_t(a.h) * a.w;  // 1x1 runs see planes without row padding
       if (a.pitch != a.w) throw std::logic_error("Bf16DenoiseNet: a 1x1 layer on padded rows");
       const Image next = output(j - 1, a.h, a.w);
-      constexpr size_t kRun = 1024;
-      constexpr size_t kPitch = spread_plane(kRun);  // the scratch planes
       const size_t runs = (pixels + kRun - 1) / kRun;
       parallel_for(size_t(a.n) * runs, [&](size_t task) {
         const int b = int(task / runs);
         const size_t p0 = (task % runs) * kRun;
         const int len = int(std::min(kRun, pixels - p0));
-        thread_local std::vector<uint32_t> scratch[2];  // room for fp32 or pairs
-        for (auto& buf : scratch)
-          if (buf.size() < size_t(widest) * kPitch) buf.resize(size_t(widest) * kPitch);
-        Planes in;
-        if (a.floats)
-          in = {a.float_plane(b, 0) + p0, nullptr, a.plane};
-        else
-          in = {nullptr, a.pair(b, 0) + p0, a.plane};
-        for (size_t l = i; l < j; ++l) {
-          const Layer& layer = layers_[l];
-          const bool to_floats = writes_floats(l);
-          float* out_floats = nullptr;
-          uint32_t* out_pairs = nullptr;
-          size_t out_plane = kPitch;
-          uint32_t* buffer = scratch[(l - i) % 2].data();
-          if (l + 1 < j) {
-            if (to_floats)
-              out_floats = reinterpret_cast<float*>(buffer);
-            else
-              out_pairs = buffer;
-          } else {
-            out_plane = next.plane;
-            if (to_floats)
-              out_floats = next.float_plane(b, 0) + p0;
-            else
-              out_pairs = next.pair(b, 0) + p0;
-          }
-          if (layer.fp32 && !in.floats) throw std::logic_error("Bf16DenoiseNet: an fp32 layer after a bf16 output");
-          pointwise(layer.config, layer.packed, layer.packed_fp32, layer.bias, in, out_floats, out_pairs, out_plane,
-                    len);
-          if (joins_late && l == 0) {  // the late planes follow layer 1's output channels
-            if (to_floats) {
-              for (int k = 0; k < config_.late_channels; ++k)
-                std::copy_n(late->plane(b, k) + p0, len, out_floats + size_t(config_.first_width + k) * out_plane);
-            } else {  // in pairs: layer 1's width is even (supports())
-              const int first = kernel::channel_pairs(config_.first_width);
-              for (int p = 0; p < kernel::channel_pairs(config_.late_channels); ++p) {
-                const float* lo = late->plane(b, 2 * p) + p0;
-                const float* hi = 2 * p + 1 < config_.late_channels ? late->plane(b, 2 * p + 1) + p0 : nullptr;
-                uint32_t* d = out_pairs + size_t(first + p) * out_plane;
-                for (int k = 0; k < len; ++k)
-                  d[k] = kernel::to_bf16(lo[k]) | (hi ? uint32_t(kernel::to_bf16(hi[k])) << 16 : 0u);
-              }
-            }
-          }
-          if (to_floats)
-            in = {out_floats, nullptr, out_plane};
-          else
-            in = {nullptr, out_pairs, out_plane};
-        }
+        const Planes in = a.floats ? Planes{a.float_plane(b, 0) + p0, nullptr, a.plane}
+                                   : Planes{nullptr, a.pair(b, 0) + p0, a.plane};
+        chain(i, j, b, p0, in, len, next.floats ? next.float_plane(b, 0) + p0 : nullptr,
+              next.pairs ? next.pair(b, 0) + p0 : nullptr, next.plane);
       });
       a = next;
       i = j;
@@ -327,16 +334,47 @@ Tensor Bf16DenoiseNet::infer(const Tensor& x, const Tensor* late) const {
     std::vector<int> taps(size_t(c.kernel) * c.kernel);
     for (int ky = 0; ky < c.kernel; ++ky)
       for (int kx = 0; kx < c.kernel; ++kx) taps[ky * c.kernel + kx] = ky * c.dilation * in.pitch + kx * c.dilation;
-    const Image next = output(i, ho, wo);
     kernel::DirectConvBf16 dc = conv_of(c, layers_[i].packed, layers_[i].bias);
     dc.in_plane = in.plane;
     dc.in_row = size_t(in.pitch);
     dc.taps = taps.data();
     dc.tap_count = int(taps.size());
-    dc.out_plane = next.plane;
-    dc.out_row = size_t(next.pitch);
+    dc.out_row = size_t(wo);
     dc.width = wo;
     dc.row_step = c.dilation;
+    size_t stage = i + 1;  // the 1x1 layers after this one, if they end the network
+    while (stage < count && layers_[stage].config.kernel == 1) ++stage;
+    if (stage == count && i + 1 < count) {
+      // The last k x k layer and the output stage after it, fused per band of rows: the
+      // output stage reads each band from the thread's cache, and the band never becomes a
+      // whole-image activation (the largest, in fp32, and fresh pages in every new process).
+      constexpr int kBandRows = 8;
+      const bool floats = writes_floats(i);
+      const size_t band_plane = spread_plane(size_t(kBandRows) * wo);
+      const size_t band_words = size_t(floats ? c.out_channels : kernel::channel_pairs(c.out_channels)) * band_plane;
+      out = Tensor::uninitialized(in.n, layers_[count - 1].config.out_channels, ho, wo);
+      const int bands = (ho + kBandRows - 1) / kBandRows;
+      parallel_for(size_t(in.n) * bands, [&](size_t task) {
+        const int b = int(task / bands), r0 = int(task % bands) * kBandRows, rows = std::min(kBandRows, ho - r0);
+        thread_local std::vector<uint32_t> band;
+        if (band.size() < band_words) band.resize(band_words);
+        kernel::DirectConvBf16 local = dc;
+        local.pairs = in.pair(b, 0) + size_t(r0) * in.pitch;
+        local.out_plane = band_plane;
+        if (floats)
+          local.out_floats = reinterpret_cast<float*>(band.data());
+        else
+          local.out_pairs = band.data();
+        kernel::direct_conv_rows_bf16(local, 0, rows);
+        const Planes from = floats ? Planes{reinterpret_cast<float*>(band.data()), nullptr, band_plane}
+                                   : Planes{nullptr, band.data(), band_plane};
+        chain(i + 1, count, b, size_t(r0) * wo, from, rows * wo, out.plane(b, 0) + size_t(r0) * wo, nullptr,
+              out.plane_size());
+      });
+      break;
+    }
+    const Image next = output(i, ho, wo);
+    dc.out_plane = next.plane;
     // Bands of rows as Conv2d's (the result does not depend on them).
     const int band = std::min(ho, std::max(16, 4 * c.dilation));
     const int bands = (ho + band - 1) / band;
