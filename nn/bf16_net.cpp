@@ -100,7 +100,7 @@ Precision resolve_precision(Precision requested, const DenoiseNetConfig& config)
   return Precision::Fp32;
 }
 
-Bf16DenoiseNet::Bf16DenoiseNet(DenoiseNet& net, std::vector<int> fp32_layers) : config_(net.config()) {
+Bf16DenoiseNet::Bf16DenoiseNet(const DenoiseNet& net, std::vector<int> fp32_layers) : config_(net.config()) {
   const std::string why = unsupported_reason(config_);
   if (!why.empty()) throw std::invalid_argument("bf16 inference is not available: " + why);
   for (size_t i = 0; i < net.layers().size(); ++i) {

@@ -1,12 +1,14 @@
 // SPDX-License-Identifier: MIT
 // DenoiseNet inference in bf16 (issue 18): the weights and the activations between layers
 // rounded to bf16, every sum accumulated in fp32, on CPUs with AVX-512 BF16
-// (conv_kernel_bf16.h). The first layer reads the fp32 input as it is and the last writes fp32;
-// consecutive 1x1 layers run fused per run of pixels as in DenoiseNet::infer. Where the CPU
-// lacks BF16, callers use DenoiseNet::infer (fp32): bf16_available() says which.
+// (conv_kernel_bf16.h); chosen 1x1 layers stay fp32. The first layer reads the fp32 input as
+// it is and the last writes fp32; consecutive 1x1 layers run fused per run of pixels as in
+// DenoiseNet::infer, and the last k x k layer runs fused with the output stage per band of
+// rows. Where the CPU lacks BF16, callers use DenoiseNet::infer (fp32): resolve_precision()
+// says which.
 //
-// Not bit-identical to fp32: each activation keeps 8 significant bits. docs/ARCHITECTURE.md
-// says how far the outputs move (bench_bf16_accuracy measures it on trained models).
+// Not bit-identical to fp32: each bf16 activation keeps 8 significant bits.
+// bench_bf16_inference measures how far the outputs of trained models move.
 #pragma once
 
 #include <string>
@@ -40,8 +42,8 @@ class Bf16DenoiseNet {
   /// A bf16 copy of `net`'s weights (later changes to `net` are not seen); the 1x1 layers in
   /// `fp32_layers` keep fp32 weights, inputs and outputs. Throws std::invalid_argument with
   /// unsupported_reason() where !supports(net.config()), and for a k x k layer in fp32_layers.
-  explicit Bf16DenoiseNet(DenoiseNet& net) : Bf16DenoiseNet(net, default_fp32_layers(net)) {}
-  Bf16DenoiseNet(DenoiseNet& net, std::vector<int> fp32_layers);
+  explicit Bf16DenoiseNet(const DenoiseNet& net) : Bf16DenoiseNet(net, default_fp32_layers(net)) {}
+  Bf16DenoiseNet(const DenoiseNet& net, std::vector<int> fp32_layers);
 
   /// As DenoiseNet::infer, in bf16: x (B, N, H, W) fp32, late as there.
   Tensor infer(const Tensor& x, const Tensor* late = nullptr) const;
