@@ -4,11 +4,10 @@
 #include <cstring>
 #include <stdexcept>
 
+#include "nn/conv_kernel_paths.h"
 #include "nn/simd.h"
 
 namespace st::kernel {
-
-void direct_conv_rows_bf16_avx512(const DirectConvBf16& c, int row0, int row1);
 
 bool bf16_available() {
 #if defined(__x86_64__) || defined(__i386__)

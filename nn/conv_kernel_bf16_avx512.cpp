@@ -7,15 +7,13 @@
 #include <algorithm>
 #include <vector>
 
-#include "nn/conv_kernel_bf16.h"
+#include "nn/conv_kernel_paths.h"
 
 // After the includes: only this file's own functions are compiled for AVX-512 BF16.
 #pragma GCC push_options
 #pragma GCC target("avx512f,avx512vl,avx512bw,avx512dq,avx512bf16,fma")
 
 namespace st::kernel {
-
-void direct_conv_rows_bf16_avx512(const DirectConvBf16& c, int row0, int row1);
 
 namespace {
 

@@ -6,6 +6,7 @@
 #include <cstddef>
 
 #include "nn/conv_kernel.h"
+#include "nn/conv_kernel_bf16.h"
 
 namespace st::kernel {
 
@@ -14,6 +15,9 @@ constexpr int kPackedBlock = 8;  // output channels per block of pack_weights()
 void direct_conv_rows_avx512(const DirectConv& c, int row0, int row1);
 void weight_grad_rows_avx512(const WeightGrad& a, int row0, int row1, float* dw);
 void leaky_backward_avx512(const float* g, const float* y, float slope, size_t n, float* out);
+
+// No generic twin: without AVX-512 BF16 callers run the fp32 network (bf16_net.h).
+void direct_conv_rows_bf16_avx512(const DirectConvBf16& c, int row0, int row1);
 
 void direct_conv_rows_generic(const DirectConv& c, int row0, int row1);
 void weight_grad_rows_generic(const WeightGrad& a, int row0, int row1, float* dw);
