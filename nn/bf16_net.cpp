@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <stdexcept>
 
+#include "nn/banded_inference.h"
 #include "nn/block_cache.h"
 #include "nn/conv_kernel.h"
 #include "nn/conv_kernel_bf16.h"
@@ -188,108 +189,131 @@ void pointwise(const Conv2dConfig& c, const std::vector<uint32_t>& packed, const
 
 }  // namespace
 
-Tensor Bf16DenoiseNet::infer(const Tensor& x, const Tensor* late) const {
-  if (x.c() != config_.input_channels)
-    throw std::invalid_argument("Bf16DenoiseNet: input " + x.shape_string() + " has wrong channel count");
-  if (bool(late) != bool(config_.late_channels))
-    throw std::invalid_argument(config_.late_channels ? "Bf16DenoiseNet: the late planes are missing"
-                                                      : "Bf16DenoiseNet: this network takes no late planes");
-  if (late && (late->n() != x.n() || late->c() != config_.late_channels || late->h() != x.h() || late->w() != x.w()))
-    throw std::invalid_argument("Bf16DenoiseNet: late planes " + late->shape_string() + " do not fit the input " +
-                                x.shape_string());
-  const size_t count = layers_.size();
+// One inference's state: the buffers its layer outputs alternate between and its steps.
+class Bf16DenoiseNet::Pass {
+ public:
+  static constexpr size_t kRun = 1024;                  // pixels per pass of a 1x1 chain
+  static constexpr size_t kPitch = spread_plane(kRun);  // its scratch planes
+
+  Pass(const Bf16DenoiseNet& net, const Tensor* late) : net_(net), late_(late) {}
+
   // Layer i writes fp32 when it is fp32, when the next layer is, and for the network's output.
-  auto writes_floats = [&](size_t i) { return layers_[i].fp32 || i + 1 == count || layers_[i + 1].fp32; };
-  Image a{x.n(), x.c(), x.h(), x.w(), x.w(), x.plane_size(), const_cast<float*>(x.data()), nullptr};  // only read
-  Tensor out;         // the network's output
-  Buffer buffers[2];  // the other layer outputs, alternately
-  int turn = 0;
-  // Layer i's output over h x w: the output tensor, or the buffer its input is not in.
-  auto output = [&](size_t i, int h, int w) {
-    Image o{a.n, layers_[i].config.out_channels, h, w, w, 0, nullptr, nullptr};
-    if (i + 1 == count) {
-      out = Tensor::uninitialized(o.n, o.channels, h, w);
-      o.plane = out.plane_size();
-      o.floats = out.data();
+  bool writes_floats(size_t i) const {
+    const auto& l = net_.layers_;
+    return l[i].fp32 || i + 1 == l.size() || l[i + 1].fp32;
+  }
+  // The first layer after the leading run of 1x1 layers.
+  size_t front_end() const {
+    size_t j = 0;
+    while (j < net_.layers_.size() && net_.layers_[j].config.kernel == 1) ++j;
+    return j;
+  }
+  // Layer i's output over n x h x w: the output tensor, or the buffer its input is not in.
+  Image output(size_t i, int n, int h, int w) {
+    const auto& l = net_.layers_;
+    Image o{n, l[i].config.out_channels, h, w, w, 0, nullptr, nullptr};
+    if (i + 1 == l.size()) {
+      out_ = Tensor::uninitialized(o.n, o.channels, h, w);
+      o.plane = out_.plane_size();
+      o.floats = out_.data();
       return o;
     }
     const bool floats = writes_floats(i);
     o.plane = spread_plane(size_t(h) * w);
-    uint32_t* storage = buffers[turn].get(size_t(o.n) * (floats ? o.channels : kernel::channel_pairs(o.channels)) * o.plane);
-    turn ^= 1;
+    uint32_t* storage = buffers_[turn_].get(size_t(o.n) * (floats ? o.channels : kernel::channel_pairs(o.channels)) * o.plane);
+    turn_ ^= 1;
     if (floats)
       o.floats = reinterpret_cast<float*>(storage);
     else
       o.pairs = storage;
     return o;
-  };
-  constexpr size_t kRun = 1024;                  // pixels per pass of a 1x1 chain
-  constexpr size_t kPitch = spread_plane(kRun);  // its scratch planes
+  }
   // 1x1 layers [first, last) over `len` pixels (pixel p0 of image b) from `in`, through the
   // thread's scratch planes, the last into out_floats or out_pairs (planes out_plane apart).
-  auto chain = [&](size_t first, size_t last, int b, size_t p0, Planes in, int len, float* out_floats,
-                   uint32_t* out_pairs, size_t out_plane) {
-    int widest = 0;
-    for (size_t l = first; l < last; ++l) widest = std::max(widest, layers_[l].config.out_channels);
-    const bool joins_late = late && first == 0;  // layer 1's output is joined to the late planes
-    if (joins_late) widest = std::max(widest, config_.first_width + config_.late_channels);
-    thread_local std::vector<uint32_t> scratch[2];  // room for fp32 or pairs
-    for (auto& buf : scratch)
-      if (buf.size() < size_t(widest) * kPitch) buf.resize(size_t(widest) * kPitch);
-    for (int done = 0; done < len; done += int(kRun)) {
-      const int n = std::min(int(kRun), len - done);
-      Planes from = in;
-      if (from.floats) from.floats += done; else from.pairs += done;
-      for (size_t l = first; l < last; ++l) {
-        const Layer& layer = layers_[l];
-        const bool to_floats = writes_floats(l);
-        float* of = nullptr;
-        uint32_t* op = nullptr;
-        size_t plane = kPitch;
-        uint32_t* buffer = scratch[(l - first) % 2].data();
-        if (l + 1 < last) {
-          if (to_floats)
-            of = reinterpret_cast<float*>(buffer);
-          else
-            op = buffer;
-        } else {
-          plane = out_plane;
-          if (to_floats)
-            of = out_floats + done;
-          else
-            op = out_pairs + done;
-        }
-        if (layer.fp32 && !from.floats) throw std::logic_error("Bf16DenoiseNet: an fp32 layer after a bf16 output");
-        pointwise(layer.config, layer.packed, layer.packed_fp32, layer.bias, from, of, op, plane, n);
-        if (joins_late && l == 0) {  // the late planes follow layer 1's output channels
-          const size_t q0 = p0 + size_t(done);
-          if (to_floats) {
-            for (int k = 0; k < config_.late_channels; ++k)
-              std::copy_n(late->plane(b, k) + q0, n, of + size_t(config_.first_width + k) * plane);
-          } else {  // in pairs: layer 1's width is even (supports())
-            const int pairs0 = kernel::channel_pairs(config_.first_width);
-            for (int p = 0; p < kernel::channel_pairs(config_.late_channels); ++p) {
-              const float* lo = late->plane(b, 2 * p) + q0;
-              const float* hi = 2 * p + 1 < config_.late_channels ? late->plane(b, 2 * p + 1) + q0 : nullptr;
-              uint32_t* d = op + size_t(pairs0 + p) * plane;
-              for (int k = 0; k < n; ++k)
-                d[k] = kernel::to_bf16(lo[k]) | (hi ? uint32_t(kernel::to_bf16(hi[k])) << 16 : 0u);
-            }
+  void chain(size_t first, size_t last, int b, size_t p0, Planes in, int len, float* out_floats, uint32_t* out_pairs,
+             size_t out_plane) const;
+  // Layers first.. on `a` (their input), to the network's output.
+  Tensor run(size_t first, Image a);
+
+ private:
+  const Bf16DenoiseNet& net_;
+  const Tensor* late_;
+  Buffer buffers_[2];
+  int turn_ = 0;
+  Tensor out_;
+};
+
+// 1x1 layers [first, last) over `len` pixels (pixel p0 of image b) from `in`, through the
+// thread's scratch planes, the last into out_floats or out_pairs (planes out_plane apart).
+void Bf16DenoiseNet::Pass::chain(size_t first, size_t last, int b, size_t p0, Planes in, int len, float* out_floats,
+                               uint32_t* out_pairs, size_t out_plane) const {
+  const std::vector<Layer>& layers = net_.layers_;
+  const DenoiseNetConfig& config = net_.config_;
+  int widest = 0;
+  for (size_t l = first; l < last; ++l) widest = std::max(widest, layers[l].config.out_channels);
+  const bool joins_late = late_ && first == 0;  // layer 1's output is joined to the late planes
+  if (joins_late) widest = std::max(widest, config.first_width + config.late_channels);
+  thread_local std::vector<uint32_t> scratch[2];  // room for fp32 or pairs
+  for (auto& buf : scratch)
+    if (buf.size() < size_t(widest) * kPitch) buf.resize(size_t(widest) * kPitch);
+  for (int done = 0; done < len; done += int(kRun)) {
+    const int n = std::min(int(kRun), len - done);
+    Planes from = in;
+    if (from.floats) from.floats += done; else from.pairs += done;
+    for (size_t l = first; l < last; ++l) {
+      const Layer& layer = layers[l];
+      const bool to_floats = writes_floats(l);
+      float* of = nullptr;
+      uint32_t* op = nullptr;
+      size_t plane = kPitch;
+      uint32_t* buffer = scratch[(l - first) % 2].data();
+      if (l + 1 < last) {
+        if (to_floats)
+          of = reinterpret_cast<float*>(buffer);
+        else
+          op = buffer;
+      } else {
+        plane = out_plane;
+        if (to_floats)
+          of = out_floats + done;
+        else
+          op = out_pairs + done;
+      }
+      if (layer.fp32 && !from.floats) throw std::logic_error("Bf16DenoiseNet: an fp32 layer after a bf16 output");
+      pointwise(layer.config, layer.packed, layer.packed_fp32, layer.bias, from, of, op, plane, n);
+      if (joins_late && l == 0) {  // the late planes follow layer 1's output channels
+        const size_t q0 = p0 + size_t(done);
+        if (to_floats) {
+          for (int k = 0; k < config.late_channels; ++k)
+            std::copy_n(late_->plane(b, k) + q0, n, of + size_t(config.first_width + k) * plane);
+        } else {  // in pairs: layer 1's width is even (supports())
+          const int pairs0 = kernel::channel_pairs(config.first_width);
+          for (int p = 0; p < kernel::channel_pairs(config.late_channels); ++p) {
+            const float* lo = late_->plane(b, 2 * p) + q0;
+            const float* hi = 2 * p + 1 < config.late_channels ? late_->plane(b, 2 * p + 1) + q0 : nullptr;
+            uint32_t* d = op + size_t(pairs0 + p) * plane;
+            for (int k = 0; k < n; ++k)
+              d[k] = kernel::to_bf16(lo[k]) | (hi ? uint32_t(kernel::to_bf16(hi[k])) << 16 : 0u);
           }
         }
-        from = to_floats ? Planes{of, nullptr, plane} : Planes{nullptr, op, plane};
       }
+      from = to_floats ? Planes{of, nullptr, plane} : Planes{nullptr, op, plane};
     }
-  };
-  for (size_t i = 0; i < count;) {
-    const Conv2dConfig& c = layers_[i].config;
+  }
+}
+
+Tensor Bf16DenoiseNet::Pass::run(size_t first, Image a) {
+  const std::vector<Layer>& layers = net_.layers_;
+  const size_t count = layers.size();
+  for (size_t i = first; i < count;) {
+    const Conv2dConfig& c = layers[i].config;
     if (c.kernel == 1) {
       // Layers i..j-1: a run of 1x1 layers, fused per run of pixels through per-thread buffers.
       size_t j = i;
-      while (j < count && layers_[j].config.kernel == 1) ++j;
+      while (j < count && layers[j].config.kernel == 1) ++j;
       const size_t pixels = size_t(a.h) * a.w;  // 1x1 runs see planes without row padding
       if (a.pitch != a.w) throw std::logic_error("Bf16DenoiseNet: a 1x1 layer on padded rows");
-      const Image next = output(j - 1, a.h, a.w);
+      const Image next = output(j - 1, a.n, a.h, a.w);
       const size_t runs = (pixels + kRun - 1) / kRun;
       parallel_for(size_t(a.n) * runs, [&](size_t task) {
         const int b = int(task / runs);
@@ -330,11 +354,11 @@ Tensor Bf16DenoiseNet::infer(const Tensor& x, const Tensor* late) const {
       });
     }
     if (ho <= 0 || wo <= 0)
-      throw std::invalid_argument("Bf16DenoiseNet: input " + x.shape_string() + " is smaller than the receptive field");
+      throw std::invalid_argument("Bf16DenoiseNet: an activation of " + std::to_string(a.h) + "x" + std::to_string(a.w) + " is smaller than the receptive field");
     std::vector<int> taps(size_t(c.kernel) * c.kernel);
     for (int ky = 0; ky < c.kernel; ++ky)
       for (int kx = 0; kx < c.kernel; ++kx) taps[ky * c.kernel + kx] = ky * c.dilation * in.pitch + kx * c.dilation;
-    kernel::DirectConvBf16 dc = conv_of(c, layers_[i].packed, layers_[i].bias);
+    kernel::DirectConvBf16 dc = conv_of(c, layers[i].packed, layers[i].bias);
     dc.in_plane = in.plane;
     dc.in_row = size_t(in.pitch);
     dc.taps = taps.data();
@@ -343,7 +367,7 @@ Tensor Bf16DenoiseNet::infer(const Tensor& x, const Tensor* late) const {
     dc.width = wo;
     dc.row_step = c.dilation;
     size_t stage = i + 1;  // the 1x1 layers after this one, if they end the network
-    while (stage < count && layers_[stage].config.kernel == 1) ++stage;
+    while (stage < count && layers[stage].config.kernel == 1) ++stage;
     if (stage == count && i + 1 < count) {
       // The last k x k layer and the output stage after it, fused per band of rows: the
       // output stage reads each band from the thread's cache, and the band never becomes a
@@ -352,7 +376,7 @@ Tensor Bf16DenoiseNet::infer(const Tensor& x, const Tensor* late) const {
       const bool floats = writes_floats(i);
       const size_t band_plane = spread_plane(size_t(kBandRows) * wo);
       const size_t band_words = size_t(floats ? c.out_channels : kernel::channel_pairs(c.out_channels)) * band_plane;
-      out = Tensor::uninitialized(in.n, layers_[count - 1].config.out_channels, ho, wo);
+      out_ = Tensor::uninitialized(in.n, layers[count - 1].config.out_channels, ho, wo);
       const int bands = (ho + kBandRows - 1) / kBandRows;
       parallel_for(size_t(in.n) * bands, [&](size_t task) {
         const int b = int(task / bands), r0 = int(task % bands) * kBandRows, rows = std::min(kBandRows, ho - r0);
@@ -368,12 +392,12 @@ Tensor Bf16DenoiseNet::infer(const Tensor& x, const Tensor* late) const {
         kernel::direct_conv_rows_bf16(local, 0, rows);
         const Planes from = floats ? Planes{reinterpret_cast<float*>(band.data()), nullptr, band_plane}
                                    : Planes{nullptr, band.data(), band_plane};
-        chain(i + 1, count, b, size_t(r0) * wo, from, rows * wo, out.plane(b, 0) + size_t(r0) * wo, nullptr,
-              out.plane_size());
+        chain(i + 1, count, b, size_t(r0) * wo, from, rows * wo, out_.plane(b, 0) + size_t(r0) * wo, nullptr,
+              out_.plane_size());
       });
       break;
     }
-    const Image next = output(i, ho, wo);
+    const Image next = output(i, in.n, ho, wo);
     dc.out_plane = next.plane;
     // Bands of rows as Conv2d's (the result does not depend on them).
     const int band = std::min(ho, std::max(16, 4 * c.dilation));
@@ -391,7 +415,71 @@ Tensor Bf16DenoiseNet::infer(const Tensor& x, const Tensor* late) const {
     a = next;
     ++i;
   }
-  return out;
+  return std::move(out_);
+}
+
+Tensor Bf16DenoiseNet::infer(const Tensor& x, const Tensor* late) const {
+  check_input(x.n(), x.c(), x.h(), x.w(), late);
+  Pass pass(*this, late);
+  return pass.run(0, Image{x.n(), x.c(), x.h(), x.w(), x.w(), x.plane_size(), const_cast<float*>(x.data()), nullptr});
+}
+
+void Bf16DenoiseNet::check_input(int n, int c, int h, int w, const Tensor* late) const {
+  const std::string shape = std::to_string(n) + "x" + std::to_string(c) + "x" + std::to_string(h) + "x" + std::to_string(w);
+  if (c != config_.input_channels)
+    throw std::invalid_argument("Bf16DenoiseNet: input " + shape + " has wrong channel count");
+  if (bool(late) != bool(config_.late_channels))
+    throw std::invalid_argument(config_.late_channels ? "Bf16DenoiseNet: the late planes are missing"
+                                                      : "Bf16DenoiseNet: this network takes no late planes");
+  if (late && (late->n() != n || late->c() != config_.late_channels || late->h() != h || late->w() != w))
+    throw std::invalid_argument("Bf16DenoiseNet: late planes " + late->shape_string() + " do not fit the input " + shape);
+}
+
+namespace {
+
+class Bf16Banded final : public BandedInference {
+ public:
+  Bf16Banded(const Bf16DenoiseNet& net, int n, int channels, int height, int width, const Tensor* late)
+      : pass_(net, late),
+        channels_(channels),
+        front_end_(pass_.front_end()),
+        front_(pass_.output(front_end_ - 1, n, height, width)) {}
+
+  void add_rows(const Tensor& band, int row0) override {
+    if (band.n() != front_.n || band.c() != channels_ || band.w() != front_.w || row0 < 0 ||
+        row0 + band.h() > front_.h)
+      throw std::invalid_argument("banded inference: rows " + std::to_string(row0) + ".. of shape " +
+                                  band.shape_string() + " do not fit the input (" + std::to_string(front_.n) + ", " +
+                                  std::to_string(channels_) + ", " + std::to_string(front_.h) + ", " +
+                                  std::to_string(front_.w) + ")");
+    constexpr size_t kRun = Bf16DenoiseNet::Pass::kRun;
+    const size_t pixels = band.plane_size(), runs = (pixels + kRun - 1) / kRun;
+    parallel_for(size_t(band.n()) * runs, [&](size_t task) {
+      const int b = int(task / runs);
+      const size_t q = (task % runs) * kRun, p0 = size_t(row0) * front_.w + q;
+      const int len = int(std::min(kRun, pixels - q));
+      pass_.chain(0, front_end_, b, p0, Planes{band.plane(b, 0) + q, nullptr, band.plane_size()}, len,
+                  front_.floats ? front_.float_plane(b, 0) + p0 : nullptr,
+                  front_.pairs ? front_.pair(b, 0) + p0 : nullptr, front_.plane);
+    });
+  }
+
+  Tensor finish() override { return pass_.run(front_end_, front_); }
+
+ private:
+  Bf16DenoiseNet::Pass pass_;
+  int channels_;
+  size_t front_end_;
+  Image front_;  // the front layers' output over the whole image
+};
+
+}  // namespace
+
+std::unique_ptr<BandedInference> Bf16DenoiseNet::banded(int n, int height, int width, const Tensor* late) const {
+  check_input(n, config_.input_channels, height, width, late);
+  if (layers_.empty() || layers_[0].config.kernel != 1)
+    throw std::invalid_argument("Bf16DenoiseNet: banded inference needs a leading 1x1 layer");
+  return std::make_unique<Bf16Banded>(*this, n, config_.input_channels, height, width, late);
 }
 
 }  // namespace st

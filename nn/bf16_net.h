@@ -11,9 +11,11 @@
 // bench_bf16_inference measures how far the outputs of trained models move.
 #pragma once
 
+#include <memory>
 #include <string>
 #include <vector>
 
+#include "nn/banded_inference.h"
 #include "nn/conv2d.h"
 #include "nn/model.h"
 #include "nn/tensor.h"
@@ -47,6 +49,11 @@ class Bf16DenoiseNet {
 
   /// As DenoiseNet::infer, in bf16: x (B, N, H, W) fp32, late as there.
   Tensor infer(const Tensor& x, const Tensor* late = nullptr) const;
+  /// infer() fed by bands of input rows (banded_inference.h), for inputs (n, N, height,
+  /// width); `late` (or null) and this network must outlive the result.
+  std::unique_ptr<BandedInference> banded(int n, int height, int width, const Tensor* late = nullptr) const;
+
+  class Pass;  // one inference's buffers and steps (bf16_net.cpp)
 
  private:
   struct Layer {
@@ -56,6 +63,9 @@ class Bf16DenoiseNet {
     std::vector<float> packed_fp32;   // fp32: kernel::pack_weights
     std::vector<float> bias;          // empty without bias
   };
+  // Throws std::invalid_argument where an input of this shape (and the late planes) do not fit.
+  void check_input(int n, int c, int h, int w, const Tensor* late) const;
+
   DenoiseNetConfig config_;
   std::vector<Layer> layers_;
 };

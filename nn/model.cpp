@@ -172,13 +172,17 @@ Tensor DenoiseNet::forward(const Tensor& x, const Tensor* late) {
   return y;
 }
 
-Tensor DenoiseNet::infer(const Tensor& x, const Tensor* late) {
+Tensor DenoiseNet::infer(const Tensor& x, const Tensor* late) { return infer_back(infer_front(x, late)); }
+
+Tensor DenoiseNet::infer_front(const Tensor& x, const Tensor* late) {
   if (!config_.late_channels && late) throw std::invalid_argument("DenoiseNet " + describe() + " takes no late planes");
-  Tensor h = config_.late_channels
-                 ? std::move(fused_pointwise(net_, 1, 3, join_late(fused_pointwise(net_, 0, 0, x, false).back(), late),
-                                             false).back())
-                 : std::move(fused_pointwise(net_, 0, 3, x, false).back());  // layers 1-4
-  for (size_t i = 4; i < 9; ++i) h = net_.layer(i).forward(h, false);
+  if (!config_.late_channels) return std::move(fused_pointwise(net_, 0, 3, x, false).back());  // layers 1-4
+  return std::move(fused_pointwise(net_, 1, 3, join_late(fused_pointwise(net_, 0, 0, x, false).back(), late), false).back());
+}
+
+Tensor DenoiseNet::infer_back(const Tensor& front) {
+  Tensor h = net_.layer(4).forward(front, false);
+  for (size_t i = 5; i < 9; ++i) h = net_.layer(i).forward(h, false);
   return std::move(fused_pointwise(net_, 9, 12, h, false).back());  // layers 10-13
 }
 

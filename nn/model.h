@@ -61,6 +61,11 @@ class DenoiseNet final : public Module {
   /// Inference: no activations kept; consecutive 1x1 layers (1-4, 10-13) run fused per pixel
   /// run. Bit-identical to forward().
   Tensor infer(const Tensor& x, const Tensor* late = nullptr);
+  /// infer() in two steps: the leading 1x1 layers (1-4, one pixel at a time, so bands of
+  /// input rows may go through them apart; banded_inference.h) and layers 5-13.
+  /// infer_back(infer_front(x, late)) is infer(x, late).
+  Tensor infer_front(const Tensor& x, const Tensor* late = nullptr);
+  Tensor infer_back(const Tensor& front);
   /// After forward(): adds dL/dparams for dL/dy = grad_out (shape of forward's output). The
   /// 1x1 runs go backward in one pass per pixel run; bit-identical to layers().backward().
   /// Returns dL/dx (B, N, H, W) when want_input_grad (Taylor feature importance), else empty.
