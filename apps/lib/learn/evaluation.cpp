@@ -145,23 +145,67 @@ LoadedDenoiser::Result LoadedDenoiser::denoise(const CameraSample& view, uint64_
   Result result;
   const int W = window_.width, H = window_.height, m = config_.margin;
   const RenderRequest r = input_request(view, seed);
-  Tensor input = Tensor::uninitialized(1, shape_.layout.size(), r.height, r.width);  // every value is written
-  auto t0 = Clock::now();
-  Frame frame = render_into_input(view, seed, input);  // the trace whitened as it is stored
-  result.condition = condition(view, seed);
-  append_condition_planes(*task_, result.condition, frame);
-  result.render_seconds = seconds_since(t0);
-
-  t0 = Clock::now();
-  whiten_the_rest(frame, input);
-  result.whiten_seconds = seconds_since(t0);
-
-  t0 = Clock::now();
+  const int channels = shape_.layout.size();
   Tensor late;
   if (temporal()) late = late_planes(*older, *newer, m);
   const Tensor* late_planes_in = temporal() ? &late : nullptr;
-  const Tensor out = bf16_ ? bf16_->infer(input, late_planes_in) : net_->infer(input, late_planes_in);
-  result.network_seconds = seconds_since(t0);
+  std::vector<float> colour;  // the input's 1-spp colour, 3 planes of r.width x r.height
+  Tensor out;
+  if (banded_ && task_->conditions.empty()) {
+    // Band by band (nn/banded_inference.h): each band of rows is rendered, whitened and put
+    // through the per-pixel front layers at once, so the input of the whole image (hundreds
+    // of trace channels) is never held, nor its pages touched.
+    const int rows = std::max(8, int((size_t(32) << 20) / (sizeof(float) * size_t(channels) * size_t(r.width))));
+    const std::unique_ptr<BandedInference> run = bf16_ ? bf16_->banded(1, r.height, r.width, late_planes_in)
+                                                       : banded_inference(*net_, 1, r.height, r.width, late_planes_in);
+    result.condition = condition(view, seed);
+    result.seen.colour = Tensor::uninitialized(1, int(shape_.layout.colour_inputs.size()), r.height, r.width);
+    colour.resize(size_t(3) * r.width * r.height);
+    Tensor band;
+    Frame frame;
+    for (int y0 = 0; y0 < r.height; y0 += rows) {
+      const int h = std::min(rows, r.height - y0);
+      if (band.h() != h) band = Tensor::uninitialized(1, channels, h, r.width);  // every value is written
+      RenderRequest rb = r;
+      rb.y0 = r.y0 + y0;
+      rb.height = h;
+      auto t0 = Clock::now();
+      if (rb.trace) whiten_trace_as_stored(rb, scene_.program.trace.size(), shape_.layout, stats_, band, 0);
+      scene_.renderer->render_into(rb, frame);
+      result.render_seconds += seconds_since(t0);
+      t0 = Clock::now();
+      whiten_the_rest(frame, band);
+      result.whiten_seconds += seconds_since(t0);
+      const size_t offset = size_t(y0) * r.width, pixels = size_t(h) * r.width;
+      for (int c = 0; c < 3; ++c)
+        std::copy_n(frame.color.data() + c * pixels, pixels, colour.data() + c * size_t(r.width) * r.height + offset);
+      for (size_t k = 0; k < shape_.layout.colour_inputs.size(); ++k)
+        std::copy_n(band.plane(0, shape_.layout.colour_inputs[k]), pixels, result.seen.colour.plane(0, int(k)) + offset);
+      t0 = Clock::now();
+      run->add_rows(band, y0);
+      result.network_seconds += seconds_since(t0);
+    }
+    const auto t0 = Clock::now();
+    out = run->finish();
+    result.network_seconds += seconds_since(t0);
+  } else {
+    Tensor input = Tensor::uninitialized(1, channels, r.height, r.width);  // every value is written
+    auto t0 = Clock::now();
+    Frame frame = render_into_input(view, seed, input);  // the trace whitened as it is stored
+    result.condition = condition(view, seed);
+    append_condition_planes(*task_, result.condition, frame);
+    result.render_seconds = seconds_since(t0);
+
+    t0 = Clock::now();
+    whiten_the_rest(frame, input);
+    result.whiten_seconds = seconds_since(t0);
+
+    t0 = Clock::now();
+    out = bf16_ ? bf16_->infer(input, late_planes_in) : net_->infer(input, late_planes_in);
+    result.network_seconds = seconds_since(t0);
+    colour = std::move(frame.color);
+    result.seen.colour = channels_of(input, shape_.layout.colour_inputs);
+  }
 
   result.output.resize(size_t(3) * W * H);
   result.input_colour.resize(result.output.size());
@@ -171,9 +215,8 @@ LoadedDenoiser::Result LoadedDenoiser::denoise(const CameraSample& view, uint64_
         const size_t i = size_t(c) * W * H + size_t(y) * W + x;
         const float v = out.at(0, c, y, x);
         result.output[i] = std::isnan(v) ? 0.0f : std::clamp(v, 0.0f, 1.0f);
-        result.input_colour[i] = frame.color[size_t(c) * r.width * r.height + size_t(y + m) * r.width + x + m];
+        result.input_colour[i] = colour[size_t(c) * r.width * r.height + size_t(y + m) * r.width + x + m];
       }
-  result.seen.colour = channels_of(input, shape_.layout.colour_inputs);
   result.seen.output = Tensor::uninitialized(1, 3, H, W);
   std::copy(result.output.begin(), result.output.end(), result.seen.output.data());
   return result;

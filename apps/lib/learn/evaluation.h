@@ -15,6 +15,7 @@
 #include "apps/lib/learn/shader_setup.h"
 #include "apps/lib/learn/task.h"
 #include "apps/lib/learn/temporal.h"
+#include "nn/banded_inference.h"
 #include "nn/bf16_net.h"
 #include "nn/model.h"
 #include "runtime/whitening.h"
@@ -56,6 +57,10 @@ class LoadedDenoiser {
   const ModelShape& shape() const { return shape_; }
   // Fp32 or Bf16: what the constructor's precision resolved to.
   Precision precision() const { return bf16_ ? Precision::Bf16 : Precision::Fp32; }
+  // denoise() renders and feeds the network band by band of rows where the task has no
+  // condition planes (nn/banded_inference.h: the same output); false: the whole input at
+  // once (tests compare the two).
+  void set_banded(bool banded) { banded_ = banded; }
   // The network, for a caller that runs its own forward and backward (feature importance).
   DenoiseNet& network() const { return *net_; }
 
@@ -95,6 +100,7 @@ class LoadedDenoiser {
   WhiteningStats stats_;
   std::unique_ptr<DenoiseNet> net_;
   std::unique_ptr<Bf16DenoiseNet> bf16_;  // the network in bf16, when that is the precision
+  bool banded_ = true;
   int threads_;
 
   // The 1-spp render of window() with the margin the valid convolutions eat.
