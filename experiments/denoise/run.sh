@@ -140,14 +140,16 @@ score_model() {  # shader features seed
   for group in similar closer farther; do
     local count
     count=$(grep -o "\"test_$group\": [0-9]*" "$model/config.json" | grep -o '[0-9]*$')
-    # Equal-time supersampling is measured against ours (the trace model) only.
+    # Equal-time supersampling is measured against ours (the trace model) only. Scores are of
+    # the fp32 network on every machine: bf16 (infer's default where the CPU has it) moves
+    # test FLIP by a few percent, as much as the differences the tables compare.
     local ss=(); [[ $2 == trace ]] || ss=(--no-supersampling)
     for ((i = 0; i < count; i++)); do
       [[ -s "$model/tests/$group$i.csv" ]] && continue
       echo "== $1: scoring $2-s$3 on $group $i" >&2
       "$build/apps/infer" --model "$model" --test-set "$group" --index "$i" -o "$images/$group$i.exr" \
         --png "$images/$group$i.png" --ref-cache "$references/$1/test_references" --threads "$threads" \
-        --metrics-csv "$model/tests/$group$i.csv" "${ss[@]}" > "$images/$group$i.txt"
+        --metrics-csv "$model/tests/$group$i.csv" --precision fp32 "${ss[@]}" > "$images/$group$i.txt"
     done
   done
 }
