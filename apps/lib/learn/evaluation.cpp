@@ -137,6 +137,69 @@ Tensor LoadedDenoiser::whitened_input(const CameraSample& view, uint64_t seed) c
   return input;
 }
 
+// Band by band (nn/banded_inference.h): each band of rows is rendered, whitened and put
+// through the per-pixel front layers at once, so the input of the whole image (hundreds of
+// trace channels) is never held, nor its pages touched.
+Tensor LoadedDenoiser::network_by_bands(const CameraSample& view, uint64_t seed, const RenderRequest& r,
+                                        const Tensor* late_planes_in, Result& result, std::vector<float>& colour) const {
+  const int channels = shape_.layout.size();
+  const int rows = std::max(8, int((size_t(32) << 20) / (sizeof(float) * size_t(channels) * size_t(r.width))));
+  const std::unique_ptr<BandedInference> run = bf16_ ? bf16_->banded(1, r.height, r.width, late_planes_in)
+                                                     : banded_inference(*net_, 1, r.height, r.width, late_planes_in);
+  result.condition = condition(view, seed);
+  result.seen.colour = Tensor::uninitialized(1, int(shape_.layout.colour_inputs.size()), r.height, r.width);
+  colour.resize(size_t(3) * r.width * r.height);
+  Tensor band;
+  Frame frame;
+  for (int y0 = 0; y0 < r.height; y0 += rows) {
+    const int h = std::min(rows, r.height - y0);
+    if (band.h() != h) band = Tensor::uninitialized(1, channels, h, r.width);  // every value is written
+    RenderRequest rb = r;
+    rb.y0 = r.y0 + y0;
+    rb.height = h;
+    auto t0 = Clock::now();
+    if (rb.trace) whiten_trace_as_stored(rb, scene_.program.trace.size(), shape_.layout, stats_, band, 0);
+    scene_.renderer->render_into(rb, frame);
+    result.render_seconds += seconds_since(t0);
+    t0 = Clock::now();
+    whiten_the_rest(frame, band);
+    result.whiten_seconds += seconds_since(t0);
+    const size_t offset = size_t(y0) * r.width, pixels = size_t(h) * r.width;
+    for (int c = 0; c < 3; ++c)
+      std::copy_n(frame.color.data() + c * pixels, pixels, colour.data() + c * size_t(r.width) * r.height + offset);
+    for (size_t k = 0; k < shape_.layout.colour_inputs.size(); ++k)
+      std::copy_n(band.plane(0, shape_.layout.colour_inputs[k]), pixels, result.seen.colour.plane(0, int(k)) + offset);
+    t0 = Clock::now();
+    run->add_rows(band, y0);
+    result.network_seconds += seconds_since(t0);
+  }
+  const auto t0 = Clock::now();
+  Tensor out = run->finish();
+  result.network_seconds += seconds_since(t0);
+  return out;
+}
+
+Tensor LoadedDenoiser::network_whole(const CameraSample& view, uint64_t seed, const RenderRequest& r,
+                                     const Tensor* late_planes_in, Result& result, std::vector<float>& colour) const {
+  Tensor input = Tensor::uninitialized(1, shape_.layout.size(), r.height, r.width);  // every value is written
+  auto t0 = Clock::now();
+  Frame frame = render_into_input(view, seed, input);  // the trace whitened as it is stored
+  result.condition = condition(view, seed);
+  append_condition_planes(*task_, result.condition, frame);
+  result.render_seconds = seconds_since(t0);
+
+  t0 = Clock::now();
+  whiten_the_rest(frame, input);
+  result.whiten_seconds = seconds_since(t0);
+
+  t0 = Clock::now();
+  Tensor out = bf16_ ? bf16_->infer(input, late_planes_in) : net_->infer(input, late_planes_in);
+  result.network_seconds = seconds_since(t0);
+  colour = std::move(frame.color);
+  result.seen.colour = channels_of(input, shape_.layout.colour_inputs);
+  return out;
+}
+
 LoadedDenoiser::Result LoadedDenoiser::denoise(const CameraSample& view, uint64_t seed, const SeenFrame* older,
                                                const SeenFrame* newer) const {
   if (temporal() != (older && newer))
@@ -145,67 +208,12 @@ LoadedDenoiser::Result LoadedDenoiser::denoise(const CameraSample& view, uint64_
   Result result;
   const int W = window_.width, H = window_.height, m = config_.margin;
   const RenderRequest r = input_request(view, seed);
-  const int channels = shape_.layout.size();
   Tensor late;
   if (temporal()) late = late_planes(*older, *newer, m);
   const Tensor* late_planes_in = temporal() ? &late : nullptr;
   std::vector<float> colour;  // the input's 1-spp colour, 3 planes of r.width x r.height
-  Tensor out;
-  if (banded_ && task_->conditions.empty()) {
-    // Band by band (nn/banded_inference.h): each band of rows is rendered, whitened and put
-    // through the per-pixel front layers at once, so the input of the whole image (hundreds
-    // of trace channels) is never held, nor its pages touched.
-    const int rows = std::max(8, int((size_t(32) << 20) / (sizeof(float) * size_t(channels) * size_t(r.width))));
-    const std::unique_ptr<BandedInference> run = bf16_ ? bf16_->banded(1, r.height, r.width, late_planes_in)
-                                                       : banded_inference(*net_, 1, r.height, r.width, late_planes_in);
-    result.condition = condition(view, seed);
-    result.seen.colour = Tensor::uninitialized(1, int(shape_.layout.colour_inputs.size()), r.height, r.width);
-    colour.resize(size_t(3) * r.width * r.height);
-    Tensor band;
-    Frame frame;
-    for (int y0 = 0; y0 < r.height; y0 += rows) {
-      const int h = std::min(rows, r.height - y0);
-      if (band.h() != h) band = Tensor::uninitialized(1, channels, h, r.width);  // every value is written
-      RenderRequest rb = r;
-      rb.y0 = r.y0 + y0;
-      rb.height = h;
-      auto t0 = Clock::now();
-      if (rb.trace) whiten_trace_as_stored(rb, scene_.program.trace.size(), shape_.layout, stats_, band, 0);
-      scene_.renderer->render_into(rb, frame);
-      result.render_seconds += seconds_since(t0);
-      t0 = Clock::now();
-      whiten_the_rest(frame, band);
-      result.whiten_seconds += seconds_since(t0);
-      const size_t offset = size_t(y0) * r.width, pixels = size_t(h) * r.width;
-      for (int c = 0; c < 3; ++c)
-        std::copy_n(frame.color.data() + c * pixels, pixels, colour.data() + c * size_t(r.width) * r.height + offset);
-      for (size_t k = 0; k < shape_.layout.colour_inputs.size(); ++k)
-        std::copy_n(band.plane(0, shape_.layout.colour_inputs[k]), pixels, result.seen.colour.plane(0, int(k)) + offset);
-      t0 = Clock::now();
-      run->add_rows(band, y0);
-      result.network_seconds += seconds_since(t0);
-    }
-    const auto t0 = Clock::now();
-    out = run->finish();
-    result.network_seconds += seconds_since(t0);
-  } else {
-    Tensor input = Tensor::uninitialized(1, channels, r.height, r.width);  // every value is written
-    auto t0 = Clock::now();
-    Frame frame = render_into_input(view, seed, input);  // the trace whitened as it is stored
-    result.condition = condition(view, seed);
-    append_condition_planes(*task_, result.condition, frame);
-    result.render_seconds = seconds_since(t0);
-
-    t0 = Clock::now();
-    whiten_the_rest(frame, input);
-    result.whiten_seconds = seconds_since(t0);
-
-    t0 = Clock::now();
-    out = bf16_ ? bf16_->infer(input, late_planes_in) : net_->infer(input, late_planes_in);
-    result.network_seconds = seconds_since(t0);
-    colour = std::move(frame.color);
-    result.seen.colour = channels_of(input, shape_.layout.colour_inputs);
-  }
+  const Tensor out = banded_ && task_->conditions.empty() ? network_by_bands(view, seed, r, late_planes_in, result, colour)
+                                                          : network_whole(view, seed, r, late_planes_in, result, colour);
 
   result.output.resize(size_t(3) * W * H);
   result.input_colour.resize(result.output.size());

@@ -113,6 +113,13 @@ class LoadedDenoiser {
   // Whitens the channels of `frame` that render_into_input left (jitter, colour, aux,
   // condition) into `input`.
   void whiten_the_rest(const Frame& frame, Tensor& input) const;
+  // denoise()'s input and network, band by band of rows (set_banded) or the whole input at
+  // once: returns the network's output; adds the times, the condition and the seen colour to
+  // `result`, and sets `colour` to the input's 1-spp colour (3 planes, with the margin).
+  Tensor network_by_bands(const CameraSample& view, uint64_t seed, const RenderRequest& r, const Tensor* late,
+                          Result& result, std::vector<float>& colour) const;
+  Tensor network_whole(const CameraSample& view, uint64_t seed, const RenderRequest& r, const Tensor* late,
+                       Result& result, std::vector<float>& colour) const;
 };
 
 // The test views of `group` (similar | closer | farther) with the config's counts.
