@@ -8,9 +8,13 @@
 #include <string>
 #include <vector>
 
+#include <cstdlib>
+#include <filesystem>
+
 #include "apps/lib/learn/dataset.h"
 #include "apps/lib/learn/evaluation.h"
 #include "nn/conv_kernel_bf16.h"
+#include "runtime/exr_io.h"
 
 namespace st {
 namespace {
@@ -60,6 +64,22 @@ TEST(BandedDenoise, TemporalModelGivesTheSameBits) {
     denoiser.set_banded(false);
     expect_same(banded, denoiser.denoise(views[0], 3, &older.seen, &newer.seen));
   }
+}
+
+TEST(BandedDenoise, InferWithAndWithoutWholeInputWritesTheSameImage) {
+  const std::string infer = std::string(SHADETRACE_BINARY_DIR) + "/apps/infer";
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() / "shadetrace_banded_infer";
+  std::filesystem::create_directories(dir);
+  std::vector<Frame> frames;
+  for (const char* mode : {"", " --whole-input"}) {
+    const std::string out = (dir / (std::string(*mode ? "whole" : "bands") + ".exr")).string();
+    const std::string cmd = infer + " --model " + kRuns + "denoise/runs/quick-base/mandelbrot/trace-s1" +
+                            " --test-set similar --index 0 --threads 2 -o " + out + mode + " > /dev/null";
+    ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
+    frames.push_back(read_exr(out));
+  }
+  EXPECT_TRUE(same_bits(frames[0].color, frames[1].color));
+  std::filesystem::remove_all(dir);
 }
 
 }  // namespace

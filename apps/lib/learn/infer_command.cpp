@@ -187,6 +187,9 @@ void add_infer_options(CLI::App& app, InferOptions& o) {
                  "BF16), fp32, or auto (bf16 where the CPU has it)")
       ->check(CLI::IsMember({"auto", "fp32", "bf16"}))
       ->capture_default_str();
+  app.add_flag("--whole-input", o.whole_input,
+               "render the whole input (every trace channel of the frame) before the network runs, instead of "
+               "band by band of rows: the same output, more memory (for comparisons; bench_infer_process)");
   auto* importance = app.add_option("--importance", o.importance,
                                     "instead of denoising: score every trace channel (paper section 6.1) over the test "
                                     "images and write the scores as a ranked:FILE importance file (.txt)");
@@ -345,7 +348,9 @@ int run_infer(const InferOptions& o) {
   refuse_before_work(o);
   if (o.precision == "bf16" && !kernel::bf16_available())
     throw UsageError("--precision bf16: this CPU has no AVX-512 BF16 (use auto or fp32)");
-  const LoadedDenoiser denoiser(o.model, o.shader, o.threads, parse_precision(o.precision));
+  LoadedDenoiser loaded(o.model, o.shader, o.threads, parse_precision(o.precision));
+  loaded.set_banded(!o.whole_input);
+  const LoadedDenoiser& denoiser = loaded;
   if (denoiser.temporal()) {
     if (o.frames <= kTemporalHistory)
       throw UsageError("a temporal model denoises sequences: give --frames N with N > " +
@@ -387,6 +392,7 @@ int run_infer(const InferOptions& o) {
   nlohmann::json report{{"model", o.model},
                         {"features", features},
                         {"precision", precision},
+                        {"input", o.whole_input ? "whole" : "bands"},
                         {"render_seconds", result.render_seconds},
                         {"whiten_seconds", result.whiten_seconds},
                         {"network_seconds", result.network_seconds}};

@@ -16,6 +16,7 @@ struct InferOptions {
   int index = 0, threads = 0;
   bool no_supersampling = false;
   std::string precision = "auto";  // the network's arithmetic: auto | fp32 | bf16 (nn/bf16_net.h)
+  bool whole_input = false;        // render the whole input at once, not band by band (comparisons)
   // Feature importance instead of a denoised image (importance_command.h).
   std::string importance, importance_plot;
   int images = 0;           // test images from `index` on; 0 = the rest of the test set
