@@ -1,5 +1,6 @@
 // Band-by-band denoising (LoadedDenoiser::set_banded, nn/banded_inference.h): on committed
-// models (a per-frame and a temporal mandelbrot model of the quick preset), rendering and
+// models (per-frame and temporal mandelbrot and defocus-blur mandelbulb models of the quick
+// preset), rendering and
 // feeding the network by bands of rows gives the same output, seen colour and input colour,
 // bit for bit, as the whole input at once, in fp32 and, where the CPU has it, bf16.
 #include <gtest/gtest.h>
@@ -50,6 +51,19 @@ TEST(BandedDenoise, PerFrameModelGivesTheSameBits) {
     const auto banded = denoiser.denoise(views[0], seed);
     denoiser.set_banded(false);
     expect_same(banded, denoiser.denoise(views[0], seed));
+  }
+}
+
+TEST(BandedDenoise, BlurModelWithItsConditionPlaneGivesTheSameBits) {
+  // Defocus blur reads a blur-size plane normalised over the whole window: each band gets
+  // its slice of that plane, not one normalised over the band.
+  for (Precision precision : precisions()) {
+    LoadedDenoiser denoiser(kRuns + "denoise/runs/quick-blur/mandelbulb/trace-s1", "", 0, precision);
+    ASSERT_FALSE(denoiser.task().conditions.empty());
+    const auto views = test_views(denoiser.scene(), denoiser.config(), "similar");
+    const auto banded = denoiser.denoise(views[0], 11);
+    denoiser.set_banded(false);
+    expect_same(banded, denoiser.denoise(views[0], 11));
   }
 }
 

@@ -147,10 +147,13 @@ Tensor LoadedDenoiser::network_by_bands(const CameraSample& view, uint64_t seed,
   const std::unique_ptr<BandedInference> run = bf16_ ? bf16_->banded(1, r.height, r.width, late_planes_in)
                                                      : banded_inference(*net_, 1, r.height, r.width, late_planes_in);
   result.condition = condition(view, seed);
+  Frame conditions;  // the task's condition planes over the whole window, sliced per band
+  conditions.width = r.width;
+  conditions.height = r.height;
+  append_condition_planes(*task_, result.condition, conditions);
   result.seen.colour = Tensor::uninitialized(1, int(shape_.layout.colour_inputs.size()), r.height, r.width);
   colour.resize(size_t(3) * r.width * r.height);
   Tensor band;
-  Frame frame;
   for (int y0 = 0; y0 < r.height; y0 += rows) {
     const int h = std::min(rows, r.height - y0);
     if (band.h() != h) band = Tensor::uninitialized(1, channels, h, r.width);  // every value is written
@@ -159,12 +162,17 @@ Tensor LoadedDenoiser::network_by_bands(const CameraSample& view, uint64_t seed,
     rb.height = h;
     auto t0 = Clock::now();
     if (rb.trace) whiten_trace_as_stored(rb, scene_.program.trace.size(), shape_.layout, stats_, band, 0);
-    scene_.renderer->render_into(rb, frame);
+    Frame frame = scene_.renderer->render(rb);
     result.render_seconds += seconds_since(t0);
+    const size_t offset = size_t(y0) * r.width, pixels = size_t(h) * r.width;
+    for (size_t k = 0; k < conditions.aux_names.size(); ++k) {
+      const float* plane = conditions.plane(conditions.aux, k) + offset;
+      frame.aux.insert(frame.aux.end(), plane, plane + pixels);
+      frame.aux_names.push_back(conditions.aux_names[k]);
+    }
     t0 = Clock::now();
     whiten_the_rest(frame, band);
     result.whiten_seconds += seconds_since(t0);
-    const size_t offset = size_t(y0) * r.width, pixels = size_t(h) * r.width;
     for (int c = 0; c < 3; ++c)
       std::copy_n(frame.color.data() + c * pixels, pixels, colour.data() + c * size_t(r.width) * r.height + offset);
     for (size_t k = 0; k < shape_.layout.colour_inputs.size(); ++k)
@@ -212,8 +220,8 @@ LoadedDenoiser::Result LoadedDenoiser::denoise(const CameraSample& view, uint64_
   if (temporal()) late = late_planes(*older, *newer, m);
   const Tensor* late_planes_in = temporal() ? &late : nullptr;
   std::vector<float> colour;  // the input's 1-spp colour, 3 planes of r.width x r.height
-  const Tensor out = banded_ && task_->conditions.empty() ? network_by_bands(view, seed, r, late_planes_in, result, colour)
-                                                          : network_whole(view, seed, r, late_planes_in, result, colour);
+  const Tensor out = banded_ ? network_by_bands(view, seed, r, late_planes_in, result, colour)
+                             : network_whole(view, seed, r, late_planes_in, result, colour);
 
   result.output.resize(size_t(3) * W * H);
   result.input_colour.resize(result.output.size());

@@ -57,9 +57,8 @@ class LoadedDenoiser {
   const ModelShape& shape() const { return shape_; }
   // Fp32 or Bf16: what the constructor's precision resolved to.
   Precision precision() const { return bf16_ ? Precision::Bf16 : Precision::Fp32; }
-  // denoise() renders and feeds the network band by band of rows where the task has no
-  // condition planes (nn/banded_inference.h: the same output); false: the whole input at
-  // once (tests compare the two).
+  // denoise() renders and feeds the network band by band of rows (nn/banded_inference.h: the
+  // same output); false: the whole input at once (tests and bench_infer_process compare them).
   void set_banded(bool banded) { banded_ = banded; }
   // The network, for a caller that runs its own forward and backward (feature importance).
   DenoiseNet& network() const { return *net_; }
