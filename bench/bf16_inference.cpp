@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "apps/lib/learn/dataset.h"
+#include "apps/lib/image/metrics.h"
 #include "apps/lib/learn/evaluation.h"
 #include "apps/lib/learn/model_dir.h"
 #include "nn/conv_kernel_bf16.h"
@@ -84,14 +85,9 @@ int main(int argc, char** argv) {
         const auto a = fp32.denoise(views[size_t(v)], seed);
         const auto b = bf16.denoise(views[size_t(v)], seed);
         if (i < 0) continue;
-        double sum = 0;
-        for (size_t k = 0; k < a.output.size(); ++k) {
-          const double d = double(a.output[k]) - b.output[k];
-          sum += d * d;
-          worst = std::max(worst, std::abs(d));
-        }
-        const double mse = sum / double(a.output.size());
-        psnr.push_back(mse > 0 ? 10 * std::log10(1 / mse) : INFINITY);
+        for (size_t k = 0; k < a.output.size(); ++k) worst = std::max(worst, double(std::abs(a.output[k] - b.output[k])));
+        const int W = fp32.window().width, H = fp32.window().height;
+        psnr.push_back(st::psnr({a.output, W, H}, {b.output, W, H}));
         net32.push_back(a.network_seconds * 1e3);
         net16.push_back(b.network_seconds * 1e3);
         e2e32.push_back(a.total_seconds() * 1e3);

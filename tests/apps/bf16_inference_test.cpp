@@ -4,9 +4,9 @@
 // skipped on a CPU without AVX-512 BF16 (bench_bf16_inference measures every committed model).
 #include <gtest/gtest.h>
 
-#include <cmath>
 #include <string>
 
+#include "apps/lib/image/metrics.h"
 #include "apps/lib/learn/dataset.h"
 #include "apps/lib/learn/evaluation.h"
 #include "nn/conv_kernel_bf16.h"
@@ -16,12 +16,6 @@ namespace st {
 namespace {
 
 const std::string kModel = std::string(SHADETRACE_SOURCE_DIR) + "/experiments/denoise/runs/cpu/mandelbrot/trace-s1";
-
-double psnr(const std::vector<float>& a, const std::vector<float>& b) {
-  double sum = 0;
-  for (size_t i = 0; i < a.size(); ++i) sum += double(a[i] - b[i]) * double(a[i] - b[i]);
-  return 10 * std::log10(double(a.size()) / sum);
-}
 
 TEST(Bf16Inference, TrainedModelWithin45DbOfFp32) {
   if (!kernel::bf16_available()) GTEST_SKIP() << "no AVX-512 BF16 on this CPU";
@@ -33,7 +27,8 @@ TEST(Bf16Inference, TrainedModelWithin45DbOfFp32) {
   const uint64_t seed = derive_seed(fp32.config().data_seed, "test-input", test_view_id("similar", 1));
   const auto a = fp32.denoise(views[1], seed), b = bf16.denoise(views[1], seed);
   ASSERT_EQ(a.output.size(), b.output.size());
-  const double db = psnr(a.output, b.output);
+  const int W = fp32.window().width, H = fp32.window().height;
+  const double db = psnr({a.output, W, H}, {b.output, W, H});
   EXPECT_GE(db, 45.0);
   EXPECT_LT(db, 200.0) << "the bf16 output should differ from the fp32 one (is bf16 running?)";
 }
