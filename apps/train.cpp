@@ -1,7 +1,9 @@
-// train: fits the denoising network of one shader (apps/lib/learn/training.h), or the boids
-// corrector of a simulation program (apps/lib/sim/boids_training.h).
+// train: fits the denoising network of one shader (apps/lib/learn/training.h), or the corrector
+// of a simulation program's coarse step (boids: apps/lib/sim/boids_training.h, fluid:
+// apps/lib/sim/fluid_training.h).
 //   train --shader shaders/mandelbrot.glsl --task denoise --features trace --preset quick --out runs/m
 //   train --task boids --features trace|io --preset cpu --out runs/boids/trace-s1
+//   train --task fluid --features trace|io --preset cpu --out runs/fluid/trace-s1
 //   mpirun -np R train ...   data-parallel over R ranks (apps/lib/learn/ranks.h)
 #include <CLI/CLI.hpp>
 #include <cmath>
@@ -18,6 +20,7 @@
 #include "apps/lib/learn/shared_training.h"
 #include "apps/lib/learn/training.h"
 #include "apps/lib/sim/boids_training.h"
+#include "apps/lib/sim/fluid_training.h"
 #include "compiler/passes/subsample.h"
 
 int main(int argc, char** argv) {
@@ -46,10 +49,11 @@ int main(int argc, char** argv) {
                  "simplified variant -> the full shader, paper 5.2), blur (-> the reference after a depth-dependent "
                  "defocus blur; the blur size is an extra input channel, 5.3), sharpen (-> the reference after local "
                  "Laplacian sharpening, 5.3), simplified_sharpen (the simplified variant -> the full shader sharpened), "
-                 "boids (correct a coarse step of a flock simulation, 5.4; --shader defaults to shaders/boids.glsl)")
-      ->check(CLI::IsMember({"denoise", "simplified", "blur", "sharpen", "simplified_sharpen", "boids"}))
+                 "boids (correct a coarse step of a flock simulation, 5.4; --shader defaults to shaders/boids.glsl), "
+                 "fluid (the fine frames a coarse fluid step spans, Appendix I; --shader defaults to shaders/fluid.glsl)")
+      ->check(CLI::IsMember({"denoise", "simplified", "blur", "sharpen", "simplified_sharpen", "boids", "fluid"}))
       ->capture_default_str();
-  app.add_option("--features", features, "network input: trace (ours), rgbx or rgb; for boids trace or io")
+  app.add_option("--features", features, "network input: trace (ours), rgbx or rgb; for boids and fluid trace or io")
       ->check(CLI::IsMember({"trace", "rgbx", "rgb", "io"}));
   app.add_option("--preset", preset, "protocol (apps/lib/learn/denoise_config.h): quick (minutes), cpu (about an hour), paper")
       ->check(CLI::IsMember({"quick", "cpu", "paper"}));
@@ -123,10 +127,10 @@ int main(int argc, char** argv) {
     if (lr && !(std::isfinite(*lr) && *lr > 0)) throw st::UsageError("--lr must be a positive number");
     if (uniform_tiles && !(*uniform_tiles >= 0 && *uniform_tiles <= 1))
       throw st::UsageError("--uniform-tiles must be between 0 and 1");
-    if (task == "boids") {
-      st::BoidsConfig config = st::boids_preset(preset);
+    // A simulation task: its preset, the flags it shares with the image tasks, its training.
+    auto train_simulation = [&](auto config, auto train_task) {
       if (!shader.empty()) config.program = shader;
-      if (features != "trace" && features != "io") throw st::UsageError("boids features are trace or io");
+      if (features != "trace" && features != "io") throw st::UsageError("--task " + task + ": features are trace or io");
       config.features = features;
       if (epochs) config.epochs = epochs;
       if (batch) config.batch = batch;
@@ -138,15 +142,17 @@ int main(int argc, char** argv) {
         return 0;
       }
       if (out.empty()) throw st::UsageError("--out is required");
-      if (ranks.size() > 1) throw st::UsageError("--task boids runs in one process");
+      if (ranks.size() > 1) throw st::UsageError("--task " + task + " runs in one process");
       st::TrainRunOptions options;
       options.threads = threads;
       options.stop_after_steps = stop_after_steps;
       options.log = &std::cerr;
-      st::train_boids(config, out, options);
+      train_task(config, out, options);
       return 0;
-    }
-    if (features == "io") throw st::UsageError("--features io is the boids baseline (--task boids)");
+    };
+    if (task == "boids") return train_simulation(st::boids_preset(preset), st::train_boids);
+    if (task == "fluid") return train_simulation(st::fluid_preset(preset), st::train_fluid);
+    if (features == "io") throw st::UsageError("--features io is the simulation tasks' baseline (--task boids, fluid)");
     if (shader.empty() && shared.empty()) throw st::UsageError("--shader (or --shared) is required");
     st::DenoiseConfig config = st::preset_config(preset);
     config.shader = shared.empty() ? shader : shared[0];

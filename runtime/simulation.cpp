@@ -16,7 +16,7 @@ namespace {
 
 bool known_uniform(const std::string& n) {
   return n == "iResolution" || n == "iTime" || n == "iTimeDelta" || n == "iFrameRate" || n == "iFrame" ||
-         n == "iMouse" || n == "iChannelResolution[0]";
+         n == "iMouse" || n == "iChannelResolution[0]" || n == "iChannelResolution[1]";
 }
 
 }  // namespace
@@ -30,13 +30,15 @@ struct Simulator::Impl {
   Impl(const Program& p, int a, int threads)
       : program(p), agents(a), executor(program, ExecutorOptions{.threads = threads}) {}
 
-  double uniform_value(const InputSlot& slot, int systems, float dt) const {
+  double uniform_value(const InputSlot& slot, int systems, float dt, float time) const {
     const std::string& n = slot.name;
     const int c = slot.component;
-    if (n == "iResolution" || n == "iChannelResolution[0]") return c == 0 ? agents : c == 1 ? systems : 1.0;
+    if (n == "iResolution" || n == "iChannelResolution[0]" || n == "iChannelResolution[1]")
+      return c == 0 ? agents : c == 1 ? systems : 1.0;
     if (n == "iTimeDelta") return dt;
     if (n == "iFrameRate") return 1.0 / dt;
-    return 0.0;  // iTime, iFrame, iMouse
+    if (n == "iTime") return time;
+    return 0.0;  // iFrame, iMouse
   }
 };
 
@@ -50,7 +52,7 @@ Simulator::Simulator(const Program& program, int agents, int threads) {
       case InputKind::Uniform:
         if (!known_uniform(slot.name))
           throw std::runtime_error("a simulation program may read iResolution, iTime, iTimeDelta, iFrame, iMouse "
-                                   "and iChannelResolution[0], not '" + slot.name + "'");
+                                   "and iChannelResolution[0..1], not '" + slot.name + "'");
         break;
       case InputKind::QuadParity:
         throw std::runtime_error("a simulation program cannot take derivatives (dFdx, dFdy, fwidth): its lanes "
@@ -63,11 +65,14 @@ Simulator::Simulator(const Program& program, int agents, int threads) {
       throw std::runtime_error("fragCoord must be float-typed");
   }
   for (int channel : program.textures_used)
-    if (channel != 0)
-      throw std::runtime_error("a simulation program reads its state from iChannel0 only, not iChannel" +
+    if (channel > 1)
+      throw std::runtime_error("a simulation program reads its state from iChannel0 and iChannel1 only, not iChannel" +
                                std::to_string(channel));
   if (program.outputs.empty() || program.outputs[0].components.size() != size_t(kAgentStateSize))
     throw std::runtime_error("a simulation program writes the next state to a 4-component fragColor");
+  if (program.outputs.size() > 1 && program.outputs[1].components.size() != size_t(kAgentStateSize))
+    throw std::runtime_error("a simulation program's second output '" + program.outputs[1].name +
+                             "' (the next iChannel1 texel) must have 4 components");
   impl_ = std::make_unique<Impl>(program, agents, threads);
   impl_->output_component_count = impl_->executor.output_plane_count();
 }
@@ -98,10 +103,11 @@ std::vector<size_t> Simulator::row_channels() const {
 }
 
 int Simulator::agents() const { return impl_->agents; }
+bool Simulator::has_second_output() const { return impl_->program.outputs.size() > 1; }
 size_t Simulator::trace_length() const { return impl_->program.trace.size(); }
 
 void Simulator::step(std::span<const float> states, std::span<const float> dt, std::vector<float>& next,
-                     std::vector<float>* trace) const {
+                     std::vector<float>* trace, const StepExtras& extras) const {
   const Impl& m = *impl_;
   const size_t agents = size_t(m.agents);
   const size_t systems = dt.size();
@@ -110,14 +116,22 @@ void Simulator::step(std::span<const float> states, std::span<const float> dt, s
                                 std::to_string(systems) + " systems of " + std::to_string(agents) + " agents");
   for (float d : dt)
     if (!std::isfinite(d)) throw std::invalid_argument("Simulator::step: a step length is not finite");
+  if (!extras.channel1.empty() && extras.channel1.size() != states.size())
+    throw std::invalid_argument("Simulator::step: the iChannel1 table holds " + std::to_string(extras.channel1.size()) +
+                                " values, the state table " + std::to_string(states.size()));
+  if (extras.next_second && !has_second_output())
+    throw std::invalid_argument("Simulator::step: the program has no second output");
   const size_t lanes = systems * agents;
   const size_t channels = m.program.trace.size();
   next.resize(lanes * kAgentStateSize);
+  if (extras.next_second) extras.next_second->resize(lanes * kAgentStateSize);
   if (trace) trace->resize(channels * lanes);
   if (systems == 0) return;
 
   ImageTextureSampler textures;
   textures.set(0, Texture(int(agents), int(systems), std::vector<float>(states.begin(), states.end())));
+  if (!extras.channel1.empty())
+    textures.set(1, Texture(int(agents), int(systems), std::vector<float>(extras.channel1.begin(), extras.channel1.end())));
 
   // Systems of one step length share an executor call (iTimeDelta is a uniform).
   std::map<float, std::vector<size_t>> groups;
@@ -141,7 +155,7 @@ void Simulator::step(std::span<const float> states, std::span<const float> dt, s
       if (slot.kind == InputKind::FragCoord) {
         inputs[i] = slot.component == 0 ? frag_x.data() : frag_y.data();
       } else {
-        uniforms[i] = input_bits(m.uniform_value(slot, int(systems), step_length), slot.type);
+        uniforms[i] = input_bits(m.uniform_value(slot, int(systems), step_length, extras.time), slot.type);
         inputs[i] = &uniforms[i];
       }
     }
@@ -166,6 +180,12 @@ void Simulator::step(std::span<const float> states, std::span<const float> dt, s
       for (size_t a = 0; a < agents; ++a)
         for (int j = 0; j < kAgentStateSize; ++j)
           next[(members[g] * agents + a) * kAgentStateSize + j] = outputs[size_t(j) * count + g * agents + a];
+    if (extras.next_second)
+      for (size_t g = 0; g < members.size(); ++g)
+        for (size_t a = 0; a < agents; ++a)
+          for (int j = 0; j < kAgentStateSize; ++j)
+            (*extras.next_second)[(members[g] * agents + a) * kAgentStateSize + j] =
+                outputs[size_t(kAgentStateSize + j) * count + g * agents + a];
     if (trace && !one_group)
       for (size_t c = 0; c < channels; ++c)
         for (size_t g = 0; g < members.size(); ++g)

@@ -177,13 +177,53 @@ TEST(SimulationTest, ProgramsThatAreNoSimulationsAreRefusedWithTheReason) {
     }
   };
   refused("in vec3 rayDir;\nvoid mainImage(out vec4 c, in vec2 f) { c = vec4(rayDir, 1.0); }", "rayDir");
-  refused("void mainImage(out vec4 c, in vec2 f) { c = texelFetch(iChannel1, ivec2(f), 0); }", "iChannel1");
+  refused("void mainImage(out vec4 c, in vec2 f) { c = texelFetch(iChannel2, ivec2(f), 0); }", "iChannel2");
+  refused("out vec2 second;\nvoid mainImage(out vec4 c, in vec2 f) { c = vec4(0.0); second = f; }", "second");
   refused("void mainImage(out vec4 c, in vec2 f) { c = vec4(dFdx(f.x)); }", "derivatives");
   EXPECT_THROW(Simulator(boids_program(false), 0), std::invalid_argument);
   const Simulator simulator(boids_program(false), kBoids);
   std::vector<float> next;
   EXPECT_THROW(simulator.step(std::vector<float>(10), std::vector<float>{0.1f}, next), std::invalid_argument);
   EXPECT_THROW(simulator.step(std::vector<float>(kBoids * 4), std::vector<float>{NAN}, next), std::invalid_argument);
+  // A second output or a second table the program or the call does not have.
+  std::vector<float> second;
+  EXPECT_THROW(simulator.step(std::vector<float>(kBoids * 4), std::vector<float>{0.1f}, next, nullptr,
+                              StepExtras{{}, &second}),
+               std::invalid_argument);
+  const std::vector<float> short_table(8);
+  EXPECT_THROW(simulator.step(std::vector<float>(kBoids * 4), std::vector<float>{0.1f}, next, nullptr,
+                              StepExtras{short_table}),
+               std::invalid_argument);
+}
+
+// A grid simulation (shaders/fluid.glsl's shape): iChannel1 is a second table, the second
+// output its next values, iTime the step's start; a cell reads its neighbours with wrapping.
+TEST(SimulationTest, ASecondTableSecondOutputAndTimeReachTheProgram) {
+  const std::string source =
+      "out vec4 second;\n"
+      "void mainImage(out vec4 c, in vec2 f) {\n"
+      "  ivec2 size = ivec2(iResolution.xy);\n"
+      "  ivec2 right = (ivec2(f) + ivec2(1, 0)) % size;\n"
+      "  c = texelFetch(iChannel0, right, 0) + vec4(iTime);\n"
+      "  second = 2.0 * texelFetch(iChannel1, ivec2(f), 0) + textureLod(iChannel0, f / iResolution.xy, 0.0);\n"
+      "}\n";
+  const int width = 3, height = 2;
+  const Simulator simulator(compile_program(source, true), width);
+  ASSERT_TRUE(simulator.has_second_output());
+  std::vector<float> a(width * height * 4), b(a.size());
+  for (size_t i = 0; i < a.size(); ++i) a[i] = float(i), b[i] = float(100 + i);
+  std::vector<float> next, second, trace;
+  simulator.step(a, std::vector<float>(height, 0.1f), next, &trace, StepExtras{b, &second, 5.0f});
+  ASSERT_EQ(next.size(), a.size());
+  ASSERT_EQ(second.size(), a.size());
+  EXPECT_EQ(trace.size(), simulator.trace_length() * width * height);
+  for (int y = 0; y < height; ++y)
+    for (int x = 0; x < width; ++x)
+      for (int j = 0; j < 4; ++j) {
+        const size_t at = (size_t(y) * width + x) * 4 + j, right = (size_t(y) * width + (x + 1) % width) * 4 + j;
+        EXPECT_EQ(next[at], a[right] + 5.0f);
+        EXPECT_EQ(second[at], 2.0f * b[at] + a[at]);  // the texel centre samples the texel exactly
+      }
 }
 
 }  // namespace

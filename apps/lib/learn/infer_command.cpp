@@ -19,6 +19,7 @@
 #include "apps/lib/learn/reference_cache.h"
 #include "apps/lib/learn/temporal.h"
 #include "apps/lib/sim/boids_evaluation.h"
+#include "apps/lib/sim/fluid_evaluation.h"
 #include "apps/lib/output_paths.h"
 #include "nn/conv_kernel_bf16.h"
 #include "runtime/exr_io.h"
@@ -206,11 +207,12 @@ void add_infer_options(CLI::App& app, InferOptions& o) {
   app.add_option("--images", o.images, "with --importance: how many test images from --index on (default: all)")
       ->check(CLI::PositiveNumber)
       ->needs(importance);
-  app.add_option("--compare", o.compare, "boids: further models scored on the same test (e.g. the I/O baseline)")
+  app.add_option("--compare", o.compare, "boids, fluid: further models scored on the same test (e.g. the I/O baseline)")
       ->check(CLI::ExistingDirectory);
   app.add_option("--report", o.report,
-                 "boids: folder for the test's tables and plots (single_step.csv, rollout.csv, summary.md, "
-                 "error_by_step.png, rollout.png)");
+                 "boids, fluid: folder for the test's tables and plots (boids: single_step.csv, rollout.csv, "
+                 "summary.md, error_by_step.png, rollout.png; fluid: scores.csv, dye_mse_by_frame.csv, summary.md, "
+                 "comparison.png)");
 }
 
 namespace {
@@ -319,28 +321,39 @@ int run_sequence(const LoadedDenoiser& denoiser, const TestView& start, const In
 
 }  // namespace
 
-int run_boids_infer(const InferOptions& o) {
-  if (o.report.empty()) throw UsageError("a boids model is scored by its test: give --report DIR");
+// A simulation model (boids, fluid) is scored by its task's test, with the models compared to it.
+int run_simulation_infer(const InferOptions& o, const std::string& task) {
+  if (o.report.empty()) throw UsageError("a " + task + " model is scored by its test: give --report DIR");
   if (!o.out.empty() || !o.importance.empty() || o.frames > 0 || !o.test_set.empty())
-    throw UsageError("a boids model takes --report, --compare and --threads only");
+    throw UsageError("a " + task + " model takes --report, --compare and --threads only");
   std::vector<std::string> models{o.model};
   models.insert(models.end(), o.compare.begin(), o.compare.end());
-  const BoidsReport report = evaluate_boids(models, o.threads, &std::cerr);
-  write_boids_report(report, o.report);
-  std::printf("%s", boids_summary_markdown(report).c_str());
-  std::printf("wrote %s/{single_step.csv,rollout.csv,summary.md,error_by_step.png,rollout.png}\n", o.report.c_str());
+  if (task == "boids") {
+    const BoidsReport report = evaluate_boids(models, o.threads, &std::cerr);
+    write_boids_report(report, o.report);
+    std::printf("%s", boids_summary_markdown(report).c_str());
+    std::printf("wrote %s/{single_step.csv,rollout.csv,summary.md,error_by_step.png,rollout.png}\n", o.report.c_str());
+  } else {
+    const FluidReport report = evaluate_fluid(models, o.threads, &std::cerr);
+    write_fluid_report(report, o.report);
+    std::printf("%s", fluid_summary_markdown(report).c_str());
+    std::printf("wrote %s/{scores.csv,dye_mse_by_frame.csv,summary.md,comparison.png}\n", o.report.c_str());
+  }
   return 0;
 }
 
-bool is_boids_model(const std::string& dir) {
+// The task a model directory's config.json names ("" without one; image models before the
+// simulation tasks name none).
+std::string model_task(const std::string& dir) {
   const ModelDir d{dir};
-  if (!std::filesystem::exists(d.config())) return false;
-  return nlohmann::json::parse(read_file(d.config())).value("task", "") == "boids";
+  if (!std::filesystem::exists(d.config())) return "";
+  return nlohmann::json::parse(read_file(d.config())).value("task", "");
 }
 
 int run_infer(const InferOptions& o) {
-  if (is_boids_model(o.model)) return run_boids_infer(o);
-  if (!o.compare.empty() || !o.report.empty()) throw UsageError("--compare and --report are for boids models");
+  const std::string task = model_task(o.model);
+  if (task == "boids" || task == "fluid") return run_simulation_infer(o, task);
+  if (!o.compare.empty() || !o.report.empty()) throw UsageError("--compare and --report are for simulation models (boids, fluid)");
   if (!o.importance.empty()) {
     if (o.precision == "bf16") throw UsageError("--importance differentiates the network in fp32: drop --precision bf16");
     return run_importance(o);

@@ -26,8 +26,8 @@ struct InferOptions {
   // name frame i with "_<i>" before the extension.
   int frames = 0;
   std::string animation;    // the sequence as one animated GIF (1 spp | ours | reference with one)
-  // A boids model (train --task boids): the test of apps/lib/sim/boids_evaluation.h for it
-  // and the `compare` models, written to `report`.
+  // A simulation model (train --task boids, fluid): its task's test (apps/lib/sim/
+  // boids_evaluation.h, fluid_evaluation.h) of it and the `compare` models, written to `report`.
   std::vector<std::string> compare;
   std::string report;
 };
@@ -36,7 +36,7 @@ void add_infer_options(CLI::App& app, InferOptions& o);
 
 // Refuses what it cannot do before any work (UsageError, apps/lib/cli.h) and writes every
 // output after the work, so a failure leaves none of them. With --importance runs
-// run_importance (importance_command.h) instead, and for a boids model the boids test.
+// run_importance (importance_command.h) instead, and for a simulation model its task's test.
 // Returns the exit status.
 int run_infer(const InferOptions& o);
 

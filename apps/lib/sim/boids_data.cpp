@@ -79,13 +79,6 @@ BoidsSample draw_sample(const BoidsTrajectories& data, const StepMultipliers& mu
   return s;
 }
 
-uint64_t derive_boids_seed(uint64_t seed, uint64_t a, uint64_t b) {
-  uint64_t z = seed ^ (a * 0x9E3779B97F4A7C15ull) ^ (b * 0xC2B2AE3D27D4EB4Full);
-  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
-  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
-  return z ^ (z >> 31);
-}
-
 std::vector<int> random_boid_order(int boids, std::mt19937_64& rng) {
   std::vector<int> order(static_cast<size_t>(boids));
   std::iota(order.begin(), order.end(), 0);

@@ -8,6 +8,7 @@
 #include <random>
 #include <vector>
 
+#include "apps/lib/sim/seeds.h"
 #include "runtime/simulation.h"
 
 namespace st {
@@ -54,10 +55,6 @@ struct BoidsSample {
 // A random example of `data`: m by `multipliers`, then a flock, then a start m steps
 // before the trajectory's end.
 BoidsSample draw_sample(const BoidsTrajectories& data, const StepMultipliers& multipliers, std::mt19937_64& rng);
-
-// A seed for one use of `seed` (a split's trajectories, a step's batch): SplitMix64 of the
-// three mixed together.
-uint64_t derive_boids_seed(uint64_t seed, uint64_t a, uint64_t b = 0);
 
 // A random permutation of the boids, the same for an example's input and target.
 std::vector<int> random_boid_order(int boids, std::mt19937_64& rng);

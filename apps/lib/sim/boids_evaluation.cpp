@@ -119,7 +119,7 @@ BoidsReport evaluate_boids(const std::vector<std::string>& model_dirs, int threa
   const int rollout_span = c.rollout_steps * c.rollout_m;
   if (test.steps < c.test_m_max || test.steps < rollout_span)
     throw std::runtime_error("boids: the test trajectories are shorter than the test's steps");
-  std::mt19937_64 rng(derive_boids_seed(c.data_seed, 4));
+  std::mt19937_64 rng(derive_simulation_seed(c.data_seed, 4));
   std::vector<BoidsSample> single_starts(size_t(c.test_starts)), rollout_starts(size_t(c.rollouts));
   for (BoidsSample& s : single_starts)
     s = {std::uniform_int_distribution<int>(0, test.flocks - 1)(rng),

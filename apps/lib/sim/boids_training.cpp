@@ -11,9 +11,9 @@
 #include <nlohmann/json.hpp>
 
 #include "apps/lib/atomic_file.h"
-#include "apps/lib/image/plot.h"
 #include "apps/lib/learn/model_dir.h"
 #include "apps/lib/progress.h"
+#include "apps/lib/sim/epoch_history.h"
 #include "apps/lib/sim/boids_model.h"
 #include "nn/adam.h"
 #include "nn/checkpoint.h"
@@ -22,34 +22,6 @@
 namespace st {
 
 namespace {
-
-struct Epoch {
-  int epoch = 0;
-  double train_loss = 0, validation_loss = 0, seconds = 0;
-};
-
-std::string history_csv(const std::vector<Epoch>& history) {
-  std::ostringstream s;
-  s << "epoch,train_loss,validation_loss,seconds\n" << std::setprecision(9);
-  for (const Epoch& e : history) s << e.epoch << ',' << e.train_loss << ',' << e.validation_loss << ',' << e.seconds << '\n';
-  return s.str();
-}
-
-std::vector<Epoch> parse_history(const std::string& csv) {
-  std::vector<Epoch> history;
-  std::istringstream in(csv);
-  std::string line;
-  std::getline(in, line);
-  while (std::getline(in, line)) {
-    Epoch e;
-    char c1, c2, c3;
-    std::istringstream row(line);
-    if (!(row >> e.epoch >> c1 >> e.train_loss >> c2 >> e.validation_loss >> c3 >> e.seconds))
-      throw std::runtime_error("corrupt loss history in the checkpoint");
-    history.push_back(e);
-  }
-  return history;
-}
 
 // A batch of examples: input states and targets, flock after flock, and their multipliers.
 struct Batch {
@@ -120,12 +92,12 @@ BoidsTrajectories boids_trajectories(const BoidsConfig& c, const Simulator& simu
                                      std::ostream* log) {
   switch (split) {
     case BoidsSplit::Train:
-      return simulate_fine_trajectories(simulator, c.train_flocks, c.train_steps, derive_boids_seed(c.data_seed, 1), log);
+      return simulate_fine_trajectories(simulator, c.train_flocks, c.train_steps, derive_simulation_seed(c.data_seed, 1), log);
     case BoidsSplit::Validation:
       return simulate_fine_trajectories(simulator, c.validation_flocks, c.validation_steps,
-                                        derive_boids_seed(c.data_seed, 2), log);
+                                        derive_simulation_seed(c.data_seed, 2), log);
     case BoidsSplit::Test:
-      return simulate_fine_trajectories(simulator, c.test_flocks, c.test_steps, derive_boids_seed(c.data_seed, 3), log);
+      return simulate_fine_trajectories(simulator, c.test_flocks, c.test_steps, derive_simulation_seed(c.data_seed, 3), log);
   }
   throw std::logic_error("unknown boids split");
 }
@@ -147,7 +119,7 @@ void train_boids(const BoidsConfig& config, const std::string& out_dir, const Tr
   // A finished run whose last.ckpt was removed (experiments/boids/run.sh keeps best.ckpt
   // only) is not trained again from the start.
   if (!std::filesystem::exists(dir.last()) && std::filesystem::exists(dir.best()) &&
-      std::filesystem::exists(dir.log()) && int(parse_history(read_file(dir.log())).size()) >= config.epochs) {
+      std::filesystem::exists(dir.log()) && int(parse_epoch_history(read_file(dir.log())).size()) >= config.epochs) {
     if (log) *log << out_dir << ": already trained (" << config.epochs << " epochs)\n";
     return;
   }
@@ -160,7 +132,7 @@ void train_boids(const BoidsConfig& config, const std::string& out_dir, const Tr
   if (std::filesystem::exists(dir.whitening())) {
     model.set_whitening(WhiteningStats::load(dir.whitening()));
   } else {
-    std::mt19937_64 rng(derive_boids_seed(config.seed, 0x5717));
+    std::mt19937_64 rng(derive_simulation_seed(config.seed, 0x5717));
     WhiteningStats stats = model.compute_whitening(train, rng);
     stats.save(dir.whitening());
     model.set_whitening(std::move(stats));
@@ -170,12 +142,12 @@ void train_boids(const BoidsConfig& config, const std::string& out_dir, const Tr
   AdamOptions adam_options;
   adam_options.learning_rate = config.learning_rate;
   Adam adam(net.parameters(), adam_options);
-  std::vector<Epoch> history;
+  std::vector<EpochRecord> history;
   double best = INFINITY;
   if (std::filesystem::exists(dir.last())) {
     const CheckpointMetadata meta = load_checkpoint(dir.last(), net, &adam);
-    history = parse_history(meta.at("history"));
-    for (const Epoch& e : history) best = std::min(best, e.validation_loss);
+    history = parse_epoch_history(meta.at("history"));
+    for (const EpochRecord& e : history) best = std::min(best, e.validation_loss);
     if (log) *log << "resuming after epoch " << history.size() << "\n";
   }
 
@@ -184,7 +156,7 @@ void train_boids(const BoidsConfig& config, const std::string& out_dir, const Tr
     double train_sum = 0;
     for (int s = 0; s < config.steps_per_epoch; ++s) {
       const int64_t step = int64_t(epoch) * config.steps_per_epoch + s;
-      std::mt19937_64 rng(derive_boids_seed(config.seed, 0xB01D5, uint64_t(step)));
+      std::mt19937_64 rng(derive_simulation_seed(config.seed, 0xB01D5, uint64_t(step)));
       const Batch b = random_batch(config, train, multipliers, rng);
       const Tensor prediction = net.forward(model.coarse_step(b.states, b.m).input, true);
       const LossResult loss = l2_loss(prediction, model.normalise(b.targets, config.batch));
@@ -204,16 +176,11 @@ void train_boids(const BoidsConfig& config, const std::string& out_dir, const Tr
     const bool improved = val < best;
     best = std::min(best, val);
     const CheckpointMetadata meta = {{"task", "boids"}, {"features", config.features},
-                                     {"epoch", std::to_string(epoch + 1)}, {"history", history_csv(history)}};
+                                     {"epoch", std::to_string(epoch + 1)}, {"history", epoch_history_csv(history)}};
     if (improved) save_checkpoint(dir.best(), net, nullptr, meta);
     save_checkpoint(dir.last(), net, &adam, meta);
-    write_file_atomic(dir.log(), history_csv(history));
-    LossCurves curves;
-    for (const Epoch& e : history) {
-      curves.train.push_back(e.train_loss);
-      curves.validation.push_back(e.validation_loss);
-    }
-    save_loss_plot(dir.loss_plot(), curves);
+    write_file_atomic(dir.log(), epoch_history_csv(history));
+    save_epoch_history_plot(dir.loss_plot(), history);
     if (log) {
       std::ostringstream line;
       line << "epoch " << epoch + 1 << "/" << config.epochs << ": train " << history.back().train_loss << ", validation "
