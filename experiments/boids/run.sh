@@ -13,55 +13,8 @@
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 
-preset=cpu seeds=1 build=build threads=0
-while (($#)); do
-  case $1 in
-    --preset) preset=$2; shift 2 ;;
-    --seeds) seeds=$2; shift 2 ;;
-    --build) build=$2; shift 2 ;;
-    --threads) threads=$2; shift 2 ;;
-    *) echo "run.sh: unknown option $1" >&2; exit 2 ;;
-  esac
-done
-for tool in train infer; do
-  [[ -x "$build/apps/$tool" ]] || { echo "run.sh: $build/apps/$tool is not built (bash scripts/setup.sh)" >&2; exit 1; }
-done
-runs=experiments/boids/runs/$preset
-report=experiments/boids/report/$preset
-logs=out/boids/$preset
-mkdir -p "$runs" "$logs"
-
-finished() {  # model directory
-  [[ -f "$1/config.json" && -f "$1/log.csv" ]] || return 1
-  local planned done_epochs
-  planned=$(grep -o '"epochs": [0-9]*' "$1/config.json" | grep -o '[0-9]*$')
-  done_epochs=$(($(grep -c . "$1/log.csv") - 1))
-  ((done_epochs >= planned))
-}
-
-models=()
-for seed in $seeds; do
-  for features in trace io; do
-    model=$runs/$features-s$seed
-    models+=("$model")
-    if finished "$model"; then
-      rm -f "$model/last.ckpt"
-      continue
-    fi
-    echo "== boids: training $features (seed $seed), log $logs/$features-s$seed.log" >&2
-    "$build/apps/train" --task boids --features "$features" --preset "$preset" --seed "$seed" --out "$model" \
-      --threads "$threads" 2> "$logs/$features-s$seed.log" ||
-      { echo "run.sh: training $model failed, see $logs/$features-s$seed.log" >&2; tail -3 "$logs/$features-s$seed.log" >&2; exit 1; }
-    tail -1 "$logs/$features-s$seed.log" >&2
-    rm -f "$model/last.ckpt"  # finished: best.ckpt is what is scored, and the log says it is done
-  done
-done
-
-echo "== boids: scoring ${models[*]}" >&2
-compare=()
-for m in "${models[@]:1}"; do compare+=(--compare "$m"); done
-"$build/apps/infer" --model "${models[0]}" "${compare[@]}" --report "$report" --threads "$threads" \
-  > "$logs/report.md" 2> "$logs/report.log"
+. experiments/lib/simulation_runs.sh
+simulation_runs boids "$@"
 
 {
   echo "# Boids results"

@@ -1,22 +1,14 @@
 #include "apps/lib/sim/boids_training.h"
 
-#include <chrono>
 #include <cmath>
-#include <cstdlib>
 #include <filesystem>
-#include <iomanip>
 #include <ostream>
-#include <sstream>
 
 #include <nlohmann/json.hpp>
 
-#include "apps/lib/atomic_file.h"
 #include "apps/lib/learn/model_dir.h"
-#include "apps/lib/progress.h"
-#include "apps/lib/sim/epoch_history.h"
 #include "apps/lib/sim/boids_model.h"
-#include "nn/adam.h"
-#include "nn/checkpoint.h"
+#include "apps/lib/sim/simulation_training.h"
 #include "nn/loss.h"
 
 namespace st {
@@ -82,10 +74,6 @@ double validation_loss(BoidsModel& model, const BoidsTrajectories& data, const S
   return weights > 0 ? weighted / weights : std::nan("");
 }
 
-double seconds_since(std::chrono::steady_clock::time_point t) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
-}
-
 }  // namespace
 
 BoidsTrajectories boids_trajectories(const BoidsConfig& c, const Simulator& simulator, BoidsSplit split,
@@ -105,24 +93,11 @@ BoidsTrajectories boids_trajectories(const BoidsConfig& c, const Simulator& simu
 void train_boids(const BoidsConfig& config, const std::string& out_dir, const TrainRunOptions& options) {
   const ModelDir dir{out_dir};
   std::ostream* log = options.log;
-  std::filesystem::create_directories(out_dir);
-  const std::string config_text = to_json(config).dump(1) + "\n";
-  if (std::filesystem::exists(dir.config())) {
-    if (nlohmann::json::parse(read_file(dir.config())) != to_json(config))
-      throw std::runtime_error(out_dir + " holds another boids run (its config.json differs); choose another --out");
-  } else {
-    write_file_atomic(dir.config(), config_text);
-  }
+  const SimulationSchedule schedule{"boids", config.features, config.epochs, config.steps_per_epoch,
+                                    config.learning_rate};
+  if (!begin_simulation_run(dir, to_json(config), schedule, log)) return;
   if (config.m_hi > config.train_steps || config.m_hi > config.validation_steps)
     throw std::runtime_error("boids: the trajectories are shorter than the largest step multiplier");
-
-  // A finished run whose last.ckpt was removed (experiments/boids/run.sh keeps best.ckpt
-  // only) is not trained again from the start.
-  if (!std::filesystem::exists(dir.last()) && std::filesystem::exists(dir.best()) &&
-      std::filesystem::exists(dir.log()) && int(parse_epoch_history(read_file(dir.log())).size()) >= config.epochs) {
-    if (log) *log << out_dir << ": already trained (" << config.epochs << " epochs)\n";
-    return;
-  }
   BoidsModel model(config, options.threads);
   if (log) *log << "boids " << config.features << ": " << model.input_channels() << " input channels per boid\n";
   const BoidsTrajectories train = boids_trajectories(config, model.simulator(), BoidsSplit::Train, log);
@@ -139,56 +114,17 @@ void train_boids(const BoidsConfig& config, const std::string& out_dir, const Tr
   }
 
   BoidsNet& net = model.net();
-  AdamOptions adam_options;
-  adam_options.learning_rate = config.learning_rate;
-  Adam adam(net.parameters(), adam_options);
-  std::vector<EpochRecord> history;
-  double best = INFINITY;
-  if (std::filesystem::exists(dir.last())) {
-    const CheckpointMetadata meta = load_checkpoint(dir.last(), net, &adam);
-    history = parse_epoch_history(meta.at("history"));
-    for (const EpochRecord& e : history) best = std::min(best, e.validation_loss);
-    if (log) *log << "resuming after epoch " << history.size() << "\n";
-  }
-
-  for (int epoch = int(history.size()); epoch < config.epochs; ++epoch) {
-    const auto start = std::chrono::steady_clock::now();
-    double train_sum = 0;
-    for (int s = 0; s < config.steps_per_epoch; ++s) {
-      const int64_t step = int64_t(epoch) * config.steps_per_epoch + s;
-      std::mt19937_64 rng(derive_simulation_seed(config.seed, 0xB01D5, uint64_t(step)));
-      const Batch b = random_batch(config, train, multipliers, rng);
-      const Tensor prediction = net.forward(model.coarse_step(b.states, b.m).input, true);
-      const LossResult loss = l2_loss(prediction, model.normalise(b.targets, config.batch));
-      net.backward(loss.grad);
-      adam.step();
-      adam.zero_grad();
-      train_sum += loss.value;
-      if (options.stop_after_steps >= 0 && step + 1 >= options.stop_after_steps)
-        std::_Exit(kStoppedExitCode);  // like a kill: nothing flushed
-      if (log && (s + 1) % 10 == 0)
-        progress(log, "  epoch " + std::to_string(epoch + 1) + ": step " + std::to_string(s + 1) + "/" +
-                          std::to_string(config.steps_per_epoch) + ", loss " + std::to_string(train_sum / (s + 1)),
-                 false);
-    }
-    const double val = validation_loss(model, validation, multipliers);
-    history.push_back({epoch + 1, train_sum / config.steps_per_epoch, val, seconds_since(start)});
-    const bool improved = val < best;
-    best = std::min(best, val);
-    const CheckpointMetadata meta = {{"task", "boids"}, {"features", config.features},
-                                     {"epoch", std::to_string(epoch + 1)}, {"history", epoch_history_csv(history)}};
-    if (improved) save_checkpoint(dir.best(), net, nullptr, meta);
-    save_checkpoint(dir.last(), net, &adam, meta);
-    write_file_atomic(dir.log(), epoch_history_csv(history));
-    save_epoch_history_plot(dir.loss_plot(), history);
-    if (log) {
-      std::ostringstream line;
-      line << "epoch " << epoch + 1 << "/" << config.epochs << ": train " << history.back().train_loss << ", validation "
-           << val << (improved ? " (best)" : "") << ", " << std::fixed << std::setprecision(1) << history.back().seconds
-           << " s";
-      progress(log, line.str(), true);
-    }
-  }
+  run_simulation_epochs(
+      schedule, net, dir, options,
+      [&](int64_t step) {
+        std::mt19937_64 rng(derive_simulation_seed(config.seed, 0xB01D5, uint64_t(step)));
+        const Batch b = random_batch(config, train, multipliers, rng);
+        const Tensor prediction = net.forward(model.coarse_step(b.states, b.m).input, true);
+        const LossResult loss = l2_loss(prediction, model.normalise(b.targets, config.batch));
+        net.backward(loss.grad);
+        return loss.value;
+      },
+      [&] { return validation_loss(model, validation, multipliers); });
 }
 
 }  // namespace st

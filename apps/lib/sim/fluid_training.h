@@ -2,7 +2,7 @@
 // statistics, then Adam on batches of random coarse steps with the released loss (the dye
 // frames' mean squared error plus the end state's); each epoch ends with the validation loss
 // over every validation_spacing-th frame of the validation sequences, and the best epoch's
-// weights are kept. The model directory is the boids one's (apps/lib/sim/boids_training.h):
+// weights are kept (apps/lib/sim/simulation_training.h: the model directory, resume):
 // restarted with the same arguments it resumes from last.ckpt, every random choice keyed by
 // (seed, step).
 #pragma once
