@@ -34,7 +34,7 @@ int main(int argc, char** argv) {
   app.add_flag("--trace-study", trace_study,
                "instead of the results: the trace-subsampling study (paper 6.2, Appendix J) of the variants "
                "RUNS/<preset>-ts-full/<shader> and RUNS/<preset>-ts-<oracle|uniform|opponent>-<k>/<shader> "
-               "(experiments/trace_study/run.sh)");
+               "(experiments/trace_analysis/run.sh)");
   app.add_option("--divisors", divisors, "with --trace-study: the k of N = T/k (space-separated)");
   app.add_option("--figures", figures, "with --trace-study: write the Figure 8 plot of each shader as DIR/<shader>.png");
   std::vector<std::string> sequences, ratios;

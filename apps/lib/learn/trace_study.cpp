@@ -142,7 +142,8 @@ std::string trace_study_markdown(const std::vector<TraceStudy>& studies, const s
       std::filesystem::create_directories(figure_dir);
       const std::string path = figure_dir + "/" + study.shader + ".png";
       save_figure(path, points, full.flip / rgbx.flip, rgbx.seconds / full.seconds, max_divisor);
-      md << "![" << study.shader << ": relative error and time against trace length](" << path << ")\n\n";
+      // Linked by its name alone: the markdown is written beside its figures (RESULTS.md).
+      md << "![" << study.shader << ": relative error and time against trace length](" << study.shader << ".png)\n\n";
     }
   }
 

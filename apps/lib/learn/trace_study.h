@@ -1,5 +1,5 @@
 // The trace-subsampling study of the paper's §6.2 and Appendix J, read back from its run
-// directories (experiments/trace_study/run.sh): for each shader, models trained on N = T/k
+// directories (experiments/trace_analysis/run.sh): for each shader, models trained on N = T/k
 // trace channels chosen by Oracle (the highest importance scores of a full-trace model),
 // Uniform and Opponent (the lowest), next to the Full Trace and RGBx models. Per model: the
 // test ꟻLIP relative to RGBx's (the paper's relative error) and the time of shader with
@@ -28,7 +28,7 @@ struct TraceStudy {
 // Uniform / Oracle above 1) and "Uniform beats Opponent" (Opponent / Uniform above 1), each
 // by the exact one-sided sign-flip test on the log ratios, at the Bonferroni-corrected level
 // 0.05 / 2. Writes the Figure 8 plot of each shader as FIGURE_DIR/<shader>.png (when
-// figure_dir is not empty). Models without test scores are listed as missing. Throws
+// figure_dir is not empty), linked as <shader>.png: the markdown belongs beside it. Models without test scores are listed as missing. Throws
 // std::runtime_error naming a malformed file.
 std::string trace_study_markdown(const std::vector<TraceStudy>& studies, const std::string& figure_dir);
 

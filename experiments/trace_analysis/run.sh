@@ -6,9 +6,9 @@
 # Opponent (the least important). Every model is trained and scored by
 # experiments/denoise/run.sh as its own variant (runs/quick-ts-*/<shader>/, committed like the
 # other runs); the tables, the Appendix J tests and one Figure 8 plot per shader go to
-# experiments/trace_study/RESULTS.md.
+# experiments/trace_analysis/RESULTS.md.
 #
-#   experiments/trace_study/run.sh [--shaders "mandelbrot trippy_heart"] [--divisors "2 4 8 16"]
+#   experiments/trace_analysis/run.sh [--shaders "mandelbrot trippy_heart"] [--divisors "2 4 8 16"]
 #                                  [--seeds 1] [--threads N] [--table-only]
 #
 # Finished models are skipped and interrupted ones resume (run.sh), so a rerun goes on where
@@ -30,12 +30,12 @@ while (($#)); do
     --seeds) seeds=$2; shift 2 ;;
     --threads) threads=$2; shift 2 ;;
     --table-only) table_only=1; shift ;;
-    *) echo "trace_study/run.sh: unknown argument '$1'" >&2; exit 2 ;;
+    *) echo "trace_analysis/run.sh: unknown argument '$1'" >&2; exit 2 ;;
   esac
 done
 
 runs=experiments/denoise/runs
-here=experiments/trace_study
+here=experiments/trace_analysis
 variant() {  # name, run.sh arguments...
   local name=$1; shift
   experiments/denoise/run.sh --preset "$preset" --shaders "$shader" --seeds "$seeds" --threads "$threads" \
@@ -56,7 +56,7 @@ if ((!table_only)); then
     T=$(grep -cE '^[0-9]+ ' "$scores")
     for k in $divisors; do
       N=$((T / k))
-      ((N >= 1)) || { echo "trace_study/run.sh: $shader: T = $T is too short for T/$k" >&2; continue; }
+      ((N >= 1)) || { echo "trace_analysis/run.sh: $shader: T = $T is too short for T/$k" >&2; continue; }
       variant "ts-oracle-$k" --features trace --trace "ranked:$scores:$N"
       variant "ts-uniform-$k" --features trace --trace "uniform:$N"
       variant "ts-opponent-$k" --features trace --trace "ranked_low:$scores:$N"
@@ -67,7 +67,7 @@ fi
 {
   echo "# Which subset of the trace to learn from (paper §6.2, Figure 8, Appendix J)"
   echo
-  echo "Produced by \`experiments/trace_study/run.sh --shaders \"$shaders\" --divisors \"$divisors\" --seeds \"$seeds\"\`"
+  echo "Produced by \`experiments/trace_analysis/run.sh --shaders \"$shaders\" --divisors \"$divisors\" --seeds \"$seeds\"\`"
   echo "on $(date -u +%Y-%m-%d) at the $preset preset (apps/lib/learn/denoise_config.h). T is the trace the"
   echo "subsampling strategies choose from; Oracle takes the N channels the Full Trace model's importance"
   echo "(§6.1, on the similar test images) ranks highest, Opponent the lowest, Uniform every (T/N)-th."
@@ -79,4 +79,4 @@ fi
     --divisors "$divisors" --figures "$here"
 } > "$here/RESULTS.md.tmp"
 mv "$here/RESULTS.md.tmp" "$here/RESULTS.md"
-echo "trace_study/run.sh: $here/RESULTS.md written" >&2
+echo "trace_analysis/run.sh: $here/RESULTS.md written" >&2
