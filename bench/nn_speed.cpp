@@ -170,7 +170,11 @@ Row train_case(const char* name, int n, int c, int h, int w, int reps) {
   return time_runs(name, reps, 2 * macs, [&] { train_step_ms(net, adam, x, target); });
 }
 
-Row inference_case(const char* name, int c, int reps, bool bf16 = false) {
+// How an inference case runs: fp32, bf16 (with Winograd for the 3x3 layers, the default), or
+// bf16 with every layer direct (what Winograd is measured against).
+enum class Mode { Fp32, Bf16, Bf16Direct };
+
+Row inference_case(const char* name, int c, int reps, Mode mode = Mode::Fp32) {
   st::DenoiseNetConfig config;
   config.input_channels = c;
   config.padding = st::Padding::Valid;
@@ -178,8 +182,8 @@ Row inference_case(const char* name, int c, int reps, bool bf16 = false) {
   st::DenoiseNet net(config);
   st::Tensor x = random_input(1, c, 640 + 32, 960 + 32);
   const double flops = 2 * net.forward_macs(1, 640 + 32, 960 + 32);
-  if (!bf16) return time_runs(name, reps, flops, [&] { net.infer(x); });
-  const st::Bf16DenoiseNet half(net);
+  if (mode == Mode::Fp32) return time_runs(name, reps, flops, [&] { net.infer(x); });
+  const st::Bf16DenoiseNet half(net, st::Bf16DenoiseNet::default_fp32_layers(net), mode == Mode::Bf16);
   return time_runs(name, reps, flops, [&] { half.infer(x); });
 }
 
@@ -402,8 +406,8 @@ int main(int argc, char** argv) {
   rows.push_back(train_case("train step 4x20x96x96 same", 4, 20, 96, 96, reps));
   const bool bf16 = st::kernel::bf16_available();
   if (bf16) {
-    rows.push_back(inference_case("inference 1x200 bf16", 200, reps, true));
-    rows.push_back(inference_case("inference 1x20 bf16", 20, reps, true));
+    rows.push_back(inference_case("inference 1x200 bf16", 200, reps, Mode::Bf16));
+    rows.push_back(inference_case("inference 1x20 bf16", 20, reps, Mode::Bf16));
   }
 
   std::vector<double> torch = torch_times(reps, threads, bf16);
@@ -415,6 +419,12 @@ int main(int argc, char** argv) {
       torch_bf16.push_back(torch[6 + i]);
       torch[6 + i] = std::min(torch[6 + i], torch[i]);
     }
+  // The bf16 rows without Winograd, against the same PyTorch times: what Winograd gains.
+  if (bf16) {
+    rows.push_back(inference_case("inference 1x200 bf16, all direct", 200, reps, Mode::Bf16Direct));
+    rows.push_back(inference_case("inference 1x20 bf16, all direct", 20, reps, Mode::Bf16Direct));
+    if (with_torch) torch.insert(torch.end(), {torch[6], torch[7]});
+  }
   double load[3] = {0, 0, 0};
   getloadavg(load, 3);
   std::printf("threads %d, repetitions %d, measured FMA peak %.0f GFLOP/s, load average %.1f\n", threads, reps, peak,

@@ -101,7 +101,8 @@ Precision resolve_precision(Precision requested, const DenoiseNetConfig& config)
   return Precision::Fp32;
 }
 
-Bf16DenoiseNet::Bf16DenoiseNet(const DenoiseNet& net, std::vector<int> fp32_layers) : config_(net.config()) {
+Bf16DenoiseNet::Bf16DenoiseNet(const DenoiseNet& net, std::vector<int> fp32_layers, bool winograd)
+    : config_(net.config()) {
   const std::string why = unsupported_reason(config_);
   if (!why.empty()) throw std::invalid_argument("bf16 inference is not available: " + why);
   for (size_t i = 0; i < net.layers().size(); ++i) {
@@ -122,6 +123,14 @@ Bf16DenoiseNet::Bf16DenoiseNet(const DenoiseNet& net, std::vector<int> fp32_laye
     if (conv.bias()) l.bias.assign(conv.bias()->value.data(), conv.bias()->value.data() + c.out_channels);
     layers_.push_back(std::move(l));
   }
+  if (winograd)
+    for (size_t i = 0; i < layers_.size(); ++i) {
+      Layer& l = layers_[i];
+      if (l.config.kernel == 3)
+        l.winograd = kernel::pack_winograd_weights_bf16(
+            static_cast<const Conv2d&>(net.layers().layer(i)).weight().value.data(), l.config.out_channels,
+            l.config.in_channels);
+    }
 }
 
 namespace {
@@ -185,6 +194,85 @@ void pointwise(const Conv2dConfig& c, const std::vector<uint32_t>& packed, const
   dc.out_plane = out_plane;
   dc.width = len;
   kernel::direct_conv_rows_bf16(dc, 0, 1);
+}
+
+}  // namespace
+
+namespace {
+
+constexpr int kWinogradChunk = 256;  // output pixels of a row whose V_i and M_i stay in cache
+
+// Output rows y and y + d of image b of a 3x3 layer of dilation d as Winograd F(2,3) down the
+// columns (conv_kernel_bf16.h), pixels [x0, x0 + width) with width <= kWinogradChunk: into
+// `out` (fp32 or paired planes `out_plane` apart) at row y's pixel x0, row y + d `row_gap` on.
+// `dc` is the layer's direct convolution (for its bias and activation).
+void winograd_row_pair(const std::array<std::vector<uint32_t>, 4>& u, const Image& in, int b, int y, int x0,
+                       int width, int d, const kernel::DirectConvBf16& dc, float* out_floats, uint32_t* out_pairs,
+                       size_t out_plane, size_t row_gap) {
+  const int pairs = kernel::channel_pairs(in.channels);
+  const size_t v_plane = size_t(kWinogradChunk + 2 * d + 15) / 16 * 16 + 16, v_stride = size_t(pairs) * v_plane;
+  const size_t m_plane = kWinogradChunk + 16, m_stride = size_t(dc.out_channels) * m_plane;
+  thread_local std::vector<uint32_t> v;
+  thread_local std::vector<float> m;
+  if (v.size() < 4 * v_stride) v.resize(4 * v_stride);
+  if (m.size() < 4 * m_stride) m.resize(4 * m_stride);
+  kernel::winograd_input_bf16(in.pair(b, 0) + size_t(y) * in.pitch + x0, in.plane, size_t(d) * in.pitch, pairs,
+                              width + 2 * d, v.data(), v_plane, v_stride);
+  const int taps[3] = {0, d, 2 * d};
+  for (int i = 0; i < 4; ++i) {
+    kernel::DirectConvBf16 k;
+    k.pairs = v.data() + size_t(i) * v_stride;
+    k.in_plane = v_plane;
+    k.in_channels = in.channels;
+    k.taps = taps;
+    k.tap_count = 3;
+    k.packed = u[size_t(i)].data();
+    k.out_channels = dc.out_channels;
+    k.out_floats = m.data() + size_t(i) * m_stride;
+    k.out_plane = m_plane;
+    k.width = width;
+    kernel::direct_conv_rows_bf16(k, 0, 1);
+  }
+  kernel::WinogradOutputBf16 o;
+  o.m = m.data();
+  o.m_plane = m_plane;
+  o.m_stride = m_stride;
+  o.channels = dc.out_channels;
+  o.width = width;
+  o.bias = dc.bias;
+  o.leaky = dc.leaky;
+  o.slope = dc.slope;
+  o.out_floats = out_floats;
+  o.out_pairs = out_pairs;
+  o.out_plane = out_plane;
+  o.row_gap = row_gap;
+  kernel::winograd_output_bf16(o);
+}
+
+// Output rows [r0, r1) of image b of a 3x3 layer as Winograd, into `out` (fp32 or paired planes
+// `out_plane` apart, rows `out_pitch` apart, row r0 first): tile rows (y, y + d) with y / d
+// even; a row whose partner is not in [r0, r1) (r0 must start a tile row) runs through the
+// direct kernel `dc`.
+void winograd_rows(const std::array<std::vector<uint32_t>, 4>& u, const Image& in, int b, int r0, int r1, int d,
+                   const kernel::DirectConvBf16& dc, float* out_floats, uint32_t* out_pairs, size_t out_plane,
+                   size_t out_pitch) {
+  for (int y = r0; y < r1; ++y) {
+    if ((y - r0) / d % 2) continue;  // the second row of a tile row
+    const size_t at = size_t(y - r0) * out_pitch;
+    if (y + d >= r1) {
+      kernel::DirectConvBf16 local = dc;
+      local.pairs = in.pair(b, 0) + size_t(y) * in.pitch;
+      local.out_floats = out_floats ? out_floats + at : nullptr;
+      local.out_pairs = out_pairs ? out_pairs + at : nullptr;
+      local.out_plane = out_plane;
+      kernel::direct_conv_rows_bf16(local, 0, 1);
+      continue;
+    }
+    for (int x0 = 0; x0 < dc.width; x0 += kWinogradChunk)
+      winograd_row_pair(u, in, b, y, x0, std::min(kWinogradChunk, dc.width - x0), d, dc,
+                        out_floats ? out_floats + at + x0 : nullptr, out_pairs ? out_pairs + at + x0 : nullptr,
+                        out_plane, size_t(d) * out_pitch);
+  }
 }
 
 }  // namespace
@@ -382,14 +470,19 @@ Tensor Bf16DenoiseNet::Pass::run(size_t first, Image a) {
         const int b = int(task / bands), r0 = int(task % bands) * kBandRows, rows = std::min(kBandRows, ho - r0);
         thread_local std::vector<uint32_t> band;
         if (band.size() < band_words) band.resize(band_words);
-        kernel::DirectConvBf16 local = dc;
-        local.pairs = in.pair(b, 0) + size_t(r0) * in.pitch;
-        local.out_plane = band_plane;
-        if (floats)
-          local.out_floats = reinterpret_cast<float*>(band.data());
-        else
-          local.out_pairs = band.data();
-        kernel::direct_conv_rows_bf16(local, 0, rows);
+        float* band_floats = floats ? reinterpret_cast<float*>(band.data()) : nullptr;
+        uint32_t* band_pairs = floats ? nullptr : band.data();
+        if (!layers[i].winograd[0].empty()) {
+          winograd_rows(layers[i].winograd, in, b, r0, r0 + rows, c.dilation, dc, band_floats, band_pairs, band_plane,
+                        size_t(wo));
+        } else {
+          kernel::DirectConvBf16 local = dc;
+          local.pairs = in.pair(b, 0) + size_t(r0) * in.pitch;
+          local.out_plane = band_plane;
+          local.out_floats = band_floats;
+          local.out_pairs = band_pairs;
+          kernel::direct_conv_rows_bf16(local, 0, rows);
+        }
         const Planes from = floats ? Planes{reinterpret_cast<float*>(band.data()), nullptr, band_plane}
                                    : Planes{nullptr, band.data(), band_plane};
         chain(i + 1, count, b, size_t(r0) * wo, from, rows * wo, out_.plane(b, 0) + size_t(r0) * wo, nullptr,
@@ -399,6 +492,19 @@ Tensor Bf16DenoiseNet::Pass::run(size_t first, Image a) {
     }
     const Image next = output(i, in.n, ho, wo);
     dc.out_plane = next.plane;
+    if (!layers[i].winograd[0].empty()) {
+      // Blocks of 2d rows: d tile rows each.
+      const int d = c.dilation, block = 2 * d, blocks = (ho + block - 1) / block;
+      parallel_for(size_t(in.n) * blocks, [&](size_t task) {
+        const int b = int(task / blocks), r0 = int(task % blocks) * block, r1 = std::min(ho, r0 + block);
+        const size_t at = size_t(r0) * next.pitch;
+        winograd_rows(layers[i].winograd, in, b, r0, r1, d, dc, next.floats ? next.float_plane(b, 0) + at : nullptr,
+                      next.pairs ? next.pair(b, 0) + at : nullptr, next.plane, size_t(next.pitch));
+      });
+      a = next;
+      ++i;
+      continue;
+    }
     // Bands of rows as Conv2d's (the result does not depend on them).
     const int band = std::min(ho, std::max(16, 4 * c.dilation));
     const int bands = (ho + band - 1) / band;

@@ -11,6 +11,7 @@
 // bench_bf16_inference measures how far the outputs of trained models move.
 #pragma once
 
+#include <array>
 #include <memory>
 #include <string>
 #include <vector>
@@ -42,10 +43,12 @@ class Bf16DenoiseNet {
   static std::vector<int> default_fp32_layers(const DenoiseNet& net);
 
   /// A bf16 copy of `net`'s weights (later changes to `net` are not seen); the 1x1 layers in
-  /// `fp32_layers` keep fp32 weights, inputs and outputs. Throws std::invalid_argument with
+  /// `fp32_layers` keep fp32 weights, inputs and outputs. With `winograd`, the 3x3 layers
+  /// run as Winograd F(2,3) down the columns (conv_kernel_bf16.h): fewer
+  /// multiply-adds, a little more rounding. Throws std::invalid_argument with
   /// unsupported_reason() where !supports(net.config()), and for a k x k layer in fp32_layers.
   explicit Bf16DenoiseNet(const DenoiseNet& net) : Bf16DenoiseNet(net, default_fp32_layers(net)) {}
-  Bf16DenoiseNet(const DenoiseNet& net, std::vector<int> fp32_layers);
+  Bf16DenoiseNet(const DenoiseNet& net, std::vector<int> fp32_layers, bool winograd = true);
 
   /// As DenoiseNet::infer, in bf16: x (B, N, H, W) fp32, late as there.
   Tensor infer(const Tensor& x, const Tensor* late = nullptr) const;
@@ -60,6 +63,7 @@ class Bf16DenoiseNet {
     Conv2dConfig config;
     bool fp32 = false;
     std::vector<uint32_t> packed;     // bf16: kernel::pack_weights_bf16
+    std::array<std::vector<uint32_t>, 4> winograd;  // a 3x3 layer's U_i, when it runs as Winograd
     std::vector<float> packed_fp32;   // fp32: kernel::pack_weights
     std::vector<float> bias;          // empty without bias
   };

@@ -74,4 +74,38 @@ void direct_conv_rows_bf16(const DirectConvBf16& c, int row0, int row1) {
 #endif
 }
 
+std::array<std::vector<uint32_t>, 4> pack_winograd_weights_bf16(const float* weights, int out_channels,
+                                                                int in_channels) {
+  std::array<std::vector<float>, 4> u;
+  for (auto& t : u) t.resize(size_t(out_channels) * in_channels * 3);
+  for (size_t k = 0; k < size_t(out_channels) * in_channels; ++k)
+    for (int x = 0; x < 3; ++x) {
+      const float g0 = weights[k * 9 + x], g1 = weights[k * 9 + 3 + x], g2 = weights[k * 9 + 6 + x];
+      u[0][k * 3 + x] = g0;
+      u[1][k * 3 + x] = 0.5f * (g0 + g1 + g2);
+      u[2][k * 3 + x] = 0.5f * (g0 - g1 + g2);
+      u[3][k * 3 + x] = g2;
+    }
+  std::array<std::vector<uint32_t>, 4> packed;
+  for (int i = 0; i < 4; ++i) packed[size_t(i)] = pack_weights_bf16(u[size_t(i)].data(), out_channels, in_channels, 3);
+  return packed;
+}
+
+void winograd_input_bf16(const uint32_t* in, size_t in_plane, size_t row_gap, int pairs, int width, uint32_t* v,
+                         size_t v_plane, size_t v_stride) {
+  if (!bf16_available()) throw std::logic_error("winograd_input_bf16: this CPU has no AVX-512 BF16");
+#if defined(__x86_64__) || defined(__i386__)
+  winograd_input_bf16_avx512(in, in_plane, row_gap, pairs, width, v, v_plane, v_stride);
+#endif
+}
+
+void winograd_output_bf16(const WinogradOutputBf16& o) {
+  if (!bf16_available()) throw std::logic_error("winograd_output_bf16: this CPU has no AVX-512 BF16");
+  if ((o.out_pairs == nullptr) == (o.out_floats == nullptr))
+    throw std::logic_error("winograd_output_bf16: exactly one output is needed");
+#if defined(__x86_64__) || defined(__i386__)
+  winograd_output_bf16_avx512(o);
+#endif
+}
+
 }  // namespace st::kernel

@@ -179,6 +179,70 @@ void direct_conv_rows_bf16_avx512(const DirectConvBf16& c, int row0, int row1) {
     }
 }
 
+namespace {
+
+// The two fp32 halves of 16 pair words: channels 2p (low) and 2p + 1 (high).
+inline __m512 low_half(__m512i w) { return _mm512_castsi512_ps(_mm512_slli_epi32(w, 16)); }
+inline __m512 high_half(__m512i w) {
+  return _mm512_castsi512_ps(_mm512_and_si512(w, _mm512_set1_epi32(int(0xFFFF0000u))));
+}
+
+}  // namespace
+
+void winograd_input_bf16_avx512(const uint32_t* in, size_t in_plane, size_t row_gap, int pairs, int width,
+                                uint32_t* v, size_t v_plane, size_t v_stride) {
+  for (int p = 0; p < pairs; ++p) {
+    const uint32_t* r = in + size_t(p) * in_plane;
+    uint32_t* out = v + size_t(p) * v_plane;
+    for (int x = 0; x < width; x += 16) {
+      const __mmask16 m = lanes(width - x);
+      __m512i d[4];
+      for (int k = 0; k < 4; ++k) d[k] = _mm512_maskz_loadu_epi32(m, r + size_t(k) * row_gap + x);
+      __m512 lo[4], hi[4];
+      for (int k = 0; k < 4; ++k) lo[k] = low_half(d[k]), hi[k] = high_half(d[k]);
+      const __m512 vlo[4] = {_mm512_sub_ps(lo[0], lo[2]), _mm512_add_ps(lo[1], lo[2]), _mm512_sub_ps(lo[2], lo[1]),
+                             _mm512_sub_ps(lo[1], lo[3])};
+      const __m512 vhi[4] = {_mm512_sub_ps(hi[0], hi[2]), _mm512_add_ps(hi[1], hi[2]), _mm512_sub_ps(hi[2], hi[1]),
+                             _mm512_sub_ps(hi[1], hi[3])};
+      for (int i = 0; i < 4; ++i) _mm512_mask_storeu_epi32(out + size_t(i) * v_stride + x, m, pair_words(vlo[i], vhi[i]));
+    }
+  }
+}
+
+void winograd_output_bf16_avx512(const WinogradOutputBf16& o) {
+  const __m512 slope = _mm512_set1_ps(o.slope);
+  // Output rows of channel c at x: (y, y + d).
+  auto rows = [&](int c, int x, __mmask16 m, __m512& y0, __m512& y1) {
+    const float* base = o.m + size_t(c) * o.m_plane + x;
+    const __m512 m0 = _mm512_maskz_loadu_ps(m, base), m1 = _mm512_maskz_loadu_ps(m, base + o.m_stride);
+    const __m512 m2 = _mm512_maskz_loadu_ps(m, base + 2 * o.m_stride), m3 = _mm512_maskz_loadu_ps(m, base + 3 * o.m_stride);
+    const float b = o.bias ? o.bias[c] : 0.0f;
+    y0 = finish(_mm512_add_ps(_mm512_add_ps(m0, m1), m2), b, o.leaky, slope);
+    y1 = finish(_mm512_sub_ps(_mm512_sub_ps(m1, m2), m3), b, o.leaky, slope);
+  };
+  for (int x = 0; x < o.width; x += 16) {
+    const __mmask16 m = lanes(o.width - x);
+    if (o.out_pairs) {
+      for (int c = 0; c < o.channels; c += 2) {
+        __m512 a0, a1, b0 = _mm512_setzero_ps(), b1 = b0;
+        rows(c, x, m, a0, a1);
+        if (c + 1 < o.channels) rows(c + 1, x, m, b0, b1);
+        uint32_t* out = o.out_pairs + size_t(c / 2) * o.out_plane + x;
+        _mm512_mask_storeu_epi32(out, m, pair_words(a0, b0));
+        if (o.second_row) _mm512_mask_storeu_epi32(out + o.row_gap, m, pair_words(a1, b1));
+      }
+    } else {
+      for (int c = 0; c < o.channels; ++c) {
+        __m512 y0, y1;
+        rows(c, x, m, y0, y1);
+        float* out = o.out_floats + size_t(c) * o.out_plane + x;
+        _mm512_mask_storeu_ps(out, m, y0);
+        if (o.second_row) _mm512_mask_storeu_ps(out + o.row_gap, m, y1);
+      }
+    }
+  }
+}
+
 }  // namespace st::kernel
 
 #pragma GCC pop_options

@@ -18,6 +18,9 @@ void leaky_backward_avx512(const float* g, const float* y, float slope, size_t n
 
 // No generic twin: without AVX-512 BF16 callers run the fp32 network (bf16_net.h).
 void direct_conv_rows_bf16_avx512(const DirectConvBf16& c, int row0, int row1);
+void winograd_input_bf16_avx512(const uint32_t* in, size_t in_plane, size_t row_gap, int pairs, int width,
+                                uint32_t* v, size_t v_plane, size_t v_stride);
+void winograd_output_bf16_avx512(const WinogradOutputBf16& o);
 
 void direct_conv_rows_generic(const DirectConv& c, int row0, int row1);
 void weight_grad_rows_generic(const WeightGrad& a, int row0, int row1, float* dw);

@@ -260,6 +260,29 @@ TEST(Bf16DenoiseNet, CloseToFp32InferenceValidAndSame) {
   }
 }
 
+// Winograd F(2,3) down the columns of the 3x3 layers (conv_kernel_bf16.h) moves the output from
+// fp32 about as far as the direct bf16 kernel does, and by a different rounding. Heights that
+// leave a row without its partner at every dilation, and widths of several chunks and a
+// ragged last one, take every path.
+TEST(Bf16DenoiseNet, WinogradColumnsAreAsCloseToFp32AsDirect) {
+  SKIP_WITHOUT_BF16();
+  for (Padding padding : {Padding::Valid, Padding::Same})
+    for (const auto& [h, w] : {std::pair{45, 71}, std::pair{67, 300}}) {
+      DenoiseNet net(small_net(21, padding));
+      const Tensor x = test::random_tensor(2, 21, h, w, 5);
+      const Tensor want = net.infer(x);
+      const std::vector<int> fp32 = Bf16DenoiseNet::default_fp32_layers(net);
+      const Tensor winograd = Bf16DenoiseNet(net, fp32, true).infer(x);
+      const Tensor direct = Bf16DenoiseNet(net, fp32, false).infer(x);
+      ASSERT_EQ(winograd.shape_string(), want.shape_string());
+      const Difference dw = difference(winograd, want), dd = difference(direct, want), between = difference(winograd, direct);
+      const std::string where = std::string(padding_name(padding)) + " " + std::to_string(h) + "x" + std::to_string(w);
+      EXPECT_GT(between.max_abs, 0.0) << where << ": Winograd should round differently";
+      EXPECT_LT(dw.relative_rms, 2.0 * dd.relative_rms + 1e-4) << where;
+      EXPECT_LT(dw.relative_rms, 0.02) << where;
+    }
+}
+
 TEST(Bf16DenoiseNet, LatePlanesOfTemporalModels) {
   SKIP_WITHOUT_BF16();
   DenoiseNetConfig c = small_net(20, Padding::Valid);
