@@ -15,7 +15,8 @@
 // and the bf16 rows are compared with PyTorch's best inference time, fp32 or bf16.
 // ST_NN_LAYERS=1 adds a per-layer forward breakdown of the inference case; ST_NN_TRAIN_LAYERS=1
 // a per-layer forward/backward breakdown of the N = 20 training steps (layer by layer, unfused;
-// then exits); ST_NN_TRAIN_ONLY=1 times only our training steps (then exits).
+// then exits); ST_NN_TRAIN_ONLY=1 times only our training steps (then exits); ST_NN_BF16_ONLY=1
+// only our bf16 inference, with and without Winograd (then exits).
 #include <immintrin.h>
 #include <sys/resource.h>
 #include <unistd.h>
@@ -377,6 +378,16 @@ int main(int argc, char** argv) {
   if (std::getenv("ST_NN_TRAIN_LAYERS")) {
     train_breakdown(1, 20, 128, 128, reps);
     train_breakdown(4, 20, 96, 96, reps);
+    return 0;
+  }
+  if (std::getenv("ST_NN_BF16_ONLY")) {  // our bf16 inference rows alone, Winograd and direct alternately
+    if (!st::kernel::bf16_available()) return std::printf("no AVX-512 BF16 on this CPU\n"), 0;
+    for (int c : {200, 20})
+      for (int round = 0; round < 2; ++round)
+        for (Mode mode : {Mode::Bf16, Mode::Bf16Direct}) {
+          const Row r = inference_case(mode == Mode::Bf16 ? "bf16" : "bf16 direct", c, reps, mode);
+          std::printf("N=%-3d %-12s median %7.1f ms, min %7.1f ms\n", c, r.name.c_str(), r.ms, r.min_ms);
+        }
     return 0;
   }
   // Memory first, while the process has not yet touched the large inference buffers.
