@@ -151,7 +151,7 @@ kernel::DirectConvBf16 conv_of(const Conv2dConfig& c, const std::vector<uint32_t
 
 std::vector<int> Bf16DenoiseNet::default_fp32_layers(const DenoiseNet& net) {
   std::vector<int> layers;
-  for (int i = int(net.layers().size()); i-- > 0;) {
+  for (int i = int(net.layers().size()); i-- > 0 && layers.size() < 2;) {
     if (static_cast<const Conv2d&>(net.layers().layer(size_t(i))).config().kernel != 1) break;
     layers.insert(layers.begin(), i);
   }

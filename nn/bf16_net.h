@@ -37,8 +37,8 @@ class Bf16DenoiseNet {
   /// What supports() lacks, in words ("" when it supports the config).
   static std::string unsupported_reason(const DenoiseNetConfig& config);
 
-  /// The layers (0-based) that stay fp32 by default: the 1x1 layers after the last k x k one
-  /// (10-13, the output stage), and so the last k x k layer's output too. Each bf16 layer adds
+  /// The layers (0-based) that stay fp32 by default: the last two, when they are 1x1 (12-13 of
+  /// the Figure-3 network), and so the output of the layer before them. Each bf16 layer adds
   /// its rounding to the image; these are a small share of the work (docs/ARCHITECTURE.md).
   static std::vector<int> default_fp32_layers(const DenoiseNet& net);
 
