@@ -94,6 +94,18 @@ TEST(FluidTest, InputsAreTheTraceThenTheStatesAndAnUntrainedModelIsTheBase) {
   const int wrapped_row = ((0 - 16) % c.grid + c.grid) % c.grid;
   EXPECT_EQ(plane[0], plane[size_t(16 + wrapped_row) * padded + 16 + wrapped_row]);
   EXPECT_EQ(cells, size_t(step.base.h()) * step.base.w());
+  // A grid smaller than the margin wraps around it more than once.
+  FluidConfig small = c;
+  small.grid = 6;
+  FluidModel tiny(small, 1);
+  const FluidSequences tiny_data = simulate_fluid(tiny.simulator(), 6, 1, 0, 12, 4);
+  std::mt19937_64 tiny_rng(3);
+  tiny.set_whitening(tiny.compute_whitening(tiny_data, tiny_rng));
+  const FluidModel::Step tiny_step = tiny.coarse_step(tiny_data, {{0, 0}});
+  const float* p = tiny_step.input.plane(0, tiny.input_channels() - 1);
+  const int side = 6 + 32;
+  for (int r = 0; r < side; ++r)
+    for (int col = 0; col < side; ++col) ASSERT_EQ(p[size_t(r) * side + col], p[size_t(r % 6) * side + col % 6]);
 }
 
 TEST(FluidTest, AdamStepsOnAFixedBatchLowerTheLossOfBothModels) {

@@ -34,6 +34,8 @@ FluidModel::FluidModel(const FluidConfig& config, int threads) : config_(config)
   simulator_ = std::make_unique<Simulator>(shader.program, config.grid, threads);
   if (!simulator_->has_second_output())
     throw std::runtime_error(config.program + ": a fluid program writes the next dye to a second output");
+  // The program's bytes key the model: its data are the program's output, so any edit (a
+  // comment too) asks for a new model rather than risk one trained on another fluid.
   trace_hash_ = Fnv1a().add_file(config.program).add(std::to_string(simulator_->trace_length())).hex();
   const int full = int(simulator_->trace_length()) + kStateInputs;
   trace_channels_ = config.features == "trace" ? int(simulator_->trace_length()) : 0;
@@ -123,10 +125,11 @@ FluidModel::Step FluidModel::coarse_step(const FluidSequences& data, const std::
     tbb::parallel_for(0, channels, [&](int c) {
       const float* src = sources[size_t(c)];
       float* dst = input + size_t(c) * padded * padded;
+      auto wrap = [n](int i) { return (i % n + n) % n; };  // the margin may be wider than the grid
       for (int r = 0; r < padded; ++r) {
-        const int y = (r - kMargin + n) % n;
+        const int y = wrap(r - kMargin);
         for (int col = 0; col < padded; ++col)
-          dst[size_t(r) * padded + col] = whitening_.apply(size_t(c), src[size_t(y) * n + (col - kMargin + n) % n]);
+          dst[size_t(r) * padded + col] = whitening_.apply(size_t(c), src[size_t(y) * n + wrap(col - kMargin)]);
       }
     });
     // The base: dye blended from the start (input planes 11..13) to the coarse step's (4..6),
