@@ -15,6 +15,7 @@
 
 #include "nn/bf16_net.h"
 #include "nn/conv_kernel_bf16.h"
+#include "nn/parallel.h"
 #include "nn/init.h"
 #include "nn/model.h"
 #include "test_util.h"
@@ -280,6 +281,12 @@ TEST(Bf16DenoiseNet, WinogradColumnsAreAsCloseToFp32AsDirect) {
       EXPECT_GT(between.max_abs, 0.0) << where << ": Winograd should round differently";
       EXPECT_LT(dw.relative_rms, 2.0 * dd.relative_rms + 1e-4) << where;
       EXPECT_LT(dw.relative_rms, 0.02) << where;
+      // The same bits on one thread as on several.
+      const int threads = nn_threads();
+      set_nn_threads(1);
+      const Tensor alone = Bf16DenoiseNet(net, fp32, true).infer(x);
+      set_nn_threads(threads);
+      EXPECT_EQ(difference(alone, winograd).max_abs, 0.0) << where;
     }
 }
 
