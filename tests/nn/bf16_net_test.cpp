@@ -15,9 +15,9 @@
 
 #include "nn/bf16_net.h"
 #include "nn/conv_kernel_bf16.h"
-#include "nn/parallel.h"
 #include "nn/init.h"
 #include "nn/model.h"
+#include "nn/parallel.h"
 #include "test_util.h"
 
 namespace st {
