@@ -1,6 +1,7 @@
 #include "apps/lib/sim/fluid_evaluation.h"
 
 #include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <functional>
@@ -13,6 +14,7 @@
 
 #include "apps/lib/atomic_file.h"
 #include "apps/lib/image/flip.h"
+#include "apps/lib/learn/trace_study.h"
 #include "apps/lib/learn/model_dir.h"
 #include "apps/lib/sim/fluid_model.h"
 #include "apps/lib/sim/fluid_training.h"
@@ -190,19 +192,27 @@ std::string fluid_summary_markdown(const FluidReport& r) {
   s << std::setprecision(4);
   s << "Fluid test: " << r.samples << " coarse steps of " << r.substeps << " fine frames on a " << r.grid << "x"
     << r.grid << " grid. Loss = dye MSE (mean over the fine frames) + end-state error (per-channel variance units); "
-    << "ꟻLIP of the dye, mean over the fine frames.\n\n";
-  s << "| method | loss | dye MSE | end-state error | ꟻLIP | loss / I/O | ꟻLIP / I/O | samples with lower loss than I/O |\n";
-  s << "|---|---|---|---|---|---|---|---|\n";
+    << "ꟻLIP of the dye, mean over the fine frames. p: the one-sided p-value of the exact sign-flip test on the "
+    << "per-step log ratios of the losses (steps of one sequence are neighbours in time, not independent draws: "
+    << "read it as a summary of the counts, not as a significance level).\n\n";
+  s << "| method | loss | dye MSE | end-state error | ꟻLIP | loss / I/O | ꟻLIP / I/O | steps with lower loss than I/O | "
+       "p (lower loss than I/O) |\n";
+  s << "|---|---|---|---|---|---|---|---|---|\n";
   for (const FluidMethodScores& m : r.methods) {
     s << "| " << m.name << " | " << m.loss << " | " << m.dye_mse << " | " << m.state_error << " | " << m.flip << " | ";
     const FluidMethodScores* io = baseline_of(m);
     if (io && io != &m) {
       int lower = 0;
-      for (size_t i = 0; i < m.sample_loss.size(); ++i) lower += m.sample_loss[i] < io->sample_loss[i];
+      std::vector<double> log_ratios;  // above 0 where this method's loss is the lower
+      for (size_t i = 0; i < m.sample_loss.size(); ++i) {
+        lower += m.sample_loss[i] < io->sample_loss[i];
+        log_ratios.push_back(std::log(io->sample_loss[i] / m.sample_loss[i]));
+      }
       s << std::fixed << std::setprecision(0) << 100 * m.loss / io->loss << "% | " << 100 * m.flip / io->flip << "% | "
-        << lower << "/" << m.sample_loss.size() << " |\n" << std::defaultfloat << std::setprecision(4);
+        << lower << "/" << m.sample_loss.size() << " | " << std::setprecision(3) << sign_flip_p_value(log_ratios)
+        << " |\n" << std::defaultfloat << std::setprecision(4);
     } else {
-      s << " | | |\n";
+      s << " | | | |\n";
     }
   }
   return s.str();
