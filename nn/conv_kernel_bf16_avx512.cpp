@@ -198,6 +198,10 @@ void winograd_input_bf16_avx512(const uint32_t* in, size_t in_plane, size_t row_
       const __mmask16 m = lanes(width - x);
       __m512i d[4];
       for (int k = 0; k < 4; ++k) d[k] = _mm512_maskz_loadu_epi32(m, r + size_t(k) * row_gap + x);
+      // The next pair plane's line of each row: a row's part is a few lines, too short a
+      // stream for the hardware prefetcher (prefetches never fault).
+      for (int k = 0; k < 4; ++k)
+        _mm_prefetch(reinterpret_cast<const char*>(r + in_plane + size_t(k) * row_gap + x), _MM_HINT_T0);
       __m512 lo[4], hi[4];
       for (int k = 0; k < 4; ++k) lo[k] = low_half(d[k]), hi[k] = high_half(d[k]);
       const __m512 vlo[4] = {_mm512_sub_ps(lo[0], lo[2]), _mm512_add_ps(lo[1], lo[2]), _mm512_sub_ps(lo[2], lo[1]),
