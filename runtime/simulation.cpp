@@ -70,6 +70,9 @@ Simulator::Simulator(const Program& program, int agents, int threads) {
                                std::to_string(channel));
   if (program.outputs.empty() || program.outputs[0].components.size() != size_t(kAgentStateSize))
     throw std::runtime_error("a simulation program writes the next state to a 4-component fragColor");
+  if (program.outputs.size() > 2)
+    throw std::runtime_error("a simulation program has at most two outputs (fragColor and the next iChannel1 texel), "
+                             "not " + std::to_string(program.outputs.size()));
   if (program.outputs.size() > 1 && program.outputs[1].components.size() != size_t(kAgentStateSize))
     throw std::runtime_error("a simulation program's second output '" + program.outputs[1].name +
                              "' (the next iChannel1 texel) must have 4 components");

@@ -32,7 +32,7 @@ class Simulator {
  public:
   // Throws std::runtime_error naming what makes `program` no simulation program: a
   // renderer input (rayDir, a hit, ...), a texture other than iChannel0, a derivative, an
-  // unknown uniform, no 4-component fragColor, or a second output of another size.
+  // unknown uniform, no 4-component fragColor, a second output of another size, or a third output.
   Simulator(const Program& program, int agents, int threads = 0);
   ~Simulator();
   Simulator(const Simulator&) = delete;

@@ -179,6 +179,8 @@ TEST(SimulationTest, ProgramsThatAreNoSimulationsAreRefusedWithTheReason) {
   refused("in vec3 rayDir;\nvoid mainImage(out vec4 c, in vec2 f) { c = vec4(rayDir, 1.0); }", "rayDir");
   refused("void mainImage(out vec4 c, in vec2 f) { c = texelFetch(iChannel2, ivec2(f), 0); }", "iChannel2");
   refused("out vec2 second;\nvoid mainImage(out vec4 c, in vec2 f) { c = vec4(0.0); second = f; }", "second");
+  refused("out vec4 a;\nout vec4 b;\nvoid mainImage(out vec4 c, in vec2 f) { c = vec4(0.0); a = c; b = c; }",
+          "at most two outputs");
   refused("void mainImage(out vec4 c, in vec2 f) { c = vec4(dFdx(f.x)); }", "derivatives");
   EXPECT_THROW(Simulator(boids_program(false), 0), std::invalid_argument);
   const Simulator simulator(boids_program(false), kBoids);
