@@ -55,8 +55,8 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--features", features, "network input: trace (ours), rgbx or rgb; for boids and fluid trace or io")
       ->check(CLI::IsMember({"trace", "rgbx", "rgb", "io"}));
-  app.add_option("--preset", preset, "protocol (apps/lib/learn/denoise_config.h): quick (minutes), cpu (about an hour), paper")
-      ->check(CLI::IsMember({"quick", "cpu", "paper"}));
+  app.add_option("--preset", preset, "protocol (apps/lib/learn/denoise_config.h): quick (minutes), cpu (about an hour), paper; fluid also cpu_balanced (apps/lib/sim/fluid_config.h)")
+      ->check(CLI::IsMember({"quick", "cpu", "paper", "cpu_balanced"}));
   app.add_option("--out", out, "model directory (created; rerun with the same arguments to resume)");
   app.add_flag("--ablate-rgbx-in-trace", no_rgbx_in_trace,
                "ablation: subsampling may drop colour and aux, ours does not get the RGBx inputs appended");

@@ -8,6 +8,10 @@ namespace st {
 FluidConfig fluid_preset(const std::string& name) {
   FluidConfig c;
   if (name == "cpu") return c;
+  if (name == "cpu_balanced") {
+    c.dye_weight = 100;
+    return c;
+  }
   if (name == "quick") {
     c.grid = 24;
     c.warmup_frames = 20;
@@ -19,7 +23,7 @@ FluidConfig fluid_preset(const std::string& name) {
     c.whitening_samples = 2;
     return c;
   }
-  throw std::invalid_argument("unknown fluid preset '" + name + "' (quick, cpu)");
+  throw std::invalid_argument("unknown fluid preset '" + name + "' (quick, cpu, cpu_balanced)");
 }
 
 #define FLUID_CONFIG_FIELDS(X)                                                                     \
@@ -34,6 +38,7 @@ nlohmann::json to_json(const FluidConfig& c) {
 #define X(field) j[#field] = c.field;
   FLUID_CONFIG_FIELDS(X)
 #undef X
+  if (c.dye_weight != 1) j["dye_weight"] = c.dye_weight;  // absent: the released loss, as before the field
   return j;
 }
 
@@ -43,6 +48,7 @@ FluidConfig fluid_config_from_json(const nlohmann::json& j) {
 #define X(field) j.at(#field).get_to(c.field);
     FLUID_CONFIG_FIELDS(X)
 #undef X
+    c.dye_weight = j.value("dye_weight", 1.0);
   } catch (const nlohmann::json::exception& e) {
     throw std::runtime_error(std::string("fluid config: ") + e.what());
   }

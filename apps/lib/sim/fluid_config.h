@@ -31,6 +31,10 @@ struct FluidConfig {
   int first_width = 48;
   int batch = 4, epochs = 30, steps_per_epoch = 100;
   double learning_rate = 3e-4;
+  // Weight of the dye term in the training loss; 1 is the released loss. The end state is
+  // learnt in whitened units and the dye in its own [0, 1], so with 1 the state's error
+  // outweighs the dye's about a hundredfold (preset cpu_balanced: 100).
+  double dye_weight = 1;
   int whitening_samples = 16;
   int validation_spacing = 10;  // a validation sample every this many frames of each sequence
   int test_spacing = 10;
@@ -39,8 +43,8 @@ struct FluidConfig {
   uint64_t data_seed = 1;  // the sequences
 };
 
-// quick (a test's minute), cpu (the committed experiment). Throws std::invalid_argument for
-// another name.
+// quick (a test's minute), cpu (the committed experiment), cpu_balanced (cpu with the dye
+// weighted 100). Throws std::invalid_argument for another name.
 FluidConfig fluid_preset(const std::string& name);
 
 inline constexpr int kFluidStateChannels = 4;  // velocity.xy, density, vorticity

@@ -25,16 +25,18 @@ namespace st {
 
 namespace {
 
-// What decides the test set: everything but the features and the training seed.
+// What decides the test set: everything but the features, the training seed and the loss's
+// weights.
 nlohmann::json data_key(const FluidConfig& c) {
   nlohmann::json j = to_json(c);
-  j.erase("features");
-  j.erase("seed");
+  for (const char* field : {"features", "seed", "dye_weight"}) j.erase(field);
   return j;
 }
 
 std::string method_name(const FluidConfig& c) {
-  return (c.features == "trace" ? std::string("ours") : std::string("I/O")) + " s" + std::to_string(c.seed);
+  std::ostringstream weight;
+  if (c.dye_weight != 1) weight << " dye x" << c.dye_weight;
+  return (c.features == "trace" ? std::string("ours") : std::string("I/O")) + " s" + std::to_string(c.seed) + weight.str();
 }
 
 // A prediction in physical units: substeps dye frames (3 planes each), then the 4 state planes.
@@ -174,6 +176,7 @@ FluidReport evaluate_fluid(const std::vector<std::string>& model_dirs, int threa
     FluidMethodScores m;
     m.name = method_name(model.config());
     m.seed = long(model.config().seed);
+    m.dye_weight = model.config().dye_weight;
     score(m, predictions);
     report.methods.push_back(std::move(m));
     if (log) *log << "  scored " << report.methods.back().name << "\n";
@@ -185,7 +188,7 @@ std::string fluid_summary_markdown(const FluidReport& r) {
   // Ratios are to the I/O baseline of the same seed where there is one.
   auto baseline_of = [&](const FluidMethodScores& m) -> const FluidMethodScores* {
     for (const FluidMethodScores& o : r.methods)
-      if (o.seed == m.seed && o.name.rfind("I/O", 0) == 0) return &o;
+      if (o.seed == m.seed && o.name.rfind("I/O", 0) == 0 && o.dye_weight == m.dye_weight) return &o;
     return nullptr;
   };
   std::ostringstream s;

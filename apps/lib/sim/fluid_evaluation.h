@@ -18,6 +18,7 @@ namespace st {
 struct FluidMethodScores {
   std::string name;  // "coarse" or the model's features and seed
   long seed = -1;
+  double dye_weight = 1;  // the model's training loss weight of the dye (FluidConfig)
   double loss = 0, dye_mse = 0, state_error = 0, flip = 0;  // means over the test samples
   std::vector<double> dye_mse_by_frame;                     // per fine frame 1..substeps
   std::vector<double> sample_loss;                          // per test sample

@@ -181,29 +181,29 @@ Tensor FluidModel::predict(const Step& step) {
   return out;
 }
 
-FluidLoss fluid_loss(const Tensor& prediction, const Tensor& target, int substeps) {
+FluidLoss fluid_loss(const Tensor& prediction, const Tensor& target, int substeps, double dye_weight) {
   if (!prediction.same_shape(target)) throw std::invalid_argument("fluid_loss: shapes differ");
   const int dye_channels = substeps * kFluidDyeChannels;
   if (prediction.c() != dye_channels + kFluidStateChannels) throw std::invalid_argument("fluid_loss: channel count");
   FluidLoss loss;
   loss.grad = Tensor::uninitialized(prediction.n(), prediction.c(), prediction.h(), prediction.w());
   const size_t plane = size_t(prediction.h()) * prediction.w();
-  const double dye_weight = 1.0 / (double(dye_channels) * prediction.n() * plane);
+  const double dye_mean = 1.0 / (double(dye_channels) * prediction.n() * plane);
   const double state_weight = 1.0 / (double(kFluidStateChannels) * prediction.n() * plane);
   for (int b = 0; b < prediction.n(); ++b)
     for (int c = 0; c < prediction.c(); ++c) {
       const bool dye = c < dye_channels;
-      const double weight = dye ? dye_weight : state_weight;
+      const double weight = dye ? dye_mean : state_weight;
       const size_t at = (size_t(b) * prediction.c() + c) * plane;
       double sum = 0;
       for (size_t i = at; i < at + plane; ++i) {
         const double d = double(prediction.data()[i]) - target.data()[i];
         sum += d * d;
-        loss.grad.data()[i] = float(2.0 * weight * d);
+        loss.grad.data()[i] = float(2.0 * weight * (dye ? dye_weight : 1.0) * d);
       }
       (dye ? loss.dye : loss.state) += weight * sum;
     }
-  loss.value = loss.dye + loss.state;
+  loss.value = dye_weight * loss.dye + loss.state;
   return loss;
 }
 

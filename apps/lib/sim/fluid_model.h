@@ -72,12 +72,13 @@ class FluidModel {
   std::unique_ptr<DenoiseNet> net_;
 };
 
-// The training loss, the released one: mean squared error of the dye channels plus that of the
-// state channels (each a mean over its channels), with its gradient.
+// The training loss: dye_weight times the mean squared error of the dye channels plus that of
+// the state channels (each a mean over its channels; dye_weight 1 is the released loss), with
+// its gradient. `dye` and `state` are the two unweighted terms.
 struct FluidLoss {
   double value = 0, dye = 0, state = 0;
   Tensor grad;
 };
-FluidLoss fluid_loss(const Tensor& prediction, const Tensor& target, int substeps);
+FluidLoss fluid_loss(const Tensor& prediction, const Tensor& target, int substeps, double dye_weight = 1);
 
 }  // namespace st

@@ -20,7 +20,8 @@ double validation_loss(FluidModel& model, const FluidSequences& data) {
   for (size_t first = 0; first < samples.size(); first += size_t(c.batch)) {
     const std::vector<FluidSample> batch(samples.begin() + long(first),
                                          samples.begin() + long(std::min(samples.size(), first + size_t(c.batch))));
-    const FluidLoss loss = fluid_loss(model.predict(model.coarse_step(data, batch)), model.target(data, batch), c.substeps);
+    const FluidLoss loss = fluid_loss(model.predict(model.coarse_step(data, batch)), model.target(data, batch), c.substeps,
+                                      c.dye_weight);
     sum += loss.value * double(batch.size());
   }
   return samples.empty() ? std::nan("") : sum / double(samples.size());
@@ -75,7 +76,7 @@ void train_fluid(const FluidConfig& config, const std::string& out_dir, const Tr
         const FluidModel::Step coarse = model.coarse_step(train, batch);
         Tensor prediction = net.forward(coarse.input);
         for (size_t i = 0; i < prediction.size(); ++i) prediction.data()[i] += coarse.base.data()[i];
-        const FluidLoss loss = fluid_loss(prediction, model.target(train, batch), config.substeps);
+        const FluidLoss loss = fluid_loss(prediction, model.target(train, batch), config.substeps, config.dye_weight);
         net.backward(loss.grad);
         return loss.value;
       },
