@@ -18,6 +18,7 @@ cd "$(dirname "$0")/../.."
 . experiments/lib/simulation_runs.sh
 simulation_runs fluid "$@"
 
+# RESULTS.md: a section per preset scored so far (report/<preset>/summary.md), this one's fresh.
 {
   echo "# Fluid results"
   echo
@@ -27,21 +28,25 @@ simulation_runs fluid "$@"
   echo "the fluid state (velocity, density, vorticity) at the end: 34 outputs per cell. Ours reads"
   echo "the coarse step's program trace, the I/O baseline the step's input and output states"
   echo "(7 + 7; its first layer widened to as many weights); both correct the same base (the dye"
-  echo "blended from the start to the coarse step's end, the coarse state). Loss and score: the"
-  echo "dye's mean squared error over the 10 frames plus the end state's (each channel in units of"
-  echo "its variance over the test references); ꟻLIP of the dye averaged over the 10 frames."
-  echo "Protocol: \`apps/lib/sim/fluid_config.h\` (preset \`$preset\`)."
-  echo
-  echo "Produced by \`experiments/fluid/run.sh --preset $preset --seeds \"$seeds\"\` on $(date -u +%Y-%m-%d)."
-  echo
-  cat "$report/summary.md"
-  echo
-  echo "The last of the 10 fine frames of one test step (each cell a 4×4 block): the coarse step, then each model, then the fine simulation:"
-  echo
-  echo "![comparison](report/$preset/comparison.png)"
-  echo
-  echo "Learning curves: \`runs/$preset/<features>-s<seed>/loss.png\`. Tables: \`report/$preset/scores.csv\`, \`dye_mse_by_frame.csv\`."
-  echo
-  echo "What these figures show and what they do not: [NOTES.md](NOTES.md)."
+  echo "blended from the start to the coarse step's end, the coarse state), the \"coarse\" row."
+  echo "Score: the dye's mean squared error over the 10 frames plus the end state's (each channel in"
+  echo "units of its variance over the test references); ꟻLIP of the dye averaged over the 10 frames."
+  echo "Protocols: \`apps/lib/sim/fluid_config.h\` (\`cpu\`: the released loss; \`cpu_balanced\`:"
+  echo "its dye term weighted 100). What these figures show and what they do not: [NOTES.md](NOTES.md)."
+  for summary in experiments/fluid/report/*/summary.md; do
+    scored=$(basename "$(dirname "$summary")")
+    echo
+    echo "## preset $scored"
+    echo
+    echo "Produced by \`experiments/fluid/run.sh --preset $scored\` (last run $(date -u -r "$summary" +%Y-%m-%d))."
+    echo
+    cat "$summary"
+    echo
+    echo "The last of the 10 fine frames of one test step (each cell a 4×4 block): the coarse step, then each model, then the fine simulation:"
+    echo
+    echo "![comparison](report/$scored/comparison.png)"
+    echo
+    echo "Learning curves: \`runs/$scored/<features>-s<seed>/loss.png\`. Tables: \`report/$scored/scores.csv\`, \`dye_mse_by_frame.csv\`."
+  done
 } > experiments/fluid/RESULTS.md
 echo "wrote experiments/fluid/RESULTS.md" >&2
