@@ -104,14 +104,8 @@ void train_boids(const BoidsConfig& config, const std::string& out_dir, const Tr
   const BoidsTrajectories validation = boids_trajectories(config, model.simulator(), BoidsSplit::Validation, log);
   const StepMultipliers multipliers(config.m_lo, config.m_hi, config.m_decay);
 
-  if (std::filesystem::exists(dir.whitening())) {
-    model.set_whitening(WhiteningStats::load(dir.whitening()));
-  } else {
-    std::mt19937_64 rng(derive_simulation_seed(config.seed, 0x5717));
-    WhiteningStats stats = model.compute_whitening(train, rng);
-    stats.save(dir.whitening());
-    model.set_whitening(std::move(stats));
-  }
+  model.set_whitening(
+      simulation_whitening(dir, config.seed, [&](std::mt19937_64& rng) { return model.compute_whitening(train, rng); }));
 
   BoidsNet& net = model.net();
   run_simulation_epochs(

@@ -57,14 +57,8 @@ void train_fluid(const FluidConfig& config, const std::string& out_dir, const Tr
   const FluidSequences train = fluid_sequences(config, model.simulator(), FluidSplit::Train, log);
   const FluidSequences validation = fluid_sequences(config, model.simulator(), FluidSplit::Validation, log);
 
-  if (std::filesystem::exists(dir.whitening())) {
-    model.set_whitening(WhiteningStats::load(dir.whitening()));
-  } else {
-    std::mt19937_64 rng(derive_simulation_seed(config.seed, 0x5717));
-    WhiteningStats stats = model.compute_whitening(train, rng);
-    stats.save(dir.whitening());
-    model.set_whitening(std::move(stats));
-  }
+  model.set_whitening(
+      simulation_whitening(dir, config.seed, [&](std::mt19937_64& rng) { return model.compute_whitening(train, rng); }));
 
   DenoiseNet& net = model.net();
   run_simulation_epochs(

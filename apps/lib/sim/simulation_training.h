@@ -7,14 +7,18 @@
 #pragma once
 
 #include <cstdint>
+#include <filesystem>
 #include <functional>
+#include <random>
 #include <string>
 
 #include <nlohmann/json_fwd.hpp>
 
 #include "apps/lib/learn/model_dir.h"
 #include "apps/lib/learn/training.h"
+#include "apps/lib/sim/seeds.h"
 #include "nn/layer.h"
+#include "runtime/whitening.h"
 
 namespace st {
 
@@ -29,6 +33,17 @@ struct SimulationSchedule {
 // and only its best.ckpt is left: there is nothing to train.
 bool begin_simulation_run(const ModelDir& dir, const nlohmann::json& config, const SimulationSchedule& schedule,
                           std::ostream* log);
+
+// The run's input statistics: its whitening.txt, or compute(rng) saved there (rng keyed by the
+// run's seed, so that a resumed run computes what an uninterrupted one would).
+template <class Compute>
+WhiteningStats simulation_whitening(const ModelDir& dir, uint64_t seed, Compute compute) {
+  if (std::filesystem::exists(dir.whitening())) return WhiteningStats::load(dir.whitening());
+  std::mt19937_64 rng(derive_simulation_seed(seed, 0x5717));
+  WhiteningStats stats = compute(rng);
+  stats.save(dir.whitening());
+  return stats;
+}
 
 // The epochs from where last.ckpt left off to schedule.epochs. train_step(step) runs one
 // batch's forward and backward on `net` and returns its loss (step counts from 0 over all
