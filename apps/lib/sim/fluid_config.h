@@ -33,7 +33,8 @@ struct FluidConfig {
   double learning_rate = 3e-4;
   // Weight of the dye term in the training loss; 1 is the released loss. The end state is
   // learnt in whitened units and the dye in its own [0, 1], so with 1 the state's error
-  // outweighs the dye's about a hundredfold (preset cpu_balanced: 100).
+  // outweighs the dye's and the dye is hardly learnt (experiments/fluid/NOTES.md); preset
+  // cpu_balanced weights it 100.
   double dye_weight = 1;
   int whitening_samples = 16;
   int validation_spacing = 10;  // a validation sample every this many frames of each sequence
