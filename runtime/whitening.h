@@ -45,6 +45,15 @@ struct WhiteningOptions {
   uint64_t seed = 0x5eed;         // reservoir sampling
 };
 
+// The released implementation's variant, which every model of ours trains with: the range
+// within the observed [min, max], NaN to 0.
+inline WhiteningOptions released_whitening_options() {
+  WhiteningOptions o;
+  o.clip_to_observed = true;
+  o.nan_to_zero = true;
+  return o;
+}
+
 struct ChannelWhitening {
   float lo = 0, hi = 0;        // clamping range (mapped to [−1, 1])
   float scale = 1, bias = 0;   // z = scale·x + bias

@@ -63,10 +63,8 @@ void require_own_checkpoint(const std::string& path, const DenoiseScene& scene, 
 }
 
 WhiteningOptions denoise_whitening_options(const DenoiseConfig& config) {
-  WhiteningOptions o;
+  WhiteningOptions o = released_whitening_options();
   o.released_edge_cases = config.released_whitening_edge_cases;
-  o.clip_to_observed = true;
-  o.nan_to_zero = true;
   return o;
 }
 

@@ -10,17 +10,6 @@
 
 namespace st {
 
-namespace {
-
-WhiteningOptions boids_whitening_options() {
-  WhiteningOptions o;
-  o.clip_to_observed = true;
-  o.nan_to_zero = true;
-  return o;
-}
-
-}  // namespace
-
 BoidsModel::BoidsModel(const BoidsConfig& config, int threads) : config_(config) {
   if (config.features != "trace" && config.features != "io")
     throw std::invalid_argument("boids features are trace or io, not '" + config.features + "'");
@@ -71,7 +60,7 @@ void BoidsModel::raw_features(const std::vector<float>& states, const std::vecto
 
 WhiteningStats BoidsModel::compute_whitening(const BoidsTrajectories& train, std::mt19937_64& rng) const {
   const StepMultipliers multipliers(config_.m_lo, config_.m_hi, config_.m_decay);
-  WhiteningAccumulator accumulator(size_t(input_channels_), boids_whitening_options());
+  WhiteningAccumulator accumulator(size_t(input_channels_), released_whitening_options());
   const size_t flock_size = train.flock_size();
   std::vector<float> states, targets(flock_size), coarse, trace, state_planes;
   std::vector<const float*> sources;

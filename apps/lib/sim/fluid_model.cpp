@@ -15,13 +15,6 @@ namespace {
 constexpr int kStateInputs = 2 * (kFluidStateChannels + kFluidDyeChannels);  // output, then input state
 constexpr int kMargin = DenoiseNet::kReceptiveRadius;
 
-WhiteningOptions fluid_whitening_options() {
-  WhiteningOptions o;
-  o.clip_to_observed = true;
-  o.nan_to_zero = true;
-  return o;
-}
-
 }  // namespace
 
 FluidModel::FluidModel(const FluidConfig& config, int threads) : config_(config) {
@@ -80,7 +73,7 @@ void FluidModel::raw_features(const FluidSequences& data, const FluidSample& sam
 }
 
 WhiteningStats FluidModel::compute_whitening(const FluidSequences& train, std::mt19937_64& rng) const {
-  WhiteningAccumulator accumulator(size_t(input_channels_), fluid_whitening_options());
+  WhiteningAccumulator accumulator(size_t(input_channels_), released_whitening_options());
   FluidFrame coarse;
   std::vector<float> trace, state_planes;
   std::vector<const float*> sources;
