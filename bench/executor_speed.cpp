@@ -12,7 +12,7 @@
 // --no-trace-only times just the runs without trace (2 and 1 threads).
 // --vmath times the transcendental kernels the conformance shaders lean on, and integer
 // modulo by a broadcast value (ns per lane,
-// one thread, 256-lane calls as the executor makes them) and exits.
+// one thread, 256-lane calls) and exits.
 // Without shader arguments it runs shaders/conformance/*.glsl (from the repository root).
 #include <algorithm>
 #include <bit>
@@ -35,7 +35,7 @@
 namespace {
 
 constexpr int kWidth = 960, kHeight = 640;
-size_t g_chunk = 256;  // ExecutorOptions::chunk
+size_t g_chunk = st::ExecutorOptions{}.chunk;
 
 struct Inputs {
   std::vector<std::vector<float>> storage;  // per input slot, per pixel (or 1 for uniforms)

@@ -172,6 +172,10 @@ int main(int argc, char** argv) {
   bool plain_only = false;
   size_t chunk = 0;
   app.add_option("--chunk", chunk, "executor samples per work item (0: the executor's default)");
+  size_t versus_chunk = 0;
+  app.add_option("--versus-chunk", versus_chunk,
+                 "with --plain-only: also time this chunk size in every round, and print its time over --chunk's "
+                 "(the median of per-round ratios: an A/B on a host whose speed drifts)");
   app.add_flag("--plain-only", plain_only,
                "only shadec without trace (threads and 1 thread), wall and process-CPU ms: for A/B runs on a "
                "loaded machine");
@@ -201,7 +205,7 @@ int main(int argc, char** argv) {
     std::printf("%-24s %10s %12s %8s %14s %7s %12s %12s %5s %9s %10s %8s\n", "shader", "llvmpipe", "shadec", "/mesa",
                 "shadec+trace", "N", "trace/none", "store bound", "n", "n/none", "shadec 1T", "scaling");
   }
-  std::vector<double> ratio_mesa, ratio_trace, ratio_sub, ratio_store, scaling;
+  std::vector<double> ratio_mesa, ratio_trace, ratio_sub, ratio_store, scaling, ratio_versus;
   for (const std::string& shader : shaders) {
     const std::string name = fs::path(shader).stem().string();
     st::Program program;
@@ -217,17 +221,28 @@ int main(int argc, char** argv) {
     for (size_t t = 0; t < textures.size(); ++t) scene.textures[t] = textures[t];
     st::Renderer plain(program, scene);
     if (plain_only) {
-      std::vector<double> wall, cpu, wall1, cpu1;
+      std::vector<double> wall, cpu, wall1, cpu1, versus;
       for (int round = 0; round < rounds; ++round) {
         request.threads = threads;
         wall.push_back(median_render_ms(plain, request, kHeight, runs));
         cpu.push_back(g_cpu_ms);
+        if (versus_chunk > 0) {
+          st::RenderRequest other = request;
+          other.chunk = versus_chunk;
+          versus.push_back(median_render_ms(plain, other, kHeight, runs) / wall.back());
+        }
         request.threads = 1;
         wall1.push_back(median_render_ms(plain, request, kHeight, runs));
         cpu1.push_back(g_cpu_ms);
       }
-      std::printf("%-24s shadec %dT: wall %8.1f cpu %8.1f | 1T: wall %8.1f cpu %8.1f\n", name.c_str(), threads,
+      std::printf("%-24s shadec %dT: wall %8.1f cpu %8.1f | 1T: wall %8.1f cpu %8.1f", name.c_str(), threads,
                   median(wall), median(cpu), median(wall1), median(cpu1));
+      if (!versus.empty()) {
+        ratio_versus.push_back(median(versus));
+        std::printf(" | chunk %zu / %zu: %.2fx", versus_chunk, chunk, ratio_versus.back());
+      }
+      std::printf("\n");
+      std::fflush(stdout);
       continue;
     }
     st::tools::MesaSampling frame;
@@ -287,6 +302,8 @@ int main(int argc, char** argv) {
                 band_rows < kHeight ? "  (trace in row bands)" : "");
     std::fflush(stdout);
   }
+  if (!ratio_versus.empty())
+    std::printf("median ratio chunk %zu / %zu: %.2fx\n", versus_chunk, chunk, median(ratio_versus));
   if (!ratio_mesa.empty())
     std::printf("median ratios: shadec/llvmpipe %.2fx (target <= 1.0), full trace/no trace %.2fx, full trace/store "
                 "bound %.2fx (target <= 1.25), subsampled trace/no trace %.2fx (target <= 1.5), scaling 1 -> %d "

@@ -295,7 +295,7 @@ struct Executor::Impl {
   std::vector<InputSlot> inputs;
   ExecutorOptions options;
   // Lanes per chunk and between slot buffers: [0] runs with trace planes, [1] without.
-  size_t chunk[2] = {256, 256}, stride[2] = {256, 256};
+  size_t chunk[2] = {0, 0}, stride[2] = {0, 0};  // set from ExecutorOptions
   std::unique_ptr<tbb::task_arena> arena;
   std::unique_ptr<tbb::enumerable_thread_specific<Workspace>> workspaces;
   mutable std::atomic<uint64_t> runs{0};

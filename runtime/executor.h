@@ -31,14 +31,18 @@ namespace st {
 
 struct ExecutorOptions {
   int threads = 0;          // 0: all cores (TBB default arena)
-  size_t chunk = 256;       // samples per work item (SoA lane count)
+  // Samples per work item (SoA lane count). Each kernel call costs a dispatch whatever its
+  // length, so longer chunks pay it over more lanes, until a chunk's live values leave L1
+  // or, in loops with early exit, fewer chunks have every lane done (bench_render_vs_llvmpipe
+  // --plain-only --versus-chunk times two sizes side by side).
+  size_t chunk = 512;
   // Samples per work item in runs given trace planes; 0: kTraceChunkFactor * chunk. Each
   // traced value goes to its plane as one run of this many floats: short runs (1 KiB, 256
   // samples) keep the streaming stores well below the machine's write bandwidth, runs of
   // 8 KiB come close to it (bench_render_vs_llvmpipe --chunk prints the times).
   size_t trace_chunk = 0;
 };
-inline constexpr size_t kTraceChunkFactor = 8;
+inline constexpr size_t kTraceChunkFactor = 4;
 
 // The 32-bit pattern an input slot of type `t` holds for the value v (float bits, or the
 // integer or bool converted): what a caller puts behind Executor::run's input pointers.
