@@ -248,6 +248,16 @@ TEST(DenoiseReportTest, SplitTableAndUnfinishedModels) {
   }
   const std::string md = results_markdown({{"tiny", read_shader_runs(runs + "/tiny")}}, "test");
   EXPECT_NE(md.find("| tiny | 1 | 25% | 0.002000, 0.001000 (50%) | 0.002000, 0.005000 |"), std::string::npos) << md;
+  // A scene that fills the frame has no error where rays miss: said, not printed as nan.
+  for (const char* features : {"trace", "rgbx"}) {
+    const std::string dir = runs + "/filled/" + features + "-s1";
+    write_finished_run(dir, features, {0.002, 0.002, 0.002}, 0.1, 0.1);
+    std::string row = csv_row(features, "similar0", 0.002, 0.1);
+    row.pop_back();
+    write_file_atomic(dir + "/tests/similar0.csv", header + row + ",1,0.002,nan\n");
+  }
+  const std::string filled = results_markdown({{"filled", read_shader_runs(runs + "/filled")}}, "test");
+  EXPECT_NE(filled.find("| filled | 1 | 0% | 0.002000, 0.002000 (100%) | no such pixels |"), std::string::npos) << filled;
 
   // RGBx stopped after epoch 1 of 2 but scored: hidden by default, labelled when included.
   write_file_atomic(runs + "/tiny/rgbx-s1/log.csv", "epoch,train_loss,validation_loss,seconds,step\n1,0.1,0.2,5,10\n");

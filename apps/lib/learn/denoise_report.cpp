@@ -319,9 +319,12 @@ std::string results_markdown(const std::vector<std::pair<std::string, std::vecto
       if (std::isfinite(o.mse_hit) && std::isfinite(b.mse_hit)) {
         any_split = true;
         // No ratio where they miss: RGBx's error there can be exactly 0 (a black background).
-        char parts[160];
-        std::snprintf(parts, sizeof parts, "%.6f, %.6f (%s) | %.6f, %.6f", b.mse_hit, o.mse_hit,
-                      percent(o.mse_hit / b.mse_hit).c_str(), b.mse_miss, o.mse_miss);
+        // Where no ray misses (a scene that fills the frame) there is no error there to give.
+        char parts[160], miss[64] = "no such pixels";
+        if (std::isfinite(o.mse_miss) && std::isfinite(b.mse_miss))
+          std::snprintf(miss, sizeof miss, "%.6f, %.6f", b.mse_miss, o.mse_miss);
+        std::snprintf(parts, sizeof parts, "%.6f, %.6f (%s) | %s", b.mse_hit, o.mse_hit,
+                      percent(o.mse_hit / b.mse_hit).c_str(), miss);
         split << "| " << label << " | " << seed << " | " << percent(o.miss_fraction) << " | " << parts << " |\n";
       }
       md << "| " << label << " | " << seed << " | " << o.count << " | "
