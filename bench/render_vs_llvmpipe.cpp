@@ -18,7 +18,9 @@
 // 8 KiB runs): "store bound" is
 // 1 + (trace bytes / measured write bandwidth) / shadec time, what trace/none would be if
 // the planes were written at the full streaming-store bandwidth and nothing else were
-// added.
+// added. "n bound" is the same for the subsampled trace of n channels that training and
+// inference use: where it exceeds 1.5, issue 18's target for that trace lies below what the
+// planes cost to write at all.
 // Run from the repository root:  build/bench/bench_render_vs_llvmpipe [--runs 5] [--rounds 3] [--fresh-frames]
 #include <algorithm>
 #include <chrono>
@@ -202,10 +204,12 @@ int main(int argc, char** argv) {
               threads);
   if (!plain_only) {
     std::printf("streaming-store write bandwidth, %d threads: %.1f GB/s (for the store bound)\n", threads, bandwidth);
-    std::printf("%-24s %10s %12s %8s %14s %7s %12s %12s %5s %9s %10s %8s\n", "shader", "llvmpipe", "shadec", "/mesa",
-                "shadec+trace", "N", "trace/none", "store bound", "n", "n/none", "shadec 1T", "scaling");
+    std::printf("%-24s %10s %12s %8s %14s %7s %12s %12s %5s %9s %8s %10s %8s\n", "shader", "llvmpipe", "shadec",
+                "/mesa", "shadec+trace", "N", "trace/none", "store bound", "n", "n/none", "n bound", "shadec 1T",
+                "scaling");
   }
   std::vector<double> ratio_mesa, ratio_trace, ratio_sub, ratio_store, scaling, ratio_versus;
+  int sub_bound_over_target = 0;  // shaders whose subsampled trace's store bound exceeds 1.5
   for (const std::string& shader : shaders) {
     const std::string name = fs::path(shader).stem().string();
     st::Program program;
@@ -291,14 +295,18 @@ int main(int argc, char** argv) {
     if (mesa_failed) continue;
     const double trace_bytes = double(channels) * kWidth * kHeight * sizeof(float);
     const double store_bound = 1.0 + trace_bytes / (bandwidth * 1e6) / median(plain_ms);
+    const double sub_bytes = double(subsampled.trace.size()) * kWidth * kHeight * sizeof(float);
+    const double sub_bound = 1.0 + sub_bytes / (bandwidth * 1e6) / median(plain_ms);
+    sub_bound_over_target += sub_bound > 1.5;
     ratio_mesa.push_back(median(round_mesa));
     ratio_trace.push_back(median(round_trace));
     ratio_sub.push_back(median(round_sub));
     ratio_store.push_back(median(trace_ms) / (store_bound * median(plain_ms)));
     scaling.push_back(median(round_scaling));
-    std::printf("%-24s %10.1f %12.1f %7.2fx %14.1f %7zu %11.2fx %11.2fx %5zu %8.2fx %10.1f %7.2fx%s\n", name.c_str(),
-                median(mesa_ms), median(plain_ms), ratio_mesa.back(), median(trace_ms), channels, ratio_trace.back(),
-                store_bound, subsampled.trace.size(), ratio_sub.back(), median(plain1_ms), scaling.back(),
+    std::printf("%-24s %10.1f %12.1f %7.2fx %14.1f %7zu %11.2fx %11.2fx %5zu %8.2fx %7.2fx %10.1f %7.2fx%s\n",
+                name.c_str(), median(mesa_ms), median(plain_ms), ratio_mesa.back(), median(trace_ms), channels,
+                ratio_trace.back(), store_bound, subsampled.trace.size(), ratio_sub.back(), sub_bound,
+                median(plain1_ms), scaling.back(),
                 band_rows < kHeight ? "  (trace in row bands)" : "");
     std::fflush(stdout);
   }
@@ -309,5 +317,8 @@ int main(int argc, char** argv) {
                 "bound %.2fx (target <= 1.25), subsampled trace/no trace %.2fx (target <= 1.5), scaling 1 -> %d "
                 "threads %.2fx (target >= 1.8; meaningless unless the machine is idle)\n",
                 median(ratio_mesa), median(ratio_trace), median(ratio_store), median(ratio_sub), threads, median(scaling));
+  if (!ratio_mesa.empty())
+    std::printf("subsampled trace: on %d of %zu shaders its store bound alone exceeds 1.5x\n", sub_bound_over_target,
+                ratio_mesa.size());
   return 0;
 }
