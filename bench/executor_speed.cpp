@@ -8,7 +8,7 @@
 // thousands of channels x 614400 pixels would not fit) the frame is run in tiles of
 // whole rows and the planes are reused from tile to tile. Every mode uses the same tiles.
 //
-//   bench_executor_speed [--runs N] [--rows R] [--chunk C] [--no-trace-only] [--vmath] [SHADER.glsl ...]
+//   bench_executor_speed [--runs N] [--rows R] [--chunk C] [--trace-chunk C] [--no-trace-only] [--vmath] [SHADER.glsl ...]
 // --no-trace-only times just the runs without trace (2 and 1 threads).
 // --vmath times the transcendental kernels the conformance shaders lean on, and integer
 // modulo by a broadcast value (ns per lane,
@@ -36,6 +36,7 @@ namespace {
 
 constexpr int kWidth = 960, kHeight = 640;
 size_t g_chunk = st::ExecutorOptions{}.chunk;
+size_t g_trace_chunk = 0;  // ExecutorOptions::trace_chunk (0: its default)
 
 struct Inputs {
   std::vector<std::vector<float>> storage;  // per input slot, per pixel (or 1 for uniforms)
@@ -93,7 +94,7 @@ double process_cpu_seconds() {
 // Wall and CPU seconds for one full frame, run tile by tile.
 Timing frame_seconds(const st::Program& p, const Inputs& in, Mode mode, int rows,
                      std::vector<std::vector<float>>& trace_buffers, std::vector<std::vector<float>>& out_buffers) {
-  st::Executor ex(p, {mode.threads, g_chunk});
+  st::Executor ex(p, {mode.threads, g_chunk, g_trace_chunk});
   const size_t tile = size_t(kWidth) * size_t(rows);
   const size_t count = size_t(kWidth) * kHeight;
   std::vector<float*> outs, traces;
@@ -249,6 +250,7 @@ int main(int argc, char** argv) {
     else if (a == "--no-trace-only") no_trace_only = true;
     else if (a == "--vmath") vmath_only = true;
     else if (a == "--chunk" && i + 1 < argc) g_chunk = size_t(std::max(1, std::atoi(argv[++i])));
+    else if (a == "--trace-chunk" && i + 1 < argc) g_trace_chunk = size_t(std::max(1, std::atoi(argv[++i])));
     else files.push_back(a);
   }
   if (vmath_only) return vmath_report(runs);
