@@ -183,6 +183,7 @@ int main(int argc, char** argv) {
                "loaded machine");
   app.add_flag("--fresh-frames", g_fresh_frames, "time Renderer::render (a new Frame per band) instead of render_into");
   CLI11_PARSE(app, argc, argv);
+  const size_t shown_chunk = chunk > 0 ? chunk : st::ExecutorOptions{}.chunk;  // for the ratio's label
 
   std::vector<std::string> shaders;
   if (fs::is_directory(shader_dir))
@@ -243,7 +244,7 @@ int main(int argc, char** argv) {
                   median(wall), median(cpu), median(wall1), median(cpu1));
       if (!versus.empty()) {
         ratio_versus.push_back(median(versus));
-        std::printf(" | chunk %zu / %zu: %.2fx", versus_chunk, chunk, ratio_versus.back());
+        std::printf(" | chunk %zu / %zu: %.2fx", versus_chunk, shown_chunk, ratio_versus.back());
       }
       std::printf("\n");
       std::fflush(stdout);
@@ -293,10 +294,10 @@ int main(int argc, char** argv) {
       round_scaling.push_back(plain1_ms.back() / plain_ms.back());
     }
     if (mesa_failed) continue;
-    const double trace_bytes = double(channels) * kWidth * kHeight * sizeof(float);
-    const double store_bound = 1.0 + trace_bytes / (bandwidth * 1e6) / median(plain_ms);
-    const double sub_bytes = double(subsampled.trace.size()) * kWidth * kHeight * sizeof(float);
-    const double sub_bound = 1.0 + sub_bytes / (bandwidth * 1e6) / median(plain_ms);
+    auto store_bound_of = [&](size_t planes) {  // 1 + the planes' write time / the render's
+      return 1.0 + double(planes) * kWidth * kHeight * sizeof(float) / (bandwidth * 1e6) / median(plain_ms);
+    };
+    const double store_bound = store_bound_of(channels), sub_bound = store_bound_of(subsampled.trace.size());
     sub_bound_over_target += sub_bound > 1.5;
     ratio_mesa.push_back(median(round_mesa));
     ratio_trace.push_back(median(round_trace));
@@ -311,7 +312,7 @@ int main(int argc, char** argv) {
     std::fflush(stdout);
   }
   if (!ratio_versus.empty())
-    std::printf("median ratio chunk %zu / %zu: %.2fx\n", versus_chunk, chunk, median(ratio_versus));
+    std::printf("median ratio chunk %zu / %zu: %.2fx\n", versus_chunk, shown_chunk, median(ratio_versus));
   if (!ratio_mesa.empty())
     std::printf("median ratios: shadec/llvmpipe %.2fx (target <= 1.0), full trace/no trace %.2fx, full trace/store "
                 "bound %.2fx (target <= 1.25), subsampled trace/no trace %.2fx (target <= 1.5), scaling 1 -> %d "
