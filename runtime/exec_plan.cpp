@@ -162,7 +162,10 @@ class Planner {
   // each user is either skipped with it (its guard implies ours) or masks it out
   // (select(c, x, .) or c && x, with c implying our guard).
   // A node without a usable guard of its own (merges lose theirs) inherits the guard of
-  // a skipped user when the same test passes with it.
+  // a skipped user, or the condition of a user that masks it, when the same test passes
+  // with it: the break flags of unrolled loops, broken' = broken || (active && cond), read
+  // only through active' = active && !broken' and the next iteration's flag, are then
+  // skipped with the iterations once a chunk has left the loop.
   // Invariant: a skippable node has a guard, an earlier instruction that is not skippable.
   void choose_skippable() {
     guard_.assign(n_, kNoNode);
@@ -174,33 +177,50 @@ class Planner {
       guard_[id] = gd;
       is_guard_[gd] = 1;
     }
+    // The condition under which `user` reads x, if it masks x: select(c, x, .) or c && x.
+    auto mask_of = [&](NodeId user, NodeId x) -> NodeId {
+      const Node& un = g_[user];
+      if (un.op == Op::Select && un.arg(1) == x && un.arg(2) != x && un.arg(0) != x) return un.arg(0);
+      if (un.op == Op::And && un.arg(1) == x && un.arg(0) != x) return un.arg(0);
+      if (un.op == Op::And && un.arg(0) == x && un.arg(1) != x) return un.arg(1);
+      return kNoNode;
+    };
+    // Whether x may be skipped where gx is false on every lane: each user is skipped with
+    // it (its guard implies gx) or masks it out (a condition implying gx).
+    auto skippable_under = [&](size_t j, NodeId gx) {
+      const NodeId x = instr_nodes_[j];
+      for (uint32_t u = user_start_[j]; u < user_start_[j + 1]; ++u) {
+        const NodeId user = users_[u];
+        if (skippable_[user] && implies(g_, guard_[user], gx)) continue;
+        if (const NodeId c = mask_of(user, x); c != kNoNode && implies(g_, c, gx)) continue;
+        return false;
+      }
+      return true;
+    };
+    // A guard x may take: an earlier bool instruction (not yet visited, so it stays unskipped).
+    auto usable = [&](NodeId gd, NodeId x) {
+      return gd != kNoNode && gd < x && instr_of_[gd] != kUnused && g_[gd].type == Type::Bool;
+    };
     for (size_t j = m_; j-- > 0;) {
       const NodeId x = instr_nodes_[j];
       if (observed_[x] || is_guard_[x]) continue;
-      if (guard_[x] == kNoNode) {
-        for (uint32_t u = user_start_[j]; u < user_start_[j + 1]; ++u)
-          if (skippable_[users_[u]] && guard_[users_[u]] < x) {
-            guard_[x] = guard_[users_[u]];
+      if (guard_[x] != kNoNode) {
+        skippable_[x] = skippable_under(j, guard_[x]);
+        continue;
+      }
+      for (uint32_t u = user_start_[j]; u < user_start_[j + 1] && guard_[x] == kNoNode; ++u) {
+        const NodeId user = users_[u];
+        // A mask only if it is a guard already: a new one would cost a flag and a fusion.
+        const NodeId mask = mask_of(user, x);
+        for (const NodeId gd : {skippable_[user] ? guard_[user] : kNoNode, mask != kNoNode && is_guard_[mask] ? mask : kNoNode})
+          if (usable(gd, x) && skippable_under(j, gd)) {
+            guard_[x] = gd;
             break;
           }
-        if (guard_[x] == kNoNode) continue;
-        is_guard_[guard_[x]] = 1;  // an earlier node: not yet visited, so it stays unskipped
       }
-      const NodeId gx = guard_[x];
-      bool ok = true;
-      for (uint32_t u = user_start_[j]; u < user_start_[j + 1] && ok; ++u) {
-        const NodeId user = users_[u];
-        const Node& un = g_[user];
-        if (skippable_[user] && implies(g_, guard_[user], gx)) continue;
-        // Masked: x is read only where a condition implying our guard holds.
-        if (un.op == Op::Select && un.arg(1) == x && un.arg(2) != x && un.arg(0) != x && implies(g_, un.arg(0), gx))
-          continue;
-        if (un.op == Op::And && ((un.arg(1) == x && un.arg(0) != x && implies(g_, un.arg(0), gx)) ||
-                                 (un.arg(0) == x && un.arg(1) != x && implies(g_, un.arg(1), gx))))
-          continue;
-        ok = false;
-      }
-      skippable_[x] = ok;
+      if (guard_[x] == kNoNode) continue;
+      is_guard_[guard_[x]] = 1;
+      skippable_[x] = 1;
     }
     for (NodeId id : instr_nodes_)
       if (!skippable_[id]) guard_[id] = kNoNode;  // inferred guards that did not pass

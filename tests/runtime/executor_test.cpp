@@ -604,6 +604,58 @@ TEST(ExecutorTest, InPlaceLoopSelectsKeepEveryLane) {
     }
 }
 
+// A loop with `break` as the front end writes it: hit = active && cond, broken' = broken
+// || hit, active' = active && !broken'. The break flags have no guard of their own; read
+// only through the next active mask and the next flag, they are skipped with the
+// iterations once a chunk has left the loop, and every lane still gets the interpreter's
+// bits.
+TEST(ExecutorTest, BreakFlagsAreSkippedWithTheirIterations) {
+  Case c;
+  c.count = 3000;
+  Program& p = c.program;
+  GraphBuilder b(p.graph);
+  p.inputs.push_back({"x", 0, InputKind::PerPixel, Type::F32});
+  std::vector<uint32_t> xs(c.count);
+  for (size_t i = 0; i < c.count; ++i) xs[i] = std::bit_cast<uint32_t>(float((i / 50) % 17) * 0.5f + 0.01f * float(i % 3));
+  c.input_values = {xs};
+  const NodeId x = b.input(0, Type::F32);
+  NodeId t = b.constant_f32(0.0f), escaped = b.constant_f32(-1.0f);
+  NodeId active = b.make(Op::Lt, Type::Bool, {b.constant_f32(-1.0f), x});  // every lane enters
+  NodeId broken = b.make(Op::Gt, Type::Bool, {x, b.constant_f32(100.0f)});  // false everywhere
+  std::vector<NodeId> break_flags;
+  for (int k = 0; k < 12; ++k) {
+    b.guard = active;
+    b.loop = {0, k};
+    const NodeId t_new = b.make(Op::Add, Type::F32, {t, b.constant_f32(0.5f)});
+    const NodeId cond = b.make(Op::Gt, Type::Bool, {t_new, x});
+    b.guard = kNoNode;
+    t = b.make(Op::Select, Type::F32, {active, t_new, t});
+    const NodeId hit = b.make(Op::And, Type::Bool, {active, cond});
+    escaped = b.make(Op::Select, Type::F32, {hit, b.constant_f32(float(k)), escaped});
+    broken = b.make(Op::Or, Type::Bool, {broken, hit});
+    break_flags.push_back(broken);
+    active = b.make(Op::And, Type::Bool, {active, b.make(Op::Not, Type::Bool, {broken})});
+  }
+  p.outputs.push_back({"fragColor", {t, escaped, x, x}, {}});
+  const exec::Plan plan = exec::build_plan(p, false);
+  size_t skippable_flags = 0;
+  for (const exec::Instruction& in : plan.instructions)
+    if (std::find(break_flags.begin(), break_flags.end(), in.node) != break_flags.end()) skippable_flags += in.skip_flag >= 0;
+  EXPECT_GE(skippable_flags, break_flags.size() - 1);  // the first iteration's runs in every chunk
+  FormulaSampler sampler;
+  const Result base = run(c, {1, 256}, &sampler);
+  expect_matches_interpreter(c, base);
+  Case plain = c;
+  plain.program = without_guards(c.program);
+  for (int threads : {1, 2})
+    for (size_t chunk : {1, 7, 50, 64, 256}) {
+      EXPECT_TRUE(same_bits(base, run(c, {threads, chunk}, &sampler, /*with_trace=*/false)))
+          << threads << " threads, chunk " << chunk;
+      EXPECT_TRUE(same_bits(base, run(plain, {threads, chunk}, &sampler, /*with_trace=*/false)))
+          << "without guards, " << threads << " threads, chunk " << chunk;
+    }
+}
+
 TEST(ExecutorTest, UniformsBroadcastAndNullPlanesAreNotWritten) {
   Program p;
   GraphBuilder b(p.graph);
