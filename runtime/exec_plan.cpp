@@ -475,9 +475,10 @@ class Planner {
     }
   }
 
-  // An And whose zero_flag is false is all zero; where each instruction reading it is
-  // skipped or zeroed when the And's own flag is false (which it then is), the zeros are
-  // never read, and need not be stored (the guards of unrolled loops after the loop ends).
+  // An And whose zero_flag is false is all zero, and then so is its own flag if it has
+  // one. Where each instruction reading it is skipped or zeroed when one of those two
+  // flags is false, the zeros are never read and need not be stored (the guards and break
+  // flags of unrolled loops after the loop ends).
   void mark_unread_zeros() {
     std::vector<uint8_t> gated(m_, 1);
     for (size_t k = 0; k < m_; ++k) {
@@ -487,13 +488,14 @@ class Planner {
       for (int a = 0; a < num_args; ++a) {
         if (instr_of_[args[a]] == kUnused) continue;
         const size_t j = static_cast<size_t>(instr_of_[args[a]]);
-        const int32_t f = plan_.instructions[j].sets_flag;
-        if (f < 0 || (reader.skip_flag != f && reader.zero_flag != f)) gated[j] = 0;
+        const Instruction& in = plan_.instructions[j];
+        auto false_then = [&](int32_t f) { return f >= 0 && (f == in.zero_flag || f == in.sets_flag); };
+        if (!false_then(reader.skip_flag) && !false_then(reader.zero_flag)) gated[j] = 0;
       }
     }
     for (size_t j = 0; j < m_; ++j) {
       Instruction& in = plan_.instructions[j];
-      in.zero_unread = in.zero_flag >= 0 && in.sets_flag >= 0 && !observed_[in.node] && gated[j];
+      in.zero_unread = in.zero_flag >= 0 && !observed_[in.node] && gated[j];
     }
   }
 

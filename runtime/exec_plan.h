@@ -39,7 +39,7 @@ struct Instruction {
   int32_t zero_flag = -1;      // a bool And with a flagged operand: where that flag is
                                // false the result is all zero, stored without the kernel
   bool zero_unread = false;    // ... and then not even stored: every reader of the value
-                               // is skipped or zeroed by this instruction's own flag
+                               // is skipped or zeroed by zero_flag or by its own flag
   uint32_t first_write = 0, num_writes = 0;  // into Plan::writes
 };
 
