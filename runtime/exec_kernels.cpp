@@ -542,7 +542,53 @@ Kernel fused_square_by_scalars(const bool (&s)[3]) {
   return s[1] ? &fused_square<F1, false, true> : &fused_square<F1, false, false>;
 }
 
+// Select(c, first(a, b), d) in place: d = c ? first(a, b) : d, the loop-carried update
+// x' = select(active, x + step, x) in one pass. a may be d itself (x + step reads x):
+// each lane is read before it is written. Every lane computes first (no side effects),
+// so the loop is a plain blend the compiler vectorises.
+template <class T, class F1, bool SA, bool SB>
+void select_op_into(const KernelArgs& k) {
+  const uint32_t* __restrict c = static_cast<const uint32_t*>(k.arg[0]);
+  const T* a = static_cast<const T*>(k.arg[1]);
+  const T* b = static_cast<const T*>(k.arg[2]);
+  T* d = static_cast<T*>(k.dst);
+  const T av = a[0], bv = b[0];
+  const size_t n = k.n;
+  for (size_t i = 0; i < n; ++i) {
+    const T t = F1::apply(SA ? av : a[i], SB ? bv : b[i]);
+    d[i] = c[i] != 0 ? t : d[i];
+  }
+}
+
+template <class T, class F1>
+Kernel select_op_into_by_scalars(const bool (&s)[3]) {
+  if (s[0] || (s[1] && s[2])) return nullptr;  // c is an instruction; first(scalar, scalar) a scalar step
+  if (s[1]) return &select_op_into<T, F1, true, false>;
+  return s[2] ? &select_op_into<T, F1, false, true> : &select_op_into<T, F1, false, false>;
+}
+
 }  // namespace
+
+Kernel select_fused_into_kernel(Op first, Type type, const bool (&scalar)[3]) {
+  if (type == Type::F32) {
+    switch (first) {
+      case Op::Add: return select_op_into_by_scalars<float, FAdd>(scalar);
+      case Op::Sub: return select_op_into_by_scalars<float, FSub>(scalar);
+      case Op::Mul: return select_op_into_by_scalars<float, FMul>(scalar);
+      case Op::Min: return select_op_into_by_scalars<float, Min>(scalar);
+      case Op::Max: return select_op_into_by_scalars<float, Max>(scalar);
+      default: return nullptr;
+    }
+  }
+  if (type == Type::I32 || type == Type::U32) {  // wrapping: the same bits for both
+    switch (first) {
+      case Op::Add: return select_op_into_by_scalars<uint32_t, IAdd>(scalar);
+      case Op::Sub: return select_op_into_by_scalars<uint32_t, ISub>(scalar);
+      default: return nullptr;
+    }
+  }
+  return nullptr;
+}
 
 Kernel select_into_kernel() { return &select_into; }
 

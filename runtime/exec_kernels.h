@@ -18,7 +18,7 @@ namespace st::exec {
 struct KernelArgs {
   const void* arg[3] = {nullptr, nullptr, nullptr};
   bool scalar[3] = {false, false, false};
-  void* dst = nullptr;       // n lanes; never aliases an operand (but see select_into_kernel)
+  void* dst = nullptr;       // n lanes; never aliases an operand (but see the in-place selects)
   size_t n = 0;
   uint32_t imm = 0;
   const TextureSampler* textures = nullptr;
@@ -34,6 +34,12 @@ Kernel select_kernel(Op op, Type type, Type arg_type);
 // Select(c, a, b) computed in place: dst is b's buffer (arg[2] == dst, the one exception
 // to "never aliases"), lanes where c holds get a; c is never broadcast.
 Kernel select_into_kernel();
+
+// Select(c, first(a, b), x) in place, for a first op whose only reader is the select:
+// arg[0] = c, arg[1] = a, arg[2] = b, dst = x's buffer (a or b may be that buffer too);
+// lanes where c holds get first(a, b), the others keep x. first in Add Sub Mul Min Max on
+// f32, or Add Sub on i32/u32 (type); c is never broadcast. Null otherwise.
+Kernel select_fused_into_kernel(Op first, Type type, const bool (&scalar)[3]);
 
 // Two ops in one pass over the lanes, for a value whose only reader is the second:
 // dst = second(first(arg0, arg1), arg2) (intermediate_first) or

@@ -39,6 +39,8 @@ class Planner {
     assign_flags();
     choose_fused_pairs();
     find_last_uses();
+    choose_fused_selects();
+    find_last_uses();
     emit_instructions();
     drop_absorbed();
     link_skip_chains();
@@ -292,6 +294,10 @@ class Planner {
       for (int a = 0; a < g_[u].num_args; ++a) args[a] = g_[u].arg(a);
       return g_[u].num_args;
     }
+    if (select_fused_[u]) {  // select(c, p, x) in x's slot: c, then p's operands
+      args[0] = g_[u].arg(0), args[1] = g_[p].arg(0), args[2] = g_[p].arg(1);
+      return 3;
+    }
     if (squares_[u]) {
       args[0] = g_[p].arg(0), args[1] = g_[p].arg(1);
       return 2;
@@ -316,6 +322,7 @@ class Planner {
     absorbed_into_.assign(n_, kNoNode);
     absorbs_.assign(n_, kNoNode);
     squares_.assign(n_, 0);  // U = P * P, both operands the absorbed P
+    select_fused_.assign(n_, 0);  // set by choose_fused_selects
     for (size_t j = 0; j < m_; ++j) {
       const NodeId u = instr_nodes_[j];
       if (!fusable_second(u)) continue;
@@ -355,6 +362,34 @@ class Planner {
       if (const NodeId u = absorbed_into_[id]; u != kNoNode && (absorbs_[u] != id || absorbed_into_[u] != kNoNode))
         broken("fusion", id, "is absorbed into a user that does not absorb it or is absorbed itself");
   }
+  // Loop-carried updates x' = select(c, first(a, b), x) with x' in x's slot (x dies at the
+  // select, as find_last_uses says) and the select the only reader of first(a, b): the
+  // select absorbs it, and its kernel computes and merges in one pass
+  // (select_fused_into_kernel). Safe under skipping as fused pairs are: where the select
+  // runs, c holds on some lane, so does the guard c implies, and first would have run.
+  // A first op that absorbed one of its own producers stays as it is (4 operands).
+  void choose_fused_selects() {
+    for (size_t j = 0; j < m_; ++j) {
+      const NodeId u = instr_nodes_[j];
+      const Node& un = g_[u];
+      if (!select_in_place_[u] || absorbs_[u] != kNoNode) continue;
+      const NodeId p = un.arg(1), x = un.arg(2);
+      if (last_use_[static_cast<size_t>(instr_of_[x])] != static_cast<int32_t>(j)) continue;
+      if (instr_of_[p] == kUnused || p == un.arg(0) || observed_[p] || is_guard_[p] || absorbs_[p] != kNoNode ||
+          absorbed_into_[p] != kNoNode || user_count(static_cast<size_t>(instr_of_[p])) != 1)
+        continue;
+      const Node& pn = g_[p];
+      if (pn.num_args != 2 || operand_type(g_, pn) != pn.type || g_[pn.arg(0)].type != pn.type ||
+          g_[pn.arg(1)].type != pn.type)
+        continue;
+      const bool scalar[3] = {false, loc_[pn.arg(0)].kind == Location::Scalar, loc_[pn.arg(1)].kind == Location::Scalar};
+      if (!exec::select_fused_into_kernel(pn.op, pn.type, scalar)) continue;
+      absorbs_[u] = p;
+      absorbed_into_[p] = u;
+      select_fused_[u] = 1;
+    }
+  }
+
   NodeId runs_at(NodeId id) const { return absorbed_into_[id] != kNoNode ? absorbed_into_[id] : id; }
 
   // Liveness: the last instruction reading each value (a fused P's readers read it in U).
@@ -394,8 +429,10 @@ class Planner {
       if (p != kNoNode) {
         bool scalar[3] = {false, false, false};
         for (int i = 0; i < num_args; ++i) scalar[i] = loc_[args[i]].kind == Location::Scalar;
-        in.kernel = squares_[id] ? exec::select_fused_square(g_[p].op, scalar)
-                                 : exec::select_fused_kernel(g_[p].op, operand_type(g_, g_[p]), nd.op, nd.arg(0) == p, scalar);
+        in.kernel = squares_[id]         ? exec::select_fused_square(g_[p].op, scalar)
+                    : select_fused_[id] ? exec::select_fused_into_kernel(g_[p].op, g_[p].type, scalar)
+                                        : exec::select_fused_kernel(g_[p].op, operand_type(g_, g_[p]), nd.op,
+                                                                    nd.arg(0) == p, scalar);
         in.imm = 0;
       } else {
         in.kernel = exec::select_kernel(nd.op, nd.type, operand_type(g_, nd));
@@ -405,11 +442,12 @@ class Planner {
       auto dies_here = [&](NodeId arg) {
         return instr_of_[arg] != kUnused && last_use_[static_cast<size_t>(instr_of_[arg])] == static_cast<int32_t>(j);
       };
-      const bool in_place = select_in_place_[id] && p == kNoNode && dies_here(nd.arg(2));
+      const bool in_place = select_in_place_[id] && (p == kNoNode || select_fused_[id]) && dies_here(nd.arg(2));
       NodeId reused = kNoNode;  // the operand whose slot the result takes
+      if (select_fused_[id] && !in_place) broken("fusion", id, "is a fused select whose 'false' operand lives on");
       if (in_place) {
         reused = nd.arg(2);
-        in.kernel = exec::select_into_kernel();
+        if (!select_fused_[id]) in.kernel = exec::select_into_kernel();
         in.dst = loc_[reused].index;
       } else {
         in.dst = take_slot();
@@ -548,7 +586,7 @@ class Planner {
   std::vector<uint8_t> select_in_place_, select_skips_;
   std::vector<int32_t> flag_of_;        // the guard's flag, kUnused for none
   std::vector<NodeId> absorbed_into_, absorbs_;
-  std::vector<uint8_t> squares_;
+  std::vector<uint8_t> squares_, select_fused_;
   std::vector<int32_t> last_use_;       // per instruction: the last instruction reading it
   std::vector<uint32_t> free_slots_;
 };

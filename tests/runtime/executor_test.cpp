@@ -604,6 +604,69 @@ TEST(ExecutorTest, InPlaceLoopSelectsKeepEveryLane) {
     }
 }
 
+// Loop-carried updates x' = select(active, first(a, b), x) whose first op is read by the
+// select alone run as one fused in-place kernel: float Add Sub Mul Min Max with the
+// carried value on either side or not at all, and an int counter. Pixels run 0..10
+// iterations in runs with scattered exceptions (all-active, mixed and finished chunks).
+TEST(ExecutorTest, LoopUpdatesMergeInTheirSelect) {
+  Case c;
+  c.count = 2000;
+  Program& p = c.program;
+  GraphBuilder b(p.graph);
+  p.inputs.push_back({"x", 0, InputKind::PerPixel, Type::F32});
+  p.inputs.push_back({"n", 0, InputKind::PerPixel, Type::F32});
+  std::vector<uint32_t> xs(c.count), ns(c.count);
+  for (size_t i = 0; i < c.count; ++i) {
+    xs[i] = std::bit_cast<uint32_t>(float(i) * 0.013f - 9.0f);
+    ns[i] = std::bit_cast<uint32_t>(float(i % 17 == 0 ? i % 11 : (i / 60) % 11));
+  }
+  c.input_values = {xs, ns};
+  const NodeId x = b.input(0, Type::F32), n = b.input(1, Type::F32);
+  const NodeId step = b.make(Op::Mul, Type::F32, {x, b.constant_f32(0.01f)});
+  NodeId sum = b.make(Op::Abs, Type::F32, {x}), diff = x, prod = x, low = x, high = x;
+  NodeId count = b.constant_i32(0);
+  NodeId active = b.make(Op::Lt, Type::Bool, {b.constant_f32(0.0f), n});
+  std::vector<NodeId> updates;
+  for (int k = 0; k < 10; ++k) {
+    b.guard = active;
+    b.loop = {0, k};
+    const NodeId more = b.make(Op::Lt, Type::Bool, {b.constant_f32(float(k + 1)), n});
+    const NodeId u[] = {b.make(Op::Add, Type::F32, {sum, step}), b.make(Op::Sub, Type::F32, {b.constant_f32(1.5f), diff}),
+                        b.make(Op::Mul, Type::F32, {prod, b.constant_f32(1.25f)}), b.make(Op::Min, Type::F32, {step, low}),
+                        b.make(Op::Max, Type::F32, {high, step}),
+                        b.make(Op::Add, Type::I32, {count, b.constant_i32(1)})};
+    updates.insert(updates.end(), std::begin(u), std::end(u));
+    b.guard = kNoNode;
+    sum = b.make(Op::Select, Type::F32, {active, u[0], sum});
+    diff = b.make(Op::Select, Type::F32, {active, u[1], diff});
+    prod = b.make(Op::Select, Type::F32, {active, u[2], prod});
+    low = b.make(Op::Select, Type::F32, {active, u[3], low});
+    high = b.make(Op::Select, Type::F32, {active, u[4], high});
+    count = b.make(Op::Select, Type::I32, {active, u[5], count});
+    active = b.make(Op::And, Type::Bool, {active, more});
+  }
+  const NodeId total = b.make(Op::Add, Type::F32, {b.make(Op::Add, Type::F32, {sum, diff}), b.make(Op::Add, Type::F32, {low, high})});
+  p.outputs.push_back({"fragColor", {total, prod, b.make(Op::Convert, Type::F32, {count}), n}, {}});
+  size_t standalone = 0;
+  for (const exec::Instruction& in : exec::build_plan(p, false).instructions)
+    standalone += std::find(updates.begin(), updates.end(), in.node) != updates.end();
+  // Only iteration 0's Sub, Mul, Min and Max: their carried value is the input x itself,
+  // which has no slot to update in place.
+  EXPECT_EQ(standalone, 4u) << "of " << updates.size() << " updates";
+  FormulaSampler sampler;
+  const Result base = run(c, {1, 256}, &sampler, /*with_trace=*/false);
+  expect_matches_interpreter(c, base);
+  Case plain = c;
+  plain.program = without_guards(c.program);
+  for (int threads : {1, 2})
+    for (size_t chunk : {1, 7, 60, 64, 256}) {
+      EXPECT_TRUE(same_bits(base, run(c, {threads, chunk}, &sampler, /*with_trace=*/false)))
+          << threads << " threads, chunk " << chunk;
+      EXPECT_TRUE(same_bits(base, run(plain, {threads, chunk}, &sampler, /*with_trace=*/false)))
+          << "without guards, " << threads << " threads, chunk " << chunk;
+    }
+}
+
 // A loop with `break` as the front end writes it: hit = active && cond, broken' = broken
 // || hit, active' = active && !broken'. The break flags have no guard of their own; read
 // only through the next active mask and the next flag, they are skipped with the
