@@ -782,13 +782,45 @@ void log2(const float* x, float* out, size_t n) {
       no_lanes, [](float v) { return std::log2(v); });
 }
 
+// Whether every lane is true.
+ST_INLINE bool all(V8l m) {
+#if defined(__AVX512F__)
+  return _mm512_cmpeq_epi64_mask((__m512i)m, _mm512_set1_epi64(-1)) == 0xff;
+#else
+  int64_t w[8];
+  std::memcpy(w, &m, sizeof w);
+  return (w[0] & w[1] & w[2] & w[3] & w[4] & w[5] & w[6] & w[7]) == -1;
+#endif
+}
+
+// x^n for integral n in [1, 64] (pow(x, 2.0), Fresnel's pow(., 5.0), specular exponents):
+// square and multiply in double. A squaring doubles the relative error of its operand, so
+// x^64 carries 63 roundings' worth and any n < 2^7 below 2^7 of them, 2^-46 relative:
+// inside the 3e-13 budget of the header, in a fraction of log_core and exp_core's work.
+// Overflow and underflow are those of the exact value: double's range holds every float
+// power that is finite and not below half the smallest float denormal.
+ST_INLINE V8d integral_pow(V8d x, V8d y) {
+  const V8l n = __builtin_convertvector(y, V8l);
+  V8d r = splat(1.0);
+  for (int bit = 0; bit < 7; ++bit) {
+    r = vsel((n & (int64_t(1) << bit)) != 0, r * x, r);
+    x = x * x;
+  }
+  return r;
+}
+
 void pow(const float* x, const float* y, float* out, size_t n) {
   map2(
       x, y, out, n,
       [](V8f xf, V8f yf) {
-        V8d z = widen(yf) * log_core(widen(xf));
-        z = vclamp(z, 300.0);
-        const V8f r = narrow(exp_core(z));
+        const V8d yd = widen(yf);
+        V8f r;
+        if (all((yd >= 1.0) & (yd <= 64.0) & (yd == vrint(yd)))) {
+          r = narrow(integral_pow(widen(xf), yd));
+        } else {
+          const V8d z = vclamp(yd * log_core(widen(xf)), 300.0);
+          r = narrow(exp_core(z));
+        }
         // x = +0 (pow(max(dot(n, h), 0), gloss) gives many): +0 for y > 0, +Inf for y < 0,
         // 1 for y = 0, as the C library (NaN y goes to it).
         const V8f at_zero = yf > 0.0f ? V8f{} : (yf < 0.0f ? V8f{} + kInf : V8f{} + 1.0f);

@@ -318,6 +318,16 @@ TEST(VmathTest, PowSpecularAndNearOne) {
                [](double x, double y) { return std::pow(x, y); }, tiny, grid(-4.0f, 4.0f, 800, true));
 }
 
+// Integral exponents 1..64 in every lane of a block take square and multiply
+// (pow(x, 2.0), pow(spec, 32.0)): within the same bounds, underflow and overflow included.
+TEST(VmathTest, PowIntegralExponents) {
+  std::vector<float> xs = grid(0.0f, 4.0f, 3000, false);
+  for (float x : {1e-30f, 1e-5f, 0.99999f, 1.00001f, 3.0f, 37.0f, 1e5f, 1e19f, 3e38f, 1e-40f}) xs.push_back(x);
+  for (int k = 1; k <= 64; ++k)
+    check_binary(Op::Pow, [](float x, float y) { return std::pow(x, y); },
+                 [](double x, double y) { return std::pow(x, y); }, xs, {float(k)});
+}
+
 // pow at x = ±0 follows the C library for every y (+0 is done in the vector code).
 TEST(VmathTest, PowAtZero) {
   std::vector<float> ys = grid(-5.0f, 5.0f, 40, true);
