@@ -96,7 +96,9 @@ int main(int argc, char** argv) {
       if (!no_curves && !shader_runs.empty()) st::save_learning_curves(shader_runs, dir + "/curves.png");
       table.emplace_back(shader, std::move(shader_runs));
     }
-    std::cout << st::results_markdown(table, preset, include_unfinished);
+    // A shared run (run.sh --shared) keeps the shared layers beside the shaders' encoders.
+    const bool shared = std::filesystem::is_directory(runs + "/_shared");
+    std::cout << st::results_markdown(table, preset, include_unfinished, shared);
     return 0;
   });
 }

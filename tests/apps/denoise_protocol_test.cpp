@@ -206,7 +206,12 @@ TEST(DenoiseReportTest, ParsesScoresAndComputesRatiosAndWins) {
   const std::string md = results_markdown({{"tiny", read}}, "test");
   EXPECT_NE(md.find("| 100% | 80% | 2/3 |"), std::string::npos) << md;  // (1+1+4)/(2+2+2), 0.08/0.1
   EXPECT_NE(md.find("| tiny | 1 | farther | 1 |"), std::string::npos) << md;
-  EXPECT_NE(md.find("Mean ꟻLIP ours/RGBx over 1 shader(s) (seeds averaged first): **80%**"), std::string::npos) << md;
+  EXPECT_NE(md.find("Mean ꟻLIP ours/RGBx over 1 shader(s) (seeds averaged first): **80%** (the paper's Table 1, "
+                    "denoising rows, LPIPS: 66%)"),
+            std::string::npos)
+      << md;
+  // One network for several shaders compares with the paper's rows of that (§6.3).
+  EXPECT_NE(results_markdown({{"tiny", read}}, "test", false, true).find("\"Shared\" rows, LPIPS: 58%"), std::string::npos);
   save_learning_curves(read, runs + "/curves.png");
   EXPECT_TRUE(fs::exists(runs + "/curves.png"));
   fs::remove_all(runs);

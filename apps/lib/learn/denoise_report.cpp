@@ -273,7 +273,7 @@ void save_learning_curves(const std::vector<ModelRun>& runs, const std::string& 
 }
 
 std::string results_markdown(const std::vector<std::pair<std::string, std::vector<ModelRun>>>& shaders,
-                             const std::string& preset, bool include_unfinished) {
+                             const std::string& preset, bool include_unfinished, bool shared) {
   std::ostringstream md;
   md << "| shader | seed | images | 1 spp input | RGBx | ours | equal-time supersampling (spp) | MSE ours/RGBx | "
         "ꟻLIP ours/RGBx | ours lower MSE |\n|---|---|---|---|---|---|---|---|---|---|\n";
@@ -346,9 +346,13 @@ std::string results_markdown(const std::vector<std::pair<std::string, std::vecto
     }
     if (flip_ratio_count) shader_flip_ratios.push_back(flip_ratio_sum / flip_ratio_count);
   }
-  bool denoising = true;  // the paper's mean ratio is that of its denoising rows
+  bool denoising = true;  // the paper has a mean to compare with for its denoising rows
   for (const auto& [name, runs] : shaders)
     for (const ModelRun& r : runs) denoising = denoising && r.task == "denoise";
+  // The mean of ours/RGBx LPIPS over the paper's Table 1 rows of the group: its six
+  // per-shader denoising rows, or its three "Shared" rows.
+  const char* paper_mean = shared ? " (the paper's Table 1, \"Shared\" rows, LPIPS: 58%)"
+                                  : " (the paper's Table 1, denoising rows, LPIPS: 66%)";
   std::ostringstream out;
   out << "Preset `" << preset << "`. Each cell: PSNR (dB) / SSIM / ꟻLIP (lower is better), means over the test "
       << "images of 8-bit images. Ratios are of those means; \"ours lower MSE\" counts the test images on which "
@@ -358,7 +362,7 @@ std::string results_markdown(const std::vector<std::pair<std::string, std::vecto
     double sum = 0;
     for (double r : shader_flip_ratios) sum += r;
     out << "Mean ꟻLIP ours/RGBx over " << shader_flip_ratios.size() << " shader(s) (seeds averaged first): **"
-        << percent(sum / double(shader_flip_ratios.size())) << "**" << (denoising ? " (the paper's Table 1, LPIPS: 67%)" : "")
+        << percent(sum / double(shader_flip_ratios.size())) << "**" << (denoising ? paper_mean : "")
         << ".\n\n";
   }
   out << "Per test group (similar: the training distribution; closer, farther: outside it):\n\n" << groups.str();

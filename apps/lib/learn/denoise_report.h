@@ -55,9 +55,10 @@ void save_learning_curves(const std::vector<ModelRun>& runs, const std::string& 
 // the MSE and FLIP ratios ours / RGBx, per-group rows, the MSE of both apart where the rays hit
 // and miss the geometry, and the mean FLIP ratio over shaders. `shaders` in the order to list
 // them; each maps to its runs. With `include_unfinished`, a model scored before its last epoch
-// (its best epoch so far) is tabulated too, marked with the epochs it has run.
+// (its best epoch so far) is tabulated too, marked with the epochs it has run. `shared`: the
+// runs are one network for all the shaders (paper §6.3), compared with the paper's rows of it.
 std::string results_markdown(const std::vector<std::pair<std::string, std::vector<ModelRun>>>& shaders,
-                             const std::string& preset, bool include_unfinished = false);
+                             const std::string& preset, bool include_unfinished = false, bool shared = false);
 
 // An ablation: the released protocol ("base": every item on) against variants that each turn
 // one item off. For each variant and seed, the ours/RGBx ratios of test MSE, test ꟻLIP and best
