@@ -556,24 +556,32 @@ TEST(ExecutorTest, FinishedLoopIterationsAreSkipped) {
   EXPECT_EQ(without_skip.lanes(), count * iterations);
 }
 
+// The inputs of the loop tests below: per pixel, x = i * scale + offset and n, the
+// iterations the pixel runs (0..10), constant over runs of `run` lanes except on every
+// `stray`th lane.
+Case loop_inputs(size_t count, float scale, float offset, size_t run, size_t stray) {
+  Case c;
+  c.count = count;
+  c.program.inputs.push_back({"x", 0, InputKind::PerPixel, Type::F32});
+  c.program.inputs.push_back({"n", 0, InputKind::PerPixel, Type::F32});
+  std::vector<uint32_t> xs(count), ns(count);
+  for (size_t i = 0; i < count; ++i) {
+    xs[i] = std::bit_cast<uint32_t>(float(i) * scale + offset);
+    ns[i] = std::bit_cast<uint32_t>(float(i % stray == 0 ? i % 11 : (i / run) % 11));
+  }
+  c.input_values = {xs, ns};
+  return c;
+}
+
 // Loop-carried selects computed in place (the result takes the 'false' operand's slot;
 // chunks where the condition is false everywhere skip the call): pixels run 0..10
 // iterations, in runs of 40 lanes with scattered exceptions, so chunks are all-active,
 // mixed and all-finished; two carried variables, one of them read after the loop by a
 // second select. Every chunk size and thread count gives the interpreter's bits.
 TEST(ExecutorTest, InPlaceLoopSelectsKeepEveryLane) {
-  Case c;
-  c.count = 3000;
+  Case c = loop_inputs(3000, 0.37f, -100.0f, 40, 13);
   Program& p = c.program;
   GraphBuilder b(p.graph);
-  p.inputs.push_back({"x", 0, InputKind::PerPixel, Type::F32});
-  p.inputs.push_back({"n", 0, InputKind::PerPixel, Type::F32});
-  std::vector<uint32_t> xs(c.count), ns(c.count);
-  for (size_t i = 0; i < c.count; ++i) {
-    xs[i] = std::bit_cast<uint32_t>(float(i) * 0.37f - 100.0f);
-    ns[i] = std::bit_cast<uint32_t>(float(i % 13 == 0 ? i % 11 : (i / 40) % 11));
-  }
-  c.input_values = {xs, ns};
   const NodeId x = b.input(0, Type::F32), n = b.input(1, Type::F32);
   NodeId t = b.make(Op::Mul, Type::F32, {x, b.constant_f32(0.25f)}), u = b.make(Op::Abs, Type::F32, {x});
   NodeId active = b.make(Op::Lt, Type::Bool, {b.constant_f32(0.0f), n});
@@ -604,23 +612,31 @@ TEST(ExecutorTest, InPlaceLoopSelectsKeepEveryLane) {
     }
 }
 
+// Runs without trace of c on 1 and 2 threads at each chunk size, with its guards and
+// without, all give the interpreter's bits.
+void expect_untraced_runs_match_interpreter(const Case& c, std::initializer_list<size_t> chunks) {
+  FormulaSampler sampler;
+  const Result base = run(c, {1, 256}, &sampler, /*with_trace=*/false);
+  expect_matches_interpreter(c, base);
+  Case plain = c;
+  plain.program = without_guards(c.program);
+  for (int threads : {1, 2})
+    for (size_t chunk : chunks) {
+      EXPECT_TRUE(same_bits(base, run(c, {threads, chunk}, &sampler, /*with_trace=*/false)))
+          << threads << " threads, chunk " << chunk;
+      EXPECT_TRUE(same_bits(base, run(plain, {threads, chunk}, &sampler, /*with_trace=*/false)))
+          << "without guards, " << threads << " threads, chunk " << chunk;
+    }
+}
+
 // Loop-carried updates x' = select(active, first(a, b), x) whose first op is read by the
 // select alone run as one fused in-place kernel: float Add Sub Mul Min Max with the
 // carried value on either side or not at all, and an int counter. Pixels run 0..10
 // iterations in runs with scattered exceptions (all-active, mixed and finished chunks).
 TEST(ExecutorTest, LoopUpdatesMergeInTheirSelect) {
-  Case c;
-  c.count = 2000;
+  Case c = loop_inputs(2000, 0.013f, -9.0f, 60, 17);
   Program& p = c.program;
   GraphBuilder b(p.graph);
-  p.inputs.push_back({"x", 0, InputKind::PerPixel, Type::F32});
-  p.inputs.push_back({"n", 0, InputKind::PerPixel, Type::F32});
-  std::vector<uint32_t> xs(c.count), ns(c.count);
-  for (size_t i = 0; i < c.count; ++i) {
-    xs[i] = std::bit_cast<uint32_t>(float(i) * 0.013f - 9.0f);
-    ns[i] = std::bit_cast<uint32_t>(float(i % 17 == 0 ? i % 11 : (i / 60) % 11));
-  }
-  c.input_values = {xs, ns};
   const NodeId x = b.input(0, Type::F32), n = b.input(1, Type::F32);
   const NodeId step = b.make(Op::Mul, Type::F32, {x, b.constant_f32(0.01f)});
   NodeId sum = b.make(Op::Abs, Type::F32, {x}), diff = x, prod = x, low = x, high = x;
@@ -653,18 +669,7 @@ TEST(ExecutorTest, LoopUpdatesMergeInTheirSelect) {
   // Only iteration 0's Sub, Mul, Min and Max: their carried value is the input x itself,
   // which has no slot to update in place.
   EXPECT_EQ(standalone, 4u) << "of " << updates.size() << " updates";
-  FormulaSampler sampler;
-  const Result base = run(c, {1, 256}, &sampler, /*with_trace=*/false);
-  expect_matches_interpreter(c, base);
-  Case plain = c;
-  plain.program = without_guards(c.program);
-  for (int threads : {1, 2})
-    for (size_t chunk : {1, 7, 60, 64, 256}) {
-      EXPECT_TRUE(same_bits(base, run(c, {threads, chunk}, &sampler, /*with_trace=*/false)))
-          << threads << " threads, chunk " << chunk;
-      EXPECT_TRUE(same_bits(base, run(plain, {threads, chunk}, &sampler, /*with_trace=*/false)))
-          << "without guards, " << threads << " threads, chunk " << chunk;
-    }
+  expect_untraced_runs_match_interpreter(c, {1, 7, 60, 64, 256});
 }
 
 // A loop with `break` as the front end writes it: hit = active && cond, broken' = broken
@@ -705,18 +710,7 @@ TEST(ExecutorTest, BreakFlagsAreSkippedWithTheirIterations) {
   for (const exec::Instruction& in : plan.instructions)
     if (std::find(break_flags.begin(), break_flags.end(), in.node) != break_flags.end()) skippable_flags += in.skip_flag >= 0;
   EXPECT_GE(skippable_flags, break_flags.size() - 1);  // the first iteration's runs in every chunk
-  FormulaSampler sampler;
-  const Result base = run(c, {1, 256}, &sampler);
-  expect_matches_interpreter(c, base);
-  Case plain = c;
-  plain.program = without_guards(c.program);
-  for (int threads : {1, 2})
-    for (size_t chunk : {1, 7, 50, 64, 256}) {
-      EXPECT_TRUE(same_bits(base, run(c, {threads, chunk}, &sampler, /*with_trace=*/false)))
-          << threads << " threads, chunk " << chunk;
-      EXPECT_TRUE(same_bits(base, run(plain, {threads, chunk}, &sampler, /*with_trace=*/false)))
-          << "without guards, " << threads << " threads, chunk " << chunk;
-    }
+  expect_untraced_runs_match_interpreter(c, {1, 7, 50, 64, 256});
 }
 
 TEST(ExecutorTest, UniformsBroadcastAndNullPlanesAreNotWritten) {
