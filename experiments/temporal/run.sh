@@ -155,6 +155,9 @@ for dir in "$runs"/*/sequences; do
     oiiotool "${pictures[@]}" --mosaic "${#pictures[@]}x1" -o "$dir/../last_frames.png"
     sections+=("Frame $frames of the first similar view's sequence, left to right: ${names[*]}:" ""
                "![last frames](runs/$label/$shader/last_frames.png)" "")
+  elif [[ -f $dir/../last_frames.png ]]; then  # committed by an earlier run, whose images are gone
+    sections+=("Frame $frames of the first similar view's sequence, the seed-1 models side by side (an earlier run's picture):" ""
+               "![last frames](runs/$label/$shader/last_frames.png)" "")
   fi
 done
 
@@ -179,7 +182,7 @@ begin="<!-- results:$label -->" end="<!-- /results:$label -->"
   echo
 } > "$results"
 section=$(printf '%s\n%s\n\n%s\n%s\n%s' "$begin" \
-  "Produced by \`experiments/temporal/run.sh --preset $preset --task $task --shaders \"$shaders\" --seeds \"$seeds\"\` on $(date -u +%Y-%m-%d); the models: \`train ${protocol[*]}\`." \
+  "Every shader scored so far at this preset and task; last updated by \`experiments/temporal/run.sh --preset $preset --task $task --shaders \"$shaders\" --seeds \"$seeds\"\` on $(date -u +%Y-%m-%d). The models: \`train ${protocol[*]}\`." \
   "$body" "$end" "")
 if grep -qF "$begin" "$results"; then
   awk -v begin="$begin" -v end="$end" -v section="$section" '
