@@ -214,7 +214,9 @@ class Planner {
         const NodeId user = users_[u];
         // A mask only if it is a guard already: a new one would cost a flag and a fusion.
         const NodeId mask = mask_of(user, x);
-        for (const NodeId gd : {skippable_[user] ? guard_[user] : kNoNode, mask != kNoNode && is_guard_[mask] ? mask : kNoNode})
+        const NodeId candidates[] = {skippable_[user] ? guard_[user] : kNoNode,
+                                     mask != kNoNode && is_guard_[mask] ? mask : kNoNode};
+        for (const NodeId gd : candidates)
           if (usable(gd, x) && skippable_under(j, gd)) {
             guard_[x] = gd;
             break;
