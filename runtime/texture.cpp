@@ -93,48 +93,83 @@ float Texture::sample(int component, float u, float v, float lod) const {
   return a + f * (b - a);
 }
 
+namespace {
+
+constexpr size_t kBlock = 16;
+
+// sample_level's arithmetic for a block of lanes at |u|, |v| < 2^16 (texel coordinates fit
+// an int), lane-parallel: the texel offsets of the four corners, then the blend, two loops
+// the compiler vectorises.
+inline void sample_level_block(const TextureLevel& l, int component, const float* u, const float* v, float* out) {
+  const double width = l.width, height = l.height;
+  const float* texels = l.rgba.data() + component;
+  int i00[kBlock], i10[kBlock], i01[kBlock], i11[kBlock];
+  float fx[kBlock], fy[kBlock];
+  for (size_t k = 0; k < kBlock; ++k) {
+    const double x = double(u[k]) * width - 0.5, y = double(v[k]) * height - 0.5;
+    const double xf = std::floor(x), yf = std::floor(y);
+    fx[k] = float(x - xf);
+    fy[k] = float(y - yf);
+    const int x0 = int(xf - width * std::floor(xf / width));  // wrap(), as sample_level
+    const int y0 = int(yf - height * std::floor(yf / height));
+    const int x1 = x0 + 1 == l.width ? 0 : x0 + 1, y1 = y0 + 1 == l.height ? 0 : y0 + 1;
+    i00[k] = (y0 * l.width + x0) * 4;
+    i10[k] = (y0 * l.width + x1) * 4;
+    i01[k] = (y1 * l.width + x0) * 4;
+    i11[k] = (y1 * l.width + x1) * 4;
+  }
+  for (size_t k = 0; k < kBlock; ++k) {
+    const float a = texels[i00[k]], b = texels[i10[k]], c = texels[i01[k]], d = texels[i11[k]];
+    const float top = a + fx[k] * (b - a), bottom = c + fx[k] * (d - c);
+    out[k] = top + fy[k] * (bottom - top);
+  }
+}
+
+}  // namespace
+
 void Texture::sample_lanes(int component, const float* u, const float* v, const float* lod, size_t n,
                            float* out) const {
-  constexpr size_t kBlock = 16;
   if (levels_.empty() || component < 0 || component > 3) {
     std::fill(out, out + n, 0.0f);
     return;
   }
-  const TextureLevel& l = levels_[0];
-  const double width = l.width, height = l.height;
-  const float* texels = l.rgba.data() + component;
+  const float max_level = float(levels_.size() - 1);
   for (size_t k0 = 0; k0 < n; k0 += kBlock) {
     const size_t m = std::min(kBlock, n - k0);
-    // A block of lanes sampling level 0 (lod <= 0 or NaN, as sample() clamps it) at |u|, |v|
-    // < 2^16, so that texel coordinates fit an int: sample_level's arithmetic, lane-parallel.
-    bool level0 = m == kBlock;
-    for (size_t k = 0; k < m; ++k)  // no early exit: one vector compare
-      level0 &= !(lod && lod[k0 + k] > 0.0f) & (std::fabs(u[k0 + k]) < 65536.0f) & (std::fabs(v[k0 + k]) < 65536.0f);
-    if (!level0) {
+    // A block of lanes between the same two levels (sample()'s clamped level l, its integer
+    // part l0 the same on every lane; the fraction may differ) at |u|, |v| < 2^16 takes
+    // sample()'s arithmetic lane-parallel: both levels' bilinear samples, then the blend
+    // where the fraction is not 0. Minified lookups (implicit LOD > 0) are most of them.
+    // Branch-free loops that vectorise: sample()'s clamp with NaN to 0 (a NaN fails
+    // lk > 0; -0 and +0 give the same sample), and one test of every lane at the end.
+    float level[kBlock] = {};
+    if (lod)
+      for (size_t k = 0; k < m; ++k) {
+        const float lk = lod[k0 + k];
+        level[k] = lk > 0.0f ? std::min(lk, max_level) : 0.0f;
+      }
+    const int l0 = int(level[0]);
+    unsigned same = m == kBlock;
+    for (size_t k = 0; k < m; ++k)
+      same &= unsigned(std::fabs(u[k0 + k]) < 65536.0f) & unsigned(std::fabs(v[k0 + k]) < 65536.0f) &
+              unsigned(int(level[k]) == l0);
+    if (!same) {
       for (size_t k = k0; k < k0 + m; ++k) out[k] = sample(component, u[k], v[k], lod ? lod[k] : 0.0f);
       continue;
     }
-    // Texel offsets of the four corners, then the blend: two loops the compiler vectorises.
-    int i00[kBlock], i10[kBlock], i01[kBlock], i11[kBlock];
-    float fx[kBlock], fy[kBlock];
+    float a[kBlock], b[kBlock], f[kBlock];
+    bool blend = false;
     for (size_t k = 0; k < kBlock; ++k) {
-      const double x = double(u[k0 + k]) * width - 0.5, y = double(v[k0 + k]) * height - 0.5;
-      const double xf = std::floor(x), yf = std::floor(y);
-      fx[k] = float(x - xf);
-      fy[k] = float(y - yf);
-      const int x0 = int(xf - width * std::floor(xf / width));  // wrap(), as sample_level
-      const int y0 = int(yf - height * std::floor(yf / height));
-      const int x1 = x0 + 1 == l.width ? 0 : x0 + 1, y1 = y0 + 1 == l.height ? 0 : y0 + 1;
-      i00[k] = (y0 * l.width + x0) * 4;
-      i10[k] = (y0 * l.width + x1) * 4;
-      i01[k] = (y1 * l.width + x0) * 4;
-      i11[k] = (y1 * l.width + x1) * 4;
+      f[k] = level[k] - float(l0);
+      blend |= f[k] != 0.0f;
     }
-    for (size_t k = 0; k < kBlock; ++k) {
-      const float a = texels[i00[k]], b = texels[i10[k]], c = texels[i01[k]], d = texels[i11[k]];
-      const float top = a + fx[k] * (b - a), bottom = c + fx[k] * (d - c);
-      out[k0 + k] = top + fy[k] * (bottom - top);
+    sample_level_block(levels_[size_t(l0)], component, u + k0, v + k0, a);
+    if (!blend) {
+      std::copy_n(a, kBlock, out + k0);
+      continue;
     }
+    sample_level_block(levels_[size_t(l0) + 1], component, u + k0, v + k0, b);  // f != 0: l0 < max_level
+    for (size_t k = 0; k < kBlock; ++k) out[k0 + k] = f[k] == 0.0f ? a[k] : a[k] + f[k] * (b[k] - a[k]);
   }
 }
 

@@ -35,8 +35,9 @@ class Texture {
   const TextureLevel& level(int i) const { return levels_[size_t(i)]; }
   // Bilinear within a level, linear between the two nearest levels (lod clamped to the chain).
   float sample(int component, float u, float v, float lod) const;
-  // sample() of n lanes (lod may be null: 0), the same values: runs of lanes at level 0 with
-  // coordinates within int range (nearly every lookup) are computed 16 at a time.
+  // sample() of n lanes (lod may be null: 0), the same values: blocks of 16 lanes between
+  // the same two levels with coordinates within int range (nearly every lookup) are
+  // computed 16 at a time.
   void sample_lanes(int component, const float* u, const float* v, const float* lod, size_t n, float* out) const;
   // The texel (x, y) of `level`, exactly; 0 outside the level, the chain or the components.
   float fetch(int component, float x, float y, float level) const;

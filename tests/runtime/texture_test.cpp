@@ -75,8 +75,14 @@ TEST(Texture, LaneSamplingEqualsOneLookupAtATimeBitForBit) {
   lod[400] = NAN;
   v[500] = -1e20f;
   u[600] = 65535.5f;
+  // Minified lookups as implicit LODs give them: a block of 16 lanes between the same two
+  // levels, the fraction varying and 0 on some lanes (the 16-lane path blends), and blocks
+  // clamped at the last level.
+  std::vector<float> smooth(u.size());
+  for (size_t k = 0; k < u.size(); ++k) smooth[k] = float((k / 16) % 7) + (k % 4 == 0 ? 0.0f : 0.1f * float(k % 8));
   for (int component = 0; component < 4; ++component)
-    for (const float* lods : {static_cast<const float*>(nullptr), static_cast<const float*>(lod.data())}) {
+    for (const float* lods : {static_cast<const float*>(nullptr), static_cast<const float*>(lod.data()),
+                              static_cast<const float*>(smooth.data())}) {
       std::vector<float> lanes(u.size());
       t.sample_lanes(component, u.data(), v.data(), lods, u.size(), lanes.data());
       for (size_t k = 0; k < u.size(); ++k) {
