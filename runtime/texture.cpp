@@ -136,12 +136,11 @@ void Texture::sample_lanes(int component, const float* u, const float* v, const 
   const float max_level = float(levels_.size() - 1);
   for (size_t k0 = 0; k0 < n; k0 += kBlock) {
     const size_t m = std::min(kBlock, n - k0);
-    // A block of lanes between the same two levels (sample()'s clamped level l, its integer
-    // part l0 the same on every lane; the fraction may differ) at |u|, |v| < 2^16 takes
-    // sample()'s arithmetic lane-parallel: both levels' bilinear samples, then the blend
-    // where the fraction is not 0. Minified lookups (implicit LOD > 0) are most of them.
-    // Branch-free loops that vectorise: sample()'s clamp with NaN to 0 (a NaN fails
-    // lk > 0; -0 and +0 give the same sample), and one test of every lane at the end.
+    // A block whose lanes lie between the same two levels (the integer part of sample()'s
+    // clamped level is the same on every lane) at |u|, |v| < 2^16 takes sample()'s
+    // arithmetic lane-parallel: both levels' bilinear samples, blended where the fraction
+    // is not 0. The tests are branch-free loops that vectorise (a NaN lod fails lk > 0 and
+    // gets level 0, as in sample()).
     float level[kBlock] = {};
     if (lod)
       for (size_t k = 0; k < m; ++k) {
