@@ -113,7 +113,7 @@ void score(const LoadedDenoiser& denoiser, const TestView& t, const LoadedDenois
   // A post-processing task's baselines are post-processed as its target is.
   const ImageErrors ours = image_errors(reference, result.output, W, H);
   const ImageErrors input = image_errors(reference, denoiser.target(result.input_colour, result.condition), W, H);
-  print_errors("ours", ours);
+  print_errors("denoised", ours);
   print_errors("1 spp input", input);
   report["ours"] = errors_json(ours);
   report["input"] = errors_json(input);
@@ -121,7 +121,7 @@ void score(const LoadedDenoiser& denoiser, const TestView& t, const LoadedDenois
   const std::vector<float> hits = scene.renderer->pixel_hits(scene.request(t.view, o.threads, window));
   if (!hits.empty()) {
     const HitSplitErrors split = hit_split_errors(reference, result.output, hits, W, H);
-    std::printf("  ours MSE where the rays hit the geometry %.6f, where they miss it %.6f (%.1f%% of pixels)\n",
+    std::printf("  MSE where the rays hit the geometry %.6f, where they miss it %.6f (%.1f%% of pixels)\n",
                 split.mse_hit, split.mse_miss, 100 * (1 - split.hit_fraction));
     report["hit_fraction"] = split.hit_fraction;
     report["ours"]["mse_hit"] = split.mse_hit;
@@ -262,7 +262,7 @@ int run_sequence(const LoadedDenoiser& denoiser, const TestView& start, const In
     if (scored) {
       targets.push_back(i < given ? result.output : denoiser.target(cached_reference(denoiser, t, o), result.condition));
       const ImageErrors e = image_errors(targets.back(), result.output, W, H);
-      if (i >= given) print_errors("ours", e);
+      if (i >= given) print_errors("denoised", e);
       frame["ours"] = errors_json(e);
     }
     frames.push_back(frame);
