@@ -107,7 +107,8 @@ void write_pareto(const std::string& path, const std::string& shader, const std:
     series.push_back(PlotSeries{{x * 0.98, x * 1.02}, {r.compared->flip, r.compared->flip}, 0.85f, 0.1f, 0.1f, false, 7,
                                 "versus, estimated cost"});
   }
-  save_plot(png.string(), plot_series(series));
+  save_plot(png.string(), plot_series(series, {"error of each simplification against its cost", "cost, as a fraction of the original's",
+                                                 "FLIP (log scale)"}));
 
   // Every point as a shader, so any of them can be rendered or trained on.
   const fs::path dir = fs::path(path).replace_extension("").string() + "_variants";

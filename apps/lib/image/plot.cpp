@@ -56,14 +56,19 @@ class Canvas {
     for (int y = y0; y <= y1; ++y)
       for (int x = x0; x <= x1; ++x) set(x, y, c);
   }
-  // Thick line by stamping squares along the segment.
-  void line(double x0, double y0, double x1, double y1, const Rgb& c, int thickness = 2) {
+  // Thick line by stamping squares along the segment. With `dash_phase`, dashed: the pattern
+  // runs along the drawn length, carried over from segment to segment through the phase.
+  void line(double x0, double y0, double x1, double y1, const Rgb& c, int thickness = 2, double* dash_phase = nullptr) {
+    constexpr double kDash = 9, kPeriod = 15;
     const int steps = int(std::max(std::abs(x1 - x0), std::abs(y1 - y0))) + 1;
+    const double length = std::hypot(x1 - x0, y1 - y0);
     for (int i = 0; i <= steps; ++i) {
       const double t = double(i) / steps;
+      if (dash_phase && std::fmod(*dash_phase + t * length, kPeriod) >= kDash) continue;
       const int x = int(std::lround(x0 + t * (x1 - x0))), y = int(std::lround(y0 + t * (y1 - y0)));
       rect(x - thickness / 2, y - thickness / 2, x + (thickness - 1) / 2, y + (thickness - 1) / 2, c);
     }
+    if (dash_phase) *dash_phase = std::fmod(*dash_phase + length, kPeriod);
   }
   void text(int x, int y, const std::string& s, const Rgb& c, int scale = 2) {
     for (char ch : s) {
@@ -83,15 +88,46 @@ class Canvas {
 
 std::string number(double v) {
   char buf[32];
-  std::snprintf(buf, sizeof buf, "%.3g", v);
+  if (v == std::round(v) && std::abs(v) < 1e7)
+    std::snprintf(buf, sizeof buf, "%.0f", v);  // step counts: 2000, not 2e+03
+  else
+    std::snprintf(buf, sizeof buf, "%.3g", v);
   return buf;
 }
 
 }  // namespace
 
-PlotImage plot_series(const std::vector<PlotSeries>& series, int width, int height) {
+std::vector<double> log_ticks(double lo, double hi) {
+  for (const std::vector<int>& mantissas : {std::vector<int>{1, 2, 5}, std::vector<int>{1, 2, 3, 4, 5, 6, 7, 8, 9}}) {
+    std::vector<double> ticks;
+    for (int e = int(std::floor(lo)); e <= int(std::ceil(hi)); ++e)
+      for (int m : mantissas) {
+        const double v = m * std::pow(10.0, e), l = std::log10(v);
+        if (l >= lo && l <= hi) ticks.push_back(v);
+      }
+    if (ticks.size() >= 2) return ticks;
+  }
+  return {};
+}
+
+std::vector<double> linear_ticks(double lo, double hi) {
+  const double rough = (hi - lo) / 6, power = std::pow(10.0, std::floor(std::log10(rough)));
+  double step = 10 * power;
+  for (double m : {1.0, 2.0, 5.0})
+    if (m * power >= rough) {
+      step = m * power;
+      break;
+    }
+  std::vector<double> ticks;
+  for (double k = std::ceil(lo / step - 1e-9); k * step <= hi + 1e-9 * step; ++k) ticks.push_back(k * step);  // no drift
+  return ticks;
+}
+
+PlotImage plot_series(const std::vector<PlotSeries>& series, const PlotLabels& labels, int width, int height) {
   Canvas canvas(width, height);
-  const int left = 70, right = width - 20, top = 20, bottom = height - 40;
+  const int left = 70, right = width - 20;
+  const int top = 20 + (labels.title.empty() ? 0 : 16) + (labels.y.empty() ? 0 : 14);
+  const int bottom = height - (labels.x.empty() ? 40 : 54);
   double lo = std::numeric_limits<double>::infinity(), hi = -lo, x_lo = lo, x_hi = -lo;
   for (const PlotSeries& s : series)
     for (size_t i = 0; i < s.y.size() && i < s.x.size(); ++i)
@@ -108,16 +144,31 @@ PlotImage plot_series(const std::vector<PlotSeries>& series, int width, int heig
   lo -= pad, hi += pad;
   auto px = [&](double x) { return left + (x - x_lo) / (x_hi - x_lo) * (right - left); };
   auto py = [&](double v) { return bottom - (std::log10(v) - lo) / (hi - lo) * (bottom - top); };
-  for (int k = 0; k <= 4; ++k) {
-    const int y = int(top + k * (bottom - top) / 4.0);
+
+  // Grid lines at labelled ticks: log ticks where the range holds two, else five even levels.
+  std::vector<double> y_ticks = log_ticks(lo, hi);
+  if (y_ticks.empty())
+    for (int k = 0; k <= 4; ++k) y_ticks.push_back(std::pow(10.0, lo + k * (hi - lo) / 4));
+  for (double v : y_ticks) {
+    const int y = int(std::lround(py(v)));
     canvas.rect(left, y, right, y, kGrey);
+    canvas.text(left - 6 - 8 * int(number(v).size()), y - 5, number(v), kBlack);
+  }
+  for (double v : linear_ticks(x_lo, x_hi)) {
+    const int x = int(std::lround(px(v))), w = 8 * int(number(v).size());
+    canvas.rect(x, bottom, x, bottom + 4, kBlack);
+    canvas.text(std::clamp(x - w / 2, 0, width - w), bottom + 9, number(v), kBlack);
   }
   canvas.rect(left, top, left, bottom, kBlack);
   canvas.rect(left, bottom, right, bottom, kBlack);
+  if (!labels.title.empty()) canvas.text(left, 8, labels.title, kBlack);
+  if (!labels.y.empty()) canvas.text(4, top - 18, labels.y, kBlack);
+  if (!labels.x.empty()) canvas.text((left + right) / 2 - 4 * int(labels.x.size()), bottom + 26, labels.x, kBlack);
+
   for (const PlotSeries& s : series) {
     const Rgb colour{s.r, s.g, s.b};
     bool have_previous = false;
-    double x_prev = 0, y_prev = 0;
+    double x_prev = 0, y_prev = 0, dash_phase = 0;
     for (size_t i = 0; i < s.y.size() && i < s.x.size(); ++i) {
       const double v = s.y[i];
       if (!std::isfinite(v) || v <= 0 || !std::isfinite(s.x[i])) {
@@ -125,25 +176,22 @@ PlotImage plot_series(const std::vector<PlotSeries>& series, int width, int heig
         continue;
       }
       const double x = px(s.x[i]), y = py(v);
-      if (have_previous && !(s.dashed && i % 2 == 1))
-        canvas.line(x_prev, y_prev, x, y, colour, s.thickness);
-      else if (!have_previous)
+      if (have_previous)
+        canvas.line(x_prev, y_prev, x, y, colour, s.thickness, s.dashed ? &dash_phase : nullptr);
+      else
         canvas.rect(int(x) - 1, int(y) - 1, int(x) + 1, int(y) + 1, colour);
       x_prev = x, y_prev = y, have_previous = true;
     }
   }
-  canvas.text(4, top, number(std::pow(10.0, hi)), kBlack);
-  canvas.text(4, bottom - 10, number(std::pow(10.0, lo)), kBlack);
-  canvas.text(left, bottom + 12, number(x_lo), kBlack);
-  const std::string x_max = number(x_hi);
-  canvas.text(right - 8 * int(x_max.size()), bottom + 12, x_max, kBlack);
   int legend_y = top + 4;
   for (const PlotSeries& s : series) {
     if (s.label.empty()) continue;
-    const int x0 = right - 8 * int(s.label.size()) - 34;
-    canvas.rect(x0, legend_y + 2, x0 + 20, legend_y + 2 + std::max(1, s.thickness) - 1, Rgb{s.r, s.g, s.b});
-    if (s.dashed) canvas.rect(x0 + 8, legend_y + 2, x0 + 12, legend_y + 2 + s.thickness, kWhite);
-    canvas.text(x0 + 26, legend_y - 2, s.label, kBlack);
+    const int x0 = right - 8 * int(s.label.size()) - 40;
+    canvas.rect(x0 - 4, legend_y - 4, right - 2, legend_y + 12, kWhite);  // the legend over the grid
+    double dash_phase = 0;
+    canvas.line(x0, legend_y + 3, x0 + 26, legend_y + 3, Rgb{s.r, s.g, s.b}, std::max(1, s.thickness),
+                s.dashed ? &dash_phase : nullptr);
+    canvas.text(x0 + 32, legend_y - 2, s.label, kBlack);
     legend_y += 16;
   }
   return canvas.take();
@@ -217,7 +265,7 @@ PlotImage plot_loss_curves(const LossCurves& curves, int width, int height) {
   }
   series[0].label = "train";
   series[1].label = "val";
-  return plot_series(series, width, height);
+  return plot_series(series, {"", "epoch", "loss"}, width, height);
 }
 
 void save_plot(const std::string& path, const PlotImage& image) {

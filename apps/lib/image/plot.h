@@ -23,16 +23,31 @@ PlotImage plot_loss_curves(const LossCurves& curves, int width = 640, int height
 
 // Any number of curves y(x) on a log10 y axis, each with its colour and style, and a legend
 // of the labelled ones (the built-in font has the digits, the letters and the punctuation of
-// source locations; other characters are left blank).
+// source locations; other characters are left blank). Both axes have labelled ticks: 1, 2
+// and 5 per decade on y, steps of 1, 2 or 5 times a power of ten on x.
 struct PlotSeries {
   std::vector<double> x, y;  // same length; non-finite or non-positive y values leave gaps
   float r = 0, g = 0, b = 0;
-  bool dashed = false;
+  bool dashed = false;       // dashes along the drawn length
   int thickness = 2;
   std::string label;         // "" = not in the legend
 };
-PlotImage plot_series(const std::vector<PlotSeries>& series, int width = 800, int height = 480);
+// What the plot says about itself; "" leaves a part out. The font has no vertical text, so
+// the y axis' label stands above the axis.
+struct PlotLabels {
+  std::string title, x, y;
+};
+PlotImage plot_series(const std::vector<PlotSeries>& series, const PlotLabels& labels = {}, int width = 800,
+                      int height = 480);
 void save_plot(const std::string& path, const PlotImage& image);
+
+// plot_series' ticks. A log axis over [10^lo, 10^hi]: 1, 2 and 5 times the powers of ten
+// inside it, or every multiple of the powers where that gives fewer than two; none when even
+// those are fewer than two (a range inside one step: the plot then labels five even levels).
+std::vector<double> log_ticks(double lo, double hi);
+// A linear axis over [lo, hi]: the multiples of a step of 1, 2 or 5 times a power of ten
+// that gives at most about six.
+std::vector<double> linear_ticks(double lo, double hi);
 
 // Horizontal bars from the top down, on a linear axis from 0 (the largest value is
 // `bar_length` pixels long), each with its label to the left and its value to the right,

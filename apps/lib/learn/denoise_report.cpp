@@ -269,7 +269,8 @@ void save_learning_curves(const std::vector<ModelRun>& runs, const std::string& 
     series.push_back(std::move(train));
     series.push_back(std::move(validation));
   }
-  save_plot(png_path, plot_series(series));
+  save_plot(png_path, plot_series(series, {"validation loss (thick) and training loss (thin) of each model",
+                                           "training step", "loss (log scale)"}));
 }
 
 std::string results_markdown(const std::vector<std::pair<std::string, std::vector<ModelRun>>>& shaders,

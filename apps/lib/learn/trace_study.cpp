@@ -63,7 +63,7 @@ void save_figure(const std::string& path, const std::map<std::string, std::map<i
     series.push_back(line);
   }
   const double left = -std::log2(double(max_divisor));
-  // A dashed level across the plot (plot_series dashes by skipping every other segment).
+  // A dashed level across the plot.
   auto level = [&](double y, float r, float g, float b, int thickness, const char* label) {
     PlotSeries line{{}, {}, r, g, b, true, thickness, label};
     for (int i = 0; i <= 40; ++i) line.x.push_back(left * (1 - i / 40.0)), line.y.push_back(y);
@@ -78,7 +78,8 @@ void save_figure(const std::string& path, const std::map<std::string, std::map<i
   time.x.push_back(0), time.y.push_back(1);
   series.push_back(time);
   series.push_back(level(rgbx_time, 0, 0, 0, 1, "rgbx time"));
-  save_plot(path, plot_series(series));
+  save_plot(path, plot_series(series, {"error and time against trace length, relative to RGBx", "log2 of the share of the trace kept",
+                                      "relative to RGBx (log scale)"}));
 }
 
 }  // namespace

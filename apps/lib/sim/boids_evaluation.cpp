@@ -309,7 +309,9 @@ void write_boids_report(const BoidsReport& r, const std::string& out_dir) {
     s.label = m.name;
     series.push_back(s);
   }
-  save_plot(out_dir + "/error_by_step.png", plot_series(series));
+  save_plot(out_dir + "/error_by_step.png",
+            plot_series(series, {"single-step error by step size (grey lines: the training range)", "m, fine steps per coarse step",
+                                 "error (log scale)"}));
 
   // Figure 7a: one rollout, each method's boids from the same start, over its first 80
   // steps as the paper's figure (longer paths cross the world and hide each other).
