@@ -33,6 +33,10 @@ void expect_same(const LoadedDenoiser::Result& banded, const LoadedDenoiser::Res
   EXPECT_TRUE(same_bits(banded.output, whole.output));
   EXPECT_TRUE(same_bits(banded.input_colour, whole.input_colour));
   EXPECT_TRUE(same_bits(banded.seen.colour, whole.seen.colour));
+  EXPECT_EQ(banded.outside.trace, whole.outside.trace);
+  EXPECT_EQ(banded.outside.trace_values, whole.outside.trace_values);
+  EXPECT_EQ(banded.outside.features, whole.outside.features);
+  EXPECT_GT(banded.outside.trace_values + banded.outside.feature_values, 0u);
   EXPECT_GT(banded.network_seconds, 0.0);
   EXPECT_GT(banded.render_seconds, 0.0);
 }

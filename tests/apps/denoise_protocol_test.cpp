@@ -235,6 +235,33 @@ TEST(DenoiseReportTest, HitSplitErrorsAverageEachKindOfPixelApart) {
   EXPECT_THROW(hit_split_errors(reference, test, {1, 1, 0}, 2, 2), std::invalid_argument);
 }
 
+TEST(DenoiseReportTest, InputsOutsideTheirTrainingRangeAreCountedByKind) {
+  // One image of 2 pixels: two trace channels, a jitter plane, R, an aux plane, a condition.
+  FeatureLayout layout;
+  using K = FeatureSource::Kind;
+  layout.channels = {{K::Trace, 0}, {K::Trace, 1}, {K::Jitter, 0}, {K::Colour, 0}, {K::Aux, 0}, {K::Aux, 1}};
+  layout.condition_inputs = {5};
+  const std::vector<std::vector<float>> planes = {
+      {1.0f, -1.5f},   // trace: the range's ends are inside, past it is outside
+      {2.0f, -2.0f},   // trace: clamped values are outside
+      {1.7f, -1.7f},   // jitter: not counted
+      {-1.0f, 0.3f},   // colour
+      {1.25f, 0.0f},   // aux
+      {9.0f, 9.0f}};   // a task's condition: not whitened, not counted
+  Tensor input = Tensor::uninitialized(1, int(planes.size()), 1, 2);
+  for (size_t c = 0; c < planes.size(); ++c) std::copy(planes[c].begin(), planes[c].end(), input.plane(0, int(c)));
+  InputsOutsideRange counts;
+  count_inputs_outside_range(input, layout, counts);
+  EXPECT_EQ(counts.trace, 3u);
+  EXPECT_EQ(counts.trace_values, 4u);
+  EXPECT_EQ(counts.features, 1u);
+  EXPECT_EQ(counts.feature_values, 4u);
+  EXPECT_DOUBLE_EQ(counts.trace_fraction(), 0.75);
+  count_inputs_outside_range(input, layout, counts);  // counts accumulate (band by band)
+  EXPECT_DOUBLE_EQ(counts.feature_fraction(), 0.25);
+  EXPECT_TRUE(std::isnan(InputsOutsideRange{}.trace_fraction()));
+}
+
 // Scores with the hit / miss columns give the split table; a model scored before its last
 // epoch is tabulated only when asked, and labelled with the epochs it ran.
 TEST(DenoiseReportTest, SplitTableAndUnfinishedModels) {

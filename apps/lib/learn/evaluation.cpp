@@ -24,6 +24,26 @@ double seconds_since(Clock::time_point t) { return std::chrono::duration<double>
 
 }  // namespace
 
+void count_inputs_outside_range(const Tensor& input, const FeatureLayout& layout, InputsOutsideRange& counts) {
+  const size_t pixels = size_t(input.h()) * size_t(input.w());
+  for (int c = 0; c < layout.size(); ++c) {
+    const FeatureSource::Kind kind = layout.channels[size_t(c)].kind;
+    if (kind == FeatureSource::Kind::Jitter ||
+        std::find(layout.condition_inputs.begin(), layout.condition_inputs.end(), c) != layout.condition_inputs.end())
+      continue;
+    const float* plane = input.plane(0, c);
+    size_t outside = 0;
+    for (size_t i = 0; i < pixels; ++i) outside += std::fabs(plane[i]) > 1.0f;
+    if (kind == FeatureSource::Kind::Trace) {
+      counts.trace += outside;
+      counts.trace_values += pixels;
+    } else {
+      counts.features += outside;
+      counts.feature_values += pixels;
+    }
+  }
+}
+
 
 ImageWindow evaluation_window(const DenoiseScene& scene, const DenoiseConfig& config) {
   if (config.test_window <= 0) return {0, 0, scene.settings.image_width, scene.settings.image_height};
@@ -173,6 +193,7 @@ Tensor LoadedDenoiser::network_by_bands(const CameraSample& view, uint64_t seed,
     t0 = Clock::now();
     whiten_the_rest(frame, band);
     result.whiten_seconds += seconds_since(t0);
+    count_inputs_outside_range(band, shape_.layout, result.outside);  // a diagnostic, not timed
     for (int c = 0; c < 3; ++c)
       std::copy_n(frame.color.data() + c * pixels, pixels, colour.data() + c * size_t(r.width) * r.height + offset);
     for (size_t k = 0; k < shape_.layout.colour_inputs.size(); ++k)
@@ -199,6 +220,7 @@ Tensor LoadedDenoiser::network_whole(const CameraSample& view, uint64_t seed, co
   t0 = Clock::now();
   whiten_the_rest(frame, input);
   result.whiten_seconds = seconds_since(t0);
+  count_inputs_outside_range(input, shape_.layout, result.outside);  // a diagnostic, not timed
 
   t0 = Clock::now();
   Tensor out = bf16_ ? bf16_->infer(input, late_planes_in) : net_->infer(input, late_planes_in);

@@ -5,6 +5,7 @@
 // took, averaged, sigma = the reference sigma).
 #pragma once
 
+#include <cmath>
 #include <optional>
 #include <string>
 #include <vector>
@@ -40,6 +41,19 @@ HitSplitErrors hit_split_errors(const std::vector<float>& reference, const std::
 // The centred square of side config.test_window (clipped to the image), or the whole image
 // when it is 0. The camera and fragCoord stay those of the whole image.
 ImageWindow evaluation_window(const DenoiseScene& scene, const DenoiseConfig& config);
+
+// How many whitened input values lie beyond the clamping range measured on the training data
+// (|z| > 1), over the trace channels and over the colour and aux channels that are not in the
+// trace (the jitter and a task's conditions are not counted). A test view unlike every training view shows here: its
+// values are clamped at ±2 or extrapolated by a network that never saw them.
+struct InputsOutsideRange {
+  size_t trace = 0, trace_values = 0, features = 0, feature_values = 0;
+  // NaN where nothing of that kind was counted.
+  double trace_fraction() const { return trace_values ? double(trace) / double(trace_values) : std::nan(""); }
+  double feature_fraction() const { return feature_values ? double(features) / double(feature_values) : std::nan(""); }
+};
+// Adds the values of `input` (one image, whitened, channels as `layout`) to `counts`.
+void count_inputs_outside_range(const Tensor& input, const FeatureLayout& layout, InputsOutsideRange& counts);
 
 class LoadedDenoiser {
  public:
@@ -80,6 +94,7 @@ class LoadedDenoiser {
     TaskCondition condition;                  // over window() with the margin
     double render_seconds = 0, whiten_seconds = 0, network_seconds = 0;  // render: input and condition
     double total_seconds() const { return render_seconds + whiten_seconds + network_seconds; }
+    InputsOutsideRange outside;
   };
   // A temporal model (config().temporal_frames > 0) also takes the two frames before this one
   // (temporal.h), older first; others take none. Throws std::invalid_argument otherwise.

@@ -139,17 +139,31 @@ void score(const LoadedDenoiser& denoiser, const TestView& t, const LoadedDenois
   report["supersampling"]["seconds"] = ss.seconds;
 }
 
+std::string number(double v) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%.9g", v);
+  return text;
+}
+
+// A test view outside the training distribution shows as inputs beyond their training range.
+void print_outside_range(const InputsOutsideRange& outside) {
+  std::printf("  inputs beyond their training range (|whitened| > 1):");
+  if (outside.trace_values) std::printf(" trace %.2f%% of values", 100 * outside.trace_fraction());
+  if (outside.trace_values && outside.feature_values) std::printf(",");
+  if (outside.feature_values) std::printf(" colour and aux %.2f%%", 100 * outside.feature_fraction());
+  std::printf("\n");
+}
+
 // One header line and one row, the columns experiments/denoise/run.sh reads.
 std::string metrics_csv(const nlohmann::json& report, const LoadedDenoiser::Result& result, const InferOptions& o) {
   auto get = [&](const char* group, const char* key) {
     if (!report.contains(group) || !report[group].contains(key) || report[group][key].is_null()) return std::string("nan");
-    char text[32];
-    std::snprintf(text, sizeof text, "%.9g", report[group][key].get<double>());
-    return std::string(text);
+    return number(report[group][key].get<double>());
   };
   const std::string header =
       "features,view,ours_psnr,ours_ssim,ours_flip,input_psnr,input_ssim,input_flip,ss_psnr,ss_ssim,ss_flip,ss_spp,"
-      "render_s,whiten_s,network_s,ours_mse,input_mse,ss_mse,hit_fraction,ours_mse_hit,ours_mse_miss\n";
+      "render_s,whiten_s,network_s,ours_mse,input_mse,ss_mse,hit_fraction,ours_mse_hit,ours_mse_miss,"
+      "outside_trace,outside_features\n";
   const std::string row =
       report["features"].get<std::string>() + "," +
       (o.test_set.empty() ? "seed" + std::to_string(o.camera_seed) : o.test_set + std::to_string(o.index)) + "," +
@@ -160,7 +174,8 @@ std::string metrics_csv(const nlohmann::json& report, const LoadedDenoiser::Resu
       std::to_string(result.network_seconds) + "," + get("ours", "mse") + "," + get("input", "mse") + "," +
       get("supersampling", "mse") + "," +
       (report.contains("hit_fraction") ? std::to_string(report["hit_fraction"].get<double>()) : std::string("nan")) +
-      "," + get("ours", "mse_hit") + "," + get("ours", "mse_miss") + "\n";
+      "," + get("ours", "mse_hit") + "," + get("ours", "mse_miss") + "," + number(result.outside.trace_fraction()) +
+      "," + number(result.outside.feature_fraction()) + "\n";
   return header + row;
 }
 
@@ -408,7 +423,10 @@ int run_infer(const InferOptions& o) {
                         {"input", o.whole_input ? "whole" : "bands"},
                         {"render_seconds", result.render_seconds},
                         {"whiten_seconds", result.whiten_seconds},
-                        {"network_seconds", result.network_seconds}};
+                        {"network_seconds", result.network_seconds},
+                        {"outside_range_trace", result.outside.trace_fraction()},
+                        {"outside_range_features", result.outside.feature_fraction()}};
+  print_outside_range(result.outside);
   if (o.ref.empty() && !o.ref_cache.empty()) reference = cached_reference(denoiser, t, o);
   if (!reference.empty() && denoiser.task().target != Task::Target::Reference) {
     reference = denoiser.target(std::move(reference), result.condition);
