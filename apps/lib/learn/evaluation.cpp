@@ -44,7 +44,6 @@ void count_inputs_outside_range(const Tensor& input, const FeatureLayout& layout
   }
 }
 
-
 ImageWindow evaluation_window(const DenoiseScene& scene, const DenoiseConfig& config) {
   if (config.test_window <= 0) return {0, 0, scene.settings.image_width, scene.settings.image_height};
   const int w = std::min(config.test_window, scene.settings.image_width), h = std::min(config.test_window, scene.settings.image_height);

@@ -44,8 +44,9 @@ ImageWindow evaluation_window(const DenoiseScene& scene, const DenoiseConfig& co
 
 // How many whitened input values lie beyond the clamping range measured on the training data
 // (|z| > 1), over the trace channels and over the colour and aux channels that are not in the
-// trace (the jitter and a task's conditions are not counted). A test view unlike every training view shows here: its
-// values are clamped at ±2 or extrapolated by a network that never saw them.
+// trace (the jitter and a task's conditions are not counted). A test view unlike the training
+// views shows here: such values are clamped at ±2 or extrapolated by a network that never saw
+// them. Channels with long tails are clipped on training data too, so compare views.
 struct InputsOutsideRange {
   size_t trace = 0, trace_values = 0, features = 0, feature_values = 0;
   // NaN where nothing of that kind was counted.
