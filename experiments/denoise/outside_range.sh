@@ -30,6 +30,8 @@ done
 scratch=$(mktemp -d)
 trap 'rm -rf "$scratch"' EXIT
 
+mse() { awk -F, 'NR == 1 { for (k = 1; k <= NF; ++k) c[$k] = k } NR == 2 { print $c["ours_mse"] }' "$1"; }
+
 table=$runs/outside_range-s$seed.csv
 {
   echo "group,index,rgbx_outside,trace_outside,mse_ratio"
@@ -39,12 +41,11 @@ table=$runs/outside_range-s$seed.csv
     for ((i = 0; i < n; i++)); do
       row="$group,$i"
       for f in rgbx trace; do
-        # Every input channel counts: ours' trace holds colour and aux, RGBx has only those.
-        line=$("$build/apps/infer" --model "$runs/$f-s$seed" --test-set "$group" --index "$i" --precision fp32 \
-          -o "$scratch/out.exr" | grep "beyond their training range")
-        row+=,$(awk '{ n = 0; s = 0; for (k = 1; k <= NF; ++k) if ($k ~ /%$/) { s += $k; ++n } print n ? s / n : "nan" }' <<< "$line")
+        # The share over every input channel (infer's "outside_range"), as a percentage.
+        "$build/apps/infer" --model "$runs/$f-s$seed" --test-set "$group" --index "$i" --precision fp32 \
+          -o "$scratch/out.exr" --metrics-json "$scratch/out.json" > /dev/null
+        row+=,$(grep -o '"outside_range": [-0-9.e+]*' "$scratch/out.json" | awk '{ print 100 * $2 }')
       done
-      mse() { awk -F, 'NR == 1 { for (k = 1; k <= NF; ++k) c[$k] = k } NR == 2 { print $c["ours_mse"] }' "$1"; }
       echo "$row,$(awk -v a="$(mse "$runs/trace-s$seed/tests/$group$i.csv")" -v b="$(mse "$runs/rgbx-s$seed/tests/$group$i.csv")" \
         'BEGIN { print a / b }')"
     done

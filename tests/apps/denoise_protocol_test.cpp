@@ -259,6 +259,7 @@ TEST(DenoiseReportTest, InputsOutsideTheirTrainingRangeAreCountedByKind) {
   EXPECT_DOUBLE_EQ(counts.trace_fraction(), 0.75);
   count_inputs_outside_range(input, layout, counts);  // counts accumulate (band by band)
   EXPECT_DOUBLE_EQ(counts.feature_fraction(), 0.25);
+  EXPECT_DOUBLE_EQ(counts.fraction(), 0.5);
   EXPECT_TRUE(std::isnan(InputsOutsideRange{}.trace_fraction()));
 }
 

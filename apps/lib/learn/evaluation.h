@@ -52,6 +52,10 @@ struct InputsOutsideRange {
   // NaN where nothing of that kind was counted.
   double trace_fraction() const { return trace_values ? double(trace) / double(trace_values) : std::nan(""); }
   double feature_fraction() const { return feature_values ? double(features) / double(feature_values) : std::nan(""); }
+  double fraction() const {  // over every counted input
+    const size_t values = trace_values + feature_values;
+    return values ? double(trace + features) / double(values) : std::nan("");
+  }
 };
 // Adds the values of `input` (one image, whitened, channels as `layout`) to `counts`.
 void count_inputs_outside_range(const Tensor& input, const FeatureLayout& layout, InputsOutsideRange& counts);

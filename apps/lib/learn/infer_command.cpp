@@ -424,6 +424,7 @@ int run_infer(const InferOptions& o) {
                         {"render_seconds", result.render_seconds},
                         {"whiten_seconds", result.whiten_seconds},
                         {"network_seconds", result.network_seconds},
+                        {"outside_range", result.outside.fraction()},
                         {"outside_range_trace", result.outside.trace_fraction()},
                         {"outside_range_features", result.outside.feature_fraction()}};
   print_outside_range(result.outside);
